@@ -1,0 +1,24 @@
+//! The WGSL template library.
+//!
+//! Templates are plain WGSL files, each valid on its own, so a mistake in one
+//! is reported at its own file and line by naga. A template declares
+//! functions, structs and constants, never bindings or entry points: glaze
+//! generates those. A graph node's ports and types are read from naga's
+//! parse of the function it calls; there is no second copy of a signature.
+//!
+//! `library.toml` gives templates their roles: which functions are
+//! interfaces (template-based composition), which structs and functions
+//! make a light kind, and which functions are distance falloffs. Adding a
+//! light kind or a falloff is a new template and a line of TOML.
+//!
+//! This crate never does I/O: callers hand it text.
+
+mod error;
+mod library;
+mod parse;
+mod types;
+
+pub use error::TemplateError;
+pub use library::{Falloff, Interface, Library, LibraryBuilder, LightKind};
+pub use parse::{Item, ItemKind, Port, Signature, identifiers, parse_template};
+pub use types::TypeRef;

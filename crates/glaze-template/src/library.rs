@@ -1,0 +1,342 @@
+//! The template library: every template's declarations in one namespace, and
+//! `library.toml`, which names the interfaces, light kinds and falloffs.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use glaze_diag::{FileId, Loc, suggestion};
+use serde::Deserialize;
+use toml::Spanned;
+
+use crate::{Item, ItemKind, Signature, TemplateError, TypeRef, parse_template};
+
+/// An interface: a named signature that implementations satisfy. Its
+/// prototype is a template function of the same name, whose body is the
+/// default implementation.
+#[derive(Clone, Debug)]
+pub struct Interface {
+    pub name: String,
+    pub loc: Loc,
+}
+
+/// A kind of light source: a uniform struct and the functions that give
+/// the direction towards it and, for local lights, the distance to it.
+#[derive(Clone, Debug)]
+pub struct LightKind {
+    pub name: String,
+    /// Struct of one light as stored in the uniform array; has `color`.
+    pub struct_name: String,
+    /// `fn(light: S, p: vec3<f32>) -> vec3<f32>`: unit vector towards the light.
+    pub direction: String,
+    /// `fn(light: S, p: vec3<f32>) -> f32`; lights without one have no falloff.
+    pub distance: Option<String>,
+    /// The falloff applied to `color` when there is a distance.
+    pub falloff: Option<String>,
+    pub loc: Loc,
+}
+
+/// A distance falloff: `fn(r: f32, <light fields>...) -> f32`. Arguments
+/// after `r` are read from the light struct's fields of the same name.
+#[derive(Clone, Debug)]
+pub struct Falloff {
+    pub name: String,
+    pub function: String,
+    pub loc: Loc,
+}
+
+/// All templates, parsed and checked.
+#[derive(Clone, Debug, Default)]
+pub struct Library {
+    items: BTreeMap<String, Item>,
+    pub interfaces: BTreeMap<String, Interface>,
+    /// In `library.toml` order; a light kind's index here is its slot in a
+    /// variant key.
+    pub lights: Vec<LightKind>,
+    pub falloffs: BTreeMap<String, Falloff>,
+}
+
+impl Library {
+    pub fn item(&self, name: &str) -> Option<&Item> {
+        self.items.get(name)
+    }
+
+    pub fn items(&self) -> impl Iterator<Item = &Item> {
+        self.items.values()
+    }
+
+    /// A function's item and signature.
+    pub fn function(&self, name: &str) -> Option<(&Item, &Signature)> {
+        let item = self.items.get(name)?;
+        Some((item, item.signature.as_ref()?))
+    }
+
+    pub fn function_names(&self) -> impl Iterator<Item = &str> {
+        self.items
+            .values()
+            .filter(|i| i.kind == ItemKind::Function)
+            .map(|i| i.name.as_str())
+    }
+
+    pub fn light(&self, name: &str) -> Option<(usize, &LightKind)> {
+        self.lights.iter().enumerate().find(|(_, l)| l.name == name)
+    }
+
+    /// Every declaration that `roots` need, roots included, ordered by
+    /// kind (constants, structs, functions) and then by name, so that the
+    /// same roots always give the same text.
+    pub fn closure<'a>(&self, roots: impl IntoIterator<Item = &'a str>) -> Vec<&Item> {
+        let mut seen = BTreeSet::new();
+        let mut stack: Vec<&str> = roots.into_iter().collect();
+        while let Some(name) = stack.pop() {
+            if let Some(item) = self.items.get(name)
+                && seen.insert(item.name.as_str())
+            {
+                stack.extend(item.deps.iter().map(String::as_str));
+            }
+        }
+        let mut out: Vec<&Item> = seen.iter().filter_map(|n| self.items.get(*n)).collect();
+        out.sort_by_key(|i| {
+            let rank = match i.kind {
+                ItemKind::Const => 0,
+                ItemKind::Struct => 1,
+                ItemKind::Function => 2,
+            };
+            (rank, i.name.as_str())
+        });
+        out
+    }
+}
+
+/// Collects template files and the manifest, then checks them together.
+#[derive(Default)]
+pub struct LibraryBuilder {
+    items: BTreeMap<String, Item>,
+    errors: Vec<TemplateError>,
+    manifest: Option<(FileId, String)>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ManifestToml {
+    #[serde(default)]
+    interfaces: Vec<Spanned<String>>,
+    #[serde(default)]
+    light: Vec<LightToml>,
+    #[serde(default)]
+    falloffs: BTreeMap<Spanned<String>, Spanned<String>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightToml {
+    name: Spanned<String>,
+    #[serde(rename = "struct")]
+    struct_name: Spanned<String>,
+    direction: Spanned<String>,
+    distance: Option<Spanned<String>>,
+    falloff: Option<Spanned<String>>,
+}
+
+fn sloc(file: FileId, s: &Spanned<String>) -> Loc {
+    Loc::new(file, s.span())
+}
+
+impl LibraryBuilder {
+    /// Adds one WGSL file's declarations. Errors are kept for `finish`.
+    pub fn add_wgsl(&mut self, file: FileId, text: &str) {
+        match parse_template(file, text) {
+            Ok(items) => {
+                for item in items {
+                    if let Some(prev) = self.items.get(&item.name) {
+                        self.errors.push(TemplateError::Duplicate {
+                            name: item.name.clone(),
+                            loc: item.loc.clone(),
+                            previous: prev.loc.clone(),
+                        });
+                    } else {
+                        self.items.insert(item.name.clone(), item);
+                    }
+                }
+            }
+            Err(e) => self.errors.push(e),
+        }
+    }
+
+    /// Sets `library.toml`.
+    pub fn set_manifest(&mut self, file: FileId, text: &str) {
+        self.manifest = Some((file, text.to_string()));
+    }
+
+    pub fn finish(mut self) -> Result<Library, Vec<TemplateError>> {
+        let mut lib = Library::default();
+        if let Some((file, text)) = self.manifest.take() {
+            match toml::from_str::<ManifestToml>(&text) {
+                Ok(m) => self.check_manifest(file, m, &mut lib),
+                Err(e) => self.errors.push(TemplateError::Manifest {
+                    loc: Loc::new(file, e.span().unwrap_or(0..0)),
+                    message: format!("invalid library.toml: {}", e.message()),
+                }),
+            }
+        }
+        lib.items = std::mem::take(&mut self.items);
+        if self.errors.is_empty() {
+            Ok(lib)
+        } else {
+            Err(self.errors)
+        }
+    }
+
+    fn unknown(&self, what: &'static str, file: FileId, s: &Spanned<String>) -> TemplateError {
+        TemplateError::Unknown {
+            what,
+            name: s.get_ref().clone(),
+            loc: sloc(file, s),
+            help: suggestion(s.get_ref(), self.items.keys().map(String::as_str)),
+        }
+    }
+
+    /// Looks a function up and checks its parameter types and result.
+    fn expect_fn(
+        &mut self,
+        file: FileId,
+        name: &Spanned<String>,
+        role: &str,
+        params: &[TypeRef],
+        result: &TypeRef,
+    ) -> bool {
+        let Some(item) = self.items.get(name.get_ref()) else {
+            let e = self.unknown("function", file, name);
+            self.errors.push(e);
+            return false;
+        };
+        let Some(sig) = &item.signature else {
+            let e = self.unknown("function", file, name);
+            self.errors.push(e);
+            return false;
+        };
+        let ok = sig.params.len() >= params.len()
+            && sig.params.iter().zip(params).all(|(p, t)| &p.ty == t)
+            && sig.result.as_ref() == Some(result);
+        if !ok {
+            let expected: Vec<String> = params.iter().map(|t| format!("_: {t}")).collect();
+            self.errors.push(TemplateError::Signature {
+                name: name.get_ref().clone(),
+                role: role.to_string(),
+                loc: sloc(file, name),
+                defined: item.loc.clone(),
+                expected: format!("fn {}({}) -> {result}", name.get_ref(), expected.join(", ")),
+                found: sig.describe(name.get_ref()),
+            });
+        }
+        ok
+    }
+
+    fn check_manifest(&mut self, file: FileId, m: ManifestToml, lib: &mut Library) {
+        for i in &m.interfaces {
+            if self.items.get(i.get_ref()).and_then(|it| it.signature.as_ref()).is_none() {
+                let e = self.unknown("interface prototype", file, i);
+                self.errors.push(e);
+                continue;
+            }
+            lib.interfaces.insert(
+                i.get_ref().clone(),
+                Interface {
+                    name: i.get_ref().clone(),
+                    loc: sloc(file, i),
+                },
+            );
+        }
+        for (name, function) in &m.falloffs {
+            if self.expect_fn(file, function, "a falloff", &[TypeRef::F32], &TypeRef::F32) {
+                lib.falloffs.insert(
+                    name.get_ref().clone(),
+                    Falloff {
+                        name: name.get_ref().clone(),
+                        function: function.get_ref().clone(),
+                        loc: sloc(file, name),
+                    },
+                );
+            }
+        }
+        for l in &m.light {
+            if lib.lights.iter().any(|k| &k.name == l.name.get_ref()) {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, &l.name),
+                    message: format!("light kind `{}` is declared twice", l.name.get_ref()),
+                });
+                continue;
+            }
+            let sname = l.struct_name.get_ref();
+            let fields = match self.items.get(sname) {
+                Some(it) if it.kind == ItemKind::Struct => it.fields.clone(),
+                _ => {
+                    let e = self.unknown("struct", file, &l.struct_name);
+                    self.errors.push(e);
+                    continue;
+                }
+            };
+            if !fields.iter().any(|(n, t)| n == "color" && *t == TypeRef::VecF(3)) {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, &l.struct_name),
+                    message: format!("light struct `{sname}` needs a field `color: vec3<f32>`"),
+                });
+            }
+            let s = TypeRef::Struct(sname.clone());
+            let args = [s, TypeRef::VecF(3)];
+            self.expect_fn(file, &l.direction, "a light direction", &args, &TypeRef::VecF(3));
+            if let Some(d) = &l.distance {
+                self.expect_fn(file, d, "a light distance", &args, &TypeRef::F32);
+            }
+            if let Some(f) = &l.falloff {
+                match lib.falloffs.get(f.get_ref()) {
+                    None => self.errors.push(TemplateError::Unknown {
+                        what: "falloff",
+                        name: f.get_ref().clone(),
+                        loc: sloc(file, f),
+                        help: suggestion(f.get_ref(), lib.falloffs.keys().map(String::as_str)),
+                    }),
+                    Some(fo) => {
+                        if l.distance.is_none() {
+                            self.errors.push(TemplateError::Manifest {
+                                loc: sloc(file, f),
+                                message: "a falloff needs a `distance` function".into(),
+                            });
+                        }
+                        self.check_falloff_fields(file, f, fo, &fields);
+                    }
+                }
+            }
+            lib.lights.push(LightKind {
+                name: l.name.get_ref().clone(),
+                struct_name: sname.clone(),
+                direction: l.direction.get_ref().clone(),
+                distance: l.distance.as_ref().map(|d| d.get_ref().clone()),
+                falloff: l.falloff.as_ref().map(|d| d.get_ref().clone()),
+                loc: sloc(file, &l.name),
+            });
+        }
+    }
+
+    /// A falloff's arguments after `r` must be f32 fields of the light.
+    fn check_falloff_fields(
+        &mut self,
+        file: FileId,
+        at: &Spanned<String>,
+        fo: &Falloff,
+        fields: &[(String, TypeRef)],
+    ) {
+        let Some(sig) = self.items.get(&fo.function).and_then(|i| i.signature.clone()) else {
+            return;
+        };
+        for p in sig.params.iter().skip(1) {
+            if !fields.iter().any(|(n, t)| n == &p.name && t == &p.ty) {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, at),
+                    message: format!(
+                        "falloff `{}` reads `{}: {}`, which the light struct does not have",
+                        fo.name, p.name, p.ty
+                    ),
+                });
+            }
+        }
+    }
+}
