@@ -1,0 +1,226 @@
+//! `glaze`: the command-line front of the variant compiler.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use glaze_compile::{
+    BuildOptions, DEFAULT_LIGHTS, LightSpec, LoadOptions, Project, build, enumerate, plan,
+};
+
+#[derive(Parser)]
+#[command(name = "glaze", version, about = "Shader material system and variant compiler")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(clap::Args)]
+struct Dirs {
+    /// Directory of material files (*.toml).
+    #[arg(long, default_value = "materials")]
+    materials: PathBuf,
+    /// Directory of WGSL templates and library.toml.
+    #[arg(long, default_value = "templates")]
+    templates: PathBuf,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Compile every variant of every material; write manifest.json and WGSL.
+    Build {
+        #[command(flatten)]
+        dirs: Dirs,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Light counts to build per kind: `KIND=N` or `KIND=A..B`
+        /// (inclusive), comma-separated; unlisted kinds get none.
+        #[arg(long, default_value = DEFAULT_LIGHTS)]
+        lights: String,
+        /// Build only this material (repeatable).
+        #[arg(long = "material")]
+        only: Vec<String>,
+    },
+    /// Check material and template files; exit 1 on any error.
+    Check {
+        #[command(flatten)]
+        dirs: Dirs,
+        /// Light counts to validate the materials' variants at.
+        #[arg(long, default_value = DEFAULT_LIGHTS)]
+        lights: String,
+        /// Files to check (.toml materials, .wgsl templates, library.toml).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+    },
+    /// Show a material's feature axes and how many variants they span.
+    Variants {
+        #[command(flatten)]
+        dirs: Dirs,
+        #[arg(long, default_value = DEFAULT_LIGHTS)]
+        lights: String,
+        /// List every variant too.
+        #[arg(short, long)]
+        verbose: bool,
+        name: String,
+    },
+}
+
+fn load(dirs: &Dirs, extra: Vec<PathBuf>) -> Result<Project, ExitCode> {
+    let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
+    opts.extra_files = extra;
+    Project::load(&opts).map_err(|report| {
+        eprint!("{}", report.render());
+        ExitCode::FAILURE
+    })
+}
+
+fn lights(spec: &str, project: &Project) -> Result<LightSpec, ExitCode> {
+    LightSpec::parse(spec, &project.library).map_err(|e| {
+        eprintln!("error: --lights {e}");
+        ExitCode::FAILURE
+    })
+}
+
+fn run(cli: Cli) -> Result<(), ExitCode> {
+    match cli.command {
+        Command::Build {
+            dirs,
+            out,
+            lights: spec,
+            only,
+        } => {
+            let project = load(&dirs, Vec::new())?;
+            let opts = BuildOptions {
+                lights: lights(&spec, &project)?,
+                only: (!only.is_empty()).then_some(only),
+            };
+            let output = build(&project, &opts).map_err(|d| {
+                project.sources.emit_stderr(&d);
+                ExitCode::FAILURE
+            })?;
+            output.write(&out).map_err(|e| {
+                eprintln!("error: cannot write `{}`: {e}", out.display());
+                ExitCode::FAILURE
+            })?;
+            for m in &output.manifest.materials {
+                if m.variant_count == 0 {
+                    eprintln!(
+                        "warning: material `{}` has no variants within --lights {spec}",
+                        m.name
+                    );
+                }
+            }
+            println!(
+                "{} variants of {} materials, {} distinct shaders, in {}",
+                output.manifest.variants.len(),
+                output.manifest.materials.len(),
+                output.shaders.len(),
+                out.display()
+            );
+            Ok(())
+        }
+        Command::Check {
+            dirs,
+            lights: spec,
+            files,
+        } => {
+            let project = load(&dirs, files.clone())?;
+            // Build (in memory) the variants of the materials given, so
+            // that everything a build would find is found here.
+            let names: Vec<String> = files
+                .iter()
+                .filter(|f| f.extension().is_some_and(|e| e == "toml"))
+                .map(|f| glaze_material::material_name(&f.to_string_lossy()))
+                .filter(|n| project.materials.get(n).is_some_and(|m| !m.is_abstract))
+                .collect();
+            if !names.is_empty() {
+                let opts = BuildOptions {
+                    lights: lights(&spec, &project)?,
+                    only: Some(names),
+                };
+                build(&project, &opts).map_err(|d| {
+                    project.sources.emit_stderr(&d);
+                    ExitCode::FAILURE
+                })?;
+            }
+            println!("{} file(s) checked: no errors", files.len());
+            Ok(())
+        }
+        Command::Variants {
+            dirs,
+            lights: spec,
+            verbose,
+            name,
+        } => {
+            let project = load(&dirs, Vec::new())?;
+            let opts = BuildOptions {
+                lights: lights(&spec, &project)?,
+                only: Some(vec![name]),
+            };
+            let planned = plan(&project, &opts).map_err(|d| {
+                project.sources.emit_stderr(&d);
+                ExitCode::FAILURE
+            })?;
+            for (g, specs) in &planned {
+                let m = g.material;
+                println!("material {}: {}", m.name, m.description);
+                if m.chain.len() > 1 {
+                    println!("  extends: {}", m.chain[1..].join(" -> "));
+                }
+                let mut total_axes = 1usize;
+                for (i, f) in m.features.iter().enumerate() {
+                    let vals = m.axis_values(i);
+                    total_axes *= vals.len();
+                    let shown: Vec<&str> = vals.iter().map(|v| f.values[*v].as_str()).collect();
+                    let pinned = if m.pins.contains_key(&f.name) { " (pinned)" } else { "" };
+                    println!(
+                        "  feature {}: {} [default {}]{pinned}",
+                        f.name,
+                        shown.join(" | "),
+                        f.values[f.default]
+                    );
+                }
+                if g.uses_lights() {
+                    let kinds: Vec<String> = g
+                        .light_kinds
+                        .iter()
+                        .map(|k| {
+                            let (lo, hi) = opts.lights.ranges[*k];
+                            format!("{}={lo}..{hi}", project.library.lights[*k].name)
+                        })
+                        .collect();
+                    let max = m.lights.max.map_or("any".to_string(), |x| x.to_string());
+                    println!("  lights: {} (total {}..{max})", kinds.join(", "), m.lights.min);
+                } else {
+                    println!("  lights: none (no light sum)");
+                }
+                println!(
+                    "  {} variants ({} feature combinations x {} light combinations)",
+                    specs.len(),
+                    total_axes,
+                    if total_axes == 0 { 0 } else { specs.len() / total_axes }
+                );
+                if verbose {
+                    let again = enumerate(specs.first().map_or(0, |s| s.key.material), m, g, &project.library, &opts.lights);
+                    for s in &again {
+                        let d = glaze_compile::Describe {
+                            material: m,
+                            library: &project.library,
+                            spec: s,
+                        };
+                        println!("    {d}");
+                    }
+                }
+            }
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(code) => code,
+    }
+}

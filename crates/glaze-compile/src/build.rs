@@ -1,0 +1,373 @@
+//! Building a project's variants in parallel, deduplicating identical
+//! WGSL by content hash, and writing the manifest.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use glaze_diag::{Diagnostic, ToDiagnostic};
+use glaze_graph::{FRAGMENT_ENTRY, MaterialGraph, Origin, VERTEX_ENTRY};
+use glaze_material::Material;
+use rayon::prelude::*;
+use serde::Serialize;
+use serde_json::Value;
+
+use crate::project::Project;
+use crate::space::{Describe, LightSpec, MAX_LIGHT_KINDS, VariantKey, VariantSpec, enumerate};
+use crate::validate::validate;
+
+/// What to build.
+#[derive(Clone, Debug)]
+pub struct BuildOptions {
+    pub lights: LightSpec,
+    /// Build only these materials (all concrete ones when `None`).
+    pub only: Option<Vec<String>>,
+}
+
+/// One built variant, as the manifest lists it.
+#[derive(Clone, Debug, Serialize)]
+pub struct VariantRecord {
+    pub material: String,
+    #[serde(skip)]
+    pub key: VariantKey,
+    #[serde(rename = "key")]
+    pub key_record: KeyRecord,
+    /// Axis name → value (`true`/`false` for booleans, else the value name).
+    pub features: BTreeMap<String, Value>,
+    /// Light kind → count, every kind of the library listed.
+    pub lights: BTreeMap<String, u32>,
+    /// xxh3-128 of the WGSL, 32 hex digits.
+    pub hash: String,
+    /// Path of the WGSL file, relative to the output directory.
+    pub wgsl: String,
+    pub entry_points: EntryPoints,
+    /// Material nodes in the variant, in evaluation order.
+    pub nodes: Vec<String>,
+    /// The nodes evaluated once per light.
+    pub per_light: Vec<String>,
+    /// Template declarations the variant includes.
+    pub templates: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct KeyRecord {
+    pub material: u16,
+    pub features: u32,
+    pub lights: [u8; MAX_LIGHT_KINDS],
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct EntryPoints {
+    pub vertex: &'static str,
+    pub fragment: &'static str,
+}
+
+/// A material parameter's place in the `MaterialParams` uniform, read off
+/// naga's layout of the generated struct.
+#[derive(Clone, Debug, Serialize)]
+pub struct ParamRecord {
+    pub name: String,
+    #[serde(rename = "type")]
+    pub ty: &'static str,
+    pub default: Vec<f64>,
+    pub offset: u32,
+    pub size: u32,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct FeatureRecord {
+    pub name: String,
+    pub values: Vec<String>,
+    pub default: String,
+    pub pinned: Option<String>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct MaterialRecord {
+    pub name: String,
+    /// The `material` field of a variant key.
+    pub index: u16,
+    pub description: String,
+    pub features: Vec<FeatureRecord>,
+    pub params: Vec<ParamRecord>,
+    /// Size in bytes of the `MaterialParams` uniform (0: none).
+    pub params_size: u32,
+    pub variant_count: usize,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Manifest {
+    pub generator: String,
+    /// Light kinds in key order.
+    pub light_kinds: Vec<String>,
+    pub materials: Vec<MaterialRecord>,
+    pub variants: Vec<VariantRecord>,
+}
+
+/// The result of a build: the manifest and the distinct shaders.
+#[derive(Clone, Debug)]
+pub struct BuildOutput {
+    pub manifest: Manifest,
+    /// Hash → WGSL; identical variants share one entry.
+    pub shaders: BTreeMap<String, String>,
+}
+
+pub fn hash_wgsl(wgsl: &str) -> String {
+    format!("{:032x}", xxhash_rust::xxh3::xxh3_128(wgsl.as_bytes()))
+}
+
+fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
+    m.features
+        .iter()
+        .zip(values)
+        .map(|(f, v)| {
+            let value = if f.is_bool {
+                Value::Bool(*v == 1)
+            } else {
+                Value::String(f.values[*v].clone())
+            };
+            (f.name.clone(), value)
+        })
+        .collect()
+}
+
+struct Compiled {
+    record: VariantRecord,
+    wgsl: String,
+    params: Option<(Vec<(String, u32, u32)>, u32)>,
+}
+
+/// Generates and validates one variant.
+fn compile_one(
+    project: &Project,
+    graph: &MaterialGraph<'_>,
+    spec: &VariantSpec,
+) -> Result<Compiled, Diagnostic> {
+    let m = graph.material;
+    let code = graph.generate(&spec.features, &spec.lights);
+    let described = Describe {
+        material: m,
+        library: &project.library,
+        spec,
+    }
+    .to_string();
+    let locate = |o: &Origin| match o {
+        Origin::Node(n) => m.nodes.get(n).map(|n| n.loc.clone()),
+        Origin::Template(t) => project.library.item(t).map(|i| i.loc.clone()),
+        Origin::Skeleton => None,
+    };
+    let (module, _info) = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
+    let params = module.types.iter().find_map(|(_, t)| match &t.inner {
+        naga::TypeInner::Struct { members, span } if t.name.as_deref() == Some("MaterialParams") => {
+            let layout = members
+                .iter()
+                .map(|mem| {
+                    let size = module.types[mem.ty].inner.size(module.to_ctx());
+                    (mem.name.clone().unwrap_or_default(), mem.offset, size)
+                })
+                .collect();
+            Some((layout, *span))
+        }
+        _ => None,
+    });
+    let hash = hash_wgsl(&code.wgsl);
+    let lights = project
+        .library
+        .lights
+        .iter()
+        .zip(&code.lights)
+        .map(|(k, c)| (k.name.clone(), *c))
+        .collect();
+    Ok(Compiled {
+        record: VariantRecord {
+            material: m.name.clone(),
+            key: spec.key,
+            key_record: KeyRecord {
+                material: spec.key.material,
+                features: spec.key.features,
+                lights: spec.key.lights,
+            },
+            features: feature_json(m, &spec.features),
+            lights,
+            wgsl: format!("shaders/{hash}.wgsl"),
+            hash,
+            entry_points: EntryPoints {
+                vertex: VERTEX_ENTRY,
+                fragment: FRAGMENT_ENTRY,
+            },
+            nodes: code.nodes.clone(),
+            per_light: code.per_light.clone(),
+            templates: code.items.clone(),
+        },
+        wgsl: code.wgsl,
+        params,
+    })
+}
+
+/// Every variant the options call for, as `(material index, graph, spec)`.
+pub fn plan<'p>(
+    project: &'p Project,
+    opts: &BuildOptions,
+) -> Result<Vec<(MaterialGraph<'p>, Vec<VariantSpec>)>, Vec<Diagnostic>> {
+    let mut diags = Vec::new();
+    if project.library.lights.len() > MAX_LIGHT_KINDS {
+        diags.push(Diagnostic::error().with_message(format!(
+            "library.toml declares {} light kinds; a variant key holds at most {MAX_LIGHT_KINDS}",
+            project.library.lights.len()
+        )));
+        return Err(diags);
+    }
+    let concrete: Vec<&Material> = project.materials.concrete().collect();
+    if let Some(only) = &opts.only {
+        for name in only {
+            if !concrete.iter().any(|m| &m.name == name) {
+                diags.push(Diagnostic::error().with_message(format!(
+                    "unknown material `{name}`; {}",
+                    glaze_diag::suggestion(name, concrete.iter().map(|m| m.name.as_str()))
+                )));
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (index, m) in concrete.iter().enumerate() {
+        if opts.only.as_ref().is_some_and(|o| !o.contains(&m.name)) {
+            continue;
+        }
+        match project.graph(m) {
+            Ok(g) => {
+                let specs = enumerate(index as u16, m, &g, &project.library, &opts.lights);
+                out.push((g, specs));
+            }
+            Err(errors) => diags.extend(errors.iter().map(ToDiagnostic::to_diagnostic)),
+        }
+    }
+    if diags.is_empty() { Ok(out) } else { Err(diags) }
+}
+
+/// Builds every variant in parallel; the output does not depend on the
+/// number of threads.
+pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<Diagnostic>> {
+    let planned = plan(project, opts)?;
+    let jobs: Vec<(&MaterialGraph<'_>, &VariantSpec)> = planned
+        .iter()
+        .flat_map(|(g, specs)| specs.iter().map(move |s| (g, s)))
+        .collect();
+    let results: Vec<Result<Compiled, Diagnostic>> = jobs
+        .par_iter()
+        .map(|(g, s)| compile_one(project, g, s))
+        .collect();
+    let mut diags = Vec::new();
+    let mut compiled = Vec::with_capacity(results.len());
+    for r in results {
+        match r {
+            Ok(c) => compiled.push(c),
+            Err(d) => diags.push(d),
+        }
+    }
+    if !diags.is_empty() {
+        return Err(diags);
+    }
+
+    let mut materials = Vec::new();
+    for (g, specs) in &planned {
+        let m = g.material;
+        let layout = compiled
+            .iter()
+            .find(|c| c.record.material == m.name)
+            .and_then(|c| c.params.clone());
+        let (offsets, params_size) = layout.unwrap_or_default();
+        let params = m
+            .params
+            .values()
+            .map(|p| {
+                let (offset, size) = offsets
+                    .iter()
+                    .find(|(n, _, _)| n == &p.name)
+                    .map_or((0, 0), |(_, o, s)| (*o, *s));
+                ParamRecord {
+                    name: p.name.clone(),
+                    ty: glaze_material::ParamType::NAMES[p.ty.components() - 1],
+                    default: p.default.clone(),
+                    offset,
+                    size,
+                }
+            })
+            .collect();
+        materials.push(MaterialRecord {
+            name: m.name.clone(),
+            index: specs.first().map_or_else(
+                || {
+                    project
+                        .materials
+                        .concrete()
+                        .position(|c| c.name == m.name)
+                        .unwrap_or(0) as u16
+                },
+                |s| s.key.material,
+            ),
+            description: m.description.clone(),
+            features: m
+                .features
+                .iter()
+                .map(|f| FeatureRecord {
+                    name: f.name.clone(),
+                    values: f.values.clone(),
+                    default: f.values[f.default].clone(),
+                    pinned: m.pins.get(&f.name).map(|(v, _)| f.values[*v].clone()),
+                })
+                .collect(),
+            params,
+            params_size,
+            variant_count: specs.len(),
+        });
+    }
+    let mut shaders = BTreeMap::new();
+    let mut variants = Vec::with_capacity(compiled.len());
+    for c in compiled {
+        shaders.entry(c.record.hash.clone()).or_insert(c.wgsl);
+        variants.push(c.record);
+    }
+    Ok(BuildOutput {
+        manifest: Manifest {
+            generator: format!("glaze {}", env!("CARGO_PKG_VERSION")),
+            light_kinds: project.library.lights.iter().map(|l| l.name.clone()).collect(),
+            materials,
+            variants,
+        },
+        shaders,
+    })
+}
+
+impl BuildOutput {
+    pub fn manifest_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(&self.manifest).expect("manifest serialises");
+        s.push('\n');
+        s
+    }
+
+    /// Writes `manifest.json` and `shaders/<hash>.wgsl`, removing shader
+    /// files of earlier builds that this one no longer has.
+    pub fn write(&self, out: &Path) -> std::io::Result<()> {
+        let dir = out.join("shaders");
+        std::fs::create_dir_all(&dir)?;
+        for entry in std::fs::read_dir(&dir)? {
+            let path = entry?.path();
+            let stale = path.extension().is_some_and(|e| e == "wgsl")
+                && path
+                    .file_stem()
+                    .and_then(|s| s.to_str())
+                    .is_some_and(|s| !self.shaders.contains_key(s));
+            if stale {
+                std::fs::remove_file(&path)?;
+            }
+        }
+        for (hash, wgsl) in &self.shaders {
+            let path = dir.join(format!("{hash}.wgsl"));
+            // Unchanged files are left alone, so their timestamps tell a
+            // build system that nothing downstream needs redoing.
+            if std::fs::read_to_string(&path).ok().as_deref() != Some(wgsl.as_str()) {
+                std::fs::write(&path, wgsl)?;
+            }
+        }
+        std::fs::write(out.join("manifest.json"), self.manifest_json())
+    }
+}

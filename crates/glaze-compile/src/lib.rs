@@ -1,0 +1,32 @@
+//! The variant compiler: loads a project (templates, `library.toml`,
+//! materials), spans each material's variant space (feature values × light
+//! counts), generates every variant through glaze-graph, validates it with
+//! naga and writes content-hashed WGSL files and `manifest.json`.
+//!
+//! Use it from a `build.rs`:
+//!
+//! ```no_run
+//! use glaze_compile::{BuildOptions, LightSpec, LoadOptions, Project, build};
+//! let project = Project::load(&LoadOptions::new("materials", "templates"))
+//!     .unwrap_or_else(|report| panic!("{}", report.render()));
+//! let lights = LightSpec::parse("directional=0..2,point=0..4", &project.library).unwrap();
+//! let out = build(&project, &BuildOptions { lights, only: None })
+//!     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
+//! out.write(std::path::Path::new("target/shaders")).unwrap();
+//! ```
+
+mod build;
+mod project;
+mod space;
+mod validate;
+
+pub use build::{
+    BuildOptions, BuildOutput, Manifest, MaterialRecord, ParamRecord, VariantRecord, build,
+    hash_wgsl, plan,
+};
+pub use project::{LoadOptions, Project, Report};
+pub use space::{
+    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_KINDS, VariantKey, VariantSpec,
+    enumerate, pack_features, unpack_features,
+};
+pub use validate::{ValidationError, validate};

@@ -1,0 +1,674 @@
+//! Building a material's node graph: every port bound to a source, every
+//! type checked against naga's parse of the templates, cycles rejected.
+//! This is independent of feature values, so a mistake behind a feature
+//! that is off is still reported.
+
+use std::collections::BTreeMap;
+
+use glaze_diag::{Loc, suggestion};
+use glaze_material::{Input, Material, NodeOp, Source};
+use glaze_template::{Library, TypeRef};
+use petgraph::graph::{DiGraph, NodeIndex};
+
+use crate::GraphError;
+
+/// Values every shader has; `l` and `c_light` exist only per light.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Builtin {
+    /// Unit surface normal, world space.
+    N,
+    /// Unit vector from the shaded point towards the eye.
+    V,
+    /// World-space position of the shaded point.
+    P,
+    /// Unit vector towards the current light.
+    L,
+    /// The current light's colour after its falloff.
+    CLight,
+}
+
+impl Builtin {
+    pub const ALL: [Builtin; 5] = [Self::N, Self::V, Self::P, Self::L, Self::CLight];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::N => "n",
+            Self::V => "v",
+            Self::P => "p",
+            Self::L => "l",
+            Self::CLight => "c_light",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|b| b.name() == s)
+    }
+
+    pub fn per_light(self) -> bool {
+        matches!(self, Self::L | Self::CLight)
+    }
+}
+
+/// The value a port receives.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Arg {
+    Builtin(Builtin),
+    Param(String),
+    Node(String),
+    /// A literal already spelled as WGSL of the port's type.
+    Literal(String),
+}
+
+/// What a node computes.
+#[derive(Clone, Debug)]
+pub enum Op {
+    /// A call of a template function (for interface slots: the chosen
+    /// implementation, or the interface's default body).
+    Call { func: String },
+    /// The sum over the variant's lights of node `term`.
+    SumLights { term: String },
+}
+
+/// One material node after binding and type checking.
+#[derive(Clone, Debug)]
+pub struct GraphNode {
+    pub name: String,
+    pub loc: Loc,
+    pub op: Op,
+    /// In the function's parameter order.
+    pub args: Vec<(String, Arg)>,
+    pub ty: TypeRef,
+    /// Depends on `l` or `c_light`: evaluated once per light, inside a sum.
+    pub per_light: bool,
+    pub when: Option<glaze_material::Condition>,
+    pub otherwise: Option<Arg>,
+    pub index: NodeIndex,
+}
+
+/// A vertex of the petgraph graph. Edges run from a source to the node
+/// that consumes it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Vertex {
+    Builtin(Builtin),
+    Param(String),
+    Node(String),
+}
+
+/// A material's checked node graph, shared by all its variants.
+#[derive(Debug)]
+pub struct MaterialGraph<'a> {
+    pub material: &'a Material,
+    pub library: &'a Library,
+    pub graph: DiGraph<Vertex, ()>,
+    pub nodes: BTreeMap<String, GraphNode>,
+    pub output: String,
+    /// Light kinds (indices into `library.lights`) the material accepts.
+    pub light_kinds: Vec<usize>,
+}
+
+fn is_ident(s: &str) -> bool {
+    let mut c = s.chars();
+    c.next().is_some_and(|f| f.is_ascii_alphabetic() || f == '_')
+        && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
+        && !s.starts_with("__")
+}
+
+/// Spells literal numbers as WGSL of type `ty`.
+pub fn literal_wgsl(values: &[f64], ty: &TypeRef) -> Option<String> {
+    let f = |x: f64| {
+        let s = format!("{:?}", x as f32);
+        if s.contains('.') || s.contains('e') {
+            s
+        } else {
+            format!("{s}.0")
+        }
+    };
+    match (ty, values) {
+        (TypeRef::F32, [x]) => Some(f(*x)),
+        (TypeRef::VecF(n), vs) if vs.len() == *n as usize => {
+            let parts: Vec<String> = vs.iter().map(|x| f(*x)).collect();
+            Some(format!("{ty}({})", parts.join(", ")))
+        }
+        _ => None,
+    }
+}
+
+impl<'a> MaterialGraph<'a> {
+    pub fn build(library: &'a Library, material: &'a Material) -> Result<Self, Vec<GraphError>> {
+        let mut errors = Vec::new();
+        check_names(material, library, &mut errors);
+        let light_kinds = light_kinds(material, library, &mut errors);
+
+        // First pass: each node's function (hence result type).
+        let mut funcs: BTreeMap<String, Option<String>> = BTreeMap::new();
+        for node in material.nodes.values() {
+            let f = match &node.op {
+                NodeOp::Call { func } => match library.function(&func.name) {
+                    Some(_) => Some(func.name.clone()),
+                    None => {
+                        errors.push(GraphError::Unknown {
+                            what: "template function",
+                            name: func.name.clone(),
+                            loc: func.loc.clone(),
+                            help: suggestion(&func.name, library.function_names()),
+                        });
+                        None
+                    }
+                },
+                NodeOp::Interface {
+                    interface,
+                    implementation,
+                } => check_interface(library, interface, implementation.as_ref(), &mut errors),
+                NodeOp::SumLights { .. } => None,
+            };
+            funcs.insert(node.name.clone(), f);
+        }
+        let mut types: BTreeMap<String, TypeRef> = BTreeMap::new();
+        for (name, f) in &funcs {
+            if let Some(f) = f
+                && let Some((_, sig)) = library.function(f)
+            {
+                match &sig.result {
+                    Some(r) if r.is_value() => {
+                        types.insert(name.clone(), r.clone());
+                    }
+                    _ => errors.push(GraphError::Invalid {
+                        message: format!("`{f}` does not return a value a node can carry"),
+                        loc: material.nodes[name].loc.clone(),
+                        label: "this node".into(),
+                        help: Some("node functions return f32 or vecN<f32> (or i32, u32, bool)".into()),
+                        related: None,
+                    }),
+                }
+            }
+        }
+        // Sum types follow their terms (a sum of a sum is allowed).
+        for node in material.nodes.values() {
+            if let NodeOp::SumLights { term } = &node.op {
+                match types.get(&term.name) {
+                    Some(t) if t.float_components().is_some() => {
+                        types.insert(node.name.clone(), t.clone());
+                    }
+                    Some(t) => errors.push(GraphError::Invalid {
+                        message: format!("`sum_lights` cannot add values of type {t}"),
+                        loc: term.loc.clone(),
+                        label: "summed here".into(),
+                        help: Some("sum a node of type f32 or vecN<f32>".into()),
+                        related: None,
+                    }),
+                    None if material.nodes.contains_key(&term.name) => {}
+                    None => errors.push(GraphError::Unknown {
+                        what: "node",
+                        name: term.name.clone(),
+                        loc: term.loc.clone(),
+                        help: suggestion(&term.name, material.nodes.keys().map(String::as_str)),
+                    }),
+                }
+            }
+        }
+
+        let mut graph = DiGraph::new();
+        let mut index: BTreeMap<String, NodeIndex> = BTreeMap::new();
+        for b in Builtin::ALL {
+            index.insert(b.name().into(), graph.add_node(Vertex::Builtin(b)));
+        }
+        for p in material.params.keys() {
+            index.insert(p.clone(), graph.add_node(Vertex::Param(p.clone())));
+        }
+        for n in material.nodes.keys() {
+            index.insert(n.clone(), graph.add_node(Vertex::Node(n.clone())));
+        }
+
+        let resolver = Resolver {
+            material,
+            types: &types,
+        };
+        let mut nodes = BTreeMap::new();
+        for node in material.nodes.values() {
+            let Some(ty) = types.get(&node.name).cloned() else {
+                continue;
+            };
+            let (op, args) = match (&node.op, funcs.get(&node.name).cloned().flatten()) {
+                (NodeOp::SumLights { term }, _) => {
+                    (Op::SumLights { term: term.name.clone() }, Vec::new())
+                }
+                (_, Some(func)) => {
+                    let args = resolver.bind(node, &func, library, &mut errors);
+                    (Op::Call { func }, args)
+                }
+                _ => continue,
+            };
+            let otherwise = node.otherwise.as_ref().and_then(|o| {
+                let desc = format!("the `else` of `{}`", node.name);
+                resolver.source(o, &ty, "else", &desc, None, &mut errors)
+            });
+            nodes.insert(
+                node.name.clone(),
+                GraphNode {
+                    name: node.name.clone(),
+                    loc: node.loc.clone(),
+                    op,
+                    args,
+                    ty,
+                    per_light: false,
+                    when: node.when.clone(),
+                    otherwise,
+                    index: index[&node.name],
+                },
+            );
+        }
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+
+        for n in nodes.values() {
+            let mut deps: Vec<&str> = n
+                .args
+                .iter()
+                .filter_map(|(_, a)| match a {
+                    Arg::Builtin(b) => Some(b.name()),
+                    Arg::Param(p) | Arg::Node(p) => Some(p.as_str()),
+                    Arg::Literal(_) => None,
+                })
+                .collect();
+            if let Op::SumLights { term } = &n.op {
+                deps.push(term);
+            }
+            if let Some(Arg::Node(o) | Arg::Param(o)) = &n.otherwise {
+                deps.push(o);
+            }
+            for d in deps {
+                graph.add_edge(index[d], n.index, ());
+            }
+        }
+        let order = match petgraph::algo::toposort(&graph, None) {
+            Ok(order) => order,
+            Err(cycle) => {
+                let name = match &graph[cycle.node_id()] {
+                    Vertex::Node(n) => n.clone(),
+                    _ => String::new(),
+                };
+                let loc = material.nodes.get(&name).map(|n| n.loc.clone());
+                return Err(vec![GraphError::Cycle {
+                    node: name,
+                    loc: loc.unwrap_or(Loc::new(material.file, 0..0)),
+                }]);
+            }
+        };
+        // Per-light inference in topological order: a node is per-light if
+        // any port reads `l`, `c_light` or a per-light node. A sum is not.
+        for ix in order {
+            let Vertex::Node(name) = &graph[ix] else {
+                continue;
+            };
+            let per = {
+                let n = &nodes[name];
+                matches!(n.op, Op::Call { .. })
+                    && n.args.iter().any(|(_, a)| match a {
+                        Arg::Builtin(b) => b.per_light(),
+                        Arg::Node(m) => nodes[m].per_light,
+                        _ => false,
+                    })
+            };
+            nodes.get_mut(name).expect("node exists").per_light = per;
+        }
+        check_per_light(material, &nodes, &mut errors);
+        let output = material.output.name.clone();
+        if let Some(o) = nodes.get(&output)
+            && !matches!(o.ty, TypeRef::VecF(3) | TypeRef::VecF(4))
+        {
+            errors.push(GraphError::Invalid {
+                message: format!("the output `{output}` is {}, not a colour", o.ty),
+                loc: material.output.loc.clone(),
+                label: "output chosen here".into(),
+                help: Some("the output is vec3<f32> (linear RGB) or vec4<f32> (RGB and alpha)".into()),
+                related: Some((o.loc.clone(), "node declared here".into())),
+            });
+        }
+        if errors.is_empty() {
+            Ok(Self {
+                material,
+                library,
+                graph,
+                nodes,
+                output,
+                light_kinds,
+            })
+        } else {
+            Err(errors)
+        }
+    }
+
+    /// Whether any node sums over lights: a material without one has no
+    /// light bindings, and light counts do not change its code.
+    pub fn uses_lights(&self) -> bool {
+        self.nodes.values().any(|n| matches!(n.op, Op::SumLights { .. }))
+    }
+}
+
+struct Resolver<'m> {
+    material: &'m Material,
+    types: &'m BTreeMap<String, TypeRef>,
+}
+
+impl Resolver<'_> {
+    fn type_of(&self, name: &str) -> Option<(Arg, TypeRef, String)> {
+        if let Some(b) = Builtin::parse(name) {
+            return Some((Arg::Builtin(b), TypeRef::VecF(3), format!("builtin `{name}`")));
+        }
+        if let Some(p) = self.material.params.get(name) {
+            let ty = match p.ty.components() {
+                1 => TypeRef::F32,
+                n => TypeRef::VecF(n as u8),
+            };
+            return Some((Arg::Param(name.into()), ty, format!("parameter `{name}`")));
+        }
+        let ty = self.types.get(name)?;
+        Some((Arg::Node(name.into()), ty.clone(), format!("node `{name}`")))
+    }
+
+    fn candidates(&self) -> Vec<&str> {
+        let mut c: Vec<&str> = Builtin::ALL.iter().map(|b| b.name()).collect();
+        c.extend(self.material.params.keys().map(String::as_str));
+        c.extend(self.material.nodes.keys().map(String::as_str));
+        c
+    }
+
+    /// The argument for a port from an explicit source.
+    fn source(
+        &self,
+        input: &Input,
+        ty: &TypeRef,
+        port: &str,
+        func: &str,
+        port_loc: Option<&Loc>,
+        errors: &mut Vec<GraphError>,
+    ) -> Option<Arg> {
+        match &input.source {
+            Source::Literal(values) => match literal_wgsl(values, ty) {
+                Some(text) => Some(Arg::Literal(text)),
+                None => {
+                    errors.push(GraphError::Type {
+                        port: port.into(),
+                        func: func.into(),
+                        expected: ty.to_string(),
+                        found: if values.len() == 1 {
+                            "a number".into()
+                        } else {
+                            format!("an array of {} numbers", values.len())
+                        },
+                        source_desc: "the literal".into(),
+                        loc: input.loc.clone(),
+                        port_loc: port_loc.cloned(),
+                    });
+                    None
+                }
+            },
+            Source::Name(name) => {
+                let Some((arg, found, desc)) = self.type_of(name) else {
+                    if self.material.nodes.contains_key(name) {
+                        return None; // already reported at that node
+                    }
+                    errors.push(GraphError::Unknown {
+                        what: "source",
+                        name: name.clone(),
+                        loc: input.loc.clone(),
+                        help: suggestion(name, self.candidates()),
+                    });
+                    return None;
+                };
+                if &found != ty {
+                    errors.push(GraphError::Type {
+                        port: port.into(),
+                        func: func.into(),
+                        expected: ty.to_string(),
+                        found: found.to_string(),
+                        source_desc: desc,
+                        loc: input.loc.clone(),
+                        port_loc: port_loc.cloned(),
+                    });
+                    return None;
+                }
+                Some(arg)
+            }
+        }
+    }
+
+    /// Binds every parameter of `func` for `node`: explicitly from `in`,
+    /// else by name.
+    fn bind(
+        &self,
+        node: &glaze_material::Node,
+        func: &str,
+        library: &Library,
+        errors: &mut Vec<GraphError>,
+    ) -> Vec<(String, Arg)> {
+        let Some((_, sig)) = library.function(func) else {
+            return Vec::new();
+        };
+        for (k, input) in &node.inputs {
+            if !sig.params.iter().any(|p| &p.name == k) {
+                errors.push(GraphError::Unknown {
+                    what: "port",
+                    name: k.clone(),
+                    loc: input.loc.clone(),
+                    help: format!(
+                        "{} ({})",
+                        suggestion(k, sig.params.iter().map(|p| p.name.as_str())),
+                        sig.describe(func)
+                    ),
+                });
+            }
+        }
+        let mut args = Vec::new();
+        for p in &sig.params {
+            if !p.ty.is_value() {
+                errors.push(GraphError::Invalid {
+                    message: format!("port `{}` of `{func}` has type {}, which no node carries", p.name, p.ty),
+                    loc: node.loc.clone(),
+                    label: "in this node".into(),
+                    help: None,
+                    related: Some((p.loc.clone(), "declared here".into())),
+                });
+                continue;
+            }
+            let arg = match node.inputs.get(&p.name) {
+                Some(input) => self.source(input, &p.ty, &p.name, func, Some(&p.loc), errors),
+                None => match self.type_of(&p.name) {
+                    Some((arg, found, _)) if found == p.ty => Some(arg),
+                    Some((_, found, desc_)) => {
+                        errors.push(GraphError::Type {
+                            port: p.name.clone(),
+                            func: func.into(),
+                            expected: p.ty.to_string(),
+                            found: found.to_string(),
+                            source_desc: format!("{desc_}, bound by name,"),
+                            loc: node.loc.clone(),
+                            port_loc: Some(p.loc.clone()),
+                        });
+                        None
+                    }
+                    None if self.material.nodes.contains_key(&p.name) => None,
+                    None => {
+                        let fitting: Vec<&str> = self
+                            .candidates()
+                            .into_iter()
+                            .filter(|c| self.type_of(c).is_some_and(|(_, t, _)| t == p.ty))
+                            .collect();
+                        errors.push(GraphError::Unwired {
+                            port: p.name.clone(),
+                            func: func.into(),
+                            ty: p.ty.to_string(),
+                            loc: node.loc.clone(),
+                            port_loc: p.loc.clone(),
+                            help: format!(
+                                "wire it with `in = {{ {} = \"...\" }}`, or declare a parameter or node named `{}`; sources of type {}: {}",
+                                p.name,
+                                p.name,
+                                p.ty,
+                                if fitting.is_empty() { "none".to_string() } else { fitting.join(", ") }
+                            ),
+                        });
+                        None
+                    }
+                },
+            };
+            if let Some(a) = arg {
+                args.push((p.name.clone(), a));
+            }
+        }
+        args
+    }
+}
+
+fn check_names(material: &Material, library: &Library, errors: &mut Vec<GraphError>) {
+    let _ = library;
+    for (what, name, loc) in material
+        .params
+        .values()
+        .map(|p| ("parameter", &p.name, &p.loc))
+        .chain(material.nodes.values().map(|n| ("node", &n.name, &n.loc)))
+    {
+        if Builtin::parse(name).is_some() {
+            errors.push(GraphError::Invalid {
+                message: format!("{what} `{name}` has the name of a builtin"),
+                loc: loc.clone(),
+                label: "declared here".into(),
+                help: Some("`n`, `v`, `p`, `l` and `c_light` are builtins; choose another name".into()),
+                related: None,
+            });
+        } else if !is_ident(name) {
+            errors.push(GraphError::Invalid {
+                message: format!("{what} name `{name}` is not an identifier"),
+                loc: loc.clone(),
+                label: "declared here".into(),
+                help: Some("use letters, digits and `_`, starting with a letter: the name appears in WGSL".into()),
+                related: None,
+            });
+        }
+    }
+    for p in material.params.values() {
+        if let Some(n) = material.nodes.get(&p.name) {
+            errors.push(GraphError::Invalid {
+                message: format!("`{}` is both a parameter and a node", p.name),
+                loc: n.loc.clone(),
+                label: "node declared here".into(),
+                help: Some("parameters and nodes share one namespace; rename one".into()),
+                related: Some((p.loc.clone(), "parameter declared here".into())),
+            });
+        }
+    }
+}
+
+fn light_kinds(material: &Material, library: &Library, errors: &mut Vec<GraphError>) -> Vec<usize> {
+    match &material.lights.kinds {
+        None => (0..library.lights.len()).collect(),
+        Some(kinds) => {
+            let mut out = Vec::new();
+            for k in kinds {
+                match library.light(&k.name) {
+                    Some((i, _)) => out.push(i),
+                    None => errors.push(GraphError::Unknown {
+                        what: "light kind",
+                        name: k.name.clone(),
+                        loc: k.loc.clone(),
+                        help: suggestion(&k.name, library.lights.iter().map(|l| l.name.as_str())),
+                    }),
+                }
+            }
+            out.sort_unstable();
+            out.dedup();
+            out
+        }
+    }
+}
+
+/// The implementation of an interface slot: checked against the prototype.
+fn check_interface(
+    library: &Library,
+    interface: &glaze_material::Named,
+    implementation: Option<&glaze_material::Named>,
+    errors: &mut Vec<GraphError>,
+) -> Option<String> {
+    if !library.interfaces.contains_key(&interface.name) {
+        errors.push(GraphError::Unknown {
+            what: "interface",
+            name: interface.name.clone(),
+            loc: interface.loc.clone(),
+            help: suggestion(&interface.name, library.interfaces.keys().map(String::as_str)),
+        });
+        return None;
+    }
+    let (_, proto) = library.function(&interface.name)?;
+    let Some(imp) = implementation else {
+        return Some(interface.name.clone());
+    };
+    let Some((item, sig)) = library.function(&imp.name) else {
+        errors.push(GraphError::Unknown {
+            what: "template function",
+            name: imp.name.clone(),
+            loc: imp.loc.clone(),
+            help: suggestion(&imp.name, library.function_names()),
+        });
+        return None;
+    };
+    let fits = sig.params.len() >= proto.params.len()
+        && proto
+            .params
+            .iter()
+            .zip(&sig.params)
+            .all(|(a, b)| a.name == b.name && a.ty == b.ty)
+        && sig.result == proto.result;
+    if !fits {
+        errors.push(GraphError::Signature {
+            implementation: imp.name.clone(),
+            interface: interface.name.clone(),
+            expected: {
+                let ps: Vec<String> = proto.params.iter().map(|p| format!("{}: {}", p.name, p.ty)).collect();
+                let r = proto.result.as_ref().map(|r| format!(" -> {r}")).unwrap_or_default();
+                format!("fn {}({}, ...){r}", imp.name, ps.join(", "))
+            },
+            found: sig.describe(&imp.name),
+            loc: imp.loc.clone(),
+            defined: item.loc.clone(),
+        });
+        return None;
+    }
+    Some(imp.name.clone())
+}
+
+/// Per-light values exist only inside a light sum.
+fn check_per_light(material: &Material, nodes: &BTreeMap<String, GraphNode>, errors: &mut Vec<GraphError>) {
+    for n in nodes.values() {
+        if n.per_light {
+            continue;
+        }
+        for (port, a) in &n.args {
+            let offending = match a {
+                Arg::Builtin(b) if b.per_light() => Some(b.name().to_string()),
+                Arg::Node(m) if nodes[m].per_light => Some(m.clone()),
+                _ => None,
+            };
+            if let Some(o) = offending {
+                errors.push(GraphError::Invalid {
+                    message: format!("`{o}` is per-light, but `{}` reads it outside a light sum", n.name),
+                    loc: n.loc.clone(),
+                    label: format!("port `{port}` reads `{o}`"),
+                    help: Some("sum per-light values with a `sum_lights` node and read the sum".into()),
+                    related: None,
+                });
+            }
+        }
+    }
+    if let Some(o) = nodes.get(&material.output.name)
+        && o.per_light
+    {
+        errors.push(GraphError::Invalid {
+            message: format!("the output `{}` is per-light", o.name),
+            loc: material.output.loc.clone(),
+            label: "output chosen here".into(),
+            help: Some("sum it over lights with a `sum_lights` node and make the sum the output".into()),
+            related: None,
+        });
+    }
+}

@@ -1,0 +1,331 @@
+//! WGSL generation for one variant: the template declarations it uses,
+//! the bindings, and `vs_main`/`fs_main` with one `let` per node.
+//!
+//! The text depends only on the material's graph, the feature values and
+//! the light counts, so identical variants give identical bytes (and
+//! deduplicate by hash). No comment names the variant for that reason.
+
+use std::collections::BTreeSet;
+use std::fmt::Write;
+use std::ops::Range;
+
+use crate::build::{Arg, Builtin, MaterialGraph, Op};
+
+pub const VERTEX_ENTRY: &str = "vs_main";
+pub const FRAGMENT_ENTRY: &str = "fs_main";
+
+/// Bind groups of every variant: frame (camera and lights), material,
+/// object. Documented in docs/ARCHITECTURE.md; the runtime relies on them.
+pub const GROUP_FRAME: u32 = 0;
+pub const GROUP_MATERIAL: u32 = 1;
+pub const GROUP_OBJECT: u32 = 2;
+
+/// What produced a range of the generated WGSL, for mapping a validation
+/// error back to what the user wrote.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// A template declaration, copied verbatim.
+    Template(String),
+    /// The code of a material node.
+    Node(String),
+    /// glaze's own skeleton: bindings and entry points.
+    Skeleton,
+}
+
+/// One generated variant.
+#[derive(Clone, Debug)]
+pub struct VariantCode {
+    pub wgsl: String,
+    pub origins: Vec<(Range<usize>, Origin)>,
+    /// Material nodes in the variant, in evaluation order.
+    pub nodes: Vec<String>,
+    /// The per-light ones among them.
+    pub per_light: Vec<String>,
+    /// Template declarations included, in output order.
+    pub items: Vec<String>,
+    /// Light count per library light kind (zero where the material has no
+    /// light sum).
+    pub lights: Vec<u32>,
+}
+
+impl VariantCode {
+    /// The origin of a byte offset of `wgsl`.
+    pub fn origin_at(&self, offset: usize) -> &Origin {
+        self.origins
+            .iter()
+            .find(|(r, _)| r.contains(&offset))
+            .map(|(_, o)| o)
+            .unwrap_or(&Origin::Skeleton)
+    }
+}
+
+struct Out {
+    text: String,
+    origins: Vec<(Range<usize>, Origin)>,
+}
+
+impl Out {
+    fn push(&mut self, origin: Origin, text: &str) {
+        let start = self.text.len();
+        self.text.push_str(text);
+        self.origins.push((start..self.text.len(), origin));
+    }
+}
+
+const SKELETON_TYPES: &str = "\
+struct Frame {
+    view_proj: mat4x4<f32>,
+    eye: vec3<f32>,
+}
+
+struct Object {
+    model: mat4x4<f32>,
+    // Inverse transpose of `model`: normals transform by it.
+    normal_matrix: mat4x4<f32>,
+}
+
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+}
+
+struct VertexOutput {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+}
+";
+
+const VERTEX_MAIN: &str = "\
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = normalize((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    return out;
+}
+";
+
+impl MaterialGraph<'_> {
+    fn arg_wgsl(&self, arg: &Arg, features: &[usize]) -> String {
+        match self.effective(arg, features) {
+            Arg::Builtin(b) => b.name().to_string(),
+            Arg::Param(p) => format!("material.{p}"),
+            Arg::Node(n) => format!("node_{n}"),
+            Arg::Literal(t) => t,
+        }
+    }
+
+    fn node_line(&self, name: &str, features: &[usize], indent: &str) -> String {
+        let node = &self.nodes[name];
+        match &node.op {
+            Op::Call { func } => {
+                let args: Vec<String> = node
+                    .args
+                    .iter()
+                    .map(|(_, a)| self.arg_wgsl(a, features))
+                    .collect();
+                format!("{indent}let node_{name} = {func}({});\n", args.join(", "))
+            }
+            Op::SumLights { .. } => unreachable!("sums are emitted as loops"),
+        }
+    }
+
+    /// Generates the WGSL of one variant. `features` has one value index
+    /// per material feature; `lights` one count per library light kind.
+    pub fn generate(&self, features: &[usize], lights: &[u32]) -> VariantCode {
+        let sel = self.select(features);
+        let lib = self.library;
+        // Light kinds that get a loop: accepted by the material, count > 0,
+        // and some light sum survives pruning.
+        let any_sum = !sel.loops.is_empty();
+        let kinds: Vec<usize> = self
+            .light_kinds
+            .iter()
+            .copied()
+            .filter(|k| any_sum && lights.get(*k).copied().unwrap_or(0) > 0)
+            .collect();
+        let counts: Vec<u32> = (0..lib.lights.len())
+            .map(|k| if kinds.contains(&k) { lights[k] } else { 0 })
+            .collect();
+
+        let outer_builtins = self.builtins_of(&sel.outer, features);
+        let mut needs_c_light = false;
+        let mut loop_builtins = BTreeSet::new();
+        for body in sel.loops.values() {
+            loop_builtins.extend(self.builtins_of(body, features));
+        }
+        needs_c_light |= loop_builtins.contains(&Builtin::CLight);
+        let all_builtins: BTreeSet<Builtin> = outer_builtins.union(&loop_builtins).copied().collect();
+
+        // Template declarations: what the nodes call, and the light kinds.
+        let mut roots: BTreeSet<String> = BTreeSet::new();
+        for n in sel.outer.iter().chain(sel.loops.values().flatten()) {
+            if let Op::Call { func } = &self.nodes[n].op {
+                roots.insert(func.clone());
+            }
+        }
+        for &k in &kinds {
+            let kind = &lib.lights[k];
+            roots.insert(kind.struct_name.clone());
+            if loop_builtins.contains(&Builtin::L) {
+                roots.insert(kind.direction.clone());
+            }
+            if needs_c_light
+                && let (Some(d), Some(f)) = (&kind.distance, &kind.falloff)
+            {
+                roots.insert(d.clone());
+                roots.insert(lib.falloffs[f].function.clone());
+            }
+        }
+        let items = lib.closure(roots.iter().map(String::as_str));
+
+        let mut out = Out {
+            text: String::new(),
+            origins: Vec::new(),
+        };
+        for &k in &kinds {
+            let name = lib.lights[k].name.to_uppercase();
+            out.push(Origin::Skeleton, &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", counts[k]));
+        }
+        if !kinds.is_empty() {
+            out.push(Origin::Skeleton, "\n");
+        }
+        for item in &items {
+            out.push(Origin::Template(item.name.clone()), &item.text);
+            out.push(Origin::Skeleton, "\n\n");
+        }
+        out.push(Origin::Skeleton, SKELETON_TYPES);
+        let params = &self.material.params;
+        if !params.is_empty() {
+            let mut s = String::from("\nstruct MaterialParams {\n");
+            for p in params.values() {
+                let _ = writeln!(s, "    {}: {},", p.name, p.ty.wgsl());
+            }
+            s.push_str("}\n");
+            out.push(Origin::Skeleton, &s);
+        }
+        let mut b = String::from("\n@group(0) @binding(0) var<uniform> frame: Frame;\n");
+        for &k in &kinds {
+            let kind = &lib.lights[k];
+            let _ = writeln!(
+                b,
+                "@group(0) @binding({}) var<uniform> lights_{}: array<{}, LIGHT_COUNT_{}>;",
+                1 + k,
+                kind.name,
+                kind.struct_name,
+                kind.name.to_uppercase()
+            );
+        }
+        if !params.is_empty() {
+            b.push_str("@group(1) @binding(0) var<uniform> material: MaterialParams;\n");
+        }
+        b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n\n");
+        out.push(Origin::Skeleton, &b);
+        out.push(Origin::Skeleton, VERTEX_MAIN);
+
+        let mut f = String::from(
+            "\n@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n",
+        );
+        if all_builtins.contains(&Builtin::N) {
+            // Interpolation shortens unit vectors: normalise again per pixel.
+            f.push_str("    let n = normalize(in.normal);\n");
+        }
+        if all_builtins.contains(&Builtin::P) || all_builtins.contains(&Builtin::V) || !kinds.is_empty() {
+            f.push_str("    let p = in.world_pos;\n");
+        }
+        if all_builtins.contains(&Builtin::V) {
+            f.push_str("    let v = normalize(frame.eye - p);\n");
+        }
+        out.push(Origin::Skeleton, &f);
+        let mut per_light = Vec::new();
+        for name in &sel.outer {
+            let node = &self.nodes[name];
+            match &node.op {
+                Op::Call { .. } => {
+                    let line = self.node_line(name, features, "    ");
+                    out.push(Origin::Node(name.clone()), &line);
+                }
+                Op::SumLights { term } => {
+                    let body = &sel.loops[name];
+                    let zero = node.ty.zero();
+                    if kinds.is_empty() {
+                        out.push(Origin::Node(name.clone()), &format!("    let node_{name} = {zero};\n"));
+                        continue;
+                    }
+                    out.push(Origin::Node(name.clone()), &format!("    var node_{name} = {zero};\n"));
+                    let term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
+                    let uses = self.builtins_of(body, features);
+                    for &k in &kinds {
+                        let kind = &lib.lights[k];
+                        let upper = kind.name.to_uppercase();
+                        let mut s = format!(
+                            "    for (var i = 0u; i < LIGHT_COUNT_{upper}; i += 1u) {{\n        let light = lights_{}[i];\n",
+                            kind.name
+                        );
+                        if uses.contains(&Builtin::L) {
+                            let _ = writeln!(s, "        let l = {}(light, p);", kind.direction);
+                        }
+                        if uses.contains(&Builtin::CLight) {
+                            match (&kind.distance, &kind.falloff) {
+                                (Some(d), Some(fo)) => {
+                                    let fo = &lib.falloffs[fo];
+                                    let mut args = vec![format!("{d}(light, p)")];
+                                    if let Some((_, sig)) = lib.function(&fo.function) {
+                                        args.extend(sig.params.iter().skip(1).map(|p| format!("light.{}", p.name)));
+                                    }
+                                    let _ = writeln!(
+                                        s,
+                                        "        let c_light = light.color * {}({});",
+                                        fo.function,
+                                        args.join(", ")
+                                    );
+                                }
+                                _ => s.push_str("        let c_light = light.color;\n"),
+                            }
+                        }
+                        out.push(Origin::Skeleton, &s);
+                        for n in body {
+                            let line = self.node_line(n, features, "        ");
+                            out.push(Origin::Node(n.clone()), &line);
+                        }
+                        out.push(Origin::Node(name.clone()), &format!("        node_{name} += {term_wgsl};\n    }}\n"));
+                    }
+                    for n in body {
+                        if !per_light.contains(n) {
+                            per_light.push(n.clone());
+                        }
+                    }
+                }
+            }
+        }
+        let output = self.arg_wgsl(&Arg::Node(self.output.clone()), features);
+        let ret = match &self.nodes[&self.output].ty {
+            glaze_template::TypeRef::VecF(4) => format!("    return {output};\n}}\n"),
+            _ => format!("    return vec4<f32>({output}, 1.0);\n}}\n"),
+        };
+        out.push(Origin::Skeleton, &ret);
+
+        let mut nodes: Vec<String> = Vec::new();
+        for n in &sel.outer {
+            if let Some(body) = sel.loops.get(n) {
+                for b in body {
+                    if !nodes.contains(b) {
+                        nodes.push(b.clone());
+                    }
+                }
+            }
+            nodes.push(n.clone());
+        }
+        VariantCode {
+            wgsl: out.text,
+            origins: out.origins,
+            nodes,
+            per_light,
+            items: items.iter().map(|i| i.name.clone()).collect(),
+            lights: counts,
+        }
+    }
+}

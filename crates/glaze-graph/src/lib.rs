@@ -1,0 +1,27 @@
+//! A material's node graph, from declarations to WGSL.
+//!
+//! [`MaterialGraph::build`] binds every port of every node to a builtin,
+//! a parameter, another node or a literal, checks the types against naga's
+//! parse of the templates (ports come from the template functions
+//! themselves), rejects cycles with petgraph's toposort and infers which
+//! nodes are per-light. That is variant-independent: a mistake behind a
+//! feature that is switched off is still found.
+//!
+//! [`MaterialGraph::generate`] then makes one variant: nodes switched off
+//! by features are replaced by their `else` (or zero), everything the
+//! output does not depend on is pruned with the template functions only it
+//! used, and the rest is emitted in a deterministic topological order.
+//! Per-light nodes become the body of one loop per light kind, bounded by
+//! the compile-time constant `LIGHT_COUNT_<KIND>`.
+
+mod build;
+mod emit;
+mod error;
+mod select;
+
+pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
+pub use emit::{
+    FRAGMENT_ENTRY, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin, VERTEX_ENTRY, VariantCode,
+};
+pub use error::GraphError;
+pub use select::Selection;
