@@ -9,7 +9,11 @@ use glaze_compile::{
 };
 
 #[derive(Parser)]
-#[command(name = "glaze", version, about = "Shader material system and variant compiler")]
+#[command(
+    name = "glaze",
+    version,
+    about = "Shader material system and variant compiler"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -173,7 +177,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     let vals = m.axis_values(i);
                     total_axes *= vals.len();
                     let shown: Vec<&str> = vals.iter().map(|v| f.values[*v].as_str()).collect();
-                    let pinned = if m.pins.contains_key(&f.name) { " (pinned)" } else { "" };
+                    let pinned = if m.pins.contains_key(&f.name) {
+                        " (pinned)"
+                    } else {
+                        ""
+                    };
                     println!(
                         "  feature {}: {} [default {}]{pinned}",
                         f.name,
@@ -191,7 +199,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                         })
                         .collect();
                     let max = m.lights.max.map_or("any".to_string(), |x| x.to_string());
-                    println!("  lights: {} (total {}..{max})", kinds.join(", "), m.lights.min);
+                    println!(
+                        "  lights: {} (total {}..{max})",
+                        kinds.join(", "),
+                        m.lights.min
+                    );
                 } else {
                     println!("  lights: none (no light sum)");
                 }
@@ -199,10 +211,16 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     "  {} variants ({} feature combinations x {} light combinations)",
                     specs.len(),
                     total_axes,
-                    if total_axes == 0 { 0 } else { specs.len() / total_axes }
+                    specs.len().checked_div(total_axes).unwrap_or(0)
                 );
                 if verbose {
-                    let again = enumerate(specs.first().map_or(0, |s| s.key.material), m, g, &project.library, &opts.lights);
+                    let again = enumerate(
+                        specs.first().map_or(0, |s| s.key.material),
+                        m,
+                        g,
+                        &project.library,
+                        &opts.lights,
+                    );
                     for s in &again {
                         let d = glaze_compile::Describe {
                             material: m,

@@ -130,10 +130,13 @@ fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
         .collect()
 }
 
+/// `(name, offset, size)` per member of `MaterialParams`, and its size.
+type ParamLayout = (Vec<(String, u32, u32)>, u32);
+
 struct Compiled {
     record: VariantRecord,
     wgsl: String,
-    params: Option<(Vec<(String, u32, u32)>, u32)>,
+    params: Option<ParamLayout>,
 }
 
 /// Generates and validates one variant.
@@ -157,7 +160,9 @@ fn compile_one(
     };
     let (module, _info) = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
     let params = module.types.iter().find_map(|(_, t)| match &t.inner {
-        naga::TypeInner::Struct { members, span } if t.name.as_deref() == Some("MaterialParams") => {
+        naga::TypeInner::Struct { members, span }
+            if t.name.as_deref() == Some("MaterialParams") =>
+        {
             let layout = members
                 .iter()
                 .map(|mem| {
@@ -240,7 +245,11 @@ pub fn plan<'p>(
             Err(errors) => diags.extend(errors.iter().map(ToDiagnostic::to_diagnostic)),
         }
     }
-    if diags.is_empty() { Ok(out) } else { Err(diags) }
+    if diags.is_empty() {
+        Ok(out)
+    } else {
+        Err(diags)
+    }
 }
 
 /// Builds every variant in parallel; the output does not depend on the
@@ -329,7 +338,12 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     Ok(BuildOutput {
         manifest: Manifest {
             generator: format!("glaze {}", env!("CARGO_PKG_VERSION")),
-            light_kinds: project.library.lights.iter().map(|l| l.name.clone()).collect(),
+            light_kinds: project
+                .library
+                .lights
+                .iter()
+                .map(|l| l.name.clone())
+                .collect(),
             materials,
             variants,
         },

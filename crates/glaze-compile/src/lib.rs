@@ -15,6 +15,10 @@
 //! out.write(std::path::Path::new("target/shaders")).unwrap();
 //! ```
 
+// Errors are cold and carry locations and help text; boxing them would only
+// add noise at every construction site.
+#![allow(clippy::result_large_err)]
+
 mod build;
 mod project;
 mod space;

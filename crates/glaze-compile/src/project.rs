@@ -134,11 +134,11 @@ impl Project {
         let mut builder = LibraryBuilder::default();
         for p in &template_paths {
             if let Some(f) = read(&mut sources, p, &mut diagnostics) {
-                builder.add_wgsl(f, &sources.text(f).to_string());
+                builder.add_wgsl(f, sources.text(f));
             }
         }
         if let Some(f) = read(&mut sources, &manifest_path, &mut diagnostics) {
-            builder.set_manifest(f, &sources.text(f).to_string());
+            builder.set_manifest(f, sources.text(f));
         }
         let material_files: Vec<FileId> = material_paths
             .iter()
@@ -151,7 +151,9 @@ impl Project {
         let mut local: Vec<PathBuf> = Vec::new();
         for m in materials.iter() {
             for w in &m.wgsl {
-                let base = Path::new(sources.name(w.from)).parent().unwrap_or(Path::new(""));
+                let base = Path::new(sources.name(w.from))
+                    .parent()
+                    .unwrap_or(Path::new(""));
                 let path = base.join(&w.path);
                 if local.iter().any(|p| same_file(p, &path)) {
                     continue;
@@ -159,7 +161,7 @@ impl Project {
                 match std::fs::read_to_string(&path) {
                     Ok(text) => {
                         let f = sources.add(display(&path), text);
-                        builder.add_wgsl(f, &sources.text(f).to_string());
+                        builder.add_wgsl(f, sources.text(f));
                         local.push(path);
                     }
                     Err(e) => diagnostics.push(
@@ -206,7 +208,10 @@ impl Project {
         }
     }
 
-    pub fn graph<'a>(&'a self, material: &'a Material) -> Result<MaterialGraph<'a>, Vec<GraphError>> {
+    pub fn graph<'a>(
+        &'a self,
+        material: &'a Material,
+    ) -> Result<MaterialGraph<'a>, Vec<GraphError>> {
         MaterialGraph::build(&self.library, material)
     }
 }

@@ -71,9 +71,9 @@ impl LightSpec {
     pub fn parse(spec: &str, library: &Library) -> Result<Self, LightSpecError> {
         let mut ranges = vec![(0u8, 0u8); library.lights.len()];
         for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
-            let (kind, range) = item.split_once('=').ok_or_else(|| LightSpecError::Syntax {
-                item: item.into(),
-            })?;
+            let (kind, range) = item
+                .split_once('=')
+                .ok_or_else(|| LightSpecError::Syntax { item: item.into() })?;
             let kind = kind.trim();
             let Some((index, _)) = library.light(kind) else {
                 return Err(LightSpecError::UnknownKind {
@@ -225,6 +225,14 @@ impl fmt::Display for Describe<'_> {
             .filter(|(_, c)| **c > 0)
             .map(|(k, c)| format!("{}={c}", k.name))
             .collect();
-        write!(f, " [{}]", if lights.is_empty() { "no lights".into() } else { lights.join(" ") })
+        write!(
+            f,
+            " [{}]",
+            if lights.is_empty() {
+                "no lights".into()
+            } else {
+                lights.join(" ")
+            }
+        )
     }
 }

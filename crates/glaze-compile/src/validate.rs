@@ -10,7 +10,9 @@ use glaze_diag::Loc;
 
 /// The generated WGSL of a variant does not parse or validate.
 #[derive(Debug, thiserror::Error)]
-#[error("generated WGSL of variant `{variant}` fails naga validation (a bug in glaze, please report it)")]
+#[error(
+    "generated WGSL of variant `{variant}` fails naga validation (a bug in glaze, please report it)"
+)]
 pub struct ValidationError {
     pub variant: String,
     /// The material node or template declaration whose code failed.
@@ -30,7 +32,10 @@ impl ToDiagnostic for ValidationError {
         };
         let mut d = Diagnostic::error()
             .with_message(self.to_string())
-            .with_notes(vec![format!("the failing code is {what}"), self.report.clone()]);
+            .with_notes(vec![
+                format!("the failing code is {what}"),
+                self.report.clone(),
+            ]);
         if let Some(loc) = &self.origin_loc {
             d = d.with_labels(vec![loc.primary(what)]);
         }
@@ -45,7 +50,9 @@ pub fn validate(
     locate: impl Fn(&Origin) -> Option<Loc>,
 ) -> Result<(naga::Module, ModuleInfo), ValidationError> {
     let fail = |offset: Option<usize>, report: String| {
-        let origin = offset.map(|o| code.origin_at(o).clone()).unwrap_or(Origin::Skeleton);
+        let origin = offset
+            .map(|o| code.origin_at(o).clone())
+            .unwrap_or(Origin::Skeleton);
         ValidationError {
             variant: variant.to_string(),
             origin_loc: locate(&origin),
@@ -55,13 +62,21 @@ pub fn validate(
     };
     let path = format!("<{variant}>.wgsl");
     let module = naga::front::wgsl::parse_str(&code.wgsl).map_err(|e| {
-        let offset = e.labels().next().and_then(|(s, _)| s.to_range()).map(|r| r.start);
+        let offset = e
+            .labels()
+            .next()
+            .and_then(|(s, _)| s.to_range())
+            .map(|r| r.start);
         fail(offset, e.emit_to_string_with_path(&code.wgsl, &path))
     })?;
     let info = Validator::new(ValidationFlags::all(), Capabilities::default())
         .validate(&module)
         .map_err(|e| {
-            let offset = e.spans().next().and_then(|(s, _)| s.to_range()).map(|r| r.start);
+            let offset = e
+                .spans()
+                .next()
+                .and_then(|(s, _)| s.to_range())
+                .map(|r| r.start);
             fail(offset, e.emit_to_string_with_path(&code.wgsl, &path))
         })?;
     Ok((module, info))

@@ -108,7 +108,8 @@ pub struct MaterialGraph<'a> {
 
 fn is_ident(s: &str) -> bool {
     let mut c = s.chars();
-    c.next().is_some_and(|f| f.is_ascii_alphabetic() || f == '_')
+    c.next()
+        .is_some_and(|f| f.is_ascii_alphabetic() || f == '_')
         && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
         && !s.starts_with("__")
 }
@@ -176,7 +177,9 @@ impl<'a> MaterialGraph<'a> {
                         message: format!("`{f}` does not return a value a node can carry"),
                         loc: material.nodes[name].loc.clone(),
                         label: "this node".into(),
-                        help: Some("node functions return f32 or vecN<f32> (or i32, u32, bool)".into()),
+                        help: Some(
+                            "node functions return f32 or vecN<f32> (or i32, u32, bool)".into(),
+                        ),
                         related: None,
                     }),
                 }
@@ -229,9 +232,12 @@ impl<'a> MaterialGraph<'a> {
                 continue;
             };
             let (op, args) = match (&node.op, funcs.get(&node.name).cloned().flatten()) {
-                (NodeOp::SumLights { term }, _) => {
-                    (Op::SumLights { term: term.name.clone() }, Vec::new())
-                }
+                (NodeOp::SumLights { term }, _) => (
+                    Op::SumLights {
+                        term: term.name.clone(),
+                    },
+                    Vec::new(),
+                ),
                 (_, Some(func)) => {
                     let args = resolver.bind(node, &func, library, &mut errors);
                     (Op::Call { func }, args)
@@ -321,7 +327,9 @@ impl<'a> MaterialGraph<'a> {
                 message: format!("the output `{output}` is {}, not a colour", o.ty),
                 loc: material.output.loc.clone(),
                 label: "output chosen here".into(),
-                help: Some("the output is vec3<f32> (linear RGB) or vec4<f32> (RGB and alpha)".into()),
+                help: Some(
+                    "the output is vec3<f32> (linear RGB) or vec4<f32> (RGB and alpha)".into(),
+                ),
                 related: Some((o.loc.clone(), "node declared here".into())),
             });
         }
@@ -342,7 +350,9 @@ impl<'a> MaterialGraph<'a> {
     /// Whether any node sums over lights: a material without one has no
     /// light bindings, and light counts do not change its code.
     pub fn uses_lights(&self) -> bool {
-        self.nodes.values().any(|n| matches!(n.op, Op::SumLights { .. }))
+        self.nodes
+            .values()
+            .any(|n| matches!(n.op, Op::SumLights { .. }))
     }
 }
 
@@ -354,7 +364,11 @@ struct Resolver<'m> {
 impl Resolver<'_> {
     fn type_of(&self, name: &str) -> Option<(Arg, TypeRef, String)> {
         if let Some(b) = Builtin::parse(name) {
-            return Some((Arg::Builtin(b), TypeRef::VecF(3), format!("builtin `{name}`")));
+            return Some((
+                Arg::Builtin(b),
+                TypeRef::VecF(3),
+                format!("builtin `{name}`"),
+            ));
         }
         if let Some(p) = self.material.params.get(name) {
             let ty = match p.ty.components() {
@@ -464,7 +478,10 @@ impl Resolver<'_> {
         for p in &sig.params {
             if !p.ty.is_value() {
                 errors.push(GraphError::Invalid {
-                    message: format!("port `{}` of `{func}` has type {}, which no node carries", p.name, p.ty),
+                    message: format!(
+                        "port `{}` of `{func}` has type {}, which no node carries",
+                        p.name, p.ty
+                    ),
                     loc: node.loc.clone(),
                     label: "in this node".into(),
                     help: None,
@@ -534,7 +551,9 @@ fn check_names(material: &Material, library: &Library, errors: &mut Vec<GraphErr
                 message: format!("{what} `{name}` has the name of a builtin"),
                 loc: loc.clone(),
                 label: "declared here".into(),
-                help: Some("`n`, `v`, `p`, `l` and `c_light` are builtins; choose another name".into()),
+                help: Some(
+                    "`n`, `v`, `p`, `l` and `c_light` are builtins; choose another name".into(),
+                ),
                 related: None,
             });
         } else if !is_ident(name) {
@@ -542,7 +561,10 @@ fn check_names(material: &Material, library: &Library, errors: &mut Vec<GraphErr
                 message: format!("{what} name `{name}` is not an identifier"),
                 loc: loc.clone(),
                 label: "declared here".into(),
-                help: Some("use letters, digits and `_`, starting with a letter: the name appears in WGSL".into()),
+                help: Some(
+                    "use letters, digits and `_`, starting with a letter: the name appears in WGSL"
+                        .into(),
+                ),
                 related: None,
             });
         }
@@ -595,7 +617,10 @@ fn check_interface(
             what: "interface",
             name: interface.name.clone(),
             loc: interface.loc.clone(),
-            help: suggestion(&interface.name, library.interfaces.keys().map(String::as_str)),
+            help: suggestion(
+                &interface.name,
+                library.interfaces.keys().map(String::as_str),
+            ),
         });
         return None;
     }
@@ -624,8 +649,16 @@ fn check_interface(
             implementation: imp.name.clone(),
             interface: interface.name.clone(),
             expected: {
-                let ps: Vec<String> = proto.params.iter().map(|p| format!("{}: {}", p.name, p.ty)).collect();
-                let r = proto.result.as_ref().map(|r| format!(" -> {r}")).unwrap_or_default();
+                let ps: Vec<String> = proto
+                    .params
+                    .iter()
+                    .map(|p| format!("{}: {}", p.name, p.ty))
+                    .collect();
+                let r = proto
+                    .result
+                    .as_ref()
+                    .map(|r| format!(" -> {r}"))
+                    .unwrap_or_default();
                 format!("fn {}({}, ...){r}", imp.name, ps.join(", "))
             },
             found: sig.describe(&imp.name),
@@ -638,7 +671,11 @@ fn check_interface(
 }
 
 /// Per-light values exist only inside a light sum.
-fn check_per_light(material: &Material, nodes: &BTreeMap<String, GraphNode>, errors: &mut Vec<GraphError>) {
+fn check_per_light(
+    material: &Material,
+    nodes: &BTreeMap<String, GraphNode>,
+    errors: &mut Vec<GraphError>,
+) {
     for n in nodes.values() {
         if n.per_light {
             continue;
@@ -651,10 +688,15 @@ fn check_per_light(material: &Material, nodes: &BTreeMap<String, GraphNode>, err
             };
             if let Some(o) = offending {
                 errors.push(GraphError::Invalid {
-                    message: format!("`{o}` is per-light, but `{}` reads it outside a light sum", n.name),
+                    message: format!(
+                        "`{o}` is per-light, but `{}` reads it outside a light sum",
+                        n.name
+                    ),
                     loc: n.loc.clone(),
                     label: format!("port `{port}` reads `{o}`"),
-                    help: Some("sum per-light values with a `sum_lights` node and read the sum".into()),
+                    help: Some(
+                        "sum per-light values with a `sum_lights` node and read the sum".into(),
+                    ),
                     related: None,
                 });
             }
@@ -667,7 +709,9 @@ fn check_per_light(material: &Material, nodes: &BTreeMap<String, GraphNode>, err
             message: format!("the output `{}` is per-light", o.name),
             loc: material.output.loc.clone(),
             label: "output chosen here".into(),
-            help: Some("sum it over lights with a `sum_lights` node and make the sum the output".into()),
+            help: Some(
+                "sum it over lights with a `sum_lights` node and make the sum the output".into(),
+            ),
             related: None,
         });
     }

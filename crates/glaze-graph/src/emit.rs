@@ -158,7 +158,8 @@ impl MaterialGraph<'_> {
             loop_builtins.extend(self.builtins_of(body, features));
         }
         needs_c_light |= loop_builtins.contains(&Builtin::CLight);
-        let all_builtins: BTreeSet<Builtin> = outer_builtins.union(&loop_builtins).copied().collect();
+        let all_builtins: BTreeSet<Builtin> =
+            outer_builtins.union(&loop_builtins).copied().collect();
 
         // Template declarations: what the nodes call, and the light kinds.
         let mut roots: BTreeSet<String> = BTreeSet::new();
@@ -173,9 +174,7 @@ impl MaterialGraph<'_> {
             if loop_builtins.contains(&Builtin::L) {
                 roots.insert(kind.direction.clone());
             }
-            if needs_c_light
-                && let (Some(d), Some(f)) = (&kind.distance, &kind.falloff)
-            {
+            if needs_c_light && let (Some(d), Some(f)) = (&kind.distance, &kind.falloff) {
                 roots.insert(d.clone());
                 roots.insert(lib.falloffs[f].function.clone());
             }
@@ -188,7 +187,10 @@ impl MaterialGraph<'_> {
         };
         for &k in &kinds {
             let name = lib.lights[k].name.to_uppercase();
-            out.push(Origin::Skeleton, &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", counts[k]));
+            out.push(
+                Origin::Skeleton,
+                &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", counts[k]),
+            );
         }
         if !kinds.is_empty() {
             out.push(Origin::Skeleton, "\n");
@@ -226,14 +228,16 @@ impl MaterialGraph<'_> {
         out.push(Origin::Skeleton, &b);
         out.push(Origin::Skeleton, VERTEX_MAIN);
 
-        let mut f = String::from(
-            "\n@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n",
-        );
+        let mut f =
+            String::from("\n@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n");
         if all_builtins.contains(&Builtin::N) {
             // Interpolation shortens unit vectors: normalise again per pixel.
             f.push_str("    let n = normalize(in.normal);\n");
         }
-        if all_builtins.contains(&Builtin::P) || all_builtins.contains(&Builtin::V) || !kinds.is_empty() {
+        if all_builtins.contains(&Builtin::P)
+            || all_builtins.contains(&Builtin::V)
+            || !kinds.is_empty()
+        {
             f.push_str("    let p = in.world_pos;\n");
         }
         if all_builtins.contains(&Builtin::V) {
@@ -252,10 +256,16 @@ impl MaterialGraph<'_> {
                     let body = &sel.loops[name];
                     let zero = node.ty.zero();
                     if kinds.is_empty() {
-                        out.push(Origin::Node(name.clone()), &format!("    let node_{name} = {zero};\n"));
+                        out.push(
+                            Origin::Node(name.clone()),
+                            &format!("    let node_{name} = {zero};\n"),
+                        );
                         continue;
                     }
-                    out.push(Origin::Node(name.clone()), &format!("    var node_{name} = {zero};\n"));
+                    out.push(
+                        Origin::Node(name.clone()),
+                        &format!("    var node_{name} = {zero};\n"),
+                    );
                     let term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
                     let uses = self.builtins_of(body, features);
                     for &k in &kinds {
@@ -274,7 +284,12 @@ impl MaterialGraph<'_> {
                                     let fo = &lib.falloffs[fo];
                                     let mut args = vec![format!("{d}(light, p)")];
                                     if let Some((_, sig)) = lib.function(&fo.function) {
-                                        args.extend(sig.params.iter().skip(1).map(|p| format!("light.{}", p.name)));
+                                        args.extend(
+                                            sig.params
+                                                .iter()
+                                                .skip(1)
+                                                .map(|p| format!("light.{}", p.name)),
+                                        );
                                     }
                                     let _ = writeln!(
                                         s,
@@ -291,7 +306,10 @@ impl MaterialGraph<'_> {
                             let line = self.node_line(n, features, "        ");
                             out.push(Origin::Node(n.clone()), &line);
                         }
-                        out.push(Origin::Node(name.clone()), &format!("        node_{name} += {term_wgsl};\n    }}\n"));
+                        out.push(
+                            Origin::Node(name.clone()),
+                            &format!("        node_{name} += {term_wgsl};\n    }}\n"),
+                        );
                     }
                     for n in body {
                         if !per_light.contains(n) {

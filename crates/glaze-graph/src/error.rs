@@ -20,7 +20,9 @@ pub enum GraphError {
         port_loc: Loc,
         help: String,
     },
-    #[error("type mismatch at port `{port}`: `{func}` takes {expected}, but {source_desc} is {found}")]
+    #[error(
+        "type mismatch at port `{port}`: `{func}` takes {expected}, but {source_desc} is {found}"
+    )]
     Type {
         port: String,
         func: String,

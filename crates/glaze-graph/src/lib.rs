@@ -14,6 +14,10 @@
 //! Per-light nodes become the body of one loop per light kind, bounded by
 //! the compile-time constant `LIGHT_COUNT_<KIND>`.
 
+// Errors are cold and carry locations and help text; boxing them would only
+// add noise at every construction site.
+#![allow(clippy::result_large_err)]
+
 mod build;
 mod emit;
 mod error;

@@ -64,7 +64,8 @@ impl MaterialGraph<'_> {
     /// output depends on is left out, with the functions only it calls.
     pub fn select(&self, features: &[usize]) -> Selection {
         let mut needed = BTreeSet::new();
-        let mut stack: Vec<String> = match self.effective(&Arg::Node(self.output.clone()), features) {
+        let mut stack: Vec<String> = match self.effective(&Arg::Node(self.output.clone()), features)
+        {
             Arg::Node(n) => vec![n],
             _ => vec![],
         };
@@ -139,7 +140,12 @@ impl MaterialGraph<'_> {
     /// The members of `set` that `node` depends on, looking through
     /// per-light nodes outside the set: a sum must come after every outer
     /// node its loop body reads.
-    fn deps_within(&self, node: &str, set: &BTreeSet<String>, features: &[usize]) -> BTreeSet<String> {
+    fn deps_within(
+        &self,
+        node: &str,
+        set: &BTreeSet<String>,
+        features: &[usize],
+    ) -> BTreeSet<String> {
         let mut out = BTreeSet::new();
         let mut seen = BTreeSet::new();
         let mut stack = self.deps(&self.nodes[node], features);

@@ -29,6 +29,10 @@
 //! assert_eq!(red.chain, ["red", "base"]);
 //! ```
 
+// Errors are cold and carry locations and help text; boxing them would only
+// add noise at every construction site.
+#![allow(clippy::result_large_err)]
+
 mod error;
 mod model;
 mod raw;

@@ -178,7 +178,10 @@ pub struct Material {
 
 impl Material {
     pub fn feature(&self, name: &str) -> Option<(usize, &Feature)> {
-        self.features.iter().enumerate().find(|(_, f)| f.name == name)
+        self.features
+            .iter()
+            .enumerate()
+            .find(|(_, f)| f.name == name)
     }
 
     /// The values each axis can take in this material's variants: one for

@@ -305,7 +305,10 @@ fn apply_param(
             errors.push(MaterialError::Invalid {
                 loc: loc(file, key),
                 message: format!("parameter `{name}` has no `type`"),
-                help: Some(format!("add `type = \"vec3\"` (one of {})", ParamType::NAMES.join(", "))),
+                help: Some(format!(
+                    "add `type = \"vec3\"` (one of {})",
+                    ParamType::NAMES.join(", ")
+                )),
             });
             return;
         }
@@ -339,8 +342,16 @@ fn apply_param(
         });
         return;
     }
-    let min = rp.min.as_ref().map(|v| *v.get_ref()).or(inherited.as_ref().and_then(|p| p.min));
-    let max = rp.max.as_ref().map(|v| *v.get_ref()).or(inherited.as_ref().and_then(|p| p.max));
+    let min = rp
+        .min
+        .as_ref()
+        .map(|v| *v.get_ref())
+        .or(inherited.as_ref().and_then(|p| p.min));
+    let max = rp
+        .max
+        .as_ref()
+        .map(|v| *v.get_ref())
+        .or(inherited.as_ref().and_then(|p| p.max));
     if let (Some(lo), Some(hi)) = (min, max)
         && lo > hi
     {
@@ -440,8 +451,12 @@ fn apply_feature(
             (other, _) => {
                 errors.push(MaterialError::Type {
                     loc: loc(file, d),
-                    expected: if is_bool { "a boolean" } else { "one of the values, as a string" }
-                        .into(),
+                    expected: if is_bool {
+                        "a boolean"
+                    } else {
+                        "one of the values, as a string"
+                    }
+                    .into(),
                     found: other.type_str().into(),
                 });
                 return;
@@ -487,7 +502,9 @@ fn node_from_raw(
     let rn = n.get_ref();
     let name = key.get_ref().clone();
     let op = match (&rn.func, &rn.interface, &rn.sum_lights) {
-        (Some(f), None, None) => NodeOp::Call { func: named(file, f) },
+        (Some(f), None, None) => NodeOp::Call {
+            func: named(file, f),
+        },
         (None, Some(i), None) => NodeOp::Interface {
             interface: named(file, i),
             implementation: None,
@@ -501,7 +518,9 @@ fn node_from_raw(
                 });
                 return None;
             }
-            NodeOp::SumLights { term: named(file, t) }
+            NodeOp::SumLights {
+                term: named(file, t),
+            }
         }
         _ => {
             errors.push(MaterialError::Invalid {
@@ -538,9 +557,14 @@ fn node_from_raw(
     };
     if otherwise.is_some() && rn.when.is_none() {
         errors.push(MaterialError::Invalid {
-            loc: otherwise.as_ref().map(|o| o.loc.clone()).unwrap_or(loc(file, key)),
+            loc: otherwise
+                .as_ref()
+                .map(|o| o.loc.clone())
+                .unwrap_or(loc(file, key)),
             message: format!("node `{name}` has `else` but no `when`"),
-            help: Some("`else` says what replaces the node when its `when` condition is false".into()),
+            help: Some(
+                "`else` says what replaces the node when its `when` condition is false".into(),
+            ),
         });
         return None;
     }
@@ -630,7 +654,9 @@ fn validate(m: &mut Material, errors: &mut Vec<MaterialError>) {
             errors.push(MaterialError::Invalid {
                 loc: Loc::new(m.file, 0..0),
                 message: format!("material `{}` has no `output`", m.name),
-                help: Some("name the node whose value is the shaded colour: `output = \"shaded\"`".into()),
+                help: Some(
+                    "name the node whose value is the shaded colour: `output = \"shaded\"`".into(),
+                ),
             });
         }
     } else if !m.nodes.contains_key(&m.output.name) {

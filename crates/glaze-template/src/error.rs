@@ -11,7 +11,11 @@ pub enum TemplateError {
         notes: Vec<String>,
     },
     #[error("`{name}` is defined twice")]
-    Duplicate { name: String, loc: Loc, previous: Loc },
+    Duplicate {
+        name: String,
+        loc: Loc,
+        previous: Loc,
+    },
     #[error("templates may not declare {what}")]
     Forbidden {
         what: &'static str,
@@ -55,10 +59,14 @@ impl ToDiagnostic for TemplateError {
                 }
                 d.with_labels(ls).with_notes(notes.clone())
             }
-            Self::Duplicate { loc, previous, .. } => d.with_labels(vec![
-                loc.primary("defined again here"),
-                previous.secondary("first defined here"),
-            ]).with_notes(vec!["template names share one namespace: rename one of them".into()]),
+            Self::Duplicate { loc, previous, .. } => d
+                .with_labels(vec![
+                    loc.primary("defined again here"),
+                    previous.secondary("first defined here"),
+                ])
+                .with_notes(vec![
+                    "template names share one namespace: rename one of them".into(),
+                ]),
             Self::Forbidden { loc, help, .. } => d
                 .with_labels(vec![loc.primary("not allowed in a template")])
                 .with_notes(vec![help.to_string()]),

@@ -13,6 +13,10 @@
 //!
 //! This crate never does I/O: callers hand it text.
 
+// Errors are cold and carry locations and help text; boxing them would only
+// add noise at every construction site.
+#![allow(clippy::result_large_err)]
+
 mod error;
 mod library;
 mod parse;

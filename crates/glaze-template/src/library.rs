@@ -232,7 +232,12 @@ impl LibraryBuilder {
 
     fn check_manifest(&mut self, file: FileId, m: ManifestToml, lib: &mut Library) {
         for i in &m.interfaces {
-            if self.items.get(i.get_ref()).and_then(|it| it.signature.as_ref()).is_none() {
+            if self
+                .items
+                .get(i.get_ref())
+                .and_then(|it| it.signature.as_ref())
+                .is_none()
+            {
                 let e = self.unknown("interface prototype", file, i);
                 self.errors.push(e);
                 continue;
@@ -274,7 +279,10 @@ impl LibraryBuilder {
                     continue;
                 }
             };
-            if !fields.iter().any(|(n, t)| n == "color" && *t == TypeRef::VecF(3)) {
+            if !fields
+                .iter()
+                .any(|(n, t)| n == "color" && *t == TypeRef::VecF(3))
+            {
                 self.errors.push(TemplateError::Manifest {
                     loc: sloc(file, &l.struct_name),
                     message: format!("light struct `{sname}` needs a field `color: vec3<f32>`"),
@@ -282,7 +290,13 @@ impl LibraryBuilder {
             }
             let s = TypeRef::Struct(sname.clone());
             let args = [s, TypeRef::VecF(3)];
-            self.expect_fn(file, &l.direction, "a light direction", &args, &TypeRef::VecF(3));
+            self.expect_fn(
+                file,
+                &l.direction,
+                "a light direction",
+                &args,
+                &TypeRef::VecF(3),
+            );
             if let Some(d) = &l.distance {
                 self.expect_fn(file, d, "a light distance", &args, &TypeRef::F32);
             }
@@ -324,7 +338,11 @@ impl LibraryBuilder {
         fo: &Falloff,
         fields: &[(String, TypeRef)],
     ) {
-        let Some(sig) = self.items.get(&fo.function).and_then(|i| i.signature.clone()) else {
+        let Some(sig) = self
+            .items
+            .get(&fo.function)
+            .and_then(|i| i.signature.clone())
+        else {
             return;
         };
         for p in sig.params.iter().skip(1) {

@@ -70,7 +70,10 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
     let module = naga::front::wgsl::parse_str(text).map_err(|e| {
         let labels: Vec<(Loc, String)> = e
             .labels()
-            .filter_map(|(span, msg)| span.to_range().map(|r| (Loc::new(file, r), msg.to_string())))
+            .filter_map(|(span, msg)| {
+                span.to_range()
+                    .map(|r| (Loc::new(file, r), msg.to_string()))
+            })
             .collect();
         TemplateError::Parse {
             loc: labels
@@ -91,7 +94,11 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
         });
     }
     if !module.entry_points.is_empty() {
-        let at = text.find("@vertex").or_else(|| text.find("@fragment")).or_else(|| text.find("@compute")).unwrap_or(0);
+        let at = text
+            .find("@vertex")
+            .or_else(|| text.find("@fragment"))
+            .or_else(|| text.find("@compute"))
+            .unwrap_or(0);
         return Err(TemplateError::Forbidden {
             what: "entry points",
             loc: Loc::new(file, at..at + 1),
@@ -131,7 +138,12 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                 signature: None,
                 fields: members
                     .iter()
-                    .map(|m| (m.name.clone().unwrap_or_default(), TypeRef::from_naga(&module, m.ty)))
+                    .map(|m| {
+                        (
+                            m.name.clone().unwrap_or_default(),
+                            TypeRef::from_naga(&module, m.ty),
+                        )
+                    })
                     .collect(),
             });
         }
@@ -158,7 +170,8 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             .iter()
             .map(|a| {
                 let name = a.name.clone().unwrap_or_default();
-                let at = find_param(fn_text, &name).map_or(loc.range.start, |o| loc.range.start + o);
+                let at =
+                    find_param(fn_text, &name).map_or(loc.range.start, |o| loc.range.start + o);
                 Port {
                     ty: TypeRef::from_naga(&module, a.ty),
                     loc: Loc::new(file, at..at + name.len()),
