@@ -18,6 +18,7 @@
 // add noise at every construction site.
 #![allow(clippy::result_large_err)]
 
+mod bind;
 mod build;
 mod emit;
 mod error;

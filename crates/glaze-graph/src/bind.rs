@@ -1,0 +1,259 @@
+//! Binding ports to sources: explicit `in` wiring first, then by name;
+//! every binding type-checked against the template function's parameters.
+//! Also the check that a slot's implementation fits its interface.
+
+use std::collections::BTreeMap;
+
+use glaze_diag::{Loc, suggestion};
+use glaze_material::{Input, Material, Source};
+use glaze_template::{Library, TypeRef};
+
+use crate::GraphError;
+use crate::build::{Arg, Builtin, literal_wgsl};
+
+pub(crate) struct Resolver<'m> {
+    pub material: &'m Material,
+    pub types: &'m BTreeMap<String, TypeRef>,
+}
+
+impl Resolver<'_> {
+    fn type_of(&self, name: &str) -> Option<(Arg, TypeRef, String)> {
+        if let Some(b) = Builtin::parse(name) {
+            return Some((
+                Arg::Builtin(b),
+                TypeRef::VecF(3),
+                format!("builtin `{name}`"),
+            ));
+        }
+        if let Some(p) = self.material.params.get(name) {
+            let ty = match p.ty.components() {
+                1 => TypeRef::F32,
+                n => TypeRef::VecF(n as u8),
+            };
+            return Some((Arg::Param(name.into()), ty, format!("parameter `{name}`")));
+        }
+        let ty = self.types.get(name)?;
+        Some((Arg::Node(name.into()), ty.clone(), format!("node `{name}`")))
+    }
+
+    fn candidates(&self) -> Vec<&str> {
+        let mut c: Vec<&str> = Builtin::ALL.iter().map(|b| b.name()).collect();
+        c.extend(self.material.params.keys().map(String::as_str));
+        c.extend(self.material.nodes.keys().map(String::as_str));
+        c
+    }
+
+    /// The argument for a port from an explicit source.
+    pub fn source(
+        &self,
+        input: &Input,
+        ty: &TypeRef,
+        port: &str,
+        func: &str,
+        port_loc: Option<&Loc>,
+        errors: &mut Vec<GraphError>,
+    ) -> Option<Arg> {
+        match &input.source {
+            Source::Literal(values) => match literal_wgsl(values, ty) {
+                Some(text) => Some(Arg::Literal(text)),
+                None => {
+                    errors.push(GraphError::Type {
+                        port: port.into(),
+                        func: func.into(),
+                        expected: ty.to_string(),
+                        found: if values.len() == 1 {
+                            "a number".into()
+                        } else {
+                            format!("an array of {} numbers", values.len())
+                        },
+                        source_desc: "the literal".into(),
+                        loc: input.loc.clone(),
+                        port_loc: port_loc.cloned(),
+                    });
+                    None
+                }
+            },
+            Source::Name(name) => {
+                let Some((arg, found, desc)) = self.type_of(name) else {
+                    if self.material.nodes.contains_key(name) {
+                        return None; // already reported at that node
+                    }
+                    errors.push(GraphError::Unknown {
+                        what: "source",
+                        name: name.clone(),
+                        loc: input.loc.clone(),
+                        help: suggestion(name, self.candidates()),
+                    });
+                    return None;
+                };
+                if &found != ty {
+                    errors.push(GraphError::Type {
+                        port: port.into(),
+                        func: func.into(),
+                        expected: ty.to_string(),
+                        found: found.to_string(),
+                        source_desc: desc,
+                        loc: input.loc.clone(),
+                        port_loc: port_loc.cloned(),
+                    });
+                    return None;
+                }
+                Some(arg)
+            }
+        }
+    }
+
+    /// Binds every parameter of `func` for `node`: explicitly from `in`,
+    /// else by name.
+    pub fn bind(
+        &self,
+        node: &glaze_material::Node,
+        func: &str,
+        library: &Library,
+        errors: &mut Vec<GraphError>,
+    ) -> Vec<(String, Arg)> {
+        let Some((_, sig)) = library.function(func) else {
+            return Vec::new();
+        };
+        for (k, input) in &node.inputs {
+            if !sig.params.iter().any(|p| &p.name == k) {
+                errors.push(GraphError::Unknown {
+                    what: "port",
+                    name: k.clone(),
+                    loc: input.loc.clone(),
+                    help: format!(
+                        "{} ({})",
+                        suggestion(k, sig.params.iter().map(|p| p.name.as_str())),
+                        sig.describe(func)
+                    ),
+                });
+            }
+        }
+        let mut args = Vec::new();
+        for p in &sig.params {
+            if !p.ty.is_value() {
+                errors.push(GraphError::Invalid {
+                    message: format!(
+                        "port `{}` of `{func}` has type {}, which no node carries",
+                        p.name, p.ty
+                    ),
+                    loc: node.loc.clone(),
+                    label: "in this node".into(),
+                    help: None,
+                    related: Some((p.loc.clone(), "declared here".into())),
+                });
+                continue;
+            }
+            let arg = match node.inputs.get(&p.name) {
+                Some(input) => self.source(input, &p.ty, &p.name, func, Some(&p.loc), errors),
+                None => match self.type_of(&p.name) {
+                    Some((arg, found, _)) if found == p.ty => Some(arg),
+                    Some((_, found, desc_)) => {
+                        errors.push(GraphError::Type {
+                            port: p.name.clone(),
+                            func: func.into(),
+                            expected: p.ty.to_string(),
+                            found: found.to_string(),
+                            source_desc: format!("{desc_}, bound by name,"),
+                            loc: node.loc.clone(),
+                            port_loc: Some(p.loc.clone()),
+                        });
+                        None
+                    }
+                    None if self.material.nodes.contains_key(&p.name) => None,
+                    None => {
+                        let fitting: Vec<&str> = self
+                            .candidates()
+                            .into_iter()
+                            .filter(|c| self.type_of(c).is_some_and(|(_, t, _)| t == p.ty))
+                            .collect();
+                        errors.push(GraphError::Unwired {
+                            port: p.name.clone(),
+                            func: func.into(),
+                            ty: p.ty.to_string(),
+                            loc: node.loc.clone(),
+                            port_loc: p.loc.clone(),
+                            help: format!(
+                                "wire it with `in = {{ {} = \"...\" }}`, or declare a parameter or node named `{}`; sources of type {}: {}",
+                                p.name,
+                                p.name,
+                                p.ty,
+                                if fitting.is_empty() { "none".to_string() } else { fitting.join(", ") }
+                            ),
+                        });
+                        None
+                    }
+                },
+            };
+            if let Some(a) = arg {
+                args.push((p.name.clone(), a));
+            }
+        }
+        args
+    }
+}
+
+/// The implementation of an interface slot: checked against the prototype.
+pub(crate) fn check_interface(
+    library: &Library,
+    interface: &glaze_material::Named,
+    implementation: Option<&glaze_material::Named>,
+    errors: &mut Vec<GraphError>,
+) -> Option<String> {
+    if !library.interfaces.contains_key(&interface.name) {
+        errors.push(GraphError::Unknown {
+            what: "interface",
+            name: interface.name.clone(),
+            loc: interface.loc.clone(),
+            help: suggestion(
+                &interface.name,
+                library.interfaces.keys().map(String::as_str),
+            ),
+        });
+        return None;
+    }
+    let (_, proto) = library.function(&interface.name)?;
+    let Some(imp) = implementation else {
+        return Some(interface.name.clone());
+    };
+    let Some((item, sig)) = library.function(&imp.name) else {
+        errors.push(GraphError::Unknown {
+            what: "template function",
+            name: imp.name.clone(),
+            loc: imp.loc.clone(),
+            help: suggestion(&imp.name, library.function_names()),
+        });
+        return None;
+    };
+    let fits = sig.params.len() >= proto.params.len()
+        && proto
+            .params
+            .iter()
+            .zip(&sig.params)
+            .all(|(a, b)| a.name == b.name && a.ty == b.ty)
+        && sig.result == proto.result;
+    if !fits {
+        errors.push(GraphError::Signature {
+            implementation: imp.name.clone(),
+            interface: interface.name.clone(),
+            expected: {
+                let ps: Vec<String> = proto
+                    .params
+                    .iter()
+                    .map(|p| format!("{}: {}", p.name, p.ty))
+                    .collect();
+                let r = proto
+                    .result
+                    .as_ref()
+                    .map(|r| format!(" -> {r}"))
+                    .unwrap_or_default();
+                format!("fn {}({}, ...){r}", imp.name, ps.join(", "))
+            },
+            found: sig.describe(&imp.name),
+            loc: imp.loc.clone(),
+            defined: item.loc.clone(),
+        });
+        return None;
+    }
+    Some(imp.name.clone())
+}
