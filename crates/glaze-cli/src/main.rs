@@ -129,26 +129,16 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             lights: spec,
             files,
         } => {
-            let project = load(&dirs, files.clone())?;
-            // Build (in memory) the variants of the materials given, so
-            // that everything a build would find is found here.
-            let names: Vec<String> = files
-                .iter()
-                .filter(|f| f.extension().is_some_and(|e| e == "toml"))
-                .map(|f| glaze_material::material_name(&f.to_string_lossy()))
-                .filter(|n| project.materials.get(n).is_some_and(|m| !m.is_abstract))
-                .collect();
-            if !names.is_empty() {
-                let opts = BuildOptions {
-                    lights: lights(&spec, &project)?,
-                    only: Some(names),
-                };
-                build(&project, &opts).map_err(|d| {
-                    project.sources.emit_stderr(&d);
-                    ExitCode::FAILURE
-                })?;
-            }
-            println!("{} file(s) checked: no errors", files.len());
+            let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
+            opts.extra_files = files.clone();
+            let variants = glaze_compile::check(&opts, &spec).map_err(|report| {
+                eprint!("{}", report.render());
+                ExitCode::FAILURE
+            })?;
+            println!(
+                "{} file(s) checked, {variants} variant(s) validated: no errors",
+                files.len()
+            );
             Ok(())
         }
         Command::Variants {

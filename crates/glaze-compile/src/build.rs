@@ -179,7 +179,7 @@ fn compile_one(
         .library
         .lights
         .iter()
-        .zip(&code.lights)
+        .zip(&spec.lights)
         .map(|(k, c)| (k.name.clone(), *c))
         .collect();
     Ok(Compiled {

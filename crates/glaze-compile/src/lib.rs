@@ -28,7 +28,7 @@ pub use build::{
     BuildOptions, BuildOutput, Manifest, MaterialRecord, ParamRecord, VariantRecord, build,
     hash_wgsl, plan,
 };
-pub use project::{LoadOptions, Project, Report};
+pub use project::{LoadOptions, Project, Report, check};
 pub use space::{
     DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_KINDS, VariantKey, VariantSpec,
     enumerate, pack_features, unpack_features,

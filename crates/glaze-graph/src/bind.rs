@@ -165,6 +165,7 @@ impl Resolver<'_> {
                         let fitting: Vec<&str> = self
                             .candidates()
                             .into_iter()
+                            .filter(|c| *c != node.name)
                             .filter(|c| self.type_of(c).is_some_and(|(_, t, _)| t == p.ty))
                             .collect();
                         errors.push(GraphError::Unwired {

@@ -466,7 +466,7 @@ fn check_per_light(
             help: Some(
                 "sum it over lights with a `sum_lights` node and make the sum the output".into(),
             ),
-            related: None,
+            related: Some((o.loc.clone(), "this node reads a per-light value".into())),
         });
     }
 }

@@ -363,14 +363,15 @@ fn apply_param(
         return;
     }
     for x in &default.0 {
-        if min.is_some_and(|lo| *x < lo) || max.is_some_and(|hi| *x > hi) {
+        let bound = match (min, max) {
+            (Some(lo), _) if *x < lo => Some(format!("below its min {lo}")),
+            (_, Some(hi)) if *x > hi => Some(format!("above its max {hi}")),
+            _ => None,
+        };
+        if let Some(bound) = bound {
             errors.push(MaterialError::Invalid {
                 loc: default.1.clone(),
-                message: format!(
-                    "default of `{name}` is outside its range {}..={}",
-                    min.map_or("".into(), |v| v.to_string()),
-                    max.map_or("".into(), |v| v.to_string())
-                ),
+                message: format!("default of `{name}` has {x}, {bound}"),
                 help: None,
             });
             return;

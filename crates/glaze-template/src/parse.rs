@@ -120,6 +120,44 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
         });
     }
 
+    // Parsing alone does not type-check bodies; validate the file on its
+    // own so that a template's mistake is reported at the template.
+    if let Err(e) = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default(),
+    )
+    .validate(&module)
+    {
+        let labels: Vec<(Loc, String)> = e
+            .spans()
+            .filter_map(|(span, msg)| {
+                // naga names IR handles ("naga::ir::Expression [2]"); say "here".
+                let msg = if msg.starts_with("naga::") {
+                    "here".to_string()
+                } else {
+                    msg.clone()
+                };
+                span.to_range().map(|r| (Loc::new(file, r), msg))
+            })
+            .collect();
+        let mut message = e.as_inner().to_string();
+        let mut source = std::error::Error::source(e.as_inner());
+        while let Some(inner) = source {
+            message.push_str(": ");
+            message.push_str(&inner.to_string());
+            source = inner.source();
+        }
+        return Err(TemplateError::Parse {
+            loc: labels
+                .first()
+                .map(|(l, _)| l.clone())
+                .unwrap_or(Loc::new(file, 0..0)),
+            message,
+            labels,
+            notes: Vec::new(),
+        });
+    }
+
     let mut items = Vec::new();
     let mut fn_names = Vec::with_capacity(module.functions.len());
     for (h, f) in module.functions.iter() {

@@ -1,0 +1,3 @@
+fn broken(a: f32) -> f32 {
+    return a +;
+}
