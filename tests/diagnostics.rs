@@ -66,3 +66,29 @@ fn shipped_files_check_clean() {
         glaze_compile::check(&opts, DEFAULT_LIGHTS).unwrap_or_else(|r| panic!("{}", r.render()));
     assert!(n > 0);
 }
+
+#[test]
+fn library_manifest_mistakes_are_located_in_library_toml() {
+    common::at_root();
+    let mut cases: Vec<PathBuf> = std::fs::read_dir("tests/diagnostics/library")
+        .unwrap()
+        .map(|e| e.unwrap().path().join("library.toml"))
+        .collect();
+    cases.sort();
+    assert!(cases.len() >= 3);
+    for file in &cases {
+        let text = check(file);
+        let shown = file.to_string_lossy().replace('\\', "/");
+        assert!(text.contains(&format!("{shown}:")), "{shown}:\n{text}");
+        let name = file
+            .parent()
+            .unwrap()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .into_owned();
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("library", text);
+        });
+    }
+}

@@ -274,7 +274,13 @@ impl LibraryBuilder {
             let fields = match self.items.get(sname) {
                 Some(it) if it.kind == ItemKind::Struct => it.fields.clone(),
                 _ => {
-                    let e = self.unknown("struct", file, &l.struct_name);
+                    let structs = self.items.values().filter(|i| i.kind == ItemKind::Struct);
+                    let e = TemplateError::Unknown {
+                        what: "struct",
+                        name: sname.clone(),
+                        loc: sloc(file, &l.struct_name),
+                        help: suggestion(sname, structs.map(|i| i.name.as_str())),
+                    };
                     self.errors.push(e);
                     continue;
                 }
@@ -302,6 +308,8 @@ impl LibraryBuilder {
             }
             if let Some(f) = &l.falloff {
                 match lib.falloffs.get(f.get_ref()) {
+                    // A falloff whose function was rejected is already reported.
+                    None if m.falloffs.keys().any(|k| k.get_ref() == f.get_ref()) => {}
                     None => self.errors.push(TemplateError::Unknown {
                         what: "falloff",
                         name: f.get_ref().clone(),
