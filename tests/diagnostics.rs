@@ -4,7 +4,7 @@
 
 mod common;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use glaze_compile::{DEFAULT_LIGHTS, LoadOptions};
 
@@ -19,9 +19,9 @@ fn corpus(dir: &str, ext: &str) -> Vec<PathBuf> {
     files
 }
 
-fn check(file: &PathBuf) -> String {
+fn check(file: &Path) -> String {
     let mut opts = LoadOptions::new("materials", "templates");
-    opts.extra_files = vec![file.clone()];
+    opts.extra_files = vec![file.to_path_buf()];
     match glaze_compile::check(&opts, DEFAULT_LIGHTS) {
         Ok(n) => panic!("{} passed the check ({n} variants)", file.display()),
         Err(report) => report.render(),

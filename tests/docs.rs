@@ -17,21 +17,39 @@ fn docs_examples_build() {
     let mut files: Vec<PathBuf> = Vec::new();
     let mut lines = doc.lines();
     while let Some(line) = lines.next() {
-        let Some(path) = line.strip_prefix("<!-- file: ").and_then(|l| l.strip_suffix(" -->")) else {
+        let Some(path) = line
+            .strip_prefix("<!-- file: ")
+            .and_then(|l| l.strip_suffix(" -->"))
+        else {
             continue;
         };
         let fence = lines.next().unwrap();
-        assert!(fence.starts_with("```"), "a code block follows the marker of {path}");
-        let body: Vec<&str> = lines.by_ref().take_while(|l| !l.starts_with("```")).collect();
+        assert!(
+            fence.starts_with("```"),
+            "a code block follows the marker of {path}"
+        );
+        let body: Vec<&str> = lines
+            .by_ref()
+            .take_while(|l| !l.starts_with("```"))
+            .collect();
         let target = dir.join(path);
         std::fs::write(&target, body.join("\n") + "\n").unwrap();
         files.push(target);
     }
     assert!(files.len() >= 5, "found {} example files", files.len());
     let mut opts = LoadOptions::new("materials", "templates");
-    opts.extra_files = files.iter().filter(|f| f.extension().unwrap() == "toml").cloned().collect();
+    opts.extra_files = files
+        .iter()
+        .filter(|f| f.extension().unwrap() == "toml")
+        .cloned()
+        .collect();
     let project = Project::load(&opts).unwrap_or_else(|r| panic!("{}", r.render()));
-    let names = ["warm-lambert", "my-gooch-rim", "gooch-rim-off", "gooch-tones"];
+    let names = [
+        "warm-lambert",
+        "my-gooch-rim",
+        "gooch-rim-off",
+        "gooch-tones",
+    ];
     let out = build(
         &project,
         &BuildOptions {
@@ -40,7 +58,13 @@ fn docs_examples_build() {
         },
     )
     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
-    let count = |m: &str| out.manifest.variants.iter().filter(|v| v.material == m).count();
+    let count = |m: &str| {
+        out.manifest
+            .variants
+            .iter()
+            .filter(|v| v.material == m)
+            .count()
+    };
     assert_eq!(count("warm-lambert"), 15);
     assert_eq!(count("my-gooch-rim"), 30);
     assert_eq!(count("gooch-rim-off"), 15);

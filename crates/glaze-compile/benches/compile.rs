@@ -16,8 +16,11 @@ use naga_oil::compose::{
 
 fn project() -> Project {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    Project::load(&LoadOptions::new(root.join("materials"), root.join("templates")))
-        .unwrap_or_else(|r| panic!("{}", r.render()))
+    Project::load(&LoadOptions::new(
+        root.join("materials"),
+        root.join("templates"),
+    ))
+    .unwrap_or_else(|r| panic!("{}", r.render()))
 }
 
 const LIB: &str = include_str!("naga_oil/gooch_lib.wgsl");
@@ -25,7 +28,10 @@ const MAIN: &str = include_str!("naga_oil/gooch_main.wgsl");
 
 fn naga_oil_variant(composer: &mut Composer, directional: u32, point: u32) -> naga::Module {
     let defs = HashMap::from([
-        ("DIRECTIONAL_COUNT".to_string(), ShaderDefValue::UInt(directional)),
+        (
+            "DIRECTIONAL_COUNT".to_string(),
+            ShaderDefValue::UInt(directional),
+        ),
         ("POINT_COUNT".to_string(), ShaderDefValue::UInt(point)),
     ]);
     composer
@@ -46,7 +52,9 @@ fn benches(c: &mut Criterion) {
     let (features, lights) = (vec![], vec![2u32, 4]);
 
     let mut g = c.benchmark_group("gooch_variant_d2_p4");
-    g.bench_function("glaze_generate", |b| b.iter(|| graph.generate(&features, &lights)));
+    g.bench_function("glaze_generate", |b| {
+        b.iter(|| graph.generate(&features, &lights))
+    });
     g.bench_function("glaze_generate_and_validate", |b| {
         b.iter(|| {
             let code = graph.generate(&features, &lights);
@@ -75,7 +83,9 @@ fn benches(c: &mut Criterion) {
         lights: LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &p.library).unwrap(),
         only: None,
     };
-    g.bench_function("glaze_build_all_62_variants", |b| b.iter(|| build(&p, &opts).unwrap()));
+    g.bench_function("glaze_build_all_62_variants", |b| {
+        b.iter(|| build(&p, &opts).unwrap())
+    });
     g.bench_function("glaze_load_project", |b| b.iter(project));
     g.bench_function("naga_oil_gooch_15_variants", |b| {
         b.iter(|| {

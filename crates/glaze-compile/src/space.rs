@@ -236,3 +236,53 @@ impl fmt::Display for Describe<'_> {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glaze_template::LibraryBuilder;
+
+    fn library() -> Library {
+        let mut b = LibraryBuilder::default();
+        b.add_wgsl(
+            0,
+            "struct D { direction: vec3<f32>, color: vec3<f32> }\n\
+             fn d_l(light: D, p: vec3<f32>) -> vec3<f32> { return -light.direction; }\n",
+        );
+        b.set_manifest(1, "[[light]]\nname = \"directional\"\nstruct = \"D\"\ndirection = \"d_l\"\n[[light]]\nname = \"point\"\nstruct = \"D\"\ndirection = \"d_l\"\n");
+        b.finish().unwrap()
+    }
+
+    #[test]
+    fn light_spec_parses_counts_and_inclusive_ranges() {
+        let lib = library();
+        let s = LightSpec::parse("directional=2, point=0..3", &lib).unwrap();
+        assert_eq!(s.ranges, [(2, 2), (0, 3)]);
+        assert_eq!(LightSpec::parse("", &lib).unwrap().ranges, [(0, 0), (0, 0)]);
+        assert_eq!(
+            LightSpec::parse("point=1..=2", &lib).unwrap().ranges,
+            [(0, 0), (1, 2)]
+        );
+    }
+
+    #[test]
+    fn light_spec_rejects_typos_empty_ranges_and_overflow() {
+        let lib = library();
+        assert!(matches!(
+            LightSpec::parse("piont=1", &lib),
+            Err(LightSpecError::UnknownKind { help, .. }) if help.contains("`point`")
+        ));
+        assert!(matches!(
+            LightSpec::parse("point=3..1", &lib),
+            Err(LightSpecError::Range { .. })
+        ));
+        assert!(matches!(
+            LightSpec::parse("point=256", &lib),
+            Err(LightSpecError::Range { .. })
+        ));
+        assert!(matches!(
+            LightSpec::parse("point", &lib),
+            Err(LightSpecError::Syntax { .. })
+        ));
+    }
+}

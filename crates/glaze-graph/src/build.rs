@@ -470,3 +470,29 @@ fn check_per_light(
         });
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn literals_are_spelled_as_f32_wgsl_of_the_port_type() {
+        assert_eq!(literal_wgsl(&[2.0], &TypeRef::F32).as_deref(), Some("2.0"));
+        assert_eq!(
+            literal_wgsl(&[1e-10], &TypeRef::F32).as_deref(),
+            Some("1e-10")
+        );
+        assert_eq!(
+            literal_wgsl(&[0.5, -1.0, 3.0], &TypeRef::VecF(3)).as_deref(),
+            Some("vec3<f32>(0.5, -1.0, 3.0)")
+        );
+        assert_eq!(literal_wgsl(&[0.5, 1.0], &TypeRef::VecF(3)), None);
+        assert_eq!(literal_wgsl(&[1.0], &TypeRef::Bool), None);
+    }
+
+    #[test]
+    fn identifiers_follow_wgsl_rules() {
+        assert!(is_ident("rim_color") && is_ident("_x") && is_ident("a2"));
+        assert!(!is_ident("with-rim") && !is_ident("2a") && !is_ident("__x") && !is_ident(""));
+    }
+}
