@@ -1,5 +1,6 @@
-//! How long a variant takes to build, beside naga_oil (Bevy's shader
-//! composer) building the same gooch shader from #ifdef'd sources.
+//! What a variant costs to build, split into glaze's own work (graph →
+//! WGSL) and naga's parse + validation of the output, beside naga_oil
+//! (Bevy's shader composer) building the same shader from #if'd sources.
 //!
 //! Run: `cargo bench -p glaze-compile --bench compile`. Figures are in
 //! docs/performance.md.
@@ -7,7 +8,7 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{BuildOptions, LightSpec, LoadOptions, Project, build, validate};
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
@@ -23,21 +24,45 @@ fn project() -> Project {
     .unwrap_or_else(|r| panic!("{}", r.render()))
 }
 
-const LIB: &str = include_str!("naga_oil/gooch_lib.wgsl");
-const MAIN: &str = include_str!("naga_oil/gooch_main.wgsl");
+const LIB: &str = include_str!("naga_oil/lib.wgsl");
 
-fn naga_oil_variant(composer: &mut Composer, directional: u32, point: u32) -> naga::Module {
+/// naga_oil's source for each compared material.
+fn naga_oil_main(material: &str) -> &'static str {
+    match material {
+        "gooch" => include_str!("naga_oil/gooch_main.wgsl"),
+        "lambert" => include_str!("naga_oil/lambert_main.wgsl"),
+        "gooch-classic" => include_str!("naga_oil/classic_main.wgsl"),
+        other => panic!("no naga_oil source for {other}"),
+    }
+}
+
+fn composer() -> Composer {
+    let mut composer = Composer::default();
+    composer
+        .add_composable_module(ComposableModuleDescriptor {
+            source: LIB,
+            file_path: "lib.wgsl",
+            language: ShaderLanguage::Wgsl,
+            as_name: None,
+            additional_imports: &[],
+            shader_defs: HashMap::new(),
+        })
+        .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&Composer::default())));
+    composer
+}
+
+fn naga_oil_variant(composer: &mut Composer, source: &str, lights: &[u32]) -> naga::Module {
     let defs = HashMap::from([
         (
             "DIRECTIONAL_COUNT".to_string(),
-            ShaderDefValue::UInt(directional),
+            ShaderDefValue::UInt(lights[0]),
         ),
-        ("POINT_COUNT".to_string(), ShaderDefValue::UInt(point)),
+        ("POINT_COUNT".to_string(), ShaderDefValue::UInt(lights[1])),
     ]);
     composer
         .make_naga_module(NagaModuleDescriptor {
-            source: MAIN,
-            file_path: "gooch_main.wgsl",
+            source,
+            file_path: "main.wgsl",
             shader_type: ShaderType::Wgsl,
             shader_defs: defs,
             additional_imports: &[],
@@ -45,38 +70,50 @@ fn naga_oil_variant(composer: &mut Composer, directional: u32, point: u32) -> na
         .unwrap_or_else(|e| panic!("{}", e.emit_to_string(composer)))
 }
 
-fn benches(c: &mut Criterion) {
+/// (material, [directional, point]) over the shipped materials and a
+/// range of light counts.
+const CASES: &[(&str, [u32; 2])] = &[
+    ("gooch", [0, 0]),
+    ("gooch", [1, 0]),
+    ("gooch", [1, 1]),
+    ("gooch", [2, 4]),
+    ("lambert", [1, 1]),
+    ("lambert", [2, 4]),
+    ("gooch-classic", [1, 0]),
+];
+
+fn per_variant(c: &mut Criterion) {
     let p = project();
-    let gooch = p.materials.get("gooch").unwrap();
-    let graph = p.graph(gooch).unwrap();
-    let (features, lights) = (vec![], vec![2u32, 4]);
+    let mut composer = composer();
+    for &(material, lights) in CASES {
+        let m = p.materials.get(material).unwrap();
+        let graph = p.graph(m).unwrap();
+        let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
+        let id = format!("{material}_d{}_p{}", lights[0], lights[1]);
+        let mut g = c.benchmark_group("variant");
+        g.bench_function(BenchmarkId::new("glaze_generate", &id), |b| {
+            b.iter(|| graph.generate(&features, &lights))
+        });
+        let code = graph.generate(&features, &lights);
+        g.bench_function(BenchmarkId::new("naga_parse_validate", &id), |b| {
+            b.iter(|| validate(&code, &id, |_| None).unwrap())
+        });
+        g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
+            b.iter(|| {
+                let code = graph.generate(&features, &lights);
+                validate(&code, &id, |_| None).unwrap()
+            })
+        });
+        let source = naga_oil_main(material);
+        g.bench_function(BenchmarkId::new("naga_oil_make_naga_module", &id), |b| {
+            b.iter(|| naga_oil_variant(&mut composer, source, &lights))
+        });
+        g.finish();
+    }
+}
 
-    let mut g = c.benchmark_group("gooch_variant_d2_p4");
-    g.bench_function("glaze_generate", |b| {
-        b.iter(|| graph.generate(&features, &lights))
-    });
-    g.bench_function("glaze_generate_and_validate", |b| {
-        b.iter(|| {
-            let code = graph.generate(&features, &lights);
-            validate(&code, "gooch", |_| None).unwrap()
-        })
-    });
-    let mut composer = Composer::default();
-    composer
-        .add_composable_module(ComposableModuleDescriptor {
-            source: LIB,
-            file_path: "gooch_lib.wgsl",
-            language: ShaderLanguage::Wgsl,
-            as_name: None,
-            additional_imports: &[],
-            shader_defs: HashMap::new(),
-        })
-        .expect("library module");
-    g.bench_function("naga_oil_compose_and_validate", |b| {
-        b.iter(|| naga_oil_variant(&mut composer, 2, 4))
-    });
-    g.finish();
-
+fn whole_project(c: &mut Criterion) {
+    let p = project();
     let mut g = c.benchmark_group("project");
     g.sample_size(20);
     let opts = BuildOptions {
@@ -87,17 +124,8 @@ fn benches(c: &mut Criterion) {
         b.iter(|| build(&p, &opts).unwrap())
     });
     g.bench_function("glaze_load_project", |b| b.iter(project));
-    g.bench_function("naga_oil_gooch_15_variants", |b| {
-        b.iter(|| {
-            for d in 0..=2 {
-                for pt in 0..=4 {
-                    naga_oil_variant(&mut composer, d, pt);
-                }
-            }
-        })
-    });
     g.finish();
 }
 
-criterion_group!(compile, benches);
+criterion_group!(compile, per_variant, whole_project);
 criterion_main!(compile);

@@ -1,6 +1,6 @@
 // gooch as a hand-written naga_oil shader: the light counts are shader
 // defs, the way Bevy writes MAX_DIRECTIONAL_LIGHTS.
-#import glaze::gooch::{DirectionalLight, PointLight, directional_l, point_l, point_distance, falloff_inverse_square, gooch_cool, gooch_warm, gooch_unlit, gooch_lit, light_term, add_vec3}
+#import glaze::lib::{DirectionalLight, PointLight, directional_l, point_l, point_distance, falloff_inverse_square, gooch_cool, gooch_warm, gooch_unlit, gooch_lit, light_term, add_vec3}
 
 struct Frame {
     view_proj: mat4x4<f32>,

@@ -1,7 +1,7 @@
 // The same template functions glaze uses, as one naga_oil composable
 // module, for the comparison in compile.rs. (`r0` is `ref_dist` here:
 // naga_oil rejects identifiers that end in a digit.)
-#define_import_path glaze::gooch
+#define_import_path glaze::lib
 
 struct DirectionalLight {
     direction: vec3<f32>,
@@ -59,4 +59,14 @@ fn light_term(l: vec3<f32>, n: vec3<f32>, c_light: vec3<f32>, f: vec3<f32>) -> v
 
 fn add_vec3(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
     return a + b;
+}
+
+fn lambert_lit(l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, surface: vec3<f32>) -> vec3<f32> {
+    return surface;
+}
+
+fn gooch_classic(l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, cool: vec3<f32>, warm: vec3<f32>) -> vec3<f32> {
+    let t = (dot(n, l) + 1.0) * 0.5;
+    let s = gooch_highlight(l, n, v);
+    return s * vec3<f32>(1.0) + (1.0 - s) * (t * warm + (1.0 - t) * cool);
 }

@@ -1,0 +1,63 @@
+// gooch-classic as a hand-written naga_oil shader: the light counts are shader
+// defs, the way Bevy writes MAX_DIRECTIONAL_LIGHTS.
+#import glaze::lib::{DirectionalLight, PointLight, directional_l, point_l, gooch_cool, gooch_warm, gooch_classic}
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    eye: vec3<f32>,
+}
+
+struct Object {
+    model: mat4x4<f32>,
+    normal_matrix: mat4x4<f32>,
+}
+
+struct MaterialParams {
+    surface: vec3<f32>,
+}
+
+struct VertexInput {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+}
+
+struct VertexOutput {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+#if DIRECTIONAL_COUNT > 0
+@group(0) @binding(1) var<uniform> lights_directional: array<DirectionalLight, #{DIRECTIONAL_COUNT}u>;
+#endif
+#if POINT_COUNT > 0
+@group(0) @binding(2) var<uniform> lights_point: array<PointLight, #{POINT_COUNT}u>;
+#endif
+@group(1) @binding(0) var<uniform> material: MaterialParams;
+@group(2) @binding(0) var<uniform> object: Object;
+
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = normalize((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    let n = normalize(in.normal);
+    let p = in.world_pos;
+    let v = normalize(frame.eye - p);
+    let cool = gooch_cool(material.surface);
+    let warm = gooch_warm(material.surface);
+#if DIRECTIONAL_COUNT > 0
+    let l = directional_l(lights_directional[0], p);
+#else
+    let l = point_l(lights_point[0], p);
+#endif
+    return vec4<f32>(gooch_classic(l, n, v, cool, warm), 1.0);
+}
