@@ -1,0 +1,8 @@
+//! The f64 reference: every formula the templates implement, written from
+//! the formulas, and a ray-traced renderer of scenes that uses them. It is
+//! the oracle of the GPU tests.
+
+mod render;
+pub mod shading;
+
+pub use render::{KNOWN, ReferenceError, ReferenceImage, render, shade};

@@ -1,0 +1,163 @@
+//! The formulas, in f64, written from Real-Time Rendering 4th ed. ch. 5
+//! and the seed notes — not translated from the WGSL templates, so that a
+//! mistake in either shows up as a difference.
+
+use glam::DVec3;
+
+/// x⁺ = max(x, 0)
+pub fn pos(x: f64) -> f64 {
+    x.max(0.0)
+}
+
+/// One light as a shading model sees it: the unit vector towards it and
+/// its colour after falloff.
+#[derive(Clone, Copy, Debug)]
+pub struct LightSample {
+    pub l: DVec3,
+    pub c_light: DVec3,
+}
+
+/// c_cool = (0, 0, 0.55) + 0.25 c_surface
+pub fn gooch_cool(surface: DVec3) -> DVec3 {
+    DVec3::new(0.0, 0.0, 0.55) + 0.25 * surface
+}
+
+/// c_warm = (0.3, 0.3, 0) + 0.25 c_surface
+pub fn gooch_warm(surface: DVec3) -> DVec3 {
+    DVec3::new(0.3, 0.3, 0.0) + 0.25 * surface
+}
+
+/// s = clamp(100 (r·v) − 97, 0, 1) with r = 2 (n·l) n − l.
+pub fn gooch_s(n: DVec3, v: DVec3, l: DVec3) -> f64 {
+    let r = 2.0 * n.dot(l) * n - l;
+    (100.0 * r.dot(v) - 97.0).clamp(0.0, 1.0)
+}
+
+/// Multi-light Gooch:
+/// c = ½ c_cool + Σ (l_i·n)⁺ c_light_i (s_i c_highlight + (1 − s_i) c_warm),
+/// c_highlight = (2, 2, 2).
+pub fn gooch(n: DVec3, v: DVec3, surface: DVec3, lights: &[LightSample]) -> DVec3 {
+    let warm = gooch_warm(surface);
+    let mut c = 0.5 * gooch_cool(surface);
+    for li in lights {
+        let s = gooch_s(n, v, li.l);
+        c += pos(li.l.dot(n)) * li.c_light * (s * DVec3::splat(2.0) + (1.0 - s) * warm);
+    }
+    c
+}
+
+/// Classic single-light Gooch:
+/// c = s c_highlight + (1 − s)(t c_warm + (1 − t) c_cool), t = (n·l + 1)/2,
+/// c_highlight = (1, 1, 1). Uses the light's direction only.
+pub fn gooch_classic(n: DVec3, v: DVec3, surface: DVec3, l: DVec3) -> DVec3 {
+    let t = (n.dot(l) + 1.0) / 2.0;
+    let s = gooch_s(n, v, l);
+    s * DVec3::ONE + (1.0 - s) * (t * gooch_warm(surface) + (1.0 - t) * gooch_cool(surface))
+}
+
+/// Lambert: c = Σ (l_i·n)⁺ c_light_i c_surface.
+pub fn lambert(n: DVec3, surface: DVec3, lights: &[LightSample]) -> DVec3 {
+    lights
+        .iter()
+        .map(|li| pos(li.l.dot(n)) * li.c_light * surface)
+        .sum()
+}
+
+/// The rim term of gooch-rim: c_rim (1 − (n·v)⁺)^power.
+pub fn rim(n: DVec3, v: DVec3, rim_color: DVec3, power: f64) -> DVec3 {
+    rim_color * (1.0 - pos(n.dot(v))).powf(power)
+}
+
+/// Directional light: `direction` is the way the light travels.
+pub fn directional(direction: DVec3, color: DVec3) -> LightSample {
+    LightSample {
+        l: -direction.normalize(),
+        c_light: color,
+    }
+}
+
+/// c_light(r) = c_light0 (r0 / r)²
+pub fn inverse_square(r: f64, r0: f64) -> f64 {
+    (r0 / r) * (r0 / r)
+}
+
+/// Point light at `position` with inverse-square falloff.
+pub fn point(position: DVec3, color: DVec3, r0: f64, p: DVec3) -> LightSample {
+    let d = position - p;
+    let r = d.length();
+    LightSample {
+        l: d / r,
+        c_light: color * inverse_square(r, r0),
+    }
+}
+
+/// The exact sRGB transfer function (IEC 61966-2-1), linear → encoded.
+pub fn srgb_encode(x: f64) -> f64 {
+    if x <= 0.0031308 {
+        12.92 * x
+    } else {
+        1.055 * x.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// Its inverse, encoded → linear.
+pub fn srgb_decode(y: f64) -> f64 {
+    if y <= 0.04045 {
+        y / 12.92
+    } else {
+        ((y + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    #[test]
+    fn gooch_highlight_saturates_on_the_mirror_direction() {
+        let n = DVec3::Z;
+        // v on the mirror direction of l: r·v = 1, s = clamp(3) = 1.
+        let l = DVec3::new(0.6, 0.0, 0.8);
+        let v = DVec3::new(-0.6, 0.0, 0.8);
+        assert_eq!(gooch_s(n, v, l), 1.0);
+        let c = gooch(n, v, DVec3::ZERO, &[LightSample { l, c_light: DVec3::ONE }]);
+        // ½ (0, 0, 0.55) + 0.8 · (2, 2, 2)
+        assert!((c - DVec3::new(1.6, 1.6, 0.275 + 1.6)).length() < 1e-12);
+    }
+
+    #[test]
+    fn classic_gooch_blends_cool_to_warm_with_n_dot_l() {
+        let s = DVec3::new(0.8, 0.3, 0.2);
+        let v = DVec3::new(0.0, 1.0, 0.0);
+        // Facing away (n·l = −1): t = 0, pure cool; no highlight.
+        let c = gooch_classic(DVec3::Z, v, s, -DVec3::Z);
+        assert!((c - gooch_cool(s)).length() < 1e-12);
+    }
+
+    #[test]
+    fn srgb_curve_is_continuous_and_round_trips() {
+        // The two pieces meet at the threshold (to the 1e-7 that the
+        // standard's rounded constants allow).
+        let linear_piece = 12.92 * 0.0031308;
+        let power_piece = 1.055 * 0.0031308f64.powf(1.0 / 2.4) - 0.055;
+        assert!((linear_piece - power_piece).abs() < 1e-7);
+        assert!((srgb_encode(1.0) - 1.0).abs() < 1e-15);
+        assert!((srgb_encode(0.5) - 0.735357).abs() < 1e-6);
+    }
+
+    proptest! {
+        #[test]
+        fn srgb_decode_inverts_encode(x in 0.0f64..=1.0) {
+            prop_assert!((srgb_decode(srgb_encode(x)) - x).abs() < 1e-12);
+        }
+
+        #[test]
+        fn lambert_is_never_negative(nx in -1.0f64..1.0, ny in -1.0f64..1.0, lx in -1.0f64..1.0, ly in -1.0f64..1.0) {
+            let n = DVec3::new(nx, ny, 1.0).normalize();
+            let l = DVec3::new(lx, ly, -0.5).normalize();
+            let c = lambert(n, DVec3::ONE, &[LightSample { l, c_light: DVec3::ONE }]);
+            prop_assert!(c.min_element() >= 0.0);
+        }
+    }
+}

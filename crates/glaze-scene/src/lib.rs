@@ -1,0 +1,119 @@
+//! Scene files: what to draw. A scene names objects (a built-in mesh, a
+//! material, a transform, parameter and feature values), lights and a
+//! camera. Parsing checks it against the project, so a scene that parses
+//! can be drawn; its objects and lights decide which variants exist.
+//!
+//! All geometry is f64 here; the runtime rounds to f32 for the GPU and the
+//! reference renders from these values directly.
+
+// Errors are cold and carry locations and help text.
+#![allow(clippy::result_large_err)]
+
+mod error;
+mod mesh;
+mod parse;
+
+use std::collections::BTreeMap;
+
+use glam::{DMat4, DVec3};
+use glaze_diag::Loc;
+
+pub use error::SceneError;
+pub use mesh::{Mesh, MeshKind};
+pub use parse::{MAX_IMAGE_SIDE, SceneContext, parse_scene};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Encoding {
+    /// The exact piecewise sRGB curve.
+    Srgb,
+    /// No encoding (values clamped to [0, 1] for 8-bit output).
+    Linear,
+}
+
+#[derive(Clone, Debug)]
+pub struct Output {
+    pub width: u32,
+    pub height: u32,
+    pub encoding: Encoding,
+    /// Linear RGB where nothing is drawn.
+    pub background: DVec3,
+}
+
+/// A pinhole camera, right-handed look-at.
+#[derive(Clone, Debug)]
+pub struct Camera {
+    pub position: DVec3,
+    pub target: DVec3,
+    pub up: DVec3,
+    pub fov_y_degrees: f64,
+    pub near: f64,
+    pub far: f64,
+}
+
+impl Camera {
+    pub fn view(&self) -> DMat4 {
+        DMat4::look_at_rh(self.position, self.target, self.up)
+    }
+
+    /// Depth in [0, 1], as wgpu uses.
+    pub fn projection(&self, aspect: f64) -> DMat4 {
+        DMat4::perspective_rh(self.fov_y_degrees.to_radians(), aspect, self.near, self.far)
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Object {
+    pub mesh: MeshKind,
+    pub material: String,
+    /// world = translate · Rz · Ry · Rx · scale.
+    pub transform: DMat4,
+    /// Parameter overrides, checked against the material.
+    pub params: BTreeMap<String, Vec<f64>>,
+    /// One value index per material feature (defaults, pins, overrides).
+    pub features: Vec<usize>,
+    pub loc: Loc,
+}
+
+#[derive(Clone, Debug)]
+pub struct Light {
+    /// Index of the light kind in the library (its slot in a variant key).
+    pub kind: usize,
+    pub kind_name: String,
+    /// The light struct's fields by name (`color`, `direction`, ...).
+    pub values: BTreeMap<String, Vec<f64>>,
+    pub loc: Loc,
+}
+
+impl Light {
+    pub fn vec3(&self, field: &str) -> DVec3 {
+        let v = &self.values[field];
+        DVec3::new(v[0], v[1], v[2])
+    }
+
+    pub fn scalar(&self, field: &str) -> f64 {
+        self.values[field][0]
+    }
+}
+
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub output: Output,
+    pub camera: Camera,
+    pub objects: Vec<Object>,
+    pub lights: Vec<Light>,
+}
+
+impl Scene {
+    pub fn aspect(&self) -> f64 {
+        self.output.width as f64 / self.output.height as f64
+    }
+
+    /// Lights per library light kind.
+    pub fn light_counts(&self, kinds: usize) -> Vec<u32> {
+        let mut counts = vec![0u32; kinds];
+        for l in &self.lights {
+            counts[l.kind] += 1;
+        }
+        counts
+    }
+}

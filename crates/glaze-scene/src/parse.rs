@@ -1,0 +1,479 @@
+//! Scene TOML → [`Scene`], with every check the issue lists: names against
+//! the project (with "did you mean"), types and lengths, finiteness, and
+//! geometry that has no defined image (zero scale, degenerate camera).
+
+use std::collections::BTreeMap;
+
+use glam::{DMat4, DVec3};
+use glaze_diag::{FileId, Loc, suggestion};
+use glaze_material::MaterialSet;
+use glaze_template::{Library, TypeRef};
+use serde::Deserialize;
+use toml::{Spanned, Value};
+
+use crate::{Camera, Encoding, Light, MeshKind, Object, Output, Scene, SceneError};
+
+/// Largest image side a scene may ask for; the device may allow less,
+/// which the runtime checks.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    output: Spanned<RawOutput>,
+    camera: Spanned<RawCamera>,
+    #[serde(default)]
+    object: Vec<Spanned<RawObject>>,
+    #[serde(default)]
+    light: Vec<Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOutput {
+    width: Spanned<i64>,
+    height: Spanned<i64>,
+    encoding: Option<Spanned<String>>,
+    background: Option<Spanned<Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCamera {
+    position: Spanned<Value>,
+    target: Spanned<Value>,
+    up: Option<Spanned<Value>>,
+    fov_y_degrees: Spanned<Value>,
+    near: Option<Spanned<Value>>,
+    far: Option<Spanned<Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawObject {
+    mesh: Spanned<String>,
+    material: Spanned<String>,
+    translate: Option<Spanned<Value>>,
+    rotate_degrees: Option<Spanned<Value>>,
+    scale: Option<Spanned<Value>>,
+    #[serde(default)]
+    params: BTreeMap<Spanned<String>, Spanned<Value>>,
+    #[serde(default)]
+    features: BTreeMap<Spanned<String>, Spanned<Value>>,
+}
+
+struct Ctx<'a> {
+    file: FileId,
+    errors: &'a mut Vec<SceneError>,
+}
+
+impl Ctx<'_> {
+    fn loc<T>(&self, s: &Spanned<T>) -> Loc {
+        Loc::new(self.file, s.span())
+    }
+
+    fn invalid<T>(&mut self, at: &Spanned<T>, message: impl Into<String>, help: Option<&str>) {
+        let loc = self.loc(at);
+        self.errors.push(SceneError::Invalid {
+            loc,
+            message: message.into(),
+            help: help.map(str::to_string),
+        });
+    }
+
+    /// `n` finite numbers (a number when n = 1, else an array of n).
+    fn numbers(&mut self, v: &Spanned<Value>, n: usize, what: &str) -> Option<Vec<f64>> {
+        let num = |x: &Value| match x {
+            Value::Integer(i) => Some(*i as f64),
+            Value::Float(f) => Some(*f),
+            _ => None,
+        };
+        let values: Option<Vec<f64>> = match (v.get_ref(), n) {
+            (Value::Array(items), n) if n > 1 => items.iter().map(num).collect(),
+            (x, 1) => num(x).map(|x| vec![x]),
+            _ => None,
+        };
+        let expected = if n == 1 {
+            "a number".to_string()
+        } else {
+            format!("an array of {n} numbers")
+        };
+        match values {
+            Some(vs) if vs.len() == n => {
+                if vs.iter().all(|x| x.is_finite()) {
+                    Some(vs)
+                } else {
+                    self.invalid(v, format!("{what} must be finite"), Some("NaN and infinities have no defined image"));
+                    None
+                }
+            }
+            Some(vs) => {
+                self.invalid(v, format!("{what}: expected {expected}, found {} numbers", vs.len()), None);
+                None
+            }
+            None => {
+                self.invalid(v, format!("{what}: expected {expected}, found {}", v.get_ref().type_str()), None);
+                None
+            }
+        }
+    }
+
+    fn vec3(&mut self, v: &Spanned<Value>, what: &str) -> Option<DVec3> {
+        self.numbers(v, 3, what).map(|x| DVec3::new(x[0], x[1], x[2]))
+    }
+
+    fn scalar(&mut self, v: &Spanned<Value>, what: &str) -> Option<f64> {
+        self.numbers(v, 1, what).map(|x| x[0])
+    }
+}
+
+/// What a scene is checked against.
+pub struct SceneContext<'a> {
+    pub materials: &'a MaterialSet,
+    pub library: &'a Library,
+}
+
+/// Parses and checks a scene file. All problems are reported together.
+pub fn parse_scene(file: FileId, text: &str, cx: &SceneContext<'_>) -> Result<Scene, Vec<SceneError>> {
+    let raw: RawScene = toml::from_str(text).map_err(|e| {
+        vec![SceneError::Toml {
+            loc: Loc::new(file, e.span().unwrap_or(0..0)),
+            message: format!("invalid scene file: {}", e.message().trim_end()),
+        }]
+    })?;
+    let mut errors = Vec::new();
+    let mut c = Ctx {
+        file,
+        errors: &mut errors,
+    };
+    let output = output(&mut c, &raw.output);
+    let camera = camera(&mut c, &raw.camera);
+    let objects: Vec<Object> = raw.object.iter().filter_map(|o| object(&mut c, o, cx)).collect();
+    let lights: Vec<Light> = raw.light.iter().filter_map(|l| light(&mut c, l, cx)).collect();
+    if errors.is_empty() {
+        Ok(Scene {
+            output: output.expect("checked"),
+            camera: camera.expect("checked"),
+            objects,
+            lights,
+        })
+    } else {
+        Err(errors)
+    }
+}
+
+fn output(c: &mut Ctx<'_>, o: &Spanned<RawOutput>) -> Option<Output> {
+    let r = o.get_ref();
+    let mut side = |v: &Spanned<i64>, what: &str| {
+        let x = *v.get_ref();
+        if x < 1 || x > MAX_IMAGE_SIDE as i64 {
+            c.invalid(v, format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"), None);
+            None
+        } else {
+            Some(x as u32)
+        }
+    };
+    let width = side(&r.width, "width");
+    let height = side(&r.height, "height");
+    let encoding = match &r.encoding {
+        None => Some(Encoding::Srgb),
+        Some(e) => match e.get_ref().as_str() {
+            "srgb" => Some(Encoding::Srgb),
+            "linear" => Some(Encoding::Linear),
+            other => {
+                let loc = c.loc(e);
+                c.errors.push(SceneError::Unknown {
+                    what: "encoding",
+                    name: other.into(),
+                    loc,
+                    help: suggestion(other, ["srgb", "linear"]),
+                });
+                None
+            }
+        },
+    };
+    let background = match &r.background {
+        None => Some(DVec3::ZERO),
+        Some(b) => c.vec3(b, "background"),
+    };
+    Some(Output {
+        width: width?,
+        height: height?,
+        encoding: encoding?,
+        background: background?,
+    })
+}
+
+fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {
+    let r = cam.get_ref();
+    let position = c.vec3(&r.position, "camera position");
+    let target = c.vec3(&r.target, "camera target");
+    let up = match &r.up {
+        Some(u) => c.vec3(u, "camera up"),
+        None => Some(DVec3::Y),
+    };
+    let fov = c.scalar(&r.fov_y_degrees, "fov_y_degrees");
+    let near = match &r.near {
+        Some(n) => c.scalar(n, "near"),
+        None => Some(0.1),
+    };
+    let far = match &r.far {
+        Some(f) => c.scalar(f, "far"),
+        None => Some(100.0),
+    };
+    let (position, target, up, fov, near, far) = (position?, target?, up?, fov?, near?, far?);
+    let mut ok = true;
+    if (target - position).length() < 1e-12 {
+        c.invalid(&r.target, "the camera's target equals its position", Some("the view direction is undefined; move the target"));
+        ok = false;
+    } else if up.length() < 1e-12 || (target - position).normalize().cross(up.normalize()).length() < 1e-9 {
+        let at = r.up.as_ref().unwrap_or(&r.target);
+        c.invalid(at, "the camera's up vector is zero or parallel to the view direction", Some("choose an up vector across the view"));
+        ok = false;
+    }
+    if !(fov > 0.0 && fov < 180.0) {
+        c.invalid(&r.fov_y_degrees, format!("fov_y_degrees {fov} is outside (0, 180)"), None);
+        ok = false;
+    }
+    if !(near > 0.0 && far > near) {
+        let at = r.near.as_ref().or(r.far.as_ref()).unwrap_or(cam_span_value(cam));
+        c.invalid(at, format!("near = {near}, far = {far}: need 0 < near < far"), None);
+        ok = false;
+    }
+    ok.then_some(Camera {
+        position,
+        target,
+        up,
+        fov_y_degrees: fov,
+        near,
+        far,
+    })
+}
+
+fn cam_span_value(cam: &Spanned<RawCamera>) -> &Spanned<Value> {
+    &cam.get_ref().position
+}
+
+fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Option<Object> {
+    let r = o.get_ref();
+    let mesh = match MeshKind::parse(r.mesh.get_ref()) {
+        Some(m) => Some(m),
+        None => {
+            let loc = c.loc(&r.mesh);
+            c.errors.push(SceneError::Unknown {
+                what: "mesh",
+                name: r.mesh.get_ref().clone(),
+                loc,
+                help: suggestion(r.mesh.get_ref(), MeshKind::NAMES),
+            });
+            None
+        }
+    };
+    let material = match cx.materials.get(r.material.get_ref()) {
+        Some(m) if !m.is_abstract => Some(m),
+        Some(_) => {
+            c.invalid(&r.material, format!("material `{}` is abstract", r.material.get_ref()), Some("use a material that extends it"));
+            None
+        }
+        None => {
+            let loc = c.loc(&r.material);
+            c.errors.push(SceneError::Unknown {
+                what: "material",
+                name: r.material.get_ref().clone(),
+                loc,
+                help: suggestion(r.material.get_ref(), cx.materials.concrete().map(|m| m.name.as_str())),
+            });
+            None
+        }
+    };
+    let translate = r.translate.as_ref().map_or(Some(DVec3::ZERO), |v| c.vec3(v, "translate"));
+    let rotate = r.rotate_degrees.as_ref().map_or(Some(DVec3::ZERO), |v| c.vec3(v, "rotate_degrees"));
+    let scale = r.scale.as_ref().map_or(Some(DVec3::ONE), |v| c.vec3(v, "scale"));
+    if let (Some(s), Some(at)) = (scale, &r.scale)
+        && s.abs().min_element() < 1e-12
+    {
+        c.invalid(at, "a scale component is zero", Some("a flattened object has no defined normal"));
+        return None;
+    }
+    let material = material?;
+    let mut params = BTreeMap::new();
+    for (k, v) in &r.params {
+        match material.params.get(k.get_ref()) {
+            None => {
+                let loc = c.loc(k);
+                c.errors.push(SceneError::Unknown {
+                    what: "parameter",
+                    name: k.get_ref().clone(),
+                    loc,
+                    help: format!(
+                        "{} (parameters of `{}`)",
+                        suggestion(k.get_ref(), material.params.keys().map(String::as_str)),
+                        material.name
+                    ),
+                });
+            }
+            Some(p) => {
+                if let Some(vals) = c.numbers(v, p.ty.components(), &format!("parameter `{}`", p.name)) {
+                    let out = vals.iter().any(|x| p.min.is_some_and(|m| *x < m) || p.max.is_some_and(|m| *x > m));
+                    if out {
+                        c.invalid(v, format!("parameter `{}` is outside its range {}..={}", p.name, p.min.map_or(String::new(), |m| m.to_string()), p.max.map_or(String::new(), |m| m.to_string())), None);
+                    } else {
+                        params.insert(p.name.clone(), vals);
+                    }
+                }
+            }
+        }
+    }
+    let mut features: Vec<usize> = material.features.iter().map(|f| f.default).collect();
+    for (i, f) in material.features.iter().enumerate() {
+        if let Some((v, _)) = material.pins.get(&f.name) {
+            features[i] = *v;
+        }
+    }
+    for (k, v) in &r.features {
+        let Some((i, f)) = material.feature(k.get_ref()) else {
+            let loc = c.loc(k);
+            c.errors.push(SceneError::Unknown {
+                what: "feature",
+                name: k.get_ref().clone(),
+                loc,
+                help: suggestion(k.get_ref(), material.features.iter().map(|f| f.name.as_str())),
+            });
+            continue;
+        };
+        let value = match (v.get_ref(), f.is_bool) {
+            (Value::Boolean(b), true) => Some(*b as usize),
+            (Value::String(s), false) => f.values.iter().position(|x| x == s),
+            _ => None,
+        };
+        match value {
+            Some(x) if material.axis_values(i).contains(&x) => features[i] = x,
+            Some(_) => c.invalid(v, format!("feature `{}` is pinned by material `{}`", f.name, material.name), None),
+            None => c.invalid(v, format!("feature `{}` takes {}", f.name, if f.is_bool { "true or false".to_string() } else { f.values.join(", ") }), None),
+        }
+    }
+    let (mesh, translate, rotate, scale) = (mesh?, translate?, rotate?, scale?);
+    let r = rotate * (std::f64::consts::PI / 180.0);
+    // world = translate · Rz · Ry · Rx · scale
+    let transform = DMat4::from_translation(translate)
+        * DMat4::from_rotation_z(r.z)
+        * DMat4::from_rotation_y(r.y)
+        * DMat4::from_rotation_x(r.x)
+        * DMat4::from_scale(scale);
+    Some(Object {
+        mesh,
+        material: material.name.clone(),
+        transform,
+        params,
+        features,
+        loc: c.loc(o),
+    })
+}
+
+fn light(
+    c: &mut Ctx<'_>,
+    l: &Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>,
+    cx: &SceneContext<'_>,
+) -> Option<Light> {
+    let table = l.get_ref();
+    let Some((_, ty)) = table.iter().find(|(k, _)| k.get_ref() == "type") else {
+        c.invalid(l, "a light needs a `type`", Some(&format!("one of {}", cx.library.lights.iter().map(|k| k.name.as_str()).collect::<Vec<_>>().join(", "))));
+        return None;
+    };
+    let Value::String(name) = ty.get_ref() else {
+        c.invalid(ty, "`type` is a string", None);
+        return None;
+    };
+    let Some((kind_index, kind)) = cx.library.light(name) else {
+        let loc = c.loc(ty);
+        c.errors.push(SceneError::Unknown {
+            what: "light type",
+            name: name.clone(),
+            loc,
+            help: suggestion(name, cx.library.lights.iter().map(|k| k.name.as_str())),
+        });
+        return None;
+    };
+    let fields: Vec<(String, TypeRef)> = cx.library.item(&kind.struct_name).map(|i| i.fields.clone()).unwrap_or_default();
+    let mut values: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut ok = true;
+    for (k, v) in table {
+        let key = k.get_ref().as_str();
+        if key == "type" {
+            continue;
+        }
+        if key == "falloff" {
+            match (v.get_ref(), &kind.falloff) {
+                (Value::String(f), Some(expected)) if f == expected => {}
+                (Value::String(f), Some(expected)) => {
+                    let loc = c.loc(v);
+                    c.errors.push(SceneError::Unknown {
+                        what: "falloff",
+                        name: f.clone(),
+                        loc,
+                        help: suggestion(f, [expected.as_str()]),
+                    });
+                    ok = false;
+                }
+                (_, None) => {
+                    c.invalid(k, format!("a {name} light has no falloff"), None);
+                    ok = false;
+                }
+                _ => {
+                    c.invalid(v, "`falloff` is a string", None);
+                    ok = false;
+                }
+            }
+            continue;
+        }
+        let Some((_, fty)) = fields.iter().find(|(n, _)| n == key) else {
+            let loc = c.loc(k);
+            let mut names: Vec<&str> = fields.iter().map(|(n, _)| n.as_str()).collect();
+            names.push("type");
+            if kind.falloff.is_some() {
+                names.push("falloff");
+            }
+            c.errors.push(SceneError::Unknown {
+                what: "light field",
+                name: key.into(),
+                loc,
+                help: format!("{} (fields of a {name} light)", suggestion(key, names)),
+            });
+            ok = false;
+            continue;
+        };
+        let n = fty.float_components().unwrap_or(1);
+        match c.numbers(v, n, &format!("`{key}`")) {
+            Some(x) => {
+                let bad_dir = (key == "direction") && x.iter().map(|a| a * a).sum::<f64>() < 1e-24;
+                if bad_dir {
+                    c.invalid(v, "the light's direction has zero length", Some("a directional light needs the way its light travels"));
+                    ok = false;
+                } else if key == "r0" && x[0] <= 0.0 {
+                    c.invalid(v, "r0 must be positive", None);
+                    ok = false;
+                } else {
+                    values.insert(key.into(), x);
+                }
+            }
+            None => ok = false,
+        }
+    }
+    // Defaults: white light, unit reference distance.
+    values.entry("color".into()).or_insert(vec![1.0, 1.0, 1.0]);
+    if fields.iter().any(|(n, _)| n == "r0") {
+        values.entry("r0".into()).or_insert(vec![1.0]);
+    }
+    for (f, _) in &fields {
+        if !values.contains_key(f) && ok {
+            c.invalid(l, format!("a {name} light needs `{f}`"), None);
+            ok = false;
+        }
+    }
+    ok.then(|| Light {
+        kind: kind_index,
+        kind_name: name.clone(),
+        values,
+        loc: c.loc(l),
+    })
+}
