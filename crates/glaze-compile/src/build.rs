@@ -99,6 +99,8 @@ pub struct Manifest {
     pub generator: String,
     /// Light kinds in key order.
     pub light_kinds: Vec<String>,
+    /// The uniform layout of each light kind that some variant uses.
+    pub light_layouts: Vec<LightLayout>,
     pub materials: Vec<MaterialRecord>,
     pub variants: Vec<VariantRecord>,
 }
@@ -133,18 +135,80 @@ fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
 /// `(name, offset, size)` per member of `MaterialParams`, and its size.
 type ParamLayout = (Vec<(String, u32, u32)>, u32);
 
-struct Compiled {
-    record: VariantRecord,
-    wgsl: String,
+/// One compiled variant: its manifest record, its WGSL, and the uniform
+/// layouts a runtime needs to fill its buffers.
+#[derive(Clone, Debug)]
+pub struct CompiledVariant {
+    pub record: VariantRecord,
+    pub wgsl: String,
     params: Option<ParamLayout>,
+    /// Layout of each light kind's struct in this variant (kinds with
+    /// count > 0 and a light sum only).
+    pub light_layouts: Vec<LightLayout>,
+}
+
+impl CompiledVariant {
+    /// Offset and size of each `MaterialParams` member, and the struct's size.
+    pub fn param_layout(&self) -> (&[(String, u32, u32)], u32) {
+        match &self.params {
+            Some((m, s)) => (m, *s),
+            None => (&[], 0),
+        }
+    }
+}
+
+/// Where the fields of one light kind's struct lie in its uniform array.
+#[derive(Clone, Debug, Serialize, PartialEq, Eq)]
+pub struct LightLayout {
+    pub kind: String,
+    #[serde(rename = "struct")]
+    pub struct_name: String,
+    /// Bytes between consecutive lights in the array.
+    pub stride: u32,
+    /// `(name, offset, f32 components)`.
+    pub fields: Vec<(String, u32, u32)>,
+}
+
+/// Reads each light array's element layout off naga's IR.
+fn light_layouts(project: &Project, module: &naga::Module) -> Vec<LightLayout> {
+    let mut out = Vec::new();
+    for kind in &project.library.lights {
+        for (_, t) in module.types.iter() {
+            let naga::TypeInner::Array { base, stride, .. } = t.inner else {
+                continue;
+            };
+            let b = &module.types[base];
+            if b.name.as_deref() != Some(kind.struct_name.as_str()) {
+                continue;
+            }
+            let naga::TypeInner::Struct { members, .. } = &b.inner else {
+                continue;
+            };
+            let fields = members
+                .iter()
+                .map(|m| {
+                    let comps = module.types[m.ty].inner.size(module.to_ctx()) / 4;
+                    (m.name.clone().unwrap_or_default(), m.offset, comps)
+                })
+                .collect();
+            out.push(LightLayout {
+                kind: kind.name.clone(),
+                struct_name: kind.struct_name.clone(),
+                stride,
+                fields,
+            });
+            break;
+        }
+    }
+    out
 }
 
 /// Generates and validates one variant.
-fn compile_one(
+pub fn compile_one(
     project: &Project,
     graph: &MaterialGraph<'_>,
     spec: &VariantSpec,
-) -> Result<Compiled, Diagnostic> {
+) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
     let code = graph.generate(&spec.features, &spec.lights);
     let described = Describe {
@@ -182,7 +246,7 @@ fn compile_one(
         .zip(&spec.lights)
         .map(|(k, c)| (k.name.clone(), *c))
         .collect();
-    Ok(Compiled {
+    Ok(CompiledVariant {
         record: VariantRecord {
             material: m.name.clone(),
             key: spec.key,
@@ -205,7 +269,43 @@ fn compile_one(
         },
         wgsl: code.wgsl,
         params,
+        light_layouts: light_layouts(project, &module),
     })
+}
+
+/// Compiles one variant in-process, as a runtime does on a cache miss.
+/// `features` holds a value index per material feature, `lights` a count
+/// per library light kind.
+pub fn compile_variant(
+    project: &Project,
+    material: &str,
+    features: &[usize],
+    lights: &[u32],
+) -> Result<CompiledVariant, Vec<Diagnostic>> {
+    let index = project.materials.concrete().position(|m| m.name == material);
+    let (Some(index), Some(m)) = (index, project.materials.get(material)) else {
+        return Err(vec![Diagnostic::error().with_message(format!(
+            "unknown material `{material}`; {}",
+            glaze_diag::suggestion(material, project.materials.concrete().map(|m| m.name.as_str()))
+        ))]);
+    };
+    let graph = project
+        .graph(m)
+        .map_err(|e| e.iter().map(ToDiagnostic::to_diagnostic).collect::<Vec<_>>())?;
+    let mut packed = [0u8; MAX_LIGHT_KINDS];
+    for (i, c) in lights.iter().enumerate().take(MAX_LIGHT_KINDS) {
+        packed[i] = (*c).min(255) as u8;
+    }
+    let spec = VariantSpec {
+        key: VariantKey {
+            material: index as u16,
+            features: crate::space::pack_features(m, features),
+            lights: packed,
+        },
+        features: features.to_vec(),
+        lights: lights.to_vec(),
+    };
+    compile_one(project, &graph, &spec).map_err(|d| vec![d])
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.
@@ -260,7 +360,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         .iter()
         .flat_map(|(g, specs)| specs.iter().map(move |s| (g, s)))
         .collect();
-    let results: Vec<Result<Compiled, Diagnostic>> = jobs
+    let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
         .par_iter()
         .map(|(g, s)| compile_one(project, g, s))
         .collect();
@@ -329,6 +429,16 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
             variant_count: specs.len(),
         });
     }
+    let mut layouts: Vec<LightLayout> = Vec::new();
+    for c in &compiled {
+        for l in &c.light_layouts {
+            if !layouts.iter().any(|x| x.kind == l.kind) {
+                layouts.push(l.clone());
+            }
+        }
+    }
+    let kinds: Vec<&str> = project.library.lights.iter().map(|l| l.name.as_str()).collect();
+    layouts.sort_by_key(|l| kinds.iter().position(|k| *k == l.kind));
     let mut shaders = BTreeMap::new();
     let mut variants = Vec::with_capacity(compiled.len());
     for c in compiled {
@@ -344,6 +454,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
                 .iter()
                 .map(|l| l.name.clone())
                 .collect(),
+            light_layouts: layouts,
             materials,
             variants,
         },

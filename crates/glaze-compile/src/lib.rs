@@ -25,8 +25,8 @@ mod space;
 mod validate;
 
 pub use build::{
-    BuildOptions, BuildOutput, Manifest, MaterialRecord, ParamRecord, VariantRecord, build,
-    hash_wgsl, plan,
+    BuildOptions, BuildOutput, CompiledVariant, LightLayout, Manifest, MaterialRecord, ParamRecord,
+    VariantRecord, build, compile_one, compile_variant, hash_wgsl, plan,
 };
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{
