@@ -1,5 +1,7 @@
 //! `glaze`: the command-line front of the variant compiler.
 
+mod scene;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -45,6 +47,38 @@ enum Command {
         /// Build only this material (repeatable).
         #[arg(long = "material")]
         only: Vec<String>,
+        /// Build exactly the variants this scene needs (overrides --lights).
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// Build exactly the variants listed in a miss log written by
+        /// `glaze render --miss-log` (record, then prewarm).
+        #[arg(long = "variants")]
+        variants_log: Option<PathBuf>,
+    },
+    /// Render a scene headlessly to PNG (sRGB) or PFM (linear floats).
+    Render {
+        #[command(flatten)]
+        dirs: Dirs,
+        scene: PathBuf,
+        /// Output file: .png or .pfm.
+        #[arg(short, long)]
+        out: PathBuf,
+        #[arg(long)]
+        width: Option<u32>,
+        #[arg(long)]
+        height: Option<u32>,
+        /// `vulkan` or `gl` (default: $GLAZE_BACKEND, else Vulkan, then GL).
+        #[arg(long)]
+        backend: Option<String>,
+        /// Load the variants of an offline build before rendering.
+        #[arg(long)]
+        prewarm: Option<PathBuf>,
+        /// Write the variants this run had to compile, for `glaze build --variants`.
+        #[arg(long)]
+        miss_log: Option<PathBuf>,
+        /// Report the variants and passes built.
+        #[arg(short, long)]
+        verbose: bool,
     },
     /// Check material and template files; exit 1 on any error.
     Check {
@@ -93,16 +127,25 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             out,
             lights: spec,
             only,
+            scene,
+            variants_log,
         } => {
-            let project = load(&dirs, Vec::new())?;
-            let opts = BuildOptions {
-                lights: lights(&spec, &project)?,
-                only: (!only.is_empty()).then_some(only),
+            let mut project = load(&dirs, Vec::new())?;
+            let output = if let Some(scene_path) = scene {
+                let scene = scene::load(&mut project, &scene_path, None, None)?;
+                scene::build_for(&project, &scene)?
+            } else if let Some(log) = variants_log {
+                scene::build_from_log(&project, &log)?
+            } else {
+                let opts = BuildOptions {
+                    lights: lights(&spec, &project)?,
+                    only: (!only.is_empty()).then_some(only),
+                };
+                build(&project, &opts).map_err(|d| {
+                    project.sources.emit_stderr(&d);
+                    ExitCode::FAILURE
+                })?
             };
-            let output = build(&project, &opts).map_err(|d| {
-                project.sources.emit_stderr(&d);
-                ExitCode::FAILURE
-            })?;
             output.write(&out).map_err(|e| {
                 eprintln!("error: cannot write `{}`: {e}", out.display());
                 ExitCode::FAILURE
@@ -123,6 +166,29 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 out.display()
             );
             Ok(())
+        }
+        Command::Render {
+            dirs,
+            scene,
+            out,
+            width,
+            height,
+            backend,
+            prewarm,
+            miss_log,
+            verbose,
+        } => {
+            let mut project = load(&dirs, Vec::new())?;
+            let parsed = scene::load(&mut project, &scene, width, height)?;
+            scene::render(
+                &project,
+                &parsed,
+                &out,
+                backend.as_deref(),
+                prewarm.as_deref(),
+                miss_log.as_deref(),
+                verbose,
+            )
         }
         Command::Check {
             dirs,

@@ -282,16 +282,24 @@ pub fn compile_variant(
     features: &[usize],
     lights: &[u32],
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
-    let index = project.materials.concrete().position(|m| m.name == material);
+    let index = project
+        .materials
+        .concrete()
+        .position(|m| m.name == material);
     let (Some(index), Some(m)) = (index, project.materials.get(material)) else {
         return Err(vec![Diagnostic::error().with_message(format!(
             "unknown material `{material}`; {}",
-            glaze_diag::suggestion(material, project.materials.concrete().map(|m| m.name.as_str()))
+            glaze_diag::suggestion(
+                material,
+                project.materials.concrete().map(|m| m.name.as_str())
+            )
         ))]);
     };
-    let graph = project
-        .graph(m)
-        .map_err(|e| e.iter().map(ToDiagnostic::to_diagnostic).collect::<Vec<_>>())?;
+    let graph = project.graph(m).map_err(|e| {
+        e.iter()
+            .map(ToDiagnostic::to_diagnostic)
+            .collect::<Vec<_>>()
+    })?;
     let mut packed = [0u8; MAX_LIGHT_KINDS];
     for (i, c) in lights.iter().enumerate().take(MAX_LIGHT_KINDS) {
         packed[i] = (*c).min(255) as u8;
@@ -376,9 +384,29 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         return Err(diags);
     }
 
+    let materials: Vec<&Material> = planned.iter().map(|(g, _)| g.material).collect();
+    Ok(assemble_with(project, &materials, compiled))
+}
+
+/// The build output of a given set of compiled variants (as
+/// `glaze build --scene` makes them), listing their materials.
+pub fn assemble(project: &Project, compiled: Vec<CompiledVariant>) -> BuildOutput {
+    let materials: Vec<&Material> = project
+        .materials
+        .concrete()
+        .filter(|m| compiled.iter().any(|c| c.record.material == m.name))
+        .collect();
+    assemble_with(project, &materials, compiled)
+}
+
+fn assemble_with(
+    project: &Project,
+    planned: &[&Material],
+    compiled: Vec<CompiledVariant>,
+) -> BuildOutput {
     let mut materials = Vec::new();
-    for (g, specs) in &planned {
-        let m = g.material;
+    for m in planned {
+        let m = *m;
         let layout = compiled
             .iter()
             .find(|c| c.record.material == m.name)
@@ -403,16 +431,11 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
             .collect();
         materials.push(MaterialRecord {
             name: m.name.clone(),
-            index: specs.first().map_or_else(
-                || {
-                    project
-                        .materials
-                        .concrete()
-                        .position(|c| c.name == m.name)
-                        .unwrap_or(0) as u16
-                },
-                |s| s.key.material,
-            ),
+            index: project
+                .materials
+                .concrete()
+                .position(|c| c.name == m.name)
+                .unwrap_or(0) as u16,
             description: m.description.clone(),
             features: m
                 .features
@@ -426,7 +449,10 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
                 .collect(),
             params,
             params_size,
-            variant_count: specs.len(),
+            variant_count: compiled
+                .iter()
+                .filter(|c| c.record.material == m.name)
+                .count(),
         });
     }
     let mut layouts: Vec<LightLayout> = Vec::new();
@@ -437,7 +463,12 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
             }
         }
     }
-    let kinds: Vec<&str> = project.library.lights.iter().map(|l| l.name.as_str()).collect();
+    let kinds: Vec<&str> = project
+        .library
+        .lights
+        .iter()
+        .map(|l| l.name.as_str())
+        .collect();
     layouts.sort_by_key(|l| kinds.iter().position(|k| *k == l.kind));
     let mut shaders = BTreeMap::new();
     let mut variants = Vec::with_capacity(compiled.len());
@@ -445,7 +476,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         shaders.entry(c.record.hash.clone()).or_insert(c.wgsl);
         variants.push(c.record);
     }
-    Ok(BuildOutput {
+    BuildOutput {
         manifest: Manifest {
             generator: format!("glaze {}", env!("CARGO_PKG_VERSION")),
             light_kinds: project
@@ -459,7 +490,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
             variants,
         },
         shaders,
-    })
+    }
 }
 
 impl BuildOutput {

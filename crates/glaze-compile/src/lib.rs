@@ -26,7 +26,7 @@ mod validate;
 
 pub use build::{
     BuildOptions, BuildOutput, CompiledVariant, LightLayout, Manifest, MaterialRecord, ParamRecord,
-    VariantRecord, build, compile_one, compile_variant, hash_wgsl, plan,
+    VariantRecord, assemble, build, compile_one, compile_variant, hash_wgsl, plan,
 };
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{

@@ -14,6 +14,10 @@ use crate::build::{Arg, Builtin, MaterialGraph, Op};
 pub const VERTEX_ENTRY: &str = "vs_main";
 pub const FRAGMENT_ENTRY: &str = "fs_main";
 
+/// The first line of every variant's fragment entry point, exactly.
+pub const FRAGMENT_SIGNATURE: &str =
+    "@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n";
+
 /// Bind groups of every variant: frame (camera and lights), material,
 /// object. Documented in docs/ARCHITECTURE.md; the runtime relies on them.
 pub const GROUP_FRAME: u32 = 0;

@@ -26,7 +26,8 @@ mod select;
 
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
-    FRAGMENT_ENTRY, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin, VERTEX_ENTRY, VariantCode,
+    FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin,
+    VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;
 pub use select::Selection;

@@ -48,7 +48,9 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
         let mesh = Mesh::build(o.mesh);
         // The GPU receives f32 matrices: round them as it does.
         let model = o.transform.as_mat4().as_dmat4();
-        let normal_m = DMat3::from_mat4(o.transform.inverse().transpose()).as_mat3().as_dmat3();
+        let normal_m = DMat3::from_mat4(o.transform.inverse().transpose())
+            .as_mat3()
+            .as_dmat3();
         for [a, b, c] in mesh.triangles() {
             let p = [a, b, c].map(|i| model.transform_point3(mesh.position(i)));
             let n = [a, b, c].map(|i| (normal_m * mesh.normal(i)).normalize());
@@ -96,7 +98,12 @@ fn param(scene_obj: &glaze_scene::Object, materials: &MaterialSet, name: &str) -
         .params
         .get(name)
         .cloned()
-        .or_else(|| materials.get(&scene_obj.material).and_then(|m| m.params.get(name)).map(|p| p.default.clone()))
+        .or_else(|| {
+            materials
+                .get(&scene_obj.material)
+                .and_then(|m| m.params.get(name))
+                .map(|p| p.default.clone())
+        })
         .unwrap_or_default()
 }
 
@@ -105,7 +112,13 @@ fn v3(v: &[f64]) -> DVec3 {
 }
 
 /// The shaded colour of one surface point of object `oi`.
-pub fn shade(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3, n: DVec3) -> Result<DVec3, ReferenceError> {
+pub fn shade(
+    scene: &Scene,
+    materials: &MaterialSet,
+    oi: usize,
+    p: DVec3,
+    n: DVec3,
+) -> Result<DVec3, ReferenceError> {
     let o = &scene.objects[oi];
     let v = (scene.camera.position - p).normalize();
     let samples: Vec<LightSample> = scene
@@ -126,7 +139,12 @@ pub fn shade(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3, n: DVe
             let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
             let mut c = shading::gooch(n, v, surface, &samples);
             if rim_on {
-                c += shading::rim(n, v, v3(&param(o, materials, "rim_color")), param(o, materials, "rim_power")[0]);
+                c += shading::rim(
+                    n,
+                    v,
+                    v3(&param(o, materials, "rim_color")),
+                    param(o, materials, "rim_power")[0],
+                );
             }
             c
         }

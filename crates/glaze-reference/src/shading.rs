@@ -121,7 +121,15 @@ mod tests {
         let l = DVec3::new(0.6, 0.0, 0.8);
         let v = DVec3::new(-0.6, 0.0, 0.8);
         assert_eq!(gooch_s(n, v, l), 1.0);
-        let c = gooch(n, v, DVec3::ZERO, &[LightSample { l, c_light: DVec3::ONE }]);
+        let c = gooch(
+            n,
+            v,
+            DVec3::ZERO,
+            &[LightSample {
+                l,
+                c_light: DVec3::ONE,
+            }],
+        );
         // ½ (0, 0, 0.55) + 0.8 · (2, 2, 2)
         assert!((c - DVec3::new(1.6, 1.6, 0.275 + 1.6)).length() < 1e-12);
     }

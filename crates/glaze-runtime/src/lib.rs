@@ -1,1 +1,21 @@
-pub fn _x() {}
+//! The wgpu runtime: a headless device, the variant cache (one pipeline
+//! per material, feature values and light count per kind, looked up by
+//! [`VariantKey`]), and rendering of scenes.
+//!
+//! On a miss a variant is compiled in-process through glaze-compile, or
+//! loaded from an offline build's manifest ([`Renderer::prewarm`]). Every
+//! miss is logged; `glaze build --variants LOG` builds exactly what a run
+//! needed.
+
+mod cache;
+mod device;
+mod error;
+mod image;
+mod render;
+
+pub use cache::{MissLog, MissRecord, Stats, VariantCache};
+pub use device::{Backend, Gpu};
+pub use error::RuntimeError;
+pub use glaze_compile::VariantKey;
+pub use image::{LinearImage, encode_png, read_pfm, write_pfm};
+pub use render::{FrameReport, GpuVariant, Renderer};

@@ -60,7 +60,12 @@ impl Mesh {
 
 fn plane() -> Mesh {
     Mesh {
-        positions: vec![[-1.0, -1.0, 0.0], [1.0, -1.0, 0.0], [1.0, 1.0, 0.0], [-1.0, 1.0, 0.0]],
+        positions: vec![
+            [-1.0, -1.0, 0.0],
+            [1.0, -1.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [-1.0, 1.0, 0.0],
+        ],
         normals: vec![[0.0, 0.0, 1.0]; 4],
         indices: vec![0, 1, 2, 0, 2, 3],
     }
@@ -119,7 +124,8 @@ fn cube() -> Mesh {
             ]);
             m.normals.push(n);
         }
-        m.indices.extend([base, base + 1, base + 2, base, base + 2, base + 3]);
+        m.indices
+            .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
     }
     m
 }

@@ -103,23 +103,39 @@ impl Ctx<'_> {
                 if vs.iter().all(|x| x.is_finite()) {
                     Some(vs)
                 } else {
-                    self.invalid(v, format!("{what} must be finite"), Some("NaN and infinities have no defined image"));
+                    self.invalid(
+                        v,
+                        format!("{what} must be finite"),
+                        Some("NaN and infinities have no defined image"),
+                    );
                     None
                 }
             }
             Some(vs) => {
-                self.invalid(v, format!("{what}: expected {expected}, found {} numbers", vs.len()), None);
+                self.invalid(
+                    v,
+                    format!("{what}: expected {expected}, found {} numbers", vs.len()),
+                    None,
+                );
                 None
             }
             None => {
-                self.invalid(v, format!("{what}: expected {expected}, found {}", v.get_ref().type_str()), None);
+                self.invalid(
+                    v,
+                    format!(
+                        "{what}: expected {expected}, found {}",
+                        v.get_ref().type_str()
+                    ),
+                    None,
+                );
                 None
             }
         }
     }
 
     fn vec3(&mut self, v: &Spanned<Value>, what: &str) -> Option<DVec3> {
-        self.numbers(v, 3, what).map(|x| DVec3::new(x[0], x[1], x[2]))
+        self.numbers(v, 3, what)
+            .map(|x| DVec3::new(x[0], x[1], x[2]))
     }
 
     fn scalar(&mut self, v: &Spanned<Value>, what: &str) -> Option<f64> {
@@ -134,7 +150,11 @@ pub struct SceneContext<'a> {
 }
 
 /// Parses and checks a scene file. All problems are reported together.
-pub fn parse_scene(file: FileId, text: &str, cx: &SceneContext<'_>) -> Result<Scene, Vec<SceneError>> {
+pub fn parse_scene(
+    file: FileId,
+    text: &str,
+    cx: &SceneContext<'_>,
+) -> Result<Scene, Vec<SceneError>> {
     let raw: RawScene = toml::from_str(text).map_err(|e| {
         vec![SceneError::Toml {
             loc: Loc::new(file, e.span().unwrap_or(0..0)),
@@ -148,8 +168,16 @@ pub fn parse_scene(file: FileId, text: &str, cx: &SceneContext<'_>) -> Result<Sc
     };
     let output = output(&mut c, &raw.output);
     let camera = camera(&mut c, &raw.camera);
-    let objects: Vec<Object> = raw.object.iter().filter_map(|o| object(&mut c, o, cx)).collect();
-    let lights: Vec<Light> = raw.light.iter().filter_map(|l| light(&mut c, l, cx)).collect();
+    let objects: Vec<Object> = raw
+        .object
+        .iter()
+        .filter_map(|o| object(&mut c, o, cx))
+        .collect();
+    let lights: Vec<Light> = raw
+        .light
+        .iter()
+        .filter_map(|l| light(&mut c, l, cx))
+        .collect();
     if errors.is_empty() {
         Ok(Scene {
             output: output.expect("checked"),
@@ -167,7 +195,11 @@ fn output(c: &mut Ctx<'_>, o: &Spanned<RawOutput>) -> Option<Output> {
     let mut side = |v: &Spanned<i64>, what: &str| {
         let x = *v.get_ref();
         if x < 1 || x > MAX_IMAGE_SIDE as i64 {
-            c.invalid(v, format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"), None);
+            c.invalid(
+                v,
+                format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"),
+                None,
+            );
             None
         } else {
             Some(x as u32)
@@ -224,20 +256,46 @@ fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {
     let (position, target, up, fov, near, far) = (position?, target?, up?, fov?, near?, far?);
     let mut ok = true;
     if (target - position).length() < 1e-12 {
-        c.invalid(&r.target, "the camera's target equals its position", Some("the view direction is undefined; move the target"));
+        c.invalid(
+            &r.target,
+            "the camera's target equals its position",
+            Some("the view direction is undefined; move the target"),
+        );
         ok = false;
-    } else if up.length() < 1e-12 || (target - position).normalize().cross(up.normalize()).length() < 1e-9 {
+    } else if up.length() < 1e-12
+        || (target - position)
+            .normalize()
+            .cross(up.normalize())
+            .length()
+            < 1e-9
+    {
         let at = r.up.as_ref().unwrap_or(&r.target);
-        c.invalid(at, "the camera's up vector is zero or parallel to the view direction", Some("choose an up vector across the view"));
+        c.invalid(
+            at,
+            "the camera's up vector is zero or parallel to the view direction",
+            Some("choose an up vector across the view"),
+        );
         ok = false;
     }
     if !(fov > 0.0 && fov < 180.0) {
-        c.invalid(&r.fov_y_degrees, format!("fov_y_degrees {fov} is outside (0, 180)"), None);
+        c.invalid(
+            &r.fov_y_degrees,
+            format!("fov_y_degrees {fov} is outside (0, 180)"),
+            None,
+        );
         ok = false;
     }
     if !(near > 0.0 && far > near) {
-        let at = r.near.as_ref().or(r.far.as_ref()).unwrap_or(cam_span_value(cam));
-        c.invalid(at, format!("near = {near}, far = {far}: need 0 < near < far"), None);
+        let at = r
+            .near
+            .as_ref()
+            .or(r.far.as_ref())
+            .unwrap_or(cam_span_value(cam));
+        c.invalid(
+            at,
+            format!("near = {near}, far = {far}: need 0 < near < far"),
+            None,
+        );
         ok = false;
     }
     ok.then_some(Camera {
@@ -272,7 +330,11 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
     let material = match cx.materials.get(r.material.get_ref()) {
         Some(m) if !m.is_abstract => Some(m),
         Some(_) => {
-            c.invalid(&r.material, format!("material `{}` is abstract", r.material.get_ref()), Some("use a material that extends it"));
+            c.invalid(
+                &r.material,
+                format!("material `{}` is abstract", r.material.get_ref()),
+                Some("use a material that extends it"),
+            );
             None
         }
         None => {
@@ -281,18 +343,34 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
                 what: "material",
                 name: r.material.get_ref().clone(),
                 loc,
-                help: suggestion(r.material.get_ref(), cx.materials.concrete().map(|m| m.name.as_str())),
+                help: suggestion(
+                    r.material.get_ref(),
+                    cx.materials.concrete().map(|m| m.name.as_str()),
+                ),
             });
             None
         }
     };
-    let translate = r.translate.as_ref().map_or(Some(DVec3::ZERO), |v| c.vec3(v, "translate"));
-    let rotate = r.rotate_degrees.as_ref().map_or(Some(DVec3::ZERO), |v| c.vec3(v, "rotate_degrees"));
-    let scale = r.scale.as_ref().map_or(Some(DVec3::ONE), |v| c.vec3(v, "scale"));
+    let translate = r
+        .translate
+        .as_ref()
+        .map_or(Some(DVec3::ZERO), |v| c.vec3(v, "translate"));
+    let rotate = r
+        .rotate_degrees
+        .as_ref()
+        .map_or(Some(DVec3::ZERO), |v| c.vec3(v, "rotate_degrees"));
+    let scale = r
+        .scale
+        .as_ref()
+        .map_or(Some(DVec3::ONE), |v| c.vec3(v, "scale"));
     if let (Some(s), Some(at)) = (scale, &r.scale)
         && s.abs().min_element() < 1e-12
     {
-        c.invalid(at, "a scale component is zero", Some("a flattened object has no defined normal"));
+        c.invalid(
+            at,
+            "a scale component is zero",
+            Some("a flattened object has no defined normal"),
+        );
         return None;
     }
     let material = material?;
@@ -313,10 +391,23 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
                 });
             }
             Some(p) => {
-                if let Some(vals) = c.numbers(v, p.ty.components(), &format!("parameter `{}`", p.name)) {
-                    let out = vals.iter().any(|x| p.min.is_some_and(|m| *x < m) || p.max.is_some_and(|m| *x > m));
+                if let Some(vals) =
+                    c.numbers(v, p.ty.components(), &format!("parameter `{}`", p.name))
+                {
+                    let out = vals
+                        .iter()
+                        .any(|x| p.min.is_some_and(|m| *x < m) || p.max.is_some_and(|m| *x > m));
                     if out {
-                        c.invalid(v, format!("parameter `{}` is outside its range {}..={}", p.name, p.min.map_or(String::new(), |m| m.to_string()), p.max.map_or(String::new(), |m| m.to_string())), None);
+                        c.invalid(
+                            v,
+                            format!(
+                                "parameter `{}` is outside its range {}..={}",
+                                p.name,
+                                p.min.map_or(String::new(), |m| m.to_string()),
+                                p.max.map_or(String::new(), |m| m.to_string())
+                            ),
+                            None,
+                        );
                     } else {
                         params.insert(p.name.clone(), vals);
                     }
@@ -337,7 +428,10 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
                 what: "feature",
                 name: k.get_ref().clone(),
                 loc,
-                help: suggestion(k.get_ref(), material.features.iter().map(|f| f.name.as_str())),
+                help: suggestion(
+                    k.get_ref(),
+                    material.features.iter().map(|f| f.name.as_str()),
+                ),
             });
             continue;
         };
@@ -348,8 +442,27 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
         };
         match value {
             Some(x) if material.axis_values(i).contains(&x) => features[i] = x,
-            Some(_) => c.invalid(v, format!("feature `{}` is pinned by material `{}`", f.name, material.name), None),
-            None => c.invalid(v, format!("feature `{}` takes {}", f.name, if f.is_bool { "true or false".to_string() } else { f.values.join(", ") }), None),
+            Some(_) => c.invalid(
+                v,
+                format!(
+                    "feature `{}` is pinned by material `{}`",
+                    f.name, material.name
+                ),
+                None,
+            ),
+            None => c.invalid(
+                v,
+                format!(
+                    "feature `{}` takes {}",
+                    f.name,
+                    if f.is_bool {
+                        "true or false".to_string()
+                    } else {
+                        f.values.join(", ")
+                    }
+                ),
+                None,
+            ),
         }
     }
     let (mesh, translate, rotate, scale) = (mesh?, translate?, rotate?, scale?);
@@ -377,7 +490,19 @@ fn light(
 ) -> Option<Light> {
     let table = l.get_ref();
     let Some((_, ty)) = table.iter().find(|(k, _)| k.get_ref() == "type") else {
-        c.invalid(l, "a light needs a `type`", Some(&format!("one of {}", cx.library.lights.iter().map(|k| k.name.as_str()).collect::<Vec<_>>().join(", "))));
+        c.invalid(
+            l,
+            "a light needs a `type`",
+            Some(&format!(
+                "one of {}",
+                cx.library
+                    .lights
+                    .iter()
+                    .map(|k| k.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )),
+        );
         return None;
     };
     let Value::String(name) = ty.get_ref() else {
@@ -394,7 +519,11 @@ fn light(
         });
         return None;
     };
-    let fields: Vec<(String, TypeRef)> = cx.library.item(&kind.struct_name).map(|i| i.fields.clone()).unwrap_or_default();
+    let fields: Vec<(String, TypeRef)> = cx
+        .library
+        .item(&kind.struct_name)
+        .map(|i| i.fields.clone())
+        .unwrap_or_default();
     let mut values: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     let mut ok = true;
     for (k, v) in table {
@@ -447,7 +576,11 @@ fn light(
             Some(x) => {
                 let bad_dir = (key == "direction") && x.iter().map(|a| a * a).sum::<f64>() < 1e-24;
                 if bad_dir {
-                    c.invalid(v, "the light's direction has zero length", Some("a directional light needs the way its light travels"));
+                    c.invalid(
+                        v,
+                        "the light's direction has zero length",
+                        Some("a directional light needs the way its light travels"),
+                    );
                     ok = false;
                 } else if key == "r0" && x[0] <= 0.0 {
                     c.invalid(v, "r0 must be positive", None);

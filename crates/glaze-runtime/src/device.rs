@@ -1,0 +1,137 @@
+//! A headless wgpu device: Vulkan preferred, GL as the fallback.
+
+use std::fmt;
+
+use crate::RuntimeError;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Vulkan,
+    Gl,
+}
+
+impl Backend {
+    pub fn parse(s: &str) -> Result<Self, RuntimeError> {
+        match s.to_ascii_lowercase().as_str() {
+            "vulkan" | "vk" => Ok(Self::Vulkan),
+            "gl" | "gles" | "opengl" => Ok(Self::Gl),
+            other => Err(RuntimeError::UnknownBackend(other.into())),
+        }
+    }
+
+    fn wgpu(self) -> wgpu::Backends {
+        match self {
+            Self::Vulkan => wgpu::Backends::VULKAN,
+            Self::Gl => wgpu::Backends::GL,
+        }
+    }
+
+    /// What to install when this backend has no adapter.
+    fn help(self) -> &'static str {
+        match self {
+            Self::Vulkan => {
+                "install a Vulkan driver; without a GPU, Mesa's lavapipe: `apt-get install -y mesa-vulkan-drivers libvulkan1`"
+            }
+            Self::Gl => {
+                "install an OpenGL ES / EGL driver; without a GPU, Mesa's llvmpipe: `apt-get install -y libegl1 libgles2 libegl-mesa0`"
+            }
+        }
+    }
+}
+
+impl fmt::Display for Backend {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::Vulkan => "vulkan",
+            Self::Gl => "gl",
+        })
+    }
+}
+
+/// A device and its queue, with no window.
+pub struct Gpu {
+    pub device: wgpu::Device,
+    pub queue: wgpu::Queue,
+    pub backend: Backend,
+    pub adapter: wgpu::AdapterInfo,
+    pub limits: wgpu::Limits,
+    /// Whether `Rgba32Float` can be rendered to (not on wgpu's GL backend).
+    pub float_target: bool,
+}
+
+impl Gpu {
+    /// Opens a device: `backend` if given, else `GLAZE_BACKEND` if set,
+    /// else Vulkan and then GL.
+    pub fn new(backend: Option<Backend>) -> Result<Self, RuntimeError> {
+        let chosen = match backend {
+            Some(b) => Some(b),
+            None => match std::env::var("GLAZE_BACKEND") {
+                Ok(s) if !s.is_empty() => Some(Backend::parse(&s)?),
+                _ => None,
+            },
+        };
+        match chosen {
+            Some(b) => Self::open(b),
+            None => Self::open(Backend::Vulkan).or_else(|vk| {
+                Self::open(Backend::Gl).map_err(|gl| RuntimeError::NoAdapter {
+                    wanted: "Vulkan or GL".into(),
+                    help: format!("tried Vulkan ({vk}) and GL ({gl})"),
+                })
+            }),
+        }
+    }
+
+    fn open(backend: Backend) -> Result<Self, RuntimeError> {
+        let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+        desc.backends = backend.wgpu();
+        let instance = wgpu::Instance::new(desc);
+        let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            force_fallback_adapter: false,
+            compatible_surface: None,
+            apply_limit_buckets: false,
+        }))
+        .map_err(|e| RuntimeError::NoAdapter {
+            wanted: backend.to_string(),
+            help: format!("{} ({e})", backend.help()),
+        })?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let float_target = adapter
+            .get_texture_format_features(wgpu::TextureFormat::Rgba32Float)
+            .allowed_usages
+            .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("glaze"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            ..Default::default()
+        }))
+        .map_err(|e| RuntimeError::Device {
+            adapter: info.name.clone(),
+            message: e.to_string(),
+        })?;
+        Ok(Self {
+            device,
+            queue,
+            backend,
+            adapter: info,
+            limits,
+            float_target,
+        })
+    }
+
+    /// Runs `f` inside a validation and an out-of-memory error scope and
+    /// returns the first error either caught.
+    pub fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, String> {
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let value = f();
+        let v = pollster::block_on(validation.pop());
+        let o = pollster::block_on(oom.pop());
+        match v.or(o) {
+            Some(e) => Err(e.to_string()),
+            None => Ok(value),
+        }
+    }
+}
