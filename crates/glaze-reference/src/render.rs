@@ -66,7 +66,9 @@ fn intersect(orig: DVec3, dir: DVec3, t: &Tri) -> Option<(f64, DVec3)> {
     let e2 = t.p[2] - t.p[0];
     let pv = dir.cross(e2);
     let det = e1.dot(pv);
-    if det >= -1e-300 {
+    // det = −dir·(e1 × e2): positive when the counter-clockwise face
+    // looks back at the ray.
+    if det <= 1e-300 {
         return None; // back face or edge-on: culled, as on the GPU
     }
     let inv = 1.0 / det;

@@ -1,0 +1,174 @@
+//! GPU tests on whatever adapter is present (lavapipe and llvmpipe here):
+//! scenes rendered by the runtime and compared pixel by pixel with the
+//! f64 reference, on both backends.
+
+use std::path::{Path, PathBuf};
+
+use glaze_compile::{LoadOptions, Project};
+use glaze_diag::ToDiagnostic;
+use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_scene::{Scene, SceneContext, parse_scene};
+
+/// f32 against f64, per channel: |gpu − ref| ≤ ABS + REL·|ref|. The
+/// float paths differ in rounding only (matrices, normalisation,
+/// interpolation, `pow`); Gooch's highlight factor 100·(r·v) − 97 scales
+/// those by 100 inside its transition band, which ABS covers.
+const REL: f64 = 1e-4;
+const ABS: f64 = 2e-5;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn project() -> Project {
+    let r = root();
+    Project::load(&LoadOptions::new(r.join("materials"), r.join("templates")))
+        .unwrap_or_else(|e| panic!("{}", e.render()))
+}
+
+fn scene(project: &mut Project, name: &str) -> Scene {
+    let path = root().join("tests/scenes").join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = project.sources.add(name, text);
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
+        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+        panic!("{}", project.sources.render(&d))
+    })
+}
+
+struct Comparison {
+    compared: usize,
+    worst: f64,
+    worst_at: (u32, u32),
+}
+
+fn compare(project: &Project, scene: &Scene, backend: Backend) -> Comparison {
+    let gpu = Gpu::new(Some(backend)).unwrap_or_else(|e| panic!("{backend}: {e}"));
+    let mut renderer = Renderer::new(gpu, project);
+    let (img, _) = renderer
+        .render(scene)
+        .unwrap_or_else(|e| panic!("{backend}: {e}"));
+    let reference = glaze_reference::render(scene, &project.materials).unwrap();
+    let mut c = Comparison {
+        compared: 0,
+        worst: 0.0,
+        worst_at: (0, 0),
+    };
+    for y in 0..img.height {
+        for x in 0..img.width {
+            let i = (y * img.width + x) as usize;
+            let got = img.pixels[i];
+            assert!(
+                got.iter().all(|v| v.is_finite()),
+                "{backend}: non-finite pixel at ({x}, {y})"
+            );
+            if !reference.comparable[i] {
+                continue;
+            }
+            let want = reference.pixels[i].to_array();
+            for ch in 0..3 {
+                let err = (got[ch] as f64 - want[ch]).abs();
+                let allowed = ABS + REL * want[ch].abs();
+                assert!(
+                    err <= allowed,
+                    "{backend}: pixel ({x}, {y}) channel {ch}: gpu {} vs reference {} (error {err:.3e} > {allowed:.3e})",
+                    got[ch],
+                    want[ch]
+                );
+                if err / allowed > c.worst {
+                    c.worst = err / allowed;
+                    c.worst_at = (x, y);
+                }
+            }
+            c.compared += 1;
+        }
+    }
+    c
+}
+
+fn check_scene(name: &str, min_lit_pixels: usize) {
+    let mut p = project();
+    let s = scene(&mut p, name);
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let lit = reference.object.iter().filter(|o| o.is_some()).count();
+    assert!(
+        lit >= min_lit_pixels,
+        "{name}: only {lit} pixels show an object"
+    );
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let c = compare(&p, &s, backend);
+        assert!(
+            c.compared > lit / 2,
+            "{name} {backend}: compared only {} pixels",
+            c.compared
+        );
+        eprintln!(
+            "{name} {backend}: {} pixels within tolerance, worst at {:?} used {:.0}% of it",
+            c.compared,
+            c.worst_at,
+            c.worst * 100.0
+        );
+    }
+}
+
+#[test]
+fn gooch_plane_with_directional_and_point_light_matches_reference() {
+    check_scene("gpu/gooch-plane.toml", 500);
+}
+
+#[test]
+fn gooch_tilted_plane_under_five_lights_matches_reference() {
+    check_scene("gpu/gooch-tilted-many-lights.toml", 500);
+}
+
+#[test]
+fn gooch_classic_point_light_matches_reference() {
+    check_scene("gpu/gooch-classic-point.toml", 500);
+}
+
+#[test]
+fn gooch_classic_directional_light_matches_reference() {
+    check_scene("gpu/gooch-classic-directional.toml", 500);
+}
+
+#[test]
+fn several_objects_and_materials_match_reference() {
+    check_scene("gpu/lambert-several-objects.toml", 1000);
+}
+
+#[test]
+fn sphere_cube_and_rim_match_reference() {
+    check_scene("gpu/gooch-rim-sphere.toml", 800);
+}
+
+#[test]
+fn the_issue_example_scene_matches_reference() {
+    check_scene("issue-example.toml", 500);
+}
+
+#[test]
+fn a_warm_cache_hit_compiles_nothing() {
+    let mut p = project();
+    let s = scene(&mut p, "gpu/lambert-several-objects.toml");
+    let gpu = Gpu::new(None).unwrap();
+    let mut r = Renderer::new(gpu, &p);
+    let (_, first) = r.render(&s).unwrap();
+    // lambert and gooch, each at one directional + one point light.
+    assert_eq!(first.compiled.len(), 2, "{:?}", first.compiled);
+    let before = r.cache().stats().clone();
+    let (_, second) = r.render(&s).unwrap();
+    assert!(second.compiled.is_empty());
+    let after = r.cache().stats();
+    assert_eq!(after.compiled, before.compiled);
+    assert_eq!(after.misses, before.misses);
+    assert_eq!(
+        after.hits - before.hits,
+        3,
+        "all three objects hit on the second frame"
+    );
+    assert_eq!(r.cache().miss_log().variants.len(), 2);
+}
