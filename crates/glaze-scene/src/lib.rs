@@ -65,6 +65,7 @@ impl Camera {
 pub struct Object {
     pub mesh: MeshKind,
     pub material: String,
+    pub material_loc: Loc,
     /// world = translate · Rz · Ry · Rx · scale.
     pub transform: DMat4,
     /// Parameter overrides, checked against the material.

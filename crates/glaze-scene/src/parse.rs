@@ -178,6 +178,9 @@ pub fn parse_scene(
         .iter()
         .filter_map(|l| light(&mut c, l, cx))
         .collect();
+    for o in &objects {
+        check_lights(&mut c, o, &lights, cx);
+    }
     if errors.is_empty() {
         Ok(Scene {
             output: output.expect("checked"),
@@ -187,6 +190,42 @@ pub fn parse_scene(
         })
     } else {
         Err(errors)
+    }
+}
+
+/// The scene's lights must be ones the material takes.
+fn check_lights(c: &mut Ctx<'_>, o: &Object, lights: &[Light], cx: &SceneContext<'_>) {
+    let Some(m) = cx.materials.get(&o.material) else {
+        return;
+    };
+    if let Some(kinds) = &m.lights.kinds
+        && let Some(l) = lights
+            .iter()
+            .find(|l| !kinds.iter().any(|k| k.name == l.kind_name))
+    {
+        let accepted: Vec<&str> = kinds.iter().map(|k| k.name.as_str()).collect();
+        c.errors.push(SceneError::Invalid {
+            loc: o.material_loc.clone(),
+            message: format!("material `{}` does not take {} lights", m.name, l.kind_name),
+            help: Some(format!("it takes {}", accepted.join(", "))),
+        });
+        return;
+    }
+    let total = lights.len() as u32;
+    if total < m.lights.min || m.lights.max.is_some_and(|x| total > x) {
+        let range = match m.lights.max {
+            Some(x) if x == m.lights.min => format!("exactly {x}"),
+            Some(x) => format!("{}..={x}", m.lights.min),
+            None => format!("at least {}", m.lights.min),
+        };
+        c.errors.push(SceneError::Invalid {
+            loc: o.material_loc.clone(),
+            message: format!(
+                "material `{}` takes {range} light(s); the scene has {total}",
+                m.name
+            ),
+            help: None,
+        });
     }
 }
 
@@ -476,6 +515,7 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
     Some(Object {
         mesh,
         material: material.name.clone(),
+        material_loc: c.loc(&o.get_ref().material),
         transform,
         params,
         features,
