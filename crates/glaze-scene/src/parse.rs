@@ -433,20 +433,13 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
                 if let Some(vals) =
                     c.numbers(v, p.ty.components(), &format!("parameter `{}`", p.name))
                 {
-                    let out = vals
-                        .iter()
-                        .any(|x| p.min.is_some_and(|m| *x < m) || p.max.is_some_and(|m| *x > m));
-                    if out {
-                        c.invalid(
-                            v,
-                            format!(
-                                "parameter `{}` is outside its range {}..={}",
-                                p.name,
-                                p.min.map_or(String::new(), |m| m.to_string()),
-                                p.max.map_or(String::new(), |m| m.to_string())
-                            ),
-                            None,
-                        );
+                    let bound = vals.iter().find_map(|x| match (p.min, p.max) {
+                        (Some(lo), _) if *x < lo => Some(format!("{x} is below its min {lo}")),
+                        (_, Some(hi)) if *x > hi => Some(format!("{x} is above its max {hi}")),
+                        _ => None,
+                    });
+                    if let Some(bound) = bound {
+                        c.invalid(v, format!("parameter `{}`: {bound}", p.name), None);
                     } else {
                         params.insert(p.name.clone(), vals);
                     }
