@@ -143,3 +143,142 @@ fn variants_shows_axes_and_counts() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("did you mean `gooch`?"));
 }
+
+#[test]
+fn render_writes_pfm_and_png_and_reports_variants() {
+    let d = temp("render");
+    std::fs::create_dir_all(&d).unwrap();
+    let pfm = d.join("a.pfm");
+    let out = glaze(&[
+        "render",
+        "tests/scenes/issue-example.toml",
+        "-o",
+        pfm.to_str().unwrap(),
+        "-v",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("variant: gooch [directional=1 point=1] (compiled)"),
+        "{err}"
+    );
+    assert!(err.contains("pass: opaque: 1 draw(s) into 64x48"), "{err}");
+    let bytes = std::fs::read(&pfm).unwrap();
+    assert!(bytes.starts_with(b"PF\n64 48\n-1.0\n"));
+    assert_eq!(bytes.len(), "PF\n64 48\n-1.0\n".len() + 64 * 48 * 12);
+    let png = d.join("a.png");
+    let out = glaze(&[
+        "render",
+        "tests/scenes/issue-example.toml",
+        "-o",
+        png.to_str().unwrap(),
+        "--width",
+        "32",
+        "--height",
+        "24",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let png_bytes = std::fs::read(&png).unwrap();
+    assert!(png_bytes.starts_with(b"\x89PNG"));
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn broken_scene_is_exit_1_with_a_location() {
+    let out = glaze(&[
+        "render",
+        "tests/diagnostics/scenes/material-typo.toml",
+        "-o",
+        "target/never.png",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("tests/diagnostics/scenes/material-typo.toml:12:12"),
+        "{err}"
+    );
+    assert!(err.contains("did you mean `gooch`?"));
+    let out = glaze(&[
+        "render",
+        "tests/scenes/issue-example.toml",
+        "-o",
+        "target/never.jpg",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out.stderr).contains(".png or .pfm"));
+}
+
+#[test]
+fn build_for_a_scene_compiles_exactly_its_variants() {
+    let d = temp("scene-build");
+    let out = glaze(&[
+        "build",
+        "--out",
+        d.to_str().unwrap(),
+        "--scene",
+        "tests/scenes/gpu/lambert-several-objects.toml",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
+    let mut got: Vec<String> = manifest["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| {
+            format!(
+                "{} {} {}",
+                v["material"], v["lights"]["directional"], v["lights"]["point"]
+            )
+        })
+        .collect();
+    got.sort();
+    assert_eq!(got, ["\"gooch\" 1 1", "\"lambert\" 1 1"]);
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn recorded_misses_prewarm_the_next_run() {
+    let d = temp("record");
+    std::fs::create_dir_all(&d).unwrap();
+    let log = d.join("misses.json");
+    let img = d.join("a.pfm");
+    let scene = "tests/scenes/gpu/gooch-rim-sphere.toml";
+    let out = glaze(&[
+        "render",
+        scene,
+        "-o",
+        img.to_str().unwrap(),
+        "--miss-log",
+        log.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let build_dir = d.join("build");
+    let out = glaze(&[
+        "build",
+        "--out",
+        build_dir.to_str().unwrap(),
+        "--variants",
+        log.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).starts_with("2 variants"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = glaze(&[
+        "render",
+        scene,
+        "-o",
+        img.to_str().unwrap(),
+        "--prewarm",
+        build_dir.to_str().unwrap(),
+        "-v",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let err = text(&out.stderr);
+    assert!(err.contains("prewarmed 2 variant(s)"), "{err}");
+    assert!(err.contains("0 compiled"), "{err}");
+    std::fs::remove_dir_all(d).unwrap();
+}
