@@ -5,7 +5,7 @@
 use std::collections::BTreeMap;
 use std::time::{Duration, Instant};
 
-use glam::{DMat4, Mat4};
+use glam::DMat4;
 use glaze_compile::{LightLayout, Project, VariantKey, pack_features};
 use glaze_scene::{Mesh, Scene};
 use wgpu::util::DeviceExt;
@@ -857,6 +857,3 @@ mod glaze_graph_entry {
     pub const VERTEX: &str = "vs_main";
     pub const FRAGMENT: &str = "fs_main";
 }
-
-#[allow(dead_code)]
-fn _assert_f32_layout(_: Mat4) {}
