@@ -172,3 +172,37 @@ fn a_warm_cache_hit_compiles_nothing() {
     );
     assert_eq!(r.cache().miss_log().variants.len(), 2);
 }
+
+#[test]
+fn wgpu_validation_errors_come_back_as_results() {
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let gpu = Gpu::new(Some(backend)).unwrap();
+        // MAP_READ may only be combined with COPY_DST: a validation error.
+        let r = gpu.scoped(|| {
+            gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("invalid"),
+                size: 16,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::UNIFORM,
+                mapped_at_creation: false,
+            })
+        });
+        let err = r.err().unwrap_or_else(|| panic!("{backend}: no error"));
+        assert!(
+            err.contains("usage") || err.contains("Usage"),
+            "{backend}: {err}"
+        );
+        // The scope is consumed: the next work is clean.
+        assert!(gpu.scoped(|| ()).is_ok());
+    }
+}
+
+#[test]
+fn an_image_beyond_the_device_limit_is_an_error_not_a_panic() {
+    let mut p = project();
+    let mut s = scene(&mut p, "gpu/gooch-plane.toml");
+    let gpu = Gpu::new(None).unwrap();
+    s.output.width = gpu.limits.max_texture_dimension_2d + 1;
+    let mut r = Renderer::new(gpu, &p);
+    let err = r.render(&s).err().expect("too large");
+    assert!(err.to_string().contains("at most"), "{err}");
+}

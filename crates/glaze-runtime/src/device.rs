@@ -1,6 +1,7 @@
 //! A headless wgpu device: Vulkan preferred, GL as the fallback.
 
 use std::fmt;
+use std::sync::{Arc, Mutex};
 
 use crate::RuntimeError;
 
@@ -57,6 +58,9 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Whether `Rgba32Float` can be rendered to (not on wgpu's GL backend).
     pub float_target: bool,
+    /// Set by the device-lost and uncaptured-error callbacks: errors that
+    /// no scope caught are reported by the next call, never dropped.
+    trouble: Arc<Mutex<Option<String>>>,
 }
 
 impl Gpu {
@@ -111,6 +115,19 @@ impl Gpu {
             adapter: info.name.clone(),
             message: e.to_string(),
         })?;
+        let trouble = Arc::new(Mutex::new(None));
+        let lost = trouble.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut t) = lost.lock() {
+                t.get_or_insert(format!("device lost ({reason:?}): {message}"));
+            }
+        });
+        let uncaptured = trouble.clone();
+        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+            if let Ok(mut t) = uncaptured.lock() {
+                t.get_or_insert(e.to_string());
+            }
+        }));
         Ok(Self {
             device,
             queue,
@@ -118,6 +135,7 @@ impl Gpu {
             adapter: info,
             limits,
             float_target,
+            trouble,
         })
     }
 
@@ -129,8 +147,13 @@ impl Gpu {
         let value = f();
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
-        match v.or(o) {
-            Some(e) => Err(e.to_string()),
+        let earlier = self.trouble.lock().ok().and_then(|mut t| t.take());
+        match v
+            .map(|e| e.to_string())
+            .or(o.map(|e| e.to_string()))
+            .or(earlier)
+        {
+            Some(e) => Err(e),
             None => Ok(value),
         }
     }
