@@ -203,6 +203,8 @@ fn an_image_beyond_the_device_limit_is_an_error_not_a_panic() {
     let gpu = Gpu::new(None).unwrap();
     s.output.width = gpu.limits.max_texture_dimension_2d + 1;
     let mut r = Renderer::new(gpu, &p);
-    let err = r.render(&s).err().expect("too large");
+    let Err(err) = r.render(&s) else {
+        panic!("an image wider than the device allows rendered");
+    };
     assert!(err.to_string().contains("at most"), "{err}");
 }
