@@ -208,3 +208,13 @@ fn an_image_beyond_the_device_limit_is_an_error_not_a_panic() {
     };
     assert!(err.to_string().contains("at most"), "{err}");
 }
+
+#[test]
+fn every_point_falloff_matches_reference() {
+    check_scene("gpu/point-every-falloff.toml", 2500);
+}
+
+#[test]
+fn spot_lights_with_both_angular_falloffs_match_reference() {
+    check_scene("gpu/spot-both-falloffs.toml", 2500);
+}

@@ -29,7 +29,12 @@ fn warm_lookups_allocate_nothing() {
         .map(|i| VariantKey {
             material: (i % 4) as u16,
             features: (i / 4) as u32,
-            lights: [i % 3, i % 5, 0, 0, 0, 0, 0, 0],
+            lights: {
+                let mut l = [0; glaze_compile::MAX_LIGHT_SLOTS];
+                l[0] = i % 3;
+                l[1] = i % 5;
+                l
+            },
         })
         .collect();
     for (i, k) in keys.iter().enumerate() {

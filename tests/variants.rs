@@ -55,7 +55,11 @@ fn manifest_lists_material_features_lights_hash_and_entry_points() {
     let v = &variants[0];
     assert_eq!(v["material"], "gooch-rim");
     assert_eq!(v["features"], json!({ "rim": false }));
-    assert_eq!(v["lights"], json!({ "directional": 1, "point": 0 }));
+    assert_eq!(
+        v["lights"],
+        json!({ "directional": 1, "point": 0, "spot": 0 })
+    );
+    assert_eq!(v["light_configs"], json!({ "directional": 1 }));
     assert_eq!(
         v["entry_points"],
         json!({ "vertex": "vs_main", "fragment": "fs_main" })
@@ -344,7 +348,8 @@ fn pinned_feature_halves_the_variant_space() {
 
 #[test]
 fn variant_keys_are_unique_and_small() {
-    assert!(std::mem::size_of::<VariantKey>() <= 16);
+    // u16 + u32 + one u8 count per light configuration slot.
+    assert!(std::mem::size_of::<VariantKey>() <= 40);
     let p = shipped();
     let out = build_with(&p, glaze_compile::DEFAULT_LIGHTS, None);
     let mut keys: Vec<VariantKey> = out.manifest.variants.iter().map(|v| v.key).collect();

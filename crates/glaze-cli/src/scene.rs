@@ -52,7 +52,7 @@ pub fn load(
 
 /// Compiles exactly the variants the scene's objects need.
 pub fn build_for(project: &Project, scene: &Scene) -> Result<BuildOutput, ExitCode> {
-    let counts = scene.light_counts(project.library.lights.len());
+    let counts = scene.light_counts(project.library.configs.len());
     let needs: Vec<(String, Vec<usize>)> = scene
         .objects
         .iter()

@@ -12,7 +12,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::project::Project;
-use crate::space::{Describe, LightSpec, MAX_LIGHT_KINDS, VariantKey, VariantSpec, enumerate};
+use crate::space::{Describe, LightSpec, MAX_LIGHT_SLOTS, VariantKey, VariantSpec, enumerate};
 use crate::validate::validate;
 
 /// What to build.
@@ -35,6 +35,9 @@ pub struct VariantRecord {
     pub features: BTreeMap<String, Value>,
     /// Light kind → count, every kind of the library listed.
     pub lights: BTreeMap<String, u32>,
+    /// Light configuration (label) → count, for configurations in use:
+    /// which falloff and options the lights of each kind have.
+    pub light_configs: BTreeMap<String, u32>,
     /// xxh3-128 of the WGSL, 32 hex digits.
     pub hash: String,
     /// Path of the WGSL file, relative to the output directory.
@@ -52,7 +55,7 @@ pub struct VariantRecord {
 pub struct KeyRecord {
     pub material: u16,
     pub features: u32,
-    pub lights: [u8; MAX_LIGHT_KINDS],
+    pub lights: [u8; MAX_LIGHT_SLOTS],
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -99,6 +102,9 @@ pub struct Manifest {
     pub generator: String,
     /// Light kinds in key order.
     pub light_kinds: Vec<String>,
+    /// Light configuration labels in key-slot order: `key.lights[i]`
+    /// counts lights of configuration `light_configs[i]`.
+    pub light_configs: Vec<String>,
     /// The uniform layout of each light kind that some variant uses.
     pub light_layouts: Vec<LightLayout>,
     pub materials: Vec<MaterialRecord>,
@@ -239,13 +245,19 @@ pub fn compile_one(
         _ => None,
     });
     let hash = hash_wgsl(&code.wgsl);
-    let lights = project
-        .library
-        .lights
-        .iter()
-        .zip(&spec.lights)
-        .map(|(k, c)| (k.name.clone(), *c))
-        .collect();
+    let lib = &project.library;
+    let mut lights: BTreeMap<String, u32> =
+        lib.lights.iter().map(|k| (k.name.clone(), 0)).collect();
+    let mut light_configs = BTreeMap::new();
+    for (slot, c) in spec.lights.iter().enumerate() {
+        if *c > 0 {
+            let config = &lib.configs[slot];
+            *lights
+                .entry(lib.lights[config.kind].name.clone())
+                .or_default() += c;
+            light_configs.insert(config.label.clone(), *c);
+        }
+    }
     Ok(CompiledVariant {
         record: VariantRecord {
             material: m.name.clone(),
@@ -257,6 +269,7 @@ pub fn compile_one(
             },
             features: feature_json(m, &spec.features),
             lights,
+            light_configs,
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {
@@ -275,7 +288,7 @@ pub fn compile_one(
 
 /// Compiles one variant in-process, as a runtime does on a cache miss.
 /// `features` holds a value index per material feature, `lights` a count
-/// per library light kind.
+/// per light configuration slot.
 pub fn compile_variant(
     project: &Project,
     material: &str,
@@ -300,8 +313,8 @@ pub fn compile_variant(
             .map(ToDiagnostic::to_diagnostic)
             .collect::<Vec<_>>()
     })?;
-    let mut packed = [0u8; MAX_LIGHT_KINDS];
-    for (i, c) in lights.iter().enumerate().take(MAX_LIGHT_KINDS) {
+    let mut packed = [0u8; MAX_LIGHT_SLOTS];
+    for (i, c) in lights.iter().enumerate().take(MAX_LIGHT_SLOTS) {
         packed[i] = (*c).min(255) as u8;
     }
     let spec = VariantSpec {
@@ -322,10 +335,10 @@ pub fn plan<'p>(
     opts: &BuildOptions,
 ) -> Result<Vec<(MaterialGraph<'p>, Vec<VariantSpec>)>, Vec<Diagnostic>> {
     let mut diags = Vec::new();
-    if project.library.lights.len() > MAX_LIGHT_KINDS {
+    if project.library.configs.len() > MAX_LIGHT_SLOTS {
         diags.push(Diagnostic::error().with_message(format!(
-            "library.toml declares {} light kinds; a variant key holds at most {MAX_LIGHT_KINDS}",
-            project.library.lights.len()
+            "library.toml's light kinds, falloffs and options make {} configurations; a variant key holds at most {MAX_LIGHT_SLOTS}",
+            project.library.configs.len()
         )));
         return Err(diags);
     }
@@ -484,6 +497,12 @@ fn assemble_with(
                 .lights
                 .iter()
                 .map(|l| l.name.clone())
+                .collect(),
+            light_configs: project
+                .library
+                .configs
+                .iter()
+                .map(|c| c.label.clone())
                 .collect(),
             light_layouts: layouts,
             materials,

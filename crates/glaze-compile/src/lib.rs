@@ -30,7 +30,7 @@ pub use build::{
 };
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{
-    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_KINDS, VariantKey, VariantSpec,
+    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_SLOTS, VariantKey, VariantSpec,
     enumerate, pack_features, unpack_features,
 };
 pub use validate::{ValidationError, validate};

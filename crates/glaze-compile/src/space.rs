@@ -8,8 +8,8 @@ use glaze_graph::MaterialGraph;
 use glaze_material::Material;
 use glaze_template::Library;
 
-/// Light kinds a key has room for.
-pub const MAX_LIGHT_KINDS: usize = 8;
+/// Light configurations (kind × falloff × options) a key has room for.
+pub const MAX_LIGHT_SLOTS: usize = 32;
 
 /// Identifies a variant: a small `Copy` value that hashes in a few
 /// instructions, for run-time lookups.
@@ -18,12 +18,14 @@ pub const MAX_LIGHT_KINDS: usize = 8;
 ///   materials, sorted by name;
 /// - `features`: the feature values as one mixed-radix number, the first
 ///   feature (by name) the most significant digit;
-/// - `lights`: the light count per light kind, in `library.toml` order.
+/// - `lights`: the light count per light configuration slot
+///   (`Library::configs`: kinds in `library.toml` order, then falloffs,
+///   then option values).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct VariantKey {
     pub material: u16,
     pub features: u32,
-    pub lights: [u8; MAX_LIGHT_KINDS],
+    pub lights: [u8; MAX_LIGHT_SLOTS],
 }
 
 /// Packs feature value indices into the mixed-radix number of a key.
@@ -46,11 +48,13 @@ pub fn unpack_features(material: &Material, mut packed: u32) -> Vec<usize> {
     out
 }
 
-/// Which light counts to build, per light kind: `KIND=N` or `KIND=A..B`
-/// (inclusive), comma-separated; unlisted kinds get no lights.
+/// Which light counts to build, per light configuration: `CONFIG=N` or
+/// `CONFIG=A..B` (inclusive), comma-separated, where CONFIG is a kind name
+/// (its default falloff and options) or a configuration id such as
+/// `point:windowed`; unlisted configurations get no lights.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LightSpec {
-    /// Inclusive range per library light kind.
+    /// Inclusive range per light configuration slot.
     pub ranges: Vec<(u8, u8)>,
 }
 
@@ -61,7 +65,7 @@ pub const DEFAULT_LIGHTS: &str = "directional=0..2,point=0..4";
 pub enum LightSpecError {
     #[error("`{item}`: expected `KIND=N` or `KIND=A..B`")]
     Syntax { item: String },
-    #[error("unknown light kind `{kind}`; {help}")]
+    #[error("unknown light kind or configuration `{kind}`; {help}")]
     UnknownKind { kind: String, help: String },
     #[error("`{item}`: {message}")]
     Range { item: String, message: String },
@@ -69,16 +73,16 @@ pub enum LightSpecError {
 
 impl LightSpec {
     pub fn parse(spec: &str, library: &Library) -> Result<Self, LightSpecError> {
-        let mut ranges = vec![(0u8, 0u8); library.lights.len()];
+        let mut ranges = vec![(0u8, 0u8); library.configs.len()];
         for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (kind, range) = item
                 .split_once('=')
                 .ok_or_else(|| LightSpecError::Syntax { item: item.into() })?;
             let kind = kind.trim();
-            let Some((index, _)) = library.light(kind) else {
+            let Some((index, _)) = library.config(kind) else {
                 return Err(LightSpecError::UnknownKind {
                     kind: kind.into(),
-                    help: suggestion(kind, library.lights.iter().map(|l| l.name.as_str())),
+                    help: suggestion(kind, library.configs.iter().map(|c| c.label.as_str())),
                 });
             };
             let num = |s: &str| -> Result<u8, LightSpecError> {
@@ -119,7 +123,7 @@ pub struct VariantSpec {
     pub key: VariantKey,
     /// Value index per material feature.
     pub features: Vec<usize>,
-    /// Count per library light kind.
+    /// Count per light configuration slot.
     pub lights: Vec<u32>,
 }
 
@@ -139,10 +143,10 @@ pub fn enumerate(
 
     // Light counts: only kinds the material accepts, and none at all when
     // no light sum survives in its graph.
-    let kinds = library.lights.len();
-    let per_kind: Vec<Vec<usize>> = (0..kinds)
+    let slots = library.configs.len();
+    let per_kind: Vec<Vec<usize>> = (0..slots)
         .map(|k| {
-            if graph.uses_lights() && graph.light_kinds.contains(&k) {
+            if graph.uses_lights() && graph.light_kinds.contains(&library.configs[k].kind) {
                 let (lo, hi) = spec.ranges.get(k).copied().unwrap_or((0, 0));
                 (lo as usize..=hi as usize).collect()
             } else {
@@ -162,7 +166,7 @@ pub fn enumerate(
     let mut out = Vec::with_capacity(feature_sets.len() * light_sets.len());
     for f in &feature_sets {
         for l in &light_sets {
-            let mut packed = [0u8; MAX_LIGHT_KINDS];
+            let mut packed = [0u8; MAX_LIGHT_SLOTS];
             for (i, c) in l.iter().enumerate() {
                 packed[i] = *c as u8;
             }
@@ -219,11 +223,11 @@ impl fmt::Display for Describe<'_> {
         }
         let lights: Vec<String> = self
             .library
-            .lights
+            .configs
             .iter()
             .zip(&self.spec.lights)
             .filter(|(_, c)| **c > 0)
-            .map(|(k, c)| format!("{}={c}", k.name))
+            .map(|(k, c)| format!("{}={c}", k.label))
             .collect();
         write!(
             f,

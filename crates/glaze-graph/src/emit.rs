@@ -36,6 +36,20 @@ pub enum Origin {
     Skeleton,
 }
 
+/// The option functions a configuration multiplies into c_light.
+fn option_functions<'a>(
+    kind: &'a glaze_template::LightKind,
+    config: &'a glaze_template::LightConfig,
+) -> impl Iterator<Item = &'a str> {
+    config.options.iter().filter_map(move |(name, value)| {
+        let o = kind.options.iter().find(|o| &o.name == name)?;
+        o.values
+            .iter()
+            .find(|(v, _)| v == value)
+            .map(|(_, f)| f.as_str())
+    })
+}
+
 /// One generated variant.
 #[derive(Clone, Debug)]
 pub struct VariantCode {
@@ -47,8 +61,8 @@ pub struct VariantCode {
     pub per_light: Vec<String>,
     /// Template declarations included, in output order.
     pub items: Vec<String>,
-    /// Light count per library light kind (zero where the material has no
-    /// light sum).
+    /// Light count per light configuration slot (zero where the material
+    /// has no light sum).
     pub lights: Vec<u32>,
 }
 
@@ -138,21 +152,32 @@ impl MaterialGraph<'_> {
     }
 
     /// Generates the WGSL of one variant. `features` has one value index
-    /// per material feature; `lights` one count per library light kind.
+    /// per material feature; `lights` one count per light configuration
+    /// slot (`Library::configs`).
     pub fn generate(&self, features: &[usize], lights: &[u32]) -> VariantCode {
         let sel = self.select(features);
         let lib = self.library;
-        // Light kinds that get a loop: accepted by the material, count > 0,
-        // and some light sum survives pruning.
+        // Light configurations that get a loop: of a kind the material
+        // accepts, count > 0, and some light sum survives pruning.
         let any_sum = !sel.loops.is_empty();
-        let kinds: Vec<usize> = self
-            .light_kinds
-            .iter()
-            .copied()
-            .filter(|k| any_sum && lights.get(*k).copied().unwrap_or(0) > 0)
+        let counts: Vec<u32> = (0..lib.configs.len())
+            .map(|slot| {
+                let c = lights.get(slot).copied().unwrap_or(0);
+                let accepted = self.light_kinds.contains(&lib.configs[slot].kind);
+                if any_sum && accepted { c } else { 0 }
+            })
             .collect();
-        let counts: Vec<u32> = (0..lib.lights.len())
-            .map(|k| if kinds.contains(&k) { lights[k] } else { 0 })
+        let slots: Vec<usize> = (0..counts.len()).filter(|s| counts[*s] > 0).collect();
+        // Per kind: the total (the array length) and each slot's range.
+        let mut kind_total = vec![0u32; lib.lights.len()];
+        let mut ranges = vec![(0u32, 0u32); counts.len()];
+        for &slot in &slots {
+            let k = lib.configs[slot].kind;
+            ranges[slot] = (kind_total[k], kind_total[k] + counts[slot]);
+            kind_total[k] += counts[slot];
+        }
+        let kinds: Vec<usize> = (0..lib.lights.len())
+            .filter(|k| kind_total[*k] > 0)
             .collect();
 
         let outer_builtins = self.builtins_of(&sel.outer, features);
@@ -178,9 +203,18 @@ impl MaterialGraph<'_> {
             if loop_builtins.contains(&Builtin::L) {
                 roots.insert(kind.direction.clone());
             }
-            if needs_c_light && let (Some(d), Some(f)) = (&kind.distance, &kind.falloff) {
-                roots.insert(d.clone());
-                roots.insert(lib.falloffs[f].function.clone());
+        }
+        if needs_c_light {
+            for &slot in &slots {
+                let config = &lib.configs[slot];
+                let kind = &lib.lights[config.kind];
+                if let (Some(d), Some(f)) = (&kind.distance, &config.falloff) {
+                    roots.insert(d.clone());
+                    roots.insert(lib.falloffs[f].function.clone());
+                }
+                for f in option_functions(kind, config) {
+                    roots.insert(f.to_string());
+                }
             }
         }
         let items = lib.closure(roots.iter().map(String::as_str));
@@ -193,7 +227,7 @@ impl MaterialGraph<'_> {
             let name = lib.lights[k].name.to_uppercase();
             out.push(
                 Origin::Skeleton,
-                &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", counts[k]),
+                &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", kind_total[k]),
             );
         }
         if !kinds.is_empty() {
@@ -272,38 +306,44 @@ impl MaterialGraph<'_> {
                     );
                     let term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
                     let uses = self.builtins_of(body, features);
-                    for &k in &kinds {
-                        let kind = &lib.lights[k];
+                    for &slot in &slots {
+                        let config = &lib.configs[slot];
+                        let kind = &lib.lights[config.kind];
                         let upper = kind.name.to_uppercase();
+                        let (start, end) = ranges[slot];
+                        // A configuration that fills its kind's array loops
+                        // to the count constant, as the seed's MAXLIGHTS.
+                        let bounds = if start == 0 && end == kind_total[config.kind] {
+                            format!("var i = 0u; i < LIGHT_COUNT_{upper}; i += 1u")
+                        } else {
+                            format!("var i = {start}u; i < {end}u; i += 1u")
+                        };
                         let mut s = format!(
-                            "    for (var i = 0u; i < LIGHT_COUNT_{upper}; i += 1u) {{\n        let light = lights_{}[i];\n",
+                            "    for ({bounds}) {{\n        let light = lights_{}[i];\n",
                             kind.name
                         );
                         if uses.contains(&Builtin::L) {
                             let _ = writeln!(s, "        let l = {}(light, p);", kind.direction);
                         }
                         if uses.contains(&Builtin::CLight) {
-                            match (&kind.distance, &kind.falloff) {
-                                (Some(d), Some(fo)) => {
-                                    let fo = &lib.falloffs[fo];
-                                    let mut args = vec![format!("{d}(light, p)")];
-                                    if let Some((_, sig)) = lib.function(&fo.function) {
-                                        args.extend(
-                                            sig.params
-                                                .iter()
-                                                .skip(1)
-                                                .map(|p| format!("light.{}", p.name)),
-                                        );
-                                    }
-                                    let _ = writeln!(
-                                        s,
-                                        "        let c_light = light.color * {}({});",
-                                        fo.function,
-                                        args.join(", ")
+                            let mut factors = vec!["light.color".to_string()];
+                            if let (Some(d), Some(fo)) = (&kind.distance, &config.falloff) {
+                                let fo = &lib.falloffs[fo];
+                                let mut args = vec![format!("{d}(light, p)")];
+                                if let Some((_, sig)) = lib.function(&fo.function) {
+                                    args.extend(
+                                        sig.params
+                                            .iter()
+                                            .skip(1)
+                                            .map(|p| format!("light.{}", p.name)),
                                     );
                                 }
-                                _ => s.push_str("        let c_light = light.color;\n"),
+                                factors.push(format!("{}({})", fo.function, args.join(", ")));
                             }
+                            for f in option_functions(kind, config) {
+                                factors.push(format!("{f}(light, p)"));
+                            }
+                            let _ = writeln!(s, "        let c_light = {};", factors.join(" * "));
                         }
                         out.push(Origin::Skeleton, &s);
                         for n in body {

@@ -113,6 +113,40 @@ fn v3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
+/// One light as seen from p: direction and colour after falloffs.
+pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, ReferenceError> {
+    let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
+    let params = shading::FalloffParams {
+        r0: get("r0"),
+        epsilon: get("epsilon"),
+        r_min: get("r_min"),
+        r_max: get("r_max"),
+    };
+    let falloff = l.falloff.as_deref().unwrap_or("none");
+    if shading::falloff(falloff, 1.0, &params).is_none() {
+        return Err(ReferenceError::NoFormula(format!("falloff {falloff}")));
+    }
+    Ok(match l.kind_name.as_str() {
+        "directional" => shading::directional(l.vec3("direction"), l.vec3("color")),
+        "point" => shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p),
+        "spot" => {
+            let mut s = shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p);
+            let t = shading::spot_t(
+                l.vec3("direction"),
+                s.l,
+                get("cos_umbra"),
+                get("cos_penumbra"),
+            );
+            let which = Scene::option_of(l, "spot_falloff").unwrap_or("smoothstep");
+            let f = shading::spot_falloff(which, t)
+                .ok_or_else(|| ReferenceError::NoFormula(format!("spot_falloff {which}")))?;
+            s.c_light *= f;
+            s
+        }
+        other => return Err(ReferenceError::NoFormula(format!("light type {other}"))),
+    })
+}
+
 /// The shaded colour of one surface point of object `oi`.
 pub fn shade(
     scene: &Scene,
@@ -123,14 +157,10 @@ pub fn shade(
 ) -> Result<DVec3, ReferenceError> {
     let o = &scene.objects[oi];
     let v = (scene.camera.position - p).normalize();
-    let samples: Vec<LightSample> = scene
-        .lights
-        .iter()
-        .map(|l| match l.kind_name.as_str() {
-            "directional" => shading::directional(l.vec3("direction"), l.vec3("color")),
-            _ => shading::point(l.vec3("position"), l.vec3("color"), l.scalar("r0"), p),
-        })
-        .collect();
+    let mut samples: Vec<LightSample> = Vec::with_capacity(scene.lights.len());
+    for l in &scene.lights {
+        samples.push(light_sample(l, p)?);
+    }
     let surface = v3(&param(o, materials, "surface"));
     Ok(match o.material.as_str() {
         "gooch" => shading::gooch(n, v, surface, &samples),

@@ -76,19 +76,93 @@ pub fn directional(direction: DVec3, color: DVec3) -> LightSample {
     }
 }
 
-/// c_light(r) = c_light0 (r0 / r)²
-pub fn inverse_square(r: f64, r0: f64) -> f64 {
-    (r0 / r) * (r0 / r)
+/// Below this distance the inverse-square law is evaluated at R_FLOOR,
+/// so that a point touching the light gets a finite value
+/// (docs/numerics.md).
+pub const R_FLOOR: f64 = 1e-4;
+
+/// The parameters distance falloffs read.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct FalloffParams {
+    pub r0: f64,
+    pub epsilon: f64,
+    pub r_min: f64,
+    pub r_max: f64,
 }
 
-/// Point light at `position` with inverse-square falloff.
-pub fn point(position: DVec3, color: DVec3, r0: f64, p: DVec3) -> LightSample {
-    let d = position - p;
-    let r = d.length();
-    LightSample {
-        l: d / r,
-        c_light: color * inverse_square(r, r0),
+/// c_light(r) = c_light0 (r0 / r)², with r taken as at least R_FLOOR.
+pub fn inverse_square(r: f64, r0: f64) -> f64 {
+    let q = r0 / r.max(R_FLOOR);
+    q * q
+}
+
+/// f_win(r) = ((1 − (r / r_max)⁴)⁺)², the Unreal/Frostbite window.
+pub fn window(r: f64, r_max: f64) -> f64 {
+    pos(1.0 - (r / r_max).powi(4)).powi(2)
+}
+
+/// The distance falloffs by name (the `falloff` of a scene's light).
+pub fn falloff(name: &str, r: f64, f: &FalloffParams) -> Option<f64> {
+    Some(match name {
+        "none" => 1.0,
+        "inverse_square" => inverse_square(r, f.r0),
+        "inverse_square_epsilon" => f.r0 * f.r0 / (r * r + f.epsilon),
+        "inverse_square_clamped" => (f.r0 / r.max(f.r_min)).powi(2),
+        "windowed" => f.r0 * f.r0 / (r * r + f.epsilon) * window(r, f.r_max),
+        "smooth" => pos(1.0 - (r / f.r_max).powi(2)).powi(2),
+        _ => return None,
+    })
+}
+
+/// The unit vector from p towards q; zero when p is (numerically) on q,
+/// so a light adds nothing at its own position.
+pub fn towards(q: DVec3, p: DVec3) -> DVec3 {
+    let d = q - p;
+    let r2 = d.length_squared();
+    if r2 > 1e-30 {
+        d / r2.sqrt()
+    } else {
+        DVec3::ZERO
     }
+}
+
+/// Point light at `position` with a distance falloff.
+pub fn point(
+    position: DVec3,
+    color: DVec3,
+    falloff_name: &str,
+    f: &FalloffParams,
+    p: DVec3,
+) -> LightSample {
+    let r = (position - p).length();
+    LightSample {
+        l: towards(position, p),
+        c_light: color * falloff(falloff_name, r, f).unwrap_or(0.0),
+    }
+}
+
+/// The spot cone's t = clamp((cos θs − cos θu) / (cos θp − cos θu), 0, 1)
+/// with cos θs = s·(−l); with an empty band (θp = θu) a hard edge:
+/// t = 1 where cos θs ≥ cos θu, else 0.
+pub fn spot_t(axis: DVec3, l: DVec3, cos_umbra: f64, cos_penumbra: f64) -> f64 {
+    let cos_s = axis.normalize().dot(-l);
+    let band = cos_penumbra - cos_umbra;
+    if band > 0.0 {
+        ((cos_s - cos_umbra) / band).clamp(0.0, 1.0)
+    } else if cos_s >= cos_umbra {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// Angular falloffs: `frostbite` t², `smoothstep` t²(3 − 2t).
+pub fn spot_falloff(name: &str, t: f64) -> Option<f64> {
+    Some(match name {
+        "frostbite" => t * t,
+        "smoothstep" => t * t * (3.0 - 2.0 * t),
+        _ => return None,
+    })
 }
 
 /// The exact sRGB transfer function (IEC 61966-2-1), linear → encoded.
@@ -141,6 +215,43 @@ mod tests {
         // Facing away (n·l = −1): t = 0, pure cool; no highlight.
         let c = gooch_classic(DVec3::Z, v, s, -DVec3::Z);
         assert!((c - gooch_cool(s)).length() < 1e-12);
+    }
+
+    #[test]
+    fn falloffs_are_finite_at_the_light_and_zero_beyond_r_max() {
+        let f = FalloffParams {
+            r0: 1.0,
+            epsilon: 1e-4,
+            r_min: 0.01,
+            r_max: 2.0,
+        };
+        for name in [
+            "none",
+            "inverse_square",
+            "inverse_square_epsilon",
+            "inverse_square_clamped",
+            "windowed",
+            "smooth",
+        ] {
+            for r in [0.0, 1e-6, 0.01, 1.0, 2.0, 3.0, 1e6] {
+                let v = falloff(name, r, &f).unwrap();
+                assert!(v.is_finite() && v >= 0.0, "{name}({r}) = {v}");
+            }
+        }
+        assert_eq!(falloff("windowed", 2.0, &f), Some(0.0));
+        assert_eq!(falloff("smooth", 3.0, &f), Some(0.0));
+        assert_eq!(inverse_square(0.0, 1.0), 1e8);
+        assert_eq!(falloff("inverse_square_clamped", 0.0, &f), Some(1e4));
+    }
+
+    #[test]
+    fn a_degenerate_cone_has_a_hard_edge() {
+        let axis = DVec3::NEG_Z;
+        let c = 30f64.to_radians().cos();
+        assert_eq!(spot_t(axis, DVec3::Z, c, c), 1.0);
+        let outside = DVec3::new(0.9, 0.0, 0.1).normalize();
+        assert_eq!(spot_t(axis, outside, c, c), 0.0);
+        assert_eq!(towards(DVec3::ONE, DVec3::ONE), DVec3::ZERO);
     }
 
     #[test]

@@ -22,7 +22,12 @@ fn keys() -> Vec<VariantKey> {
                     keys.push(VariantKey {
                         material,
                         features,
-                        lights: [d, p, 0, 0, 0, 0, 0, 0],
+                        lights: {
+                            let mut l = [0; glaze_compile::MAX_LIGHT_SLOTS];
+                            l[0] = d;
+                            l[1] = p;
+                            l
+                        },
                     });
                 }
             }

@@ -30,7 +30,7 @@ pub struct MissRecord {
     pub material: String,
     /// Axis → value, as in the manifest.
     pub features: std::collections::BTreeMap<String, serde_json::Value>,
-    /// Light kind → count.
+    /// Light configuration label (`point`, `point:windowed`) → count.
     pub lights: std::collections::BTreeMap<String, u32>,
 }
 
@@ -135,7 +135,11 @@ mod tests {
         VariantKey {
             material: m,
             features: 0,
-            lights: [1, 0, 0, 0, 0, 0, 0, 0],
+            lights: {
+                let mut l = [0; glaze_compile::MAX_LIGHT_SLOTS];
+                l[0] = 1;
+                l
+            },
         }
     }
 

@@ -190,16 +190,17 @@ impl<'p> Renderer<'p> {
             .materials
             .get(material)
             .expect("layout checked the material");
-        let mut packed = [0u8; glaze_compile::MAX_LIGHT_KINDS];
+        let mut packed = [0u8; glaze_compile::MAX_LIGHT_SLOTS];
         if layout.uses_lights {
-            for (k, &c) in lights.iter().enumerate() {
-                if c > 0 && !layout.light_kinds.contains(&k) {
+            for (slot, &c) in lights.iter().enumerate() {
+                let kind = project.library.configs[slot].kind;
+                if c > 0 && !layout.light_kinds.contains(&kind) {
                     return Err(RuntimeError::Scene(format!(
                         "material `{material}` does not take {} lights, and the scene has {c}",
-                        project.library.lights[k].name
+                        project.library.lights[kind].name
                     )));
                 }
-                packed[k] = c.min(255) as u8;
+                packed[slot] = c.min(255) as u8;
             }
             let total: u32 = lights.iter().sum();
             if total < m.lights.min || m.lights.max.is_some_and(|x| total > x) {
@@ -307,7 +308,7 @@ impl<'p> Renderer<'p> {
             key: VariantKey {
                 material: 0,
                 features: 0,
-                lights: [0; 8],
+                lights: [0; glaze_compile::MAX_LIGHT_SLOTS],
             },
             features: features.to_vec(),
             lights: lights.to_vec(),
@@ -332,7 +333,7 @@ impl<'p> Renderer<'p> {
         if self.cache.lookup(&key).is_some() {
             return Ok((key, false));
         }
-        let effective: Vec<u32> = key.lights[..self.project.library.lights.len()]
+        let effective: Vec<u32> = key.lights[..self.project.library.configs.len()]
             .iter()
             .map(|&c| c as u32)
             .collect();
@@ -350,7 +351,7 @@ impl<'p> Renderer<'p> {
         self.cache.record_miss(MissRecord {
             material: material.into(),
             features: compiled.record.features.clone(),
-            lights: compiled.record.lights.clone(),
+            lights: compiled.record.light_configs.clone(),
         });
         let stats = self.cache.stats_mut();
         stats.compiled += 1;
@@ -423,12 +424,13 @@ impl<'p> Renderer<'p> {
                     _ => f.default,
                 })
                 .collect();
+            // Counts per configuration, from the manifest's labels.
             let lights: Vec<u32> = self
                 .project
                 .library
-                .lights
+                .configs
                 .iter()
-                .map(|k| v["lights"][&k.name].as_u64().unwrap_or(0) as u32)
+                .map(|c| v["light_configs"][&c.label].as_u64().unwrap_or(0) as u32)
                 .collect();
             let key = match self.key(&material, &features, &lights) {
                 Ok(k) => k,
@@ -460,17 +462,14 @@ impl<'p> Renderer<'p> {
             let describe = self.describe(&material, &features, &lights);
             let start = Instant::now();
             let pipeline = self.create_pipeline(&material, &wgsl, &describe)?;
+            let lib = &self.project.library;
             let used: Vec<LightLayout> = layouts
                 .iter()
                 .filter(|l| {
-                    lights
-                        .get(
-                            self.project
-                                .library
-                                .light(&l.kind)
-                                .map_or(usize::MAX, |(i, _)| i),
-                        )
-                        .is_some_and(|c| *c > 0)
+                    lib.configs
+                        .iter()
+                        .zip(&lights)
+                        .any(|(c, n)| *n > 0 && lib.lights[c.kind].name == l.kind)
                 })
                 .cloned()
                 .collect();
@@ -504,8 +503,7 @@ impl<'p> Renderer<'p> {
             });
         }
         let mut report = FrameReport::default();
-        let kinds = self.project.library.lights.len();
-        let counts = scene.light_counts(kinds);
+        let counts = scene.light_counts(self.project.library.configs.len());
         // The variants this scene calls for, and only those.
         let mut keys = Vec::with_capacity(scene.objects.len());
         for o in &scene.objects {
@@ -545,11 +543,16 @@ impl<'p> Renderer<'p> {
                 mapped_at_creation: false,
             });
             let mut light_bufs: BTreeMap<usize, wgpu::Buffer> = BTreeMap::new();
-            for (k, &count) in counts.iter().enumerate() {
-                if count == 0 {
+            // Within a kind's array the lights are ordered by configuration
+            // slot, matching the loop ranges glaze-graph generates.
+            for (k, kind) in self.project.library.lights.iter().enumerate() {
+                let mut of_kind: Vec<&glaze_scene::Light> =
+                    scene.lights.iter().filter(|l| l.kind == k).collect();
+                if of_kind.is_empty() {
                     continue;
                 }
-                let kind = &self.project.library.lights[k];
+                of_kind.sort_by_key(|l| l.slot);
+                let count = of_kind.len() as u32;
                 let layout = keys
                     .iter()
                     .filter_map(|key| self.cache.peek(key))
@@ -557,7 +560,7 @@ impl<'p> Renderer<'p> {
                     .find(|l| l.kind == kind.name);
                 let Some(layout) = layout else { continue };
                 let mut bytes = vec![0u8; (layout.stride * count) as usize];
-                for (i, light) in scene.lights.iter().filter(|l| l.kind == k).enumerate() {
+                for (i, light) in of_kind.iter().enumerate() {
                     for (field, offset, _) in &layout.fields {
                         if let Some(v) = light.values.get(field) {
                             put(&mut bytes, layout.stride * i as u32 + offset, v);

@@ -79,7 +79,13 @@ pub struct Object {
 pub struct Light {
     /// Index of the light kind in the library (its slot in a variant key).
     pub kind: usize,
+    /// Its configuration (kind × falloff × options): its slot in a key.
+    pub slot: usize,
     pub kind_name: String,
+    /// The distance falloff, for kinds with one.
+    pub falloff: Option<String>,
+    /// `(option, value)` choices given (others take their defaults).
+    pub options: Vec<(String, String)>,
     /// The light struct's fields by name (`color`, `direction`, ...).
     pub values: BTreeMap<String, Vec<f64>>,
     pub loc: Loc,
@@ -109,12 +115,21 @@ impl Scene {
         self.output.width as f64 / self.output.height as f64
     }
 
-    /// Lights per library light kind.
-    pub fn light_counts(&self, kinds: usize) -> Vec<u32> {
-        let mut counts = vec![0u32; kinds];
+    /// Lights per light configuration slot (`Library::configs`).
+    pub fn light_counts(&self, slots: usize) -> Vec<u32> {
+        let mut counts = vec![0u32; slots];
         for l in &self.lights {
-            counts[l.kind] += 1;
+            counts[l.slot] += 1;
         }
         counts
+    }
+
+    /// The option value a light uses, its default when not given.
+    pub fn option_of<'a>(light: &'a Light, option: &str) -> Option<&'a str> {
+        light
+            .options
+            .iter()
+            .find(|(o, _)| o == option)
+            .map(|(_, v)| v.as_str())
     }
 }

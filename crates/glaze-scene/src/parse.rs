@@ -522,19 +522,13 @@ fn light(
     cx: &SceneContext<'_>,
 ) -> Option<Light> {
     let table = l.get_ref();
+    let lib = cx.library;
     let Some((_, ty)) = table.iter().find(|(k, _)| k.get_ref() == "type") else {
+        let kinds: Vec<&str> = lib.lights.iter().map(|k| k.name.as_str()).collect();
         c.invalid(
             l,
             "a light needs a `type`",
-            Some(&format!(
-                "one of {}",
-                cx.library
-                    .lights
-                    .iter()
-                    .map(|k| k.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )),
+            Some(&format!("one of {}", kinds.join(", "))),
         );
         return None;
     };
@@ -542,22 +536,24 @@ fn light(
         c.invalid(ty, "`type` is a string", None);
         return None;
     };
-    let Some((kind_index, kind)) = cx.library.light(name) else {
+    let Some((kind_index, kind)) = lib.light(name) else {
         let loc = c.loc(ty);
         c.errors.push(SceneError::Unknown {
             what: "light type",
             name: name.clone(),
             loc,
-            help: suggestion(name, cx.library.lights.iter().map(|k| k.name.as_str())),
+            help: suggestion(name, lib.lights.iter().map(|k| k.name.as_str())),
         });
         return None;
     };
-    let fields: Vec<(String, TypeRef)> = cx
-        .library
+    let fields: Vec<(String, TypeRef)> = lib
         .item(&kind.struct_name)
         .map(|i| i.fields.clone())
         .unwrap_or_default();
     let mut values: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    let mut falloff: Option<String> = None;
+    let mut options: Vec<(String, String)> = Vec::new();
+    let mut angles: BTreeMap<String, (f64, Loc)> = BTreeMap::new();
     let mut ok = true;
     for (k, v) in table {
         let key = k.get_ref().as_str();
@@ -565,20 +561,20 @@ fn light(
             continue;
         }
         if key == "falloff" {
-            match (v.get_ref(), &kind.falloff) {
-                (Value::String(f), Some(expected)) if f == expected => {}
-                (Value::String(f), Some(expected)) => {
+            match v.get_ref() {
+                Value::String(f) if kind.falloffs.contains(f) => falloff = Some(f.clone()),
+                Value::String(f) if kind.falloffs.is_empty() => {
+                    c.invalid(k, format!("a {name} light has no falloff (`{f}`)"), None);
+                    ok = false;
+                }
+                Value::String(f) => {
                     let loc = c.loc(v);
                     c.errors.push(SceneError::Unknown {
                         what: "falloff",
                         name: f.clone(),
                         loc,
-                        help: suggestion(f, [expected.as_str()]),
+                        help: suggestion(f, kind.falloffs.iter().map(String::as_str)),
                     });
-                    ok = false;
-                }
-                (_, None) => {
-                    c.invalid(k, format!("a {name} light has no falloff"), None);
                     ok = false;
                 }
                 _ => {
@@ -588,18 +584,72 @@ fn light(
             }
             continue;
         }
-        let Some((_, fty)) = fields.iter().find(|(n, _)| n == key) else {
-            let loc = c.loc(k);
-            let mut names: Vec<&str> = fields.iter().map(|(n, _)| n.as_str()).collect();
-            names.push("type");
-            if kind.falloff.is_some() {
-                names.push("falloff");
+        if let Some(o) = kind.options.iter().find(|o| o.name == key) {
+            match v.get_ref() {
+                Value::String(s) if o.values.iter().any(|(x, _)| x == s) => {
+                    options.push((o.name.clone(), s.clone()))
+                }
+                other => {
+                    let shown = match other {
+                        Value::String(s) => s.clone(),
+                        x => x.type_str().to_string(),
+                    };
+                    let loc = c.loc(v);
+                    c.errors.push(SceneError::Unknown {
+                        what: "value",
+                        name: shown.clone(),
+                        loc,
+                        help: format!(
+                            "{} (values of `{key}`)",
+                            suggestion(&shown, o.values.iter().map(|(x, _)| x.as_str()))
+                        ),
+                    });
+                    ok = false;
+                }
             }
+            continue;
+        }
+        // `NAME_degrees` gives the struct field `cos_NAME`.
+        if let Some(stem) = key.strip_suffix("_degrees")
+            && fields.iter().any(|(n, _)| *n == format!("cos_{stem}"))
+        {
+            if let Some(x) = c.scalar(v, &format!("`{key}`")) {
+                if !(0.0..180.0).contains(&x) {
+                    c.invalid(v, format!("`{key}` = {x} is outside [0, 180)"), None);
+                    ok = false;
+                } else {
+                    angles.insert(stem.to_string(), (x, c.loc(v)));
+                }
+            } else {
+                ok = false;
+            }
+            continue;
+        }
+        let Some((_, fty)) = fields
+            .iter()
+            .find(|(n, _)| n == key && !n.starts_with("cos_"))
+        else {
+            let loc = c.loc(k);
+            let mut names: Vec<String> = fields
+                .iter()
+                .map(|(n, _)| match n.strip_prefix("cos_") {
+                    Some(stem) => format!("{stem}_degrees"),
+                    None => n.clone(),
+                })
+                .collect();
+            names.push("type".into());
+            if !kind.falloffs.is_empty() {
+                names.push("falloff".into());
+            }
+            names.extend(kind.options.iter().map(|o| o.name.clone()));
             c.errors.push(SceneError::Unknown {
                 what: "light field",
                 name: key.into(),
                 loc,
-                help: format!("{} (fields of a {name} light)", suggestion(key, names)),
+                help: format!(
+                    "{} (fields of a {name} light)",
+                    suggestion(key, names.iter().map(String::as_str))
+                ),
             });
             ok = false;
             continue;
@@ -607,16 +657,19 @@ fn light(
         let n = fty.float_components().unwrap_or(1);
         match c.numbers(v, n, &format!("`{key}`")) {
             Some(x) => {
-                let bad_dir = (key == "direction") && x.iter().map(|a| a * a).sum::<f64>() < 1e-24;
-                if bad_dir {
+                let is_dir = key == "direction";
+                if is_dir && x.iter().map(|a| a * a).sum::<f64>() < 1e-24 {
                     c.invalid(
                         v,
                         "the light's direction has zero length",
-                        Some("a directional light needs the way its light travels"),
+                        Some("a directional or spot light needs the way its light travels"),
                     );
                     ok = false;
-                } else if key == "r0" && x[0] <= 0.0 {
-                    c.invalid(v, "r0 must be positive", None);
+                } else if matches!(key, "r0" | "epsilon" | "r_min" | "r_max") && x[0] <= 0.0 {
+                    c.invalid(v, format!("`{key}` must be positive"), None);
+                    ok = false;
+                } else if key == "color" && x.iter().any(|a| *a < 0.0) {
+                    c.invalid(v, "a light's colour is not negative", None);
                     ok = false;
                 } else {
                     values.insert(key.into(), x);
@@ -625,20 +678,101 @@ fn light(
             None => ok = false,
         }
     }
-    // Defaults: white light, unit reference distance.
+    // The falloff's parameters (after r) must be given; r0 defaults to 1,
+    // the colour to white; parameters no falloff reads stay 0.
+    let chosen = falloff.clone().or_else(|| kind.falloffs.first().cloned());
+    let needs: Vec<String> = chosen
+        .as_ref()
+        .and_then(|f| lib.falloffs.get(f))
+        .and_then(|f| lib.function(&f.function))
+        .map(|(_, sig)| sig.params.iter().skip(1).map(|p| p.name.clone()).collect())
+        .unwrap_or_default();
     values.entry("color".into()).or_insert(vec![1.0, 1.0, 1.0]);
     if fields.iter().any(|(n, _)| n == "r0") {
         values.entry("r0".into()).or_insert(vec![1.0]);
     }
-    for (f, _) in &fields {
-        if !values.contains_key(f) && ok {
-            c.invalid(l, format!("a {name} light needs `{f}`"), None);
+    for need in &needs {
+        if ok && !values.contains_key(need) {
+            c.invalid(
+                l,
+                format!(
+                    "falloff `{}` needs `{need}`",
+                    chosen.as_deref().unwrap_or("")
+                ),
+                None,
+            );
             ok = false;
         }
     }
+    if let (Some(lo), Some(hi)) = (values.get("r_min"), values.get("r_max"))
+        && lo[0] > hi[0]
+    {
+        c.invalid(
+            l,
+            format!("r_min = {} is above r_max = {}", lo[0], hi[0]),
+            None,
+        );
+        ok = false;
+    }
+    // Cone angles: umbra (outer) required, penumbra (inner) defaults to
+    // the umbra (a hard edge) and may not exceed it.
+    let umbra = angles.get("umbra").map(|(a, _)| *a);
+    if fields.iter().any(|(n, _)| n == "cos_umbra") {
+        match umbra {
+            None if ok => {
+                c.invalid(l, format!("a {name} light needs `umbra_degrees`"), None);
+                ok = false;
+            }
+            Some(u) => {
+                let p = angles.get("penumbra").map_or(u, |(a, _)| *a);
+                if p > u {
+                    let at = angles["penumbra"].1.clone();
+                    c.errors.push(SceneError::Invalid {
+                        loc: at,
+                        message: format!(
+                            "penumbra_degrees = {p} is wider than umbra_degrees = {u}"
+                        ),
+                        help: Some(
+                            "the penumbra (full light) lies inside the umbra (no light beyond)"
+                                .into(),
+                        ),
+                    });
+                    ok = false;
+                }
+                values.insert("cos_umbra".into(), vec![u.to_radians().cos()]);
+                values.insert("cos_penumbra".into(), vec![p.to_radians().cos()]);
+            }
+            None => {}
+        }
+    }
+    for (f, _) in &fields {
+        if ok && !values.contains_key(f) {
+            let optional = matches!(f.as_str(), "epsilon" | "r_min" | "r_max");
+            if optional {
+                values.insert(f.clone(), vec![0.0]);
+            } else {
+                c.invalid(l, format!("a {name} light needs `{f}`"), None);
+                ok = false;
+            }
+        }
+    }
+    // Options not given take their defaults, so a light says all it uses.
+    for o in &kind.options {
+        if !options.iter().any(|(n, _)| *n == o.name) {
+            options.push((o.name.clone(), o.values[0].0.clone()));
+        }
+    }
+    let opts: Vec<(&str, &str)> = options
+        .iter()
+        .map(|(a, b)| (a.as_str(), b.as_str()))
+        .collect();
+    let slot = lib.config_for(kind_index, falloff.as_deref(), &opts)?;
     ok.then(|| Light {
         kind: kind_index,
+        slot,
         kind_name: name.clone(),
+        falloff: chosen,
+        options,
         values,
         loc: c.loc(l),
     })

@@ -23,6 +23,8 @@ mod parse;
 mod types;
 
 pub use error::TemplateError;
-pub use library::{Falloff, Interface, Library, LibraryBuilder, LightKind};
+pub use library::{
+    Falloff, Interface, Library, LibraryBuilder, LightConfig, LightKind, LightOption,
+};
 pub use parse::{Item, ItemKind, Port, Signature, identifiers, parse_template};
 pub use types::TypeRef;

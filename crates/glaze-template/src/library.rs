@@ -29,9 +29,35 @@ pub struct LightKind {
     pub direction: String,
     /// `fn(light: S, p: vec3<f32>) -> f32`; lights without one have no falloff.
     pub distance: Option<String>,
-    /// The falloff applied to `color` when there is a distance.
-    pub falloff: Option<String>,
+    /// The falloffs (names in `[falloffs]`) a light of this kind can use;
+    /// the first is the default. Empty without a distance.
+    pub falloffs: Vec<String>,
+    /// Further choices, each value a `fn(light: S, p) -> f32` factor.
+    pub options: Vec<LightOption>,
     pub loc: Loc,
+}
+
+/// A choice a light of some kind makes (a spot light's angular falloff).
+#[derive(Clone, Debug)]
+pub struct LightOption {
+    pub name: String,
+    /// `(value, function)`; the first is the default.
+    pub values: Vec<(String, String)>,
+}
+
+/// One light configuration: a kind with its falloff and option values.
+/// Each has its own light count in a variant key (its `slot`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LightConfig {
+    pub kind: usize,
+    pub falloff: Option<String>,
+    /// `(option, value)` in the kind's option order.
+    pub options: Vec<(String, String)>,
+    /// `point:inverse_square`, `spot:windowed:frostbite`, `directional`.
+    pub id: String,
+    /// The kind's name for its default configuration, else `id`: what
+    /// messages, manifests and `--lights` use.
+    pub label: String,
 }
 
 /// A distance falloff: `fn(r: f32, <light fields>...) -> f32`. Arguments
@@ -51,6 +77,9 @@ pub struct Library {
     /// In `library.toml` order; a light kind's index here is its slot in a
     /// variant key.
     pub lights: Vec<LightKind>,
+    /// Every configuration of every kind, kinds in order, then falloffs,
+    /// then option values; the index is the slot in a variant key.
+    pub configs: Vec<LightConfig>,
     pub falloffs: BTreeMap<String, Falloff>,
 }
 
@@ -80,6 +109,44 @@ impl Library {
         self.lights.iter().enumerate().find(|(_, l)| l.name == name)
     }
 
+    /// A configuration's slot by id; a bare kind name is its default.
+    pub fn config(&self, id: &str) -> Option<(usize, &LightConfig)> {
+        if let Some((k, _)) = self.light(id) {
+            let slot = self.config_for(k, None, &[])?;
+            return Some((slot, &self.configs[slot]));
+        }
+        self.configs
+            .iter()
+            .enumerate()
+            .find(|(_, c)| c.id == id || c.label == id)
+    }
+
+    /// The slot of a kind with these choices (`None`: the defaults).
+    pub fn config_for(
+        &self,
+        kind: usize,
+        falloff: Option<&str>,
+        options: &[(&str, &str)],
+    ) -> Option<usize> {
+        let k = self.lights.get(kind)?;
+        let falloff = falloff.or(k.falloffs.first().map(String::as_str));
+        let wanted: Vec<(String, String)> = k
+            .options
+            .iter()
+            .map(|o| {
+                let v = options
+                    .iter()
+                    .find(|(n, _)| *n == o.name)
+                    .map(|(_, v)| v.to_string())
+                    .unwrap_or_else(|| o.values[0].0.clone());
+                (o.name.clone(), v)
+            })
+            .collect();
+        self.configs
+            .iter()
+            .position(|c| c.kind == kind && c.falloff.as_deref() == falloff && c.options == wanted)
+    }
+
     /// Every declaration that `roots` need, roots included, ordered by
     /// kind (constants, structs, functions) and then by name, so that the
     /// same roots always give the same text.
@@ -104,6 +171,58 @@ impl Library {
         });
         out
     }
+}
+
+/// Every configuration: kinds in order, then falloffs, then option values
+/// (the last option fastest).
+fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
+    let mut out = Vec::new();
+    for (k, kind) in kinds.iter().enumerate() {
+        let falloffs: Vec<Option<String>> = if kind.falloffs.is_empty() {
+            vec![None]
+        } else {
+            kind.falloffs.iter().cloned().map(Some).collect()
+        };
+        let mut choices: Vec<Vec<(String, String)>> = vec![Vec::new()];
+        for o in &kind.options {
+            choices = choices
+                .into_iter()
+                .flat_map(|c| {
+                    o.values.iter().map(move |(v, _)| {
+                        let mut c = c.clone();
+                        c.push((o.name.clone(), v.clone()));
+                        c
+                    })
+                })
+                .collect();
+        }
+        for (fi, f) in falloffs.iter().enumerate() {
+            for (ci, c) in choices.iter().enumerate() {
+                let mut id = kind.name.clone();
+                if let Some(f) = f {
+                    id.push(':');
+                    id.push_str(f);
+                }
+                for (_, v) in c {
+                    id.push(':');
+                    id.push_str(v);
+                }
+                let label = if fi == 0 && ci == 0 {
+                    kind.name.clone()
+                } else {
+                    id.clone()
+                };
+                out.push(LightConfig {
+                    kind: k,
+                    falloff: f.clone(),
+                    options: c.clone(),
+                    id,
+                    label,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// Collects template files and the manifest, then checks them together.
@@ -133,7 +252,18 @@ struct LightToml {
     struct_name: Spanned<String>,
     direction: Spanned<String>,
     distance: Option<Spanned<String>>,
-    falloff: Option<Spanned<String>>,
+    #[serde(default)]
+    falloffs: Vec<Spanned<String>>,
+    #[serde(default)]
+    option: Vec<OptionToml>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OptionToml {
+    name: Spanned<String>,
+    default: Spanned<String>,
+    values: BTreeMap<Spanned<String>, Spanned<String>>,
 }
 
 fn sloc(file: FileId, s: &Spanned<String>) -> Loc {
@@ -178,6 +308,7 @@ impl LibraryBuilder {
             }
         }
         lib.items = std::mem::take(&mut self.items);
+        lib.configs = configs(&lib.lights);
         if self.errors.is_empty() {
             Ok(lib)
         } else {
@@ -306,8 +437,14 @@ impl LibraryBuilder {
             if let Some(d) = &l.distance {
                 self.expect_fn(file, d, "a light distance", &args, &TypeRef::F32);
             }
-            if let Some(f) = &l.falloff {
-                match lib.falloffs.get(f.get_ref()) {
+            if !l.falloffs.is_empty() && l.distance.is_none() {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, &l.falloffs[0]),
+                    message: "falloffs need a `distance` function".into(),
+                });
+            }
+            for f in &l.falloffs {
+                match lib.falloffs.get(f.get_ref()).cloned() {
                     // A falloff whose function was rejected is already reported.
                     None if m.falloffs.keys().any(|k| k.get_ref() == f.get_ref()) => {}
                     None => self.errors.push(TemplateError::Unknown {
@@ -316,23 +453,43 @@ impl LibraryBuilder {
                         loc: sloc(file, f),
                         help: suggestion(f.get_ref(), lib.falloffs.keys().map(String::as_str)),
                     }),
-                    Some(fo) => {
-                        if l.distance.is_none() {
-                            self.errors.push(TemplateError::Manifest {
-                                loc: sloc(file, f),
-                                message: "a falloff needs a `distance` function".into(),
-                            });
-                        }
-                        self.check_falloff_fields(file, f, fo, &fields);
-                    }
+                    Some(fo) => self.check_falloff_fields(file, f, &fo, &fields),
                 }
+            }
+            let mut options = Vec::new();
+            for o in &l.option {
+                let mut values: Vec<(String, String)> = Vec::new();
+                for (v, func) in &o.values {
+                    self.expect_fn(file, func, "a light option", &args, &TypeRef::F32);
+                    values.push((v.get_ref().clone(), func.get_ref().clone()));
+                }
+                match values.iter().position(|(v, _)| v == o.default.get_ref()) {
+                    Some(i) => {
+                        let d = values.remove(i);
+                        values.insert(0, d);
+                    }
+                    None => self.errors.push(TemplateError::Unknown {
+                        what: "option value",
+                        name: o.default.get_ref().clone(),
+                        loc: sloc(file, &o.default),
+                        help: suggestion(
+                            o.default.get_ref(),
+                            values.iter().map(|(v, _)| v.as_str()),
+                        ),
+                    }),
+                }
+                options.push(LightOption {
+                    name: o.name.get_ref().clone(),
+                    values,
+                });
             }
             lib.lights.push(LightKind {
                 name: l.name.get_ref().clone(),
                 struct_name: sname.clone(),
                 direction: l.direction.get_ref().clone(),
                 distance: l.distance.as_ref().map(|d| d.get_ref().clone()),
-                falloff: l.falloff.as_ref().map(|d| d.get_ref().clone()),
+                falloffs: l.falloffs.iter().map(|f| f.get_ref().clone()).collect(),
+                options,
                 loc: sloc(file, &l.name),
             });
         }
