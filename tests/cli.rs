@@ -282,3 +282,42 @@ fn recorded_misses_prewarm_the_next_run() {
     assert!(err.contains("0 compiled"), "{err}");
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn point_lights_with_windowed_falloff_compile_no_other_light_code() {
+    let d = temp("windowed");
+    let out = glaze(&[
+        "build",
+        "--out",
+        d.to_str().unwrap(),
+        "--scene",
+        "tests/scenes/windowed-only.toml",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
+    let variants = manifest["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 1);
+    assert_eq!(
+        variants[0]["light_configs"],
+        serde_json::json!({ "point:windowed": 2 })
+    );
+    let wgsl = std::fs::read_to_string(d.join(variants[0]["wgsl"].as_str().unwrap())).unwrap();
+    assert!(wgsl.contains("fn falloff_windowed") && wgsl.contains("fn window_quartic"));
+    assert!(wgsl.contains("const LIGHT_COUNT_POINT: u32 = 2u;"));
+    for absent in [
+        "Spot",
+        "spot_",
+        "Directional",
+        "directional_",
+        "capsule",
+        "Capsule",
+        "falloff_none",
+        "falloff_inverse_square",
+        "falloff_smooth",
+        "R_FLOOR",
+    ] {
+        assert!(!wgsl.contains(absent), "`{absent}` in the variant:\n{wgsl}");
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -47,6 +47,15 @@ struct Comparison {
 }
 
 fn compare(project: &Project, scene: &Scene, backend: Backend) -> Comparison {
+    compare_except(project, scene, backend, &|_, _| false)
+}
+
+fn compare_except(
+    project: &Project,
+    scene: &Scene,
+    backend: Backend,
+    skip: &dyn Fn(u32, u32) -> bool,
+) -> Comparison {
     let gpu = Gpu::new(Some(backend)).unwrap_or_else(|e| panic!("{backend}: {e}"));
     let mut renderer = Renderer::new(gpu, project);
     let (img, _) = renderer
@@ -66,7 +75,7 @@ fn compare(project: &Project, scene: &Scene, backend: Backend) -> Comparison {
                 got.iter().all(|v| v.is_finite()),
                 "{backend}: non-finite pixel at ({x}, {y})"
             );
-            if !reference.comparable[i] {
+            if !reference.comparable[i] || skip(x, y) {
                 continue;
             }
             let want = reference.pixels[i].to_array();
@@ -217,4 +226,53 @@ fn every_point_falloff_matches_reference() {
 #[test]
 fn spot_lights_with_both_angular_falloffs_match_reference() {
     check_scene("gpu/spot-both-falloffs.toml", 2500);
+}
+
+/// Hard cases (docs/numerics.md): every pixel finite on both backends,
+/// and within tolerance of the reference except where `skip` says the
+/// value is too sensitive to f32 rounding of the position to compare.
+fn check_hard(name: &str) {
+    check_hard_except(name, &|_, _| false)
+}
+
+fn check_hard_except(name: &str, skip: &dyn Fn(u32, u32) -> bool) {
+    let mut p = project();
+    let s = scene(&mut p, name);
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    assert!(
+        reference.pixels.iter().all(|c| c.is_finite()),
+        "{name}: reference not finite"
+    );
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let c = compare_except(&p, &s, backend, skip);
+        eprintln!(
+            "{name} {backend}: {} pixels, worst used {:.0}% of the tolerance",
+            c.compared,
+            c.worst * 100.0
+        );
+    }
+}
+
+#[test]
+fn hard_case_lights_on_the_surface_for_every_falloff() {
+    // The centre pixel shades a point within ~1e-7 (f32 rounding of the
+    // hit) of lights 0 and 1e-6 away: there n·l moves by percents with
+    // that rounding, so only finiteness is checked (compare() asserts it
+    // for every pixel); every other pixel is compared.
+    check_hard_except("hard/point-at-surface.toml", &|x, y| (x, y) == (16, 16));
+}
+
+#[test]
+fn hard_case_r_at_r_min_and_r_max() {
+    check_hard("hard/r-bounds.toml");
+}
+
+#[test]
+fn hard_case_degenerate_and_thin_cones() {
+    check_hard("hard/spot-cones.toml");
+}
+
+#[test]
+fn hard_case_huge_intensities_and_distances() {
+    check_hard("hard/huge.toml");
 }

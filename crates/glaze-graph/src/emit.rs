@@ -112,6 +112,13 @@ struct VertexOutput {
     @location(0) world_pos: vec3<f32>,
     @location(1) normal: vec3<f32>,
 }
+
+// x / |x|, or zero when |x|² is zero or denormal: a degenerate normal
+// shades with no lit term instead of NaN (docs/numerics.md).
+fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
+    let d = dot(x, x);
+    return select(vec3<f32>(0.0), x * inverseSqrt(d), d > 1e-30);
+}
 ";
 
 const VERTEX_MAIN: &str = "\
@@ -121,7 +128,7 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     var out: VertexOutput;
     out.clip = frame.view_proj * world;
     out.world_pos = world.xyz;
-    out.normal = normalize((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
     return out;
 }
 ";
@@ -270,7 +277,7 @@ impl MaterialGraph<'_> {
             String::from("\n@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n");
         if all_builtins.contains(&Builtin::N) {
             // Interpolation shortens unit vectors: normalise again per pixel.
-            f.push_str("    let n = normalize(in.normal);\n");
+            f.push_str("    let n = glaze_unit(in.normal);\n");
         }
         if all_builtins.contains(&Builtin::P)
             || all_builtins.contains(&Builtin::V)

@@ -5,4 +5,4 @@
 mod render;
 pub mod shading;
 
-pub use render::{KNOWN, ReferenceError, ReferenceImage, render, shade};
+pub use render::{KNOWN, ReferenceError, ReferenceImage, light_sample, render, shade, unit};

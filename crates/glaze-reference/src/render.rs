@@ -53,11 +53,17 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
             .as_dmat3();
         for [a, b, c] in mesh.triangles() {
             let p = [a, b, c].map(|i| model.transform_point3(mesh.position(i)));
-            let n = [a, b, c].map(|i| (normal_m * mesh.normal(i)).normalize());
+            let n = [a, b, c].map(|i| unit(normal_m * mesh.normal(i)));
             tris.push(Tri { p, n, object: oi });
         }
     }
     tris
+}
+
+/// x / |x|, or zero for a zero or denormal x (as the shaders define it).
+pub fn unit(x: DVec3) -> DVec3 {
+    let d = x.length_squared();
+    if d > 1e-30 { x / d.sqrt() } else { DVec3::ZERO }
 }
 
 /// Möller–Trumbore, front faces only (counter-clockwise seen by the ray).
@@ -230,7 +236,7 @@ pub fn render(scene: &Scene, materials: &MaterialSet) -> Result<ReferenceImage, 
                 let t = &tris[hit.tri];
                 let b = hit.bary;
                 let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
-                let n = (t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z).normalize();
+                let n = unit(t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z);
                 img.pixels[i] = shade(scene, materials, t.object, p, n)?;
                 img.object[i] = Some(t.object);
             }
