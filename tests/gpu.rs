@@ -56,6 +56,17 @@ fn compare_except(
     backend: Backend,
     skip: &dyn Fn(u32, u32) -> bool,
 ) -> Comparison {
+    compare_with(project, scene, backend, skip, ABS)
+}
+
+/// As `compare_except`, with the absolute tolerance `abs` (per channel).
+fn compare_with(
+    project: &Project,
+    scene: &Scene,
+    backend: Backend,
+    skip: &dyn Fn(u32, u32) -> bool,
+    abs: f64,
+) -> Comparison {
     let gpu = Gpu::new(Some(backend)).unwrap_or_else(|e| panic!("{backend}: {e}"));
     let mut renderer = Renderer::new(gpu, project);
     let (img, _) = renderer
@@ -81,7 +92,7 @@ fn compare_except(
             let want = reference.pixels[i].to_array();
             for ch in 0..3 {
                 let err = (got[ch] as f64 - want[ch]).abs();
-                let allowed = ABS + REL * want[ch].abs();
+                let allowed = abs + REL * want[ch].abs();
                 assert!(
                     err <= allowed,
                     "{backend}: pixel ({x}, {y}) channel {ch}: gpu {} vs reference {} (error {err:.3e} > {allowed:.3e})",
@@ -275,4 +286,105 @@ fn hard_case_degenerate_and_thin_cones() {
 #[test]
 fn hard_case_huge_intensities_and_distances() {
     check_hard("hard/huge.toml");
+}
+
+/// A random scene: a tilted plane, one to three lights of random kinds,
+/// falloffs and cones, kept where f32 rounding of positions cannot move
+/// the result past the tolerance (lights ≥ 0.35 from the surface, cone
+/// bands ≥ 2°).
+fn random_scene(seed: &[f64], material: &str, kinds: &[u8]) -> String {
+    let mut it = seed.iter().copied();
+    let mut next = || it.next().unwrap_or(0.5);
+    let mut s = format!(
+        "[output]\nwidth = 32\nheight = 24\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
+         [[object]]\nmesh = \"plane\"\nmaterial = \"{material}\"\nrotate_degrees = [{:.3}, {:.3}, {:.3}]\n",
+        50.0 * next() - 25.0,
+        50.0 * next() - 25.0,
+        360.0 * next()
+    );
+    let falloffs = [
+        "none",
+        "inverse_square",
+        "inverse_square_epsilon",
+        "inverse_square_clamped",
+        "windowed",
+        "smooth",
+    ];
+    for (i, k) in kinds.iter().enumerate() {
+        let color = format!(
+            "[{:.3}, {:.3}, {:.3}]",
+            2.0 * next(),
+            2.0 * next(),
+            2.0 * next()
+        );
+        let pos = format!(
+            "[{:.3}, {:.3}, {:.3}]",
+            2.0 * next() - 1.0,
+            2.0 * next() - 1.0,
+            0.8 + 0.8 * next()
+        );
+        let falloff = falloffs[(next() * 5.999) as usize];
+        let params = format!(
+            "falloff = \"{falloff}\"\nr0 = {:.3}\nepsilon = {:.4}\nr_min = {:.3}\nr_max = {:.3}\n",
+            0.3 + next(),
+            0.001 + 0.1 * next(),
+            0.05 + 0.2 * next(),
+            1.0 + 2.0 * next()
+        );
+        s += &match k % 3 {
+            0 => format!(
+                "\n[[light]]\ntype = \"directional\"\ndirection = [{:.3}, {:.3}, -1.0]\ncolor = {color}\n",
+                next() - 0.5,
+                next() - 0.5
+            ),
+            1 => format!(
+                "\n[[light]]\ntype = \"point\"\nposition = {pos}\ncolor = {color}\n{params}"
+            ),
+            _ => {
+                let umbra = 10.0 + 50.0 * next();
+                let penumbra = (umbra - 2.0) * next();
+                let which = if i % 2 == 0 {
+                    "smoothstep"
+                } else {
+                    "frostbite"
+                };
+                format!(
+                    "\n[[light]]\ntype = \"spot\"\nposition = {pos}\ndirection = [{:.3}, {:.3}, -1.0]\numbra_degrees = {umbra:.3}\npenumbra_degrees = {penumbra:.3}\nspot_falloff = \"{which}\"\ncolor = {color}\n{params}",
+                    next() - 0.5,
+                    next() - 0.5
+                )
+            }
+        };
+    }
+    s
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 6, failure_persistence: None, ..Default::default() })]
+
+    #[test]
+    fn random_lights_falloffs_and_cones_match_reference_and_stay_finite(
+        seed in proptest::collection::vec(0.0f64..1.0, 64),
+        kinds in proptest::collection::vec(0u8..3, 1..4),
+        gooch in proptest::bool::ANY,
+    ) {
+        let material = if gooch { "gooch" } else { "lambert" };
+        let text = random_scene(&seed, material, &kinds);
+        let mut p = project();
+        let file = p.sources.add("random.toml", text.clone());
+        let cx = SceneContext { materials: &p.materials, library: &p.library };
+        let s = parse_scene(file, p.sources.text(file), &cx).unwrap_or_else(|e| {
+            let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+            panic!("{}\n{text}", p.sources.render(&d))
+        });
+        // Random lights reach c_light ≈ 20 and Gooch's highlight slope of
+        // 100 multiplies f32 rounding by it, so the absolute part of the
+        // tolerance scales with the image: 1e-4 of its brightest channel.
+        let reference = glaze_reference::render(&s, &p.materials).unwrap();
+        let brightest = reference.pixels.iter().map(|c| c.max_element()).fold(0.0, f64::max);
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            // Asserts every pixel finite and within tolerance.
+            compare_with(&p, &s, backend, &|_, _| false, ABS + 1e-4 * brightest);
+        }
+    }
 }
