@@ -388,3 +388,121 @@ proptest::proptest! {
         }
     }
 }
+
+#[test]
+fn capsule_representative_point_matches_reference() {
+    check_scene("gpu/capsule-representative.toml", 1500);
+}
+
+#[test]
+fn capsule_integrated_matches_reference() {
+    check_scene("gpu/capsule-integrated.toml", 1500);
+}
+
+#[test]
+fn a_zero_length_capsule_is_a_point_light() {
+    let mut p = project();
+    let s = scene(&mut p, "gpu/capsule-representative.toml");
+    let capsule = &s.lights[1];
+    let mut point = capsule.clone();
+    let (slot, _) = p.library.config("point:windowed").unwrap();
+    point.kind = p.library.light("point").unwrap().0;
+    point.kind_name = "point".into();
+    point.slot = slot;
+    point
+        .values
+        .insert("position".into(), capsule.values["start"].clone());
+    for q in [
+        glam::DVec3::new(0.2, -0.3, 0.0),
+        glam::DVec3::new(0.9, 0.6, 0.0),
+    ] {
+        for ev in [None, Some("integrated".to_string())] {
+            let mut c = capsule.clone();
+            c.evaluation = ev;
+            let a: glam::DVec3 = glaze_reference::light_samples(&c, q)
+                .unwrap()
+                .iter()
+                .map(|s| s.c_light * s.l.z)
+                .sum();
+            let b = glaze_reference::light_sample(&point, q).unwrap();
+            assert!(
+                (a - b.c_light * b.l.z).length() < 1e-12,
+                "{a} vs {}",
+                b.c_light * b.l.z
+            );
+        }
+    }
+}
+
+/// The accuracy half of the capsule pair: on a grid of plane points of
+/// the capsule scene, the f64 shade with the representative point and with
+/// 16 samples, each against a 4096-sample integral. Prints the figures
+/// for docs/performance.md.
+#[test]
+fn capsule_evaluation_error_against_a_fine_integral() {
+    use glam::DVec3;
+    use glaze_reference::shading;
+    let mut p = project();
+    let s = scene(&mut p, "gpu/capsule-representative.toml");
+    let l = &s.lights[0];
+    let f = shading::FalloffParams {
+        r0: l.scalar("r0"),
+        ..Default::default()
+    };
+    let (a, b, color) = (l.vec3("start"), l.vec3("end"), l.vec3("color"));
+    let surface = DVec3::new(0.8, 0.3, 0.2);
+    let (mut rep_sum, mut int_sum, mut rep_max, mut int_max, mut count) =
+        (0.0, 0.0, 0.0f64, 0.0f64, 0);
+    for iy in 0..32 {
+        for ix in 0..32 {
+            let q = DVec3::new(
+                -1.4 + 2.8 * (ix as f64 + 0.5) / 32.0,
+                -1.0 + 2.0 * (iy as f64 + 0.5) / 32.0,
+                0.0,
+            );
+            let shade = |samples: &[shading::LightSample]| {
+                shading::lambert(DVec3::Z, surface, samples).length()
+            };
+            let truth = shade(&shading::capsule_samples(
+                a,
+                b,
+                color,
+                "inverse_square",
+                &f,
+                q,
+                4096,
+            ));
+            let rep = shade(&[shading::capsule_representative(
+                a,
+                b,
+                color,
+                "inverse_square",
+                &f,
+                q,
+            )]);
+            let int = shade(&shading::capsule_samples(
+                a,
+                b,
+                color,
+                "inverse_square",
+                &f,
+                q,
+                glaze_reference::CAPSULE_SAMPLES,
+            ));
+            let (er, ei) = ((rep - truth).abs() / truth, (int - truth).abs() / truth);
+            rep_sum += er;
+            int_sum += ei;
+            rep_max = rep_max.max(er);
+            int_max = int_max.max(ei);
+            count += 1;
+        }
+    }
+    let (rep_mean, int_mean) = (rep_sum / count as f64, int_sum / count as f64);
+    eprintln!(
+        "capsule (Lambert, inverse square) relative error vs 4096 samples: representative mean {rep_mean:.4} max {rep_max:.4}; 16 samples mean {int_mean:.5} max {int_max:.5}"
+    );
+    assert!(
+        int_mean < rep_mean / 10.0,
+        "integration should be far closer to the integral"
+    );
+}

@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 use std::ops::Range;
 
-use crate::build::{Arg, Builtin, MaterialGraph, Op};
+use crate::build::{Arg, Builtin, MaterialGraph, Op, literal_wgsl};
 
 pub const VERTEX_ENTRY: &str = "vs_main";
 pub const FRAGMENT_ENTRY: &str = "fs_main";
@@ -121,6 +121,16 @@ fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
 }
 ";
 
+/// For sampled light evaluations: the unit vector from p to a sample
+/// point q, zero when p is on it.
+const TOWARDS: &str = "
+fn glaze_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
+    let d = q - p;
+    let r2 = dot(d, d);
+    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
+}
+";
+
 const VERTEX_MAIN: &str = "\
 @vertex
 fn vs_main(in: VertexInput) -> VertexOutput {
@@ -204,11 +214,24 @@ impl MaterialGraph<'_> {
                 roots.insert(func.clone());
             }
         }
-        for &k in &kinds {
-            let kind = &lib.lights[k];
+        let mut any_sampled = false;
+        for &slot in &slots {
+            let config = &lib.configs[slot];
+            let kind = &lib.lights[config.kind];
             roots.insert(kind.struct_name.clone());
-            if loop_builtins.contains(&Builtin::L) {
-                roots.insert(kind.direction.clone());
+            match config
+                .evaluation
+                .as_ref()
+                .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+            {
+                Some(e) => {
+                    roots.insert(e.sample.clone());
+                    any_sampled = true;
+                }
+                None if loop_builtins.contains(&Builtin::L) => {
+                    roots.insert(kind.direction.clone());
+                }
+                None => {}
             }
         }
         if needs_c_light {
@@ -216,7 +239,9 @@ impl MaterialGraph<'_> {
                 let config = &lib.configs[slot];
                 let kind = &lib.lights[config.kind];
                 if let (Some(d), Some(f)) = (&kind.distance, &config.falloff) {
-                    roots.insert(d.clone());
+                    if config.evaluation.is_none() {
+                        roots.insert(d.clone());
+                    }
                     roots.insert(lib.falloffs[f].function.clone());
                 }
                 for f in option_functions(kind, config) {
@@ -245,6 +270,9 @@ impl MaterialGraph<'_> {
             out.push(Origin::Skeleton, "\n\n");
         }
         out.push(Origin::Skeleton, SKELETON_TYPES);
+        if any_sampled {
+            out.push(Origin::Skeleton, TOWARDS);
+        }
         let params = &self.material.params;
         if !params.is_empty() {
             let mut s = String::from("\nstruct MaterialParams {\n");
@@ -325,18 +353,59 @@ impl MaterialGraph<'_> {
                         } else {
                             format!("var i = {start}u; i < {end}u; i += 1u")
                         };
+                        let sampled = config
+                            .evaluation
+                            .as_ref()
+                            .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e));
                         let mut s = format!(
                             "    for ({bounds}) {{\n        let light = lights_{}[i];\n",
                             kind.name
                         );
+                        // A sampled evaluation runs the body once per sample
+                        // point, each a point light with 1/N of the colour.
+                        let ind = if sampled.is_some() {
+                            "            "
+                        } else {
+                            "        "
+                        };
+                        let (to_light, dist) = match sampled {
+                            Some(e) => {
+                                let n = e.samples;
+                                let _ = writeln!(
+                                    s,
+                                    "        for (var j = 0u; j < {n}u; j += 1u) {{\n            let q = {}(light, j, {n}u);",
+                                    e.sample
+                                );
+                                (
+                                    "glaze_towards(q, p)".to_string(),
+                                    "length(q - p)".to_string(),
+                                )
+                            }
+                            None => (
+                                format!("{}(light, p)", kind.direction),
+                                kind.distance
+                                    .as_ref()
+                                    .map(|d| format!("{d}(light, p)"))
+                                    .unwrap_or_default(),
+                            ),
+                        };
                         if uses.contains(&Builtin::L) {
-                            let _ = writeln!(s, "        let l = {}(light, p);", kind.direction);
+                            let _ = writeln!(s, "{ind}let l = {to_light};");
                         }
                         if uses.contains(&Builtin::CLight) {
                             let mut factors = vec!["light.color".to_string()];
-                            if let (Some(d), Some(fo)) = (&kind.distance, &config.falloff) {
+                            if let Some(e) = sampled {
+                                factors.push(
+                                    literal_wgsl(
+                                        &[1.0 / e.samples as f64],
+                                        &glaze_template::TypeRef::F32,
+                                    )
+                                    .unwrap_or_default(),
+                                );
+                            }
+                            if let (Some(_), Some(fo)) = (&kind.distance, &config.falloff) {
                                 let fo = &lib.falloffs[fo];
-                                let mut args = vec![format!("{d}(light, p)")];
+                                let mut args = vec![dist.clone()];
                                 if let Some((_, sig)) = lib.function(&fo.function) {
                                     args.extend(
                                         sig.params
@@ -350,16 +419,21 @@ impl MaterialGraph<'_> {
                             for f in option_functions(kind, config) {
                                 factors.push(format!("{f}(light, p)"));
                             }
-                            let _ = writeln!(s, "        let c_light = {};", factors.join(" * "));
+                            let _ = writeln!(s, "{ind}let c_light = {};", factors.join(" * "));
                         }
                         out.push(Origin::Skeleton, &s);
                         for n in body {
-                            let line = self.node_line(n, features, "        ");
+                            let line = self.node_line(n, features, ind);
                             out.push(Origin::Node(n.clone()), &line);
                         }
+                        let close = if sampled.is_some() {
+                            "        }\n    }\n"
+                        } else {
+                            "    }\n"
+                        };
                         out.push(
                             Origin::Node(name.clone()),
-                            &format!("        node_{name} += {term_wgsl};\n    }}\n"),
+                            &format!("{ind}node_{name} += {term_wgsl};\n{close}"),
                         );
                     }
                     for n in body {

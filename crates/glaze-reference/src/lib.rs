@@ -5,4 +5,7 @@
 mod render;
 pub mod shading;
 
-pub use render::{KNOWN, ReferenceError, ReferenceImage, light_sample, render, shade, unit};
+pub use render::{
+    CAPSULE_SAMPLES, KNOWN, ReferenceError, ReferenceImage, light_sample, light_samples, render,
+    shade, unit,
+};

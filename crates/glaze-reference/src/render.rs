@@ -119,6 +119,39 @@ fn v3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
+/// Samples a capsule light's integrated evaluation uses (as the template
+/// library declares; the reference follows the same definition).
+pub const CAPSULE_SAMPLES: u32 = 16;
+
+/// One light as the shading sees it: one sample, or several for an
+/// integrated capsule.
+pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample>, ReferenceError> {
+    if l.kind_name == "capsule" && l.evaluation.as_deref() == Some("integrated") {
+        let (params, falloff) = falloff_of(l);
+        return Ok(shading::capsule_samples(
+            l.vec3("start"),
+            l.vec3("end"),
+            l.vec3("color"),
+            falloff,
+            &params,
+            p,
+            CAPSULE_SAMPLES,
+        ));
+    }
+    Ok(vec![light_sample(l, p)?])
+}
+
+fn falloff_of(l: &glaze_scene::Light) -> (shading::FalloffParams, &str) {
+    let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
+    let params = shading::FalloffParams {
+        r0: get("r0"),
+        epsilon: get("epsilon"),
+        r_min: get("r_min"),
+        r_max: get("r_max"),
+    };
+    (params, l.falloff.as_deref().unwrap_or("none"))
+}
+
 /// One light as seen from p: direction and colour after falloffs.
 pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, ReferenceError> {
     let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
@@ -135,6 +168,14 @@ pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, Ref
     Ok(match l.kind_name.as_str() {
         "directional" => shading::directional(l.vec3("direction"), l.vec3("color")),
         "point" => shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p),
+        "capsule" => shading::capsule_representative(
+            l.vec3("start"),
+            l.vec3("end"),
+            l.vec3("color"),
+            falloff,
+            &params,
+            p,
+        ),
         "spot" => {
             let mut s = shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p);
             let t = shading::spot_t(
@@ -165,7 +206,7 @@ pub fn shade(
     let v = (scene.camera.position - p).normalize();
     let mut samples: Vec<LightSample> = Vec::with_capacity(scene.lights.len());
     for l in &scene.lights {
-        samples.push(light_sample(l, p)?);
+        samples.extend(light_samples(l, p)?);
     }
     let surface = v3(&param(o, materials, "surface"));
     Ok(match o.material.as_str() {

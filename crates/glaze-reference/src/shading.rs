@@ -141,6 +141,50 @@ pub fn point(
     }
 }
 
+/// The point of the segment [a, b] closest to p (a for a zero-length
+/// segment, which then is a point light).
+pub fn closest_on_segment(a: DVec3, b: DVec3, p: DVec3) -> DVec3 {
+    let d = b - a;
+    let len2 = d.length_squared();
+    let t = if len2 > 1e-30 {
+        ((p - a).dot(d) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    a + t * d
+}
+
+/// A capsule light evaluated at its representative point.
+pub fn capsule_representative(
+    a: DVec3,
+    b: DVec3,
+    color: DVec3,
+    falloff_name: &str,
+    f: &FalloffParams,
+    p: DVec3,
+) -> LightSample {
+    point(closest_on_segment(a, b, p), color, falloff_name, f, p)
+}
+
+/// A capsule light as `n` point lights at the segment's midpoints, each
+/// with 1/n of the colour: the samples of the integration along it.
+pub fn capsule_samples(
+    a: DVec3,
+    b: DVec3,
+    color: DVec3,
+    falloff_name: &str,
+    f: &FalloffParams,
+    p: DVec3,
+    n: u32,
+) -> Vec<LightSample> {
+    (0..n)
+        .map(|j| {
+            let t = (j as f64 + 0.5) / n as f64;
+            point(a.lerp(b, t), color / n as f64, falloff_name, f, p)
+        })
+        .collect()
+}
+
 /// The spot cone's t = clamp((cos θs − cos θu) / (cos θp − cos θu), 0, 1)
 /// with cos θs = s·(−l); with an empty band (θp = θu) a hard edge:
 /// t = 1 where cos θs ≥ cos θu, else 0.

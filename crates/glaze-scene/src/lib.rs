@@ -84,8 +84,10 @@ pub struct Light {
     pub kind_name: String,
     /// The distance falloff, for kinds with one.
     pub falloff: Option<String>,
-    /// `(option, value)` choices given (others take their defaults).
+    /// `(option, value)` for every option of the kind.
     pub options: Vec<(String, String)>,
+    /// A sampled evaluation (`None`: the representative point).
+    pub evaluation: Option<String>,
     /// The light struct's fields by name (`color`, `direction`, ...).
     pub values: BTreeMap<String, Vec<f64>>,
     pub loc: Loc,

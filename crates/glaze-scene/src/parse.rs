@@ -554,6 +554,7 @@ fn light(
     let mut falloff: Option<String> = None;
     let mut options: Vec<(String, String)> = Vec::new();
     let mut angles: BTreeMap<String, (f64, Loc)> = BTreeMap::new();
+    let mut evaluation: Option<String> = None;
     let mut ok = true;
     for (k, v) in table {
         let key = k.get_ref().as_str();
@@ -579,6 +580,30 @@ fn light(
                 }
                 _ => {
                     c.invalid(v, "`falloff` is a string", None);
+                    ok = false;
+                }
+            }
+            continue;
+        }
+        if key == "evaluation" && !kind.evaluations.is_empty() {
+            let names: Vec<&str> = std::iter::once("representative")
+                .chain(kind.evaluations.iter().map(|e| e.name.as_str()))
+                .collect();
+            match v.get_ref() {
+                Value::String(e) if e == "representative" => {}
+                Value::String(e) if names.contains(&e.as_str()) => evaluation = Some(e.clone()),
+                other => {
+                    let shown = match other {
+                        Value::String(s) => s.clone(),
+                        x => x.type_str().to_string(),
+                    };
+                    let loc = c.loc(v);
+                    c.errors.push(SceneError::Unknown {
+                        what: "evaluation",
+                        name: shown.clone(),
+                        loc,
+                        help: suggestion(&shown, names),
+                    });
                     ok = false;
                 }
             }
@@ -642,6 +667,9 @@ fn light(
                 names.push("falloff".into());
             }
             names.extend(kind.options.iter().map(|o| o.name.clone()));
+            if !kind.evaluations.is_empty() {
+                names.push("evaluation".into());
+            }
             c.errors.push(SceneError::Unknown {
                 what: "light field",
                 name: key.into(),
@@ -766,13 +794,14 @@ fn light(
         .iter()
         .map(|(a, b)| (a.as_str(), b.as_str()))
         .collect();
-    let slot = lib.config_for(kind_index, falloff.as_deref(), &opts)?;
+    let slot = lib.config_with(kind_index, falloff.as_deref(), &opts, evaluation.as_deref())?;
     ok.then(|| Light {
         kind: kind_index,
         slot,
         kind_name: name.clone(),
         falloff: chosen,
         options,
+        evaluation,
         values,
         loc: c.loc(l),
     })

@@ -34,7 +34,19 @@ pub struct LightKind {
     pub falloffs: Vec<String>,
     /// Further choices, each value a `fn(light: S, p) -> f32` factor.
     pub options: Vec<LightOption>,
+    /// Alternatives to evaluating the light at its direction and distance
+    /// functions (the representative point): sampled integrations.
+    pub evaluations: Vec<Evaluation>,
     pub loc: Loc,
+}
+
+/// A light evaluated as `samples` point lights, each with 1/samples of
+/// the colour, at `fn sample(light: S, j: u32, count: u32) -> vec3<f32>`.
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    pub name: String,
+    pub samples: u32,
+    pub sample: String,
 }
 
 /// A choice a light of some kind makes (a spot light's angular falloff).
@@ -53,6 +65,8 @@ pub struct LightConfig {
     pub falloff: Option<String>,
     /// `(option, value)` in the kind's option order.
     pub options: Vec<(String, String)>,
+    /// A sampled evaluation (`None`: the direction and distance functions).
+    pub evaluation: Option<String>,
     /// `point:inverse_square`, `spot:windowed:frostbite`, `directional`.
     pub id: String,
     /// The kind's name for its default configuration, else `id`: what
@@ -128,6 +142,18 @@ impl Library {
         falloff: Option<&str>,
         options: &[(&str, &str)],
     ) -> Option<usize> {
+        self.config_with(kind, falloff, options, None)
+    }
+
+    /// As `config_for`, with a sampled evaluation (`None`: the
+    /// representative point).
+    pub fn config_with(
+        &self,
+        kind: usize,
+        falloff: Option<&str>,
+        options: &[(&str, &str)],
+        evaluation: Option<&str>,
+    ) -> Option<usize> {
         let k = self.lights.get(kind)?;
         let falloff = falloff.or(k.falloffs.first().map(String::as_str));
         let wanted: Vec<(String, String)> = k
@@ -142,9 +168,12 @@ impl Library {
                 (o.name.clone(), v)
             })
             .collect();
-        self.configs
-            .iter()
-            .position(|c| c.kind == kind && c.falloff.as_deref() == falloff && c.options == wanted)
+        self.configs.iter().position(|c| {
+            c.kind == kind
+                && c.falloff.as_deref() == falloff
+                && c.options == wanted
+                && c.evaluation.as_deref() == evaluation
+        })
     }
 
     /// Every declaration that `roots` need, roots included, ordered by
@@ -196,29 +225,40 @@ fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
                 })
                 .collect();
         }
+        let evaluations: Vec<Option<String>> = std::iter::once(None)
+            .chain(kind.evaluations.iter().map(|e| Some(e.name.clone())))
+            .collect();
         for (fi, f) in falloffs.iter().enumerate() {
             for (ci, c) in choices.iter().enumerate() {
-                let mut id = kind.name.clone();
-                if let Some(f) = f {
-                    id.push(':');
-                    id.push_str(f);
+                for (ei, e) in evaluations.iter().enumerate() {
+                    let mut id = kind.name.clone();
+                    if let Some(f) = f {
+                        id.push(':');
+                        id.push_str(f);
+                    }
+                    for (_, v) in c {
+                        id.push(':');
+                        id.push_str(v);
+                    }
+                    if let Some(e) = e {
+                        id.push(':');
+                        id.push_str(e);
+                    }
+                    let default = fi == 0 && ci == 0 && ei == 0;
+                    let label = if default {
+                        kind.name.clone()
+                    } else {
+                        id.clone()
+                    };
+                    out.push(LightConfig {
+                        kind: k,
+                        falloff: f.clone(),
+                        options: c.clone(),
+                        evaluation: e.clone(),
+                        id,
+                        label,
+                    });
                 }
-                for (_, v) in c {
-                    id.push(':');
-                    id.push_str(v);
-                }
-                let label = if fi == 0 && ci == 0 {
-                    kind.name.clone()
-                } else {
-                    id.clone()
-                };
-                out.push(LightConfig {
-                    kind: k,
-                    falloff: f.clone(),
-                    options: c.clone(),
-                    id,
-                    label,
-                });
             }
         }
     }
@@ -256,6 +296,16 @@ struct LightToml {
     falloffs: Vec<Spanned<String>>,
     #[serde(default)]
     option: Vec<OptionToml>,
+    #[serde(default)]
+    evaluation: Vec<EvaluationToml>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EvaluationToml {
+    name: Spanned<String>,
+    samples: Spanned<u32>,
+    sample: Spanned<String>,
 }
 
 #[derive(Deserialize)]
@@ -267,6 +317,10 @@ struct OptionToml {
 }
 
 fn sloc(file: FileId, s: &Spanned<String>) -> Loc {
+    Loc::new(file, s.span())
+}
+
+fn sloc_u32(file: FileId, s: &Spanned<u32>) -> Loc {
     Loc::new(file, s.span())
 }
 
@@ -483,6 +537,28 @@ impl LibraryBuilder {
                     values,
                 });
             }
+            let mut evaluations = Vec::new();
+            for e in &l.evaluation {
+                let s = TypeRef::Struct(sname.clone());
+                self.expect_fn(
+                    file,
+                    &e.sample,
+                    "a light sample",
+                    &[s, TypeRef::U32, TypeRef::U32],
+                    &TypeRef::VecF(3),
+                );
+                if *e.samples.get_ref() == 0 || *e.samples.get_ref() > 1024 {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc_u32(file, &e.samples),
+                        message: "`samples` must be 1..=1024".into(),
+                    });
+                }
+                evaluations.push(Evaluation {
+                    name: e.name.get_ref().clone(),
+                    samples: *e.samples.get_ref(),
+                    sample: e.sample.get_ref().clone(),
+                });
+            }
             lib.lights.push(LightKind {
                 name: l.name.get_ref().clone(),
                 struct_name: sname.clone(),
@@ -490,6 +566,7 @@ impl LibraryBuilder {
                 distance: l.distance.as_ref().map(|d| d.get_ref().clone()),
                 falloffs: l.falloffs.iter().map(|f| f.get_ref().clone()).collect(),
                 options,
+                evaluations,
                 loc: sloc(file, &l.name),
             });
         }
