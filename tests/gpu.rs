@@ -331,7 +331,20 @@ fn random_scene(seed: &[f64], material: &str, kinds: &[u8]) -> String {
             0.05 + 0.2 * next(),
             1.0 + 2.0 * next()
         );
-        s += &match k % 3 {
+        s += &match k % 4 {
+            3 => {
+                let ev = if next() < 0.5 {
+                    "representative"
+                } else {
+                    "integrated"
+                };
+                format!(
+                    "\n[[light]]\ntype = \"capsule\"\nstart = {pos}\nend = [{:.3}, {:.3}, {:.3}]\nevaluation = \"{ev}\"\ncolor = {color}\n{params}",
+                    2.0 * next() - 1.0,
+                    2.0 * next() - 1.0,
+                    0.8 + 0.8 * next()
+                )
+            }
             0 => format!(
                 "\n[[light]]\ntype = \"directional\"\ndirection = [{:.3}, {:.3}, -1.0]\ncolor = {color}\n",
                 next() - 0.5,
@@ -365,7 +378,7 @@ proptest::proptest! {
     #[test]
     fn random_lights_falloffs_and_cones_match_reference_and_stay_finite(
         seed in proptest::collection::vec(0.0f64..1.0, 64),
-        kinds in proptest::collection::vec(0u8..3, 1..4),
+        kinds in proptest::collection::vec(0u8..4, 1..4),
         gooch in proptest::bool::ANY,
     ) {
         let material = if gooch { "gooch" } else { "lambert" };
@@ -505,4 +518,86 @@ fn capsule_evaluation_error_against_a_fine_integral() {
         int_mean < rep_mean / 10.0,
         "integration should be far closer to the integral"
     );
+}
+
+/// Every light configuration the library declares (kind × falloff ×
+/// spot falloff × evaluation), one scene per kind with one light of each
+/// of its configurations, on both backends. Generated from the library,
+/// so a new falloff or kind is covered without a new test.
+#[test]
+fn every_light_configuration_matches_reference() {
+    let mut p = project();
+    let lib = p.library.clone();
+    for (k, kind) in lib.lights.iter().enumerate() {
+        let configs: Vec<_> = lib.configs.iter().filter(|c| c.kind == k).collect();
+        let mut text = String::from(
+            "[output]\nwidth = 48\nheight = 32\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
+             [[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\nscale = [1.5, 1.0, 1.0]\n",
+        );
+        let n = configs.len() as f64;
+        for (i, c) in configs.iter().enumerate() {
+            let x = -1.2 + 2.4 * (i as f64 + 0.5) / n;
+            let y = if i % 2 == 0 { 0.3 } else { -0.3 };
+            let mut light = format!(
+                "\n[[light]]\ntype = \"{}\"\ncolor = [{:.2}, 0.5, {:.2}]\n",
+                kind.name,
+                0.3 + 0.05 * i as f64,
+                0.8 - 0.05 * i as f64
+            );
+            match kind.name.as_str() {
+                "directional" => light += &format!("direction = [{x:.3}, {y:.3}, -1.0]\n"),
+                "capsule" => {
+                    light += &format!(
+                        "start = [{:.3}, {y:.3}, 0.5]\nend = [{:.3}, {:.3}, 0.6]\n",
+                        x - 0.2,
+                        x + 0.2,
+                        -y
+                    )
+                }
+                _ => light += &format!("position = [{x:.3}, {y:.3}, 0.6]\n"),
+            }
+            if let Some(f) = &c.falloff {
+                light += &format!(
+                    "falloff = \"{f}\"\nr0 = 0.5\nepsilon = 0.02\nr_min = 0.2\nr_max = 1.5\n"
+                );
+            }
+            for (o, v) in &c.options {
+                light += &format!("{o} = \"{v}\"\n");
+            }
+            if kind.name == "spot" {
+                light +=
+                    "direction = [0.1, 0.0, -1.0]\numbra_degrees = 40.0\npenumbra_degrees = 25.0\n";
+            }
+            if let Some(e) = &c.evaluation {
+                light += &format!("evaluation = \"{e}\"\n");
+            }
+            text += &light;
+        }
+        let file = p
+            .sources
+            .add(format!("every-{}.toml", kind.name), text.clone());
+        let cx = SceneContext {
+            materials: &p.materials,
+            library: &p.library,
+        };
+        let s = parse_scene(file, p.sources.text(file), &cx).unwrap_or_else(|e| {
+            let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+            panic!("{}\n{text}", p.sources.render(&d))
+        });
+        let counts = s.light_counts(lib.configs.len());
+        for (slot, c) in lib.configs.iter().enumerate() {
+            if c.kind == k {
+                assert_eq!(counts[slot], 1, "{} has one light", c.id);
+            }
+        }
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            let r = compare(&p, &s, backend);
+            eprintln!(
+                "every {} configuration ({}) {backend}: worst used {:.0}% of the tolerance",
+                kind.name,
+                configs.len(),
+                r.worst * 100.0
+            );
+        }
+    }
 }
