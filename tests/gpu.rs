@@ -601,3 +601,8 @@ fn every_light_configuration_matches_reference() {
         }
     }
 }
+
+#[test]
+fn hard_case_huge_and_tiny_normals_from_the_vertex_stage() {
+    check_hard("hard/normals.toml");
+}

@@ -60,10 +60,16 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
     tris
 }
 
-/// x / |x|, or zero for a zero or denormal x (as the shaders define it).
+/// x / |x|, or zero for a zero x, scaled by its largest component first
+/// (as the shaders define it), so tiny and huge vectors keep their
+/// direction.
 pub fn unit(x: DVec3) -> DVec3 {
-    let d = x.length_squared();
-    if d > 1e-30 { x / d.sqrt() } else { DVec3::ZERO }
+    let m = x.abs().max_element();
+    if m > 0.0 {
+        (x / m).normalize()
+    } else {
+        DVec3::ZERO
+    }
 }
 
 /// Möller–Trumbore, front faces only (counter-clockwise seen by the ray).

@@ -289,6 +289,35 @@ mod tests {
     }
 
     #[test]
+    fn n_dot_l_at_zero_and_one_and_the_highlight_edges() {
+        let s = DVec3::new(0.8, 0.3, 0.2);
+        let one = [LightSample {
+            l: DVec3::Z,
+            c_light: DVec3::ONE,
+        }];
+        let grazing = [LightSample {
+            l: DVec3::X,
+            c_light: DVec3::ONE,
+        }];
+        let behind = [LightSample {
+            l: -DVec3::Z,
+            c_light: DVec3::ONE,
+        }];
+        assert_eq!(lambert(DVec3::Z, s, &one), s);
+        assert_eq!(lambert(DVec3::Z, s, &grazing), DVec3::ZERO);
+        assert_eq!(lambert(DVec3::Z, s, &behind), DVec3::ZERO);
+        // n·l = ±1 in classic Gooch: t = 1 and t = 0.
+        let v = DVec3::new(0.0, 0.6, 0.8);
+        assert!(gooch_classic(DVec3::Z, v, s, -DVec3::Z).is_finite());
+        // 100 (r·v) − 97 exactly 0 and 1: r·v = 0.97 and 0.98.
+        for (rv, want) in [(0.97, 0.0), (0.98, 1.0)] {
+            let v = DVec3::new((1.0f64 - rv * rv).sqrt(), 0.0, rv);
+            let s_at = gooch_s(DVec3::Z, v, DVec3::Z);
+            assert!((s_at - want).abs() < 1e-9, "r·v = {rv}: s = {s_at}");
+        }
+    }
+
+    #[test]
     fn a_degenerate_cone_has_a_hard_edge() {
         let axis = DVec3::NEG_Z;
         let c = 30f64.to_radians().cos();

@@ -2,7 +2,7 @@
 //!
 //! The map is generic over what it stores so the lookup path can be
 //! measured without a GPU (benches/lookup.rs). Keys hash with FxHash: a
-//! `VariantKey` is 16 bytes of small integers chosen by the program, not
+//! `VariantKey` is 40 bytes of small integers chosen by the program, not
 //! by an attacker, so SipHash's DoS resistance buys nothing here.
 
 use std::time::Duration;
