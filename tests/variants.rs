@@ -381,3 +381,25 @@ proptest::proptest! {
         proptest::prop_assert_eq!(unpack_features(m, pack_features(m, &values)), values);
     }
 }
+
+#[test]
+fn rates_follow_the_inputs_their_functions_read() {
+    use glaze_graph::Rate;
+    let p = shipped();
+    let g = p.graph(p.materials.get("gooch").unwrap()).unwrap();
+    let r = g.rates();
+    // c_cool, c_warm depend on the parameter only; gooch_unlit takes n and
+    // v for the interface but reads only `cool`: ½·c_cool is material-rate,
+    // as the seed's uFUnlit.
+    assert_eq!(r["cool"], Rate::Material);
+    assert_eq!(r["warm"], Rate::Material);
+    assert_eq!(r["unlit"], Rate::Material);
+    assert_eq!(r["lit"], Rate::Pixel);
+    assert_eq!(r["term"], Rate::Pixel);
+    assert_eq!(r["shaded"], Rate::Pixel);
+    let fx = with_fixtures();
+    let unlit = fx.graph(fx.materials.get("fx-unlit").unwrap()).unwrap();
+    assert_eq!(unlit.rates()["c"], Rate::Material);
+    let out = build_with(&p, "directional=1", Some(&["gooch"]));
+    assert_eq!(out.manifest.variants[0].rates["unlit"], "material");
+}

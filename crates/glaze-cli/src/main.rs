@@ -2,6 +2,17 @@
 
 mod scene;
 
+/// `println!` that ends the program quietly when stdout is closed
+/// (`glaze variants -v x | head`) instead of panicking on the broken pipe.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        if writeln!(std::io::stdout(), $($arg)*).is_err() {
+            std::process::exit(0);
+        }
+    }};
+}
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -158,7 +169,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     );
                 }
             }
-            println!(
+            out!(
                 "{} variants of {} materials, {} distinct shaders, in {}",
                 output.manifest.variants.len(),
                 output.manifest.materials.len(),
@@ -201,7 +212,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 eprint!("{}", report.render());
                 ExitCode::FAILURE
             })?;
-            println!(
+            out!(
                 "{} file(s) checked, {variants} variant(s) validated: no errors",
                 files.len()
             );
@@ -224,9 +235,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             })?;
             for (g, specs) in &planned {
                 let m = g.material;
-                println!("material {}: {}", m.name, m.description);
+                out!("material {}: {}", m.name, m.description);
                 if m.chain.len() > 1 {
-                    println!("  extends: {}", m.chain[1..].join(" -> "));
+                    out!("  extends: {}", m.chain[1..].join(" -> "));
                 }
                 let mut total_axes = 1usize;
                 for (i, f) in m.features.iter().enumerate() {
@@ -238,7 +249,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     } else {
                         ""
                     };
-                    println!(
+                    out!(
                         "  feature {}: {} [default {}]{pinned}",
                         f.name,
                         shown.join(" | "),
@@ -246,30 +257,47 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     );
                 }
                 if g.uses_lights() {
-                    let kinds: Vec<String> = g
-                        .light_kinds
+                    // Configurations of accepted kinds that --lights asks for.
+                    let kinds: Vec<String> = project
+                        .library
+                        .configs
                         .iter()
-                        .map(|k| {
-                            let (lo, hi) = opts.lights.ranges[*k];
-                            format!("{}={lo}..{hi}", project.library.lights[*k].name)
+                        .enumerate()
+                        .filter(|(slot, c)| {
+                            g.light_kinds.contains(&c.kind) && opts.lights.ranges[*slot].1 > 0
+                        })
+                        .map(|(slot, c)| {
+                            let (lo, hi) = opts.lights.ranges[slot];
+                            format!("{}={lo}..{hi}", c.label)
                         })
                         .collect();
                     let max = m.lights.max.map_or("any".to_string(), |x| x.to_string());
-                    println!(
+                    out!(
                         "  lights: {} (total {}..{max})",
                         kinds.join(", "),
                         m.lights.min
                     );
                 } else {
-                    println!("  lights: none (no light sum)");
+                    out!("  lights: none (no light sum)");
                 }
-                println!(
+                out!(
                     "  {} variants ({} feature combinations x {} light combinations)",
                     specs.len(),
                     total_axes,
                     specs.len().checked_div(total_axes).unwrap_or(0)
                 );
                 if verbose {
+                    let rates = g.rates();
+                    out!("  nodes (rate):");
+                    for (name, node) in &g.nodes {
+                        let per = if node.per_light { ", per light" } else { "" };
+                        let when = node
+                            .when
+                            .as_ref()
+                            .map_or(String::new(), |c| format!(", when {}", c.text));
+                        out!("    {name}: {}{per}{when}", rates[name]);
+                    }
+                    out!("  variants:");
                     let again = enumerate(
                         specs.first().map_or(0, |s| s.key.material),
                         m,
@@ -283,7 +311,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                             library: &project.library,
                             spec: s,
                         };
-                        println!("    {d}");
+                        out!("    {d}");
                     }
                 }
             }

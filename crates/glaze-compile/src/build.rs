@@ -47,6 +47,9 @@ pub struct VariantRecord {
     pub nodes: Vec<String>,
     /// The nodes evaluated once per light.
     pub per_light: Vec<String>,
+    /// Each node's frequency of evaluation (`constant`, `material`,
+    /// `frame`, `object`, `vertex`, `pixel`).
+    pub rates: BTreeMap<String, String>,
     /// Template declarations the variant includes.
     pub templates: Vec<String>,
 }
@@ -278,6 +281,13 @@ pub fn compile_one(
             },
             nodes: code.nodes.clone(),
             per_light: code.per_light.clone(),
+            rates: {
+                let all = graph.rates();
+                code.nodes
+                    .iter()
+                    .filter_map(|n| all.get(n).map(|r| (n.clone(), r.name().to_string())))
+                    .collect()
+            },
             templates: code.items.clone(),
         },
         wgsl: code.wgsl,

@@ -22,6 +22,7 @@ mod bind;
 mod build;
 mod emit;
 mod error;
+mod rate;
 mod select;
 
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
@@ -30,4 +31,5 @@ pub use emit::{
     VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;
+pub use rate::Rate;
 pub use select::Selection;

@@ -19,6 +19,10 @@ pub enum ItemKind {
 pub struct Port {
     pub name: String,
     pub ty: TypeRef,
+    /// Whether the function's body reads it: an unread port does not
+    /// make the node vary at its source's rate (e.g. `gooch_unlit` takes
+    /// n and v for the interface but reads only `cool`).
+    pub used: bool,
     /// Where the argument's name stands in the template.
     pub loc: Loc,
 }
@@ -203,6 +207,9 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
     for (h, f) in module.functions.iter() {
         let loc = span_loc(file, module.functions.get_span(h), text);
         let fn_text = &text[loc.range.clone()];
+        // The body: everything after the first `{` (comments skipped by
+        // `identifiers`).
+        let body = fn_text.find('{').map_or("", |b| &fn_text[b..]);
         let params = f
             .arguments
             .iter()
@@ -213,6 +220,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                 Port {
                     ty: TypeRef::from_naga(&module, a.ty),
                     loc: Loc::new(file, at..at + name.len()),
+                    used: identifiers(body).any(|i| i == name),
                     name,
                 }
             })

@@ -1,0 +1,93 @@
+//! Frequency of evaluation: how often each node's value can change.
+//!
+//! A node's rate is the highest rate among the inputs its function reads:
+//! literals are constant, parameters change per material, lights and the
+//! camera per frame, the object transform per object, vertex attributes
+//! per vertex and interpolated values per pixel. A port the function
+//! never reads (naga's parse of its body) does not count, which is why
+//! `gooch_unlit(n, v, cool)` is material-rate like the seed's `uFUnlit`.
+
+use std::collections::BTreeMap;
+
+use crate::build::{Arg, Builtin, MaterialGraph, Op};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Rate {
+    Constant,
+    Material,
+    Frame,
+    Object,
+    Vertex,
+    Pixel,
+}
+
+impl Rate {
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Constant => "constant",
+            Self::Material => "material",
+            Self::Frame => "frame",
+            Self::Object => "object",
+            Self::Vertex => "vertex",
+            Self::Pixel => "pixel",
+        }
+    }
+
+    /// The rate of a builtin in the fragment stage: the normal, the
+    /// position and the view vector are interpolated; a light's direction
+    /// and colour depend on the position for every local light.
+    pub fn of_builtin(b: Builtin) -> Self {
+        match b {
+            Builtin::N | Builtin::V | Builtin::P | Builtin::L | Builtin::CLight => Self::Pixel,
+        }
+    }
+}
+
+impl std::fmt::Display for Rate {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl MaterialGraph<'_> {
+    /// The rate of every node.
+    pub fn rates(&self) -> BTreeMap<String, Rate> {
+        let mut memo = BTreeMap::new();
+        for name in self.nodes.keys() {
+            self.rate_of(name, &mut memo);
+        }
+        memo
+    }
+
+    fn rate_of(&self, name: &str, memo: &mut BTreeMap<String, Rate>) -> Rate {
+        if let Some(r) = memo.get(name) {
+            return *r;
+        }
+        let node = &self.nodes[name];
+        let rate = match &node.op {
+            Op::SumLights { term } => self.rate_of(term, memo).max(Rate::Frame),
+            Op::Call { func } => {
+                let sig = self.library.function(func).map(|(_, s)| s);
+                let mut rate = Rate::Constant;
+                for (port, arg) in &node.args {
+                    let used = sig
+                        .and_then(|s| s.params.iter().find(|p| &p.name == port))
+                        .is_none_or(|p| p.used);
+                    if !used {
+                        continue;
+                    }
+                    let r = match arg {
+                        Arg::Literal(_) => Rate::Constant,
+                        Arg::Param(_) => Rate::Material,
+                        Arg::Builtin(b) => Rate::of_builtin(*b),
+                        Arg::Node(n) => self.rate_of(n, memo),
+                    };
+                    rate = rate.max(r);
+                }
+                rate
+            }
+        };
+        memo.insert(name.to_string(), rate);
+        rate
+    }
+}
