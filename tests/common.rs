@@ -29,6 +29,7 @@ pub fn build_with(project: &Project, lights: &str, only: Option<&[&str]>) -> Bui
     let opts = BuildOptions {
         lights: LightSpec::parse(lights, &project.library).expect("light spec"),
         only: only.map(|o| o.iter().map(|s| s.to_string()).collect()),
+        hoist: true,
     };
     glaze_compile::build(project, &opts)
         .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)))

@@ -55,6 +55,7 @@ fn docs_examples_build() {
         &BuildOptions {
             lights: LightSpec::parse(DEFAULT_LIGHTS, &project.library).unwrap(),
             only: Some(names.iter().map(|s| s.to_string()).collect()),
+            hoist: true,
         },
     )
     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));

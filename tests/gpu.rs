@@ -606,3 +606,62 @@ fn every_light_configuration_matches_reference() {
 fn hard_case_huge_and_tiny_normals_from_the_vertex_stage() {
     check_hard("hard/normals.toml");
 }
+
+#[test]
+fn hoisted_and_per_pixel_gooch_render_the_same_and_match_reference() {
+    let mut p = project();
+    let s = scene(&mut p, "gpu/gooch-tilted-many-lights.toml");
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut hoisted = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), &p, true);
+        let mut per_pixel = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), &p, false);
+        let (a, _) = hoisted.render(&s).unwrap();
+        let (b, _) = per_pixel.render(&s).unwrap();
+        assert_eq!(hoisted.cache().stats().hoist_evaluations, 1);
+        assert_eq!(per_pixel.cache().stats().hoist_evaluations, 0);
+        for (x, y) in a.pixels.iter().zip(&b.pixels) {
+            for c in 0..3 {
+                assert!(
+                    (x[c] - y[c]).abs() <= 1e-6 * (1.0 + y[c].abs()),
+                    "{backend}: {x:?} vs {y:?}"
+                );
+            }
+        }
+    }
+    // And the hoisted path against the f64 reference.
+    check_scene("gpu/gooch-tilted-many-lights.toml", 500);
+}
+
+#[test]
+fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
+    let mut p = project();
+    let mut s = scene(&mut p, "gpu/gooch-plane.toml");
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), &p);
+    let (first, _) = r.render(&s).unwrap();
+    let (_, again) = r.render(&s).unwrap();
+    assert!(again.compiled.is_empty());
+    assert_eq!(
+        r.cache().stats().hoist_evaluations,
+        1,
+        "unchanged parameters reuse the hoisted values"
+    );
+    s.objects[0]
+        .params
+        .insert("surface".into(), vec![0.1, 0.7, 0.9]);
+    let (changed, report) = r.render(&s).unwrap();
+    assert!(report.compiled.is_empty(), "nothing is recompiled");
+    assert_eq!(r.cache().stats().compiled, 1);
+    assert_eq!(r.cache().stats().hoist_evaluations, 2);
+    assert_ne!(
+        first.pixels, changed.pixels,
+        "the next frame shows the new surface colour"
+    );
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let centre = (24 * 64 + 32) as usize;
+    let (got, want) = (changed.pixels[centre], reference.pixels[centre]);
+    for c in 0..3 {
+        assert!(
+            (got[c] as f64 - want[c]).abs() < ABS + REL * want[c].abs(),
+            "{got:?} vs {want}"
+        );
+    }
+}

@@ -243,7 +243,14 @@ fn slot_implementation_replaces_the_interface_default() {
     let out = build_with(&p, "directional=1", Some(&["gooch"]));
     let wgsl = wgsl_of(&out, "gooch", &[("directional", 1)], &[]);
     assert!(wgsl.contains("let node_lit = gooch_lit(l, n, v, node_warm);"));
-    assert!(wgsl.contains("let node_unlit = gooch_unlit(n, v, node_cool);"));
+    // The unlit slot is material-rate: hoisted, evaluated by the compute
+    // shader with the ports gooch_unlit never reads given zero.
+    assert!(wgsl.contains("let node_unlit = hoisted.unlit;"));
+    let hoist = &out.shaders[&out.manifest.variants[0].hoist.as_ref().unwrap().hash];
+    assert!(
+        hoist.contains("let node_unlit = gooch_unlit(vec3<f32>(), vec3<f32>(), node_cool);"),
+        "{hoist}"
+    );
     assert!(!wgsl.contains("fn f_lit") && !wgsl.contains("fn f_unlit"));
 }
 
@@ -284,7 +291,18 @@ fn enum_feature_switches_nodes_and_pruned_nodes_vanish() {
     assert!(!full.contains("node_toned"));
     // cool_only and warm_only take the same branch: same code, one file.
     assert_eq!(cool, warm);
-    assert!(cool.contains("let node_toned = add_vec3(node_cool, node_warm);"));
+    assert!(cool.contains("let node_toned = hoisted.toned;"));
+    let v = out
+        .manifest
+        .variants
+        .iter()
+        .find(|v| v.features["tone"] == json!("cool_only"))
+        .unwrap();
+    let hoist = &out.shaders[&v.hoist.as_ref().unwrap().hash];
+    assert!(
+        hoist.contains("let node_toned = add_vec3(node_cool, node_warm);"),
+        "{hoist}"
+    );
     assert!(
         !cool.contains("for ("),
         "the light sum is pruned with `shaded`"
@@ -402,4 +420,42 @@ fn rates_follow_the_inputs_their_functions_read() {
     assert_eq!(unlit.rates()["c"], Rate::Material);
     let out = build_with(&p, "directional=1", Some(&["gooch"]));
     assert_eq!(out.manifest.variants[0].rates["unlit"], "material");
+}
+
+#[test]
+fn gooch_fragment_shader_computes_no_material_rate_terms() {
+    let p = shipped();
+    let out = build_with(&p, "directional=1,point=1", Some(&["gooch"]));
+    let v = &out.manifest.variants[0];
+    let wgsl = &out.shaders[&v.hash];
+    let fs = &wgsl[wgsl.find("@fragment").unwrap()..];
+    // c_cool, c_warm and ½·c_cool are neither computed per pixel nor even
+    // present in the render variant: they arrive as uniforms.
+    for absent in [
+        "gooch_cool",
+        "gooch_warm",
+        "gooch_unlit",
+        "0.55",
+        "0.3, 0.3",
+    ] {
+        assert!(!wgsl.contains(absent), "`{absent}` in the render variant");
+    }
+    assert!(
+        fs.contains("let node_unlit = hoisted.unlit;")
+            && fs.contains("let node_warm = hoisted.warm;")
+    );
+    let h = v.hoist.as_ref().unwrap();
+    assert_eq!(h.members, ["unlit", "warm"]);
+    assert_eq!(h.nodes, ["cool", "unlit", "warm"]);
+    assert_eq!(h.entry_point, "hoist_main");
+    // --no-hoist keeps everything in the fragment shader.
+    let opts = glaze_compile::BuildOptions {
+        lights: glaze_compile::LightSpec::parse("directional=1,point=1", &p.library).unwrap(),
+        only: Some(vec!["gooch".into()]),
+        hoist: false,
+    };
+    let flat = glaze_compile::build(&p, &opts).unwrap();
+    let v = &flat.manifest.variants[0];
+    assert!(v.hoist.is_none());
+    assert!(flat.shaders[&v.hash].contains("let node_cool = gooch_cool(material.surface);"));
 }

@@ -65,6 +65,10 @@ enum Command {
         /// `glaze render --miss-log` (record, then prewarm).
         #[arg(long = "variants")]
         variants_log: Option<PathBuf>,
+        /// Evaluate every node per pixel: no material-rate hoisting (for
+        /// comparison).
+        #[arg(long)]
+        no_hoist: bool,
     },
     /// Render a scene headlessly to PNG (sRGB) or PFM (linear floats).
     Render {
@@ -90,6 +94,9 @@ enum Command {
         /// Report the variants and passes built.
         #[arg(short, long)]
         verbose: bool,
+        /// Evaluate every node per pixel: no material-rate hoisting.
+        #[arg(long)]
+        no_hoist: bool,
     },
     /// Check material and template files; exit 1 on any error.
     Check {
@@ -140,17 +147,19 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             only,
             scene,
             variants_log,
+            no_hoist,
         } => {
             let mut project = load(&dirs, Vec::new())?;
             let output = if let Some(scene_path) = scene {
                 let scene = scene::load(&mut project, &scene_path, None, None)?;
-                scene::build_for(&project, &scene)?
+                scene::build_for(&project, &scene, !no_hoist)?
             } else if let Some(log) = variants_log {
-                scene::build_from_log(&project, &log)?
+                scene::build_from_log(&project, &log, !no_hoist)?
             } else {
                 let opts = BuildOptions {
                     lights: lights(&spec, &project)?,
                     only: (!only.is_empty()).then_some(only),
+                    hoist: !no_hoist,
                 };
                 build(&project, &opts).map_err(|d| {
                     project.sources.emit_stderr(&d);
@@ -188,10 +197,12 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             prewarm,
             miss_log,
             verbose,
+            no_hoist,
         } => {
             let mut project = load(&dirs, Vec::new())?;
             let parsed = scene::load(&mut project, &scene, width, height)?;
             scene::render(
+                !no_hoist,
                 &project,
                 &parsed,
                 &out,
@@ -228,6 +239,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let opts = BuildOptions {
                 lights: lights(&spec, &project)?,
                 only: Some(vec![name]),
+                hoist: true,
             };
             let planned = plan(&project, &opts).map_err(|d| {
                 project.sources.emit_stderr(&d);

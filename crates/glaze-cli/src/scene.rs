@@ -51,7 +51,7 @@ pub fn load(
 }
 
 /// Compiles exactly the variants the scene's objects need.
-pub fn build_for(project: &Project, scene: &Scene) -> Result<BuildOutput, ExitCode> {
+pub fn build_for(project: &Project, scene: &Scene, hoist: bool) -> Result<BuildOutput, ExitCode> {
     let counts = scene.light_counts(project.library.configs.len());
     let needs: Vec<(String, Vec<usize>)> = scene
         .objects
@@ -60,6 +60,7 @@ pub fn build_for(project: &Project, scene: &Scene) -> Result<BuildOutput, ExitCo
         .collect();
     compile_set(
         project,
+        hoist,
         needs
             .iter()
             .map(|(m, f)| (m.as_str(), f.clone(), counts.clone())),
@@ -67,7 +68,11 @@ pub fn build_for(project: &Project, scene: &Scene) -> Result<BuildOutput, ExitCo
 }
 
 /// Compiles the variants a miss log lists.
-pub fn build_from_log(project: &Project, path: &Path) -> Result<BuildOutput, ExitCode> {
+pub fn build_from_log(
+    project: &Project,
+    path: &Path,
+    hoist: bool,
+) -> Result<BuildOutput, ExitCode> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let log = MissLog::from_json(&text)
@@ -102,6 +107,7 @@ pub fn build_from_log(project: &Project, path: &Path) -> Result<BuildOutput, Exi
     }
     compile_set(
         project,
+        hoist,
         needs
             .iter()
             .map(|(m, f, l)| (m.as_str(), f.clone(), l.clone())),
@@ -110,11 +116,12 @@ pub fn build_from_log(project: &Project, path: &Path) -> Result<BuildOutput, Exi
 
 fn compile_set<'a>(
     project: &Project,
+    hoist: bool,
     needs: impl Iterator<Item = (&'a str, Vec<usize>, Vec<u32>)>,
 ) -> Result<BuildOutput, ExitCode> {
     let mut compiled = Vec::new();
     for (material, features, lights) in needs {
-        let c = compile_variant(project, material, &features, &lights).map_err(|d| {
+        let c = compile_variant(project, material, &features, &lights, hoist).map_err(|d| {
             project.sources.emit_stderr(&d);
             ExitCode::FAILURE
         })?;
@@ -129,6 +136,7 @@ fn compile_set<'a>(
 }
 
 pub fn render(
+    hoist: bool,
     project: &Project,
     scene: &Scene,
     out: &Path,
@@ -153,7 +161,7 @@ pub fn render(
     if verbose {
         eprintln!("device: {} ({})", gpu.adapter.name, gpu.backend);
     }
-    let mut renderer = Renderer::new(gpu, project);
+    let mut renderer = Renderer::with_hoist(gpu, project, hoist);
     if let Some(dir) = prewarm {
         let n = renderer.prewarm(dir).map_err(fail)?;
         if verbose {
@@ -175,11 +183,12 @@ pub fn render(
         }
         let s = renderer.cache().stats();
         eprintln!(
-            "cache: {} hit(s), {} miss(es), {} compiled in {:.1} ms",
+            "cache: {} hit(s), {} miss(es), {} compiled in {:.1} ms; hoisted values evaluated {} time(s)",
             s.hits,
             s.misses,
             s.compiled,
-            s.compile_time.as_secs_f64() * 1e3
+            s.compile_time.as_secs_f64() * 1e3,
+            s.hoist_evaluations
         );
     }
     let bytes = if ext == "pfm" {

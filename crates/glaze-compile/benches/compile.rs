@@ -119,6 +119,7 @@ fn whole_project(c: &mut Criterion) {
     let opts = BuildOptions {
         lights: LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &p.library).unwrap(),
         only: None,
+        hoist: true,
     };
     g.bench_function("glaze_build_all_62_variants", |b| {
         b.iter(|| build(&p, &opts).unwrap())

@@ -21,6 +21,9 @@ pub struct BuildOptions {
     pub lights: LightSpec,
     /// Build only these materials (all concrete ones when `None`).
     pub only: Option<Vec<String>>,
+    /// Evaluate material-rate nodes once per parameter change (a compute
+    /// shader) instead of per pixel; `false` is `glaze build --no-hoist`.
+    pub hoist: bool,
 }
 
 /// One built variant, as the manifest lists it.
@@ -51,6 +54,26 @@ pub struct VariantRecord {
     /// `frame`, `object`, `vertex`, `pixel`).
     pub rates: BTreeMap<String, String>,
     /// Template declarations the variant includes.
+    pub templates: Vec<String>,
+    /// The material-rate nodes evaluated once per parameter change by a
+    /// compute shader, when there are any.
+    pub hoist: Option<HoistRecord>,
+}
+
+/// A variant's hoist compute shader: it reads `MaterialParams` (group 0,
+/// binding 0) and writes the struct `Hoisted` (binding 1, storage), which
+/// the render variant reads as a uniform at group 1, binding 1.
+#[derive(Clone, Debug, Serialize)]
+pub struct HoistRecord {
+    /// Size in bytes of the struct `Hoisted`.
+    pub size: u32,
+    pub hash: String,
+    pub wgsl: String,
+    pub entry_point: &'static str,
+    /// Members of `Hoisted`, in order: the node values the render variant reads.
+    pub members: Vec<String>,
+    /// Every hoisted node (rate `material`).
+    pub nodes: Vec<String>,
     pub templates: Vec<String>,
 }
 
@@ -150,6 +173,8 @@ type ParamLayout = (Vec<(String, u32, u32)>, u32);
 pub struct CompiledVariant {
     pub record: VariantRecord,
     pub wgsl: String,
+    /// The hoist compute shader, when the variant hoists nodes.
+    pub hoist_wgsl: Option<String>,
     params: Option<ParamLayout>,
     /// Layout of each light kind's struct in this variant (kinds with
     /// count > 0 and a light sum only).
@@ -217,9 +242,10 @@ pub fn compile_one(
     project: &Project,
     graph: &MaterialGraph<'_>,
     spec: &VariantSpec,
+    hoist: bool,
 ) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
-    let code = graph.generate(&spec.features, &spec.lights);
+    let code = graph.generate_with(&spec.features, &spec.lights, hoist);
     let described = Describe {
         material: m,
         library: &project.library,
@@ -232,6 +258,37 @@ pub fn compile_one(
         Origin::Skeleton => None,
     };
     let (module, _info) = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
+    let hoist_record = match &code.hoist {
+        None => None,
+        Some(h) => {
+            let name = format!("{described} (hoist)");
+            let (hm, _) =
+                crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)
+                    .map_err(|e| e.to_diagnostic())?;
+            let size = hm
+                .types
+                .iter()
+                .find_map(|(_, t)| match &t.inner {
+                    naga::TypeInner::Struct { span, .. }
+                        if t.name.as_deref() == Some("Hoisted") =>
+                    {
+                        Some(*span)
+                    }
+                    _ => None,
+                })
+                .unwrap_or(0);
+            let hash = hash_wgsl(&h.wgsl);
+            Some(HoistRecord {
+                size,
+                wgsl: format!("shaders/{hash}.wgsl"),
+                hash,
+                entry_point: glaze_graph::HOIST_ENTRY,
+                members: h.members.iter().map(|(n, _)| n.clone()).collect(),
+                nodes: h.nodes.clone(),
+                templates: h.items.clone(),
+            })
+        }
+    };
     let params = module.types.iter().find_map(|(_, t)| match &t.inner {
         naga::TypeInner::Struct { members, span }
             if t.name.as_deref() == Some("MaterialParams") =>
@@ -289,7 +346,9 @@ pub fn compile_one(
                     .collect()
             },
             templates: code.items.clone(),
+            hoist: hoist_record,
         },
+        hoist_wgsl: code.hoist.as_ref().map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
         params,
         light_layouts: light_layouts(project, &module),
@@ -304,6 +363,7 @@ pub fn compile_variant(
     material: &str,
     features: &[usize],
     lights: &[u32],
+    hoist: bool,
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
     let index = project
         .materials
@@ -336,7 +396,7 @@ pub fn compile_variant(
         features: features.to_vec(),
         lights: lights.to_vec(),
     };
-    compile_one(project, &graph, &spec).map_err(|d| vec![d])
+    compile_one(project, &graph, &spec, hoist).map_err(|d| vec![d])
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.
@@ -393,7 +453,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         .collect();
     let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
         .par_iter()
-        .map(|(g, s)| compile_one(project, g, s))
+        .map(|(g, s)| compile_one(project, g, s, opts.hoist))
         .collect();
     let mut diags = Vec::new();
     let mut compiled = Vec::with_capacity(results.len());
@@ -497,6 +557,9 @@ fn assemble_with(
     let mut variants = Vec::with_capacity(compiled.len());
     for c in compiled {
         shaders.entry(c.record.hash.clone()).or_insert(c.wgsl);
+        if let (Some(h), Some(w)) = (&c.record.hoist, c.hoist_wgsl) {
+            shaders.entry(h.hash.clone()).or_insert(w);
+        }
         variants.push(c.record);
     }
     BuildOutput {

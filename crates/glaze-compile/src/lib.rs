@@ -10,7 +10,7 @@
 //! let project = Project::load(&LoadOptions::new("materials", "templates"))
 //!     .unwrap_or_else(|report| panic!("{}", report.render()));
 //! let lights = LightSpec::parse("directional=0..2,point=0..4", &project.library).unwrap();
-//! let out = build(&project, &BuildOptions { lights, only: None })
+//! let out = build(&project, &BuildOptions { lights, only: None, hoist: true })
 //!     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
 //! out.write(std::path::Path::new("target/shaders")).unwrap();
 //! ```
@@ -25,12 +25,12 @@ mod space;
 mod validate;
 
 pub use build::{
-    BuildOptions, BuildOutput, CompiledVariant, LightLayout, Manifest, MaterialRecord, ParamRecord,
-    VariantRecord, assemble, build, compile_one, compile_variant, hash_wgsl, plan,
+    BuildOptions, BuildOutput, CompiledVariant, HoistRecord, LightLayout, Manifest, MaterialRecord,
+    ParamRecord, VariantRecord, assemble, build, compile_one, compile_variant, hash_wgsl, plan,
 };
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{
     DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_SLOTS, VariantKey, VariantSpec,
     enumerate, pack_features, unpack_features,
 };
-pub use validate::{ValidationError, validate};
+pub use validate::{ValidationError, validate, validate_source};

@@ -248,6 +248,7 @@ pub fn check(opts: &LoadOptions, lights: &str) -> Result<usize, Report> {
     let build_opts = crate::BuildOptions {
         lights: spec,
         only: Some(names),
+        hoist: true,
     };
     match crate::build(&project, &build_opts) {
         Ok(out) => Ok(out.manifest.variants.len()),

@@ -49,10 +49,18 @@ pub fn validate(
     variant: &str,
     locate: impl Fn(&Origin) -> Option<Loc>,
 ) -> Result<(naga::Module, ModuleInfo), ValidationError> {
+    validate_source(&code.wgsl, |o| code.origin_at(o).clone(), variant, locate)
+}
+
+/// As `validate`, for any generated source (the hoist compute shader).
+pub fn validate_source(
+    wgsl: &str,
+    origin_at: impl Fn(usize) -> Origin,
+    variant: &str,
+    locate: impl Fn(&Origin) -> Option<Loc>,
+) -> Result<(naga::Module, ModuleInfo), ValidationError> {
     let fail = |offset: Option<usize>, report: String| {
-        let origin = offset
-            .map(|o| code.origin_at(o).clone())
-            .unwrap_or(Origin::Skeleton);
+        let origin = offset.map(&origin_at).unwrap_or(Origin::Skeleton);
         ValidationError {
             variant: variant.to_string(),
             origin_loc: locate(&origin),
@@ -61,13 +69,13 @@ pub fn validate(
         }
     };
     let path = format!("<{variant}>.wgsl");
-    let module = naga::front::wgsl::parse_str(&code.wgsl).map_err(|e| {
+    let module = naga::front::wgsl::parse_str(wgsl).map_err(|e| {
         let offset = e
             .labels()
             .next()
             .and_then(|(s, _)| s.to_range())
             .map(|r| r.start);
-        fail(offset, e.emit_to_string_with_path(&code.wgsl, &path))
+        fail(offset, e.emit_to_string_with_path(wgsl, &path))
     })?;
     let info = Validator::new(ValidationFlags::all(), Capabilities::default())
         .validate(&module)
@@ -77,7 +85,7 @@ pub fn validate(
                 .next()
                 .and_then(|(s, _)| s.to_range())
                 .map(|r| r.start);
-            fail(offset, e.emit_to_string_with_path(&code.wgsl, &path))
+            fail(offset, e.emit_to_string_with_path(wgsl, &path))
         })?;
     Ok((module, info))
 }

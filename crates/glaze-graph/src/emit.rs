@@ -64,6 +64,8 @@ pub struct VariantCode {
     /// Light count per light configuration slot (zero where the material
     /// has no light sum).
     pub lights: Vec<u32>,
+    /// The compute shader of the hoisted material-rate nodes, if any.
+    pub hoist: Option<crate::hoist::HoistCode>,
 }
 
 impl VariantCode {
@@ -149,6 +151,10 @@ fn vs_main(in: VertexInput) -> VertexOutput {
 ";
 
 impl MaterialGraph<'_> {
+    pub(crate) fn arg_text(&self, arg: &Arg, features: &[usize]) -> String {
+        self.arg_wgsl(arg, features)
+    }
+
     fn arg_wgsl(&self, arg: &Arg, features: &[usize]) -> String {
         match self.effective(arg, features) {
             Arg::Builtin(b) => b.name().to_string(),
@@ -176,8 +182,27 @@ impl MaterialGraph<'_> {
     /// Generates the WGSL of one variant. `features` has one value index
     /// per material feature; `lights` one count per light configuration
     /// slot (`Library::configs`).
+    /// Material-rate nodes are hoisted (see `hoist`).
     pub fn generate(&self, features: &[usize], lights: &[u32]) -> VariantCode {
+        self.generate_with(features, lights, true)
+    }
+
+    /// As `generate`; with `hoist` false every node is evaluated per pixel
+    /// (`glaze build --no-hoist`, for comparison).
+    pub fn generate_with(&self, features: &[usize], lights: &[u32], hoist: bool) -> VariantCode {
         let sel = self.select(features);
+        let plan = if hoist {
+            self.hoist_plan(&sel, features)
+        } else {
+            crate::hoist::HoistPlan::default()
+        };
+        let is_hoisted = |n: &String| plan.hoisted.contains(n);
+        let evaluated: Vec<String> = sel
+            .outer
+            .iter()
+            .filter(|n| !is_hoisted(n))
+            .cloned()
+            .collect();
         let lib = self.library;
         // Light configurations that get a loop: of a kind the material
         // accepts, count > 0, and some light sum survives pruning.
@@ -202,7 +227,7 @@ impl MaterialGraph<'_> {
             .filter(|k| kind_total[*k] > 0)
             .collect();
 
-        let outer_builtins = self.builtins_of(&sel.outer, features);
+        let outer_builtins = self.builtins_of(&evaluated, features);
         let mut needs_c_light = false;
         let mut loop_builtins = BTreeSet::new();
         for body in sel.loops.values() {
@@ -214,7 +239,7 @@ impl MaterialGraph<'_> {
 
         // Template declarations: what the nodes call, and the light kinds.
         let mut roots: BTreeSet<String> = BTreeSet::new();
-        for n in sel.outer.iter().chain(sel.loops.values().flatten()) {
+        for n in evaluated.iter().chain(sel.loops.values().flatten()) {
             if let Op::Call { func } = &self.nodes[n].op {
                 roots.insert(func.clone());
             }
@@ -279,13 +304,23 @@ impl MaterialGraph<'_> {
             out.push(Origin::Skeleton, TOWARDS);
         }
         let params = &self.material.params;
+        let mut params_struct = String::new();
         if !params.is_empty() {
-            let mut s = String::from("\nstruct MaterialParams {\n");
+            params_struct.push_str("\nstruct MaterialParams {\n");
             for p in params.values() {
-                let _ = writeln!(s, "    {}: {},", p.name, p.ty.wgsl());
+                let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
             }
-            s.push_str("}\n");
-            out.push(Origin::Skeleton, &s);
+            params_struct.push_str("}\n");
+            out.push(Origin::Skeleton, &params_struct);
+        }
+        let mut hoisted_struct = String::new();
+        if !plan.passed.is_empty() {
+            hoisted_struct.push_str("\n// Material-rate values, evaluated once per parameter change.\nstruct Hoisted {\n");
+            for n in &plan.passed {
+                let _ = writeln!(hoisted_struct, "    {n}: {},", self.nodes[n].ty.wgsl());
+            }
+            hoisted_struct.push_str("}\n");
+            out.push(Origin::Skeleton, &hoisted_struct);
         }
         let mut b = String::from("\n@group(0) @binding(0) var<uniform> frame: Frame;\n");
         for &k in &kinds {
@@ -301,6 +336,9 @@ impl MaterialGraph<'_> {
         }
         if !params.is_empty() {
             b.push_str("@group(1) @binding(0) var<uniform> material: MaterialParams;\n");
+        }
+        if !plan.passed.is_empty() {
+            b.push_str("@group(1) @binding(1) var<uniform> hoisted: Hoisted;\n");
         }
         b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n\n");
         out.push(Origin::Skeleton, &b);
@@ -326,6 +364,12 @@ impl MaterialGraph<'_> {
         for name in &sel.outer {
             let node = &self.nodes[name];
             match &node.op {
+                Op::Call { .. } if is_hoisted(name) => {
+                    if plan.passed.contains(name) {
+                        let line = format!("    let node_{name} = hoisted.{name};\n");
+                        out.push(Origin::Node(name.clone()), &line);
+                    }
+                }
                 Op::Call { .. } => {
                     let line = self.node_line(name, features, "    ");
                     out.push(Origin::Node(name.clone()), &line);
@@ -467,6 +511,8 @@ impl MaterialGraph<'_> {
             }
             nodes.push(n.clone());
         }
+        let hoist = (!plan.passed.is_empty())
+            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct));
         VariantCode {
             wgsl: out.text,
             origins: out.origins,
@@ -474,6 +520,7 @@ impl MaterialGraph<'_> {
             per_light,
             items: items.iter().map(|i| i.name.clone()).collect(),
             lights: counts,
+            hoist,
         }
     }
 }

@@ -22,6 +22,7 @@ mod bind;
 mod build;
 mod emit;
 mod error;
+mod hoist;
 mod rate;
 mod select;
 
@@ -31,5 +32,6 @@ pub use emit::{
     VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;
+pub use hoist::{HOIST_ENTRY, HoistCode, HoistPlan};
 pub use rate::Rate;
 pub use select::Selection;

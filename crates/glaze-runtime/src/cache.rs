@@ -22,6 +22,9 @@ pub struct Stats {
     pub prewarmed: u64,
     /// Total time spent compiling (generation, validation, pipeline).
     pub compile_time: Duration,
+    /// Runs of a hoist compute shader: once per variant and distinct
+    /// material parameter values, not per frame.
+    pub hoist_evaluations: u64,
 }
 
 /// A variant a run needed and did not find: enough to build it offline.

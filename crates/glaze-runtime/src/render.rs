@@ -39,6 +39,9 @@ pub struct GpuVariant {
     pub params_size: u32,
     pub light_layouts: Vec<LightLayout>,
     pub compile_time: Duration,
+    /// The compute pipeline of the material-rate nodes, and the size of
+    /// the `Hoisted` struct it writes.
+    pub hoist: Option<(wgpu::ComputePipeline, u32)>,
 }
 
 /// Per material: the layout all its variants share.
@@ -71,6 +74,11 @@ pub struct Renderer<'p> {
     project: &'p Project,
     cache: VariantCache<GpuVariant>,
     layouts: BTreeMap<String, MaterialLayout>,
+    /// Whether variants hoist material-rate nodes (`false`: `--no-hoist`).
+    hoist: bool,
+    /// Hoisted values by variant and parameter bytes: evaluated when the
+    /// parameters change, reused on every other frame.
+    hoisted: std::collections::HashMap<(VariantKey, Vec<u8>), wgpu::Buffer>,
 }
 
 fn uniform_entry(binding: u32) -> wgpu::BindGroupLayoutEntry {
@@ -99,11 +107,18 @@ fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
 
 impl<'p> Renderer<'p> {
     pub fn new(gpu: Gpu, project: &'p Project) -> Self {
+        Self::with_hoist(gpu, project, true)
+    }
+
+    /// A renderer whose variants hoist material-rate nodes or not.
+    pub fn with_hoist(gpu: Gpu, project: &'p Project, hoist: bool) -> Self {
         Self {
             gpu,
             project,
             cache: VariantCache::default(),
             layouts: BTreeMap::new(),
+            hoist,
+            hoisted: std::collections::HashMap::new(),
         }
     }
 
@@ -147,7 +162,9 @@ impl<'p> Renderer<'p> {
             let mat = (!m.params.is_empty()).then(|| {
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("glaze material"),
-                    entries: &[uniform_entry(0)],
+                    // 1: the hoisted material-rate values (a placeholder
+                    // for variants without them).
+                    entries: &[uniform_entry(0), uniform_entry(1)],
                 })
             });
             let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -298,6 +315,105 @@ impl<'p> Renderer<'p> {
             })
     }
 
+    fn create_hoist_pipeline(
+        &self,
+        material: &str,
+        wgsl: &str,
+        describe: &str,
+    ) -> Result<wgpu::ComputePipeline, RuntimeError> {
+        let device = &self.gpu.device;
+        self.gpu
+            .scoped(|| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(describe),
+                    source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(describe),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(glaze_graph::HOIST_ENTRY),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .map_err(|message| RuntimeError::Wgpu {
+                during: "creating the hoist pipeline",
+                material: material.into(),
+                variant: describe.into(),
+                message,
+            })
+    }
+
+    /// The hoisted values of a variant for these parameter bytes: a
+    /// uniform buffer, evaluated by the variant's compute shader on first
+    /// use and reused until the parameters change.
+    fn hoisted_buffer(
+        &mut self,
+        key: VariantKey,
+        params: &[u8],
+    ) -> Result<Option<wgpu::Buffer>, RuntimeError> {
+        let Some((pipeline, size)) = self.cache.peek(&key).and_then(|v| v.hoist.as_ref()) else {
+            return Ok(None);
+        };
+        let cache_key = (key, params.to_vec());
+        if let Some(b) = self.hoisted.get(&cache_key) {
+            return Ok(Some(b.clone()));
+        }
+        let device = &self.gpu.device;
+        let size = (*size).max(16) as u64;
+        let result = self.gpu.scoped(|| {
+            let params_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("hoist params"),
+                contents: params,
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let storage = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("hoisted (storage)"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("hoisted"),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("hoist"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params_buf.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: storage.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            encoder.copy_buffer_to_buffer(&storage, 0, &uniform, 0, size);
+            self.gpu.queue.submit([encoder.finish()]);
+            uniform
+        });
+        let uniform = result.map_err(|message| RuntimeError::Frame {
+            during: "evaluating hoisted material values",
+            message,
+        })?;
+        self.cache.stats_mut().hoist_evaluations += 1;
+        self.hoisted.insert(cache_key, uniform.clone());
+        Ok(Some(uniform))
+    }
+
     fn describe(&self, material: &str, features: &[usize], lights: &[u32]) -> String {
         let m = self
             .project
@@ -339,13 +455,25 @@ impl<'p> Renderer<'p> {
             .collect();
         let describe = self.describe(material, features, &effective);
         let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(self.project, material, features, &effective)
-            .map_err(|d| RuntimeError::Compile {
-                material: material.into(),
-                variant: describe.clone(),
-                message: self.project.sources.render(&d),
-            })?;
+        let compiled = glaze_compile::compile_variant(
+            self.project,
+            material,
+            features,
+            &effective,
+            self.hoist,
+        )
+        .map_err(|d| RuntimeError::Compile {
+            material: material.into(),
+            variant: describe.clone(),
+            message: self.project.sources.render(&d),
+        })?;
         let pipeline = self.create_pipeline(material, &compiled.wgsl, &describe)?;
+        let hoist = match (&compiled.hoist_wgsl, &compiled.record.hoist) {
+            (Some(w), Some(r)) => {
+                Some((self.create_hoist_pipeline(material, w, &describe)?, r.size))
+            }
+            _ => None,
+        };
         let compile_time = start.elapsed();
         let (params, params_size) = compiled.param_layout();
         self.cache.record_miss(MissRecord {
@@ -366,6 +494,7 @@ impl<'p> Renderer<'p> {
                 params_size,
                 light_layouts: compiled.light_layouts.clone(),
                 compile_time,
+                hoist,
             },
         );
         Ok((key, true))
@@ -462,6 +591,15 @@ impl<'p> Renderer<'p> {
             let describe = self.describe(&material, &features, &lights);
             let start = Instant::now();
             let pipeline = self.create_pipeline(&material, &wgsl, &describe)?;
+            let hoist = match v["hoist"].as_object() {
+                None => None,
+                Some(h) => {
+                    let path = dir.join(h["wgsl"].as_str().unwrap_or_default());
+                    let hw = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
+                    let size = h["size"].as_u64().unwrap_or(0) as u32;
+                    Some((self.create_hoist_pipeline(&material, &hw, &describe)?, size))
+                }
+            };
             let lib = &self.project.library;
             let used: Vec<LightLayout> = layouts
                 .iter()
@@ -483,6 +621,7 @@ impl<'p> Renderer<'p> {
                     params_size,
                     light_layouts: used,
                     compile_time: start.elapsed(),
+                    hoist,
                 },
             );
             self.cache.stats_mut().prewarmed += 1;
@@ -521,6 +660,26 @@ impl<'p> Renderer<'p> {
                 report.variants.push(desc);
             }
             keys.push(key);
+        }
+        // Material parameters per object, and the hoisted values they give
+        // (evaluated only when they are new).
+        let mut material_bytes = Vec::with_capacity(scene.objects.len());
+        let mut hoisted = Vec::with_capacity(scene.objects.len());
+        for (o, key) in scene.objects.iter().zip(&keys) {
+            let v = self.cache.peek(key).expect("ensured above");
+            let m = self.project.materials.get(&o.material).expect("known");
+            let mut bytes = vec![0u8; v.params_size.max(16) as usize];
+            for (name, offset, _) in &v.params {
+                let value = o
+                    .params
+                    .get(name)
+                    .or_else(|| m.params.get(name).map(|p| &p.default));
+                if let Some(value) = value {
+                    put(&mut bytes, *offset, value);
+                }
+            }
+            hoisted.push(self.hoisted_buffer(*key, &bytes)?);
+            material_bytes.push(bytes);
         }
         let device = &self.gpu.device;
         let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
@@ -619,8 +778,7 @@ impl<'p> Renderer<'p> {
                 count: u32,
             }
             let mut draws = Vec::new();
-            for (o, key) in scene.objects.iter().zip(&keys) {
-                let v = self.cache.peek(key).expect("ensured above");
+            for (oi, (o, key)) in scene.objects.iter().zip(&keys).enumerate() {
                 let layout = &self.layouts[&o.material];
                 let mut frame_entries = vec![wgpu::BindGroupEntry {
                     binding: 0,
@@ -638,30 +796,26 @@ impl<'p> Renderer<'p> {
                     layout: &layout.frame,
                     entries: &frame_entries,
                 });
-                let m = self.project.materials.get(&o.material).expect("known");
                 let material_bg = layout.material.as_ref().map(|ml| {
-                    let mut bytes = vec![0u8; v.params_size.max(16) as usize];
-                    for (name, offset, _) in &v.params {
-                        let value = o
-                            .params
-                            .get(name)
-                            .or_else(|| m.params.get(name).map(|p| &p.default));
-                        if let Some(value) = value {
-                            put(&mut bytes, *offset, value);
-                        }
-                    }
                     let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("material"),
-                        contents: &bytes,
+                        contents: &material_bytes[oi],
                         usage: wgpu::BufferUsages::UNIFORM,
                     });
+                    let h = hoisted[oi].as_ref().unwrap_or(&placeholder);
                     device.create_bind_group(&wgpu::BindGroupDescriptor {
                         label: Some("material"),
                         layout: ml,
-                        entries: &[wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: buf.as_entire_binding(),
-                        }],
+                        entries: &[
+                            wgpu::BindGroupEntry {
+                                binding: 0,
+                                resource: buf.as_entire_binding(),
+                            },
+                            wgpu::BindGroupEntry {
+                                binding: 1,
+                                resource: h.as_entire_binding(),
+                            },
+                        ],
                     })
                 });
                 let mut object_bytes = mat4_bytes(o.transform);
