@@ -202,14 +202,16 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let mut project = load(&dirs, Vec::new())?;
             let parsed = scene::load(&mut project, &scene, width, height)?;
             scene::render(
-                !no_hoist,
                 &project,
                 &parsed,
-                &out,
-                backend.as_deref(),
-                prewarm.as_deref(),
-                miss_log.as_deref(),
-                verbose,
+                scene::RenderArgs {
+                    out: &out,
+                    backend: backend.as_deref(),
+                    prewarm: prewarm.as_deref(),
+                    miss_log: miss_log.as_deref(),
+                    verbose,
+                    hoist: !no_hoist,
+                },
             )
         }
         Command::Check {

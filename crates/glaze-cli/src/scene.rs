@@ -135,16 +135,25 @@ fn compile_set<'a>(
     Ok(glaze_compile::assemble(project, compiled))
 }
 
-pub fn render(
-    hoist: bool,
-    project: &Project,
-    scene: &Scene,
-    out: &Path,
-    backend: Option<&str>,
-    prewarm: Option<&Path>,
-    miss_log: Option<&Path>,
-    verbose: bool,
-) -> Result<(), ExitCode> {
+/// How `glaze render` was asked to run.
+pub struct RenderArgs<'a> {
+    pub out: &'a Path,
+    pub backend: Option<&'a str>,
+    pub prewarm: Option<&'a Path>,
+    pub miss_log: Option<&'a Path>,
+    pub verbose: bool,
+    pub hoist: bool,
+}
+
+pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(), ExitCode> {
+    let RenderArgs {
+        out,
+        backend,
+        prewarm,
+        miss_log,
+        verbose,
+        hoist,
+    } = args;
     let ext = out
         .extension()
         .and_then(|e| e.to_str())
