@@ -459,3 +459,68 @@ fn gooch_fragment_shader_computes_no_material_rate_terms() {
     assert!(v.hoist.is_none());
     assert!(flat.shaders[&v.hash].contains("let node_cool = gooch_cool(material.surface);"));
 }
+
+/// Expressions of the fragment stage in naga's IR: the entry point's and
+/// those of every function it calls (each function once).
+fn fragment_expressions(wgsl: &str) -> usize {
+    fn calls(block: &naga::Block, out: &mut Vec<naga::Handle<naga::Function>>) {
+        for s in block.iter() {
+            match s {
+                naga::Statement::Call { function, .. } => out.push(*function),
+                naga::Statement::Block(b) => calls(b, out),
+                naga::Statement::If { accept, reject, .. } => {
+                    calls(accept, out);
+                    calls(reject, out);
+                }
+                naga::Statement::Loop {
+                    body, continuing, ..
+                } => {
+                    calls(body, out);
+                    calls(continuing, out);
+                }
+                naga::Statement::Switch { cases, .. } => {
+                    cases.iter().for_each(|c| calls(&c.body, out))
+                }
+                _ => {}
+            }
+        }
+    }
+    let m = naga::front::wgsl::parse_str(wgsl).unwrap();
+    let ep = m.entry_points.iter().find(|e| e.name == "fs_main").unwrap();
+    let mut total = ep.function.expressions.len();
+    let mut stack = Vec::new();
+    calls(&ep.function.body, &mut stack);
+    let mut seen = std::collections::BTreeSet::new();
+    while let Some(f) = stack.pop() {
+        if seen.insert(f) {
+            total += m.functions[f].expressions.len();
+            calls(&m.functions[f].body, &mut stack);
+        }
+    }
+    total
+}
+
+#[test]
+fn hoisting_shrinks_the_fragment_stage_of_gooch() {
+    let p = shipped();
+    for n in [1, 4, 16] {
+        let spec = format!("point={n}");
+        let mut counts = Vec::new();
+        for hoist in [true, false] {
+            let opts = glaze_compile::BuildOptions {
+                lights: glaze_compile::LightSpec::parse(&spec, &p.library).unwrap(),
+                only: Some(vec!["gooch".into()]),
+                hoist,
+            };
+            let out = glaze_compile::build(&p, &opts).unwrap();
+            counts.push(fragment_expressions(
+                &out.shaders[&out.manifest.variants[0].hash],
+            ));
+        }
+        eprintln!(
+            "gooch, {n} point light(s): fragment expressions hoisted {} vs per pixel {}",
+            counts[0], counts[1]
+        );
+        assert!(counts[0] < counts[1]);
+    }
+}

@@ -1,0 +1,69 @@
+//! Hoisted vs per-pixel (`--no-hoist`) gooch: frame time on the adapter at
+//! hand (lavapipe here: CPU), 512×384, warm cache, at 1, 4 and 16 point
+//! lights. Wall time per frame, uniform setup and readback included.
+//!
+//! Run: `cargo bench -p glaze-runtime --bench hoist`. Figures in
+//! docs/performance.md, beside the fragment expression counts of the test
+//! `hoisting_shrinks_the_fragment_stage_of_gooch`.
+
+use std::path::Path;
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use glaze_compile::{LoadOptions, Project};
+use glaze_runtime::{Gpu, Renderer};
+use glaze_scene::{SceneContext, parse_scene};
+
+fn scene_text(lights: usize) -> String {
+    let mut s = String::from(
+        "[output]\nwidth = 512\nheight = 384\n\n[camera]\nposition = [0.0, 0.0, 2.2]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 60.0\n\n\
+         [[object]]\nmesh = \"plane\"\nmaterial = \"gooch\"\nscale = [1.5, 1.0, 1.0]\n",
+    );
+    for i in 0..lights {
+        let a = i as f64 / lights as f64 * std::f64::consts::TAU;
+        s += &format!(
+            "\n[[light]]\ntype = \"point\"\nposition = [{:.3}, {:.3}, 0.8]\ncolor = [0.3, 0.3, 0.3]\n",
+            a.cos(),
+            a.sin()
+        );
+    }
+    s
+}
+
+fn hoist(c: &mut Criterion) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut project = Project::load(&LoadOptions::new(
+        root.join("materials"),
+        root.join("templates"),
+    ))
+    .unwrap_or_else(|e| panic!("{}", e.render()));
+    let mut scenes = Vec::new();
+    for n in [1usize, 4, 16] {
+        let file = project
+            .sources
+            .add(format!("gooch-{n}.toml"), scene_text(n));
+        let cx = SceneContext {
+            materials: &project.materials,
+            library: &project.library,
+        };
+        scenes.push((
+            n,
+            parse_scene(file, project.sources.text(file), &cx).unwrap(),
+        ));
+    }
+    let mut g = c.benchmark_group("gooch_frame_512x384");
+    g.sample_size(20);
+    for hoisted in [true, false] {
+        let mut r = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, hoisted);
+        for (n, s) in &scenes {
+            r.render(s).unwrap(); // compile and JIT: not measured
+            let name = if hoisted { "hoisted" } else { "per_pixel" };
+            g.bench_with_input(BenchmarkId::new(name, n), s, |b, s| {
+                b.iter(|| r.render(s).unwrap())
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, hoist);
+criterion_main!(benches);
