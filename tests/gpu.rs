@@ -111,6 +111,11 @@ fn compare_with(
 }
 
 fn check_scene(name: &str, min_lit_pixels: usize) {
+    check_scene_abs(name, min_lit_pixels, ABS)
+}
+
+/// As `check_scene`, with a wider absolute tolerance (per channel).
+fn check_scene_abs(name: &str, min_lit_pixels: usize, abs: f64) {
     let mut p = project();
     let s = scene(&mut p, name);
     let reference = glaze_reference::render(&s, &p.materials).unwrap();
@@ -120,7 +125,7 @@ fn check_scene(name: &str, min_lit_pixels: usize) {
         "{name}: only {lit} pixels show an object"
     );
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let c = compare(&p, &s, backend);
+        let c = compare_with(&p, &s, backend, &|_, _| false, abs);
         assert!(
             c.compared > lit / 2,
             "{name} {backend}: compared only {} pixels",
@@ -663,5 +668,24 @@ fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
             (got[c] as f64 - want[c]).abs() < ABS + REL * want[c].abs(),
             "{got:?} vs {want}"
         );
+    }
+}
+
+#[test]
+fn every_shading_stage_matches_its_reference() {
+    // Per-pixel and vertex stages with renormalised normals: the standard
+    // tolerance. Without renormalisation the rasteriser's f32 barycentrics
+    // reach n undivided (2e-4 absolute), and flat normals come from f32
+    // position differences across one pixel (dpdx, dpdy: about 1e-6
+    // relative), which Gooch's highlight slope of 100 and c_light ≈ 3
+    // multiply (1e-3 absolute).
+    for (name, abs) in [
+        ("gpu/stage-pixel-true.toml", ABS),
+        ("gpu/stage-vertex-true.toml", ABS),
+        ("gpu/stage-vertex-false.toml", ABS),
+        ("gpu/stage-pixel-false.toml", 2e-4),
+        ("gpu/stage-flat-true.toml", 1e-3),
+    ] {
+        check_scene_abs(name, 1000, abs);
     }
 }

@@ -121,7 +121,7 @@ fn whole_project(c: &mut Criterion) {
         only: None,
         hoist: true,
     };
-    g.bench_function("glaze_build_all_62_variants", |b| {
+    g.bench_function("glaze_build_all_shipped_variants", |b| {
         b.iter(|| build(&p, &opts).unwrap())
     });
     g.bench_function("glaze_load_project", |b| b.iter(project));

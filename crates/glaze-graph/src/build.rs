@@ -139,6 +139,34 @@ impl<'a> MaterialGraph<'a> {
     pub fn build(library: &'a Library, material: &'a Material) -> Result<Self, Vec<GraphError>> {
         let mut errors = Vec::new();
         check_names(material, library, &mut errors);
+        // Stage features are read by the generator: their values must be
+        // ones it knows.
+        if let Some((_, f)) = material.feature("stage") {
+            for v in &f.values {
+                if crate::Stage::parse(v).is_none() {
+                    errors.push(GraphError::Invalid {
+                        message: format!(
+                            "feature `stage` has value `{v}`, which is not a shading stage"
+                        ),
+                        loc: f.loc.clone(),
+                        label: "declared here".into(),
+                        help: Some(format!("`stage` takes {}", crate::Stage::NAMES.join(", "))),
+                        related: None,
+                    });
+                }
+            }
+        }
+        if let Some((_, f)) = material.feature("renormalize")
+            && !f.is_bool
+        {
+            errors.push(GraphError::Invalid {
+                message: "feature `renormalize` must be a boolean".into(),
+                loc: f.loc.clone(),
+                label: "declared here".into(),
+                help: None,
+                related: None,
+            });
+        }
         let light_kinds = light_kinds(material, library, &mut errors);
 
         // First pass: each node's function (hence result type).

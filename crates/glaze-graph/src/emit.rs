@@ -138,6 +138,60 @@ fn glaze_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
 }
 ";
 
+/// Flat shading: the triangle's own normal from screen-space derivatives
+/// of the position, turned to the side of the interpolated normal.
+const FACE_NORMAL: &str = "
+fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let f = glaze_unit(cross(dpdx(p), dpdy(p)));
+    return select(f, -f, dot(f, n) < 0.0);
+}
+";
+
+/// Vertex lighting: the vertex stage shades (`glaze_shade`) and the
+/// fragment stage returns the interpolated colour.
+const VERTEX_LIT_MAIN: &str = "\
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.color = glaze_shade(out);
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    return in.color;
+}
+";
+
+/// The shading stage a variant uses: the `stage` feature, when the
+/// material declares it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Interpolated normal, shaded per pixel.
+    Pixel,
+    /// The whole shade per vertex, interpolated (Gouraud).
+    Vertex,
+    /// One normal per triangle, shaded per pixel.
+    Flat,
+}
+
+impl Stage {
+    pub const NAMES: [&'static str; 3] = ["pixel", "vertex", "flat"];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "pixel" => Self::Pixel,
+            "vertex" => Self::Vertex,
+            "flat" => Self::Flat,
+            _ => return None,
+        })
+    }
+}
+
 const VERTEX_MAIN: &str = "\
 @vertex
 fn vs_main(in: VertexInput) -> VertexOutput {
@@ -299,7 +353,33 @@ impl MaterialGraph<'_> {
             out.push(Origin::Template(item.name.clone()), &item.text);
             out.push(Origin::Skeleton, "\n\n");
         }
-        out.push(Origin::Skeleton, SKELETON_TYPES);
+        // Stage features: `stage` (pixel | vertex | flat) and `renormalize`
+        // (normalise the interpolated normal again per pixel).
+        let value_of = |name: &str| {
+            self.material
+                .feature(name)
+                .map(|(i, f)| f.values[features.get(i).copied().unwrap_or(f.default)].as_str())
+        };
+        let stage = value_of("stage")
+            .and_then(Stage::parse)
+            .unwrap_or(Stage::Pixel);
+        let renormalize = value_of("renormalize") != Some("false");
+        if stage == Stage::Vertex {
+            // VertexOutput (not VertexInput) carries the shaded colour.
+            let at = SKELETON_TYPES.find("struct VertexOutput").unwrap_or(0);
+            let (head, tail) = SKELETON_TYPES.split_at(at);
+            let tail = tail.replacen(
+                "    @location(1) normal: vec3<f32>,\n}",
+                "    @location(1) normal: vec3<f32>,\n    @location(2) color: vec4<f32>,\n}",
+                1,
+            );
+            out.push(Origin::Skeleton, &format!("{head}{tail}"));
+        } else {
+            out.push(Origin::Skeleton, SKELETON_TYPES);
+        }
+        if stage == Stage::Flat {
+            out.push(Origin::Skeleton, FACE_NORMAL);
+        }
         if any_sampled {
             out.push(Origin::Skeleton, TOWARDS);
         }
@@ -342,13 +422,25 @@ impl MaterialGraph<'_> {
         }
         b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n\n");
         out.push(Origin::Skeleton, &b);
-        out.push(Origin::Skeleton, VERTEX_MAIN);
-
-        let mut f =
-            String::from("\n@fragment\nfn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {\n");
+        let mut f = match stage {
+            Stage::Vertex => {
+                out.push(Origin::Skeleton, VERTEX_LIT_MAIN);
+                String::from("\nfn glaze_shade(in: VertexOutput) -> vec4<f32> {\n")
+            }
+            _ => {
+                out.push(Origin::Skeleton, VERTEX_MAIN);
+                format!("\n{FRAGMENT_SIGNATURE}")
+            }
+        };
         if all_builtins.contains(&Builtin::N) {
-            // Interpolation shortens unit vectors: normalise again per pixel.
-            f.push_str("    let n = glaze_unit(in.normal);\n");
+            match (stage, renormalize) {
+                (Stage::Flat, _) => {
+                    f.push_str("    let n = glaze_face_normal(in.world_pos, in.normal);\n")
+                }
+                // Interpolation shortens unit vectors: normalise again per pixel.
+                (_, true) => f.push_str("    let n = glaze_unit(in.normal);\n"),
+                (_, false) => f.push_str("    let n = in.normal;\n"),
+            }
         }
         if all_builtins.contains(&Builtin::P)
             || all_builtins.contains(&Builtin::V)

@@ -28,7 +28,7 @@ mod select;
 
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
-    FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin,
+    FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin, Stage,
     VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;

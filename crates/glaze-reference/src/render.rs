@@ -15,8 +15,9 @@ pub enum ReferenceError {
 }
 
 /// A reference image: linear RGB per pixel, row 0 at the top, and which
-/// pixels are safe to compare (not on a silhouette, where coverage by the
-/// rasteriser and by the ray may differ).
+/// pixels are safe to compare (not on a silhouette — or, for flat
+/// shading, a triangle edge — where coverage by the rasteriser and by the
+/// ray may differ).
 #[derive(Clone, Debug)]
 pub struct ReferenceImage {
     pub width: u32,
@@ -40,7 +41,13 @@ struct Hit {
 }
 
 /// The materials the reference knows, by name.
-pub const KNOWN: [&str; 4] = ["gooch", "gooch-classic", "gooch-rim", "lambert"];
+pub const KNOWN: [&str; 5] = [
+    "gooch",
+    "gooch-classic",
+    "gooch-rim",
+    "gooch-stages",
+    "lambert",
+];
 
 fn world_triangles(scene: &Scene) -> Vec<Tri> {
     let mut tris = Vec::new();
@@ -216,7 +223,7 @@ pub fn shade(
     }
     let surface = v3(&param(o, materials, "surface"));
     Ok(match o.material.as_str() {
-        "gooch" => shading::gooch(n, v, surface, &samples),
+        "gooch" | "gooch-stages" => shading::gooch(n, v, surface, &samples),
         "lambert" => shading::lambert(n, surface, &samples),
         "gooch-classic" => shading::gooch_classic(n, v, surface, samples[0].l),
         "gooch-rim" => {
@@ -235,6 +242,23 @@ pub fn shade(
         }
         other => return Err(ReferenceError::NoFormula(other.to_string())),
     })
+}
+
+/// An object's `stage` (pixel, vertex, flat) and `renormalize` feature
+/// values; materials without them shade per pixel, renormalised.
+fn stage_of<'a>(scene: &Scene, materials: &'a MaterialSet, oi: usize) -> (&'a str, bool) {
+    let o = &scene.objects[oi];
+    let Some(m) = materials.get(&o.material) else {
+        return ("pixel", true);
+    };
+    let value = |name: &str| {
+        m.feature(name)
+            .map(|(i, f)| f.values[o.features[i]].as_str())
+    };
+    (
+        value("stage").unwrap_or("pixel"),
+        value("renormalize") != Some("false"),
+    )
 }
 
 /// Renders `scene` at pixel centres.
@@ -271,11 +295,24 @@ pub fn render(scene: &Scene, materials: &MaterialSet) -> Result<ReferenceImage, 
             let (o, d) = ray(cx, cy);
             let hit = nearest(o, d, &tris);
             let who = hit.as_ref().map(|h| tris[h.tri].object);
+            // Flat shading gives each triangle its own colour, so for it
+            // an edge between two triangles counts like a silhouette.
+            let per_triangle = who.is_some_and(|o| stage_of(scene, materials, o).0 == "flat");
+            let id = |h: Option<&Hit>| {
+                h.map(|h| {
+                    if per_triangle {
+                        (tris[h.tri].object, h.tri)
+                    } else {
+                        (tris[h.tri].object, 0)
+                    }
+                })
+            };
+            let here = id(hit.as_ref());
             // A pixel whose neighbourhood (±0.01 px) sees something else is
             // on a silhouette: rasteriser and ray may disagree there.
             for (dx, dy) in [(-0.01, 0.0), (0.01, 0.0), (0.0, -0.01), (0.0, 0.01)] {
                 let (o2, d2) = ray(cx + dx, cy + dy);
-                if nearest(o2, d2, &tris).map(|h| tris[h.tri].object) != who {
+                if id(nearest(o2, d2, &tris).as_ref()) != here {
                     img.comparable[i] = false;
                 }
             }
@@ -283,8 +320,27 @@ pub fn render(scene: &Scene, materials: &MaterialSet) -> Result<ReferenceImage, 
                 let t = &tris[hit.tri];
                 let b = hit.bary;
                 let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
-                let n = unit(t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z);
-                img.pixels[i] = shade(scene, materials, t.object, p, n)?;
+                let interp = t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z;
+                let (stage, renormalize) = stage_of(scene, materials, t.object);
+                img.pixels[i] = match stage {
+                    // Gouraud: shade the three vertices, interpolate.
+                    "vertex" => {
+                        let mut c = DVec3::ZERO;
+                        for k in 0..3 {
+                            c += b[k] * shade(scene, materials, t.object, t.p[k], t.n[k])?;
+                        }
+                        c
+                    }
+                    // Flat: the triangle's own normal, on the side of the
+                    // interpolated one.
+                    "flat" => {
+                        let f = unit((t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]));
+                        let f = if f.dot(interp) < 0.0 { -f } else { f };
+                        shade(scene, materials, t.object, p, f)?
+                    }
+                    _ if !renormalize => shade(scene, materials, t.object, p, interp)?,
+                    _ => shade(scene, materials, t.object, p, unit(interp))?,
+                };
                 img.object[i] = Some(t.object);
             }
         }

@@ -23,8 +23,8 @@ const BITS_ENTRY: &str = "fs_main_bits";
 fn with_bits_entry(wgsl: &str) -> Option<String> {
     let sig = glaze_graph::FRAGMENT_SIGNATURE;
     wgsl.contains(sig).then(|| {
-        wgsl.replace(sig, "fn glaze_shade(in: VertexOutput) -> vec4<f32> {\n")
-            + "\n@fragment\nfn fs_main_bits(in: VertexOutput) -> @location(0) vec4<u32> {\n    return bitcast<vec4<u32>>(glaze_shade(in));\n}\n"
+        wgsl.replace(sig, "fn glaze_fragment(in: VertexOutput) -> vec4<f32> {\n")
+            + "\n@fragment\nfn fs_main_bits(in: VertexOutput) -> @location(0) vec4<u32> {\n    return bitcast<vec4<u32>>(glaze_fragment(in));\n}\n"
     })
 }
 const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
