@@ -689,3 +689,42 @@ fn every_shading_stage_matches_its_reference() {
         check_scene_abs(name, 1000, abs);
     }
 }
+
+/// The accuracy half of the stage comparison: each stage rendered on the
+/// GPU against the f64 per-pixel shade (interpolated, renormalised
+/// normals) of the same sphere. Prints the figures for docs/performance.md.
+#[test]
+fn stage_errors_against_per_pixel_truth() {
+    let mut p = project();
+    let truth_scene = scene(&mut p, "gpu/stage-pixel-true.toml");
+    let truth = glaze_reference::render(&truth_scene, &p.materials).unwrap();
+    let mut errors = Vec::new();
+    for name in ["pixel-true", "pixel-false", "vertex-true", "flat-true"] {
+        let s = scene(&mut p, &format!("gpu/stage-{name}.toml"));
+        let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &p);
+        let (img, _) = r.render(&s).unwrap();
+        let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0);
+        for (i, px) in img.pixels.iter().enumerate() {
+            if truth.object[i].is_none() || !truth.comparable[i] {
+                continue;
+            }
+            let e = (0..3)
+                .map(|c| (px[c] as f64 - truth.pixels[i][c]).abs())
+                .fold(0.0, f64::max);
+            sum += e;
+            max = max.max(e);
+            n += 1;
+        }
+        eprintln!(
+            "stage {name}: mean abs error {:.2e}, max {:.2e} over {n} pixels",
+            sum / n as f64,
+            max
+        );
+        errors.push(sum / n as f64);
+    }
+    assert!(errors[0] < 1e-4, "per-pixel matches its own truth");
+    assert!(
+        errors[2] > errors[0] && errors[3] > errors[0],
+        "vertex and flat lighting trade accuracy"
+    );
+}
