@@ -11,7 +11,23 @@ use std::path::Path;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{LoadOptions, Project};
 use glaze_runtime::{Gpu, Renderer};
-use glaze_scene::{SceneContext, parse_scene};
+use glaze_scene::{Scene, SceneContext, parse_scene};
+
+/// Median render-pass time from GPU timestamp queries over 15 frames,
+/// after 3 warm-up frames (the first draws include the JIT compile).
+fn pass_median_ms(r: &mut Renderer<'_>, s: &Scene) -> Option<f64> {
+    for _ in 0..3 {
+        r.render(s).ok()?;
+    }
+    let mut t: Vec<f64> = (0..15)
+        .filter_map(|_| r.render(s).ok()?.1.pass_ns)
+        .collect();
+    if t.is_empty() {
+        return None;
+    }
+    t.sort_by(f64::total_cmp);
+    Some(t[t.len() / 2] / 1e6)
+}
 
 fn scene_text(lights: usize) -> String {
     let mut s = String::from(
@@ -49,6 +65,19 @@ fn hoist(c: &mut Criterion) {
             n,
             parse_scene(file, project.sources.text(file), &cx).unwrap(),
         ));
+    }
+    // GPU timestamps in one run: hoisted against per pixel.
+    {
+        let mut a = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, true);
+        let mut b = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, false);
+        for (n, s) in &scenes {
+            if let (Some(h), Some(p)) = (pass_median_ms(&mut a, s), pass_median_ms(&mut b, s)) {
+                eprintln!(
+                    "timestamps: {n} light(s): hoisted {h:.3} ms, per pixel {p:.3} ms, ratio {:.3}",
+                    h / p
+                );
+            }
+        }
     }
     let mut g = c.benchmark_group("gooch_frame_512x384");
     g.sample_size(20);

@@ -10,7 +10,23 @@ use std::path::Path;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glaze_compile::{LoadOptions, Project};
 use glaze_runtime::{Gpu, Renderer};
-use glaze_scene::{SceneContext, parse_scene};
+use glaze_scene::{Scene, SceneContext, parse_scene};
+
+/// Median render-pass time from GPU timestamp queries over 15 frames,
+/// after 3 warm-up frames (the first draws include the JIT compile).
+fn pass_median_ms(r: &mut Renderer<'_>, s: &Scene) -> Option<f64> {
+    for _ in 0..3 {
+        r.render(s).ok()?;
+    }
+    let mut t: Vec<f64> = (0..15)
+        .filter_map(|_| r.render(s).ok()?.1.pass_ns)
+        .collect();
+    if t.is_empty() {
+        return None;
+    }
+    t.sort_by(f64::total_cmp);
+    Some(t[t.len() / 2] / 1e6)
+}
 
 fn stages(c: &mut Criterion) {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
@@ -36,6 +52,16 @@ fn stages(c: &mut Criterion) {
         scenes.push((name, s));
     }
     let mut r = Renderer::new(Gpu::new(None).unwrap(), &project);
+    // GPU timestamps in one run, as ratios to per-pixel shading.
+    let base = pass_median_ms(&mut r, &scenes[0].1);
+    for (name, s) in &scenes {
+        if let (Some(t), Some(b)) = (pass_median_ms(&mut r, s), base) {
+            eprintln!(
+                "timestamps: stage {name}: render pass {t:.3} ms, {:.2}x per-pixel",
+                t / b
+            );
+        }
+    }
     let mut g = c.benchmark_group("sphere_stage_512x512");
     g.sample_size(20);
     for (name, s) in &scenes {

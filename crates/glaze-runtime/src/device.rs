@@ -107,7 +107,8 @@ impl Gpu {
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("glaze"),
-            required_features: wgpu::Features::empty(),
+            // Timestamps, where offered, time each frame's passes.
+            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
             required_limits: limits.clone(),
             ..Default::default()
         }))

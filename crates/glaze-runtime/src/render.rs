@@ -66,6 +66,10 @@ pub struct FrameReport {
     /// Variants compiled for this frame.
     pub compiled: Vec<String>,
     pub passes: Vec<String>,
+    /// GPU time of the render pass from timestamp queries, in
+    /// nanoseconds, where the device offers them (lavapipe: CPU time of
+    /// its execution).
+    pub pass_ns: Option<f64>,
 }
 
 /// Draws scenes of one project, caching variants across frames.
@@ -856,6 +860,29 @@ impl<'p> Renderer<'p> {
                 });
             }
 
+            let timestamps = device
+                .features()
+                .contains(wgpu::Features::TIMESTAMP_QUERY)
+                .then(|| {
+                    let set = device.create_query_set(&wgpu::QuerySetDescriptor {
+                        label: Some("frame timestamps"),
+                        ty: wgpu::QueryType::Timestamp,
+                        count: 2,
+                    });
+                    let resolve = device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("timestamps"),
+                        size: 16,
+                        usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                        mapped_at_creation: false,
+                    });
+                    let read = device.create_buffer(&wgpu::BufferDescriptor {
+                        label: Some("timestamps readback"),
+                        size: 16,
+                        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                        mapped_at_creation: false,
+                    });
+                    (set, resolve, read)
+                });
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let bg = scene.output.background;
@@ -878,7 +905,13 @@ impl<'p> Renderer<'p> {
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: None,
+                    timestamp_writes: timestamps.as_ref().map(|(set, _, _)| {
+                        wgpu::RenderPassTimestampWrites {
+                            query_set: set,
+                            beginning_of_pass_write_index: Some(0),
+                            end_of_pass_write_index: Some(1),
+                        }
+                    }),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -923,10 +956,14 @@ impl<'p> Renderer<'p> {
                     depth_or_array_layers: 1,
                 },
             );
+            if let Some((set, resolve, read)) = &timestamps {
+                encoder.resolve_query_set(set, 0..2, resolve, 0);
+                encoder.copy_buffer_to_buffer(resolve, 0, read, 0, 16);
+            }
             self.gpu.queue.submit([encoder.finish()]);
-            (readback, row)
+            (readback, row, timestamps.map(|(_, _, read)| read))
         });
-        let (readback, row) = result.map_err(|message| RuntimeError::Frame {
+        let (readback, row, stamps) = result.map_err(|message| RuntimeError::Frame {
             during: "recording the frame",
             message,
         })?;
@@ -945,6 +982,12 @@ impl<'p> Renderer<'p> {
         slice.map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
+        let (stx, srx) = std::sync::mpsc::channel();
+        if let Some(b) = &stamps {
+            b.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+                let _ = stx.send(r);
+            });
+        }
         device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,
@@ -978,6 +1021,14 @@ impl<'p> Renderer<'p> {
         }
         drop(data);
         readback.unmap();
+        if let Some(b) = &stamps
+            && let Ok(Ok(())) = srx.recv()
+            && let Ok(view) = b.slice(..).get_mapped_range()
+        {
+            let t: &[u64] = bytemuck::cast_slice(&view);
+            let period = self.gpu.queue.get_timestamp_period() as f64;
+            report.pass_ns = Some(t[1].saturating_sub(t[0]) as f64 * period);
+        }
         Ok((
             LinearImage {
                 width: w,
