@@ -6,28 +6,11 @@
 //! docs/performance.md, beside the fragment expression counts of the test
 //! `hoisting_shrinks_the_fragment_stage_of_gooch`.
 
-use std::path::Path;
+mod common;
 
+use common::{pass_median_ms, project, scene_from};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use glaze_compile::{LoadOptions, Project};
 use glaze_runtime::{Gpu, Renderer};
-use glaze_scene::{Scene, SceneContext, parse_scene};
-
-/// Median render-pass time from GPU timestamp queries over 15 frames,
-/// after 3 warm-up frames (the first draws include the JIT compile).
-fn pass_median_ms(r: &mut Renderer<'_>, s: &Scene) -> Option<f64> {
-    for _ in 0..3 {
-        r.render(s).ok()?;
-    }
-    let mut t: Vec<f64> = (0..15)
-        .filter_map(|_| r.render(s).ok()?.1.pass_ns)
-        .collect();
-    if t.is_empty() {
-        return None;
-    }
-    t.sort_by(f64::total_cmp);
-    Some(t[t.len() / 2] / 1e6)
-}
 
 fn scene_text(lights: usize) -> String {
     let mut s = String::from(
@@ -46,26 +29,16 @@ fn scene_text(lights: usize) -> String {
 }
 
 fn hoist(c: &mut Criterion) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let mut project = Project::load(&LoadOptions::new(
-        root.join("materials"),
-        root.join("templates"),
-    ))
-    .unwrap_or_else(|e| panic!("{}", e.render()));
-    let mut scenes = Vec::new();
-    for n in [1usize, 4, 16] {
-        let file = project
-            .sources
-            .add(format!("gooch-{n}.toml"), scene_text(n));
-        let cx = SceneContext {
-            materials: &project.materials,
-            library: &project.library,
-        };
-        scenes.push((
-            n,
-            parse_scene(file, project.sources.text(file), &cx).unwrap(),
-        ));
-    }
+    let mut project = project();
+    let scenes: Vec<_> = [1usize, 4, 16]
+        .into_iter()
+        .map(|n| {
+            (
+                n,
+                scene_from(&mut project, &format!("gooch-{n}.toml"), scene_text(n)),
+            )
+        })
+        .collect();
     // GPU timestamps in one run: hoisted against per pixel.
     {
         let mut a = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, true);
