@@ -524,3 +524,37 @@ fn hoisting_shrinks_the_fragment_stage_of_gooch() {
         assert!(counts[0] < counts[1]);
     }
 }
+
+#[test]
+fn constant_nodes_are_folded_at_generation_time() {
+    let p = with_fixtures();
+    assert_eq!(
+        p.graph(p.materials.get("fx-const").unwrap())
+            .unwrap()
+            .rates()["tint"],
+        glaze_graph::Rate::Constant
+    );
+    for hoist in [true, false] {
+        let opts = glaze_compile::BuildOptions {
+            lights: glaze_compile::LightSpec::parse("directional=1", &p.library).unwrap(),
+            only: Some(vec!["fx-const".into()]),
+            hoist,
+        };
+        let out = glaze_compile::build(&p, &opts).unwrap();
+        let v = &out.manifest.variants[0];
+        let render = &out.shaders[&v.hash];
+        assert!(
+            !render.contains("scale_vec3"),
+            "the folded call is gone (hoist {hoist})"
+        );
+        let shader_with_tint = match &v.hoist {
+            Some(h) => out.shaders[&h.hash].clone(),
+            None => render.clone(),
+        };
+        assert!(
+            shader_with_tint.contains("let node_tint = vec3<f32>(2.0, 1.0, 0.5);"),
+            "hoist {hoist}:\n{shader_with_tint}"
+        );
+        assert!(!shader_with_tint.contains("fn scale_vec3"));
+    }
+}

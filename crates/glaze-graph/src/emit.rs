@@ -245,8 +245,11 @@ impl MaterialGraph<'_> {
     /// (`glaze build --no-hoist`, for comparison).
     pub fn generate_with(&self, features: &[usize], lights: &[u32], hoist: bool) -> VariantCode {
         let sel = self.select(features);
+        // Constant folding happens in both modes: it moves no work between
+        // stages, it removes it.
+        let folded = self.fold(&sel, features);
         let plan = if hoist {
-            self.hoist_plan(&sel, features)
+            self.hoist_plan(&sel, features, &folded)
         } else {
             crate::hoist::HoistPlan::default()
         };
@@ -254,9 +257,25 @@ impl MaterialGraph<'_> {
         let evaluated: Vec<String> = sel
             .outer
             .iter()
-            .filter(|n| !is_hoisted(n))
+            .filter(|n| !is_hoisted(n) && !folded.contains_key(*n))
             .cloned()
             .collect();
+        // Folded nodes the render variant itself reads (the others live
+        // only in the hoist shader).
+        let render_reads: BTreeSet<String> = {
+            let mut r = BTreeSet::new();
+            for n in evaluated.iter().chain(sel.loops.values().flatten()) {
+                for (_, a) in &self.nodes[n].args {
+                    if let Arg::Node(m) = self.effective(a, features) {
+                        r.insert(m);
+                    }
+                }
+            }
+            if let Arg::Node(o) = self.effective(&Arg::Node(self.output.clone()), features) {
+                r.insert(o);
+            }
+            r
+        };
         let lib = self.library;
         // Light configurations that get a loop: of a kind the material
         // accepts, count > 0, and some light sum survives pruning.
@@ -456,6 +475,12 @@ impl MaterialGraph<'_> {
         for name in &sel.outer {
             let node = &self.nodes[name];
             match &node.op {
+                Op::Call { .. } if folded.contains_key(name) => {
+                    if render_reads.contains(name) {
+                        let line = format!("    let node_{name} = {};\n", folded[name]);
+                        out.push(Origin::Node(name.clone()), &line);
+                    }
+                }
                 Op::Call { .. } if is_hoisted(name) => {
                     if plan.passed.contains(name) {
                         let line = format!("    let node_{name} = hoisted.{name};\n");
@@ -604,7 +629,7 @@ impl MaterialGraph<'_> {
             nodes.push(n.clone());
         }
         let hoist = (!plan.passed.is_empty())
-            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct));
+            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded));
         VariantCode {
             wgsl: out.text,
             origins: out.origins,

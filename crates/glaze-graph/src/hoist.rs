@@ -40,12 +40,23 @@ pub const HOIST_ENTRY: &str = "hoist_main";
 impl MaterialGraph<'_> {
     /// The material-rate calls among the variant's evaluated nodes, and
     /// which of them the rest of the variant reads.
-    pub(crate) fn hoist_plan(&self, sel: &Selection, features: &[usize]) -> HoistPlan {
+    pub(crate) fn hoist_plan(
+        &self,
+        sel: &Selection,
+        features: &[usize],
+        folded: &std::collections::BTreeMap<String, String>,
+    ) -> HoistPlan {
         let rates = self.rates();
+        // Material-rate nodes, and constant-rate ones the evaluator could
+        // not fold: both are evaluated once, by the compute shader.
         let hoisted: Vec<String> = sel
             .outer
             .iter()
-            .filter(|n| matches!(self.nodes[*n].op, Op::Call { .. }) && rates[*n] == Rate::Material)
+            .filter(|n| {
+                matches!(self.nodes[*n].op, Op::Call { .. })
+                    && !folded.contains_key(*n)
+                    && rates[*n] <= Rate::Material
+            })
             .cloned()
             .collect();
         if hoisted.is_empty() {
@@ -89,6 +100,7 @@ impl MaterialGraph<'_> {
         features: &[usize],
         params_struct: &str,
         hoisted_struct: &str,
+        folded: &std::collections::BTreeMap<String, String>,
     ) -> HoistCode {
         let lib = self.library;
         let roots: BTreeSet<&str> = plan
@@ -113,6 +125,18 @@ impl MaterialGraph<'_> {
              @group(0) @binding(1) var<storage, read_write> hoisted: Hoisted;\n\n\
              @compute @workgroup_size(1)\nfn hoist_main() {\n",
         );
+        // Folded constants the hoisted nodes read, as literals.
+        for (k, lit) in folded {
+            let read = plan.hoisted.iter().any(|h| {
+                self.nodes[h]
+                    .args
+                    .iter()
+                    .any(|(_, a)| self.effective(a, features) == Arg::Node(k.clone()))
+            });
+            if read {
+                let _ = writeln!(wgsl, "    let node_{k} = {lit};");
+            }
+        }
         for n in &plan.hoisted {
             let node = &self.nodes[n];
             let Op::Call { func } = &node.op else {

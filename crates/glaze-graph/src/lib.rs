@@ -22,6 +22,7 @@ mod bind;
 mod build;
 mod emit;
 mod error;
+mod fold;
 mod hoist;
 mod rate;
 mod select;

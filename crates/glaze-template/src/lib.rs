@@ -18,11 +18,13 @@
 #![allow(clippy::result_large_err)]
 
 mod error;
+mod eval;
 mod library;
 mod parse;
 mod types;
 
 pub use error::TemplateError;
+pub use eval::{Value, evaluate};
 pub use library::{
     Falloff, Interface, Library, LibraryBuilder, LightConfig, LightKind, LightOption,
 };

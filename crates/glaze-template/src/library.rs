@@ -119,6 +119,13 @@ impl Library {
             .map(|i| i.name.as_str())
     }
 
+    /// Evaluates a template function on the CPU (f32, naga IR); `None`
+    /// when it uses something the evaluator does not cover.
+    pub fn evaluate(&self, function: &str, args: Vec<crate::Value>) -> Option<crate::Value> {
+        let (module, h) = self.items.get(function)?.ir.as_ref()?;
+        crate::evaluate(module, *h, args)
+    }
+
     pub fn light(&self, name: &str) -> Option<(usize, &LightKind)> {
         self.lights.iter().enumerate().find(|(_, l)| l.name == name)
     }

@@ -66,6 +66,9 @@ pub struct Item {
     pub signature: Option<Signature>,
     /// For structs: the members, in order.
     pub fields: Vec<(String, TypeRef)>,
+    /// For functions: naga's module of the file and the function in it,
+    /// for evaluating constant nodes on the CPU (`eval`).
+    pub ir: Option<(std::sync::Arc<naga::Module>, naga::Handle<naga::Function>)>,
 }
 
 /// Parses one template file. Any WGSL error is reported at the template's
@@ -162,6 +165,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
         });
     }
 
+    let shared = std::sync::Arc::new(module.clone());
     let mut items = Vec::new();
     let mut fn_names = Vec::with_capacity(module.functions.len());
     for (h, f) in module.functions.iter() {
@@ -187,6 +191,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                         )
                     })
                     .collect(),
+                ir: None,
             });
         }
     }
@@ -201,6 +206,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                 deps: BTreeSet::new(),
                 signature: None,
                 fields: Vec::new(),
+                ir: None,
             });
         }
     }
@@ -240,6 +246,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             deps,
             signature: Some(Signature { params, result }),
             fields: Vec::new(),
+            ir: Some((shared.clone(), h)),
         });
     }
     // Types and constants are referred to by name; scan identifiers for them.
