@@ -105,6 +105,8 @@ pub struct MaterialGraph<'a> {
     pub output: String,
     /// Light kinds (indices into `library.lights`) the material accepts.
     pub light_kinds: Vec<usize>,
+    /// Every node's frequency of evaluation (`rates()`).
+    pub(crate) rates: BTreeMap<String, crate::Rate>,
 }
 
 fn is_ident(s: &str) -> bool {
@@ -138,7 +140,7 @@ pub fn literal_wgsl(values: &[f64], ty: &TypeRef) -> Option<String> {
 impl<'a> MaterialGraph<'a> {
     pub fn build(library: &'a Library, material: &'a Material) -> Result<Self, Vec<GraphError>> {
         let mut errors = Vec::new();
-        check_names(material, library, &mut errors);
+        check_names(material, &mut errors);
         // Stage features are read by the generator: their values must be
         // ones it knows.
         if let Some((_, f)) = material.feature("stage") {
@@ -363,6 +365,7 @@ impl<'a> MaterialGraph<'a> {
             });
         }
         if errors.is_empty() {
+            let rates = crate::rate::infer(&nodes, library);
             Ok(Self {
                 material,
                 library,
@@ -370,6 +373,7 @@ impl<'a> MaterialGraph<'a> {
                 nodes,
                 output,
                 light_kinds,
+                rates,
             })
         } else {
             Err(errors)
@@ -385,8 +389,7 @@ impl<'a> MaterialGraph<'a> {
     }
 }
 
-fn check_names(material: &Material, library: &Library, errors: &mut Vec<GraphError>) {
-    let _ = library;
+fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
     for (what, name, loc) in material
         .params
         .values()

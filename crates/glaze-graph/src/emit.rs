@@ -205,11 +205,7 @@ fn vs_main(in: VertexInput) -> VertexOutput {
 ";
 
 impl MaterialGraph<'_> {
-    pub(crate) fn arg_text(&self, arg: &Arg, features: &[usize]) -> String {
-        self.arg_wgsl(arg, features)
-    }
-
-    fn arg_wgsl(&self, arg: &Arg, features: &[usize]) -> String {
+    pub(crate) fn arg_wgsl(&self, arg: &Arg, features: &[usize]) -> String {
         match self.effective(arg, features) {
             Arg::Builtin(b) => b.name().to_string(),
             Arg::Param(p) => format!("material.{p}"),

@@ -152,7 +152,7 @@ impl MaterialGraph<'_> {
                         // A port the function never reads gets zero: the
                         // compute stage has no normal or view vector.
                         Some(p) if !p.used => p.ty.zero(),
-                        _ => self.arg_text(a, features),
+                        _ => self.arg_wgsl(a, features),
                     }
                 })
                 .collect();

@@ -9,7 +9,9 @@
 
 use std::collections::BTreeMap;
 
-use crate::build::{Arg, Builtin, MaterialGraph, Op};
+use glaze_template::Library;
+
+use crate::build::{Arg, Builtin, GraphNode, MaterialGraph, Op};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Rate {
@@ -50,44 +52,58 @@ impl std::fmt::Display for Rate {
 }
 
 impl MaterialGraph<'_> {
-    /// The rate of every node.
-    pub fn rates(&self) -> BTreeMap<String, Rate> {
-        let mut memo = BTreeMap::new();
-        for name in self.nodes.keys() {
-            self.rate_of(name, &mut memo);
-        }
-        memo
+    /// The rate of every node (inferred once, when the graph is built).
+    pub fn rates(&self) -> &BTreeMap<String, Rate> {
+        &self.rates
     }
+}
 
-    fn rate_of(&self, name: &str, memo: &mut BTreeMap<String, Rate>) -> Rate {
-        if let Some(r) = memo.get(name) {
-            return *r;
-        }
-        let node = &self.nodes[name];
-        let rate = match &node.op {
-            Op::SumLights { term } => self.rate_of(term, memo).max(Rate::Frame),
-            Op::Call { func } => {
-                let sig = self.library.function(func).map(|(_, s)| s);
-                let mut rate = Rate::Constant;
-                for (port, arg) in &node.args {
-                    let used = sig
-                        .and_then(|s| s.params.iter().find(|p| &p.name == port))
-                        .is_none_or(|p| p.used);
-                    if !used {
-                        continue;
-                    }
-                    let r = match arg {
-                        Arg::Literal(_) => Rate::Constant,
-                        Arg::Param(_) => Rate::Material,
-                        Arg::Builtin(b) => Rate::of_builtin(*b),
-                        Arg::Node(n) => self.rate_of(n, memo),
-                    };
-                    rate = rate.max(r);
-                }
-                rate
-            }
-        };
-        memo.insert(name.to_string(), rate);
-        rate
+/// Infers every node's rate, each from the rates of the ports its
+/// function reads.
+pub(crate) fn infer(
+    nodes: &BTreeMap<String, GraphNode>,
+    library: &Library,
+) -> BTreeMap<String, Rate> {
+    let mut memo = BTreeMap::new();
+    for name in nodes.keys() {
+        rate_of(nodes, library, name, &mut memo);
     }
+    memo
+}
+
+fn rate_of(
+    nodes: &BTreeMap<String, GraphNode>,
+    library: &Library,
+    name: &str,
+    memo: &mut BTreeMap<String, Rate>,
+) -> Rate {
+    if let Some(r) = memo.get(name) {
+        return *r;
+    }
+    let node = &nodes[name];
+    let rate = match &node.op {
+        Op::SumLights { term } => rate_of(nodes, library, term, memo).max(Rate::Frame),
+        Op::Call { func } => {
+            let sig = library.function(func).map(|(_, s)| s);
+            let mut rate = Rate::Constant;
+            for (port, arg) in &node.args {
+                let used = sig
+                    .and_then(|s| s.params.iter().find(|p| &p.name == port))
+                    .is_none_or(|p| p.used);
+                if !used {
+                    continue;
+                }
+                let r = match arg {
+                    Arg::Literal(_) => Rate::Constant,
+                    Arg::Param(_) => Rate::Material,
+                    Arg::Builtin(b) => Rate::of_builtin(*b),
+                    Arg::Node(n) => rate_of(nodes, library, n, memo),
+                };
+                rate = rate.max(r);
+            }
+            rate
+        }
+    };
+    memo.insert(name.to_string(), rate);
+    rate
 }

@@ -12,6 +12,9 @@ use wgpu::util::DeviceExt;
 
 use crate::{Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
 
+mod hoist;
+mod prewarm;
+
 const FLOAT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Where float targets cannot be rendered to, the f32 bits are written
 /// into an integer target instead, so the readback stays exact.
@@ -259,7 +262,7 @@ impl<'p> Renderer<'p> {
             })?
         };
         let (format, entry) = if float {
-            (FLOAT_FORMAT, glaze_graph_entry::FRAGMENT)
+            (FLOAT_FORMAT, glaze_graph::FRAGMENT_ENTRY)
         } else {
             (BITS_FORMAT, BITS_ENTRY)
         };
@@ -275,7 +278,7 @@ impl<'p> Renderer<'p> {
                     layout: Some(&layout.pipeline),
                     vertex: wgpu::VertexState {
                         module: &module,
-                        entry_point: Some(glaze_graph_entry::VERTEX),
+                        entry_point: Some(glaze_graph::VERTEX_ENTRY),
                         compilation_options: Default::default(),
                         buffers: &[Some(wgpu::VertexBufferLayout {
                             array_stride: 24,
@@ -317,105 +320,6 @@ impl<'p> Renderer<'p> {
                 variant: describe.into(),
                 message,
             })
-    }
-
-    fn create_hoist_pipeline(
-        &self,
-        material: &str,
-        wgsl: &str,
-        describe: &str,
-    ) -> Result<wgpu::ComputePipeline, RuntimeError> {
-        let device = &self.gpu.device;
-        self.gpu
-            .scoped(|| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(describe),
-                    source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-                });
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(describe),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(glaze_graph::HOIST_ENTRY),
-                    compilation_options: Default::default(),
-                    cache: None,
-                })
-            })
-            .map_err(|message| RuntimeError::Wgpu {
-                during: "creating the hoist pipeline",
-                material: material.into(),
-                variant: describe.into(),
-                message,
-            })
-    }
-
-    /// The hoisted values of a variant for these parameter bytes: a
-    /// uniform buffer, evaluated by the variant's compute shader on first
-    /// use and reused until the parameters change.
-    fn hoisted_buffer(
-        &mut self,
-        key: VariantKey,
-        params: &[u8],
-    ) -> Result<Option<wgpu::Buffer>, RuntimeError> {
-        let Some((pipeline, size)) = self.cache.peek(&key).and_then(|v| v.hoist.as_ref()) else {
-            return Ok(None);
-        };
-        let cache_key = (key, params.to_vec());
-        if let Some(b) = self.hoisted.get(&cache_key) {
-            return Ok(Some(b.clone()));
-        }
-        let device = &self.gpu.device;
-        let size = (*size).max(16) as u64;
-        let result = self.gpu.scoped(|| {
-            let params_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("hoist params"),
-                contents: params,
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let storage = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("hoisted (storage)"),
-                size,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("hoisted"),
-                size,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("hoist"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params_buf.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: storage.as_entire_binding(),
-                    },
-                ],
-            });
-            let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let mut pass = encoder.begin_compute_pass(&Default::default());
-                pass.set_pipeline(pipeline);
-                pass.set_bind_group(0, &bg, &[]);
-                pass.dispatch_workgroups(1, 1, 1);
-            }
-            encoder.copy_buffer_to_buffer(&storage, 0, &uniform, 0, size);
-            self.gpu.queue.submit([encoder.finish()]);
-            uniform
-        });
-        let uniform = result.map_err(|message| RuntimeError::Frame {
-            during: "evaluating hoisted material values",
-            message,
-        })?;
-        self.cache.stats_mut().hoist_evaluations += 1;
-        self.hoisted.insert(cache_key, uniform.clone());
-        Ok(Some(uniform))
     }
 
     fn describe(&self, material: &str, features: &[usize], lights: &[u32]) -> String {
@@ -502,136 +406,6 @@ impl<'p> Renderer<'p> {
             },
         );
         Ok((key, true))
-    }
-
-    /// Loads every variant of an offline build (`manifest.json` and its
-    /// WGSL files) into the cache, so that a run compiles nothing.
-    pub fn prewarm(&mut self, dir: &std::path::Path) -> Result<usize, RuntimeError> {
-        let bad = |e: String| {
-            RuntimeError::Scene(format!("cannot prewarm from `{}`: {e}", dir.display()))
-        };
-        let text =
-            std::fs::read_to_string(dir.join("manifest.json")).map_err(|e| bad(e.to_string()))?;
-        let manifest: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        let layouts: Vec<LightLayout> = manifest["light_layouts"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .filter_map(|l| {
-                Some(LightLayout {
-                    kind: l["kind"].as_str()?.into(),
-                    struct_name: l["struct"].as_str()?.into(),
-                    stride: l["stride"].as_u64()? as u32,
-                    fields: l["fields"]
-                        .as_array()?
-                        .iter()
-                        .filter_map(|f| {
-                            Some((
-                                f[0].as_str()?.to_string(),
-                                f[1].as_u64()? as u32,
-                                f[2].as_u64()? as u32,
-                            ))
-                        })
-                        .collect(),
-                })
-            })
-            .collect();
-        let mut loaded = 0;
-        for v in manifest["variants"].as_array().into_iter().flatten() {
-            let material = v["material"]
-                .as_str()
-                .ok_or_else(|| bad("variant without material".into()))?
-                .to_string();
-            let Some(m) = self.project.materials.get(&material) else {
-                continue;
-            };
-            let features: Vec<usize> = m
-                .features
-                .iter()
-                .map(|f| match &v["features"][&f.name] {
-                    serde_json::Value::Bool(b) => *b as usize,
-                    serde_json::Value::String(s) => {
-                        f.values.iter().position(|x| x == s).unwrap_or(f.default)
-                    }
-                    _ => f.default,
-                })
-                .collect();
-            // Counts per configuration, from the manifest's labels.
-            let lights: Vec<u32> = self
-                .project
-                .library
-                .configs
-                .iter()
-                .map(|c| v["light_configs"][&c.label].as_u64().unwrap_or(0) as u32)
-                .collect();
-            let key = match self.key(&material, &features, &lights) {
-                Ok(k) => k,
-                Err(_) => continue,
-            };
-            if self.cache.peek(&key).is_some() {
-                continue;
-            }
-            let wgsl = std::fs::read_to_string(dir.join(v["wgsl"].as_str().unwrap_or_default()))
-                .map_err(|e| bad(e.to_string()))?;
-            let mrec = manifest["materials"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .find(|x| x["name"] == material.as_str());
-            let params: Vec<(String, u32, u32)> = mrec
-                .and_then(|x| x["params"].as_array())
-                .into_iter()
-                .flatten()
-                .filter_map(|p| {
-                    Some((
-                        p["name"].as_str()?.to_string(),
-                        p["offset"].as_u64()? as u32,
-                        p["size"].as_u64()? as u32,
-                    ))
-                })
-                .collect();
-            let params_size = mrec.and_then(|x| x["params_size"].as_u64()).unwrap_or(0) as u32;
-            let describe = self.describe(&material, &features, &lights);
-            let start = Instant::now();
-            let pipeline = self.create_pipeline(&material, &wgsl, &describe)?;
-            let hoist = match v["hoist"].as_object() {
-                None => None,
-                Some(h) => {
-                    let path = dir.join(h["wgsl"].as_str().unwrap_or_default());
-                    let hw = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
-                    let size = h["size"].as_u64().unwrap_or(0) as u32;
-                    Some((self.create_hoist_pipeline(&material, &hw, &describe)?, size))
-                }
-            };
-            let lib = &self.project.library;
-            let used: Vec<LightLayout> = layouts
-                .iter()
-                .filter(|l| {
-                    lib.configs
-                        .iter()
-                        .zip(&lights)
-                        .any(|(c, n)| *n > 0 && lib.lights[c.kind].name == l.kind)
-                })
-                .cloned()
-                .collect();
-            self.cache.insert(
-                key,
-                GpuVariant {
-                    material,
-                    description: describe,
-                    pipeline,
-                    params,
-                    params_size,
-                    light_layouts: used,
-                    compile_time: start.elapsed(),
-                    hoist,
-                },
-            );
-            self.cache.stats_mut().prewarmed += 1;
-            loaded += 1;
-        }
-        Ok(loaded)
     }
 
     /// Renders a scene and reads it back as linear RGB.
@@ -1058,10 +832,4 @@ fn clear_color(bg: glam::DVec3, float: bool) -> wgpu::Color {
         b: bits(bg.z),
         a: bits(1.0),
     }
-}
-
-/// The entry point names, as glaze-graph emits them.
-mod glaze_graph_entry {
-    pub const VERTEX: &str = "vs_main";
-    pub const FRAGMENT: &str = "fs_main";
 }

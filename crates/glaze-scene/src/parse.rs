@@ -133,6 +133,34 @@ impl Ctx<'_> {
         }
     }
 
+    /// A string that must be one of `names`; otherwise an "unknown `what`"
+    /// error with a suggestion (and `context` after it).
+    fn choice(
+        &mut self,
+        v: &Spanned<Value>,
+        what: &'static str,
+        names: &[&str],
+        context: Option<&str>,
+    ) -> Option<String> {
+        let shown = match v.get_ref() {
+            Value::String(s) if names.contains(&s.as_str()) => return Some(s.clone()),
+            Value::String(s) => s.clone(),
+            x => x.type_str().to_string(),
+        };
+        let help = suggestion(&shown, names.iter().copied());
+        let loc = self.loc(v);
+        self.errors.push(SceneError::Unknown {
+            what,
+            name: shown,
+            loc,
+            help: match context {
+                Some(ctx) => format!("{help} ({ctx})"),
+                None => help,
+            },
+        });
+        None
+    }
+
     fn vec3(&mut self, v: &Spanned<Value>, what: &str) -> Option<DVec3> {
         self.numbers(v, 3, what)
             .map(|x| DVec3::new(x[0], x[1], x[2]))
@@ -589,48 +617,18 @@ fn light(
             let names: Vec<&str> = std::iter::once("representative")
                 .chain(kind.evaluations.iter().map(|e| e.name.as_str()))
                 .collect();
-            match v.get_ref() {
-                Value::String(e) if e == "representative" => {}
-                Value::String(e) if names.contains(&e.as_str()) => evaluation = Some(e.clone()),
-                other => {
-                    let shown = match other {
-                        Value::String(s) => s.clone(),
-                        x => x.type_str().to_string(),
-                    };
-                    let loc = c.loc(v);
-                    c.errors.push(SceneError::Unknown {
-                        what: "evaluation",
-                        name: shown.clone(),
-                        loc,
-                        help: suggestion(&shown, names),
-                    });
-                    ok = false;
-                }
+            match c.choice(v, "evaluation", &names, None) {
+                Some(e) if e == "representative" => {}
+                Some(e) => evaluation = Some(e),
+                None => ok = false,
             }
             continue;
         }
         if let Some(o) = kind.options.iter().find(|o| o.name == key) {
-            match v.get_ref() {
-                Value::String(s) if o.values.iter().any(|(x, _)| x == s) => {
-                    options.push((o.name.clone(), s.clone()))
-                }
-                other => {
-                    let shown = match other {
-                        Value::String(s) => s.clone(),
-                        x => x.type_str().to_string(),
-                    };
-                    let loc = c.loc(v);
-                    c.errors.push(SceneError::Unknown {
-                        what: "value",
-                        name: shown.clone(),
-                        loc,
-                        help: format!(
-                            "{} (values of `{key}`)",
-                            suggestion(&shown, o.values.iter().map(|(x, _)| x.as_str()))
-                        ),
-                    });
-                    ok = false;
-                }
+            let values: Vec<&str> = o.values.iter().map(|(x, _)| x.as_str()).collect();
+            match c.choice(v, "value", &values, Some(&format!("values of `{key}`"))) {
+                Some(s) => options.push((o.name.clone(), s)),
+                None => ok = false,
             }
             continue;
         }

@@ -1,0 +1,108 @@
+//! Running a variant's hoist compute shader: the material-rate values,
+//! evaluated once per distinct parameter values.
+
+use wgpu::util::DeviceExt;
+
+use super::Renderer;
+use crate::{RuntimeError, VariantKey};
+
+impl Renderer<'_> {
+    pub(super) fn create_hoist_pipeline(
+        &self,
+        material: &str,
+        wgsl: &str,
+        describe: &str,
+    ) -> Result<wgpu::ComputePipeline, RuntimeError> {
+        let device = &self.gpu.device;
+        self.gpu
+            .scoped(|| {
+                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(describe),
+                    source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+                });
+                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                    label: Some(describe),
+                    layout: None,
+                    module: &module,
+                    entry_point: Some(glaze_graph::HOIST_ENTRY),
+                    compilation_options: Default::default(),
+                    cache: None,
+                })
+            })
+            .map_err(|message| RuntimeError::Wgpu {
+                during: "creating the hoist pipeline",
+                material: material.into(),
+                variant: describe.into(),
+                message,
+            })
+    }
+
+    /// The hoisted values of a variant for these parameter bytes: a
+    /// uniform buffer, evaluated by the variant's compute shader on first
+    /// use and reused until the parameters change.
+    pub(super) fn hoisted_buffer(
+        &mut self,
+        key: VariantKey,
+        params: &[u8],
+    ) -> Result<Option<wgpu::Buffer>, RuntimeError> {
+        let Some((pipeline, size)) = self.cache.peek(&key).and_then(|v| v.hoist.as_ref()) else {
+            return Ok(None);
+        };
+        let cache_key = (key, params.to_vec());
+        if let Some(b) = self.hoisted.get(&cache_key) {
+            return Ok(Some(b.clone()));
+        }
+        let device = &self.gpu.device;
+        let size = (*size).max(16) as u64;
+        let result = self.gpu.scoped(|| {
+            let params_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("hoist params"),
+                contents: params,
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let storage = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("hoisted (storage)"),
+                size,
+                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+                mapped_at_creation: false,
+            });
+            let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("hoisted"),
+                size,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("hoist"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params_buf.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: storage.as_entire_binding(),
+                    },
+                ],
+            });
+            let mut encoder = device.create_command_encoder(&Default::default());
+            {
+                let mut pass = encoder.begin_compute_pass(&Default::default());
+                pass.set_pipeline(pipeline);
+                pass.set_bind_group(0, &bg, &[]);
+                pass.dispatch_workgroups(1, 1, 1);
+            }
+            encoder.copy_buffer_to_buffer(&storage, 0, &uniform, 0, size);
+            self.gpu.queue.submit([encoder.finish()]);
+            uniform
+        });
+        let uniform = result.map_err(|message| RuntimeError::Frame {
+            during: "evaluating hoisted material values",
+            message,
+        })?;
+        self.cache.stats_mut().hoist_evaluations += 1;
+        self.hoisted.insert(cache_key, uniform.clone());
+        Ok(Some(uniform))
+    }
+}
