@@ -9,7 +9,10 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use glaze_compile::{BuildOptions, LightSpec, LoadOptions, Project, build, validate};
+use glaze_compile::{
+    BuildOptions, HoistShaders, LightSpec, LoadOptions, MAX_LIGHT_SLOTS, Project, VariantKey,
+    VariantSpec, build, compile_one, validate,
+};
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
     ShaderType,
@@ -71,7 +74,8 @@ fn naga_oil_variant(composer: &mut Composer, source: &str, lights: &[u32]) -> na
 }
 
 /// (material, [directional, point]) over the shipped materials and a
-/// range of light counts.
+/// range of light counts. The counts are the first two light
+/// configuration slots: `directional` and `point` (inverse square).
 const CASES: &[(&str, [u32; 2])] = &[
     ("gooch", [0, 0]),
     ("gooch", [1, 0]),
@@ -94,15 +98,27 @@ fn per_variant(c: &mut Criterion) {
         g.bench_function(BenchmarkId::new("glaze_generate", &id), |b| {
             b.iter(|| graph.generate(&features, &lights))
         });
+        // naga's share: the render variant (the hoist shader is validated
+        // once per material and feature values, not per variant).
         let code = graph.generate(&features, &lights);
         g.bench_function(BenchmarkId::new("naga_parse_validate", &id), |b| {
             b.iter(|| validate(&code, &id, |_| None).unwrap())
         });
+        // Exactly what `glaze build` does per variant (`compile_one`); the
+        // material's hoist shader, the same at every light count, is
+        // validated once per build, so it is warm here as in a build.
+        let hoists = HoistShaders::default();
+        let spec = VariantSpec {
+            key: VariantKey {
+                material: 0,
+                features: 0,
+                lights: [0; MAX_LIGHT_SLOTS],
+            },
+            features: features.clone(),
+            lights: lights.to_vec(),
+        };
         g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
-            b.iter(|| {
-                let code = graph.generate(&features, &lights);
-                validate(&code, &id, |_| None).unwrap()
-            })
+            b.iter(|| compile_one(&p, &graph, &spec, true, &hoists).unwrap())
         });
         let source = naga_oil_main(material);
         g.bench_function(BenchmarkId::new("naga_oil_make_naga_module", &id), |b| {

@@ -237,12 +237,18 @@ fn light_layouts(project: &Project, module: &naga::Module) -> Vec<LightLayout> {
     out
 }
 
+/// Hoist compute shaders already validated in this build, by hash, with
+/// the size of their `Hoisted` struct. Shared by the build's threads.
+#[derive(Debug, Default)]
+pub struct HoistShaders(std::sync::Mutex<std::collections::HashMap<String, u32>>);
+
 /// Generates and validates one variant.
 pub fn compile_one(
     project: &Project,
     graph: &MaterialGraph<'_>,
     spec: &VariantSpec,
     hoist: bool,
+    validated: &HoistShaders,
 ) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
     let code = graph.generate_with(&spec.features, &spec.lights, hoist);
@@ -261,23 +267,39 @@ pub fn compile_one(
     let hoist_record = match &code.hoist {
         None => None,
         Some(h) => {
-            let name = format!("{described} (hoist)");
-            let (hm, _) =
-                crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)
-                    .map_err(|e| e.to_diagnostic())?;
-            let size = hm
-                .types
-                .iter()
-                .find_map(|(_, t)| match &t.inner {
-                    naga::TypeInner::Struct { span, .. }
-                        if t.name.as_deref() == Some("Hoisted") =>
-                    {
-                        Some(*span)
-                    }
-                    _ => None,
-                })
-                .unwrap_or(0);
             let hash = hash_wgsl(&h.wgsl);
+            // A material's hoist shader is the same at every light count:
+            // validate each distinct one once per build.
+            let known = validated.0.lock().ok().and_then(|m| m.get(&hash).copied());
+            let size = match known {
+                Some(size) => size,
+                None => {
+                    let name = format!("{described} (hoist)");
+                    let (hm, _) = crate::validate::validate_source(
+                        &h.wgsl,
+                        |_| Origin::Skeleton,
+                        &name,
+                        locate,
+                    )
+                    .map_err(|e| e.to_diagnostic())?;
+                    let size = hm
+                        .types
+                        .iter()
+                        .find_map(|(_, t)| match &t.inner {
+                            naga::TypeInner::Struct { span, .. }
+                                if t.name.as_deref() == Some("Hoisted") =>
+                            {
+                                Some(*span)
+                            }
+                            _ => None,
+                        })
+                        .unwrap_or(0);
+                    if let Ok(mut m) = validated.0.lock() {
+                        m.insert(hash.clone(), size);
+                    }
+                    size
+                }
+            };
             Some(HoistRecord {
                 size,
                 wgsl: format!("shaders/{hash}.wgsl"),
@@ -396,7 +418,7 @@ pub fn compile_variant(
         features: features.to_vec(),
         lights: lights.to_vec(),
     };
-    compile_one(project, &graph, &spec, hoist).map_err(|d| vec![d])
+    compile_one(project, &graph, &spec, hoist, &HoistShaders::default()).map_err(|d| vec![d])
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.
@@ -451,9 +473,10 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         .iter()
         .flat_map(|(g, specs)| specs.iter().map(move |s| (g, s)))
         .collect();
+    let validated = HoistShaders::default();
     let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
         .par_iter()
-        .map(|(g, s)| compile_one(project, g, s, opts.hoist))
+        .map(|(g, s)| compile_one(project, g, s, opts.hoist, &validated))
         .collect();
     let mut diags = Vec::new();
     let mut compiled = Vec::with_capacity(results.len());

@@ -25,8 +25,9 @@ mod space;
 mod validate;
 
 pub use build::{
-    BuildOptions, BuildOutput, CompiledVariant, HoistRecord, LightLayout, Manifest, MaterialRecord,
-    ParamRecord, VariantRecord, assemble, build, compile_one, compile_variant, hash_wgsl, plan,
+    BuildOptions, BuildOutput, CompiledVariant, HoistRecord, HoistShaders, LightLayout, Manifest,
+    MaterialRecord, ParamRecord, VariantRecord, assemble, build, compile_one, compile_variant,
+    hash_wgsl, plan,
 };
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{

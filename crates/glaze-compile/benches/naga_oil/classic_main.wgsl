@@ -1,6 +1,6 @@
 // gooch-classic as a hand-written naga_oil shader: the light counts are shader
 // defs, the way Bevy writes MAX_DIRECTIONAL_LIGHTS.
-#import glaze::lib::{DirectionalLight, PointLight, directional_l, point_l, gooch_cool, gooch_warm, gooch_classic}
+#import glaze::lib::{glaze_unit, DirectionalLight, PointLight, directional_l, point_l, gooch_cool, gooch_warm, gooch_classic}
 
 struct Frame {
     view_proj: mat4x4<f32>,
@@ -43,13 +43,13 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     var out: VertexOutput;
     out.clip = frame.view_proj * world;
     out.world_pos = world.xyz;
-    out.normal = normalize((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
     return out;
 }
 
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    let n = normalize(in.normal);
+    let n = glaze_unit(in.normal);
     let p = in.world_pos;
     let v = normalize(frame.eye - p);
     let cool = gooch_cool(material.surface);

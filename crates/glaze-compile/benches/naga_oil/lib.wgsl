@@ -12,6 +12,24 @@ struct PointLight {
     position: vec3<f32>,
     ref_dist: f32,
     color: vec3<f32>,
+    epsilon: f32,
+    r_min: f32,
+    r_max: f32,
+}
+
+// Zero vector for a zero input, as glaze's templates define it.
+fn towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
+    let d = q - p;
+    let r2 = dot(d, d);
+    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
+}
+
+fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
+    let a = abs(x);
+    let m = max(a.x, max(a.y, a.z));
+    let y = x / select(1.0, m, m > 0.0);
+    let d = dot(y, y);
+    return select(vec3<f32>(0.0), y * inverseSqrt(d), d > 0.0);
 }
 
 fn directional_l(light: DirectionalLight, p: vec3<f32>) -> vec3<f32> {
@@ -19,7 +37,7 @@ fn directional_l(light: DirectionalLight, p: vec3<f32>) -> vec3<f32> {
 }
 
 fn point_l(light: PointLight, p: vec3<f32>) -> vec3<f32> {
-    return normalize(light.position - p);
+    return towards(light.position, p);
 }
 
 fn point_distance(light: PointLight, p: vec3<f32>) -> f32 {
@@ -27,7 +45,7 @@ fn point_distance(light: PointLight, p: vec3<f32>) -> f32 {
 }
 
 fn falloff_inverse_square(r: f32, ref_dist: f32) -> f32 {
-    let q = ref_dist / r;
+    let q = ref_dist / max(r, 1e-4);
     return q * q;
 }
 
