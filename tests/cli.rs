@@ -321,3 +321,159 @@ fn point_lights_with_windowed_falloff_compile_no_other_light_code() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// A scene of `n` point lights over a plane, written to `dir`.
+fn many_lights_scene(dir: &Path, n: usize) -> PathBuf {
+    let mut s = String::from(
+        "[output]\nwidth = 16\nheight = 12\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n[[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\n",
+    );
+    for i in 0..n {
+        s += &format!(
+            "\n[[light]]\ntype = \"point\"\nposition = [{:.3}, 0.0, 0.5]\ncolor = [0.01, 0.01, 0.01]\n",
+            i as f64 / n as f64 - 0.5
+        );
+    }
+    std::fs::create_dir_all(dir).unwrap();
+    let path = dir.join("many.toml");
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+#[test]
+fn build_for_a_scene_of_300_lights_keys_the_dynamic_variant_not_255() {
+    // The regression: the key clamped 300 to 255 while the shader said
+    // `LIGHT_COUNT_POINT = 300u`, so a prewarmed 300-light shader was
+    // served for 255 or 400 lights.
+    let d = temp("three-hundred");
+    let scene = many_lights_scene(&d, 300);
+    let out_dir = d.join("out");
+    let out = glaze(&[
+        "build",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--scene",
+        scene.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("manifest.json")).unwrap()).unwrap();
+    let v = &manifest["variants"][0];
+    assert_eq!(
+        v["light_configs"],
+        serde_json::json!({ "point": "dynamic" })
+    );
+    assert_eq!(v["key"]["lights"][0]["count"], "dynamic");
+    assert_eq!(v["light_bindings"][0]["dynamic"], true);
+    let wgsl = std::fs::read_to_string(out_dir.join(v["wgsl"].as_str().unwrap())).unwrap();
+    assert!(!wgsl.contains("LIGHT_COUNT_POINT"), "{wgsl}");
+    // The same variant serves 255 and 400 lights: render them from the
+    // prewarmed build without compiling.
+    for n in [255, 400] {
+        let scene = many_lights_scene(&d.join(format!("n{n}")), n);
+        let img = d.join(format!("{n}.pfm"));
+        let out = glaze(&[
+            "render",
+            scene.to_str().unwrap(),
+            "-o",
+            img.to_str().unwrap(),
+            "--prewarm",
+            out_dir.to_str().unwrap(),
+            "-v",
+        ]);
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        let err = text(&out.stderr);
+        assert!(
+            err.contains("lambert [point=dynamic] (cached)"),
+            "{n}: {err}"
+        );
+        assert!(err.contains("0 compiled"), "{n}: {err}");
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn build_from_a_miss_log_builds_the_configurations_it_names() {
+    // The regression: the log was read per light kind and indexed per
+    // configuration slot: `spot: 1` built `point:none`, and
+    // `point:windowed: 2` built a variant without lights.
+    let d = temp("log-configs");
+    std::fs::create_dir_all(&d).unwrap();
+    let log = d.join("misses.json");
+    std::fs::write(
+        &log,
+        r#"{ "variants": [
+            { "material": "lambert", "features": {}, "lights": { "spot": 1 } },
+            { "material": "lambert", "features": {}, "lights": { "point:windowed": 2 } },
+            { "material": "lambert", "features": {}, "lights": { "point": "dynamic" } }
+        ] }"#,
+    )
+    .unwrap();
+    let out_dir = d.join("out");
+    let out = glaze(&[
+        "build",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--variants",
+        log.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out_dir.join("manifest.json")).unwrap()).unwrap();
+    let configs: Vec<&serde_json::Value> = manifest["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| &v["light_configs"])
+        .collect();
+    assert_eq!(configs.len(), 3);
+    for want in [
+        serde_json::json!({ "spot": 1 }),
+        serde_json::json!({ "point:windowed": 2 }),
+        serde_json::json!({ "point": "dynamic" }),
+    ] {
+        assert!(configs.contains(&&want), "{want} not in {configs:?}");
+    }
+    for v in manifest["variants"].as_array().unwrap() {
+        let wgsl = std::fs::read_to_string(out_dir.join(v["wgsl"].as_str().unwrap())).unwrap();
+        if v["light_configs"] == serde_json::json!({ "spot": 1 }) {
+            assert!(wgsl.contains("spot_l(light, p)"), "{wgsl}");
+            assert!(!wgsl.contains("point_l"));
+        }
+        if v["light_configs"] == serde_json::json!({ "point:windowed": 2 }) {
+            assert!(
+                wgsl.contains("falloff_windowed(") && wgsl.contains("LIGHT_COUNT_POINT: u32 = 2u")
+            );
+        }
+    }
+    // A log naming what the project does not have is an error, not a guess.
+    for (bad, says) in [
+        (
+            r#"{"variants":[{"material":"lambret","features":{},"lights":{}}]}"#,
+            "did you mean `lambert`",
+        ),
+        (
+            r#"{"variants":[{"material":"lambert","features":{},"lights":{"piont":1}}]}"#,
+            "light configuration `piont`",
+        ),
+        (
+            r#"{"variants":[{"material":"gooch-rim","features":{"rim":"maybe"},"lights":{}}]}"#,
+            "feature `rim`",
+        ),
+    ] {
+        std::fs::write(&log, bad).unwrap();
+        let out = glaze(&[
+            "build",
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--variants",
+            log.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(1), "{bad}");
+        assert!(
+            text(&out.stderr).contains(says),
+            "{bad}: {}",
+            text(&out.stderr)
+        );
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -27,9 +27,8 @@ pub fn shipped() -> Project {
 
 pub fn build_with(project: &Project, lights: &str, only: Option<&[&str]>) -> BuildOutput {
     let opts = BuildOptions {
-        lights: LightSpec::parse(lights, &project.library).expect("light spec"),
         only: only.map(|o| o.iter().map(|s| s.to_string()).collect()),
-        hoist: true,
+        ..BuildOptions::new(LightSpec::parse(lights, &project.library).expect("light spec"))
     };
     glaze_compile::build(project, &opts)
         .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)))
@@ -49,9 +48,10 @@ pub fn wgsl_of<'a>(
         .iter()
         .find(|v| {
             v.material == material
-                && v.lights
-                    .iter()
-                    .all(|(k, c)| lights.iter().find(|(n, _)| n == k).map_or(0, |(_, x)| *x) == *c)
+                && v.lights.iter().all(|(k, c)| {
+                    let want = lights.iter().find(|(n, _)| n == k).map_or(0, |(_, x)| *x);
+                    *c == glaze_compile::Count::Exact(want)
+                })
                 && features.iter().all(|(k, x)| v.features.get(*k) == Some(x))
         })
         .unwrap_or_else(|| panic!("no variant of {material} with {lights:?} {features:?}"));

@@ -53,9 +53,9 @@ fn docs_examples_build() {
     let out = build(
         &project,
         &BuildOptions {
-            lights: LightSpec::parse(DEFAULT_LIGHTS, &project.library).unwrap(),
             only: Some(names.iter().map(|s| s.to_string()).collect()),
             hoist: true,
+            ..BuildOptions::new(LightSpec::parse(DEFAULT_LIGHTS, &project.library).unwrap())
         },
     )
     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));

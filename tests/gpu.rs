@@ -2,143 +2,12 @@
 //! scenes rendered by the runtime and compared pixel by pixel with the
 //! f64 reference, on both backends.
 
-use std::path::{Path, PathBuf};
+mod gpu_support;
 
-use glaze_compile::{LoadOptions, Project};
 use glaze_diag::ToDiagnostic;
 use glaze_runtime::{Backend, Gpu, Renderer};
-use glaze_scene::{Scene, SceneContext, parse_scene};
-
-/// f32 against f64, per channel: |gpu − ref| ≤ ABS + REL·|ref|. The
-/// float paths differ in rounding only (matrices, normalisation,
-/// interpolation, `pow`); Gooch's highlight factor 100·(r·v) − 97 scales
-/// those by 100 inside its transition band, which ABS covers.
-const REL: f64 = 1e-4;
-const ABS: f64 = 2e-5;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn project() -> Project {
-    let r = root();
-    Project::load(&LoadOptions::new(r.join("materials"), r.join("templates")))
-        .unwrap_or_else(|e| panic!("{}", e.render()))
-}
-
-fn scene(project: &mut Project, name: &str) -> Scene {
-    let path = root().join("tests/scenes").join(name);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let file = project.sources.add(name, text);
-    let cx = SceneContext {
-        materials: &project.materials,
-        library: &project.library,
-    };
-    parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
-        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
-        panic!("{}", project.sources.render(&d))
-    })
-}
-
-struct Comparison {
-    compared: usize,
-    worst: f64,
-    worst_at: (u32, u32),
-}
-
-fn compare(project: &Project, scene: &Scene, backend: Backend) -> Comparison {
-    compare_except(project, scene, backend, &|_, _| false)
-}
-
-fn compare_except(
-    project: &Project,
-    scene: &Scene,
-    backend: Backend,
-    skip: &dyn Fn(u32, u32) -> bool,
-) -> Comparison {
-    compare_with(project, scene, backend, skip, ABS)
-}
-
-/// As `compare_except`, with the absolute tolerance `abs` (per channel).
-fn compare_with(
-    project: &Project,
-    scene: &Scene,
-    backend: Backend,
-    skip: &dyn Fn(u32, u32) -> bool,
-    abs: f64,
-) -> Comparison {
-    let gpu = Gpu::new(Some(backend)).unwrap_or_else(|e| panic!("{backend}: {e}"));
-    let mut renderer = Renderer::new(gpu, project);
-    let (img, _) = renderer
-        .render(scene)
-        .unwrap_or_else(|e| panic!("{backend}: {e}"));
-    let reference = glaze_reference::render(scene, &project.materials).unwrap();
-    let mut c = Comparison {
-        compared: 0,
-        worst: 0.0,
-        worst_at: (0, 0),
-    };
-    for y in 0..img.height {
-        for x in 0..img.width {
-            let i = (y * img.width + x) as usize;
-            let got = img.pixels[i];
-            assert!(
-                got.iter().all(|v| v.is_finite()),
-                "{backend}: non-finite pixel at ({x}, {y})"
-            );
-            if !reference.comparable[i] || skip(x, y) {
-                continue;
-            }
-            let want = reference.pixels[i].to_array();
-            for ch in 0..3 {
-                let err = (got[ch] as f64 - want[ch]).abs();
-                let allowed = abs + REL * want[ch].abs();
-                assert!(
-                    err <= allowed,
-                    "{backend}: pixel ({x}, {y}) channel {ch}: gpu {} vs reference {} (error {err:.3e} > {allowed:.3e})",
-                    got[ch],
-                    want[ch]
-                );
-                if err / allowed > c.worst {
-                    c.worst = err / allowed;
-                    c.worst_at = (x, y);
-                }
-            }
-            c.compared += 1;
-        }
-    }
-    c
-}
-
-fn check_scene(name: &str, min_lit_pixels: usize) {
-    check_scene_abs(name, min_lit_pixels, ABS)
-}
-
-/// As `check_scene`, with a wider absolute tolerance (per channel).
-fn check_scene_abs(name: &str, min_lit_pixels: usize, abs: f64) {
-    let mut p = project();
-    let s = scene(&mut p, name);
-    let reference = glaze_reference::render(&s, &p.materials).unwrap();
-    let lit = reference.object.iter().filter(|o| o.is_some()).count();
-    assert!(
-        lit >= min_lit_pixels,
-        "{name}: only {lit} pixels show an object"
-    );
-    for backend in [Backend::Vulkan, Backend::Gl] {
-        let c = compare_with(&p, &s, backend, &|_, _| false, abs);
-        assert!(
-            c.compared > lit / 2,
-            "{name} {backend}: compared only {} pixels",
-            c.compared
-        );
-        eprintln!(
-            "{name} {backend}: {} pixels within tolerance, worst at {:?} used {:.0}% of it",
-            c.compared,
-            c.worst_at,
-            c.worst * 100.0
-        );
-    }
-}
+use glaze_scene::{SceneContext, parse_scene};
+use gpu_support::*;
 
 #[test]
 fn gooch_plane_with_directional_and_point_light_matches_reference() {
@@ -242,31 +111,6 @@ fn every_point_falloff_matches_reference() {
 #[test]
 fn spot_lights_with_both_angular_falloffs_match_reference() {
     check_scene("gpu/spot-both-falloffs.toml", 2500);
-}
-
-/// Hard cases (docs/numerics.md): every pixel finite on both backends,
-/// and within tolerance of the reference except where `skip` says the
-/// value is too sensitive to f32 rounding of the position to compare.
-fn check_hard(name: &str) {
-    check_hard_except(name, &|_, _| false)
-}
-
-fn check_hard_except(name: &str, skip: &dyn Fn(u32, u32) -> bool) {
-    let mut p = project();
-    let s = scene(&mut p, name);
-    let reference = glaze_reference::render(&s, &p.materials).unwrap();
-    assert!(
-        reference.pixels.iter().all(|c| c.is_finite()),
-        "{name}: reference not finite"
-    );
-    for backend in [Backend::Vulkan, Backend::Gl] {
-        let c = compare_except(&p, &s, backend, skip);
-        eprintln!(
-            "{name} {backend}: {} pixels, worst used {:.0}% of the tolerance",
-            c.compared,
-            c.worst * 100.0
-        );
-    }
 }
 
 #[test]
@@ -589,10 +433,10 @@ fn every_light_configuration_matches_reference() {
             let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
             panic!("{}\n{text}", p.sources.render(&d))
         });
-        let counts = s.light_counts(lib.configs.len());
+        let counts = s.light_counts();
         for (slot, c) in lib.configs.iter().enumerate() {
             if c.kind == k {
-                assert_eq!(counts[slot], 1, "{} has one light", c.id);
+                assert!(counts.contains(&(slot, 1)), "{} has one light", c.id);
             }
         }
         for backend in [Backend::Vulkan, Backend::Gl] {

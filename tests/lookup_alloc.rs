@@ -1,9 +1,12 @@
-//! A warm lookup allocates nothing: counted by a global allocator.
+//! The renderer's per-frame key path allocates nothing once the cache is
+//! warm: counted by a global allocator.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use glaze_runtime::{VariantCache, VariantKey};
+use glaze_compile::{Count, KeySpace, LightKey, LoadOptions, Project, Specialization};
+use glaze_runtime::VariantCache;
 
 struct Counting;
 
@@ -23,32 +26,50 @@ unsafe impl GlobalAlloc for Counting {
 static GLOBAL: Counting = Counting;
 
 #[test]
-fn warm_lookups_allocate_nothing() {
+fn warm_key_path_and_lookups_allocate_nothing() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let p = Project::load(&LoadOptions::new(
+        root.join("materials"),
+        root.join("templates"),
+    ))
+    .unwrap();
+    let keys = KeySpace::new(&p, Specialization::default());
+    let gooch = keys.index("gooch").unwrap();
+    let lambert = keys.index("lambert").unwrap();
+    // A frame's lights: 1 directional, 3 point, 40 point:windowed (past
+    // the threshold: dynamic).
+    let (_, windowed) = p.library.config("point:windowed").unwrap();
+    let windowed_slot = p
+        .library
+        .configs
+        .iter()
+        .position(|c| c == windowed)
+        .unwrap();
+    let counts = [(0usize, 1u32), (1, 3), (windowed_slot, 40)];
     let mut cache = VariantCache::default();
-    let keys: Vec<VariantKey> = (0..64u8)
-        .map(|i| VariantKey {
-            material: (i % 4) as u16,
-            features: (i / 4) as u32,
-            lights: {
-                let mut l = [0; glaze_compile::MAX_LIGHT_SLOTS];
-                l[0] = i % 3;
-                l[1] = i % 5;
-                l
-            },
-        })
-        .collect();
-    for (i, k) in keys.iter().enumerate() {
-        cache.insert(*k, vec![i; 4]);
+    let mut warm = Vec::new();
+    for &m in &[gooch, lambert] {
+        let l = keys.lights(&p.library, m, &counts).unwrap();
+        assert_eq!(l.get(windowed_slot), Count::Dynamic);
+        let k = keys.key(m, &[], l);
+        cache.insert(k, vec![m; 4]);
+        warm.push(k);
     }
+    assert_ne!(warm[0], warm[1]);
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     let mut sum = 0;
     for _ in 0..100 {
-        for k in &keys {
-            sum += cache.lookup(k).map_or(0, |v| v[0]);
+        // Once per material and frame, then once per object.
+        for &m in &[gooch, lambert] {
+            let l: LightKey = keys.lights(&p.library, m, &counts).unwrap();
+            for _object in 0..8 {
+                let k = keys.key(m, &[], l);
+                sum += cache.lookup(&k).map_or(0, |v| v[0]);
+            }
         }
     }
     let after = ALLOCATIONS.load(Ordering::Relaxed);
-    assert_eq!(after, before, "lookups allocated");
-    assert_eq!(cache.stats().hits, 6400);
+    assert_eq!(after, before, "the key path allocated");
+    assert_eq!(cache.stats().hits, 1600);
     assert!(sum > 0);
 }

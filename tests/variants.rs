@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use glaze_compile::{LoadOptions, Project, VariantKey, pack_features, unpack_features};
+use glaze_compile::{Count, LoadOptions, Project, VariantKey};
 use serde_json::json;
 
 fn with_fixtures() -> Project {
@@ -219,7 +219,8 @@ fn gooch_classic_takes_exactly_one_light() {
     let p = shipped();
     let out = build_with(&p, "directional=0..2,point=0..4", Some(&["gooch-classic"]));
     for v in &out.manifest.variants {
-        assert_eq!(v.lights.values().sum::<u32>(), 1, "{:?}", v.lights);
+        let total: u32 = v.lights.values().filter_map(|c| c.exact()).sum();
+        assert_eq!(total, 1, "{:?}", v.lights);
     }
 }
 
@@ -337,7 +338,7 @@ fn a_material_limits_its_light_kinds_and_unlit_materials_ignore_lights() {
         .filter(|v| v.material == "fx-directional-only")
         .collect();
     assert_eq!(dir.len(), 3);
-    assert!(dir.iter().all(|v| v.lights["point"] == 0));
+    assert!(dir.iter().all(|v| v.lights["point"] == Count::Exact(0)));
     let unlit: Vec<_> = out
         .manifest
         .variants
@@ -365,14 +366,18 @@ fn pinned_feature_halves_the_variant_space() {
 }
 
 #[test]
-fn variant_keys_are_unique_and_small() {
-    // u16 + u32 + one u8 count per light configuration slot.
-    assert!(std::mem::size_of::<VariantKey>() <= 40);
+fn variant_keys_are_unique_and_one_cache_line() {
+    assert_eq!(std::mem::size_of::<VariantKey>(), 64);
     let p = shipped();
     let out = build_with(&p, glaze_compile::DEFAULT_LIGHTS, None);
-    let mut keys: Vec<VariantKey> = out.manifest.variants.iter().map(|v| v.key).collect();
+    let mut keys: Vec<glaze_compile::KeyRecord> = out
+        .manifest
+        .variants
+        .iter()
+        .map(|v| v.key.clone())
+        .collect();
     let n = keys.len();
-    keys.sort();
+    keys.sort_by_key(|k| serde_json::to_string(k).unwrap());
     keys.dedup();
     assert_eq!(keys.len(), n);
 }
@@ -396,7 +401,7 @@ proptest::proptest! {
             s /= f.values.len() as u64;
             v
         }).collect();
-        proptest::prop_assert_eq!(unpack_features(m, pack_features(m, &values)), values);
+        proptest::prop_assert_eq!(m.radices.unpack(m.pack_features(&values)), values);
     }
 }
 
@@ -450,9 +455,11 @@ fn gooch_fragment_shader_computes_no_material_rate_terms() {
     assert_eq!(h.entry_point, "hoist_main");
     // --no-hoist keeps everything in the fragment shader.
     let opts = glaze_compile::BuildOptions {
-        lights: glaze_compile::LightSpec::parse("directional=1,point=1", &p.library).unwrap(),
         only: Some(vec!["gooch".into()]),
         hoist: false,
+        ..glaze_compile::BuildOptions::new(
+            glaze_compile::LightSpec::parse("directional=1,point=1", &p.library).unwrap(),
+        )
     };
     let flat = glaze_compile::build(&p, &opts).unwrap();
     let v = &flat.manifest.variants[0];
@@ -508,9 +515,11 @@ fn hoisting_shrinks_the_fragment_stage_of_gooch() {
         let mut counts = Vec::new();
         for hoist in [true, false] {
             let opts = glaze_compile::BuildOptions {
-                lights: glaze_compile::LightSpec::parse(&spec, &p.library).unwrap(),
                 only: Some(vec!["gooch".into()]),
                 hoist,
+                ..glaze_compile::BuildOptions::new(
+                    glaze_compile::LightSpec::parse(&spec, &p.library).unwrap(),
+                )
             };
             let out = glaze_compile::build(&p, &opts).unwrap();
             counts.push(fragment_expressions(
@@ -536,9 +545,11 @@ fn constant_nodes_are_folded_at_generation_time() {
     );
     for hoist in [true, false] {
         let opts = glaze_compile::BuildOptions {
-            lights: glaze_compile::LightSpec::parse("directional=1", &p.library).unwrap(),
             only: Some(vec!["fx-const".into()]),
             hoist,
+            ..glaze_compile::BuildOptions::new(
+                glaze_compile::LightSpec::parse("directional=1", &p.library).unwrap(),
+            )
         };
         let out = glaze_compile::build(&p, &opts).unwrap();
         let v = &out.manifest.variants[0];
@@ -557,4 +568,145 @@ fn constant_nodes_are_folded_at_generation_time() {
         );
         assert!(!shader_with_tint.contains("fn scale_vec3"));
     }
+}
+
+#[test]
+fn a_material_without_parameters_hoists_an_unfoldable_constant() {
+    // The regression: the hoist shader named an undeclared
+    // `MaterialParams` and the build failed as "a bug in glaze".
+    let p = with_fixtures();
+    let out = build_with(&p, "directional=1", Some(&["fx-no-params"]));
+    let v = &out.manifest.variants[0];
+    let h = v.hoist.as_ref().expect("the constant is hoisted");
+    assert_eq!(h.nodes, ["c"]);
+    let hoist = &out.shaders[&h.hash];
+    assert!(!hoist.contains("MaterialParams"), "{hoist}");
+    assert!(!out.shaders[&v.hash].contains("MaterialParams"));
+}
+
+#[test]
+fn keys_are_unique_across_a_project_at_the_edges_of_exact_and_dynamic() {
+    // Ranges that cross the specialisation threshold in several
+    // configurations at once, at two thresholds: every variant of every
+    // material has its own key, and equal keys only ever mean equal
+    // variants.
+    let p = shipped();
+    for up_to in [0, 2, 8] {
+        let spec = glaze_compile::LightSpec::parse(
+            "directional=0..3,point=0..12,point:windowed=0..3,spot=0..2,capsule:none:integrated=0..1",
+            &p.library,
+        )
+        .unwrap();
+        let mut all = std::collections::BTreeMap::new();
+        for (i, m) in p.materials.concrete().enumerate() {
+            let g = p.graph(m).unwrap();
+            let specs = glaze_compile::enumerate(
+                i as u32,
+                m,
+                &g,
+                &p.library,
+                &spec,
+                glaze_compile::Specialization::up_to(up_to),
+            )
+            .unwrap();
+            assert!(!specs.is_empty());
+            for s in specs {
+                let what = (m.name.clone(), s.features.clone(), s.lights.clone());
+                if let Some(prev) = all.insert(s.key, what.clone()) {
+                    panic!("{prev:?} and {what:?} share a key");
+                }
+            }
+        }
+        let dynamic = all.keys().filter(|k| k.lights.has_dynamic()).count();
+        assert!(dynamic > 0, "up to {up_to}: no dynamic variant");
+        eprintln!("up to {up_to}: {} variants, {dynamic} dynamic", all.len());
+    }
+}
+
+#[test]
+fn counts_past_the_threshold_build_one_dynamic_variant_per_presence() {
+    let p = shipped();
+    let out = build_with(&p, "point=0..300", Some(&["lambert"]));
+    // 0..=8 exactly, and one dynamic variant for 9..=300.
+    assert_eq!(out.manifest.variants.len(), 10);
+    let last = out.manifest.variants.last().unwrap();
+    assert_eq!(last.light_configs["point"], Count::Dynamic);
+    assert!(last.light_bindings[0].dynamic);
+    assert_eq!(last.light_bindings[0].lights_offset, 16);
+    let wgsl = &out.shaders[&last.hash];
+    assert!(!wgsl.contains("LIGHT_COUNT_POINT"), "{wgsl}");
+    assert!(wgsl.contains("var<storage, read> lights_point: glaze_lights_point"));
+}
+
+#[test]
+fn a_library_past_32_light_configurations_still_builds() {
+    // The regression: a key held 32 slots and the library used 31, so one
+    // more kind broke every build. Add a second point kind (six more
+    // configurations) and build an unrelated material.
+    at_root();
+    let dir = std::env::temp_dir().join(format!("glaze-wide-library-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for entry in walk("templates") {
+        let to = dir.join(entry.strip_prefix("templates").unwrap());
+        std::fs::create_dir_all(to.parent().unwrap()).unwrap();
+        std::fs::copy(&entry, to).unwrap();
+    }
+    let lib = dir.join("library.toml");
+    let text = std::fs::read_to_string(&lib).unwrap().replace(
+        "# Distance falloffs:",
+        "[[light]]\nname = \"bulb\"\nstruct = \"PointLight\"\ndirection = \"point_l\"\ndistance = \"point_distance\"\nfalloffs = [\"inverse_square\", \"none\", \"inverse_square_epsilon\", \"inverse_square_clamped\", \"windowed\", \"smooth\"]\n\n# Distance falloffs:",
+    );
+    std::fs::write(&lib, text).unwrap();
+    let p = Project::load(&LoadOptions::new("materials", &dir))
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    assert!(p.library.configs.len() > 32, "{}", p.library.configs.len());
+    let out = build_with(&p, "directional=1,bulb=2", Some(&["lambert"]));
+    assert_eq!(
+        out.manifest.variants[0].light_configs["bulb"],
+        Count::Exact(2)
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
+fn walk(dir: &str) -> Vec<std::path::PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![std::path::PathBuf::from(dir)];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn material_indices_past_u16_have_their_own_keys() {
+    // The regression: the 65,537th material wrapped a u16 index onto the
+    // first one's.
+    let mut sources = glaze_diag::Sources::default();
+    let files: Vec<_> = (0..65_537)
+        .map(|i| {
+            sources.add(
+                format!("m/m{i:05}.toml"),
+                "output = \"c\"\n[nodes.c]\nfn = \"f\"\n".to_string(),
+            )
+        })
+        .collect();
+    let (set, errors) = glaze_material::load_materials(&sources, &files);
+    assert!(errors.is_empty());
+    let last = set.concrete_index("m65536").unwrap();
+    assert_eq!(last, 65_536);
+    let a = VariantKey::new(0, 0, glaze_compile::LightKey::NONE);
+    let b = VariantKey::new(
+        VariantKey::material_index(last).unwrap(),
+        0,
+        glaze_compile::LightKey::NONE,
+    );
+    assert_ne!(a, b);
 }

@@ -18,8 +18,29 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use glaze_compile::{
-    BuildOptions, DEFAULT_LIGHTS, LightSpec, LoadOptions, Project, build, enumerate, plan,
+    BuildOptions, DEFAULT_LIGHTS, LightSpec, LoadOptions, MAX_SPECIALIZE_UP_TO, Project,
+    Specialization, build, plan,
 };
+
+/// `--specialize-up-to N`: overrides every material's `specialize_up_to`.
+#[derive(clap::Args, Clone, Copy)]
+struct Specialize {
+    /// Light kinds with at most N lights get variants with the counts as
+    /// compile-time constants; more get the dynamic variant (counts read
+    /// at run time). Overrides each material's `[lights]
+    /// specialize_up_to` (default 8).
+    #[arg(long = "specialize-up-to", value_name = "N",
+          value_parser = clap::value_parser!(u32).range(0..=MAX_SPECIALIZE_UP_TO as i64))]
+    up_to: Option<u32>,
+}
+
+impl Specialize {
+    fn policy(self) -> Specialization {
+        Specialization {
+            override_up_to: self.up_to,
+        }
+    }
+}
 
 #[derive(Parser)]
 #[command(
@@ -69,6 +90,8 @@ enum Command {
         /// comparison).
         #[arg(long)]
         no_hoist: bool,
+        #[command(flatten)]
+        specialize: Specialize,
     },
     /// Render a scene headlessly to PNG (sRGB) or PFM (linear floats).
     Render {
@@ -97,6 +120,8 @@ enum Command {
         /// Evaluate every node per pixel: no material-rate hoisting.
         #[arg(long)]
         no_hoist: bool,
+        #[command(flatten)]
+        specialize: Specialize,
     },
     /// Check material and template files; exit 1 on any error.
     Check {
@@ -118,6 +143,8 @@ enum Command {
         /// List every variant too.
         #[arg(short, long)]
         verbose: bool,
+        #[command(flatten)]
+        specialize: Specialize,
         name: String,
     },
 }
@@ -148,18 +175,21 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             scene,
             variants_log,
             no_hoist,
+            specialize,
         } => {
             let mut project = load(&dirs, Vec::new())?;
+            let policy = specialize.policy();
             let output = if let Some(scene_path) = scene {
                 let scene = scene::load(&mut project, &scene_path, None, None)?;
-                scene::build_for(&project, &scene, !no_hoist)?
+                scene::build_for(&project, &scene, !no_hoist, policy)?
             } else if let Some(log) = variants_log {
-                scene::build_from_log(&project, &log, !no_hoist)?
+                scene::build_from_log(&project, &log, !no_hoist, policy)?
             } else {
                 let opts = BuildOptions {
-                    lights: lights(&spec, &project)?,
                     only: (!only.is_empty()).then_some(only),
                     hoist: !no_hoist,
+                    specialize: policy,
+                    ..BuildOptions::new(lights(&spec, &project)?)
                 };
                 build(&project, &opts).map_err(|d| {
                     project.sources.emit_stderr(&d);
@@ -198,6 +228,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             miss_log,
             verbose,
             no_hoist,
+            specialize,
         } => {
             let mut project = load(&dirs, Vec::new())?;
             let parsed = scene::load(&mut project, &scene, width, height)?;
@@ -210,7 +241,10 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     prewarm: prewarm.as_deref(),
                     miss_log: miss_log.as_deref(),
                     verbose,
-                    hoist: !no_hoist,
+                    options: glaze_runtime::RendererOptions {
+                        hoist: !no_hoist,
+                        specialize: specialize.policy(),
+                    },
                 },
             )
         }
@@ -235,13 +269,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             dirs,
             lights: spec,
             verbose,
+            specialize,
             name,
         } => {
             let project = load(&dirs, Vec::new())?;
             let opts = BuildOptions {
-                lights: lights(&spec, &project)?,
                 only: Some(vec![name]),
-                hoist: true,
+                specialize: specialize.policy(),
+                ..BuildOptions::new(lights(&spec, &project)?)
             };
             let planned = plan(&project, &opts).map_err(|d| {
                 project.sources.emit_stderr(&d);
@@ -287,9 +322,10 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                         .collect();
                     let max = m.lights.max.map_or("any".to_string(), |x| x.to_string());
                     out!(
-                        "  lights: {} (total {}..{max})",
+                        "  lights: {} (total {}..{max}); exact up to {} per kind, dynamic above",
                         kinds.join(", "),
-                        m.lights.min
+                        m.lights.min,
+                        opts.specialize.threshold(m)
                     );
                 } else {
                     out!("  lights: none (no light sum)");
@@ -312,19 +348,8 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                         out!("    {name}: {}{per}{when}", rates[name]);
                     }
                     out!("  variants:");
-                    let again = enumerate(
-                        specs.first().map_or(0, |s| s.key.material),
-                        m,
-                        g,
-                        &project.library,
-                        &opts.lights,
-                    );
-                    for s in &again {
-                        let d = glaze_compile::Describe {
-                            material: m,
-                            library: &project.library,
-                            spec: s,
-                        };
+                    for s in specs {
+                        let d = glaze_compile::Describe::spec(m, &project.library, s);
                         out!("    {d}");
                     }
                 }

@@ -4,9 +4,9 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use glaze_compile::{BuildOutput, Project, compile_variant};
+use glaze_compile::{BuildOutput, Count, KeySpace, Project, Specialization, compile_variant};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, MissLog, Renderer, encode_png, write_pfm};
+use glaze_runtime::{Backend, Gpu, MissLog, Renderer, RendererOptions, encode_png, write_pfm};
 use glaze_scene::{Encoding, Scene, SceneContext, parse_scene};
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {
@@ -50,89 +50,125 @@ pub fn load(
     Ok(scene)
 }
 
-/// Compiles exactly the variants the scene's objects need.
-pub fn build_for(project: &Project, scene: &Scene, hoist: bool) -> Result<BuildOutput, ExitCode> {
-    let counts = scene.light_counts(project.library.configs.len());
-    let needs: Vec<(String, Vec<usize>)> = scene
-        .objects
-        .iter()
-        .map(|o| (o.material.clone(), o.features.clone()))
-        .collect();
-    compile_set(
-        project,
-        hoist,
-        needs
-            .iter()
-            .map(|(m, f)| (m.as_str(), f.clone(), counts.clone())),
-    )
+/// Compiles exactly the variants the scene's objects need, keyed as a
+/// renderer with the same policy keys them.
+pub fn build_for(
+    project: &Project,
+    scene: &Scene,
+    hoist: bool,
+    policy: Specialization,
+) -> Result<BuildOutput, ExitCode> {
+    let keys = KeySpace::new(project, policy);
+    let counts = scene.light_counts();
+    let mut needs = Vec::new();
+    for o in &scene.objects {
+        let lights = keys
+            .lights(&project.library, o.material_index, &counts)
+            .map_err(fail)?;
+        needs.push((
+            o.material.clone(),
+            o.features.clone(),
+            lights.iter().collect(),
+        ));
+    }
+    compile_set(project, hoist, policy, needs)
 }
 
-/// Compiles the variants a miss log lists.
+/// Compiles exactly the variants a miss log lists: each as the run that
+/// recorded it used it, exact counts or dynamic. Anything the log names
+/// that this project does not have is an error.
 pub fn build_from_log(
     project: &Project,
     path: &Path,
     hoist: bool,
+    policy: Specialization,
 ) -> Result<BuildOutput, ExitCode> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let log = MissLog::from_json(&text)
         .map_err(|e| fail(format!("`{}` is not a miss log: {e}", path.display())))?;
+    let at = path.display();
     let mut needs = Vec::new();
     for v in &log.variants {
-        let Some(m) = project.materials.get(&v.material) else {
+        let Some(m) = project
+            .materials
+            .get(&v.material)
+            .filter(|m| !m.is_abstract)
+        else {
             return Err(fail(format!(
-                "`{}` names unknown material `{}`",
-                path.display(),
-                v.material
+                "`{at}` names material `{}`, which is not a concrete material of this project; {}",
+                v.material,
+                glaze_diag::suggestion(
+                    &v.material,
+                    project.materials.concrete().map(|m| m.name.as_str())
+                )
             )));
         };
-        let features: Vec<usize> = m
-            .features
-            .iter()
-            .map(|f| match v.features.get(&f.name) {
-                Some(serde_json::Value::Bool(b)) => *b as usize,
-                Some(serde_json::Value::String(s)) => {
-                    f.values.iter().position(|x| x == s).unwrap_or(f.default)
-                }
-                _ => f.default,
-            })
-            .collect();
-        let lights: Vec<u32> = project
-            .library
-            .lights
-            .iter()
-            .map(|k| v.lights.get(&k.name).copied().unwrap_or(0))
-            .collect();
+        if let Some(k) = v.features.keys().find(|k| m.feature(k).is_none()) {
+            return Err(fail(format!(
+                "`{at}` gives material `{}` a feature `{k}` it does not have",
+                m.name
+            )));
+        }
+        let mut features = Vec::with_capacity(m.features.len());
+        for f in &m.features {
+            let value = match v.features.get(&f.name) {
+                None => Some(f.default),
+                Some(serde_json::Value::Bool(b)) if f.is_bool => Some(*b as usize),
+                Some(serde_json::Value::String(s)) => f.values.iter().position(|x| x == s),
+                Some(_) => None,
+            };
+            let Some(value) = value else {
+                return Err(fail(format!(
+                    "`{at}` gives feature `{}` of material `{}` the value {}, which it does not take ({})",
+                    f.name,
+                    m.name,
+                    v.features[&f.name],
+                    f.values.join(", ")
+                )));
+            };
+            features.push(value);
+        }
+        // The log counts lights per configuration, by label.
+        let mut lights: Vec<(usize, Count)> = Vec::new();
+        for (label, count) in &v.lights {
+            let Some((slot, _)) = project.library.config(label) else {
+                return Err(fail(format!(
+                    "`{at}` names light configuration `{label}`, which library.toml does not declare; {}",
+                    glaze_diag::suggestion(
+                        label,
+                        project.library.configs.iter().map(|c| c.label.as_str())
+                    )
+                )));
+            };
+            lights.push((slot, *count));
+        }
         needs.push((v.material.clone(), features, lights));
     }
-    compile_set(
-        project,
-        hoist,
-        needs
-            .iter()
-            .map(|(m, f, l)| (m.as_str(), f.clone(), l.clone())),
-    )
+    compile_set(project, hoist, policy, needs)
 }
 
-fn compile_set<'a>(
+/// A variant to compile: material, feature value indices, `(slot, count)`.
+type Need = (String, Vec<usize>, Vec<(usize, Count)>);
+
+fn compile_set(
     project: &Project,
     hoist: bool,
-    needs: impl Iterator<Item = (&'a str, Vec<usize>, Vec<u32>)>,
+    policy: Specialization,
+    needs: Vec<Need>,
 ) -> Result<BuildOutput, ExitCode> {
-    let mut compiled = Vec::new();
+    let mut compiled: Vec<glaze_compile::CompiledVariant> = Vec::new();
     for (material, features, lights) in needs {
-        let c = compile_variant(project, material, &features, &lights, hoist).map_err(|d| {
+        let c = compile_variant(project, &material, &features, &lights, hoist).map_err(|d| {
             project.sources.emit_stderr(&d);
             ExitCode::FAILURE
         })?;
-        if !compiled
-            .iter()
-            .any(|x: &glaze_compile::CompiledVariant| x.record.key == c.record.key)
-        {
+        if !compiled.iter().any(|x| x.key == c.key) {
             compiled.push(c);
         }
     }
-    Ok(glaze_compile::assemble(project, compiled))
+    compiled.sort_by_key(|c| c.key);
+    Ok(glaze_compile::assemble(project, compiled, policy))
 }
 
 /// How `glaze render` was asked to run.
@@ -142,7 +178,7 @@ pub struct RenderArgs<'a> {
     pub prewarm: Option<&'a Path>,
     pub miss_log: Option<&'a Path>,
     pub verbose: bool,
-    pub hoist: bool,
+    pub options: RendererOptions,
 }
 
 pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(), ExitCode> {
@@ -152,7 +188,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         prewarm,
         miss_log,
         verbose,
-        hoist,
+        options,
     } = args;
     let ext = out
         .extension()
@@ -170,7 +206,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     if verbose {
         eprintln!("device: {} ({})", gpu.adapter.name, gpu.backend);
     }
-    let mut renderer = Renderer::with_hoist(gpu, project, hoist);
+    let mut renderer = Renderer::with_options(gpu, project, options);
     if let Some(dir) = prewarm {
         let n = renderer.prewarm(dir).map_err(fail)?;
         if verbose {

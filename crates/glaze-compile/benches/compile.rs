@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{
-    BuildOptions, HoistShaders, LightSpec, LoadOptions, MAX_LIGHT_SLOTS, Project, VariantKey,
+    BuildOptions, Count, HoistShaders, LightKey, LightSpec, LoadOptions, Project, VariantKey,
     VariantSpec, build, compile_one, validate,
 };
 use naga_oil::compose::{
@@ -94,13 +94,16 @@ fn per_variant(c: &mut Criterion) {
         let graph = p.graph(m).unwrap();
         let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
         let id = format!("{material}_d{}_p{}", lights[0], lights[1]);
+        let light_key =
+            LightKey::new([(0, Count::Exact(lights[0])), (1, Count::Exact(lights[1]))]).unwrap();
+        let light_list: Vec<(usize, Count)> = light_key.iter().collect();
         let mut g = c.benchmark_group("variant");
         g.bench_function(BenchmarkId::new("glaze_generate", &id), |b| {
-            b.iter(|| graph.generate(&features, &lights))
+            b.iter(|| graph.generate(&features, &light_list))
         });
         // naga's share: the render variant (the hoist shader is validated
         // once per material and feature values, not per variant).
-        let code = graph.generate(&features, &lights);
+        let code = graph.generate(&features, &light_list);
         g.bench_function(BenchmarkId::new("naga_parse_validate", &id), |b| {
             b.iter(|| validate(&code, &id, |_| None).unwrap())
         });
@@ -109,13 +112,9 @@ fn per_variant(c: &mut Criterion) {
         // validated once per build, so it is warm here as in a build.
         let hoists = HoistShaders::default();
         let spec = VariantSpec {
-            key: VariantKey {
-                material: 0,
-                features: 0,
-                lights: [0; MAX_LIGHT_SLOTS],
-            },
+            key: VariantKey::new(0, 0, light_key),
             features: features.clone(),
-            lights: lights.to_vec(),
+            lights: light_list.clone(),
         };
         g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
             b.iter(|| compile_one(&p, &graph, &spec, true, &hoists).unwrap())
@@ -133,9 +132,9 @@ fn whole_project(c: &mut Criterion) {
     let mut g = c.benchmark_group("project");
     g.sample_size(20);
     let opts = BuildOptions {
-        lights: LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &p.library).unwrap(),
         only: None,
         hoist: true,
+        ..BuildOptions::new(LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &p.library).unwrap())
     };
     g.bench_function("glaze_build_all_shipped_variants", |b| {
         b.iter(|| build(&p, &opts).unwrap())

@@ -6,14 +6,20 @@ use std::path::Path;
 
 use glaze_diag::{Diagnostic, ToDiagnostic};
 use glaze_graph::{FRAGMENT_ENTRY, MaterialGraph, Origin, VERTEX_ENTRY};
+use glaze_key::{Count, VariantKey};
 use glaze_material::Material;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::project::Project;
-use crate::space::{Describe, LightSpec, MAX_LIGHT_SLOTS, VariantKey, VariantSpec, enumerate};
+use crate::space::{Describe, LightSpec, Specialization, VariantSpec, enumerate};
 use crate::validate::validate;
+
+/// The uniform binding size every WebGPU device offers
+/// (`maxUniformBufferBindingSize`): an exact light array past it would
+/// not bind anywhere.
+pub const MAX_UNIFORM_LIGHT_BYTES: u32 = 65536;
 
 /// What to build.
 #[derive(Clone, Debug)]
@@ -24,23 +30,40 @@ pub struct BuildOptions {
     /// Evaluate material-rate nodes once per parameter change (a compute
     /// shader) instead of per pixel; `false` is `glaze build --no-hoist`.
     pub hoist: bool,
+    /// Which light counts are compile-time constants (`--specialize-up-to`).
+    pub specialize: Specialization,
+}
+
+impl BuildOptions {
+    /// Every concrete material at these light counts, hoisting, each
+    /// material at its own specialisation threshold.
+    pub fn new(lights: LightSpec) -> Self {
+        Self {
+            lights,
+            only: None,
+            hoist: true,
+            specialize: Specialization::default(),
+        }
+    }
 }
 
 /// One built variant, as the manifest lists it.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct VariantRecord {
     pub material: String,
-    #[serde(skip)]
-    pub key: VariantKey,
-    #[serde(rename = "key")]
-    pub key_record: KeyRecord,
+    pub key: KeyRecord,
     /// Axis name → value (`true`/`false` for booleans, else the value name).
     pub features: BTreeMap<String, Value>,
-    /// Light kind → count, every kind of the library listed.
-    pub lights: BTreeMap<String, u32>,
+    /// Light kind → count (`"dynamic"` where counts are read at run
+    /// time), every kind of the library listed.
+    pub lights: BTreeMap<String, Count>,
     /// Light configuration (label) → count, for configurations in use:
     /// which falloff and options the lights of each kind have.
-    pub light_configs: BTreeMap<String, u32>,
+    pub light_configs: BTreeMap<String, Count>,
+    /// How each light kind with lights is bound (group 0).
+    pub light_bindings: Vec<LightBindingRecord>,
+    /// How many light sums loop over the lights.
+    pub light_sums: u32,
     /// xxh3-128 of the WGSL, 32 hex digits.
     pub hash: String,
     /// Path of the WGSL file, relative to the output directory.
@@ -63,13 +86,13 @@ pub struct VariantRecord {
 /// A variant's hoist compute shader: it reads `MaterialParams` (group 0,
 /// binding 0) and writes the struct `Hoisted` (binding 1, storage), which
 /// the render variant reads as a uniform at group 1, binding 1.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct HoistRecord {
     /// Size in bytes of the struct `Hoisted`.
     pub size: u32,
     pub hash: String,
     pub wgsl: String,
-    pub entry_point: &'static str,
+    pub entry_point: String,
     /// Members of `Hoisted`, in order: the node values the render variant reads.
     pub members: Vec<String>,
     /// Every hoisted node (rate `material`).
@@ -77,32 +100,60 @@ pub struct HoistRecord {
     pub templates: Vec<String>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+/// A variant key as the manifest spells it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
 pub struct KeyRecord {
-    pub material: u16,
-    pub features: u32,
-    pub lights: [u8; MAX_LIGHT_SLOTS],
+    pub material: u32,
+    pub features: u64,
+    pub lights: Vec<KeyLightRecord>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub struct KeyLightRecord {
+    /// The configuration's label (`point`, `spot:windowed:frostbite`).
+    pub config: String,
+    pub slot: usize,
+    pub count: Count,
+}
+
+/// How one light kind reaches a variant.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub struct LightBindingRecord {
+    pub kind: String,
+    /// Group 0 binding.
+    pub binding: u32,
+    /// `true`: a read-only storage buffer, `counts: array<u32, N>` (one
+    /// per entry of `configs`, at offset 0) and then the lights from
+    /// `lights_offset`; `false`: a uniform `array<Light, len>`.
+    pub dynamic: bool,
+    /// Exact bindings: the array length.
+    pub len: u32,
+    /// Labels of the kind's configurations, in the order of the lights
+    /// (and of `counts`).
+    pub configs: Vec<String>,
+    /// Byte offset of the first light in the buffer.
+    pub lights_offset: u32,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct EntryPoints {
-    pub vertex: &'static str,
-    pub fragment: &'static str,
+    pub vertex: String,
+    pub fragment: String,
 }
 
 /// A material parameter's place in the `MaterialParams` uniform, read off
 /// naga's layout of the generated struct.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct ParamRecord {
     pub name: String,
     #[serde(rename = "type")]
-    pub ty: &'static str,
+    pub ty: String,
     pub default: Vec<f64>,
     pub offset: u32,
     pub size: u32,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct FeatureRecord {
     pub name: String,
     pub values: Vec<String>,
@@ -110,11 +161,14 @@ pub struct FeatureRecord {
     pub pinned: Option<String>,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct MaterialRecord {
     pub name: String,
     /// The `material` field of a variant key.
-    pub index: u16,
+    pub index: u32,
+    /// Light kinds with at most this many lights have exact variants;
+    /// more use the dynamic ones.
+    pub specialize_up_to: u32,
     pub description: String,
     pub features: Vec<FeatureRecord>,
     pub params: Vec<ParamRecord>,
@@ -123,7 +177,7 @@ pub struct MaterialRecord {
     pub variant_count: usize,
 }
 
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Manifest {
     pub generator: String,
     /// Light kinds in key order.
@@ -171,6 +225,7 @@ type ParamLayout = (Vec<(String, u32, u32)>, u32);
 /// layouts a runtime needs to fill its buffers.
 #[derive(Clone, Debug)]
 pub struct CompiledVariant {
+    pub key: VariantKey,
     pub record: VariantRecord,
     pub wgsl: String,
     /// The hoist compute shader, when the variant hoists nodes.
@@ -191,8 +246,8 @@ impl CompiledVariant {
     }
 }
 
-/// Where the fields of one light kind's struct lie in its uniform array.
-#[derive(Clone, Debug, Serialize, PartialEq, Eq)]
+/// Where the fields of one light kind's struct lie in its array.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
 pub struct LightLayout {
     pub kind: String,
     #[serde(rename = "struct")]
@@ -252,12 +307,7 @@ pub fn compile_one(
 ) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
     let code = graph.generate_with(&spec.features, &spec.lights, hoist);
-    let described = Describe {
-        material: m,
-        library: &project.library,
-        spec,
-    }
-    .to_string();
+    let described = Describe::spec(m, &project.library, spec).to_string();
     let locate = |o: &Origin| match o {
         Origin::Node(n) => m.nodes.get(n).map(|n| n.loc.clone()),
         Origin::Template(t) => project.library.item(t).map(|i| i.loc.clone()),
@@ -304,7 +354,7 @@ pub fn compile_one(
                 size,
                 wgsl: format!("shaders/{hash}.wgsl"),
                 hash,
-                entry_point: glaze_graph::HOIST_ENTRY,
+                entry_point: glaze_graph::HOIST_ENTRY.into(),
                 members: h.members.iter().map(|(n, _)| n.clone()).collect(),
                 nodes: h.nodes.clone(),
                 templates: h.items.clone(),
@@ -328,35 +378,100 @@ pub fn compile_one(
     });
     let hash = hash_wgsl(&code.wgsl);
     let lib = &project.library;
-    let mut lights: BTreeMap<String, u32> =
-        lib.lights.iter().map(|k| (k.name.clone(), 0)).collect();
-    let mut light_configs = BTreeMap::new();
-    for (slot, c) in spec.lights.iter().enumerate() {
-        if *c > 0 {
-            let config = &lib.configs[slot];
-            *lights
-                .entry(lib.lights[config.kind].name.clone())
-                .or_default() += c;
-            light_configs.insert(config.label.clone(), *c);
+    let layouts = light_layouts(project, &module);
+    // An exact light array is a uniform: it must fit the binding size
+    // every device offers.
+    for b in code.interface.lights.iter().filter(|b| !b.dynamic) {
+        let kind = &lib.lights[b.kind];
+        let stride = layouts
+            .iter()
+            .find(|l| l.kind == kind.name)
+            .map_or(0, |l| l.stride);
+        if b.len as u64 * stride as u64 > MAX_UNIFORM_LIGHT_BYTES as u64 {
+            let mut d = Diagnostic::error().with_message(format!(
+                "{described}: {} {} lights of {stride} bytes exceed the {MAX_UNIFORM_LIGHT_BYTES}-byte uniform binding every device offers",
+                b.len, kind.name
+            ));
+            if let Some((n, loc)) = &m.lights.specialize_up_to {
+                d = d.with_labels(vec![loc.primary(format!(
+                    "`specialize_up_to = {n}` makes exact variants this large"
+                ))]);
+            }
+            return Err(d.with_notes(vec![format!(
+                "lower `specialize_up_to` to at most {}: above it the lights go to a storage buffer",
+                MAX_UNIFORM_LIGHT_BYTES / stride.max(1)
+            )]));
         }
     }
+    let mut lights: BTreeMap<String, Count> = lib
+        .lights
+        .iter()
+        .map(|k| (k.name.clone(), Count::Exact(0)))
+        .collect();
+    // What the variant is looked up by: the key's lights (a variant
+    // whose light sum was pruned still has them in its key).
+    let mut light_configs = BTreeMap::new();
+    for &(slot, c) in &spec.lights {
+        let kind = &lib.lights[lib.configs[slot].kind].name;
+        let total = lights.entry(kind.clone()).or_insert(Count::Exact(0));
+        *total = match (*total, c) {
+            (Count::Exact(a), Count::Exact(b)) => Count::Exact(a + b),
+            _ => Count::Dynamic,
+        };
+        light_configs.insert(lib.configs[slot].label.clone(), c);
+    }
+    let light_bindings = code
+        .interface
+        .lights
+        .iter()
+        .map(|b| {
+            let kind = &lib.lights[b.kind];
+            LightBindingRecord {
+                kind: kind.name.clone(),
+                binding: b.binding,
+                dynamic: b.dynamic,
+                len: b.len,
+                configs: b
+                    .configs
+                    .iter()
+                    .map(|(s, _)| lib.configs[*s].label.clone())
+                    .collect(),
+                lights_offset: if b.dynamic {
+                    storage_lights_offset(&module, &kind.name)
+                } else {
+                    0
+                },
+            }
+        })
+        .collect();
     Ok(CompiledVariant {
+        key: spec.key,
         record: VariantRecord {
             material: m.name.clone(),
-            key: spec.key,
-            key_record: KeyRecord {
+            key: KeyRecord {
                 material: spec.key.material,
                 features: spec.key.features,
-                lights: spec.key.lights,
+                lights: spec
+                    .key
+                    .lights
+                    .iter()
+                    .map(|(slot, count)| KeyLightRecord {
+                        config: lib.configs[slot].label.clone(),
+                        slot,
+                        count,
+                    })
+                    .collect(),
             },
             features: feature_json(m, &spec.features),
             lights,
             light_configs,
+            light_bindings,
+            light_sums: code.interface.light_sums,
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {
-                vertex: VERTEX_ENTRY,
-                fragment: FRAGMENT_ENTRY,
+                vertex: VERTEX_ENTRY.into(),
+                fragment: FRAGMENT_ENTRY.into(),
             },
             nodes: code.nodes.clone(),
             per_light: code.per_light.clone(),
@@ -373,50 +488,78 @@ pub fn compile_one(
         hoist_wgsl: code.hoist.as_ref().map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
         params,
-        light_layouts: light_layouts(project, &module),
+        light_layouts: layouts,
     })
 }
 
+/// Where the lights start in a dynamic binding's storage struct.
+fn storage_lights_offset(module: &naga::Module, kind: &str) -> u32 {
+    let name = glaze_graph::LightBinding::storage_struct(kind);
+    module
+        .types
+        .iter()
+        .find_map(|(_, t)| match &t.inner {
+            naga::TypeInner::Struct { members, .. } if t.name.as_deref() == Some(&name) => {
+                members.get(1).map(|m| m.offset)
+            }
+            _ => None,
+        })
+        .unwrap_or(0)
+}
+
 /// Compiles one variant in-process, as a runtime does on a cache miss.
-/// `features` holds a value index per material feature, `lights` a count
-/// per light configuration slot.
+/// `features` holds a value index per material feature, `lights` the
+/// `(slot, count)` of each light configuration, exact or dynamic, as the
+/// variant's key has them (see [`crate::KeySpace::lights`]).
 pub fn compile_variant(
     project: &Project,
     material: &str,
     features: &[usize],
-    lights: &[u32],
+    lights: &[(usize, Count)],
     hoist: bool,
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
-    let index = project
-        .materials
-        .concrete()
-        .position(|m| m.name == material);
-    let (Some(index), Some(m)) = (index, project.materials.get(material)) else {
-        return Err(vec![Diagnostic::error().with_message(format!(
+    let unknown = || {
+        vec![Diagnostic::error().with_message(format!(
             "unknown material `{material}`; {}",
             glaze_diag::suggestion(
                 material,
                 project.materials.concrete().map(|m| m.name.as_str())
             )
-        ))]);
+        ))]
     };
+    let index = project
+        .materials
+        .concrete_index(material)
+        .ok_or_else(unknown)?;
+    let m = project.materials.get(material).ok_or_else(unknown)?;
     let graph = project.graph(m).map_err(|e| {
         e.iter()
             .map(ToDiagnostic::to_diagnostic)
             .collect::<Vec<_>>()
     })?;
-    let mut packed = [0u8; MAX_LIGHT_SLOTS];
-    for (i, c) in lights.iter().enumerate().take(MAX_LIGHT_SLOTS) {
-        packed[i] = (*c).min(255) as u8;
+    let key_error = |e: glaze_key::KeyError| {
+        vec![Diagnostic::error().with_message(format!("material `{material}`: {e}"))]
+    };
+    if features.len() != m.features.len()
+        || features
+            .iter()
+            .zip(&m.features)
+            .any(|(v, f)| *v >= f.values.len())
+    {
+        return Err(vec![Diagnostic::error().with_message(format!(
+            "material `{material}` has {} feature axes; the feature values given do not fit them",
+            m.features.len()
+        ))]);
     }
+    let light_key = glaze_key::LightKey::new(lights.iter().copied()).map_err(key_error)?;
     let spec = VariantSpec {
-        key: VariantKey {
-            material: index as u16,
-            features: crate::space::pack_features(m, features),
-            lights: packed,
-        },
+        key: VariantKey::new(
+            VariantKey::material_index(index).map_err(key_error)?,
+            m.pack_features(features),
+            light_key,
+        ),
         features: features.to_vec(),
-        lights: lights.to_vec(),
+        lights: light_key.iter().collect(),
     };
     compile_one(project, &graph, &spec, hoist, &HoistShaders::default()).map_err(|d| vec![d])
 }
@@ -427,13 +570,6 @@ pub fn plan<'p>(
     opts: &BuildOptions,
 ) -> Result<Vec<(MaterialGraph<'p>, Vec<VariantSpec>)>, Vec<Diagnostic>> {
     let mut diags = Vec::new();
-    if project.library.configs.len() > MAX_LIGHT_SLOTS {
-        diags.push(Diagnostic::error().with_message(format!(
-            "library.toml's light kinds, falloffs and options make {} configurations; a variant key holds at most {MAX_LIGHT_SLOTS}",
-            project.library.configs.len()
-        )));
-        return Err(diags);
-    }
     let concrete: Vec<&Material> = project.materials.concrete().collect();
     if let Some(only) = &opts.only {
         for name in only {
@@ -450,10 +586,26 @@ pub fn plan<'p>(
         if opts.only.as_ref().is_some_and(|o| !o.contains(&m.name)) {
             continue;
         }
+        let index = match VariantKey::material_index(index) {
+            Ok(i) => i,
+            Err(e) => {
+                diags.push(Diagnostic::error().with_message(e.to_string()));
+                break;
+            }
+        };
         match project.graph(m) {
             Ok(g) => {
-                let specs = enumerate(index as u16, m, &g, &project.library, &opts.lights);
-                out.push((g, specs));
+                match enumerate(
+                    index,
+                    m,
+                    &g,
+                    &project.library,
+                    &opts.lights,
+                    opts.specialize,
+                ) {
+                    Ok(specs) => out.push((g, specs)),
+                    Err(e) => diags.push(Diagnostic::error().with_message(e.to_string())),
+                }
             }
             Err(errors) => diags.extend(errors.iter().map(ToDiagnostic::to_diagnostic)),
         }
@@ -491,24 +643,34 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     }
 
     let materials: Vec<&Material> = planned.iter().map(|(g, _)| g.material).collect();
-    Ok(assemble_with(project, &materials, compiled))
+    Ok(assemble_with(
+        project,
+        &materials,
+        compiled,
+        opts.specialize,
+    ))
 }
 
 /// The build output of a given set of compiled variants (as
 /// `glaze build --scene` makes them), listing their materials.
-pub fn assemble(project: &Project, compiled: Vec<CompiledVariant>) -> BuildOutput {
+pub fn assemble(
+    project: &Project,
+    compiled: Vec<CompiledVariant>,
+    specialize: Specialization,
+) -> BuildOutput {
     let materials: Vec<&Material> = project
         .materials
         .concrete()
         .filter(|m| compiled.iter().any(|c| c.record.material == m.name))
         .collect();
-    assemble_with(project, &materials, compiled)
+    assemble_with(project, &materials, compiled, specialize)
 }
 
 fn assemble_with(
     project: &Project,
     planned: &[&Material],
     compiled: Vec<CompiledVariant>,
+    specialize: Specialization,
 ) -> BuildOutput {
     let mut materials = Vec::new();
     for m in planned {
@@ -528,7 +690,7 @@ fn assemble_with(
                     .map_or((0, 0), |(_, o, s)| (*o, *s));
                 ParamRecord {
                     name: p.name.clone(),
-                    ty: glaze_material::ParamType::NAMES[p.ty.components() - 1],
+                    ty: glaze_material::ParamType::NAMES[p.ty.components() - 1].into(),
                     default: p.default.clone(),
                     offset,
                     size,
@@ -537,11 +699,8 @@ fn assemble_with(
             .collect();
         materials.push(MaterialRecord {
             name: m.name.clone(),
-            index: project
-                .materials
-                .concrete()
-                .position(|c| c.name == m.name)
-                .unwrap_or(0) as u16,
+            index: project.materials.concrete_index(&m.name).unwrap_or(0) as u32,
+            specialize_up_to: specialize.threshold(m),
             description: m.description.clone(),
             features: m
                 .features

@@ -10,7 +10,7 @@
 //! let project = Project::load(&LoadOptions::new("materials", "templates"))
 //!     .unwrap_or_else(|report| panic!("{}", report.render()));
 //! let lights = LightSpec::parse("directional=0..2,point=0..4", &project.library).unwrap();
-//! let out = build(&project, &BuildOptions { lights, only: None, hoist: true })
+//! let out = build(&project, &BuildOptions::new(lights))
 //!     .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
 //! out.write(std::path::Path::new("target/shaders")).unwrap();
 //! ```
@@ -20,18 +20,25 @@
 #![allow(clippy::result_large_err)]
 
 mod build;
+mod keys;
 mod project;
 mod space;
 mod validate;
 
 pub use build::{
-    BuildOptions, BuildOutput, CompiledVariant, HoistRecord, HoistShaders, LightLayout, Manifest,
+    BuildOptions, BuildOutput, CompiledVariant, EntryPoints, HoistRecord, HoistShaders,
+    KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout, MAX_UNIFORM_LIGHT_BYTES, Manifest,
     MaterialRecord, ParamRecord, VariantRecord, assemble, build, compile_one, compile_variant,
     hash_wgsl, plan,
 };
+pub use glaze_key::{
+    Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
+    VariantKey,
+};
+pub use keys::{KeyLightsError, KeySpace};
 pub use project::{LoadOptions, Project, Report, check};
 pub use space::{
-    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, MAX_LIGHT_SLOTS, VariantKey, VariantSpec,
-    enumerate, pack_features, unpack_features,
+    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, SpaceError, Specialization,
+    VariantSpec, enumerate, specialize,
 };
 pub use validate::{ValidationError, validate, validate_source};

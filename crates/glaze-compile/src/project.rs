@@ -246,9 +246,8 @@ pub fn check(opts: &LoadOptions, lights: &str) -> Result<usize, Report> {
         }
     };
     let build_opts = crate::BuildOptions {
-        lights: spec,
         only: Some(names),
-        hoist: true,
+        ..crate::BuildOptions::new(spec)
     };
     match crate::build(&project, &build_opts) {
         Ok(out) => Ok(out.manifest.variants.len()),

@@ -1,52 +1,14 @@
-//! The variant space: light-count ranges, variant keys and the
-//! enumeration of a material's variants.
+//! The variant space: light-count ranges, the specialisation policy and
+//! the enumeration of a material's variants.
 
+use std::collections::BTreeSet;
 use std::fmt;
 
 use glaze_diag::suggestion;
 use glaze_graph::MaterialGraph;
+use glaze_key::{Count, KeyError, LightKey, VariantKey};
 use glaze_material::Material;
 use glaze_template::Library;
-
-/// Light configurations (kind × falloff × options) a key has room for.
-pub const MAX_LIGHT_SLOTS: usize = 32;
-
-/// Identifies a variant: a small `Copy` value that hashes in a few
-/// instructions, for run-time lookups.
-///
-/// - `material`: index of the material among the project's concrete
-///   materials, sorted by name;
-/// - `features`: the feature values as one mixed-radix number, the first
-///   feature (by name) the most significant digit;
-/// - `lights`: the light count per light configuration slot
-///   (`Library::configs`: kinds in `library.toml` order, then falloffs,
-///   then option values).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct VariantKey {
-    pub material: u16,
-    pub features: u32,
-    pub lights: [u8; MAX_LIGHT_SLOTS],
-}
-
-/// Packs feature value indices into the mixed-radix number of a key.
-pub fn pack_features(material: &Material, values: &[usize]) -> u32 {
-    material
-        .features
-        .iter()
-        .zip(values)
-        .fold(0u32, |acc, (f, v)| acc * f.values.len() as u32 + *v as u32)
-}
-
-/// The inverse of [`pack_features`].
-pub fn unpack_features(material: &Material, mut packed: u32) -> Vec<usize> {
-    let mut out = vec![0; material.features.len()];
-    for (i, f) in material.features.iter().enumerate().rev() {
-        let radix = f.values.len() as u32;
-        out[i] = (packed % radix) as usize;
-        packed /= radix;
-    }
-    out
-}
 
 /// Which light counts to build, per light configuration: `CONFIG=N` or
 /// `CONFIG=A..B` (inclusive), comma-separated, where CONFIG is a kind name
@@ -55,7 +17,7 @@ pub fn unpack_features(material: &Material, mut packed: u32) -> Vec<usize> {
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LightSpec {
     /// Inclusive range per light configuration slot.
-    pub ranges: Vec<(u8, u8)>,
+    pub ranges: Vec<(u32, u32)>,
 }
 
 /// The default `--lights`: up to two directional and four point lights.
@@ -69,26 +31,41 @@ pub enum LightSpecError {
     UnknownKind { kind: String, help: String },
     #[error("`{item}`: {message}")]
     Range { item: String, message: String },
+    #[error("`{item}`: configuration `{config}` is already given as `{previous}`")]
+    Repeated {
+        item: String,
+        config: String,
+        previous: String,
+    },
 }
 
 impl LightSpec {
     pub fn parse(spec: &str, library: &Library) -> Result<Self, LightSpecError> {
-        let mut ranges = vec![(0u8, 0u8); library.configs.len()];
+        let mut ranges = vec![(0u32, 0u32); library.configs.len()];
+        let mut given: Vec<Option<String>> = vec![None; library.configs.len()];
         for item in spec.split(',').map(str::trim).filter(|s| !s.is_empty()) {
             let (kind, range) = item
                 .split_once('=')
                 .ok_or_else(|| LightSpecError::Syntax { item: item.into() })?;
             let kind = kind.trim();
-            let Some((index, _)) = library.config(kind) else {
+            let Some((index, config)) = library.config(kind) else {
                 return Err(LightSpecError::UnknownKind {
                     kind: kind.into(),
                     help: suggestion(kind, library.configs.iter().map(|c| c.label.as_str())),
                 });
             };
-            let num = |s: &str| -> Result<u8, LightSpecError> {
-                s.trim().parse::<u8>().map_err(|_| LightSpecError::Range {
+            if let Some(previous) = &given[index] {
+                return Err(LightSpecError::Repeated {
                     item: item.into(),
-                    message: format!("`{}` is not a count from 0 to 255", s.trim()),
+                    config: config.label.clone(),
+                    previous: previous.clone(),
+                });
+            }
+            given[index] = Some(item.to_string());
+            let num = |s: &str| -> Result<u32, LightSpecError> {
+                s.trim().parse::<u32>().map_err(|_| LightSpecError::Range {
+                    item: item.into(),
+                    message: format!("`{}` is not a count from 0 to {}", s.trim(), u32::MAX),
                 })
             };
             let (lo, hi) = match range.split_once("..") {
@@ -108,13 +85,99 @@ impl LightSpec {
         }
         Ok(Self { ranges })
     }
+}
 
-    /// Exactly these counts (as a scene asks for).
-    pub fn exact(counts: &[u8]) -> Self {
+/// How many lights of a kind get a variant with the counts as
+/// compile-time constants (the seed's MAXLIGHTS); more get the dynamic
+/// variant, which loops to counts read at run time. Per material
+/// (`[lights] specialize_up_to`), overridden for a whole build or run
+/// (`--specialize-up-to`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Specialization {
+    pub override_up_to: Option<u32>,
+}
+
+impl Specialization {
+    /// Every material at this threshold.
+    pub fn up_to(n: u32) -> Self {
         Self {
-            ranges: counts.iter().map(|&c| (c, c)).collect(),
+            override_up_to: Some(n),
         }
     }
+
+    pub fn threshold(&self, m: &Material) -> u32 {
+        self.override_up_to
+            .or(m.lights.specialize_up_to.as_ref().map(|(n, _)| *n))
+            .unwrap_or(glaze_key::DEFAULT_SPECIALIZE_UP_TO)
+    }
+}
+
+/// What the lights of a scene are for one material, under a threshold:
+/// per kind, exact counts when the kind has at most `threshold` lights,
+/// else every configuration of the kind dynamic. `counts` holds
+/// `(slot, count)`; kinds the material does not take must have none.
+pub fn specialize(
+    library: &Library,
+    accepted_kinds: &[usize],
+    threshold: u32,
+    counts: &[(usize, u32)],
+) -> Result<LightKey, LightsError> {
+    // Totals of the kinds present, in a fixed array: a key holds at most
+    // MAX_LIGHT_CONFIGS configurations, so at most that many kinds. No
+    // allocation: a runtime does this every frame.
+    let mut totals = [(usize::MAX, 0u64); glaze_key::MAX_LIGHT_CONFIGS];
+    let mut present = 0usize;
+    let mut configs = 0usize;
+    for &(slot, c) in counts {
+        if c == 0 {
+            continue;
+        }
+        configs += 1;
+        let kind = library.configs[slot].kind;
+        if !accepted_kinds.contains(&kind) {
+            return Err(LightsError::KindNotTaken {
+                kind: library.lights[kind].name.clone(),
+                count: c,
+            });
+        }
+        match totals[..present].iter_mut().find(|(k, _)| *k == kind) {
+            Some((_, t)) => *t += c as u64,
+            None if present < glaze_key::MAX_LIGHT_CONFIGS => {
+                totals[present] = (kind, c as u64);
+                present += 1;
+            }
+            None => {}
+        }
+    }
+    if configs > glaze_key::MAX_LIGHT_CONFIGS {
+        return Err(LightsError::Key(KeyError::TooManyConfigs {
+            count: configs,
+        }));
+    }
+    let total_of = |kind: usize| {
+        totals[..present]
+            .iter()
+            .find(|(k, _)| *k == kind)
+            .map_or(0, |(_, t)| *t)
+    };
+    let entries = counts.iter().filter(|(_, c)| *c > 0).map(|&(slot, c)| {
+        let count = if total_of(library.configs[slot].kind) > threshold as u64 {
+            Count::Dynamic
+        } else {
+            Count::Exact(c)
+        };
+        (slot, count)
+    });
+    LightKey::new(entries).map_err(LightsError::Key)
+}
+
+/// Lights a material cannot be given.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum LightsError {
+    #[error("it does not take {kind} lights, and there are {count}")]
+    KindNotTaken { kind: String, count: u32 },
+    #[error("{0}")]
+    Key(KeyError),
 }
 
 /// One variant to build.
@@ -123,18 +186,105 @@ pub struct VariantSpec {
     pub key: VariantKey,
     /// Value index per material feature.
     pub features: Vec<usize>,
-    /// Count per light configuration slot.
-    pub lights: Vec<u32>,
+    /// `(slot, count)` per light configuration with lights, slot order.
+    pub lights: Vec<(usize, Count)>,
+}
+
+/// A material's variant space does not fit a key.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("material `{material}`: {error}")]
+pub struct SpaceError {
+    pub material: String,
+    pub error: KeyError,
+}
+
+/// One way the lights of one kind can be in a variant.
+struct KindChoice {
+    entries: Vec<(usize, Count)>,
+    /// The totals of actual light counts this choice stands for.
+    min: u64,
+    max: u64,
+}
+
+/// Every choice for one kind: exact combinations with at most `t` lights
+/// in all, and one dynamic choice per set of configurations present.
+fn kind_choices(configs: &[(usize, u32, u32)], t: u32) -> Vec<KindChoice> {
+    let mut out = Vec::new();
+    // Exact: depth-first over the configurations, the running total kept
+    // within the threshold.
+    fn exact(
+        configs: &[(usize, u32, u32)],
+        t: u32,
+        at: usize,
+        total: u32,
+        entries: &mut Vec<(usize, Count)>,
+        out: &mut Vec<KindChoice>,
+    ) {
+        let Some(&(slot, lo, hi)) = configs.get(at) else {
+            out.push(KindChoice {
+                entries: entries.clone(),
+                min: total as u64,
+                max: total as u64,
+            });
+            return;
+        };
+        let room = t.saturating_sub(total);
+        if lo > room {
+            return;
+        }
+        for c in lo..=hi.min(room) {
+            if c > 0 {
+                entries.push((slot, Count::Exact(c)));
+            }
+            exact(configs, t, at + 1, total + c, entries, out);
+            if c > 0 {
+                entries.pop();
+            }
+        }
+    }
+    exact(configs, t, 0, 0, &mut Vec::new(), &mut out);
+    // Dynamic: which configurations have lights decides the code.
+    let n = configs.len();
+    if n < 63 {
+        for mask in 1u64..(1 << n) {
+            let present = |i: usize| mask & (1 << i) != 0;
+            if (0..n).any(|i| !present(i) && configs[i].1 > 0)
+                || (0..n).any(|i| present(i) && configs[i].2 == 0)
+            {
+                continue;
+            }
+            let min: u64 = (0..n)
+                .filter(|&i| present(i))
+                .map(|i| configs[i].1.max(1) as u64)
+                .sum();
+            let max: u64 = (0..n)
+                .filter(|&i| present(i))
+                .map(|i| configs[i].2 as u64)
+                .sum();
+            if max > t as u64 {
+                out.push(KindChoice {
+                    entries: (0..n)
+                        .filter(|&i| present(i))
+                        .map(|i| (configs[i].0, Count::Dynamic))
+                        .collect(),
+                    min: min.max(t as u64 + 1),
+                    max,
+                });
+            }
+        }
+    }
+    out
 }
 
 /// Every variant of a material within `spec`, in key order.
 pub fn enumerate(
-    material_index: u16,
+    material_index: u32,
     material: &Material,
     graph: &MaterialGraph<'_>,
     library: &Library,
     spec: &LightSpec,
-) -> Vec<VariantSpec> {
+    policy: Specialization,
+) -> Result<Vec<VariantSpec>, SpaceError> {
     // Feature combinations, last axis fastest: packed keys ascend.
     let axes: Vec<Vec<usize>> = (0..material.features.len())
         .map(|a| material.axis_values(a))
@@ -143,45 +293,75 @@ pub fn enumerate(
 
     // Light counts: only kinds the material accepts, and none at all when
     // no light sum survives in its graph.
-    let slots = library.configs.len();
-    let per_kind: Vec<Vec<usize>> = (0..slots)
-        .map(|k| {
-            if graph.uses_lights() && graph.light_kinds.contains(&library.configs[k].kind) {
-                let (lo, hi) = spec.ranges.get(k).copied().unwrap_or((0, 0));
-                (lo as usize..=hi as usize).collect()
-            } else {
-                vec![0]
-            }
-        })
-        .collect();
+    let t = policy.threshold(material);
+    let mut per_kind: Vec<Vec<KindChoice>> = Vec::new();
+    if graph.uses_lights() {
+        for &k in &graph.light_kinds {
+            let configs: Vec<(usize, u32, u32)> = library
+                .configs
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.kind == k)
+                .map(|(slot, _)| {
+                    let (lo, hi) = spec.ranges.get(slot).copied().unwrap_or((0, 0));
+                    (slot, lo, hi)
+                })
+                .filter(|(_, _, hi)| *hi > 0)
+                .collect();
+            per_kind.push(kind_choices(&configs, t));
+        }
+    }
     let lights = &material.lights;
-    let light_sets: Vec<Vec<usize>> = product(&per_kind)
-        .into_iter()
-        .filter(|c| {
-            let total: usize = c.iter().sum();
-            total >= lights.min as usize && lights.max.is_none_or(|m| total <= m as usize)
-        })
-        .collect();
+    let (want_min, want_max) = (lights.min as u64, lights.max.map_or(u64::MAX, |m| m as u64));
+    let mut light_sets: BTreeSet<LightKey> = BTreeSet::new();
+    let mut combo: Vec<usize> = vec![0; per_kind.len()];
+    let fail = |error| SpaceError {
+        material: material.name.clone(),
+        error,
+    };
+    // Every combination of one choice per kind (an odometer, the last
+    // kind fastest), kept when its totals can meet the material's range.
+    if per_kind.iter().all(|c| !c.is_empty()) {
+        'combos: loop {
+            let (min, max) = combo
+                .iter()
+                .enumerate()
+                .fold((0u64, 0u64), |(a, b), (k, &i)| {
+                    (a + per_kind[k][i].min, b.saturating_add(per_kind[k][i].max))
+                });
+            if min <= want_max && max >= want_min {
+                let entries = combo
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(k, &i)| per_kind[k][i].entries.iter().copied());
+                light_sets.insert(LightKey::new(entries).map_err(fail)?);
+            }
+            let mut k = per_kind.len();
+            loop {
+                if k == 0 {
+                    break 'combos;
+                }
+                k -= 1;
+                combo[k] += 1;
+                if combo[k] < per_kind[k].len() {
+                    break;
+                }
+                combo[k] = 0;
+            }
+        }
+    }
 
     let mut out = Vec::with_capacity(feature_sets.len() * light_sets.len());
     for f in &feature_sets {
         for l in &light_sets {
-            let mut packed = [0u8; MAX_LIGHT_SLOTS];
-            for (i, c) in l.iter().enumerate() {
-                packed[i] = *c as u8;
-            }
             out.push(VariantSpec {
-                key: VariantKey {
-                    material: material_index,
-                    features: pack_features(material, f),
-                    lights: packed,
-                },
+                key: VariantKey::new(material_index, material.pack_features(f), *l),
                 features: f.clone(),
-                lights: l.iter().map(|&c| c as u32).collect(),
+                lights: l.iter().collect(),
             });
         }
     }
-    out
+    Ok(out)
 }
 
 fn product(axes: &[Vec<usize>]) -> Vec<Vec<usize>> {
@@ -205,7 +385,19 @@ fn product(axes: &[Vec<usize>]) -> Vec<Vec<usize>> {
 pub struct Describe<'a> {
     pub material: &'a Material,
     pub library: &'a Library,
-    pub spec: &'a VariantSpec,
+    pub features: &'a [usize],
+    pub lights: &'a [(usize, Count)],
+}
+
+impl<'a> Describe<'a> {
+    pub fn spec(material: &'a Material, library: &'a Library, spec: &'a VariantSpec) -> Self {
+        Self {
+            material,
+            library,
+            features: &spec.features,
+            lights: &spec.lights,
+        }
+    }
 }
 
 impl fmt::Display for Describe<'_> {
@@ -215,19 +407,17 @@ impl fmt::Display for Describe<'_> {
             .material
             .features
             .iter()
-            .zip(&self.spec.features)
+            .zip(self.features)
             .map(|(a, v)| format!("{}={}", a.name, a.values[*v]))
             .collect();
         if !feats.is_empty() {
             write!(f, " {{{}}}", feats.join(" "))?;
         }
         let lights: Vec<String> = self
-            .library
-            .configs
+            .lights
             .iter()
-            .zip(&self.spec.lights)
-            .filter(|(_, c)| **c > 0)
-            .map(|(k, c)| format!("{}={c}", k.label))
+            .filter(|(_, c)| *c != Count::Exact(0))
+            .map(|(slot, c)| format!("{}={c}", self.library.configs[*slot].label))
             .collect();
         write!(
             f,
@@ -267,10 +457,14 @@ mod tests {
             LightSpec::parse("point=1..=2", &lib).unwrap().ranges,
             [(0, 0), (1, 2)]
         );
+        assert_eq!(
+            LightSpec::parse("point=0..65536", &lib).unwrap().ranges,
+            [(0, 0), (0, 65536)]
+        );
     }
 
     #[test]
-    fn light_spec_rejects_typos_empty_ranges_and_overflow() {
+    fn light_spec_rejects_typos_empty_ranges_overflow_and_repeats() {
         let lib = library();
         assert!(matches!(
             LightSpec::parse("piont=1", &lib),
@@ -281,12 +475,53 @@ mod tests {
             Err(LightSpecError::Range { .. })
         ));
         assert!(matches!(
-            LightSpec::parse("point=256", &lib),
+            LightSpec::parse("point=4294967296", &lib),
             Err(LightSpecError::Range { .. })
         ));
         assert!(matches!(
             LightSpec::parse("point", &lib),
             Err(LightSpecError::Syntax { .. })
         ));
+        // The regression: the second silently replaced the first.
+        assert_eq!(
+            LightSpec::parse("point=1,point=2", &lib),
+            Err(LightSpecError::Repeated {
+                item: "point=2".into(),
+                config: "point".into(),
+                previous: "point=1".into()
+            })
+        );
+    }
+
+    #[test]
+    fn kind_choices_are_exact_up_to_the_threshold_then_one_dynamic_per_presence() {
+        // One configuration 0..300 at threshold 8: 0..=8 exactly, then dynamic.
+        let c = kind_choices(&[(4, 0, 300)], 8);
+        let exact: Vec<u64> = c
+            .iter()
+            .filter(|k| k.entries.iter().all(|(_, n)| !n.is_dynamic()))
+            .map(|k| k.min)
+            .collect();
+        assert_eq!(exact, (0..=8).collect::<Vec<u64>>());
+        let dynamic: Vec<&KindChoice> = c
+            .iter()
+            .filter(|k| k.entries.iter().any(|(_, n)| n.is_dynamic()))
+            .collect();
+        assert_eq!(dynamic.len(), 1);
+        assert_eq!((dynamic[0].min, dynamic[0].max), (9, 300));
+        // Two configurations: exact combinations total at most 2; dynamic
+        // for each non-empty presence set that can exceed 2.
+        let c = kind_choices(&[(1, 0, 2), (2, 0, 2)], 2);
+        assert_eq!(c.iter().filter(|k| k.max <= 2).count(), 6);
+        let dyns: Vec<Vec<usize>> = c
+            .iter()
+            .filter(|k| k.min > 2)
+            .map(|k| k.entries.iter().map(|(s, _)| *s).collect())
+            .collect();
+        assert_eq!(dyns, [vec![1, 2]], "only both together exceed 2");
+        // Threshold 0: every count is dynamic.
+        let c = kind_choices(&[(0, 1, 5)], 0);
+        assert_eq!(c.len(), 1);
+        assert_eq!(c[0].entries, [(0, Count::Dynamic)]);
     }
 }

@@ -117,12 +117,20 @@ impl MaterialGraph<'_> {
             wgsl.push_str(&item.text);
             wgsl.push_str("\n\n");
         }
-        wgsl.push_str(params_struct.trim_start());
-        wgsl.push('\n');
+        // A material without parameters hoists only constant nodes the
+        // folder declined: then there is no `MaterialParams` to bind.
+        let has_params = !params_struct.is_empty();
+        if has_params {
+            wgsl.push_str(params_struct.trim_start());
+            wgsl.push('\n');
+        }
         wgsl.push_str(hoisted_struct.trim_start());
+        wgsl.push('\n');
+        if has_params {
+            wgsl.push_str("@group(0) @binding(0) var<uniform> material: MaterialParams;\n");
+        }
         wgsl.push_str(
-            "\n@group(0) @binding(0) var<uniform> material: MaterialParams;\n\
-             @group(0) @binding(1) var<storage, read_write> hoisted: Hoisted;\n\n\
+            "@group(0) @binding(1) var<storage, read_write> hoisted: Hoisted;\n\n\
              @compute @workgroup_size(1)\nfn hoist_main() {\n",
         );
         // Folded constants the hoisted nodes read, as literals.

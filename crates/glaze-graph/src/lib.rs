@@ -11,8 +11,10 @@
 //! by features are replaced by their `else` (or zero), everything the
 //! output does not depend on is pruned with the template functions only it
 //! used, and the rest is emitted in a deterministic topological order.
-//! Per-light nodes become the body of one loop per light kind, bounded by
-//! the compile-time constant `LIGHT_COUNT_<KIND>`.
+//! Per-light nodes become the body of one loop per light configuration:
+//! bounded by a compile-time constant (`LIGHT_COUNT_<KIND>`) in exact
+//! variants, by a count read from the light storage buffer in dynamic
+//! ones.
 
 // Errors are cold and carry locations and help text; boxing them would only
 // add noise at every construction site.
@@ -29,10 +31,11 @@ mod select;
 
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
-    FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT, Origin, Stage,
-    VERTEX_ENTRY, VariantCode,
+    DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT,
+    Interface, LightBinding, Origin, Stage, VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;
+pub use glaze_key::Count;
 pub use hoist::{HOIST_ENTRY, HoistCode, HoistPlan};
 pub use rate::Rate;
 pub use select::Selection;

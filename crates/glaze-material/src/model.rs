@@ -144,6 +144,10 @@ pub struct Lights {
     pub kinds: Option<Vec<Named>>,
     pub min: u32,
     pub max: Option<u32>,
+    /// `specialize_up_to`: up to this many lights of a kind, variants are
+    /// compiled with the count as a constant; above it, the dynamic
+    /// variant. `None`: the build's default.
+    pub specialize_up_to: Option<(u32, Loc)>,
     pub loc: Option<Loc>,
 }
 
@@ -174,6 +178,9 @@ pub struct Material {
     pub pins: BTreeMap<String, (usize, Loc)>,
     pub nodes: BTreeMap<String, Node>,
     pub lights: Lights,
+    /// Each feature axis's size, checked to give every combination its own
+    /// number in a variant key.
+    pub radices: glaze_key::FeatureRadices,
 }
 
 impl Material {
@@ -182,6 +189,11 @@ impl Material {
             .iter()
             .enumerate()
             .find(|(_, f)| f.name == name)
+    }
+
+    /// The feature values (one index per axis) as a variant key's number.
+    pub fn pack_features(&self, values: &[usize]) -> u64 {
+        self.radices.pack(values)
     }
 
     /// The values each axis can take in this material's variants: one for

@@ -71,4 +71,5 @@ pub(crate) struct RawLights {
     pub kinds: Option<Vec<Spanned<String>>>,
     pub min: Option<Spanned<u32>>,
     pub max: Option<Spanned<u32>>,
+    pub specialize_up_to: Option<Spanned<i64>>,
 }

@@ -30,6 +30,12 @@ impl MaterialSet {
         self.materials.values().filter(|m| !m.is_abstract)
     }
 
+    /// A concrete material's index among the concrete ones (its
+    /// `material` field in a variant key).
+    pub fn concrete_index(&self, name: &str) -> Option<usize> {
+        self.concrete().position(|m| m.name == name)
+    }
+
     pub fn names(&self) -> impl Iterator<Item = &str> {
         self.materials.keys().map(String::as_str)
     }
@@ -187,8 +193,10 @@ fn apply(
             kinds: None,
             min: 0,
             max: None,
+            specialize_up_to: None,
             loc: None,
         },
+        radices: glaze_key::FeatureRadices::new([]).expect("no axes fit"),
     });
     m.name = name.to_string();
     m.file = file;
@@ -237,6 +245,22 @@ fn apply(
         }
         if let Some(max) = &lr.max {
             m.lights.max = Some(*max.get_ref());
+        }
+        if let Some(t) = &lr.specialize_up_to {
+            let max = glaze_key::MAX_SPECIALIZE_UP_TO;
+            match u32::try_from(*t.get_ref()) {
+                Ok(v) if v <= max => m.lights.specialize_up_to = Some((v, loc(file, t))),
+                _ => errors.push(MaterialError::Invalid {
+                    loc: loc(file, t),
+                    message: format!(
+                        "`specialize_up_to` = {} is outside 0..={max}",
+                        t.get_ref()
+                    ),
+                    help: Some(format!(
+                        "exact lights live in a uniform array; above {max} use the dynamic variant (0 makes every count dynamic)"
+                    )),
+                }),
+            }
         }
         m.lights.loc = Some(loc(file, l));
         if let Some(max) = m.lights.max
@@ -667,6 +691,31 @@ fn validate(m: &mut Material, errors: &mut Vec<MaterialError>) {
             loc: m.output.loc.clone(),
             help: suggestion(&m.output.name, m.nodes.keys().map(String::as_str)),
         });
+    }
+    // Every combination of feature values needs its own number in a key.
+    let mut radices = Vec::with_capacity(m.features.len());
+    for f in &m.features {
+        radices.push(f.values.len() as u64);
+        if glaze_key::FeatureRadices::space(&radices).is_none() {
+            errors.push(MaterialError::Invalid {
+                loc: f.loc.clone(),
+                message: format!(
+                    "material `{}`'s feature axes span {} combinations, past a variant key's 2^64 - 1",
+                    m.name,
+                    glaze_key::FeatureRadices::describe_space(
+                        &m.features.iter().map(|f| f.values.len() as u64).collect::<Vec<_>>()
+                    )
+                ),
+                help: Some(format!(
+                    "{} axes fit; pin some with `[pin]` or split the material",
+                    radices.len() - 1
+                )),
+            });
+            break;
+        }
+    }
+    if let Ok(r) = glaze_key::FeatureRadices::new(m.features.iter().map(|f| f.values.len())) {
+        m.radices = r;
     }
     let features = m.features.clone();
     for node in m.nodes.values_mut() {

@@ -2,12 +2,12 @@
 //!
 //! The map is generic over what it stores so the lookup path can be
 //! measured without a GPU (benches/lookup.rs). Keys hash with FxHash: a
-//! `VariantKey` is 40 bytes of small integers chosen by the program, not
+//! `VariantKey` is 64 bytes of small integers chosen by the program, not
 //! by an attacker, so SipHash's DoS resistance buys nothing here.
 
 use std::time::Duration;
 
-use glaze_compile::VariantKey;
+use glaze_compile::{Count, VariantKey};
 use rustc_hash::FxHashMap;
 use serde::{Deserialize, Serialize};
 
@@ -33,8 +33,9 @@ pub struct MissRecord {
     pub material: String,
     /// Axis → value, as in the manifest.
     pub features: std::collections::BTreeMap<String, serde_json::Value>,
-    /// Light configuration label (`point`, `point:windowed`) → count.
-    pub lights: std::collections::BTreeMap<String, u32>,
+    /// Light configuration label (`point`, `point:windowed`) → count, or
+    /// `"dynamic"` where the variant reads its counts at run time.
+    pub lights: std::collections::BTreeMap<String, Count>,
 }
 
 /// The miss log `glaze build --variants FILE` reads back.
@@ -134,16 +135,9 @@ impl<V> VariantCache<V> {
 mod tests {
     use super::*;
 
-    fn key(m: u16) -> VariantKey {
-        VariantKey {
-            material: m,
-            features: 0,
-            lights: {
-                let mut l = [0; glaze_compile::MAX_LIGHT_SLOTS];
-                l[0] = 1;
-                l
-            },
-        }
+    fn key(m: u32) -> VariantKey {
+        let lights = glaze_compile::LightKey::new([(0, Count::Exact(1))]).unwrap();
+        VariantKey::new(m, 0, lights)
     }
 
     #[test]
@@ -164,7 +158,7 @@ mod tests {
         let m = MissRecord {
             material: "gooch".into(),
             features: Default::default(),
-            lights: [("directional".to_string(), 1)].into(),
+            lights: [("directional".to_string(), Count::Exact(1))].into(),
         };
         c.record_miss(m.clone());
         c.record_miss(m.clone());

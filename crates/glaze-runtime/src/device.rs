@@ -140,6 +140,14 @@ impl Gpu {
         })
     }
 
+    /// The most loop iterations one shader invocation may run, where the
+    /// driver stops loops: Mesa's llvmpipe and lavapipe end every loop of
+    /// an invocation after 65,535 iterations in all (gallivm's loop
+    /// limiter), silently. `None`: no such limit is known.
+    pub fn loop_limit(&self) -> Option<u64> {
+        self.adapter.name.contains("llvmpipe").then_some(65_535)
+    }
+
     /// Runs `f` inside a validation and an out-of-memory error scope and
     /// returns the first error either caught.
     pub fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, String> {

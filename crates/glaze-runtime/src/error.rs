@@ -28,6 +28,12 @@ pub enum RuntimeError {
     },
     #[error("the image is {width}x{height}, but this device allows at most {max} pixels a side")]
     ImageTooLarge { width: u32, height: u32, max: u32 },
+    #[error("{what} needs {needed}, and this device allows at most {limit}")]
+    Limit {
+        what: String,
+        needed: u64,
+        limit: u64,
+    },
     #[error("{0}")]
     Scene(String),
 }

@@ -65,6 +65,9 @@ impl Camera {
 pub struct Object {
     pub mesh: MeshKind,
     pub material: String,
+    /// The material's index among the project's concrete materials (its
+    /// variant keys' `material`).
+    pub material_index: u32,
     pub material_loc: Loc,
     /// world = translate · Rz · Ry · Rx · scale.
     pub transform: DMat4,
@@ -117,13 +120,14 @@ impl Scene {
         self.output.width as f64 / self.output.height as f64
     }
 
-    /// Lights per light configuration slot (`Library::configs`).
-    pub fn light_counts(&self, slots: usize) -> Vec<u32> {
-        let mut counts = vec![0u32; slots];
+    /// `(slot, count)` for each light configuration with lights, in
+    /// slot order (`Library::configs`).
+    pub fn light_counts(&self) -> Vec<(usize, u32)> {
+        let mut counts: std::collections::BTreeMap<usize, u32> = Default::default();
         for l in &self.lights {
-            counts[l.slot] += 1;
+            *counts.entry(l.slot).or_default() += 1;
         }
-        counts
+        counts.into_iter().collect()
     }
 
     /// The option value a light uses, its default when not given.

@@ -209,6 +209,7 @@ pub fn parse_scene(
     for o in &objects {
         check_lights(&mut c, o, &lights, cx);
     }
+    check_configs(&mut c, &lights, cx);
     if errors.is_empty() {
         Ok(Scene {
             output: output.expect("checked"),
@@ -218,6 +219,37 @@ pub fn parse_scene(
         })
     } else {
         Err(errors)
+    }
+}
+
+/// A variant holds a bounded number of light configurations (a key's
+/// capacity): the light that brings one too many is named.
+fn check_configs(c: &mut Ctx<'_>, lights: &[Light], cx: &SceneContext<'_>) {
+    let mut seen: Vec<usize> = Vec::new();
+    for l in lights {
+        if seen.contains(&l.slot) {
+            continue;
+        }
+        seen.push(l.slot);
+        if seen.len() > glaze_key::MAX_LIGHT_CONFIGS {
+            let names: Vec<&str> = seen
+                .iter()
+                .map(|s| cx.library.configs[*s].label.as_str())
+                .collect();
+            c.errors.push(SceneError::Invalid {
+                loc: l.loc.clone(),
+                message: format!(
+                    "this light makes {} different light configurations; a variant holds at most {}",
+                    seen.len(),
+                    glaze_key::MAX_LIGHT_CONFIGS
+                ),
+                help: Some(format!(
+                    "configurations in use: {}; give more lights the same falloff and options",
+                    names.join(", ")
+                )),
+            });
+            return;
+        }
     }
 }
 
@@ -536,6 +568,11 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
     Some(Object {
         mesh,
         material: material.name.clone(),
+        material_index: cx
+            .materials
+            .concrete_index(&material.name)
+            .and_then(|i| u32::try_from(i).ok())
+            .unwrap_or(u32::MAX),
         material_loc: c.loc(&o.get_ref().material),
         transform,
         params,

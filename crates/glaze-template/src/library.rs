@@ -209,6 +209,16 @@ impl Library {
     }
 }
 
+/// How many configurations a kind makes, saturating.
+fn config_count(kind: &LightKind) -> u64 {
+    let falloffs = kind.falloffs.len().max(1) as u64;
+    let options = kind.options.iter().fold(1u64, |acc, o| {
+        acc.saturating_mul(o.values.len().max(1) as u64)
+    });
+    let evaluations = 1 + kind.evaluations.len() as u64;
+    falloffs.saturating_mul(options).saturating_mul(evaluations)
+}
+
 /// Every configuration: kinds in order, then falloffs, then option values
 /// (the last option fastest).
 fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
@@ -369,7 +379,26 @@ impl LibraryBuilder {
             }
         }
         lib.items = std::mem::take(&mut self.items);
-        lib.configs = configs(&lib.lights);
+        // Count before materialising: options multiply, and a variant key
+        // stores a slot in 16 bits.
+        let mut total: u64 = 0;
+        for kind in &lib.lights {
+            total = total.saturating_add(config_count(kind));
+            if total > glaze_key::MAX_SLOTS as u64 {
+                self.errors.push(TemplateError::Manifest {
+                    loc: kind.loc.clone(),
+                    message: format!(
+                        "the light kinds up to `{}` make {total} light configurations (kind × falloff × option values × evaluation); a variant key has {} slots",
+                        kind.name,
+                        glaze_key::MAX_SLOTS
+                    ),
+                });
+                break;
+            }
+        }
+        if self.errors.is_empty() {
+            lib.configs = configs(&lib.lights);
+        }
         if self.errors.is_empty() {
             Ok(lib)
         } else {

@@ -45,9 +45,14 @@ impl Renderer<'_> {
         key: VariantKey,
         params: &[u8],
     ) -> Result<Option<wgpu::Buffer>, RuntimeError> {
-        let Some((pipeline, size)) = self.cache.peek(&key).and_then(|v| v.hoist.as_ref()) else {
+        let Some(variant) = self.cache.peek(&key) else {
             return Ok(None);
         };
+        let Some((pipeline, size)) = variant.hoist.as_ref() else {
+            return Ok(None);
+        };
+        // Without parameters the hoist shader binds only its output.
+        let has_params = variant.shape.params;
         let cache_key = (key, params.to_vec());
         if let Some(b) = self.hoisted.get(&cache_key) {
             return Ok(Some(b.clone()));
@@ -72,19 +77,23 @@ impl Renderer<'_> {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("hoist"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &[
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 1,
+                resource: storage.as_entire_binding(),
+            }];
+            if has_params {
+                entries.insert(
+                    0,
                     wgpu::BindGroupEntry {
                         binding: 0,
                         resource: params_buf.as_entire_binding(),
                     },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: storage.as_entire_binding(),
-                    },
-                ],
+                );
+            }
+            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("hoist"),
+                layout: &pipeline.get_bind_group_layout(0),
+                entries: &entries,
             });
             let mut encoder = device.create_command_encoder(&Default::default());
             {

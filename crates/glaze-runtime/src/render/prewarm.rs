@@ -1,140 +1,132 @@
 //! Loading an offline build's variants into the cache.
 
+use std::path::{Component, Path, PathBuf};
 use std::time::Instant;
 
-use glaze_compile::LightLayout;
+use glaze_compile::{Count, Manifest, VariantRecord};
 
-use super::{GpuVariant, Renderer};
+use super::{Renderer, VariantSource};
 use crate::RuntimeError;
+
+/// A file a manifest names: relative, inside the build directory, never
+/// through `..` or a link out of it.
+fn inside(dir: &Path, relative: &str) -> Result<PathBuf, String> {
+    let rel = Path::new(relative);
+    if rel.as_os_str().is_empty() || !rel.components().all(|c| matches!(c, Component::Normal(_))) {
+        return Err(format!(
+            "the manifest names `{relative}`, which is not a path inside the build directory"
+        ));
+    }
+    let path = dir.join(rel);
+    let (Ok(real), Ok(root)) = (path.canonicalize(), dir.canonicalize()) else {
+        return Err(format!(
+            "the manifest names `{relative}`, which does not exist"
+        ));
+    };
+    if !real.starts_with(&root) {
+        return Err(format!(
+            "the manifest names `{relative}`, which leads out of the build directory"
+        ));
+    }
+    Ok(real)
+}
+
+/// Feature value indices and `(slot, count)` lights.
+type Resolved = (Vec<usize>, Vec<(usize, Count)>);
 
 impl Renderer<'_> {
     /// Loads every variant of an offline build (`manifest.json` and its
     /// WGSL files) into the cache, so that a run compiles nothing.
-    pub fn prewarm(&mut self, dir: &std::path::Path) -> Result<usize, RuntimeError> {
+    /// Variants of materials this project does not have, or whose
+    /// feature values or light configurations it does not know, are left
+    /// out; a manifest that is not glaze's is an error.
+    pub fn prewarm(&mut self, dir: &Path) -> Result<usize, RuntimeError> {
         let bad = |e: String| {
             RuntimeError::Scene(format!("cannot prewarm from `{}`: {e}", dir.display()))
         };
         let text =
             std::fs::read_to_string(dir.join("manifest.json")).map_err(|e| bad(e.to_string()))?;
-        let manifest: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
-        let layouts: Vec<LightLayout> = manifest["light_layouts"]
-            .as_array()
-            .into_iter()
-            .flatten()
-            .filter_map(|l| {
-                Some(LightLayout {
-                    kind: l["kind"].as_str()?.into(),
-                    struct_name: l["struct"].as_str()?.into(),
-                    stride: l["stride"].as_u64()? as u32,
-                    fields: l["fields"]
-                        .as_array()?
-                        .iter()
-                        .filter_map(|f| {
-                            Some((
-                                f[0].as_str()?.to_string(),
-                                f[1].as_u64()? as u32,
-                                f[2].as_u64()? as u32,
-                            ))
-                        })
-                        .collect(),
-                })
-            })
-            .collect();
+        let manifest: Manifest = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("manifest.json is not a glaze manifest: {e}")))?;
         let mut loaded = 0;
-        for v in manifest["variants"].as_array().into_iter().flatten() {
-            let material = v["material"]
-                .as_str()
-                .ok_or_else(|| bad("variant without material".into()))?
-                .to_string();
-            let Some(m) = self.project.materials.get(&material) else {
+        for v in &manifest.variants {
+            let Some((features, lights)) = self.resolve(v) else {
                 continue;
             };
-            let features: Vec<usize> = m
-                .features
-                .iter()
-                .map(|f| match &v["features"][&f.name] {
-                    serde_json::Value::Bool(b) => *b as usize,
-                    serde_json::Value::String(s) => {
-                        f.values.iter().position(|x| x == s).unwrap_or(f.default)
-                    }
-                    _ => f.default,
-                })
-                .collect();
-            // Counts per configuration, from the manifest's labels.
-            let lights: Vec<u32> = self
-                .project
-                .library
-                .configs
-                .iter()
-                .map(|c| v["light_configs"][&c.label].as_u64().unwrap_or(0) as u32)
-                .collect();
-            let key = match self.key(&material, &features, &lights) {
-                Ok(k) => k,
-                Err(_) => continue,
+            let Some(index) = self.keys.index(&v.material) else {
+                continue;
             };
+            let Ok(light_key) = glaze_compile::LightKey::new(lights.iter().copied()) else {
+                continue;
+            };
+            let key = self.keys.key(index, &features, light_key);
             if self.cache.peek(&key).is_some() {
                 continue;
             }
-            let wgsl = std::fs::read_to_string(dir.join(v["wgsl"].as_str().unwrap_or_default()))
+            let wgsl = std::fs::read_to_string(inside(dir, &v.wgsl).map_err(bad)?)
                 .map_err(|e| bad(e.to_string()))?;
-            let mrec = manifest["materials"]
-                .as_array()
-                .into_iter()
-                .flatten()
-                .find(|x| x["name"] == material.as_str());
-            let params: Vec<(String, u32, u32)> = mrec
-                .and_then(|x| x["params"].as_array())
-                .into_iter()
-                .flatten()
-                .filter_map(|p| {
-                    Some((
-                        p["name"].as_str()?.to_string(),
-                        p["offset"].as_u64()? as u32,
-                        p["size"].as_u64()? as u32,
-                    ))
-                })
-                .collect();
-            let params_size = mrec.and_then(|x| x["params_size"].as_u64()).unwrap_or(0) as u32;
-            let describe = self.describe(&material, &features, &lights);
-            let start = Instant::now();
-            let pipeline = self.create_pipeline(&material, &wgsl, &describe)?;
-            let hoist = match v["hoist"].as_object() {
+            let hoist_wgsl = match &v.hoist {
+                Some(h) => Some((
+                    std::fs::read_to_string(inside(dir, &h.wgsl).map_err(bad)?)
+                        .map_err(|e| bad(e.to_string()))?,
+                    h.size,
+                )),
                 None => None,
-                Some(h) => {
-                    let path = dir.join(h["wgsl"].as_str().unwrap_or_default());
-                    let hw = std::fs::read_to_string(&path).map_err(|e| bad(e.to_string()))?;
-                    let size = h["size"].as_u64().unwrap_or(0) as u32;
-                    Some((self.create_hoist_pipeline(&material, &hw, &describe)?, size))
-                }
             };
-            let lib = &self.project.library;
-            let used: Vec<LightLayout> = layouts
-                .iter()
-                .filter(|l| {
-                    lib.configs
+            let m = manifest.materials.iter().find(|x| x.name == v.material);
+            let params: Vec<(String, u32, u32)> = m
+                .map(|m| {
+                    m.params
                         .iter()
-                        .zip(&lights)
-                        .any(|(c, n)| *n > 0 && lib.lights[c.kind].name == l.kind)
+                        .map(|p| (p.name.clone(), p.offset, p.size))
+                        .collect()
                 })
+                .unwrap_or_default();
+            let used: Vec<_> = manifest
+                .light_layouts
+                .iter()
+                .filter(|l| v.light_bindings.iter().any(|b| b.kind == l.kind))
                 .cloned()
                 .collect();
-            self.cache.insert(
-                key,
-                GpuVariant {
-                    material,
-                    description: describe,
-                    pipeline,
-                    params,
-                    params_size,
-                    light_layouts: used,
-                    compile_time: start.elapsed(),
-                    hoist,
-                },
-            );
+            let start = Instant::now();
+            let source = VariantSource {
+                material: &v.material,
+                describe: self.describe(&v.material, &features, &lights),
+                wgsl: &wgsl,
+                hoist: hoist_wgsl.as_ref().map(|(w, s)| (w.as_str(), *s)),
+                params,
+                params_size: m.map_or(0, |m| m.params_size),
+                light_layouts: used,
+                bindings: &v.light_bindings,
+                light_sums: v.light_sums,
+            };
+            let variant = self.make_variant(source, start)?;
+            self.cache.insert(key, variant);
             self.cache.stats_mut().prewarmed += 1;
             loaded += 1;
         }
         Ok(loaded)
+    }
+
+    /// A manifest variant's feature value indices and `(slot, count)`
+    /// lights in this project, if it knows them all.
+    fn resolve(&self, v: &VariantRecord) -> Option<Resolved> {
+        let m = self.project.materials.get(&v.material)?;
+        let features: Option<Vec<usize>> = m
+            .features
+            .iter()
+            .map(|f| match v.features.get(&f.name)? {
+                serde_json::Value::Bool(b) if f.is_bool => Some(*b as usize),
+                serde_json::Value::String(s) => f.values.iter().position(|x| x == s),
+                _ => None,
+            })
+            .collect();
+        let lib = &self.project.library;
+        let lights: Option<Vec<(usize, Count)>> = v
+            .light_configs
+            .iter()
+            .map(|(label, c)| lib.config(label).map(|(slot, _)| (slot, *c)))
+            .collect();
+        Some((features?, lights?))
     }
 }

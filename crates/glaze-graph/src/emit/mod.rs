@@ -5,11 +5,21 @@
 //! the light counts, so identical variants give identical bytes (and
 //! deduplicate by hash). No comment names the variant for that reason.
 
+mod lights;
+mod loops;
+mod skeleton;
+
 use std::collections::BTreeSet;
 use std::fmt::Write;
 use std::ops::Range;
 
-use crate::build::{Arg, Builtin, MaterialGraph, Op, literal_wgsl};
+use glaze_key::Count;
+
+use crate::build::{Arg, Builtin, MaterialGraph, Op};
+pub use lights::LightBinding;
+pub use loops::DYNAMIC_UNROLL;
+pub use skeleton::Stage;
+use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
 
 pub const VERTEX_ENTRY: &str = "vs_main";
 pub const FRAGMENT_ENTRY: &str = "fs_main";
@@ -36,20 +46,6 @@ pub enum Origin {
     Skeleton,
 }
 
-/// The option functions a configuration multiplies into c_light.
-fn option_functions<'a>(
-    kind: &'a glaze_template::LightKind,
-    config: &'a glaze_template::LightConfig,
-) -> impl Iterator<Item = &'a str> {
-    config.options.iter().filter_map(move |(name, value)| {
-        let o = kind.options.iter().find(|o| &o.name == name)?;
-        o.values
-            .iter()
-            .find(|(v, _)| v == value)
-            .map(|(_, f)| f.as_str())
-    })
-}
-
 /// One generated variant.
 #[derive(Clone, Debug)]
 pub struct VariantCode {
@@ -61,11 +57,28 @@ pub struct VariantCode {
     pub per_light: Vec<String>,
     /// Template declarations included, in output order.
     pub items: Vec<String>,
-    /// Light count per light configuration slot (zero where the material
-    /// has no light sum).
-    pub lights: Vec<u32>,
+    /// `(slot, count)` of each light configuration the variant loops
+    /// over (none where the material has no light sum).
+    pub lights: Vec<(usize, Count)>,
+    /// What the variant binds.
+    pub interface: Interface,
     /// The compute shader of the hoisted material-rate nodes, if any.
     pub hoist: Option<crate::hoist::HoistCode>,
+}
+
+/// The bindings a variant declares, within the fixed scheme of
+/// docs/ARCHITECTURE.md (group 0: frame and lights, 1: material, 2:
+/// object). A runtime makes its bind group layouts from this.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct Interface {
+    /// One per light kind with lights, in library order.
+    pub lights: Vec<LightBinding>,
+    /// `MaterialParams` at group 1, binding 0.
+    pub params: bool,
+    /// `Hoisted` at group 1, binding 1.
+    pub hoisted: bool,
+    /// Light sums that loop over the lights (each loops over all of them).
+    pub light_sums: u32,
 }
 
 impl VariantCode {
@@ -79,130 +92,18 @@ impl VariantCode {
     }
 }
 
-struct Out {
+pub(crate) struct Out {
     text: String,
     origins: Vec<(Range<usize>, Origin)>,
 }
 
 impl Out {
-    fn push(&mut self, origin: Origin, text: &str) {
+    pub(crate) fn push(&mut self, origin: Origin, text: &str) {
         let start = self.text.len();
         self.text.push_str(text);
         self.origins.push((start..self.text.len(), origin));
     }
 }
-
-const SKELETON_TYPES: &str = "\
-struct Frame {
-    view_proj: mat4x4<f32>,
-    eye: vec3<f32>,
-}
-
-struct Object {
-    model: mat4x4<f32>,
-    // Inverse transpose of `model`: normals transform by it.
-    normal_matrix: mat4x4<f32>,
-}
-
-struct VertexInput {
-    @location(0) position: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-}
-
-struct VertexOutput {
-    @builtin(position) clip: vec4<f32>,
-    @location(0) world_pos: vec3<f32>,
-    @location(1) normal: vec3<f32>,
-}
-
-// x / |x|, or zero for a zero x. Scaled by its largest component first, so
-// huge, tiny and denormal vectors (a normal from a scale of 1e10 or
-// 1e-30) keep their direction instead of overflowing or flushing to zero
-// (docs/numerics.md).
-fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
-    let a = abs(x);
-    let m = max(a.x, max(a.y, a.z));
-    let y = x / select(1.0, m, m > 0.0);
-    let d = dot(y, y);
-    return select(vec3<f32>(0.0), y * inverseSqrt(d), d > 0.0);
-}
-";
-
-/// For sampled light evaluations: the unit vector from p to a sample
-/// point q, zero when p is on it.
-const TOWARDS: &str = "
-fn glaze_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
-    let d = q - p;
-    let r2 = dot(d, d);
-    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
-}
-";
-
-/// Flat shading: the triangle's own normal from screen-space derivatives
-/// of the position, turned to the side of the interpolated normal.
-const FACE_NORMAL: &str = "
-fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let f = glaze_unit(cross(dpdx(p), dpdy(p)));
-    return select(f, -f, dot(f, n) < 0.0);
-}
-";
-
-/// Vertex lighting: the vertex stage shades (`glaze_shade`) and the
-/// fragment stage returns the interpolated colour.
-const VERTEX_LIT_MAIN: &str = "\
-@vertex
-fn vs_main(in: VertexInput) -> VertexOutput {
-    let world = object.model * vec4<f32>(in.position, 1.0);
-    var out: VertexOutput;
-    out.clip = frame.view_proj * world;
-    out.world_pos = world.xyz;
-    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
-    out.color = glaze_shade(out);
-    return out;
-}
-
-@fragment
-fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    return in.color;
-}
-";
-
-/// The shading stage a variant uses: the `stage` feature, when the
-/// material declares it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stage {
-    /// Interpolated normal, shaded per pixel.
-    Pixel,
-    /// The whole shade per vertex, interpolated (Gouraud).
-    Vertex,
-    /// One normal per triangle, shaded per pixel.
-    Flat,
-}
-
-impl Stage {
-    pub const NAMES: [&'static str; 3] = ["pixel", "vertex", "flat"];
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s {
-            "pixel" => Self::Pixel,
-            "vertex" => Self::Vertex,
-            "flat" => Self::Flat,
-            _ => return None,
-        })
-    }
-}
-
-const VERTEX_MAIN: &str = "\
-@vertex
-fn vs_main(in: VertexInput) -> VertexOutput {
-    let world = object.model * vec4<f32>(in.position, 1.0);
-    var out: VertexOutput;
-    out.clip = frame.view_proj * world;
-    out.world_pos = world.xyz;
-    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
-    return out;
-}
-";
 
 impl MaterialGraph<'_> {
     pub(crate) fn arg_wgsl(&self, arg: &Arg, features: &[usize]) -> String {
@@ -214,7 +115,7 @@ impl MaterialGraph<'_> {
         }
     }
 
-    fn node_line(&self, name: &str, features: &[usize], indent: &str) -> String {
+    pub(crate) fn node_line(&self, name: &str, features: &[usize], indent: &str) -> String {
         let node = &self.nodes[name];
         match &node.op {
             Op::Call { func } => {
@@ -230,16 +131,21 @@ impl MaterialGraph<'_> {
     }
 
     /// Generates the WGSL of one variant. `features` has one value index
-    /// per material feature; `lights` one count per light configuration
-    /// slot (`Library::configs`).
+    /// per material feature; `lights` a `(slot, count)` per light
+    /// configuration (`Library::configs`) with lights, exact or dynamic.
     /// Material-rate nodes are hoisted (see `hoist`).
-    pub fn generate(&self, features: &[usize], lights: &[u32]) -> VariantCode {
+    pub fn generate(&self, features: &[usize], lights: &[(usize, Count)]) -> VariantCode {
         self.generate_with(features, lights, true)
     }
 
     /// As `generate`; with `hoist` false every node is evaluated per pixel
     /// (`glaze build --no-hoist`, for comparison).
-    pub fn generate_with(&self, features: &[usize], lights: &[u32], hoist: bool) -> VariantCode {
+    pub fn generate_with(
+        &self,
+        features: &[usize],
+        lights: &[(usize, Count)],
+        hoist: bool,
+    ) -> VariantCode {
         let sel = self.select(features);
         // Constant folding happens in both modes: it moves no work between
         // stages, it removes it.
@@ -274,26 +180,21 @@ impl MaterialGraph<'_> {
         };
         let lib = self.library;
         // Light configurations that get a loop: of a kind the material
-        // accepts, count > 0, and some light sum survives pruning.
+        // accepts, with lights, and some light sum survives pruning.
         let any_sum = !sel.loops.is_empty();
-        let counts: Vec<u32> = (0..lib.configs.len())
-            .map(|slot| {
-                let c = lights.get(slot).copied().unwrap_or(0);
-                let accepted = self.light_kinds.contains(&lib.configs[slot].kind);
-                if any_sum && accepted { c } else { 0 }
+        let used: Vec<(usize, Count)> = lights
+            .iter()
+            .copied()
+            .filter(|(slot, c)| {
+                any_sum
+                    && *c != Count::Exact(0)
+                    && self.light_kinds.contains(&lib.configs[*slot].kind)
             })
             .collect();
-        let slots: Vec<usize> = (0..counts.len()).filter(|s| counts[*s] > 0).collect();
-        // Per kind: the total (the array length) and each slot's range.
-        let mut kind_total = vec![0u32; lib.lights.len()];
-        let mut ranges = vec![(0u32, 0u32); counts.len()];
-        for &slot in &slots {
-            let k = lib.configs[slot].kind;
-            ranges[slot] = (kind_total[k], kind_total[k] + counts[slot]);
-            kind_total[k] += counts[slot];
-        }
-        let kinds: Vec<usize> = (0..lib.lights.len())
-            .filter(|k| kind_total[*k] > 0)
+        let bindings = LightBinding::plan(lib, &used);
+        let slots: Vec<usize> = bindings
+            .iter()
+            .flat_map(|b| b.configs.iter().map(|(s, _)| *s))
             .collect();
 
         let outer_builtins = self.builtins_of(&evaluated, features);
@@ -343,7 +244,7 @@ impl MaterialGraph<'_> {
                     }
                     roots.insert(lib.falloffs[f].function.clone());
                 }
-                for f in option_functions(kind, config) {
+                for f in loops::option_functions(kind, config) {
                     roots.insert(f.to_string());
                 }
             }
@@ -354,15 +255,12 @@ impl MaterialGraph<'_> {
             text: String::new(),
             origins: Vec::new(),
         };
-        for &k in &kinds {
-            let name = lib.lights[k].name.to_uppercase();
-            out.push(
-                Origin::Skeleton,
-                &format!("const LIGHT_COUNT_{name}: u32 = {}u;\n", kind_total[k]),
-            );
-        }
-        if !kinds.is_empty() {
-            out.push(Origin::Skeleton, "\n");
+        let constants: String = bindings
+            .iter()
+            .filter_map(|b| b.count_constant(lib))
+            .collect();
+        if !constants.is_empty() {
+            out.push(Origin::Skeleton, &format!("{constants}\n"));
         }
         for item in &items {
             out.push(Origin::Template(item.name.clone()), &item.text);
@@ -379,19 +277,7 @@ impl MaterialGraph<'_> {
             .and_then(Stage::parse)
             .unwrap_or(Stage::Pixel);
         let renormalize = value_of("renormalize") != Some("false");
-        if stage == Stage::Vertex {
-            // VertexOutput (not VertexInput) carries the shaded colour.
-            let at = SKELETON_TYPES.find("struct VertexOutput").unwrap_or(0);
-            let (head, tail) = SKELETON_TYPES.split_at(at);
-            let tail = tail.replacen(
-                "    @location(1) normal: vec3<f32>,\n}",
-                "    @location(1) normal: vec3<f32>,\n    @location(2) color: vec4<f32>,\n}",
-                1,
-            );
-            out.push(Origin::Skeleton, &format!("{head}{tail}"));
-        } else {
-            out.push(Origin::Skeleton, SKELETON_TYPES);
-        }
+        out.push(Origin::Skeleton, &skeleton::types(stage == Stage::Vertex));
         if stage == Stage::Flat {
             out.push(Origin::Skeleton, FACE_NORMAL);
         }
@@ -417,17 +303,16 @@ impl MaterialGraph<'_> {
             hoisted_struct.push_str("}\n");
             out.push(Origin::Skeleton, &hoisted_struct);
         }
+        let mut storage_types = String::new();
+        for binding in &bindings {
+            binding.write_types(lib, &mut storage_types);
+        }
+        if !storage_types.is_empty() {
+            out.push(Origin::Skeleton, &storage_types);
+        }
         let mut b = String::from("\n@group(0) @binding(0) var<uniform> frame: Frame;\n");
-        for &k in &kinds {
-            let kind = &lib.lights[k];
-            let _ = writeln!(
-                b,
-                "@group(0) @binding({}) var<uniform> lights_{}: array<{}, LIGHT_COUNT_{}>;",
-                1 + k,
-                kind.name,
-                kind.struct_name,
-                kind.name.to_uppercase()
-            );
+        for binding in &bindings {
+            b.push_str(&binding.declaration(lib));
         }
         if !params.is_empty() {
             b.push_str("@group(1) @binding(0) var<uniform> material: MaterialParams;\n");
@@ -459,7 +344,7 @@ impl MaterialGraph<'_> {
         }
         if all_builtins.contains(&Builtin::P)
             || all_builtins.contains(&Builtin::V)
-            || !kinds.is_empty()
+            || !bindings.is_empty()
         {
             f.push_str("    let p = in.world_pos;\n");
         }
@@ -490,7 +375,7 @@ impl MaterialGraph<'_> {
                 Op::SumLights { term } => {
                     let body = &sel.loops[name];
                     let zero = node.ty.zero();
-                    if kinds.is_empty() {
+                    if bindings.is_empty() {
                         out.push(
                             Origin::Node(name.clone()),
                             &format!("    let node_{name} = {zero};\n"),
@@ -503,100 +388,17 @@ impl MaterialGraph<'_> {
                     );
                     let term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
                     let uses = self.builtins_of(body, features);
-                    for &slot in &slots {
-                        let config = &lib.configs[slot];
-                        let kind = &lib.lights[config.kind];
-                        let upper = kind.name.to_uppercase();
-                        let (start, end) = ranges[slot];
-                        // A configuration that fills its kind's array loops
-                        // to the count constant, as the seed's MAXLIGHTS.
-                        let bounds = if start == 0 && end == kind_total[config.kind] {
-                            format!("var i = 0u; i < LIGHT_COUNT_{upper}; i += 1u")
-                        } else {
-                            format!("var i = {start}u; i < {end}u; i += 1u")
+                    let configs = bindings
+                        .iter()
+                        .flat_map(|b| (0..b.configs.len()).map(move |j| (b, j)));
+                    for (binding, j) in configs {
+                        let sum = loops::Sum {
+                            name,
+                            term: &term_wgsl,
+                            body,
+                            uses: &uses,
                         };
-                        let sampled = config
-                            .evaluation
-                            .as_ref()
-                            .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e));
-                        let mut s = format!(
-                            "    for ({bounds}) {{\n        let light = lights_{}[i];\n",
-                            kind.name
-                        );
-                        // A sampled evaluation runs the body once per sample
-                        // point, each a point light with 1/N of the colour.
-                        let ind = if sampled.is_some() {
-                            "            "
-                        } else {
-                            "        "
-                        };
-                        let (to_light, dist) = match sampled {
-                            Some(e) => {
-                                let n = e.samples;
-                                let _ = writeln!(
-                                    s,
-                                    "        for (var j = 0u; j < {n}u; j += 1u) {{\n            let q = {}(light, j, {n}u);",
-                                    e.sample
-                                );
-                                (
-                                    "glaze_towards(q, p)".to_string(),
-                                    "length(q - p)".to_string(),
-                                )
-                            }
-                            None => (
-                                format!("{}(light, p)", kind.direction),
-                                kind.distance
-                                    .as_ref()
-                                    .map(|d| format!("{d}(light, p)"))
-                                    .unwrap_or_default(),
-                            ),
-                        };
-                        if uses.contains(&Builtin::L) {
-                            let _ = writeln!(s, "{ind}let l = {to_light};");
-                        }
-                        if uses.contains(&Builtin::CLight) {
-                            let mut factors = vec!["light.color".to_string()];
-                            if let Some(e) = sampled {
-                                factors.push(
-                                    literal_wgsl(
-                                        &[1.0 / e.samples as f64],
-                                        &glaze_template::TypeRef::F32,
-                                    )
-                                    .unwrap_or_default(),
-                                );
-                            }
-                            if let (Some(_), Some(fo)) = (&kind.distance, &config.falloff) {
-                                let fo = &lib.falloffs[fo];
-                                let mut args = vec![dist.clone()];
-                                if let Some((_, sig)) = lib.function(&fo.function) {
-                                    args.extend(
-                                        sig.params
-                                            .iter()
-                                            .skip(1)
-                                            .map(|p| format!("light.{}", p.name)),
-                                    );
-                                }
-                                factors.push(format!("{}({})", fo.function, args.join(", ")));
-                            }
-                            for f in option_functions(kind, config) {
-                                factors.push(format!("{f}(light, p)"));
-                            }
-                            let _ = writeln!(s, "{ind}let c_light = {};", factors.join(" * "));
-                        }
-                        out.push(Origin::Skeleton, &s);
-                        for n in body {
-                            let line = self.node_line(n, features, ind);
-                            out.push(Origin::Node(n.clone()), &line);
-                        }
-                        let close = if sampled.is_some() {
-                            "        }\n    }\n"
-                        } else {
-                            "    }\n"
-                        };
-                        out.push(
-                            Origin::Node(name.clone()),
-                            &format!("{ind}node_{name} += {term_wgsl};\n{close}"),
-                        );
+                        self.light_loop(&mut out, binding, j, &sum, features);
                     }
                     for n in body {
                         if !per_light.contains(n) {
@@ -626,13 +428,24 @@ impl MaterialGraph<'_> {
         }
         let hoist = (!plan.passed.is_empty())
             .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded));
+        let light_sums = if bindings.is_empty() {
+            0
+        } else {
+            sel.loops.len() as u32
+        };
         VariantCode {
             wgsl: out.text,
             origins: out.origins,
             nodes,
             per_light,
             items: items.iter().map(|i| i.name.clone()).collect(),
-            lights: counts,
+            lights: used,
+            interface: Interface {
+                lights: bindings,
+                params: !params.is_empty(),
+                hoisted: !plan.passed.is_empty(),
+                light_sums,
+            },
             hoist,
         }
     }

@@ -1,0 +1,180 @@
+//! The loop of one light configuration inside a light sum.
+//!
+//! An exact configuration loops over a constant range. A dynamic one
+//! loops to the count the runtime wrote, [`DYNAMIC_UNROLL`] lights per
+//! iteration: Mesa's software rasterisers (llvmpipe, lavapipe) stop any
+//! invocation after 65,535 loop iterations in all (gallivm's loop
+//! limiter), so one light per iteration would silently drop every light
+//! past the 65,535th; four per iteration draw up to 262,140 (see
+//! docs/numerics.md). The guard on each copy keeps the tail exact.
+
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+use glaze_template::{LightConfig, LightKind, TypeRef};
+
+use super::{LightBinding, Origin, Out};
+use crate::build::{Builtin, MaterialGraph, literal_wgsl};
+
+/// Lights a dynamic loop handles per iteration.
+pub const DYNAMIC_UNROLL: u32 = 4;
+
+/// The option functions a configuration multiplies into c_light.
+pub(crate) fn option_functions<'a>(
+    kind: &'a LightKind,
+    config: &'a LightConfig,
+) -> impl Iterator<Item = &'a str> {
+    config.options.iter().filter_map(move |(name, value)| {
+        let o = kind.options.iter().find(|o| &o.name == name)?;
+        o.values
+            .iter()
+            .find(|(v, _)| v == value)
+            .map(|(_, f)| f.as_str())
+    })
+}
+
+/// A light sum being emitted.
+pub(crate) struct Sum<'a> {
+    /// The sum node.
+    pub name: &'a str,
+    /// The WGSL of its per-light term.
+    pub term: &'a str,
+    /// The per-light nodes of its body, in order.
+    pub body: &'a [String],
+    /// The builtins the body reads.
+    pub uses: &'a BTreeSet<Builtin>,
+}
+
+fn indent(depth: usize) -> String {
+    "    ".repeat(depth)
+}
+
+impl MaterialGraph<'_> {
+    /// Emits the loop over the `j`-th configuration of `binding`.
+    pub(crate) fn light_loop(
+        &self,
+        out: &mut Out,
+        binding: &LightBinding,
+        j: usize,
+        sum: &Sum<'_>,
+        features: &[usize],
+    ) {
+        let lib = self.library;
+        if !binding.dynamic {
+            out.push(
+                Origin::Skeleton,
+                &format!("    for ({}) {{\n", binding.loop_bounds(lib, j)),
+            );
+            self.light_body(out, binding, j, sum, features, 2);
+            out.push(Origin::Skeleton, "    }\n");
+            return;
+        }
+        let (start, end) = binding.dynamic_range(lib, j);
+        out.push(
+            Origin::Skeleton,
+            &format!(
+                "    {{\n        let glaze_end = {end};\n        for (var glaze_i = {start}; glaze_i < glaze_end; glaze_i += {DYNAMIC_UNROLL}u) {{\n"
+            ),
+        );
+        for u in 0..DYNAMIC_UNROLL {
+            out.push(
+                Origin::Skeleton,
+                &format!(
+                    "            if (glaze_i + {u}u < glaze_end) {{\n                let i = glaze_i + {u}u;\n"
+                ),
+            );
+            self.light_body(out, binding, j, sum, features, 4);
+            out.push(Origin::Skeleton, "            }\n");
+        }
+        out.push(Origin::Skeleton, "        }\n    }\n");
+    }
+
+    /// One light's share of the sum, `i` being its index: the light, its
+    /// direction and colour, the per-light nodes and the addition (once
+    /// per sample point for a sampled evaluation).
+    fn light_body(
+        &self,
+        out: &mut Out,
+        binding: &LightBinding,
+        j: usize,
+        sum: &Sum<'_>,
+        features: &[usize],
+        depth: usize,
+    ) {
+        let lib = self.library;
+        let config = &lib.configs[binding.configs[j].0];
+        let kind = &lib.lights[config.kind];
+        let sampled = config
+            .evaluation
+            .as_ref()
+            .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e));
+        let outer = indent(depth);
+        let mut s = format!("{outer}let light = {};\n", binding.element(lib));
+        // A sampled evaluation runs the body once per sample point, each
+        // a point light with 1/N of the colour.
+        let ind = indent(depth + sampled.is_some() as usize);
+        let (to_light, dist) = match sampled {
+            Some(e) => {
+                let n = e.samples;
+                let _ = writeln!(
+                    s,
+                    "{outer}for (var j = 0u; j < {n}u; j += 1u) {{\n{ind}let q = {}(light, j, {n}u);",
+                    e.sample
+                );
+                (
+                    "glaze_towards(q, p)".to_string(),
+                    "length(q - p)".to_string(),
+                )
+            }
+            None => (
+                format!("{}(light, p)", kind.direction),
+                kind.distance
+                    .as_ref()
+                    .map(|d| format!("{d}(light, p)"))
+                    .unwrap_or_default(),
+            ),
+        };
+        if sum.uses.contains(&Builtin::L) {
+            let _ = writeln!(s, "{ind}let l = {to_light};");
+        }
+        if sum.uses.contains(&Builtin::CLight) {
+            let mut factors = vec!["light.color".to_string()];
+            if let Some(e) = sampled {
+                factors.push(
+                    literal_wgsl(&[1.0 / e.samples as f64], &TypeRef::F32).unwrap_or_default(),
+                );
+            }
+            if let (Some(_), Some(fo)) = (&kind.distance, &config.falloff) {
+                let fo = &lib.falloffs[fo];
+                let mut args = vec![dist.clone()];
+                if let Some((_, sig)) = lib.function(&fo.function) {
+                    args.extend(
+                        sig.params
+                            .iter()
+                            .skip(1)
+                            .map(|p| format!("light.{}", p.name)),
+                    );
+                }
+                factors.push(format!("{}({})", fo.function, args.join(", ")));
+            }
+            for f in option_functions(kind, config) {
+                factors.push(format!("{f}(light, p)"));
+            }
+            let _ = writeln!(s, "{ind}let c_light = {};", factors.join(" * "));
+        }
+        out.push(Origin::Skeleton, &s);
+        for n in sum.body {
+            let line = self.node_line(n, features, &ind);
+            out.push(Origin::Node(n.clone()), &line);
+        }
+        let close = if sampled.is_some() {
+            format!("{outer}}}\n")
+        } else {
+            String::new()
+        };
+        out.push(
+            Origin::Node(sum.name.to_string()),
+            &format!("{ind}node_{} += {};\n{close}", sum.name, sum.term),
+        );
+    }
+}

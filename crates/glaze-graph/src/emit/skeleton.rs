@@ -1,0 +1,191 @@
+//! glaze's own part of every variant: the interface structs, the helper
+//! functions and the vertex entry points. Structs are declared as data
+//! and written by one writer, so a stage that needs another varying adds
+//! a field rather than patching text.
+
+use std::fmt::Write;
+
+/// A member of a generated struct.
+pub(crate) struct Field {
+    pub attr: Option<&'static str>,
+    pub name: &'static str,
+    pub ty: &'static str,
+    /// A comment line written above the field.
+    pub doc: Option<&'static str>,
+}
+
+const fn field(name: &'static str, ty: &'static str) -> Field {
+    Field {
+        attr: None,
+        name,
+        ty,
+        doc: None,
+    }
+}
+
+const fn located(attr: &'static str, name: &'static str, ty: &'static str) -> Field {
+    Field {
+        attr: Some(attr),
+        name,
+        ty,
+        doc: None,
+    }
+}
+
+pub(crate) fn write_struct(out: &mut String, name: &str, fields: &[Field]) {
+    let _ = writeln!(out, "struct {name} {{");
+    for f in fields {
+        if let Some(d) = f.doc {
+            let _ = writeln!(out, "    // {d}");
+        }
+        match f.attr {
+            Some(a) => {
+                let _ = writeln!(out, "    {a} {}: {},", f.name, f.ty);
+            }
+            None => {
+                let _ = writeln!(out, "    {}: {},", f.name, f.ty);
+            }
+        }
+    }
+    out.push_str("}\n");
+}
+
+/// The vertex-to-fragment varyings of a stage.
+pub(crate) fn vertex_output(vertex_color: bool) -> Vec<Field> {
+    let mut v = vec![
+        located("@builtin(position)", "clip", "vec4<f32>"),
+        located("@location(0)", "world_pos", "vec3<f32>"),
+        located("@location(1)", "normal", "vec3<f32>"),
+    ];
+    if vertex_color {
+        // Vertex lighting: the shaded colour is the varying.
+        v.push(located("@location(2)", "color", "vec4<f32>"));
+    }
+    v
+}
+
+/// `Frame`, `Object`, `VertexInput`, `VertexOutput` and `glaze_unit`.
+pub(crate) fn types(vertex_color: bool) -> String {
+    let mut s = String::new();
+    write_struct(
+        &mut s,
+        "Frame",
+        &[field("view_proj", "mat4x4<f32>"), field("eye", "vec3<f32>")],
+    );
+    s.push('\n');
+    write_struct(
+        &mut s,
+        "Object",
+        &[
+            field("model", "mat4x4<f32>"),
+            Field {
+                doc: Some("Inverse transpose of `model`: normals transform by it."),
+                ..field("normal_matrix", "mat4x4<f32>")
+            },
+        ],
+    );
+    s.push('\n');
+    write_struct(
+        &mut s,
+        "VertexInput",
+        &[
+            located("@location(0)", "position", "vec3<f32>"),
+            located("@location(1)", "normal", "vec3<f32>"),
+        ],
+    );
+    s.push('\n');
+    write_struct(&mut s, "VertexOutput", &vertex_output(vertex_color));
+    s.push('\n');
+    s.push_str(UNIT);
+    s
+}
+
+const UNIT: &str = "\
+// x / |x|, or zero for a zero x. Scaled by its largest component first, so
+// huge, tiny and denormal vectors (a normal from a scale of 1e10 or
+// 1e-30) keep their direction instead of overflowing or flushing to zero
+// (docs/numerics.md).
+fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
+    let a = abs(x);
+    let m = max(a.x, max(a.y, a.z));
+    let y = x / select(1.0, m, m > 0.0);
+    let d = dot(y, y);
+    return select(vec3<f32>(0.0), y * inverseSqrt(d), d > 0.0);
+}
+";
+
+/// For sampled light evaluations: the unit vector from p to a sample
+/// point q, zero when p is on it.
+pub(crate) const TOWARDS: &str = "
+fn glaze_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
+    let d = q - p;
+    let r2 = dot(d, d);
+    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
+}
+";
+
+/// Flat shading: the triangle's own normal from screen-space derivatives
+/// of the position, turned to the side of the interpolated normal.
+pub(crate) const FACE_NORMAL: &str = "
+fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let f = glaze_unit(cross(dpdx(p), dpdy(p)));
+    return select(f, -f, dot(f, n) < 0.0);
+}
+";
+
+/// Vertex lighting: the vertex stage shades (`glaze_shade`) and the
+/// fragment stage returns the interpolated colour.
+pub(crate) const VERTEX_LIT_MAIN: &str = "\
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.color = glaze_shade(out);
+    return out;
+}
+
+@fragment
+fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
+    return in.color;
+}
+";
+
+pub(crate) const VERTEX_MAIN: &str = "\
+@vertex
+fn vs_main(in: VertexInput) -> VertexOutput {
+    let world = object.model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    return out;
+}
+";
+
+/// The shading stage a variant uses: the `stage` feature, when the
+/// material declares it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Interpolated normal, shaded per pixel.
+    Pixel,
+    /// The whole shade per vertex, interpolated (Gouraud).
+    Vertex,
+    /// One normal per triangle, shaded per pixel.
+    Flat,
+}
+
+impl Stage {
+    pub const NAMES: [&'static str; 3] = ["pixel", "vertex", "flat"];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s {
+            "pixel" => Self::Pixel,
+            "vertex" => Self::Vertex,
+            "flat" => Self::Flat,
+            _ => return None,
+        })
+    }
+}

@@ -1,0 +1,160 @@
+//! Reading a frame back: the colour target copied to a buffer and mapped,
+//! and the render pass's timestamps where the device offers them.
+
+use crate::{Gpu, RuntimeError};
+
+/// A query set of two timestamps around a pass, and where they land.
+pub(super) struct Timestamps {
+    set: wgpu::QuerySet,
+    resolve: wgpu::Buffer,
+    read: wgpu::Buffer,
+}
+
+impl Timestamps {
+    pub fn new(device: &wgpu::Device) -> Option<Self> {
+        device
+            .features()
+            .contains(wgpu::Features::TIMESTAMP_QUERY)
+            .then(|| Self {
+                set: device.create_query_set(&wgpu::QuerySetDescriptor {
+                    label: Some("frame timestamps"),
+                    ty: wgpu::QueryType::Timestamp,
+                    count: 2,
+                }),
+                resolve: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+                    mapped_at_creation: false,
+                }),
+                read: device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("timestamps readback"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                }),
+            })
+    }
+
+    pub fn writes(&self) -> wgpu::RenderPassTimestampWrites<'_> {
+        wgpu::RenderPassTimestampWrites {
+            query_set: &self.set,
+            beginning_of_pass_write_index: Some(0),
+            end_of_pass_write_index: Some(1),
+        }
+    }
+
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
+        encoder.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    }
+}
+
+/// A target's texels, on their way to the CPU.
+pub(super) struct Readback {
+    buffer: wgpu::Buffer,
+    row: u32,
+    width: u32,
+    height: u32,
+}
+
+impl Readback {
+    /// Records the copy of a 16-byte-per-texel target.
+    pub fn record(
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        texture: &wgpu::Texture,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let row = (width * 16).div_ceil(256) * 256;
+        let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: (row * height) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row),
+                    rows_per_image: Some(height),
+                },
+            },
+            wgpu::Extent3d {
+                width,
+                height,
+                depth_or_array_layers: 1,
+            },
+        );
+        Self {
+            buffer,
+            row,
+            width,
+            height,
+        }
+    }
+
+    /// Waits for the GPU and returns the RGB of every texel (f32, or f32
+    /// bits in an integer target: the same bytes), and the pass's time in
+    /// nanoseconds where timestamps were written.
+    pub fn finish(
+        self,
+        gpu: &Gpu,
+        stamps: Option<&Timestamps>,
+    ) -> Result<(Vec<[f32; 3]>, Option<f64>), RuntimeError> {
+        let fail =
+            |during: &'static str| move |e: String| RuntimeError::Frame { during, message: e };
+        let slice = self.buffer.slice(..);
+        let (tx, rx) = std::sync::mpsc::channel();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        let (stx, srx) = std::sync::mpsc::channel();
+        if let Some(t) = stamps {
+            t.read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+                let _ = stx.send(r);
+            });
+        }
+        gpu.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| fail("waiting for the GPU")(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| fail("reading back")(e.to_string()))?
+            .map_err(|e| fail("reading back")(e.to_string()))?;
+        let data = slice
+            .get_mapped_range()
+            .map_err(|e| fail("reading back")(e.to_string()))?;
+        let mut pixels = Vec::with_capacity((self.width * self.height) as usize);
+        for y in 0..self.height {
+            let line = &data[(y * self.row) as usize..(y * self.row + self.width * 16) as usize];
+            for px in line.chunks_exact(16) {
+                let f: &[f32] = bytemuck::cast_slice(px);
+                pixels.push([f[0], f[1], f[2]]);
+            }
+        }
+        drop(data);
+        self.buffer.unmap();
+        let mut pass_ns = None;
+        if let Some(t) = stamps
+            && let Ok(Ok(())) = srx.recv()
+            && let Ok(view) = t.read.slice(..).get_mapped_range()
+        {
+            let ts: &[u64] = bytemuck::cast_slice(&view);
+            let period = gpu.queue.get_timestamp_period() as f64;
+            pass_ns = Some(ts[1].saturating_sub(ts[0]) as f64 * period);
+        }
+        Ok((pixels, pass_ns))
+    }
+}
