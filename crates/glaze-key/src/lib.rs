@@ -289,17 +289,21 @@ impl PartialOrd for VariantKey {
     }
 }
 
-/// Eight words, one `write_u64` each: with FxHash that is eight
-/// multiply-rotates, and no length prefix or per-field call.
+/// Three words: the features, and the material with the twelve light
+/// entries folded into two by rotations (independent XORs, so the fold
+/// costs no multiply latency). FxHash chains one multiply per word, so
+/// three words instead of eight take the hash from ~8 to ~3 ns. Keys that
+/// fold alike only share a bucket: equality still compares all 64 bytes.
 impl Hash for VariantKey {
     #[inline]
     fn hash<H: Hasher>(&self, state: &mut H) {
-        state.write_u64(self.features);
-        state.write_u64(self.material as u64);
         let e = &self.lights.entries;
-        for pair in e.chunks_exact(2) {
-            state.write_u64(pair[0] as u64 | (pair[1] as u64) << 32);
-        }
+        let w = |i: usize| e[i] as u64 | (e[i + 1] as u64) << 32;
+        let a = w(0) ^ w(4).rotate_left(21) ^ w(8).rotate_left(42);
+        let b = w(2) ^ w(6).rotate_left(21) ^ w(10).rotate_left(42);
+        state.write_u64(self.features);
+        state.write_u64(a ^ (self.material as u64).rotate_left(13));
+        state.write_u64(b);
     }
 }
 
