@@ -477,3 +477,137 @@ fn build_from_a_miss_log_builds_the_configurations_it_names() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn a_scene_that_never_ends_is_refused_not_read() {
+    // The regression: `/dev/zero` as a scene read until memory ran out.
+    let d = temp("dev-zero");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = glaze(&[
+        "render",
+        "/dev/zero",
+        "-o",
+        d.join("x.png").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        text(&out.stderr).contains("not a regular file"),
+        "{}",
+        text(&out.stderr)
+    );
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn a_manifest_naming_files_outside_its_build_is_refused_and_never_quoted() {
+    let d = temp("prewarm-escape");
+    let build = d.join("build");
+    let out = glaze(&[
+        "build",
+        "--out",
+        build.to_str().unwrap(),
+        "--material",
+        "lambert",
+        "--lights",
+        "directional=1",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest = build.join("manifest.json");
+    let m = std::fs::read_to_string(&manifest).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&m).unwrap();
+    let wgsl = v["variants"][0]["wgsl"].as_str().unwrap().to_string();
+    for evil in ["../../../../../../etc/passwd", "/etc/passwd"] {
+        std::fs::write(&manifest, m.replace(&wgsl, evil)).unwrap();
+        let out = glaze(&[
+            "render",
+            "tests/scenes/gpu/gooch-plane.toml",
+            "-o",
+            d.join("x.pfm").to_str().unwrap(),
+            "--prewarm",
+            build.to_str().unwrap(),
+        ]);
+        let err = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("not a path inside the build directory"),
+            "{err}"
+        );
+        assert!(!err.contains("root:"), "{err}");
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+#[test]
+fn building_an_abstract_material_says_it_is_abstract() {
+    let d = temp("abstract");
+    let out = glaze(&[
+        "build",
+        "--out",
+        d.to_str().unwrap(),
+        "--material",
+        "surface",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    assert!(err.contains("material `surface` is abstract"), "{err}");
+    assert!(
+        err.contains("lambert"),
+        "names the materials built from it: {err}"
+    );
+}
+
+#[test]
+fn a_build_killed_at_any_moment_leaves_a_complete_output() {
+    // kill -9 a build at 20 points in its run: the manifest always parses
+    // and lists only files that exist.
+    let d = temp("killed");
+    let out_dir = d.join("out");
+    let first = glaze(&[
+        "build",
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--lights",
+        "directional=0..1",
+    ]);
+    assert!(first.status.success());
+    let full = std::time::Instant::now();
+    let _ = glaze(&["build", "--out", out_dir.to_str().unwrap()]);
+    let run = full.elapsed();
+    for i in 0..20u32 {
+        // Alternate between two outputs so that each kill interrupts a
+        // build that replaces files.
+        let lights = if i % 2 == 0 {
+            "directional=0..2,point=0..4"
+        } else {
+            "directional=0..1"
+        };
+        let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
+            .args([
+                "build",
+                "--out",
+                out_dir.to_str().unwrap(),
+                "--lights",
+                lights,
+            ])
+            .current_dir(root())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(run.mul_f64((i as f64 * 0.61803) % 1.0));
+        let _ = child.kill();
+        let _ = child.wait();
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out_dir.join("manifest.json")).unwrap())
+                .unwrap_or_else(|e| panic!("kill {i}: the manifest does not parse: {e}"));
+        for v in m["variants"].as_array().unwrap() {
+            let f = out_dir.join(v["wgsl"].as_str().unwrap());
+            assert!(
+                f.exists(),
+                "kill {i}: {} is listed and missing",
+                f.display()
+            );
+        }
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

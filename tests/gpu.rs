@@ -572,3 +572,31 @@ fn stage_errors_against_per_pixel_truth() {
         "vertex and flat lighting trade accuracy"
     );
 }
+
+#[test]
+fn the_largest_image_a_scene_may_ask_for_is_a_named_limit_not_raw_wgpu_text() {
+    // The regression: 16384² failed with wgpu's own error text.
+    let mut p = project();
+    let mut s = scene(&mut p, "gpu/gooch-plane.toml");
+    s.output.width = glaze_scene::MAX_IMAGE_SIDE;
+    s.output.height = glaze_scene::MAX_IMAGE_SIDE;
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let gpu = Gpu::new(Some(backend)).unwrap();
+        let limits = gpu.limits.clone();
+        let mut r = Renderer::new(gpu, &p);
+        match r.render(&s) {
+            Ok((img, _)) => assert_eq!(img.pixels.len(), 16384 * 16384, "{backend}"),
+            Err(e) => {
+                let text = e.to_string();
+                assert!(
+                    text.contains("max_buffer_size") || text.contains("at most"),
+                    "{backend}: {text}"
+                );
+                eprintln!(
+                    "{backend}: {text} (max_buffer_size {}, max_texture_dimension_2d {})",
+                    limits.max_buffer_size, limits.max_texture_dimension_2d
+                );
+            }
+        }
+    }
+}

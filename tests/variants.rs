@@ -109,19 +109,81 @@ fn same_inputs_give_byte_identical_output_on_any_thread_count() {
 }
 
 #[test]
-fn written_build_is_deterministic_and_removes_stale_shaders() {
+fn written_build_removes_only_shaders_its_previous_manifest_listed() {
+    // The regression: `build` deleted every `.wgsl` in OUT/shaders it did
+    // not write, the user's own files included.
     let p = shipped();
-    let out = build_with(&p, "directional=0..1", None);
+    let wide = build_with(&p, "directional=0..1", None);
+    let narrow = build_with(&p, "directional=1", Some(&["lambert"]));
     let dir = std::env::temp_dir().join(format!("glaze-write-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(dir.join("shaders")).unwrap();
-    std::fs::write(dir.join("shaders/stale.wgsl"), "old").unwrap();
-    out.write(&dir).unwrap();
-    let manifest = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
-    assert_eq!(manifest, out.manifest_json());
-    assert!(!dir.join("shaders/stale.wgsl").exists());
-    let files = std::fs::read_dir(dir.join("shaders")).unwrap().count();
-    assert_eq!(files, out.shaders.len());
+    std::fs::write(dir.join("shaders/mine.wgsl"), "// not glaze's").unwrap();
+    wide.write(&dir).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("manifest.json")).unwrap(),
+        wide.manifest_json()
+    );
+    narrow.write(&dir).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.join("manifest.json")).unwrap(),
+        narrow.manifest_json()
+    );
+    assert!(
+        dir.join("shaders/mine.wgsl").exists(),
+        "a file glaze did not write was removed"
+    );
+    let mut left: Vec<String> = std::fs::read_dir(dir.join("shaders"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "mine.wgsl")
+        .collect();
+    left.sort();
+    let want: Vec<String> = narrow.shaders.keys().map(|h| format!("{h}.wgsl")).collect();
+    assert_eq!(
+        left, want,
+        "the previous build's shaders that this one lacks are gone"
+    );
+    let temps = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .contains(".tmp-")
+        })
+        .count();
+    assert_eq!(temps, 0, "no temporary files are left");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn concurrent_builds_into_one_output_never_tear_it() {
+    // The regression: two builds into one output deleted each other's
+    // shaders, leaving a manifest that named missing files.
+    let p = shipped();
+    let a = build_with(&p, "directional=0..1", None);
+    let b = build_with(&p, "point=0..2", Some(&["lambert", "gooch"]));
+    let dir = std::env::temp_dir().join(format!("glaze-concurrent-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::thread::scope(|s| {
+        for out in [&a, &b, &a, &b] {
+            let dir = &dir;
+            s.spawn(move || {
+                for _ in 0..5 {
+                    out.write(dir).unwrap();
+                }
+            });
+        }
+    });
+    let text = std::fs::read_to_string(dir.join("manifest.json")).unwrap();
+    assert!(text == a.manifest_json() || text == b.manifest_json());
+    let m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for v in m["variants"].as_array().unwrap() {
+        let f = dir.join(v["wgsl"].as_str().unwrap());
+        assert!(f.exists(), "{} is listed and missing", f.display());
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -709,4 +771,40 @@ fn material_indices_past_u16_have_their_own_keys() {
         glaze_compile::LightKey::NONE,
     );
     assert_ne!(a, b);
+}
+
+#[test]
+fn a_derivative_node_stays_per_pixel_even_when_it_reads_only_parameters() {
+    // The regression: `dpdx` in a material-rate node was hoisted into the
+    // compute shader, which has no derivatives.
+    at_root();
+    let dir = std::env::temp_dir().join(format!("glaze-dpdx-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("d.wgsl"),
+        "fn wobble(c: vec3<f32>) -> vec3<f32> {\n    return c + abs(dpdx(c));\n}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("wobbly.toml"),
+        "extends = \"lambert\"\nwgsl = [\"d.wgsl\"]\noutput = \"out\"\n\n[nodes.w]\nfn = \"wobble\"\nin = { c = \"surface\" }\n\n[nodes.out]\nfn = \"add_vec3\"\nin = { a = \"lights\", b = \"w\" }\n",
+    )
+    .unwrap();
+    let mut opts = LoadOptions::new("materials", "templates");
+    opts.extra_files = vec![dir.join("wobbly.toml")];
+    let p = Project::load(&opts).unwrap_or_else(|r| panic!("{}", r.render()));
+    let g = p.graph(p.materials.get("wobbly").unwrap()).unwrap();
+    assert_eq!(g.rates()["w"], glaze_graph::Rate::Pixel);
+    let out = build_with(&p, "directional=1", Some(&["wobbly"]));
+    let v = &out.manifest.variants[0];
+    let wgsl = &out.shaders[&v.hash];
+    assert!(
+        wgsl.contains("let node_w = wobble(material.surface);"),
+        "{wgsl}"
+    );
+    if let Some(h) = &v.hoist {
+        assert!(!h.nodes.contains(&"w".to_string()));
+    }
+    std::fs::remove_dir_all(dir).unwrap();
 }

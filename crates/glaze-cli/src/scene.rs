@@ -21,7 +21,7 @@ pub fn load(
     width: Option<u32>,
     height: Option<u32>,
 ) -> Result<Scene, ExitCode> {
-    let text = std::fs::read_to_string(path)
+    let text = glaze_compile::read_source(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let file = project
         .sources
@@ -47,6 +47,23 @@ pub fn load(
     }
     scene.output.width = width.unwrap_or(scene.output.width);
     scene.output.height = height.unwrap_or(scene.output.height);
+    // Say so when an object cannot appear, rather than draw it silently
+    // away.
+    let warnings: Vec<_> = scene
+        .out_of_view()
+        .into_iter()
+        .map(|i| {
+            glaze_diag::Diagnostic::warning()
+                .with_message("this object lies entirely outside the camera's view")
+                .with_labels(vec![scene.objects[i].loc.primary("not visible")])
+                .with_notes(vec![
+                    "check its translate and scale against the camera's position, target, near and far".into(),
+                ])
+        })
+        .collect();
+    if !warnings.is_empty() {
+        project.sources.emit_stderr(&warnings);
+    }
     Ok(scene)
 }
 
@@ -83,7 +100,7 @@ pub fn build_from_log(
     hoist: bool,
     policy: Specialization,
 ) -> Result<BuildOutput, ExitCode> {
-    let text = std::fs::read_to_string(path)
+    let text = glaze_compile::read_source(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let log = MissLog::from_json(&text)
         .map_err(|e| fail(format!("`{}` is not a miss log: {e}", path.display())))?;
@@ -246,10 +263,10 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
             Encoding::Linear => encode_png(&image, |x| x),
         }
     };
-    std::fs::write(out, bytes)
+    glaze_compile::write_atomic(out, &bytes)
         .map_err(|e| fail(format!("cannot write `{}`: {e}", out.display())))?;
     if let Some(log) = miss_log {
-        std::fs::write(log, renderer.cache().miss_log().to_json())
+        glaze_compile::write_atomic(log, renderer.cache().miss_log().to_json().as_bytes())
             .map_err(|e| fail(format!("cannot write `{}`: {e}", log.display())))?;
     }
     Ok(())

@@ -2,7 +2,6 @@
 //! WGSL by content hash, and writing the manifest.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
 use glaze_diag::{Diagnostic, ToDiagnostic};
 use glaze_graph::{FRAGMENT_ENTRY, MaterialGraph, Origin, VERTEX_ENTRY};
@@ -519,6 +518,15 @@ pub fn compile_variant(
     hoist: bool,
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
     let unknown = || {
+        if project
+            .materials
+            .get(material)
+            .is_some_and(|m| m.is_abstract)
+        {
+            return vec![Diagnostic::error().with_message(format!(
+                "material `{material}` is abstract: it has no variants of its own"
+            ))];
+        }
         vec![Diagnostic::error().with_message(format!(
             "unknown material `{material}`; {}",
             glaze_diag::suggestion(
@@ -573,7 +581,27 @@ pub fn plan<'p>(
     let concrete: Vec<&Material> = project.materials.concrete().collect();
     if let Some(only) = &opts.only {
         for name in only {
-            if !concrete.iter().any(|m| &m.name == name) {
+            if project.materials.get(name).is_some_and(|m| m.is_abstract) {
+                let users: Vec<&str> = concrete
+                    .iter()
+                    .filter(|m| m.chain.iter().any(|c| c == name))
+                    .map(|m| m.name.as_str())
+                    .collect();
+                diags.push(
+                    Diagnostic::error()
+                        .with_message(format!(
+                            "material `{name}` is abstract: it has no variants of its own"
+                        ))
+                        .with_notes(vec![format!(
+                            "it is built through the materials that extend it: {}",
+                            if users.is_empty() {
+                                "none".to_string()
+                            } else {
+                                users.join(", ")
+                            }
+                        )]),
+                );
+            } else if !concrete.iter().any(|m| &m.name == name) {
                 diags.push(Diagnostic::error().with_message(format!(
                     "unknown material `{name}`; {}",
                     glaze_diag::suggestion(name, concrete.iter().map(|m| m.name.as_str()))
@@ -772,32 +800,5 @@ impl BuildOutput {
         let mut s = serde_json::to_string_pretty(&self.manifest).expect("manifest serialises");
         s.push('\n');
         s
-    }
-
-    /// Writes `manifest.json` and `shaders/<hash>.wgsl`, removing shader
-    /// files of earlier builds that this one no longer has.
-    pub fn write(&self, out: &Path) -> std::io::Result<()> {
-        let dir = out.join("shaders");
-        std::fs::create_dir_all(&dir)?;
-        for entry in std::fs::read_dir(&dir)? {
-            let path = entry?.path();
-            let stale = path.extension().is_some_and(|e| e == "wgsl")
-                && path
-                    .file_stem()
-                    .and_then(|s| s.to_str())
-                    .is_some_and(|s| !self.shaders.contains_key(s));
-            if stale {
-                std::fs::remove_file(&path)?;
-            }
-        }
-        for (hash, wgsl) in &self.shaders {
-            let path = dir.join(format!("{hash}.wgsl"));
-            // Unchanged files are left alone, so their timestamps tell a
-            // build system that nothing downstream needs redoing.
-            if std::fs::read_to_string(&path).ok().as_deref() != Some(wgsl.as_str()) {
-                std::fs::write(&path, wgsl)?;
-            }
-        }
-        std::fs::write(out.join("manifest.json"), self.manifest_json())
     }
 }

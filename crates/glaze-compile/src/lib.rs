@@ -21,6 +21,7 @@
 
 mod build;
 mod keys;
+mod output;
 mod project;
 mod space;
 mod validate;
@@ -36,7 +37,11 @@ pub use glaze_key::{
     VariantKey,
 };
 pub use keys::{KeyLightsError, KeySpace};
-pub use project::{LoadOptions, Project, Report, check};
+pub use output::write_atomic;
+pub use project::{
+    LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, check,
+    read_source,
+};
 pub use space::{
     DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, SpaceError, Specialization,
     VariantSpec, enumerate, specialize,

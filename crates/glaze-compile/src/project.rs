@@ -38,16 +38,111 @@ fn io_error(path: &Path, e: impl std::fmt::Display) -> Diagnostic {
     Diagnostic::error().with_message(format!("cannot read `{}`: {e}", path.display()))
 }
 
+/// The largest source file glaze reads (a template, material,
+/// library.toml, scene or miss log): parsing is linear, but a diagnostic
+/// or a TOML value tree of a huge file is not cheap, and `/dev/zero` never
+/// ends.
+pub const MAX_SOURCE_BYTES: u64 = 16 << 20;
+
+/// Directory entries a project walk visits before it stops: a wrong
+/// `--templates /` fails in well under a second instead of walking the
+/// disk.
+pub const MAX_WALK_ENTRIES: usize = 100_000;
+
+/// How deep a project walk descends.
+pub const MAX_WALK_DEPTH: usize = 32;
+
+/// Reads a UTF-8 source file of at most `MAX_SOURCE_BYTES`, refusing
+/// anything that is not a regular file (a FIFO or a device would block or
+/// never end).
+pub fn read_source(path: &Path) -> Result<String, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
+    if !meta.is_file() {
+        return Err("it is not a regular file".into());
+    }
+    if meta.len() > MAX_SOURCE_BYTES {
+        return Err(format!(
+            "it is {} bytes; glaze reads sources of at most {} MiB",
+            meta.len(),
+            MAX_SOURCE_BYTES >> 20
+        ));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .map_err(|e| e.to_string())?
+        .take(MAX_SOURCE_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > MAX_SOURCE_BYTES {
+        return Err(format!(
+            "it grew past {} MiB while being read",
+            MAX_SOURCE_BYTES >> 20
+        ));
+    }
+    String::from_utf8(bytes).map_err(|e| format!("it is not UTF-8 text ({e})"))
+}
+
 /// Files under `dir` with extension `ext`, recursively, sorted by path so
 /// that loading order (and so every later order) is the same everywhere.
+/// Directory links are followed once each; a link back into a directory
+/// being walked is a loop and an error naming it. The walk is bounded in
+/// entries and depth.
 fn files_with_ext(dir: &Path, ext: &str, out: &mut Vec<PathBuf>) -> Result<(), Diagnostic> {
-    let entries = std::fs::read_dir(dir).map_err(|e| io_error(dir, e))?;
-    for entry in entries {
-        let path = entry.map_err(|e| io_error(dir, e))?.path();
-        if path.is_dir() {
-            files_with_ext(&path, ext, out)?;
-        } else if path.extension().is_some_and(|e| e == ext) {
-            out.push(path);
+    let root = dir.canonicalize().map_err(|e| io_error(dir, e))?;
+    let mut visited = vec![root.clone()];
+    let mut stack: Vec<(PathBuf, PathBuf, usize)> = vec![(dir.to_path_buf(), root, 0)];
+    let mut seen = 0usize;
+    while let Some((path, real, depth)) = stack.pop() {
+        let entries = std::fs::read_dir(&path).map_err(|e| io_error(&path, e))?;
+        for entry in entries {
+            let entry = entry.map_err(|e| io_error(&path, e))?;
+            seen += 1;
+            if seen > MAX_WALK_ENTRIES {
+                return Err(Diagnostic::error()
+                    .with_message(format!(
+                        "`{}` holds more than {MAX_WALK_ENTRIES} entries; is it the project's directory?",
+                        dir.display()
+                    ))
+                    .with_notes(vec![
+                        "glaze stops walking a directory that large; point --materials and --templates at the project's folders".into(),
+                    ]));
+            }
+            let p = entry.path();
+            let ty = entry.file_type().map_err(|e| io_error(&p, e))?;
+            let is_dir = if ty.is_symlink() {
+                std::fs::metadata(&p).is_ok_and(|m| m.is_dir())
+            } else {
+                ty.is_dir()
+            };
+            if is_dir {
+                let target = p.canonicalize().map_err(|e| io_error(&p, e))?;
+                if ty.is_symlink() && real.starts_with(&target) {
+                    let to = std::fs::read_link(&p).unwrap_or_default();
+                    return Err(Diagnostic::error()
+                        .with_message(format!(
+                            "directory link `{}` (to `{}`) leads back into a directory it is in: a loop",
+                            p.display(),
+                            to.display()
+                        ))
+                        .with_notes(vec!["remove the link or point it elsewhere".into()]));
+                }
+                // A second way to a directory already read: its files are in.
+                if visited.contains(&target) {
+                    continue;
+                }
+                if depth + 1 > MAX_WALK_DEPTH {
+                    return Err(Diagnostic::error().with_message(format!(
+                        "`{}` is more than {MAX_WALK_DEPTH} directories deep under `{}`",
+                        p.display(),
+                        dir.display()
+                    )));
+                }
+                visited.push(target.clone());
+                stack.push((p, target, depth + 1));
+            } else if p.extension().is_some_and(|e| e == ext) {
+                out.push(p);
+            }
         }
     }
     out.sort();
@@ -73,6 +168,32 @@ impl LoadOptions {
     }
 }
 
+/// A path a material names, relative to its own directory: no absolute
+/// paths, no `..`, and no link leading out of it.
+fn local_file(base: &Path, rel: &str) -> Result<PathBuf, &'static str> {
+    use std::path::Component;
+    let r = Path::new(rel);
+    if rel.is_empty()
+        || !r
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+    {
+        return Err("absolute paths and `..` are not allowed");
+    }
+    let path = base.join(r);
+    let dir = if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        base
+    };
+    if let (Ok(real), Ok(root)) = (path.canonicalize(), dir.canonicalize())
+        && !real.starts_with(&root)
+    {
+        return Err("this path leads out of the material's directory through a link");
+    }
+    Ok(path)
+}
+
 fn display(path: &Path) -> String {
     path.to_string_lossy().replace('\\', "/")
 }
@@ -90,15 +211,16 @@ impl Project {
     pub fn load(opts: &LoadOptions) -> Result<Project, Report> {
         let mut sources = Sources::default();
         let mut diagnostics = Vec::new();
-        let read = |sources: &mut Sources, path: &Path, diags: &mut Vec<Diagnostic>| {
-            match std::fs::read_to_string(path) {
+        let read =
+            |sources: &mut Sources, path: &Path, diags: &mut Vec<Diagnostic>| match read_source(
+                path,
+            ) {
                 Ok(text) => Some(sources.add(display(path), text)),
                 Err(e) => {
                     diags.push(io_error(path, e));
                     None
                 }
-            }
-        };
+            };
 
         let mut template_paths = Vec::new();
         if let Err(d) = files_with_ext(&opts.templates, "wgsl", &mut template_paths) {
@@ -107,6 +229,14 @@ impl Project {
         let mut material_paths = Vec::new();
         if let Err(d) = files_with_ext(&opts.materials, "toml", &mut material_paths) {
             diagnostics.push(d);
+        }
+        // A walk that failed found only some files: what they say would
+        // be noise after the real problem.
+        if !diagnostics.is_empty() {
+            return Err(Report {
+                sources,
+                diagnostics,
+            });
         }
         let mut manifest_path = opts.templates.join("library.toml");
         for extra in &opts.extra_files {
@@ -154,11 +284,27 @@ impl Project {
                 let base = Path::new(sources.name(w.from))
                     .parent()
                     .unwrap_or(Path::new(""));
-                let path = base.join(&w.path);
+                let path = match local_file(base, &w.path) {
+                    Ok(p) => p,
+                    Err(why) => {
+                        diagnostics.push(
+                            Diagnostic::error()
+                                .with_message(format!(
+                                    "`{}` is not a file of the material's own directory",
+                                    w.path.escape_debug()
+                                ))
+                                .with_labels(vec![w.loc.primary(why)])
+                                .with_notes(vec![
+                                    "a material brings WGSL files from its directory or below; put shared templates in the templates directory".into(),
+                                ]),
+                        );
+                        continue;
+                    }
+                };
                 if local.iter().any(|p| same_file(p, &path)) {
                     continue;
                 }
-                match std::fs::read_to_string(&path) {
+                match read_source(&path) {
                     Ok(text) => {
                         let f = sources.add(display(&path), text);
                         builder.add_wgsl(f, sources.text(f));

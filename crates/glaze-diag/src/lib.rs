@@ -17,11 +17,14 @@
 //! assert!(text.contains("materials/x.toml:1:11"));
 //! ```
 
+mod view;
+
 use std::ops::Range;
 
 pub use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term::{self, Config};
+pub use view::MAX_SHOWN_LINE;
 
 /// Index of a file in [`Sources`].
 pub type FileId = usize;
@@ -100,12 +103,14 @@ impl Sources {
     }
 
     /// Renders diagnostics as plain text (for files, tests, pipes and
-    /// terminals alike: the output is the same everywhere).
+    /// terminals alike: the output is the same everywhere). A line longer
+    /// than `MAX_SHOWN_LINE` bytes is shown as a window around its labels.
     pub fn render(&self, diagnostics: &[Diagnostic]) -> String {
         let mut out = String::new();
         let config = Config::default();
         for d in diagnostics {
-            if term::emit_to_string(&mut out, &config, &self.files, d).is_err() {
+            let (view, shown) = view::View::new(&self.files, d);
+            if term::emit_to_string(&mut out, &config, &view, &shown).is_err() {
                 out.push_str(&d.message);
                 out.push('\n');
             }

@@ -109,14 +109,6 @@ pub struct MaterialGraph<'a> {
     pub(crate) rates: BTreeMap<String, crate::Rate>,
 }
 
-fn is_ident(s: &str) -> bool {
-    let mut c = s.chars();
-    c.next()
-        .is_some_and(|f| f.is_ascii_alphabetic() || f == '_')
-        && c.all(|ch| ch.is_ascii_alphanumeric() || ch == '_')
-        && !s.starts_with("__")
-}
-
 /// Spells literal numbers as WGSL of type `ty`.
 pub fn literal_wgsl(values: &[f64], ty: &TypeRef) -> Option<String> {
     let f = |x: f64| {
@@ -170,6 +162,7 @@ impl<'a> MaterialGraph<'a> {
             });
         }
         let light_kinds = light_kinds(material, library, &mut errors);
+        check_vertex_stage(material, library, &mut errors);
 
         // First pass: each node's function (hence result type).
         let mut funcs: BTreeMap<String, Option<String>> = BTreeMap::new();
@@ -338,18 +331,23 @@ impl<'a> MaterialGraph<'a> {
             let Vertex::Node(name) = &graph[ix] else {
                 continue;
             };
+            // A node is per-light through its `else` too: switched off, its
+            // readers read that instead.
             let per = {
                 let n = &nodes[name];
+                let reads = |a: &Arg| match a {
+                    Arg::Builtin(b) => b.per_light(),
+                    Arg::Node(m) => nodes[m].per_light,
+                    _ => false,
+                };
                 matches!(n.op, Op::Call { .. })
-                    && n.args.iter().any(|(_, a)| match a {
-                        Arg::Builtin(b) => b.per_light(),
-                        Arg::Node(m) => nodes[m].per_light,
-                        _ => false,
-                    })
+                    && (n.args.iter().any(|(_, a)| reads(a))
+                        || n.otherwise.as_ref().is_some_and(reads))
             };
             nodes.get_mut(name).expect("node exists").per_light = per;
         }
         check_per_light(material, &nodes, &mut errors);
+        check_sums(material, &nodes, &mut errors);
         let output = material.output.name.clone();
         if let Some(o) = nodes.get(&output)
             && !matches!(o.ty, TypeRef::VecF(3) | TypeRef::VecF(4))
@@ -406,15 +404,14 @@ fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
                 ),
                 related: None,
             });
-        } else if !is_ident(name) {
+        } else if let Some(why) = glaze_template::names::member_name_problem(name) {
+            // Parameters are members of `MaterialParams`, nodes of
+            // `Hoisted` and locals `node_<name>`: they are WGSL names.
             errors.push(GraphError::Invalid {
-                message: format!("{what} name `{name}` is not an identifier"),
+                message: format!("{what} name `{name}` cannot be used"),
                 loc: loc.clone(),
                 label: "declared here".into(),
-                help: Some(
-                    "use letters, digits and `_`, starting with a letter: the name appears in WGSL"
-                        .into(),
-                ),
+                help: Some(format!("{why}; the name appears in the generated WGSL")),
                 related: None,
             });
         }
@@ -455,6 +452,86 @@ fn light_kinds(material: &Material, library: &Library, errors: &mut Vec<GraphErr
     }
 }
 
+/// With `stage = vertex` the whole shade runs in the vertex stage, which
+/// has no derivatives or `discard`: a node needing them must be switched
+/// off there.
+fn check_vertex_stage(material: &Material, library: &Library, errors: &mut Vec<GraphError>) {
+    let Some((_, stage)) = material.feature("stage") else {
+        return;
+    };
+    let Some(vertex) = stage.values.iter().position(|v| v == "vertex") else {
+        return;
+    };
+    for node in material.nodes.values() {
+        let func = match &node.op {
+            NodeOp::Call { func } => Some(func.name.as_str()),
+            NodeOp::Interface {
+                implementation: Some(i),
+                ..
+            } => Some(i.name.as_str()),
+            NodeOp::Interface { interface, .. } => Some(interface.name.as_str()),
+            NodeOp::SumLights { .. } => None,
+        };
+        let Some(what) = func
+            .and_then(|f| library.item(f))
+            .and_then(|i| i.fragment_only)
+        else {
+            continue;
+        };
+        if node
+            .when
+            .as_ref()
+            .is_some_and(|c| c.axis == "stage" && !c.holds(vertex))
+        {
+            continue;
+        }
+        errors.push(GraphError::Invalid {
+            message: format!(
+                "node `{}` uses {what}, which the vertex stage (`stage = vertex`) does not have",
+                node.name
+            ),
+            loc: node.loc.clone(),
+            label: "this node".into(),
+            help: Some("switch it off for vertex lighting: `when = \"stage != vertex\"`".into()),
+            related: None,
+        });
+    }
+}
+
+/// A light sum adds its term once per light: a term that does not depend
+/// on the light would just be multiplied by the light count.
+fn check_sums(
+    material: &Material,
+    nodes: &BTreeMap<String, GraphNode>,
+    errors: &mut Vec<GraphError>,
+) {
+    for n in nodes.values() {
+        let Op::SumLights { term } = &n.op else {
+            continue;
+        };
+        if let Some(t) = nodes.get(term)
+            && !t.per_light
+        {
+            let loc = match &material.nodes[&n.name].op {
+                glaze_material::NodeOp::SumLights { term } => term.loc.clone(),
+                _ => n.loc.clone(),
+            };
+            errors.push(GraphError::Invalid {
+                message: format!(
+                    "`{}` sums `{term}`, which does not depend on the light",
+                    n.name
+                ),
+                loc,
+                label: "summed here".into(),
+                help: Some(format!(
+                    "a light sum adds its term once per light; a term that reads neither `l` nor `c_light` (directly or through another node) would be the light count times `{term}`"
+                )),
+                related: Some((t.loc.clone(), "declared here".into())),
+            });
+        }
+    }
+}
+
 /// Per-light values exist only inside a light sum.
 fn check_per_light(
     material: &Material,
@@ -485,6 +562,26 @@ fn check_per_light(
                     related: None,
                 });
             }
+        }
+        // A sum switched off is replaced by its `else`, outside any sum.
+        let else_per_light = match &n.otherwise {
+            Some(Arg::Builtin(b)) if b.per_light() => Some(b.name().to_string()),
+            Some(Arg::Node(m)) if nodes[m].per_light => Some(m.clone()),
+            _ => None,
+        };
+        if let Some(o) = else_per_light {
+            errors.push(GraphError::Invalid {
+                message: format!(
+                    "`{o}` is per-light, but it is the `else` of `{}`, which is read outside a light sum",
+                    n.name
+                ),
+                loc: n.loc.clone(),
+                label: format!("`else` reads `{o}`"),
+                help: Some(
+                    "switched off, a node is replaced by its `else`: give it a value that is not per-light".into(),
+                ),
+                related: None,
+            });
         }
     }
     if let Some(o) = nodes.get(&material.output.name)
@@ -519,11 +616,5 @@ mod tests {
         );
         assert_eq!(literal_wgsl(&[0.5, 1.0], &TypeRef::VecF(3)), None);
         assert_eq!(literal_wgsl(&[1.0], &TypeRef::Bool), None);
-    }
-
-    #[test]
-    fn identifiers_follow_wgsl_rules() {
-        assert!(is_ident("rim_color") && is_ident("_x") && is_ident("a2"));
-        assert!(!is_ident("with-rim") && !is_ident("2a") && !is_ident("__x") && !is_ident(""));
     }
 }

@@ -83,6 +83,15 @@ fn rate_of(
     let node = &nodes[name];
     let rate = match &node.op {
         Op::SumLights { term } => rate_of(nodes, library, term, memo).max(Rate::Frame),
+        // Derivatives and `discard` exist only per pixel: such a node is
+        // never folded or hoisted, whatever it reads.
+        Op::Call { func }
+            if library
+                .item(func)
+                .is_some_and(|i| i.fragment_only.is_some()) =>
+        {
+            Rate::Pixel
+        }
         Op::Call { func } => {
             let sig = library.function(func).map(|(_, s)| s);
             let mut rate = Rate::Constant;

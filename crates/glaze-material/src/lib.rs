@@ -40,4 +40,4 @@ mod resolve;
 
 pub use error::MaterialError;
 pub use model::*;
-pub use resolve::{MaterialSet, load_materials, material_name};
+pub use resolve::{MAX_EXTENDS_DEPTH, MaterialSet, load_materials, material_name};

@@ -47,6 +47,28 @@ pub fn material_name(path: &str) -> String {
     file.strip_suffix(".toml").unwrap_or(file).to_string()
 }
 
+/// Material names appear in messages, manifests, scenes and logs.
+fn name_problem(name: &str) -> Option<&'static str> {
+    if name.is_empty() {
+        Some("the name is empty")
+    } else if !name
+        .bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'_')
+    {
+        Some("it holds characters other than letters, digits, `-` and `_`")
+    } else if name.len() > MAX_NAME {
+        Some("it is longer than 128 characters")
+    } else {
+        None
+    }
+}
+
+const MAX_NAME: usize = 128;
+
+/// The longest `extends` chain: resolving copies the parent at each level,
+/// so an unbounded chain costs quadratic memory.
+pub const MAX_EXTENDS_DEPTH: usize = 64;
+
 fn loc<T>(file: FileId, s: &Spanned<T>) -> Loc {
     Loc::new(file, s.span())
 }
@@ -66,6 +88,16 @@ pub fn load_materials(sources: &Sources, files: &[FileId]) -> (MaterialSet, Vec<
     let mut raws: BTreeMap<String, (FileId, RawMaterial)> = BTreeMap::new();
     for &file in files {
         let name = material_name(sources.name(file));
+        if let Some(why) = name_problem(&name) {
+            errors.push(MaterialError::Invalid {
+                loc: Loc::new(file, 0..0),
+                message: format!("`{}` does not name a material: {why}", name.escape_debug()),
+                help: Some(
+                    "a material is named by its file: use letters, digits, `-` and `_`".into(),
+                ),
+            });
+            continue;
+        }
         match toml::from_str::<RawMaterial>(sources.text(file)) {
             Ok(raw) => {
                 if let Some((prev, _)) = raws.get(&name) {
@@ -159,6 +191,32 @@ impl Resolver<'_> {
             }
         };
         stack.pop();
+        // Checked on the resolved parent: parents resolve first, so the
+        // recursion stays shallow, but each level copies the chain.
+        if let Some(b) = &base
+            && b.chain.len() >= MAX_EXTENDS_DEPTH
+        {
+            let at = raw
+                .extends
+                .as_ref()
+                .map_or(Loc::new(file, 0..0), |e| loc(file, e));
+            self.errors.push(MaterialError::Invalid {
+                loc: at,
+                message: format!("`extends` chains more than {MAX_EXTENDS_DEPTH} materials deep"),
+                help: Some(format!(
+                    "`{name}` extends {} ... ({} levels); flatten the chain",
+                    b.chain
+                        .iter()
+                        .take(3)
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(" -> "),
+                    b.chain.len() + 1
+                )),
+            });
+            self.done.insert(name.to_string(), None);
+            return None;
+        }
         let m = apply(name, file, raw, base, self.errors);
         self.done.insert(name.to_string(), m.clone());
         m
@@ -296,6 +354,14 @@ fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> 
             loc: loc(file, v),
             message: "numbers must be finite".into(),
             help: Some("NaN and infinities have no defined shading".into()),
+        });
+    }
+    // The shader holds f32: a number finite in f64 may not be.
+    if let Some(x) = out.iter().find(|x| !(**x as f32).is_finite()) {
+        return Err(MaterialError::Invalid {
+            loc: loc(file, v),
+            message: format!("{x:e} is outside f32's range (±{:e})", f32::MAX),
+            help: Some("the shader sees f32 values: this would be an infinity there".into()),
         });
     }
     Ok(out)

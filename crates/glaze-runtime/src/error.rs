@@ -28,11 +28,22 @@ pub enum RuntimeError {
     },
     #[error("the image is {width}x{height}, but this device allows at most {max} pixels a side")]
     ImageTooLarge { width: u32, height: u32, max: u32 },
-    #[error("{what} needs {needed}, and this device allows at most {limit}")]
+    #[error("{what} needs {needed}, and this device's `{name}` is {limit}")]
     Limit {
         what: String,
         needed: u64,
+        /// The wgpu limit (or driver limit) in question.
+        name: &'static str,
         limit: u64,
+    },
+    #[error(
+        "{count} pixel(s) came out NaN or infinite, the first at ({x}, {y}) = {value:?}; a template computes something undefined there"
+    )]
+    NonFinite {
+        count: usize,
+        x: u32,
+        y: u32,
+        value: [f32; 3],
     },
     #[error("{0}")]
     Scene(String),

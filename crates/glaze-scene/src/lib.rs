@@ -20,7 +20,7 @@ use glaze_diag::Loc;
 
 pub use error::SceneError;
 pub use mesh::{Mesh, MeshKind};
-pub use parse::{MAX_IMAGE_SIDE, SceneContext, parse_scene};
+pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Encoding {
@@ -128,6 +128,48 @@ impl Scene {
             *counts.entry(l.slot).or_default() += 1;
         }
         counts.into_iter().collect()
+    }
+
+    /// Objects that lie entirely outside the camera's view (all of their
+    /// bounding box beyond one side of the view frustum, e.g. past the far
+    /// plane): the image cannot show them, which a caller should say.
+    pub fn out_of_view(&self) -> Vec<usize> {
+        let view_proj = self.camera.projection(self.aspect()) * self.camera.view();
+        let mut out = Vec::new();
+        for (i, o) in self.objects.iter().enumerate() {
+            let mesh = Mesh::build(o.mesh);
+            let (mut lo, mut hi) = (glam::DVec3::splat(f64::MAX), glam::DVec3::splat(f64::MIN));
+            for p in &mesh.positions {
+                let p = glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            let m = view_proj * o.transform;
+            let corners: Vec<glam::DVec4> = (0..8)
+                .map(|c| {
+                    let pick = |bit: u32, a: f64, b: f64| if c & (1 << bit) == 0 { a } else { b };
+                    m * glam::DVec4::new(
+                        pick(0, lo.x, hi.x),
+                        pick(1, lo.y, hi.y),
+                        pick(2, lo.z, hi.z),
+                        1.0,
+                    )
+                })
+                .collect();
+            // Outside one plane of the clip volume (depth in [0, w]).
+            let planes: [fn(glam::DVec4) -> bool; 6] = [
+                |c| c.x < -c.w,
+                |c| c.x > c.w,
+                |c| c.y < -c.w,
+                |c| c.y > c.w,
+                |c| c.z < 0.0,
+                |c| c.z > c.w,
+            ];
+            if planes.iter().any(|out| corners.iter().all(|c| out(*c))) {
+                out.push(i);
+            }
+        }
+        out
     }
 
     /// The option value a light uses, its default when not given.

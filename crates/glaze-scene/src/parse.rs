@@ -17,6 +17,33 @@ use crate::{Camera, Encoding, Light, MeshKind, Object, Output, Scene, SceneError
 /// which the runtime checks.
 pub const MAX_IMAGE_SIDE: u32 = 16384;
 
+/// The largest coordinate (camera, translation, light position) a scene
+/// may use: f32 has 24 bits of mantissa, so at 1e8 neighbouring values
+/// are 8 units apart and unit-sized geometry no longer has a shape.
+pub const MAX_COORDINATE: f64 = 1e8;
+
+/// Ranges of the light quantities, chosen so that no light's term can
+/// overflow f32 even summed over the most lights a variant draws
+/// (docs/numerics.md): a colour channel of at most 1e16 times a falloff of
+/// at most (1e4 / 1e-4)² = 1e16 is 1e32, and 262,140 of those stay below
+/// f32's 3.4e38.
+pub const LIGHT_LIMITS: &[(&str, f64, f64)] = &[
+    ("color", 0.0, 1e16),
+    ("r0", 1e-8, 1e4),
+    ("epsilon", 1e-8, 1e8),
+    ("r_min", 1e-4, MAX_COORDINATE),
+    ("r_max", 1e-8, MAX_COORDINATE),
+];
+
+/// A number as a message spells it: `0`, `0.25`, `1e16`, `1e-8`.
+fn num(x: f64) -> String {
+    if x == 0.0 || (1e-3..1e5).contains(&x.abs()) {
+        format!("{x}")
+    } else {
+        format!("{x:e}")
+    }
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
@@ -100,7 +127,17 @@ impl Ctx<'_> {
         };
         match values {
             Some(vs) if vs.len() == n => {
-                if vs.iter().all(|x| x.is_finite()) {
+                if let Some(x) = vs
+                    .iter()
+                    .find(|x| x.is_finite() && !(**x as f32).is_finite())
+                {
+                    self.invalid(
+                        v,
+                        format!("{what}: {x:e} is outside f32's range (±{:e})", f32::MAX),
+                        Some("the GPU computes in f32: this would be an infinity there"),
+                    );
+                    None
+                } else if vs.iter().all(|x| x.is_finite()) {
                     Some(vs)
                 } else {
                     self.invalid(
@@ -164,6 +201,20 @@ impl Ctx<'_> {
     fn vec3(&mut self, v: &Spanned<Value>, what: &str) -> Option<DVec3> {
         self.numbers(v, 3, what)
             .map(|x| DVec3::new(x[0], x[1], x[2]))
+    }
+
+    /// A position: a vec3 within `MAX_COORDINATE` of the origin.
+    fn point(&mut self, v: &Spanned<Value>, what: &str) -> Option<DVec3> {
+        let p = self.vec3(v, what)?;
+        if p.abs().max_element() > MAX_COORDINATE {
+            self.invalid(
+                v,
+                format!("{what} is farther than {MAX_COORDINATE:e} from the origin"),
+                Some("f32 cannot place geometry that far out; move the scene closer to the origin"),
+            );
+            return None;
+        }
+        Some(p)
     }
 
     fn scalar(&mut self, v: &Spanned<Value>, what: &str) -> Option<f64> {
@@ -337,8 +388,8 @@ fn output(c: &mut Ctx<'_>, o: &Spanned<RawOutput>) -> Option<Output> {
 
 fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {
     let r = cam.get_ref();
-    let position = c.vec3(&r.position, "camera position");
-    let target = c.vec3(&r.target, "camera target");
+    let position = c.point(&r.position, "camera position");
+    let target = c.point(&r.target, "camera target");
     let up = match &r.up {
         Some(u) => c.vec3(u, "camera up"),
         None => Some(DVec3::Y),
@@ -453,7 +504,7 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
     let translate = r
         .translate
         .as_ref()
-        .map_or(Some(DVec3::ZERO), |v| c.vec3(v, "translate"));
+        .map_or(Some(DVec3::ZERO), |v| c.point(v, "translate"));
     let rotate = r
         .rotate_degrees
         .as_ref()
@@ -472,6 +523,7 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
         );
         return None;
     }
+
     let material = material?;
     let mut params = BTreeMap::new();
     for (k, v) in &r.params {
@@ -565,6 +617,33 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
         * DMat4::from_rotation_y(r.y)
         * DMat4::from_rotation_x(r.x)
         * DMat4::from_scale(scale);
+    // The object's geometry, not its scale alone, must stay where f32 can
+    // place it: a flat plane may be scaled by 1e30 across its thickness.
+    let far = crate::Mesh::build(mesh)
+        .positions
+        .iter()
+        .map(|p| {
+            transform
+                .transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
+                .abs()
+                .max_element()
+        })
+        .fold(0.0f64, f64::max);
+    if far.is_nan() || far > MAX_COORDINATE {
+        let raw = o.get_ref();
+        let at = raw.scale.as_ref().or(raw.translate.as_ref());
+        let loc = at.map_or(c.loc(o), |a| c.loc(a));
+        c.errors.push(SceneError::Invalid {
+            loc,
+            message: format!(
+                "this object reaches {far:e} from the origin, farther than {MAX_COORDINATE:e}"
+            ),
+            help: Some(
+                "f32 cannot place geometry that far out; scale it down or move it closer".into(),
+            ),
+        });
+        return None;
+    }
     Some(Object {
         mesh,
         material: material.name.clone(),
@@ -733,6 +812,28 @@ fn light(
                     ok = false;
                 } else if key == "color" && x.iter().any(|a| *a < 0.0) {
                     c.invalid(v, "a light's colour is not negative", None);
+                    ok = false;
+                } else if let Some((_, lo, hi)) = LIGHT_LIMITS
+                    .iter()
+                    .find(|(k, _, _)| *k == key)
+                    .filter(|(_, lo, hi)| x.iter().any(|a| *a < *lo || *a > *hi))
+                {
+                    c.invalid(
+                        v,
+                        format!("`{key}` is outside [{}, {}]", num(*lo), num(*hi)),
+                        Some("the range keeps every light term finite in f32 (docs/numerics.md)"),
+                    );
+                    ok = false;
+                } else if n == 3
+                    && key != "color"
+                    && key != "direction"
+                    && x.iter().any(|a| a.abs() > MAX_COORDINATE)
+                {
+                    c.invalid(
+                        v,
+                        format!("`{key}` is farther than {MAX_COORDINATE:e} from the origin"),
+                        Some("f32 cannot place geometry that far out; move the scene closer to the origin"),
+                    );
                     ok = false;
                 } else {
                     values.insert(key.into(), x);

@@ -24,6 +24,21 @@ pub enum TemplateError {
     },
     #[error("{message}")]
     Manifest { loc: Loc, message: String },
+    #[error("{what} nest {depth} deep here; glaze accepts at most {limit}")]
+    TooDeep {
+        loc: Loc,
+        what: &'static str,
+        depth: usize,
+        limit: usize,
+    },
+    #[error("`{name}` cannot be declared by a template")]
+    Reserved { name: String, loc: Loc, why: String },
+    #[error("`{name}` uses {what}, which no render stage has")]
+    StageBuiltin {
+        what: &'static str,
+        name: String,
+        loc: Loc,
+    },
     #[error("unknown {what} `{name}`")]
     Unknown {
         what: &'static str,
@@ -71,6 +86,19 @@ impl ToDiagnostic for TemplateError {
                 .with_labels(vec![loc.primary("not allowed in a template")])
                 .with_notes(vec![help.to_string()]),
             Self::Manifest { loc, .. } => d.with_labels(vec![loc.primary("")]),
+            Self::TooDeep { loc, .. } => d
+                .with_labels(vec![loc.primary("here")])
+                .with_notes(vec![
+                    "naga parses and lowers nesting recursively; split the expression into `let`s or the blocks into functions".into(),
+                ]),
+            Self::Reserved { loc, why, .. } => d
+                .with_labels(vec![loc.primary("declared here")])
+                .with_notes(vec![why.clone(), "rename the declaration".into()]),
+            Self::StageBuiltin { loc, .. } => d
+                .with_labels(vec![loc.primary("this function")])
+                .with_notes(vec![
+                    "a node runs in the fragment or vertex stage, or in glaze's hoist compute shader on its own; barriers and workgroup memory have no meaning there".into(),
+                ]),
             Self::Unknown { loc, help, .. } => d
                 .with_labels(vec![loc.primary("not found in the template library")])
                 .with_notes(vec![help.clone()]),

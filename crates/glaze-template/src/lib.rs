@@ -17,12 +17,16 @@
 // add noise at every construction site.
 #![allow(clippy::result_large_err)]
 
+mod depth;
 mod error;
 mod eval;
 mod library;
+pub mod names;
 mod parse;
+mod stages;
 mod types;
 
+pub use depth::MAX_EXPRESSION_DEPTH;
 pub use error::TemplateError;
 pub use eval::{Value, evaluate};
 pub use library::{

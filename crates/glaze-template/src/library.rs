@@ -398,6 +398,19 @@ impl LibraryBuilder {
         }
         if self.errors.is_empty() {
             lib.configs = configs(&lib.lights);
+            // Ids name configurations in scenes, logs and `--lights`.
+            for (i, c) in lib.configs.iter().enumerate() {
+                if lib.configs[..i].iter().any(|d| d.id == c.id) {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: lib.lights[c.kind].loc.clone(),
+                        message: format!(
+                            "two light configurations of `{}` would both be called `{}`",
+                            lib.lights[c.kind].name, c.id
+                        ),
+                    });
+                    break;
+                }
+            }
         }
         if self.errors.is_empty() {
             Ok(lib)
@@ -472,6 +485,13 @@ impl LibraryBuilder {
             );
         }
         for (name, function) in &m.falloffs {
+            if let Some(why) = crate::names::library_name_problem(name.get_ref()) {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, name),
+                    message: format!("falloff name: {why}"),
+                });
+                continue;
+            }
             if self.expect_fn(file, function, "a falloff", &[TypeRef::F32], &TypeRef::F32) {
                 lib.falloffs.insert(
                     name.get_ref().clone(),
@@ -484,10 +504,32 @@ impl LibraryBuilder {
             }
         }
         for l in &m.light {
-            if lib.lights.iter().any(|k| &k.name == l.name.get_ref()) {
+            if let Some(why) = crate::names::library_name_problem(l.name.get_ref()) {
                 self.errors.push(TemplateError::Manifest {
                     loc: sloc(file, &l.name),
-                    message: format!("light kind `{}` is declared twice", l.name.get_ref()),
+                    message: format!("light kind name: {why}"),
+                });
+                continue;
+            }
+            // `LIGHT_COUNT_POINT` is the upper-cased name: `Point` and
+            // `point` would share it.
+            if let Some(k) = lib
+                .lights
+                .iter()
+                .find(|k| k.name.eq_ignore_ascii_case(l.name.get_ref()))
+            {
+                let message = if &k.name == l.name.get_ref() {
+                    format!("light kind `{}` is declared twice", l.name.get_ref())
+                } else {
+                    format!(
+                        "light kinds `{}` and `{}` differ only in case; their generated names would be the same",
+                        k.name,
+                        l.name.get_ref()
+                    )
+                };
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, &l.name),
+                    message,
                 });
                 continue;
             }
@@ -533,6 +575,29 @@ impl LibraryBuilder {
                     message: "falloffs need a `distance` function".into(),
                 });
             }
+            if l.falloffs.is_empty()
+                && let Some(d) = &l.distance
+            {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, d),
+                    message: format!(
+                        "light kind `{}` has a distance function but no falloffs",
+                        l.name.get_ref()
+                    ),
+                });
+            }
+            for (i, f) in l.falloffs.iter().enumerate() {
+                if l.falloffs[..i].iter().any(|g| g.get_ref() == f.get_ref()) {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc(file, f),
+                        message: format!(
+                            "falloff `{}` is listed twice for light kind `{}`",
+                            f.get_ref(),
+                            l.name.get_ref()
+                        ),
+                    });
+                }
+            }
             for f in &l.falloffs {
                 match lib.falloffs.get(f.get_ref()).cloned() {
                     // A falloff whose function was rejected is already reported.
@@ -548,8 +613,20 @@ impl LibraryBuilder {
             }
             let mut options = Vec::new();
             for o in &l.option {
+                if let Some(why) = crate::names::library_name_problem(o.name.get_ref()) {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc(file, &o.name),
+                        message: format!("option name: {why}"),
+                    });
+                }
                 let mut values: Vec<(String, String)> = Vec::new();
                 for (v, func) in &o.values {
+                    if let Some(why) = crate::names::library_name_problem(v.get_ref()) {
+                        self.errors.push(TemplateError::Manifest {
+                            loc: sloc(file, v),
+                            message: format!("option value: {why}"),
+                        });
+                    }
                     self.expect_fn(file, func, "a light option", &args, &TypeRef::F32);
                     values.push((v.get_ref().clone(), func.get_ref().clone()));
                 }
@@ -575,6 +652,18 @@ impl LibraryBuilder {
             }
             let mut evaluations = Vec::new();
             for e in &l.evaluation {
+                if let Some(why) = crate::names::library_name_problem(e.name.get_ref()) {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc(file, &e.name),
+                        message: format!("evaluation name: {why}"),
+                    });
+                }
+                if e.name.get_ref() == "representative" {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc(file, &e.name),
+                        message: "`representative` is the evaluation every light kind has (its direction and distance functions)".into(),
+                    });
+                }
                 let s = TypeRef::Struct(sname.clone());
                 self.expect_fn(
                     file,

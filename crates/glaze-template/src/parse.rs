@@ -69,11 +69,23 @@ pub struct Item {
     /// For functions: naga's module of the file and the function in it,
     /// for evaluating constant nodes on the CPU (`eval`).
     pub ir: Option<(std::sync::Arc<naga::Module>, naga::Handle<naga::Function>)>,
+    /// For functions: what it (or a function it calls) uses that exists
+    /// only in the fragment stage, if anything — derivatives, `discard`.
+    pub fragment_only: Option<&'static str>,
 }
 
 /// Parses one template file. Any WGSL error is reported at the template's
 /// own file, line and column.
 pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateError> {
+    // naga lowers expressions recursively: bound the depth first.
+    if let Err(e) = crate::depth::check_depth(text, crate::depth::MAX_EXPRESSION_DEPTH) {
+        return Err(TemplateError::TooDeep {
+            loc: Loc::new(file, e.at),
+            what: e.what,
+            depth: e.depth,
+            limit: e.limit,
+        });
+    }
     let module = naga::front::wgsl::parse_str(text).map_err(|e| {
         let labels: Vec<(Loc, String)> = e
             .labels()
@@ -192,6 +204,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                     })
                     .collect(),
                 ir: None,
+                fragment_only: None,
             });
         }
     }
@@ -207,11 +220,25 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                 signature: None,
                 fields: Vec::new(),
                 ir: None,
+                fragment_only: None,
             });
         }
     }
+    let needs = crate::stages::stage_needs(&module);
     for (h, f) in module.functions.iter() {
         let loc = span_loc(file, module.functions.get_span(h), text);
+        let need = needs
+            .iter()
+            .find(|(x, _)| *x == h)
+            .map(|(_, n)| *n)
+            .unwrap_or_default();
+        if let Some(what) = need.compute_only {
+            return Err(TemplateError::StageBuiltin {
+                what,
+                name: f.name.clone().unwrap_or_default(),
+                loc: name_loc(file, text, &loc, f.name.as_deref().unwrap_or("")),
+            });
+        }
         let fn_text = &text[loc.range.clone()];
         // The body: everything after the first `{` (comments skipped by
         // `identifiers`).
@@ -247,7 +274,18 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             signature: Some(Signature { params, result }),
             fields: Vec::new(),
             ir: Some((shared.clone(), h)),
+            fragment_only: need.fragment_only,
         });
+    }
+    // Names glaze generates, and WGSL built-ins that generated code calls.
+    for item in &items {
+        if let Some(why) = crate::names::template_name_problem(&item.name) {
+            return Err(TemplateError::Reserved {
+                name: item.name.clone(),
+                loc: name_loc(file, text, &item.loc, &item.name),
+                why,
+            });
+        }
     }
     // Types and constants are referred to by name; scan identifiers for them.
     let type_and_const: BTreeSet<String> = items
@@ -263,6 +301,20 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
         }
     }
     Ok(items)
+}
+
+/// Where a declaration's name stands inside it (the whole declaration if
+/// it cannot be found).
+fn name_loc(file: FileId, text: &str, decl: &Loc, name: &str) -> Loc {
+    let body = &text[decl.range.clone()];
+    let base = body.as_ptr() as usize;
+    identifiers(body)
+        .find(|i| *i == name)
+        .map(|i| {
+            let at = decl.range.start + (i.as_ptr() as usize - base);
+            Loc::new(file, at..at + name.len())
+        })
+        .unwrap_or_else(|| decl.clone())
 }
 
 fn span_loc(file: FileId, span: naga::Span, text: &str) -> Loc {

@@ -89,7 +89,7 @@ impl<'s> LightBuffers<'s> {
         let Some(lights) = self.by_kind.get(&binding.kind) else {
             return Ok(&self.placeholder);
         };
-        let too_big = |size: u64, limit: u64, what: &str| RuntimeError::Limit {
+        let too_big = |size: u64, limit: u64, what: &str, name| RuntimeError::Limit {
             what: format!(
                 "{} {} lights ({} bytes each) in a {what}",
                 lights.len(),
@@ -97,6 +97,7 @@ impl<'s> LightBuffers<'s> {
                 layout.stride
             ),
             needed: size,
+            name,
             limit,
         };
         use std::collections::hash_map::Entry;
@@ -107,7 +108,12 @@ impl<'s> LightBuffers<'s> {
                     let size = (layout.stride as u64 * lights.len() as u64).max(16);
                     let limit = limits.max_uniform_buffer_binding_size;
                     if size > limit {
-                        return Err(too_big(size, limit, "uniform buffer"));
+                        return Err(too_big(
+                            size,
+                            limit,
+                            "uniform buffer",
+                            "max_uniform_buffer_binding_size",
+                        ));
                     }
                     let mut bytes = vec![0u8; size as usize];
                     Self::write_lights(&mut bytes, 0, layout, lights);
@@ -128,7 +134,12 @@ impl<'s> LightBuffers<'s> {
                     binding.lights_offset as u64 + layout.stride as u64 * lights.len() as u64;
                 let limit = limits.max_storage_buffer_binding_size;
                 if size > limit {
-                    return Err(too_big(size, limit, "storage buffer"));
+                    return Err(too_big(
+                        size,
+                        limit,
+                        "storage buffer",
+                        "max_storage_buffer_binding_size",
+                    ));
                 }
                 let mut bytes = vec![0u8; size.max(16) as usize];
                 // One count per configuration, in the binding's order.

@@ -295,6 +295,7 @@ impl<'p> Renderer<'p> {
                         s.describe
                     ),
                     needed: 1,
+                    name: "max_storage_buffers_per_shader_stage",
                     limit: 0,
                 });
             }
@@ -332,6 +333,16 @@ impl<'p> Renderer<'p> {
                 width: w,
                 height: h,
                 max,
+            });
+        }
+        // The readback buffer holds 16 bytes a texel, rows padded to 256.
+        let readback = (w as u64 * 16).div_ceil(256) * 256 * h as u64;
+        if readback > self.gpu.limits.max_buffer_size {
+            return Err(RuntimeError::Limit {
+                what: format!("reading back a {w}x{h} image of 16-byte texels"),
+                needed: readback,
+                name: "max_buffer_size",
+                limit: self.gpu.limits.max_buffer_size,
             });
         }
         let mut report = FrameReport::default();
@@ -381,6 +392,7 @@ impl<'p> Renderer<'p> {
                             v.description, self.gpu.adapter.name
                         ),
                         needed,
+                        name: "loop limiter (Mesa gallivm)",
                         limit,
                     });
                 }
@@ -627,6 +639,21 @@ impl<'p> Renderer<'p> {
             scene.objects.len()
         ));
         let (pixels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref())?;
+        // Never hand back NaN or infinity as if it were an image.
+        let bad: Vec<usize> = pixels
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.iter().any(|c| !c.is_finite()))
+            .map(|(i, _)| i)
+            .collect();
+        if let Some(&first) = bad.first() {
+            return Err(RuntimeError::NonFinite {
+                count: bad.len(),
+                x: first as u32 % w,
+                y: first as u32 / w,
+                value: pixels[first],
+            });
+        }
         report.pass_ns = pass_ns;
         Ok((
             LinearImage {

@@ -44,8 +44,8 @@ impl Renderer<'_> {
         let bad = |e: String| {
             RuntimeError::Scene(format!("cannot prewarm from `{}`: {e}", dir.display()))
         };
-        let text =
-            std::fs::read_to_string(dir.join("manifest.json")).map_err(|e| bad(e.to_string()))?;
+        let text = glaze_compile::read_source(&dir.join("manifest.json"))
+            .map_err(|e| bad(format!("manifest.json: {e}")))?;
         let manifest: Manifest = serde_json::from_str(&text)
             .map_err(|e| bad(format!("manifest.json is not a glaze manifest: {e}")))?;
         let mut loaded = 0;
@@ -63,12 +63,12 @@ impl Renderer<'_> {
             if self.cache.peek(&key).is_some() {
                 continue;
             }
-            let wgsl = std::fs::read_to_string(inside(dir, &v.wgsl).map_err(bad)?)
-                .map_err(|e| bad(e.to_string()))?;
+            let wgsl = glaze_compile::read_source(&inside(dir, &v.wgsl).map_err(bad)?)
+                .map_err(|e| bad(format!("`{}`: {e}", v.wgsl)))?;
             let hoist_wgsl = match &v.hoist {
                 Some(h) => Some((
-                    std::fs::read_to_string(inside(dir, &h.wgsl).map_err(bad)?)
-                        .map_err(|e| bad(e.to_string()))?,
+                    glaze_compile::read_source(&inside(dir, &h.wgsl).map_err(bad)?)
+                        .map_err(|e| bad(format!("`{}`: {e}", h.wgsl)))?,
                     h.size,
                 )),
                 None => None,

@@ -1,0 +1,4 @@
+fn sync(x: f32) -> f32 {
+    storageBarrier();
+    return x;
+}
