@@ -1,7 +1,7 @@
 use glaze_diag::{Diagnostic, Loc, ToDiagnostic};
 
 /// Everything that can be wrong with a template file or `library.toml`.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 pub enum TemplateError {
     #[error("{message}")]
     Parse {

@@ -283,7 +283,7 @@ fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
 }
 
 /// Collects template files and the manifest, then checks them together.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct LibraryBuilder {
     items: BTreeMap<String, Item>,
     errors: Vec<TemplateError>,
@@ -399,8 +399,9 @@ impl LibraryBuilder {
         if self.errors.is_empty() {
             lib.configs = configs(&lib.lights);
             // Ids name configurations in scenes, logs and `--lights`.
-            for (i, c) in lib.configs.iter().enumerate() {
-                if lib.configs[..i].iter().any(|d| d.id == c.id) {
+            let mut ids = BTreeSet::new();
+            for c in &lib.configs {
+                if !ids.insert(c.id.as_str()) {
                     self.errors.push(TemplateError::Manifest {
                         loc: lib.lights[c.kind].loc.clone(),
                         message: format!(
