@@ -194,8 +194,11 @@ pub fn template(data: &[u8]) {
     }
 }
 
+/// A fuzz target: any bytes in, a panic only for a glaze bug.
+pub type Target = fn(&[u8]);
+
 /// The targets by name.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Target)] = &[
     ("material", material),
     ("scene", scene),
     ("library", library),
@@ -238,10 +241,9 @@ pub fn seeds(target: &str) -> Vec<Vec<u8>> {
                 stack.push(p);
             } else if p.extension().is_some_and(|x| x == ext)
                 && p.metadata().is_ok_and(|m| m.len() < 1 << 20)
+                && let Ok(b) = std::fs::read(&p)
             {
-                if let Ok(b) = std::fs::read(&p) {
-                    out.push(b);
-                }
+                out.push(b);
             }
         }
     }
@@ -340,7 +342,7 @@ impl Rng {
         Self(seed.max(1))
     }
 
-    pub fn next(&mut self) -> u64 {
+    pub fn next_u64(&mut self) -> u64 {
         self.0 ^= self.0 >> 12;
         self.0 ^= self.0 << 25;
         self.0 ^= self.0 >> 27;
@@ -348,7 +350,7 @@ impl Rng {
     }
 
     pub fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
+        (self.next_u64() % n.max(1) as u64) as usize
     }
 }
 
