@@ -282,3 +282,25 @@ fn more_lights_than_llvmpipe_loops_over_is_an_error_not_a_dimmer_image() {
         );
     }
 }
+
+#[test]
+fn a_constant_black_output_builds_on_every_backend() {
+    // The regression: lambert without lights returned `vec4(vec3<f32>(),
+    // 1.0)`, which naga 30 writes as an invalid SPIR-V constant composite;
+    // lavapipe lost the device building the pipeline.
+    let mut p = project();
+    let s = parse(
+        &mut p,
+        "dark.toml",
+        "[output]\nwidth = 8\nheight = 8\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n[[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\n".into(),
+    );
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let (img, _) = r.render(&s).unwrap_or_else(|e| panic!("{backend}: {e}"));
+        assert_eq!(img.get(4, 4), [0.0; 3]);
+        let (shown, _) = r
+            .render_display(&s)
+            .unwrap_or_else(|e| panic!("{backend}: {e}"));
+        assert_eq!(shown.get(4, 4), [0; 3]);
+    }
+}

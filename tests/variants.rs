@@ -297,7 +297,7 @@ fn light_counts_are_compile_time_constants_and_absent_kinds_leave_no_binding() {
     let out = build_with(&p, "point=0", Some(&["gooch"]));
     let none = wgsl_of(&out, "gooch", &[], &[]);
     assert!(!none.contains("lights_") && !none.contains("for ("));
-    assert!(none.contains("let node_lights = vec3<f32>();"));
+    assert!(none.contains("let node_lights = vec3<f32>(0.0);"));
 }
 
 #[test]
@@ -311,7 +311,7 @@ fn slot_implementation_replaces_the_interface_default() {
     assert!(wgsl.contains("let node_unlit = hoisted.unlit;"));
     let hoist = &out.shaders[&out.manifest.variants[0].hoist.as_ref().unwrap().hash];
     assert!(
-        hoist.contains("let node_unlit = gooch_unlit(vec3<f32>(), vec3<f32>(), node_cool);"),
+        hoist.contains("let node_unlit = gooch_unlit(vec3<f32>(0.0), vec3<f32>(0.0), node_cool);"),
         "{hoist}"
     );
     assert!(!wgsl.contains("fn f_lit") && !wgsl.contains("fn f_unlit"));

@@ -6,8 +6,8 @@ use std::process::ExitCode;
 
 use glaze_compile::{BuildOutput, Count, KeySpace, Project, Specialization, compile_variant};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, MissLog, Renderer, RendererOptions, encode_png, write_pfm};
-use glaze_scene::{Encoding, Scene, SceneContext, parse_scene};
+use glaze_runtime::{Backend, Gpu, MissLog, Renderer, RendererOptions, write_pfm};
+use glaze_scene::{Scene, SceneContext, parse_scene};
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {
     eprintln!("error: {message}");
@@ -77,6 +77,8 @@ pub fn build_for(
 ) -> Result<BuildOutput, ExitCode> {
     let keys = KeySpace::new(project, policy);
     let counts = scene.light_counts();
+    let encoded = (scene.output.workflow == glaze_scene::Workflow::Encoded)
+        .then(|| scene.output.encoding.clone());
     let mut needs = Vec::new();
     for o in &scene.objects {
         let lights = keys
@@ -86,6 +88,7 @@ pub fn build_for(
             o.material.clone(),
             o.features.clone(),
             lights.iter().collect(),
+            encoded.clone(),
         ));
     }
     compile_set(project, hoist, policy, needs)
@@ -160,13 +163,24 @@ pub fn build_from_log(
             };
             lights.push((slot, *count));
         }
-        needs.push((v.material.clone(), features, lights));
+        let encoded = match v.workflow.strip_prefix("encoded:") {
+            None if v.workflow == "linear" => None,
+            Some(e) if project.library.encodings.contains_key(e) => Some(e.to_string()),
+            _ => {
+                return Err(fail(format!(
+                    "`{at}` names workflow `{}`; expected `linear` or `encoded:<encoding>`",
+                    v.workflow
+                )));
+            }
+        };
+        needs.push((v.material.clone(), features, lights, encoded));
     }
     compile_set(project, hoist, policy, needs)
 }
 
-/// A variant to compile: material, feature value indices, `(slot, count)`.
-type Need = (String, Vec<usize>, Vec<(usize, Count)>);
+/// A variant to compile: material, feature value indices, `(slot,
+/// count)`, and the encoded workflow's encoding.
+type Need = (String, Vec<usize>, Vec<(usize, Count)>, Option<String>);
 
 fn compile_set(
     project: &Project,
@@ -175,8 +189,9 @@ fn compile_set(
     needs: Vec<Need>,
 ) -> Result<BuildOutput, ExitCode> {
     let mut compiled: Vec<glaze_compile::CompiledVariant> = Vec::new();
-    for (material, features, lights) in needs {
-        let c = compile_variant(project, &material, &features, &lights, hoist).map_err(|d| {
+    for (material, features, lights, encoded) in needs {
+        let options = glaze_compile::VariantOptions { hoist, encoded };
+        let c = compile_variant(project, &material, &features, &lights, &options).map_err(|d| {
             project.sources.emit_stderr(&d);
             ExitCode::FAILURE
         })?;
@@ -230,7 +245,17 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
             eprintln!("prewarmed {n} variant(s) from {}", dir.display());
         }
     }
-    let (image, report) = renderer.render(scene).map_err(fail)?;
+    // PFM keeps the linear floats; PNG is encoded on the GPU by the
+    // scene's encoding, as an engine would.
+    let (bytes, report) = if ext == "pfm" {
+        let (image, report) = renderer.render(scene).map_err(fail)?;
+        let mut b = Vec::new();
+        write_pfm(&image, &mut b).map_err(fail)?;
+        (b, report)
+    } else {
+        let (image, report) = renderer.render_display(scene).map_err(fail)?;
+        (image.png(), report)
+    };
     if verbose {
         for v in &report.variants {
             let how = if report.compiled.contains(v) {
@@ -253,16 +278,6 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
             s.hoist_evaluations
         );
     }
-    let bytes = if ext == "pfm" {
-        let mut b = Vec::new();
-        write_pfm(&image, &mut b).map_err(fail)?;
-        b
-    } else {
-        match scene.output.encoding {
-            Encoding::Srgb => encode_png(&image, glaze_reference::shading::srgb_encode),
-            Encoding::Linear => encode_png(&image, |x| x),
-        }
-    };
     glaze_compile::write_atomic(out, &bytes)
         .map_err(|e| fail(format!("cannot write `{}`: {e}", out.display())))?;
     if let Some(log) = miss_log {

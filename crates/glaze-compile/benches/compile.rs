@@ -115,6 +115,7 @@ fn per_variant(c: &mut Criterion) {
             key: VariantKey::new(0, 0, light_key),
             features: features.clone(),
             lights: light_list.clone(),
+            encoded: None,
         };
         g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
             b.iter(|| compile_one(&p, &graph, &spec, true, &hoists).unwrap())

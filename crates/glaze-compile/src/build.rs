@@ -50,6 +50,9 @@ impl BuildOptions {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct VariantRecord {
     pub material: String,
+    /// `linear`, or `encoded:<encoding>` (the encoded workflow).
+    #[serde(default = "linear")]
+    pub workflow: String,
     pub key: KeyRecord,
     /// Axis name → value (`true`/`false` for booleans, else the value name).
     pub features: BTreeMap<String, Value>,
@@ -99,11 +102,35 @@ pub struct HoistRecord {
     pub templates: Vec<String>,
 }
 
+fn linear() -> String {
+    "linear".into()
+}
+
+/// How one variant is compiled, beyond its features and lights.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct VariantOptions {
+    /// Hoist material-rate nodes (`false`: `--no-hoist`).
+    pub hoist: bool,
+    /// The encoded workflow with this encoding; `None`: linear.
+    pub encoded: Option<String>,
+}
+
+impl VariantOptions {
+    pub fn hoisted() -> Self {
+        Self {
+            hoist: true,
+            encoded: None,
+        }
+    }
+}
+
 /// A variant key as the manifest spells it.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
 pub struct KeyRecord {
     pub material: u32,
     pub features: u64,
+    #[serde(default)]
+    pub workflow: u32,
     pub lights: Vec<KeyLightRecord>,
 }
 
@@ -305,7 +332,14 @@ pub fn compile_one(
     validated: &HoistShaders,
 ) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
-    let code = graph.generate_with(&spec.features, &spec.lights, hoist);
+    let code = graph.generate_options(
+        &spec.features,
+        &spec.lights,
+        &glaze_graph::GenerateOptions {
+            hoist,
+            encoded: spec.encoded.clone(),
+        },
+    );
     let described = Describe::spec(m, &project.library, spec).to_string();
     let locate = |o: &Origin| match o {
         Origin::Node(n) => m.nodes.get(n).map(|n| n.loc.clone()),
@@ -447,9 +481,14 @@ pub fn compile_one(
         key: spec.key,
         record: VariantRecord {
             material: m.name.clone(),
+            workflow: match &spec.encoded {
+                None => "linear".into(),
+                Some(e) => format!("encoded:{e}"),
+            },
             key: KeyRecord {
                 material: spec.key.material,
                 features: spec.key.features,
+                workflow: spec.key.workflow,
                 lights: spec
                     .key
                     .lights
@@ -515,8 +554,20 @@ pub fn compile_variant(
     material: &str,
     features: &[usize],
     lights: &[(usize, Count)],
-    hoist: bool,
+    options: &VariantOptions,
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
+    let hoist = options.hoist;
+    let workflow = match &options.encoded {
+        None => 0,
+        Some(e) => match project.library.encoding(e) {
+            Some((i, _)) => i as u32 + 1,
+            None => {
+                return Err(vec![
+                    Diagnostic::error().with_message(format!("library.toml has no encoding `{e}`")),
+                ]);
+            }
+        },
+    };
     let unknown = || {
         if project
             .materials
@@ -565,9 +616,11 @@ pub fn compile_variant(
             VariantKey::material_index(index).map_err(key_error)?,
             m.pack_features(features),
             light_key,
-        ),
+        )
+        .with_workflow(workflow),
         features: features.to_vec(),
         lights: light_key.iter().collect(),
+        encoded: options.encoded.clone(),
     };
     compile_one(project, &graph, &spec, hoist, &HoistShaders::default()).map_err(|d| vec![d])
 }

@@ -29,8 +29,8 @@ mod validate;
 pub use build::{
     BuildOptions, BuildOutput, CompiledVariant, EntryPoints, HoistRecord, HoistShaders,
     KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout, MAX_UNIFORM_LIGHT_BYTES, Manifest,
-    MaterialRecord, ParamRecord, VariantRecord, assemble, build, compile_one, compile_variant,
-    hash_wgsl, plan,
+    MaterialRecord, ParamRecord, VariantOptions, VariantRecord, assemble, build, compile_one,
+    compile_variant, hash_wgsl, plan,
 };
 pub use glaze_key::{
     Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,

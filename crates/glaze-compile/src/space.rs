@@ -188,6 +188,9 @@ pub struct VariantSpec {
     pub features: Vec<usize>,
     /// `(slot, count)` per light configuration with lights, slot order.
     pub lights: Vec<(usize, Count)>,
+    /// The encoded workflow's encoding (`key.workflow` is its index + 1);
+    /// `None`: the linear workflow.
+    pub encoded: Option<String>,
 }
 
 /// A material's variant space does not fit a key.
@@ -358,6 +361,7 @@ pub fn enumerate(
                 key: VariantKey::new(material_index, material.pack_features(f), *l),
                 features: f.clone(),
                 lights: l.iter().collect(),
+                encoded: None,
             });
         }
     }

@@ -32,7 +32,7 @@ mod select;
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
     DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT,
-    Interface, LightBinding, Origin, Stage, VERTEX_ENTRY, VariantCode,
+    GenerateOptions, Interface, LightBinding, Origin, Stage, VERTEX_ENTRY, VariantCode,
 };
 pub use error::GraphError;
 pub use glaze_key::Count;

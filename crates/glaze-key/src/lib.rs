@@ -10,6 +10,7 @@
 //! | --- | --- | --- |
 //! | `material` | index among the project's concrete materials, by name | `u32` |
 //! | `features` | the feature values as one mixed-radix number | product of the axes' sizes ≤ 2⁶⁴ − 1 ([`FeatureRadices`]) |
+//! | `workflow` | linear, or encoded with one of the library's encodings | `u32` |
 //! | `lights` | `(configuration slot, count)` per light configuration in use | [`MAX_LIGHT_CONFIGS`] per variant, slots < 65,535, counts ≤ [`MAX_EXACT_COUNT`] or [`Count::Dynamic`] |
 //!
 //! ```
@@ -249,8 +250,10 @@ impl fmt::Debug for LightKey {
 pub struct VariantKey {
     pub features: u64,
     pub material: u32,
-    /// Always zero: keeps the key 64 bytes with no uninitialised padding.
-    reserved: u32,
+    /// The workflow: 0 is linear (light sums in linear values); `1 + e`
+    /// is the encoded workflow with encoding `e` (library.toml's
+    /// `[encodings]` in name order), which changes the code.
+    pub workflow: u32,
     pub lights: LightKey,
 }
 
@@ -261,9 +264,14 @@ impl VariantKey {
         Self {
             features,
             material,
-            reserved: 0,
+            workflow: 0,
             lights,
         }
+    }
+
+    /// The same variant in another workflow (see `workflow`).
+    pub fn with_workflow(self, workflow: u32) -> Self {
+        Self { workflow, ..self }
     }
 
     /// A material index as a key field, checked.
@@ -275,9 +283,10 @@ impl VariantKey {
 /// Sorted by material, then features, then lights: the manifest's order.
 impl Ord for VariantKey {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        (self.material, self.features, self.lights).cmp(&(
+        (self.material, self.features, self.workflow, self.lights).cmp(&(
             other.material,
             other.features,
+            other.workflow,
             other.lights,
         ))
     }
@@ -302,7 +311,9 @@ impl Hash for VariantKey {
         let a = w(0) ^ w(4).rotate_left(21) ^ w(8).rotate_left(42);
         let b = w(2) ^ w(6).rotate_left(21) ^ w(10).rotate_left(42);
         state.write_u64(self.features);
-        state.write_u64(a ^ (self.material as u64).rotate_left(13));
+        state.write_u64(
+            a ^ (self.material as u64).rotate_left(13) ^ (self.workflow as u64).rotate_left(45),
+        );
         state.write_u64(b);
     }
 }

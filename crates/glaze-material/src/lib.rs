@@ -37,6 +37,7 @@ mod error;
 mod model;
 mod raw;
 mod resolve;
+pub mod srgb;
 
 pub use error::MaterialError;
 pub use model::*;

@@ -346,6 +346,15 @@ fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> 
         other => Err(bad(other.type_str())),
     };
     let out = match v.get_ref() {
+        // Written in sRGB: decoded exactly, once.
+        x if crate::srgb::srgb_value(x).is_some() => crate::srgb::parse(
+            crate::srgb::srgb_value(x).expect("just matched"),
+        )
+        .map_err(|message| MaterialError::Invalid {
+            loc: loc(file, v),
+            message,
+            help: None,
+        })?,
         Value::Array(items) => items.iter().map(one).collect::<Result<Vec<_>, _>>()?,
         other => vec![one(other)?],
     };

@@ -2,6 +2,7 @@
 //! the formulas, and a ray-traced renderer of scenes that uses them. It is
 //! the oracle of the GPU tests.
 
+pub mod encoding;
 mod render;
 pub mod shading;
 

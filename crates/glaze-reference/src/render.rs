@@ -222,26 +222,54 @@ pub fn shade(
         samples.extend(light_samples(l, p)?);
     }
     let surface = v3(&param(o, materials, "surface"));
-    Ok(match o.material.as_str() {
-        "gooch" | "gooch-stages" => shading::gooch(n, v, surface, &samples),
-        "lambert" => shading::lambert(n, surface, &samples),
-        "gooch-classic" => shading::gooch_classic(n, v, surface, samples[0].l),
-        "gooch-rim" => {
-            let m = materials.get("gooch-rim").expect("gooch-rim exists");
-            let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
-            let mut c = shading::gooch(n, v, surface, &samples);
-            if rim_on {
-                c += shading::rim(
-                    n,
-                    v,
-                    v3(&param(o, materials, "rim_color")),
-                    param(o, materials, "rim_power")[0],
-                );
+    let model = |samples: &[LightSample]| -> Result<DVec3, ReferenceError> {
+        Ok(match o.material.as_str() {
+            "gooch" | "gooch-stages" => shading::gooch(n, v, surface, samples),
+            "lambert" => shading::lambert(n, surface, samples),
+            "gooch-classic" => match samples.first() {
+                Some(s) => shading::gooch_classic(n, v, surface, s.l),
+                None => {
+                    return Err(ReferenceError::NoFormula(
+                        "gooch-classic without its light".into(),
+                    ));
+                }
+            },
+            "gooch-rim" => {
+                let m = materials.get("gooch-rim").expect("gooch-rim exists");
+                let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
+                let mut c = shading::gooch(n, v, surface, samples);
+                if rim_on {
+                    c += shading::rim(
+                        n,
+                        v,
+                        v3(&param(o, materials, "rim_color")),
+                        param(o, materials, "rim_power")[0],
+                    );
+                }
+                c
             }
-            c
+            other => return Err(ReferenceError::NoFormula(other.to_string())),
+        })
+    };
+    match scene.output.workflow {
+        glaze_scene::Workflow::Linear => model(&samples),
+        // The encoded workflow: each light's term (what it adds to the
+        // unlit shade) encoded before it is summed.
+        glaze_scene::Workflow::Encoded => {
+            let base = model(&[])?;
+            let (name, params) = (&scene.output.encoding, &scene.output.encoding_params);
+            let enc = |x: f64| {
+                crate::encoding::encode(name, params, x)
+                    .ok_or_else(|| ReferenceError::NoFormula(format!("encoding {name}")))
+            };
+            let mut c = base;
+            for s in &samples {
+                let t = model(std::slice::from_ref(s))? - base;
+                c += DVec3::new(enc(t.x)?, enc(t.y)?, enc(t.z)?);
+            }
+            Ok(c)
         }
-        other => return Err(ReferenceError::NoFormula(other.to_string())),
-    })
+    }
 }
 
 /// An object's `stage` (pixel, vertex, flat) and `renormalize` feature

@@ -31,11 +31,22 @@ pub struct Stats {
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct MissRecord {
     pub material: String,
+    /// `linear`, or `encoded:<encoding>`.
+    #[serde(default = "linear", skip_serializing_if = "is_linear")]
+    pub workflow: String,
     /// Axis → value, as in the manifest.
     pub features: std::collections::BTreeMap<String, serde_json::Value>,
     /// Light configuration label (`point`, `point:windowed`) → count, or
     /// `"dynamic"` where the variant reads its counts at run time.
     pub lights: std::collections::BTreeMap<String, Count>,
+}
+
+fn linear() -> String {
+    "linear".into()
+}
+
+fn is_linear(w: &String) -> bool {
+    w == "linear"
 }
 
 /// The miss log `glaze build --variants FILE` reads back.
@@ -157,6 +168,7 @@ mod tests {
         let mut c: VariantCache<()> = VariantCache::default();
         let m = MissRecord {
             material: "gooch".into(),
+            workflow: "linear".into(),
             features: Default::default(),
             lights: [("directional".to_string(), Count::Exact(1))].into(),
         };

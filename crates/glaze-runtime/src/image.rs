@@ -16,6 +16,35 @@ impl LinearImage {
     }
 }
 
+/// 8-bit display codes (after the GPU's encode pass), row 0 at the top.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DisplayImage {
+    pub width: u32,
+    pub height: u32,
+    pub codes: Vec<[u8; 3]>,
+}
+
+impl DisplayImage {
+    pub fn get(&self, x: u32, y: u32) -> [u8; 3] {
+        self.codes[(y * self.width + x) as usize]
+    }
+
+    /// An 8-bit RGB PNG of the codes as they are.
+    pub fn png(&self) -> Vec<u8> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, self.width, self.height);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut w = enc.write_header().expect("PNG header writes to memory");
+            let data: Vec<u8> = self.codes.iter().flatten().copied().collect();
+            w.write_image_data(&data)
+                .expect("PNG data writes to memory");
+        }
+        out
+    }
+}
+
 /// Portable float map: `PF`, little-endian (scale −1.0), rows bottom to top.
 pub fn write_pfm(img: &LinearImage, out: &mut impl Write) -> std::io::Result<()> {
     write!(out, "PF\n{} {}\n-1.0\n", img.width, img.height)?;

@@ -17,5 +17,5 @@ pub use cache::{MissLog, MissRecord, Stats, VariantCache};
 pub use device::{Backend, Gpu};
 pub use error::RuntimeError;
 pub use glaze_compile::VariantKey;
-pub use image::{LinearImage, encode_png, read_pfm, write_pfm};
+pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use render::{FrameReport, GpuVariant, Renderer, RendererOptions, RuntimeBinding, Shape};

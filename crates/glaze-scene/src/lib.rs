@@ -22,19 +22,27 @@ pub use error::SceneError;
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Encoding {
-    /// The exact piecewise sRGB curve.
-    Srgb,
-    /// No encoding (values clamped to [0, 1] for 8-bit output).
+/// Where a scene does its colour arithmetic.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Workflow {
+    /// Light sums in linear values, encoded once for display: correct.
     Linear,
+    /// Each light's term encoded before it is summed (the mistake the
+    /// seed warns of), so its artefacts can be seen and measured.
+    Encoded,
 }
 
 #[derive(Clone, Debug)]
 pub struct Output {
     pub width: u32,
     pub height: u32,
-    pub encoding: Encoding,
+    /// The display encoding of 8-bit output: a name of library.toml's
+    /// `[encodings]` (`srgb`, `gamma`, ...).
+    pub encoding: String,
+    /// The encoding's parameters from `[output]` fields of the same
+    /// names, in the encoding function's order (`gamma`).
+    pub encoding_params: Vec<f64>,
+    pub workflow: Workflow,
     /// Linear RGB where nothing is drawn.
     pub background: DVec3,
 }

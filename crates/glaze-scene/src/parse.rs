@@ -11,7 +11,7 @@ use glaze_template::{Library, TypeRef};
 use serde::Deserialize;
 use toml::{Spanned, Value};
 
-use crate::{Camera, Encoding, Light, MeshKind, Object, Output, Scene, SceneError};
+use crate::{Camera, Light, MeshKind, Object, Output, Scene, SceneError, Workflow};
 
 /// Largest image side a scene may ask for; the device may allow less,
 /// which the runtime checks.
@@ -47,21 +47,13 @@ fn num(x: f64) -> String {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
-    output: Spanned<RawOutput>,
+    /// Read field by field: an encoding brings fields of its own (`gamma`).
+    output: Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>,
     camera: Spanned<RawCamera>,
     #[serde(default)]
     object: Vec<Spanned<RawObject>>,
     #[serde(default)]
     light: Vec<Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawOutput {
-    width: Spanned<i64>,
-    height: Spanned<i64>,
-    encoding: Option<Spanned<String>>,
-    background: Option<Spanned<Value>>,
 }
 
 #[derive(Deserialize)]
@@ -115,6 +107,27 @@ impl Ctx<'_> {
             Value::Float(f) => Some(*f),
             _ => None,
         };
+        // A colour may be written in sRGB: decoded exactly, once.
+        if let Some(srgb) = glaze_material::srgb::srgb_value(v.get_ref()) {
+            return match glaze_material::srgb::parse(srgb) {
+                Ok(vs) if vs.len() == n => Some(vs),
+                Ok(vs) => {
+                    self.invalid(
+                        v,
+                        format!(
+                            "{what}: expected {n} components, the sRGB colour gives {}",
+                            vs.len()
+                        ),
+                        None,
+                    );
+                    None
+                }
+                Err(message) => {
+                    self.invalid(v, format!("{what}: {message}"), None);
+                    None
+                }
+            };
+        }
         let values: Option<Vec<f64>> = match (v.get_ref(), n) {
             (Value::Array(items), n) if n > 1 => items.iter().map(num).collect(),
             (x, 1) => num(x).map(|x| vec![x]),
@@ -245,7 +258,7 @@ pub fn parse_scene(
         file,
         errors: &mut errors,
     };
-    let output = output(&mut c, &raw.output);
+    let output = output(&mut c, &raw.output, cx.library);
     let camera = camera(&mut c, &raw.camera);
     let objects: Vec<Object> = raw
         .object
@@ -340,48 +353,124 @@ fn check_lights(c: &mut Ctx<'_>, o: &Object, lights: &[Light], cx: &SceneContext
     }
 }
 
-fn output(c: &mut Ctx<'_>, o: &Spanned<RawOutput>) -> Option<Output> {
-    let r = o.get_ref();
-    let mut side = |v: &Spanned<i64>, what: &str| {
-        let x = *v.get_ref();
-        if x < 1 || x > MAX_IMAGE_SIDE as i64 {
+fn output(
+    c: &mut Ctx<'_>,
+    o: &Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>,
+    lib: &Library,
+) -> Option<Output> {
+    let table = o.get_ref();
+    let get = |k: &str| table.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
+    let mut ok = true;
+    let side = |c: &mut Ctx<'_>, what: &str| -> Option<u32> {
+        let Some(v) = get(what) else {
+            c.invalid(o, format!("`[output]` needs `{what}`"), None);
+            return None;
+        };
+        match v.get_ref() {
+            Value::Integer(x) if (1..=MAX_IMAGE_SIDE as i64).contains(x) => Some(*x as u32),
+            Value::Integer(x) => {
+                c.invalid(
+                    v,
+                    format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"),
+                    None,
+                );
+                None
+            }
+            other => {
+                c.invalid(
+                    v,
+                    format!("{what}: expected an integer, found {}", other.type_str()),
+                    None,
+                );
+                None
+            }
+        }
+    };
+    let width = side(c, "width");
+    let height = side(c, "height");
+    let names: Vec<&str> = lib.encodings.keys().map(String::as_str).collect();
+    let encoding = match get("encoding") {
+        None if lib.encodings.contains_key("srgb") => Some("srgb".to_string()),
+        None => {
             c.invalid(
-                v,
-                format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"),
+                o,
+                "`[output]` needs an `encoding`: library.toml declares no `srgb` to default to",
                 None,
             );
             None
-        } else {
-            Some(x as u32)
         }
+        Some(e) => c.choice(e, "encoding", &names, Some("library.toml's [encodings]")),
     };
-    let width = side(&r.width, "width");
-    let height = side(&r.height, "height");
-    let encoding = match &r.encoding {
-        None => Some(Encoding::Srgb),
-        Some(e) => match e.get_ref().as_str() {
-            "srgb" => Some(Encoding::Srgb),
-            "linear" => Some(Encoding::Linear),
-            other => {
-                let loc = c.loc(e);
-                c.errors.push(SceneError::Unknown {
-                    what: "encoding",
-                    name: other.into(),
-                    loc,
-                    help: suggestion(other, ["srgb", "linear"]),
-                });
-                None
+    let params_of: Vec<String> = encoding
+        .as_ref()
+        .and_then(|e| lib.encodings.get(e))
+        .map(|e| e.params.clone())
+        .unwrap_or_default();
+    let mut encoding_params = Vec::new();
+    for p in &params_of {
+        match get(p) {
+            Some(v) => match c.scalar(v, &format!("`{p}`")) {
+                Some(x) if x > 0.0 && x.is_finite() => encoding_params.push(x),
+                Some(x) => {
+                    c.invalid(v, format!("`{p}` = {x} must be positive"), None);
+                    ok = false;
+                }
+                None => ok = false,
+            },
+            None => {
+                c.invalid(
+                    o,
+                    format!(
+                        "encoding `{}` reads `{p}` from `[output]`",
+                        encoding.as_deref().unwrap_or("")
+                    ),
+                    Some(&format!("add `{p} = ...` (e.g. `gamma = 2.2`)")),
+                );
+                ok = false;
             }
+        }
+    }
+    let workflow = match get("workflow") {
+        None => Some(Workflow::Linear),
+        Some(w) => match c
+            .choice(w, "workflow", &["linear", "encoded"], None)?
+            .as_str()
+        {
+            "encoded" => Some(Workflow::Encoded),
+            _ => Some(Workflow::Linear),
         },
     };
-    let background = match &r.background {
+    let background = match get("background") {
         None => Some(DVec3::ZERO),
         Some(b) => c.vec3(b, "background"),
     };
+    let mut known: Vec<&str> = vec!["width", "height", "encoding", "workflow", "background"];
+    known.extend(params_of.iter().map(String::as_str));
+    for k in table.keys() {
+        if !known.contains(&k.get_ref().as_str()) {
+            let loc = c.loc(k);
+            let mut all: Vec<&str> = known.clone();
+            for e in lib.encodings.values() {
+                all.extend(e.params.iter().map(String::as_str));
+            }
+            c.errors.push(SceneError::Unknown {
+                what: "output field",
+                name: k.get_ref().clone(),
+                loc,
+                help: suggestion(k.get_ref(), all),
+            });
+            ok = false;
+        }
+    }
+    if !ok {
+        return None;
+    }
     Some(Output {
         width: width?,
         height: height?,
         encoding: encoding?,
+        encoding_params,
+        workflow: workflow?,
         background: background?,
     })
 }

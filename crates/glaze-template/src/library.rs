@@ -83,6 +83,25 @@ pub struct Falloff {
     pub loc: Loc,
 }
 
+/// A display encoding: `fn(c: vec3<f32>, <output fields>...) -> vec3<f32>`
+/// from linear [0, 1] to the value an 8-bit code stores, applied by the
+/// pass that writes 8-bit output.
+#[derive(Clone, Debug)]
+pub struct Encoding {
+    pub name: String,
+    pub function: String,
+    /// Names of the f32 arguments after `c`, read from the scene's
+    /// `[output]` fields of the same names (`gamma`).
+    pub params: Vec<String>,
+    /// Written into an sRGB target: the hardware applies the sRGB curve
+    /// to what the function returns.
+    pub srgb_target: bool,
+    pub loc: Loc,
+}
+
+/// The most f32 parameters an encoding takes (one vec4 uniform).
+pub const MAX_ENCODING_PARAMS: usize = 4;
+
 /// All templates, parsed and checked.
 #[derive(Clone, Debug, Default)]
 pub struct Library {
@@ -95,9 +114,20 @@ pub struct Library {
     /// then option values; the index is the slot in a variant key.
     pub configs: Vec<LightConfig>,
     pub falloffs: BTreeMap<String, Falloff>,
+    /// Display encodings by name (`[encodings]`).
+    pub encodings: BTreeMap<String, Encoding>,
 }
 
 impl Library {
+    /// An encoding's index in name order (its id in a variant key), and
+    /// the encoding.
+    pub fn encoding(&self, name: &str) -> Option<(usize, &Encoding)> {
+        self.encodings
+            .values()
+            .enumerate()
+            .find(|(_, e)| e.name == name)
+    }
+
     pub fn item(&self, name: &str) -> Option<&Item> {
         self.items.get(name)
     }
@@ -299,6 +329,9 @@ struct ManifestToml {
     light: Vec<LightToml>,
     #[serde(default)]
     falloffs: BTreeMap<Spanned<String>, Spanned<String>>,
+    /// `name = "function"` or `name = { function = "...", target = "srgb" }`.
+    #[serde(default)]
+    encodings: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
 }
 
 #[derive(Deserialize)]
@@ -504,6 +537,9 @@ impl LibraryBuilder {
                 );
             }
         }
+        for (name, e) in &m.encodings {
+            self.check_encoding(file, name, e, lib);
+        }
         for l in &m.light {
             if let Some(why) = crate::names::library_name_problem(l.name.get_ref()) {
                 self.errors.push(TemplateError::Manifest {
@@ -696,6 +732,100 @@ impl LibraryBuilder {
                 loc: sloc(file, &l.name),
             });
         }
+    }
+
+    fn check_encoding(
+        &mut self,
+        file: FileId,
+        name: &Spanned<String>,
+        e: &Spanned<toml::Value>,
+        lib: &mut Library,
+    ) {
+        if let Some(why) = crate::names::library_name_problem(name.get_ref()) {
+            self.errors.push(TemplateError::Manifest {
+                loc: sloc(file, name),
+                message: format!("encoding name: {why}"),
+            });
+            return;
+        }
+        let at = Loc::new(file, e.span());
+        let bad = |message: String| TemplateError::Manifest {
+            loc: at.clone(),
+            message,
+        };
+        let (function, srgb_target) = match e.get_ref() {
+            toml::Value::String(f) => (f.clone(), false),
+            toml::Value::Table(t) => {
+                if let Some(k) = t.keys().find(|k| *k != "function" && *k != "target") {
+                    return self.errors.push(bad(format!(
+                        "unknown field `{k}` of encoding `{}`; expected `function` or `target`",
+                        name.get_ref()
+                    )));
+                }
+                let Some(toml::Value::String(f)) = t.get("function") else {
+                    return self.errors.push(bad(format!(
+                        "encoding `{}` needs `function = \"...\"`",
+                        name.get_ref()
+                    )));
+                };
+                match t.get("target") {
+                    None => (f.clone(), false),
+                    Some(toml::Value::String(s)) if s == "srgb" => (f.clone(), true),
+                    Some(other) => {
+                        return self.errors.push(bad(format!(
+                            "encoding target {other:?}: the only target an encoding can name is \"srgb\""
+                        )));
+                    }
+                }
+            }
+            other => {
+                return self.errors.push(bad(format!(
+                    "encoding `{}` is a function name or a table, not {}",
+                    name.get_ref(),
+                    other.type_str()
+                )));
+            }
+        };
+        let function = Spanned::new(e.span(), function);
+        let function = &function;
+        let Some(sig) = self
+            .items
+            .get(function.get_ref())
+            .and_then(|i| i.signature.clone())
+        else {
+            let err = self.unknown("function", file, function);
+            self.errors.push(err);
+            return;
+        };
+        let v3 = TypeRef::VecF(3);
+        let ok = sig.params.first().is_some_and(|p| p.ty == v3)
+            && sig.params.iter().skip(1).all(|p| p.ty == TypeRef::F32)
+            && sig.result.as_ref() == Some(&v3);
+        if !ok || sig.params.len() > 1 + MAX_ENCODING_PARAMS {
+            let item = &self.items[function.get_ref()];
+            self.errors.push(TemplateError::Signature {
+                name: function.get_ref().clone(),
+                role: "an encoding".into(),
+                loc: sloc(file, function),
+                defined: item.loc.clone(),
+                expected: format!(
+                    "fn {}(c: vec3<f32>, <up to {MAX_ENCODING_PARAMS} f32 output fields>) -> vec3<f32>",
+                    function.get_ref()
+                ),
+                found: sig.describe(function.get_ref()),
+            });
+            return;
+        }
+        lib.encodings.insert(
+            name.get_ref().clone(),
+            Encoding {
+                name: name.get_ref().clone(),
+                function: function.get_ref().clone(),
+                params: sig.params.iter().skip(1).map(|p| p.name.clone()).collect(),
+                srgb_target,
+                loc: sloc(file, name),
+            },
+        );
     }
 
     /// A falloff's arguments after `r` must be f32 fields of the light.

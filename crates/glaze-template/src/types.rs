@@ -65,9 +65,16 @@ impl TypeRef {
     }
 
     /// A WGSL expression of this type whose value is zero (or false).
+    /// The zero value, spelled out. Vectors are a splat of `0.0` rather
+    /// than the zero-value constructor `vec3<f32>()`: naga 30's SPIR-V
+    /// backend writes `vec4(vec3<f32>(), 1.0)` as an invalid constant
+    /// composite, which lavapipe then fails to build a pipeline from
+    /// (regression test: `a_constant_black_output_builds_on_every_backend`).
     pub fn zero(&self) -> String {
         match self {
             Self::Bool => "false".into(),
+            Self::F32 => "0.0".into(),
+            Self::VecF(n) => format!("vec{n}<f32>(0.0)"),
             Self::Struct(name) => format!("{name}()"),
             other => format!("{}()", other.wgsl()),
         }

@@ -66,6 +66,18 @@ pub struct VariantCode {
     pub hoist: Option<crate::hoist::HoistCode>,
 }
 
+/// How a variant is generated, beyond its features and lights.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct GenerateOptions {
+    /// Hoist material-rate nodes into a compute shader.
+    pub hoist: bool,
+    /// The encoded workflow with this encoding (a name of library.toml's
+    /// `[encodings]`): every light term encoded before it is summed, the
+    /// mistake the seed warns of, made so it can be measured. `None`: the
+    /// linear workflow.
+    pub encoded: Option<String>,
+}
+
 /// The bindings a variant declares, within the fixed scheme of
 /// docs/ARCHITECTURE.md (group 0: frame and lights, 1: material, 2:
 /// object). A runtime makes its bind group layouts from this.
@@ -146,6 +158,30 @@ impl MaterialGraph<'_> {
         lights: &[(usize, Count)],
         hoist: bool,
     ) -> VariantCode {
+        self.generate_options(
+            features,
+            lights,
+            &GenerateOptions {
+                hoist,
+                encoded: None,
+            },
+        )
+    }
+
+    /// As `generate`, with every option.
+    pub fn generate_options(
+        &self,
+        features: &[usize],
+        lights: &[(usize, Count)],
+        options: &GenerateOptions,
+    ) -> VariantCode {
+        let hoist = options.hoist;
+        // The encoded workflow: each light term encoded before it is
+        // summed, the encoding's parameters from `frame.encode`.
+        let encoded = options
+            .encoded
+            .as_ref()
+            .and_then(|e| self.library.encodings.get(e));
         let sel = self.select(features);
         // Constant folding happens in both modes: it moves no work between
         // stages, it removes it.
@@ -249,6 +285,11 @@ impl MaterialGraph<'_> {
                 }
             }
         }
+        if let Some(e) = encoded
+            && !sel.loops.is_empty()
+        {
+            roots.insert(e.function.clone());
+        }
         let items = lib.closure(roots.iter().map(String::as_str));
 
         let mut out = Out {
@@ -277,7 +318,10 @@ impl MaterialGraph<'_> {
             .and_then(Stage::parse)
             .unwrap_or(Stage::Pixel);
         let renormalize = value_of("renormalize") != Some("false");
-        out.push(Origin::Skeleton, &skeleton::types(stage == Stage::Vertex));
+        out.push(
+            Origin::Skeleton,
+            &skeleton::types(stage == Stage::Vertex, encoded.is_some()),
+        );
         if stage == Stage::Flat {
             out.push(Origin::Skeleton, FACE_NORMAL);
         }
@@ -386,7 +430,15 @@ impl MaterialGraph<'_> {
                         Origin::Node(name.clone()),
                         &format!("    var node_{name} = {zero};\n"),
                     );
-                    let term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
+                    let mut term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
+                    if let Some(e) = encoded {
+                        let args: String = ["x", "y", "z", "w"]
+                            .iter()
+                            .take(e.params.len())
+                            .map(|c| format!(", frame.encode.{c}"))
+                            .collect();
+                        term_wgsl = format!("{}({term_wgsl}{args})", e.function);
+                    }
                     let uses = self.builtins_of(body, features);
                     let configs = bindings
                         .iter()

@@ -65,13 +65,18 @@ pub(crate) fn vertex_output(vertex_color: bool) -> Vec<Field> {
 }
 
 /// `Frame`, `Object`, `VertexInput`, `VertexOutput` and `glaze_unit`.
-pub(crate) fn types(vertex_color: bool) -> String {
+/// With `encode`, `Frame` carries the encoding's parameters (the encoded
+/// workflow); the runtime's frame buffer always has room for them.
+pub(crate) fn types(vertex_color: bool, encode: bool) -> String {
     let mut s = String::new();
-    write_struct(
-        &mut s,
-        "Frame",
-        &[field("view_proj", "mat4x4<f32>"), field("eye", "vec3<f32>")],
-    );
+    let mut frame = vec![field("view_proj", "mat4x4<f32>"), field("eye", "vec3<f32>")];
+    if encode {
+        frame.push(Field {
+            doc: Some("The display encoding's parameters (the encoded workflow)."),
+            ..field("encode", "vec4<f32>")
+        });
+    }
+    write_struct(&mut s, "Frame", &frame);
     s.push('\n');
     write_struct(
         &mut s,

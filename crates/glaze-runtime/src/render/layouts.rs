@@ -88,9 +88,13 @@ impl LayoutCache {
                     entries: &material_entries,
                 })
             });
+            // The object's transform is read by the vertex stage only.
             let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze object"),
-                entries: &[entry(0, UNIFORM)],
+                entries: &[wgpu::BindGroupLayoutEntry {
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ..entry(0, UNIFORM)
+                }],
             });
             let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("glaze variant"),

@@ -18,8 +18,9 @@ use glaze_compile::{
 use glaze_scene::{Mesh, Scene};
 use wgpu::util::DeviceExt;
 
-use crate::{Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
+use crate::{DisplayImage, Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
 
+mod encode;
 mod frame;
 mod hoist;
 mod layouts;
@@ -111,6 +112,16 @@ pub struct Renderer<'p> {
     /// Hoisted values by variant and parameter bytes: evaluated when the
     /// parameters change, reused on every other frame.
     hoisted: std::collections::HashMap<(VariantKey, Vec<u8>), wgpu::Buffer>,
+    /// Encode passes by encoding, made for the scenes that use them.
+    encoders: BTreeMap<String, encode::EncodePass>,
+}
+
+/// What a frame ends in.
+enum Output {
+    /// The linear colours, read back exactly.
+    Linear,
+    /// 8-bit codes from the encode pass with this encoding.
+    Display(String),
 }
 
 impl<'p> Renderer<'p> {
@@ -139,6 +150,7 @@ impl<'p> Renderer<'p> {
             layouts: LayoutCache::default(),
             options,
             hoisted: std::collections::HashMap::new(),
+            encoders: BTreeMap::new(),
         }
     }
 
@@ -204,7 +216,33 @@ impl<'p> Renderer<'p> {
         features: &[usize],
         lights: LightKey,
     ) -> Result<(VariantKey, bool), RuntimeError> {
-        let key = self.keys.key(material, features, lights);
+        self.variant_in(material, features, lights, None)
+    }
+
+    /// As `variant`, in the encoded workflow with `encoded`'s encoding
+    /// when it is given.
+    pub fn variant_in(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        let workflow = match encoded {
+            None => 0,
+            Some(e) => {
+                self.project
+                    .library
+                    .encoding(e)
+                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
+                    .0 as u32
+                    + 1
+            }
+        };
+        let key = self
+            .keys
+            .key(material, features, lights)
+            .with_workflow(workflow);
         if self.cache.lookup(&key).is_some() {
             return Ok((key, false));
         }
@@ -221,7 +259,10 @@ impl<'p> Renderer<'p> {
             &name,
             features,
             &light_list,
-            self.options.hoist,
+            &glaze_compile::VariantOptions {
+                hoist: self.options.hoist,
+                encoded: encoded.map(str::to_string),
+            },
         )
         .map_err(|d| RuntimeError::Compile {
             material: name.clone(),
@@ -246,6 +287,7 @@ impl<'p> Renderer<'p> {
         let variant = self.make_variant(source, start)?;
         self.cache.record_miss(MissRecord {
             material: name,
+            workflow: compiled.record.workflow.clone(),
             features: compiled.record.features.clone(),
             lights: compiled.record.light_configs.clone(),
         });
@@ -327,6 +369,73 @@ impl<'p> Renderer<'p> {
     /// Renders a scene and reads it back as linear RGB.
     pub fn render(&mut self, scene: &Scene) -> Result<(LinearImage, FrameReport), RuntimeError> {
         let (w, h) = (scene.output.width, scene.output.height);
+        let (texels, report) = self.draw(scene, Output::Linear)?;
+        let pixels: Vec<[f32; 3]> = texels
+            .chunks_exact(16)
+            .map(|px| {
+                // Float and bit-cast targets hold the same bytes.
+                let f: &[f32] = bytemuck::cast_slice(px);
+                [f[0], f[1], f[2]]
+            })
+            .collect();
+        // Never hand back NaN or infinity as if it were an image.
+        let bad: Vec<usize> = pixels
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.iter().any(|c| !c.is_finite()))
+            .map(|(i, _)| i)
+            .collect();
+        if let Some(&first) = bad.first() {
+            return Err(RuntimeError::NonFinite {
+                count: bad.len(),
+                x: first as u32 % w,
+                y: first as u32 / w,
+                value: pixels[first],
+            });
+        }
+        Ok((
+            LinearImage {
+                width: w,
+                height: h,
+                pixels,
+            },
+            report,
+        ))
+    }
+
+    /// Renders a scene for display: the frame's linear colours through the
+    /// scene's encoding on the GPU (the final pass), read back as 8-bit
+    /// codes. In the encoded workflow the light terms were encoded in the
+    /// material already, and the final pass only clamps.
+    pub fn render_display(
+        &mut self,
+        scene: &Scene,
+    ) -> Result<(DisplayImage, FrameReport), RuntimeError> {
+        let (w, h) = (scene.output.width, scene.output.height);
+        let encoding = match scene.output.workflow {
+            glaze_scene::Workflow::Linear => scene.output.encoding.clone(),
+            glaze_scene::Workflow::Encoded => "linear".to_string(),
+        };
+        let (texels, report) = self.draw(scene, Output::Display(encoding))?;
+        let codes = texels.chunks_exact(4).map(|c| [c[0], c[1], c[2]]).collect();
+        Ok((
+            DisplayImage {
+                width: w,
+                height: h,
+                codes,
+            },
+            report,
+        ))
+    }
+
+    /// Draws a scene and reads back its final target: 16-byte linear
+    /// texels, or 4-byte codes after the encode pass.
+    fn draw(
+        &mut self,
+        scene: &Scene,
+        output: Output,
+    ) -> Result<(Vec<u8>, FrameReport), RuntimeError> {
+        let (w, h) = (scene.output.width, scene.output.height);
         let max = self.gpu.limits.max_texture_dimension_2d;
         if w > max || h > max {
             return Err(RuntimeError::ImageTooLarge {
@@ -366,7 +475,12 @@ impl<'p> Renderer<'p> {
                     l
                 }
             };
-            let (key, compiled) = self.variant(o.material_index, &o.features, lights)?;
+            let encoded = match scene.output.workflow {
+                glaze_scene::Workflow::Linear => None,
+                glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
+            };
+            let (key, compiled) =
+                self.variant_in(o.material_index, &o.features, lights, encoded)?;
             let desc = self
                 .cache
                 .peek(&key)
@@ -420,9 +534,23 @@ impl<'p> Renderer<'p> {
         }
         let device = &self.gpu.device;
         let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-        let mut frame_bytes = vec![0u8; 80];
+        // Frame { view_proj, eye, encode }: every variant's Frame is a
+        // prefix of this; `encode` holds the encoding's parameters for the
+        // encoded workflow.
+        let mut frame_bytes = vec![0u8; 96];
         frame_bytes[..64].copy_from_slice(&mat4_bytes(view_proj));
         put(&mut frame_bytes, 64, &scene.camera.position.to_array());
+        put(&mut frame_bytes, 80, &scene.output.encoding_params);
+        if let Output::Display(e) = &output
+            && !self.encoders.contains_key(e)
+        {
+            let pass = encode::EncodePass::new(&self.gpu, &self.project.library, e)?;
+            self.encoders.insert(e.clone(), pass);
+        }
+        let encoder_pass = match &output {
+            Output::Display(e) => Some(&self.encoders[e]),
+            Output::Linear => None,
+        };
 
         let limits = self.gpu.limits.clone();
         let cache = &self.cache;
@@ -450,7 +578,9 @@ impl<'p> Renderer<'p> {
                 } else {
                     BITS_FORMAT
                 },
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
                 view_formats: &[],
             });
             let depth = device.create_texture(&wgpu::TextureDescriptor {
@@ -618,7 +748,34 @@ impl<'p> Renderer<'p> {
                     pass.draw_indexed(0..d.count, 0, 0..1);
                 }
             }
-            let readback = Readback::record(device, &mut encoder, &color, w, h);
+            let readback = match encoder_pass {
+                None => Readback::record(device, &mut encoder, &color, w, h, 16),
+                Some(pass) => {
+                    let display = device.create_texture(&wgpu::TextureDescriptor {
+                        label: Some("display"),
+                        size: wgpu::Extent3d {
+                            width: w,
+                            height: h,
+                            depth_or_array_layers: 1,
+                        },
+                        mip_level_count: 1,
+                        sample_count: 1,
+                        dimension: wgpu::TextureDimension::D2,
+                        format: pass.format,
+                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                            | wgpu::TextureUsages::COPY_SRC,
+                        view_formats: &[],
+                    });
+                    pass.record(
+                        device,
+                        &mut encoder,
+                        &color_view,
+                        &display.create_view(&Default::default()),
+                        &scene.output.encoding_params,
+                    );
+                    Readback::record(device, &mut encoder, &display, w, h, 4)
+                }
+            };
             if let Some(t) = &timestamps {
                 t.resolve(&mut encoder);
             }
@@ -638,31 +795,14 @@ impl<'p> Renderer<'p> {
             "opaque: {} draw(s) into {w}x{h} {target}",
             scene.objects.len()
         ));
-        let (pixels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref())?;
-        // Never hand back NaN or infinity as if it were an image.
-        let bad: Vec<usize> = pixels
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.iter().any(|c| !c.is_finite()))
-            .map(|(i, _)| i)
-            .collect();
-        if let Some(&first) = bad.first() {
-            return Err(RuntimeError::NonFinite {
-                count: bad.len(),
-                x: first as u32 % w,
-                y: first as u32 / w,
-                value: pixels[first],
-            });
-        }
+        let (texels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref())?;
         report.pass_ns = pass_ns;
-        Ok((
-            LinearImage {
-                width: w,
-                height: h,
-                pixels,
-            },
-            report,
-        ))
+        if let Output::Display(e) = &output {
+            report
+                .passes
+                .push(format!("encode: {e} into {w}x{h} 8-bit"));
+        }
+        Ok((texels, report))
     }
 }
 

@@ -54,20 +54,22 @@ impl Timestamps {
 pub(super) struct Readback {
     buffer: wgpu::Buffer,
     row: u32,
+    texel: u32,
     width: u32,
     height: u32,
 }
 
 impl Readback {
-    /// Records the copy of a 16-byte-per-texel target.
+    /// Records the copy of a target of `texel` bytes per texel.
     pub fn record(
         device: &wgpu::Device,
         encoder: &mut wgpu::CommandEncoder,
         texture: &wgpu::Texture,
         width: u32,
         height: u32,
+        texel: u32,
     ) -> Self {
-        let row = (width * 16).div_ceil(256) * 256;
+        let row = (width * texel).div_ceil(256) * 256;
         let buffer = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("readback"),
             size: (row * height) as u64,
@@ -98,19 +100,19 @@ impl Readback {
         Self {
             buffer,
             row,
+            texel,
             width,
             height,
         }
     }
 
-    /// Waits for the GPU and returns the RGB of every texel (f32, or f32
-    /// bits in an integer target: the same bytes), and the pass's time in
-    /// nanoseconds where timestamps were written.
+    /// Waits for the GPU and returns the texels, rows packed tightly, and
+    /// the pass's time in nanoseconds where timestamps were written.
     pub fn finish(
         self,
         gpu: &Gpu,
         stamps: Option<&Timestamps>,
-    ) -> Result<(Vec<[f32; 3]>, Option<f64>), RuntimeError> {
+    ) -> Result<(Vec<u8>, Option<f64>), RuntimeError> {
         let fail =
             |during: &'static str| move |e: String| RuntimeError::Frame { during, message: e };
         let slice = self.buffer.slice(..);
@@ -136,13 +138,11 @@ impl Readback {
         let data = slice
             .get_mapped_range()
             .map_err(|e| fail("reading back")(e.to_string()))?;
-        let mut pixels = Vec::with_capacity((self.width * self.height) as usize);
-        for y in 0..self.height {
-            let line = &data[(y * self.row) as usize..(y * self.row + self.width * 16) as usize];
-            for px in line.chunks_exact(16) {
-                let f: &[f32] = bytemuck::cast_slice(px);
-                pixels.push([f[0], f[1], f[2]]);
-            }
+        let line = (self.width * self.texel) as usize;
+        let mut texels = Vec::with_capacity(line * self.height as usize);
+        for y in 0..self.height as usize {
+            let start = y * self.row as usize;
+            texels.extend_from_slice(&data[start..start + line]);
         }
         drop(data);
         self.buffer.unmap();
@@ -155,6 +155,6 @@ impl Readback {
             let period = gpu.queue.get_timestamp_period() as f64;
             pass_ns = Some(ts[1].saturating_sub(ts[0]) as f64 * period);
         }
-        Ok((pixels, pass_ns))
+        Ok((texels, pass_ns))
     }
 }

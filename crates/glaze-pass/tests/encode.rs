@@ -1,0 +1,47 @@
+//! Every encoding the shipped library declares makes an encode pass that
+//! naga validates, for both sources.
+
+use std::path::Path;
+
+use glaze_compile::{LoadOptions, Project};
+use glaze_pass::{Source, encode_pass, validate};
+
+#[test]
+fn every_shipped_encoding_makes_a_valid_pass() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let p = Project::load(&LoadOptions::new(
+        root.join("materials"),
+        root.join("templates"),
+    ))
+    .unwrap_or_else(|r| panic!("{}", r.render()));
+    let names: Vec<&String> = p.library.encodings.keys().collect();
+    assert_eq!(names, ["gamma", "linear", "sqrt", "srgb", "srgb_target"]);
+    for name in names {
+        for source in [Source::Float, Source::Bits] {
+            let code = encode_pass(&p.library, name, source).unwrap();
+            validate(&code).unwrap_or_else(|e| panic!("{name} {source:?}: {e}\n{}", code.wgsl));
+            let f = &p.library.encodings[name].function;
+            assert!(code.wgsl.contains(&format!("fn {f}(")), "{name}");
+            // Only the chosen encoding's function is in the pass.
+            for other in ["encode_srgb", "encode_gamma", "encode_sqrt"] {
+                if other != f {
+                    assert!(
+                        !code.wgsl.contains(&format!("fn {other}(")),
+                        "{name} holds {other}"
+                    );
+                }
+            }
+        }
+    }
+    assert_eq!(
+        encode_pass(&p.library, "gamma", Source::Float)
+            .unwrap()
+            .params,
+        ["gamma"]
+    );
+    assert!(
+        encode_pass(&p.library, "srgb_target", Source::Float)
+            .unwrap()
+            .srgb_target
+    );
+}

@@ -1,0 +1,170 @@
+//! The final pass of 8-bit output: the frame's linear colours through the
+//! scene's display encoding into an `Rgba8Unorm` target (or
+//! `Rgba8UnormSrgb`, whose hardware encodes), one pipeline per encoding
+//! the scenes use.
+
+use glaze_pass::{Source, encode_pass};
+
+use crate::{Gpu, RuntimeError};
+
+/// A compiled encode pass.
+pub struct EncodePass {
+    pub pipeline: wgpu::RenderPipeline,
+    pub layout: wgpu::BindGroupLayout,
+    pub format: wgpu::TextureFormat,
+}
+
+impl EncodePass {
+    pub fn new(
+        gpu: &Gpu,
+        library: &glaze_template::Library,
+        encoding: &str,
+    ) -> Result<Self, RuntimeError> {
+        let source = if gpu.float_target {
+            Source::Float
+        } else {
+            Source::Bits
+        };
+        let fail = |during, message: String| RuntimeError::Wgpu {
+            during,
+            material: "(encode pass)".into(),
+            variant: encoding.into(),
+            message,
+        };
+        let code = encode_pass(library, encoding, source)
+            .map_err(|e| fail("generating the encode pass", e.to_string()))?;
+        let format = if code.srgb_target {
+            wgpu::TextureFormat::Rgba8UnormSrgb
+        } else {
+            wgpu::TextureFormat::Rgba8Unorm
+        };
+        let device = &gpu.device;
+        gpu.scoped(|| {
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("glaze encode"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: match source {
+                                Source::Float => {
+                                    wgpu::TextureSampleType::Float { filterable: false }
+                                }
+                                Source::Bits => wgpu::TextureSampleType::Uint,
+                            },
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 1,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: false,
+                            min_binding_size: None,
+                        },
+                        count: None,
+                    },
+                ],
+            });
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("glaze encode"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(encoding),
+                source: wgpu::ShaderSource::Wgsl(code.wgsl.as_str().into()),
+            });
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(encoding),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some(glaze_pass::VERTEX_ENTRY),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: Default::default(),
+                depth_stencil: None,
+                multisample: Default::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some(glaze_pass::FRAGMENT_ENTRY),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            Self {
+                pipeline,
+                layout,
+                format,
+            }
+        })
+        .map_err(|m| fail("creating the encode pipeline", m))
+    }
+
+    /// Records the pass from `source` into `target` with the encoding's
+    /// parameters.
+    pub fn record(
+        &self,
+        device: &wgpu::Device,
+        encoder: &mut wgpu::CommandEncoder,
+        source: &wgpu::TextureView,
+        target: &wgpu::TextureView,
+        params: &[f64],
+    ) {
+        use wgpu::util::DeviceExt;
+        let mut bytes = [0u8; 16];
+        for (i, p) in params.iter().take(4).enumerate() {
+            bytes[4 * i..4 * i + 4].copy_from_slice(&(*p as f32).to_le_bytes());
+        }
+        let uniform = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("encode params"),
+            contents: &bytes,
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("encode"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(source),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: uniform.as_entire_binding(),
+                },
+            ],
+        });
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("encode"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: target,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &bg, &[]);
+        pass.draw(0..3, 0..1);
+    }
+}
