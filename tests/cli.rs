@@ -611,3 +611,50 @@ fn a_build_killed_at_any_moment_leaves_a_complete_output() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
+    let d = temp("accuracy");
+    let out = glaze(&["accuracy", "--quick", "--out", d.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("accuracy.json")).unwrap()).unwrap();
+    let entries = report["entries"].as_array().unwrap();
+    let of = |family: &str, choice: &str| {
+        entries
+            .iter()
+            .find(|e| e["family"] == family && e["choice"] == choice)
+            .unwrap_or_else(|| panic!("no {family} {choice}"))
+    };
+    let mean = |family: &str, choice: &str| of(family, choice)["mean_error"].as_f64().unwrap();
+    // More samples, less error; the representative point is far off.
+    assert!(mean("capsule", "representative") > 0.5);
+    assert!(mean("capsule", "integrated4") > mean("capsule", "integrated8"));
+    assert!(mean("capsule", "integrated8") > mean("capsule", "integrated"));
+    assert!(mean("capsule", "integrated") > mean("capsule", "integrated32"));
+    // Exact choices are exact to f32 rounding.
+    for (f, c) in [
+        ("hoisting", "hoisted"),
+        ("hoisting", "per_pixel"),
+        ("light_count", "exact"),
+        ("light_count", "dynamic"),
+        ("stage", "pixel-true"),
+    ] {
+        assert!(of(f, c)["max_error"].as_f64().unwrap() < 1e-4, "{f} {c}");
+    }
+    assert!(mean("stage", "vertex-true") > 1e-3);
+    // The exact curve misses only by one code, at boundaries; linear is no
+    // sRGB at all.
+    assert_eq!(of("encoding", "srgb")["max_error"], 1.0);
+    assert!(mean("encoding", "linear") > 10.0);
+    assert_eq!(of("decoding", "exact")["max_error"], 0.0);
+    for f in ["capsule", "stage", "hoisting", "light_count", "encoding"] {
+        for ext in ["svg", "png"] {
+            let p = d.join(format!("plots/{f}.{ext}"));
+            assert!(p.metadata().is_ok_and(|m| m.len() > 500), "{}", p.display());
+        }
+    }
+    let md = std::fs::read_to_string(d.join("accuracy.md")).unwrap();
+    assert!(md.contains("## `capsule`") && md.contains("★") && md.contains("Quick run"));
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -377,8 +377,21 @@ fn capsule_evaluation_error_against_a_fine_integral() {
 fn every_light_configuration_matches_reference() {
     let mut p = project();
     let lib = p.library.clone();
-    for (k, kind) in lib.lights.iter().enumerate() {
-        let configs: Vec<_> = lib.configs.iter().filter(|c| c.kind == k).collect();
+    // A scene holds at most MAX_LIGHT_CONFIGS configurations: a kind with
+    // more is covered by several scenes.
+    let groups: Vec<(usize, Vec<&glaze_template::LightConfig>)> = lib
+        .lights
+        .iter()
+        .enumerate()
+        .flat_map(|(k, _)| {
+            let all: Vec<_> = lib.configs.iter().filter(|c| c.kind == k).collect();
+            all.chunks(glaze_compile::MAX_LIGHT_CONFIGS)
+                .map(|c| (k, c.to_vec()))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    for (k, configs) in groups {
+        let kind = &lib.lights[k];
         let mut text = String::from(
             "[output]\nwidth = 48\nheight = 32\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
              [[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\nscale = [1.5, 1.0, 1.0]\n",
@@ -434,11 +447,11 @@ fn every_light_configuration_matches_reference() {
             panic!("{}\n{text}", p.sources.render(&d))
         });
         let counts = s.light_counts();
-        for (slot, c) in lib.configs.iter().enumerate() {
-            if c.kind == k {
-                assert!(counts.contains(&(slot, 1)), "{} has one light", c.id);
-            }
+        for c in &configs {
+            let slot = lib.configs.iter().position(|x| x == *c).unwrap();
+            assert!(counts.contains(&(slot, 1)), "{} has one light", c.id);
         }
+        assert_eq!(counts.len(), configs.len());
         for backend in [Backend::Vulkan, Backend::Gl] {
             let r = compare(&p, &s, backend);
             eprintln!(

@@ -1,5 +1,6 @@
 //! `glaze`: the command-line front of the variant compiler.
 
+mod accuracy;
 mod scene;
 
 /// `println!` that ends the program quietly when stdout is closed
@@ -134,6 +135,21 @@ enum Command {
         #[arg(required = true)]
         files: Vec<PathBuf>,
     },
+    /// Price every accuracy choice: error against the f64 reference beside
+    /// GPU time; writes DIR/accuracy.json, accuracy.md and plots/.
+    Accuracy {
+        #[command(flatten)]
+        dirs: Dirs,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// A fast, small subset (what the tests run).
+        #[arg(long)]
+        quick: bool,
+        /// `vulkan` or `gl` (default: $GLAZE_BACKEND, else Vulkan, then GL).
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// Show a material's feature axes and how many variants they span.
     Variants {
         #[command(flatten)]
@@ -247,6 +263,19 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     },
                 },
             )
+        }
+        Command::Accuracy {
+            dirs,
+            out,
+            quick,
+            backend,
+        } => {
+            let mut project = load(&dirs, Vec::new())?;
+            let command = std::iter::once("glaze".to_string())
+                .chain(std::env::args().skip(1))
+                .collect::<Vec<_>>()
+                .join(" ");
+            accuracy::run(&mut project, &out, quick, backend.as_deref(), &command)
         }
         Command::Check {
             dirs,

@@ -132,14 +132,16 @@ fn v3(v: &[f64]) -> DVec3 {
     DVec3::new(v[0], v[1], v[2])
 }
 
-/// Samples a capsule light's integrated evaluation uses (as the template
-/// library declares; the reference follows the same definition).
+/// Samples the shipped capsule's `integrated` evaluation uses (the
+/// library's other evaluations give theirs in `Light::samples`).
 pub const CAPSULE_SAMPLES: u32 = 16;
 
 /// One light as the shading sees it: one sample, or several for an
-/// integrated capsule.
+/// integrated capsule (as many as its evaluation declares).
 pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample>, ReferenceError> {
-    if l.kind_name == "capsule" && l.evaluation.as_deref() == Some("integrated") {
+    if l.kind_name == "capsule"
+        && let Some(n) = l.samples
+    {
         let (params, falloff) = falloff_of(l);
         return Ok(shading::capsule_samples(
             l.vec3("start"),
@@ -148,7 +150,7 @@ pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample
             falloff,
             &params,
             p,
-            CAPSULE_SAMPLES,
+            n,
         ));
     }
     Ok(vec![light_sample(l, p)?])

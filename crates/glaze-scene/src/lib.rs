@@ -99,6 +99,8 @@ pub struct Light {
     pub options: Vec<(String, String)>,
     /// A sampled evaluation (`None`: the representative point).
     pub evaluation: Option<String>,
+    /// Its sample count, from library.toml.
+    pub samples: Option<u32>,
     /// The light struct's fields by name (`color`, `direction`, ...).
     pub values: BTreeMap<String, Vec<f64>>,
     pub loc: Loc,

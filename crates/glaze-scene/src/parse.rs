@@ -1020,6 +1020,10 @@ fn light(
         .map(|(a, b)| (a.as_str(), b.as_str()))
         .collect();
     let slot = lib.config_with(kind_index, falloff.as_deref(), &opts, evaluation.as_deref())?;
+    let samples = evaluation
+        .as_ref()
+        .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+        .map(|e| e.samples);
     ok.then(|| Light {
         kind: kind_index,
         slot,
@@ -1027,6 +1031,7 @@ fn light(
         falloff: chosen,
         options,
         evaluation,
+        samples,
         values,
         loc: c.loc(l),
     })

@@ -122,6 +122,7 @@ impl EncodePass {
         source: &wgpu::TextureView,
         target: &wgpu::TextureView,
         params: &[f64],
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
         use wgpu::util::DeviceExt;
         let mut bytes = [0u8; 16];
@@ -159,12 +160,96 @@ impl EncodePass {
                 },
             })],
             depth_stencil_attachment: None,
-            timestamp_writes: None,
+            timestamp_writes: timestamps,
             occlusion_query_set: None,
             multiview_mask: None,
         });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &bg, &[]);
         pass.draw(0..3, 0..1);
+    }
+}
+
+impl super::Renderer<'_> {
+    /// The 8-bit codes the GPU's encode pass gives linear `values`
+    /// (through the red channel of a source texture like the frame's): the
+    /// exhaustive measurement of an encoding's code error.
+    pub fn encode_values(
+        &mut self,
+        encoding: &str,
+        params: &[f64],
+        values: &[f32],
+    ) -> Result<Vec<u8>, RuntimeError> {
+        use wgpu::util::DeviceExt;
+        if !self.encoders.contains_key(encoding) {
+            let pass = EncodePass::new(&self.gpu, &self.project.library, encoding)?;
+            self.encoders.insert(encoding.to_string(), pass);
+        }
+        let pass = &self.encoders[encoding];
+        let w = 256u32;
+        let h = (values.len() as u32).div_ceil(w).max(1);
+        let mut texels = vec![0u8; (w * h * 16) as usize];
+        for (i, v) in values.iter().enumerate() {
+            texels[16 * i..16 * i + 4].copy_from_slice(&v.to_bits().to_le_bytes());
+        }
+        let device = &self.gpu.device;
+        let size = wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        };
+        let result = self.gpu.scoped(|| {
+            let source = device.create_texture_with_data(
+                &self.gpu.queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("values"),
+                    size,
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: if self.gpu.float_target {
+                        super::FLOAT_FORMAT
+                    } else {
+                        super::BITS_FORMAT
+                    },
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &texels,
+            );
+            let target = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("codes"),
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: pass.format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let mut encoder = device.create_command_encoder(&Default::default());
+            pass.record(
+                device,
+                &mut encoder,
+                &source.create_view(&Default::default()),
+                &target.create_view(&Default::default()),
+                params,
+                None,
+            );
+            let readback = super::Readback::record(device, &mut encoder, &target, w, h, 4);
+            self.gpu.queue.submit([encoder.finish()]);
+            readback
+        });
+        let readback = result.map_err(|message| RuntimeError::Frame {
+            during: "encoding values",
+            message,
+        })?;
+        let (codes, _) = readback.finish(&self.gpu, None)?;
+        Ok(codes
+            .chunks_exact(4)
+            .take(values.len())
+            .map(|c| c[0])
+            .collect())
     }
 }

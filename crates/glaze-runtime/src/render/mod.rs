@@ -68,6 +68,8 @@ pub struct FrameReport {
     /// nanoseconds, where the device offers them (lavapipe: CPU time of
     /// its execution).
     pub pass_ns: Option<f64>,
+    /// GPU time of the encode pass (8-bit output), likewise.
+    pub encode_ns: Option<f64>,
 }
 
 /// How a renderer builds the variants it misses.
@@ -731,7 +733,7 @@ impl<'p> Renderer<'p> {
                         }),
                         stencil_ops: None,
                     }),
-                    timestamp_writes: timestamps.as_ref().map(Timestamps::writes),
+                    timestamp_writes: timestamps.as_ref().map(|t| t.writes(0)),
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
@@ -772,17 +774,19 @@ impl<'p> Renderer<'p> {
                         &color_view,
                         &display.create_view(&Default::default()),
                         &scene.output.encoding_params,
+                        timestamps.as_ref().map(|t| t.writes(1)),
                     );
                     Readback::record(device, &mut encoder, &display, w, h, 4)
                 }
             };
+            let timed = if encoder_pass.is_some() { 2 } else { 1 };
             if let Some(t) = &timestamps {
-                t.resolve(&mut encoder);
+                t.resolve(&mut encoder, timed);
             }
             self.gpu.queue.submit([encoder.finish()]);
-            Ok((readback, timestamps))
+            Ok((readback, timestamps, timed))
         });
-        let (readback, stamps) = result.map_err(|message| RuntimeError::Frame {
+        let (readback, stamps, timed) = result.map_err(|message| RuntimeError::Frame {
             during: "recording the frame",
             message,
         })??;
@@ -795,8 +799,9 @@ impl<'p> Renderer<'p> {
             "opaque: {} draw(s) into {w}x{h} {target}",
             scene.objects.len()
         ));
-        let (texels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref())?;
-        report.pass_ns = pass_ns;
+        let (texels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref().map(|t| (t, timed)))?;
+        report.pass_ns = pass_ns.first().copied();
+        report.encode_ns = pass_ns.get(1).copied();
         if let Output::Display(e) = &output {
             report
                 .passes

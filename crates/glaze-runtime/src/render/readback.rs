@@ -3,12 +3,16 @@
 
 use crate::{Gpu, RuntimeError};
 
-/// A query set of two timestamps around a pass, and where they land.
+/// A query set of timestamps around the frame's passes (two per pass),
+/// and where they land.
 pub(super) struct Timestamps {
     set: wgpu::QuerySet,
     resolve: wgpu::Buffer,
     read: wgpu::Buffer,
 }
+
+/// Passes timed: the material pass and the encode pass.
+const PASSES: u32 = 2;
 
 impl Timestamps {
     pub fn new(device: &wgpu::Device) -> Option<Self> {
@@ -19,34 +23,35 @@ impl Timestamps {
                 set: device.create_query_set(&wgpu::QuerySetDescriptor {
                     label: Some("frame timestamps"),
                     ty: wgpu::QueryType::Timestamp,
-                    count: 2,
+                    count: 2 * PASSES,
                 }),
                 resolve: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("timestamps"),
-                    size: 16,
+                    size: 16 * PASSES as u64,
                     usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 }),
                 read: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("timestamps readback"),
-                    size: 16,
+                    size: 16 * PASSES as u64,
                     usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
                     mapped_at_creation: false,
                 }),
             })
     }
 
-    pub fn writes(&self) -> wgpu::RenderPassTimestampWrites<'_> {
+    /// The writes around pass `i` (0: the material pass, 1: encode).
+    pub fn writes(&self, i: u32) -> wgpu::RenderPassTimestampWrites<'_> {
         wgpu::RenderPassTimestampWrites {
             query_set: &self.set,
-            beginning_of_pass_write_index: Some(0),
-            end_of_pass_write_index: Some(1),
+            beginning_of_pass_write_index: Some(2 * i),
+            end_of_pass_write_index: Some(2 * i + 1),
         }
     }
 
-    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder) {
-        encoder.resolve_query_set(&self.set, 0..2, &self.resolve, 0);
-        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16);
+    pub fn resolve(&self, encoder: &mut wgpu::CommandEncoder, passes: u32) {
+        encoder.resolve_query_set(&self.set, 0..2 * passes, &self.resolve, 0);
+        encoder.copy_buffer_to_buffer(&self.resolve, 0, &self.read, 0, 16 * passes as u64);
     }
 }
 
@@ -107,12 +112,12 @@ impl Readback {
     }
 
     /// Waits for the GPU and returns the texels, rows packed tightly, and
-    /// the pass's time in nanoseconds where timestamps were written.
+    /// each timed pass's time in nanoseconds where timestamps were written.
     pub fn finish(
         self,
         gpu: &Gpu,
-        stamps: Option<&Timestamps>,
-    ) -> Result<(Vec<u8>, Option<f64>), RuntimeError> {
+        stamps: Option<(&Timestamps, u32)>,
+    ) -> Result<(Vec<u8>, Vec<f64>), RuntimeError> {
         let fail =
             |during: &'static str| move |e: String| RuntimeError::Frame { during, message: e };
         let slice = self.buffer.slice(..);
@@ -121,7 +126,7 @@ impl Readback {
             let _ = tx.send(r);
         });
         let (stx, srx) = std::sync::mpsc::channel();
-        if let Some(t) = stamps {
+        if let Some((t, _)) = stamps {
             t.read.slice(..).map_async(wgpu::MapMode::Read, move |r| {
                 let _ = stx.send(r);
             });
@@ -146,14 +151,16 @@ impl Readback {
         }
         drop(data);
         self.buffer.unmap();
-        let mut pass_ns = None;
-        if let Some(t) = stamps
+        let mut pass_ns = Vec::new();
+        if let Some((t, passes)) = stamps
             && let Ok(Ok(())) = srx.recv()
             && let Ok(view) = t.read.slice(..).get_mapped_range()
         {
             let ts: &[u64] = bytemuck::cast_slice(&view);
             let period = gpu.queue.get_timestamp_period() as f64;
-            pass_ns = Some(ts[1].saturating_sub(ts[0]) as f64 * period);
+            for i in 0..passes as usize {
+                pass_ns.push(ts[2 * i + 1].saturating_sub(ts[2 * i]) as f64 * period);
+            }
         }
         Ok((texels, pass_ns))
     }

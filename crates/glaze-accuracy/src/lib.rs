@@ -1,0 +1,219 @@
+//! `glaze accuracy`: a fixed suite over every accuracy choice glaze has,
+//! each priced in error against the f64 reference and in GPU time, side
+//! by side.
+//!
+//! Families (each a set of choices for the same job, measured on the same
+//! scene in one run, the first choice — the baseline — timed again at the
+//! end so that the run's noise is visible):
+//!
+//! - `capsule`: the representative point against the integration at 4, 8,
+//!   16 and 32 samples, against a 1,024-sample f64 integral;
+//! - `stage`: per pixel (renormalised or not), per vertex, flat, against
+//!   the per-pixel f64 shade;
+//! - `hoisting`: material-rate nodes hoisted or per pixel — both exact;
+//! - `light_count`: exact counts or the dynamic variant — both exact;
+//! - `encoding`: every display encoding of the library, its 8-bit code
+//!   against the exact sRGB code over 2¹⁶ evenly spaced inputs and the
+//!   f32 neighbours of every code boundary, and the encode pass's time;
+//! - `decoding`: c², c^2.2 and the exact inverse of 8-bit codes (CPU).
+//!
+//! Output ([`Report`]): `accuracy.json`, `accuracy.md` (a table per
+//! family) and `plots/<family>.svg|png` (error against time, the Pareto
+//! front marked).
+
+mod families;
+mod plot;
+mod write;
+
+use std::collections::BTreeMap;
+
+use glaze_compile::Project;
+use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions};
+use glaze_scene::Scene;
+use serde::{Deserialize, Serialize};
+
+pub use plot::{plots_have_text, write_plots};
+
+/// How thoroughly to measure.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Small images, few frames, fewer inputs: a smoke run (what the
+    /// tests run).
+    pub quick: bool,
+    pub backend: Option<Backend>,
+}
+
+impl Options {
+    fn frames(&self) -> usize {
+        if self.quick { 3 } else { 15 }
+    }
+
+    fn warmup(&self) -> usize {
+        if self.quick { 1 } else { 3 }
+    }
+
+    /// Image size of the rendered families.
+    fn size(&self) -> (u32, u32) {
+        if self.quick { (48, 32) } else { (256, 192) }
+    }
+}
+
+/// One choice, measured.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Entry {
+    pub family: String,
+    pub choice: String,
+    #[serde(default)]
+    pub params: BTreeMap<String, String>,
+    /// What the error measures.
+    pub metric: String,
+    pub mean_error: f64,
+    pub max_error: f64,
+    /// Further figures of the error (e.g. `wrong_codes`).
+    #[serde(default)]
+    pub extra: BTreeMap<String, f64>,
+    /// Median GPU time of the measured pass in ms (timestamp queries:
+    /// CPU time of execution on lavapipe); `None` where the adapter has no
+    /// timestamps or the choice runs on the CPU.
+    pub time_ms: Option<f64>,
+    /// What `time_ms` times.
+    pub timed: String,
+    /// The family's baseline, timed again last, over its first timing:
+    /// how far apart two runs of the same thing are.
+    pub repeat_ratio: Option<f64>,
+    pub baseline: bool,
+}
+
+/// A whole run.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Report {
+    pub date: String,
+    pub adapter: String,
+    pub backend: String,
+    pub quick: bool,
+    pub frames: usize,
+    pub warmup: usize,
+    pub entries: Vec<Entry>,
+}
+
+impl Report {
+    /// The families, in run order.
+    pub fn families(&self) -> Vec<&str> {
+        let mut out: Vec<&str> = Vec::new();
+        for e in &self.entries {
+            if !out.contains(&e.family.as_str()) {
+                out.push(&e.family);
+            }
+        }
+        out
+    }
+
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a report serialises");
+        s.push('\n');
+        s
+    }
+
+    pub fn to_markdown(&self, command: &str) -> String {
+        write::markdown(self, command)
+    }
+}
+
+/// What a family reports as it goes.
+pub trait Progress {
+    fn start(&mut self, family: &str, steps: usize);
+    fn step(&mut self, what: &str);
+}
+
+/// No progress shown.
+pub struct Quiet;
+
+impl Progress for Quiet {
+    fn start(&mut self, _: &str, _: usize) {}
+    fn step(&mut self, _: &str) {}
+}
+
+/// Context of a run: the project, a GPU and the options.
+pub(crate) struct Run<'p> {
+    pub project: &'p Project,
+    pub opts: Options,
+    pub backend: Backend,
+}
+
+impl Run<'_> {
+    pub fn renderer(&self, options: RendererOptions) -> Result<Renderer<'_>, String> {
+        let gpu = Gpu::new(Some(self.backend)).map_err(|e| e.to_string())?;
+        Ok(Renderer::with_options(gpu, self.project, options))
+    }
+
+    /// The median time of the material pass (or the encode pass, for
+    /// `display`) over the run's frames, after its warm-up frames (the
+    /// first draws include the JIT compile).
+    pub fn median_ms(
+        &self,
+        r: &mut Renderer<'_>,
+        s: &Scene,
+        display: bool,
+    ) -> Result<Option<f64>, String> {
+        let frame = |r: &mut Renderer<'_>| -> Result<Option<f64>, String> {
+            if display {
+                r.render_display(s)
+                    .map(|(_, f)| f.encode_ns)
+                    .map_err(|e| e.to_string())
+            } else {
+                r.render(s)
+                    .map(|(_, f)| f.pass_ns)
+                    .map_err(|e| e.to_string())
+            }
+        };
+        for _ in 0..self.opts.warmup() {
+            frame(r)?;
+        }
+        let mut t = Vec::new();
+        for _ in 0..self.opts.frames() {
+            if let Some(ns) = frame(r)? {
+                t.push(ns / 1e6);
+            }
+        }
+        if t.is_empty() {
+            return Ok(None);
+        }
+        t.sort_by(f64::total_cmp);
+        Ok(Some(t[t.len() / 2]))
+    }
+}
+
+/// Runs the whole suite.
+pub fn run(
+    project: &mut Project,
+    opts: Options,
+    date: &str,
+    progress: &mut dyn Progress,
+) -> Result<Report, String> {
+    let gpu = Gpu::new(opts.backend).map_err(|e| e.to_string())?;
+    let adapter = gpu.adapter.name.clone();
+    let backend = gpu.backend;
+    drop(gpu);
+    let mut scenes = families::Scenes::new(project, opts)?;
+    let run = Run {
+        project,
+        opts,
+        backend,
+    };
+    let mut entries = Vec::new();
+    entries.extend(families::capsule(&run, &mut scenes, progress)?);
+    entries.extend(families::stage(&run, &mut scenes, progress)?);
+    entries.extend(families::hoisting(&run, &mut scenes, progress)?);
+    entries.extend(families::light_count(&run, &mut scenes, progress)?);
+    entries.extend(families::encoding(&run, &mut scenes, progress)?);
+    entries.extend(families::decoding(progress));
+    Ok(Report {
+        date: date.to_string(),
+        adapter,
+        backend: backend.to_string(),
+        quick: opts.quick,
+        frames: opts.frames(),
+        warmup: opts.warmup(),
+        entries,
+    })
+}

@@ -1,0 +1,170 @@
+//! Error against time, one plot per family (SVG and PNG, with plotters),
+//! the Pareto front drawn as a line through the choices on it.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+
+use crate::write::pareto;
+use crate::{Entry, Report};
+
+/// Fonts plotters can draw text with, looked up once on the system. With
+/// none, plots are drawn without text.
+fn font() -> bool {
+    static FONT: OnceLock<bool> = OnceLock::new();
+    *FONT.get_or_init(|| {
+        const PATHS: &[&str] = &[
+            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
+            "/usr/share/fonts/TTF/DejaVuSans.ttf",
+            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
+            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
+            "/System/Library/Fonts/Supplemental/Arial.ttf",
+            "C:\\Windows\\Fonts\\arial.ttf",
+        ];
+        PATHS.iter().any(|p| {
+            std::fs::read(p).ok().is_some_and(|bytes| {
+                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
+                plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
+            })
+        })
+    })
+}
+
+/// Whether plots carry text (a system font was found).
+pub fn plots_have_text() -> bool {
+    font()
+}
+
+fn draw<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    family: &str,
+    entries: &[&Entry],
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let timed: Vec<(&Entry, f64)> = entries
+        .iter()
+        .filter_map(|e| e.time_ms.map(|t| (*e, t)))
+        .collect();
+    if timed.is_empty() {
+        return Ok(());
+    }
+    let front = pareto(entries);
+    // Errors span decades: a log axis, zero drawn at a tenth of the least.
+    let least = timed
+        .iter()
+        .map(|(e, _)| e.mean_error)
+        .filter(|x| *x > 0.0)
+        .fold(f64::MAX, f64::min);
+    let floor = if least == f64::MAX {
+        1e-9
+    } else {
+        least / 10.0
+    };
+    let y = |e: &Entry| e.mean_error.max(floor);
+    let (t0, t1) = timed.iter().fold((f64::MAX, f64::MIN), |(a, b), (_, t)| {
+        (a.min(*t), b.max(*t))
+    });
+    let (e0, e1) = timed.iter().fold((f64::MAX, f64::MIN), |(a, b), (e, _)| {
+        (a.min(y(e)), b.max(y(e)))
+    });
+    let pad = ((t1 - t0) * 0.15).max(t1 * 0.05).max(1e-6);
+    let x_range = (t0 - pad).max(0.0)..(t1 + pad);
+    let y_range = (e0 / 3.0)..(e1 * 3.0);
+    let text = font();
+    let mut chart = ChartBuilder::on(&root)
+        .margin(20)
+        .x_label_area_size(if text { 45 } else { 0 })
+        .y_label_area_size(if text { 70 } else { 0 })
+        .caption(
+            if text {
+                format!("{family}: error against time")
+            } else {
+                String::new()
+            },
+            ("sans-serif", 22),
+        )
+        .build_cartesian_2d(x_range, y_range.log_scale())
+        .map_err(err)?;
+    if text {
+        chart
+            .configure_mesh()
+            .x_desc(format!("time, {} (ms)", entries[0].timed))
+            .y_desc("mean error")
+            .draw()
+            .map_err(err)?;
+    }
+    let mut on_front: Vec<(f64, f64)> = timed
+        .iter()
+        .zip(&front)
+        .filter(|(_, f)| **f)
+        .map(|((e, t), _)| (*t, y(e)))
+        .collect();
+    on_front.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(on_front, RED.stroke_width(2)))
+        .map_err(err)?;
+    for ((e, t), f) in timed.iter().zip(&front) {
+        let colour = if *f { RED } else { BLUE };
+        chart
+            .draw_series(std::iter::once(Circle::new((*t, y(e)), 6, colour.filled())))
+            .map_err(err)?;
+        if text {
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{}{}", e.choice, if *f { " *" } else { "" }),
+                    (*t, y(e) * 1.25),
+                    ("sans-serif", 15).into_font(),
+                )))
+                .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}
+
+/// Writes `plots/<family>.svg` and `.png` under `dir` for every family
+/// with times.
+pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
+    let plots = dir.join("plots");
+    std::fs::create_dir_all(&plots).map_err(|e| e.to_string())?;
+    let mut written = Vec::new();
+    for family in report.families() {
+        let entries: Vec<&Entry> = report
+            .entries
+            .iter()
+            .filter(|e| e.family == family)
+            .collect();
+        if entries.iter().all(|e| e.time_ms.is_none()) {
+            continue;
+        }
+        let svg = plots.join(format!("{family}.svg"));
+        draw(
+            SVGBackend::new(&svg, (720, 480)).into_drawing_area(),
+            family,
+            &entries,
+        )?;
+        let (w, h) = (720u32, 480u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        draw(
+            BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+            family,
+            &entries,
+        )?;
+        let mut png_bytes = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut png_bytes, w, h);
+            enc.set_color(png::ColorType::Rgb);
+            enc.set_depth(png::BitDepth::Eight);
+            let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+            wr.write_image_data(&buf).map_err(|e| e.to_string())?;
+        }
+        std::fs::write(plots.join(format!("{family}.png")), png_bytes)
+            .map_err(|e| e.to_string())?;
+        written.push(family.to_string());
+    }
+    Ok(written)
+}
