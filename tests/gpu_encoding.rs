@@ -174,3 +174,88 @@ fn colours_written_in_srgb_are_decoded_exactly() {
     let (img, _) = r.render_display(&s).unwrap();
     assert_eq!(img.get(0, 0), [128; 3]);
 }
+
+#[test]
+fn the_cost_of_ignoring_gamma_is_measured_on_the_documented_scene() {
+    // docs/encoding.md: the same two lights summed in linear values or as
+    // encoded values; each workflow matches its own reference within a
+    // code, and they differ by far more than that.
+    let mut p = project();
+    let linear = scene(&mut p, "encoding/workflow-linear.toml");
+    let encoded = scene(&mut p, "encoding/workflow-encoded.toml");
+    let truth = glaze_reference::render(&linear, &p.materials).unwrap();
+    let want = encoding::display(&truth, "srgb", &[]).unwrap();
+    let wrong_ref = glaze_reference::render(&encoded, &p.materials).unwrap();
+    let wrong_want = encoding::display(&wrong_ref, "linear", &[]).unwrap();
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let (a, _) = r.render_display(&linear).unwrap();
+        let (b, _) = r.render_display(&encoded).unwrap();
+        let (mut sum, mut max, mut n) = (0.0, 0i32, 0usize);
+        for i in 0..a.codes.len() {
+            if truth.object[i].is_none() || !truth.comparable[i] {
+                continue;
+            }
+            for c in 0..3 {
+                assert!(
+                    (a.codes[i][c] as i32 - want[i][c] as i32).abs() <= 1,
+                    "{backend}: linear {i}"
+                );
+                assert!(
+                    (b.codes[i][c] as i32 - wrong_want[i][c] as i32).abs() <= 1,
+                    "{backend}: encoded {i}"
+                );
+                let d = (b.codes[i][c] as i32 - a.codes[i][c] as i32).abs();
+                sum += d as f64;
+                max = max.max(d);
+                n += 1;
+            }
+        }
+        assert!(n > 10_000, "{backend}: {n} channels");
+        let mean = sum / n as f64;
+        eprintln!(
+            "encoded vs linear workflow {backend}: mean {mean:.2} codes, max {max} codes over {n} channels"
+        );
+        assert!(
+            mean > 5.0 && max > 30,
+            "{backend}: the workflows barely differ ({mean}, {max})"
+        );
+    }
+}
+
+#[test]
+fn the_exact_curve_misses_a_code_only_next_to_a_code_boundary() {
+    // 2^16 evenly spaced inputs and the four f32 neighbours of every
+    // boundary between exact sRGB codes, through the GPU's encode pass:
+    // every input more than a few ulps from a boundary gets the exact
+    // code; the misses are counted and located.
+    let p = project();
+    let inputs = encoding::exhaustive_inputs(65_536);
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let codes = r.encode_values("srgb", &[], &inputs).unwrap();
+        let mut misses = 0usize;
+        let mut worst_ulps = 0u32;
+        for (x, code) in inputs.iter().zip(&codes) {
+            let exact = encoding::srgb_code(*x as f64);
+            if *code == exact {
+                continue;
+            }
+            misses += 1;
+            assert_eq!((*code as i32 - exact as i32).abs(), 1, "{backend}: {x}");
+            // How far, in f32 steps, from the boundary between the codes.
+            let k = exact.min(*code);
+            let b = encoding::srgb_boundary(k) as f32;
+            let ulps = (x.to_bits() as i64 - b.to_bits() as i64).unsigned_abs() as u32;
+            worst_ulps = worst_ulps.max(ulps);
+        }
+        eprintln!(
+            "exact sRGB on {backend}: {misses} of {} inputs one code off, all within {worst_ulps} f32 steps of a code boundary",
+            inputs.len()
+        );
+        assert!(
+            worst_ulps <= 64,
+            "{backend}: a miss {worst_ulps} ulps from a boundary"
+        );
+    }
+}

@@ -298,26 +298,6 @@ pub(crate) fn light_count(
     Ok(finish(entries, repeat))
 }
 
-/// Linear inputs for the exhaustive code table: `n` evenly spaced values
-/// in [0, 1], and the 4 f32 values on each side of every boundary between
-/// two exact sRGB codes.
-pub fn encoding_inputs(n: usize) -> Vec<f32> {
-    let mut v: Vec<f32> = (0..n).map(|i| (i as f64 / (n - 1) as f64) as f32).collect();
-    for k in 0..255u8 {
-        let b = enc::srgb_boundary(k) as f32;
-        let mut lo = b;
-        let mut hi = b;
-        v.push(b);
-        for _ in 0..4 {
-            lo = f32::from_bits(lo.to_bits() - 1);
-            hi = f32::from_bits(hi.to_bits() + 1);
-            v.push(lo);
-            v.push(hi);
-        }
-    }
-    v
-}
-
 pub(crate) fn encoding(
     run: &Run<'_>,
     scenes: &mut Scenes,
@@ -328,7 +308,7 @@ pub(crate) fn encoding(
     let mut order: Vec<String> = names.iter().filter(|n| *n == "srgb").cloned().collect();
     order.extend(names.iter().filter(|n| *n != "srgb").cloned());
     progress.start("encoding", order.len() + 1);
-    let inputs = encoding_inputs(if run.opts.quick { 4096 } else { 65_536 });
+    let inputs = enc::exhaustive_inputs(if run.opts.quick { 4096 } else { 65_536 });
     let exact: Vec<u8> = inputs.iter().map(|x| enc::srgb_code(*x as f64)).collect();
     let mut r = run.renderer(RendererOptions::default())?;
     let mut entries = Vec::new();

@@ -114,8 +114,10 @@ impl Report {
         s
     }
 
-    pub fn to_markdown(&self, command: &str) -> String {
-        write::markdown(self, command)
+    /// The tables, with plots linked at `plots` (a path relative to the
+    /// Markdown file).
+    pub fn to_markdown(&self, command: &str, plots: &str) -> String {
+        write::markdown(self, command, plots)
     }
 }
 

@@ -7,6 +7,8 @@ use crate::{Entry, Report};
 fn num(x: f64) -> String {
     if x == 0.0 {
         "0".into()
+    } else if x.fract() == 0.0 && x.abs() < 1e12 {
+        format!("{x:.0}")
     } else if (1e-3..1e4).contains(&x.abs()) {
         let s = format!("{x:.4}");
         s.trim_end_matches('0').trim_end_matches('.').to_string()
@@ -36,7 +38,7 @@ pub(crate) fn pareto(entries: &[&Entry]) -> Vec<bool> {
         .collect()
 }
 
-pub(crate) fn markdown(r: &Report, command: &str) -> String {
+pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -62,7 +64,7 @@ pub(crate) fn markdown(r: &Report, command: &str) -> String {
                 let _ = writeln!(s, "Repeat of the baseline: {rr:.3}.");
             }
             if !entries.iter().all(|e| e.time_ms.is_none()) {
-                let _ = writeln!(s, "\n![{family}](plots/{family}.svg)");
+                let _ = writeln!(s, "\n![{family}]({plots}/{family}.svg)");
             }
             s.push('\n');
         }

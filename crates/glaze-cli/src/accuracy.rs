@@ -41,9 +41,34 @@ fn today() -> String {
     format!("{y:04}-{m:02}-{d:02}")
 }
 
+/// A path from directory `from` to `to`, for a link in Markdown.
+fn relative(from: &Path, to: &Path) -> String {
+    let (Ok(from), Ok(to)) = (from.canonicalize(), to.canonicalize()) else {
+        return to.display().to_string();
+    };
+    let common = from
+        .components()
+        .zip(to.components())
+        .take_while(|(a, b)| a == b)
+        .count();
+    let ups = from.components().count() - common;
+    let mut parts: Vec<String> = vec!["..".to_string(); ups];
+    parts.extend(
+        to.components()
+            .skip(common)
+            .map(|c| c.as_os_str().to_string_lossy().into_owned()),
+    );
+    if parts.is_empty() {
+        ".".into()
+    } else {
+        parts.join("/")
+    }
+}
+
 pub fn run(
     project: &mut Project,
     out: &Path,
+    markdown: Option<&Path>,
     quick: bool,
     backend: Option<&str>,
     command: &str,
@@ -74,16 +99,21 @@ pub fn run(
     std::fs::create_dir_all(out)
         .map_err(|e| fail(format!("cannot create `{}`: {e}", out.display())))?;
     let plots = glaze_accuracy::write_plots(&report, out).map_err(fail)?;
-    let mut md = report.to_markdown(command);
+    let md_path = markdown.map_or_else(|| out.join("accuracy.md"), Path::to_path_buf);
+    let md_dir = md_path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut md = report.to_markdown(command, &relative(md_dir, &out.join("plots")));
     if !glaze_accuracy::plots_have_text() {
         md.push_str("(No system font was found: the plots carry no text.)\n");
     }
-    for (name, bytes) in [
-        ("accuracy.json", report.to_json().into_bytes()),
-        ("accuracy.md", md.into_bytes()),
+    for (path, bytes) in [
+        (out.join("accuracy.json"), report.to_json().into_bytes()),
+        (md_path, md.into_bytes()),
     ] {
-        glaze_compile::write_atomic(&out.join(name), &bytes)
-            .map_err(|e| fail(format!("cannot write `{}`: {e}", out.join(name).display())))?;
+        glaze_compile::write_atomic(&path, &bytes)
+            .map_err(|e| fail(format!("cannot write `{}`: {e}", path.display())))?;
     }
     println!(
         "{} choices in {} families on {} ({}); {} plots; {}",

@@ -143,6 +143,10 @@ enum Command {
         /// Output directory.
         #[arg(long)]
         out: PathBuf,
+        /// Write the Markdown here instead of DIR/accuracy.md (plots are
+        /// linked relative to it).
+        #[arg(long)]
+        markdown: Option<PathBuf>,
         /// A fast, small subset (what the tests run).
         #[arg(long)]
         quick: bool,
@@ -267,6 +271,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
         Command::Accuracy {
             dirs,
             out,
+            markdown,
             quick,
             backend,
         } => {
@@ -275,7 +280,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 .chain(std::env::args().skip(1))
                 .collect::<Vec<_>>()
                 .join(" ");
-            accuracy::run(&mut project, &out, quick, backend.as_deref(), &command)
+            accuracy::run(
+                &mut project,
+                &out,
+                markdown.as_deref(),
+                quick,
+                backend.as_deref(),
+                &command,
+            )
         }
         Command::Check {
             dirs,

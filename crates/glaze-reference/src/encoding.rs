@@ -36,6 +36,26 @@ pub fn srgb_boundary(k: u8) -> f64 {
     srgb_decode((k as f64 + 0.5) / 255.0)
 }
 
+/// Linear inputs for the exhaustive code table: `n` evenly spaced values
+/// in [0, 1], and the 4 f32 values on each side of every boundary between
+/// two exact sRGB codes.
+pub fn exhaustive_inputs(n: usize) -> Vec<f32> {
+    let mut v: Vec<f32> = (0..n).map(|i| (i as f64 / (n - 1) as f64) as f32).collect();
+    for k in 0..255u8 {
+        let b = srgb_boundary(k) as f32;
+        let mut lo = b;
+        let mut hi = b;
+        v.push(b);
+        for _ in 0..4 {
+            lo = f32::from_bits(lo.to_bits() - 1);
+            hi = f32::from_bits(hi.to_bits() + 1);
+            v.push(lo);
+            v.push(hi);
+        }
+    }
+    v
+}
+
 /// A decoding of 8-bit codes back to linear: `"square"` (c², the seed's
 /// cheap inverse), `"gamma"` with its exponent, `"srgb"` exact.
 pub fn decode(name: &str, params: &[f64], code: u8) -> Option<f64> {
