@@ -1,12 +1,17 @@
 //! The f64 reference: every formula the templates implement, written from
-//! the formulas, and a ray-traced renderer of scenes that uses them. It is
-//! the oracle of the GPU tests.
+//! the formulas, and a ray-traced renderer of scenes that uses them — at
+//! pixel centres, at any antialiasing method's own sample positions, and
+//! as the box-filtered ground truth. It is the oracle of the GPU tests.
 
+mod antialias;
 pub mod encoding;
+pub mod morphological;
 mod render;
 pub mod shading;
+mod surface;
+mod trace;
 
-pub use render::{
-    CAPSULE_SAMPLES, KNOWN, ReferenceError, ReferenceImage, light_sample, light_samples, render,
-    shade, unit,
-};
+pub use antialias::{Truth, render_antialiased, truth};
+pub use render::{ReferenceImage, render, render_frame};
+pub use surface::{CAPSULE_SAMPLES, KNOWN, ReferenceError, light_sample, light_samples, shade};
+pub use trace::unit;

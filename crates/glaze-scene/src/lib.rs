@@ -19,6 +19,7 @@ use glam::{DMat4, DVec3};
 use glaze_diag::Loc;
 
 pub use error::SceneError;
+pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
 
@@ -45,6 +46,61 @@ pub struct Output {
     pub workflow: Workflow,
     /// Linear RGB where nothing is drawn.
     pub background: DVec3,
+    /// `[output.antialias]`; `None` draws one sample at each pixel centre.
+    pub antialias: Option<Antialias>,
+}
+
+/// A scene's antialiasing (docs/antialiasing.md).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Antialias {
+    pub method: AaMethod,
+    /// Where the scene chose it, for errors the device finds.
+    pub loc: Loc,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum AaMethod {
+    /// Every sample of the pattern rendered, held at once, resolved.
+    Ssaa(Supersampling),
+    /// One frame per sample, summed into an f32 buffer as it is drawn
+    /// (the seed's accumulation buffer).
+    Accumulation(Supersampling),
+    /// The target multisampled at the device's standard positions,
+    /// shaded once per pixel at its centre, resolved by a box.
+    Msaa { samples: u32 },
+    /// A post-process on the one-sample image: luminance edges found and
+    /// blended across (FXAA 3.11 quality, Lottes 2009).
+    Morphological(Morphological),
+}
+
+/// The morphological pass's thresholds, in its perceptual luma
+/// (√Y of the linear colour): a pixel is on an edge where the luma range
+/// of its cross exceeds `max(threshold, relative × brightest)`;
+/// `subpixel` scales the blend of single-pixel features.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Morphological {
+    pub threshold: f64,
+    pub relative: f64,
+    pub subpixel: f64,
+}
+
+/// What a supersampling method samples and how it resolves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Supersampling {
+    pub pattern: glaze_sampling::Pattern,
+    pub samples: u32,
+    /// `None` for a pattern with its own weights (quincunx).
+    pub filter: Option<(glaze_sampling::Filter, f64)>,
+    pub seed: u64,
+}
+
+impl Supersampling {
+    /// The samples and the resolve (checked when the scene parsed).
+    pub fn plan(&self) -> glaze_sampling::Plan {
+        let set = glaze_sampling::samples(self.pattern, self.samples, self.seed)
+            .expect("checked when the scene parsed");
+        glaze_sampling::plan(&set, self.filter).expect("checked when the scene parsed")
+    }
 }
 
 /// A pinhole camera, right-handed look-at.

@@ -11,16 +11,24 @@ pub enum MeshKind {
     Sphere,
     /// The cube [-1, 1]³, flat normals per face.
     Cube,
+    /// A Siemens star in the unit disc at z = 0: `STAR_SPOKES` thin
+    /// wedges meeting at the origin, each half of its sector, normal +z —
+    /// edges at every angle and a centre finer than any pixel.
+    Star,
 }
 
+/// Wedges of the star mesh.
+pub const STAR_SPOKES: u32 = 24;
+
 impl MeshKind {
-    pub const NAMES: [&'static str; 3] = ["plane", "sphere", "cube"];
+    pub const NAMES: [&'static str; 4] = ["plane", "sphere", "cube", "star"];
 
     pub fn parse(s: &str) -> Option<Self> {
         Some(match s {
             "plane" => Self::Plane,
             "sphere" => Self::Sphere,
             "cube" => Self::Cube,
+            "star" => Self::Star,
             _ => return None,
         })
     }
@@ -40,6 +48,7 @@ impl Mesh {
             MeshKind::Plane => plane(),
             MeshKind::Sphere => sphere(32, 16),
             MeshKind::Cube => cube(),
+            MeshKind::Star => star(STAR_SPOKES),
         }
     }
 
@@ -103,6 +112,22 @@ fn sphere(segments: u32, rings: u32) -> Mesh {
     m
 }
 
+fn star(spokes: u32) -> Mesh {
+    let mut m = Mesh::default();
+    let sector = 2.0 * std::f64::consts::PI / spokes as f64;
+    for k in 0..spokes {
+        let (a, b) = (k as f64 * sector, (k as f64 + 0.5) * sector);
+        let base = m.positions.len() as u32;
+        m.positions.push([0.0, 0.0, 0.0]);
+        m.positions.push([a.cos() as f32, a.sin() as f32, 0.0]);
+        m.positions.push([b.cos() as f32, b.sin() as f32, 0.0]);
+        m.normals.extend([[0.0, 0.0, 1.0]; 3]);
+        // Counter-clockwise seen from +z: the angle grows from a to b.
+        m.indices.extend([base, base + 1, base + 2]);
+    }
+    m
+}
+
 fn cube() -> Mesh {
     let mut m = Mesh::default();
     let faces: [([f32; 3], [f32; 3], [f32; 3]); 6] = [
@@ -136,7 +161,12 @@ mod tests {
 
     #[test]
     fn front_faces_wind_counter_clockwise_around_their_normals() {
-        for kind in [MeshKind::Plane, MeshKind::Sphere, MeshKind::Cube] {
+        for kind in [
+            MeshKind::Plane,
+            MeshKind::Sphere,
+            MeshKind::Cube,
+            MeshKind::Star,
+        ] {
             let m = Mesh::build(kind);
             for [a, b, c] in m.triangles() {
                 let (pa, pb, pc) = (m.position(a), m.position(b), m.position(c));

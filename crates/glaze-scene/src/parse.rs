@@ -11,7 +11,10 @@ use glaze_template::{Library, TypeRef};
 use serde::Deserialize;
 use toml::{Spanned, Value};
 
-use crate::{Camera, Light, MeshKind, Object, Output, Scene, SceneError, Workflow};
+use crate::{
+    AaMethod, Antialias, Camera, Light, MeshKind, Morphological, Object, Output, Scene, SceneError,
+    Supersampling, Workflow,
+};
 
 /// Largest image side a scene may ask for; the device may allow less,
 /// which the runtime checks.
@@ -444,7 +447,18 @@ fn output(
         None => Some(DVec3::ZERO),
         Some(b) => c.vec3(b, "background"),
     };
-    let mut known: Vec<&str> = vec!["width", "height", "encoding", "workflow", "background"];
+    let antialias = match get("antialias") {
+        None => Some(None),
+        Some(a) => antialias(c, a),
+    };
+    let mut known: Vec<&str> = vec![
+        "width",
+        "height",
+        "encoding",
+        "workflow",
+        "background",
+        "antialias",
+    ];
     known.extend(params_of.iter().map(String::as_str));
     for k in table.keys() {
         if !known.contains(&k.get_ref().as_str()) {
@@ -472,7 +486,202 @@ fn output(
         encoding_params,
         workflow: workflow?,
         background: background?,
+        antialias: antialias?,
     })
+}
+
+/// `[output.antialias]`: `Some(None)` for `method = "none"`, `None` after
+/// an error.
+fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
+    let Value::Table(t) = v.get_ref() else {
+        c.invalid(v, "`antialias` is a table: `[output.antialias]`", None);
+        return None;
+    };
+    let loc = c.loc(v);
+    let methods = ["none", "ssaa", "msaa", "accumulation", "morphological"];
+    let fields: &[&str] = &[
+        "method",
+        "pattern",
+        "samples",
+        "filter",
+        "radius",
+        "seed",
+        "threshold",
+        "relative_threshold",
+        "subpixel",
+    ];
+    // Inline tables carry no spans: errors point at the table.
+    let bad = |c: &mut Ctx<'_>, message: String, help: Option<&str>| {
+        c.errors.push(SceneError::Invalid {
+            loc: loc.clone(),
+            message,
+            help: help.map(str::to_string),
+        });
+    };
+    if let Some(k) = t.keys().find(|k| !fields.contains(&k.as_str())) {
+        bad(
+            c,
+            format!("unknown antialias field `{k}`"),
+            Some(&suggestion(k, fields.iter().copied())),
+        );
+        return None;
+    }
+    let text = |c: &mut Ctx<'_>, k: &str| -> Option<Option<String>> {
+        match t.get(k) {
+            None => Some(None),
+            Some(Value::String(s)) => Some(Some(s.clone())),
+            Some(other) => {
+                c.errors.push(SceneError::Invalid {
+                    loc: loc.clone(),
+                    message: format!("antialias `{k}` is a string, not {}", other.type_str()),
+                    help: None,
+                });
+                None
+            }
+        }
+    };
+    let number = |c: &mut Ctx<'_>, k: &str| -> Option<Option<f64>> {
+        match t.get(k) {
+            None => Some(None),
+            Some(Value::Integer(i)) => Some(Some(*i as f64)),
+            Some(Value::Float(f)) if f.is_finite() => Some(Some(*f)),
+            Some(other) => {
+                c.errors.push(SceneError::Invalid {
+                    loc: loc.clone(),
+                    message: format!(
+                        "antialias `{k}` is a finite number, not {}",
+                        other.type_str()
+                    ),
+                    help: None,
+                });
+                None
+            }
+        }
+    };
+    let method = text(c, "method")?.unwrap_or_else(|| "none".into());
+    if !methods.contains(&method.as_str()) {
+        bad(
+            c,
+            format!("unknown antialias method `{method}`"),
+            Some(&suggestion(&method, methods)),
+        );
+        return None;
+    }
+    let samples = number(c, "samples")?;
+    let whole = |x: f64| (x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64).then_some(x as u32);
+    let method = match method.as_str() {
+        "none" => return Some(None),
+        "msaa" => {
+            let n = samples.unwrap_or(4.0);
+            match whole(n).filter(|n| [1, 2, 4, 8, 16].contains(n)) {
+                Some(n) => AaMethod::Msaa { samples: n },
+                None => {
+                    bad(
+                        c,
+                        format!("MSAA takes 1, 2, 4, 8 or 16 samples, not {n}"),
+                        None,
+                    );
+                    return None;
+                }
+            }
+        }
+        "morphological" => {
+            // FXAA 3.11's quality defaults (edgeThresholdMin,
+            // edgeThreshold, subpix).
+            let threshold = number(c, "threshold")?.unwrap_or(0.0833);
+            let relative = number(c, "relative_threshold")?.unwrap_or(0.166);
+            let subpixel = number(c, "subpixel")?.unwrap_or(0.75);
+            if ![threshold, relative, subpixel]
+                .iter()
+                .all(|x| (0.0..=1.0).contains(x))
+            {
+                bad(
+                    c,
+                    "antialias `threshold`, `relative_threshold` and `subpixel` lie in [0, 1]"
+                        .into(),
+                    None,
+                );
+                return None;
+            }
+            AaMethod::Morphological(Morphological {
+                threshold,
+                relative,
+                subpixel,
+            })
+        }
+        _ => {
+            let pattern_name = text(c, "pattern")?.unwrap_or_else(|| "grid".into());
+            let Some(pattern) = glaze_sampling::Pattern::parse(&pattern_name) else {
+                bad(
+                    c,
+                    format!("unknown sampling pattern `{pattern_name}`"),
+                    Some(&suggestion(&pattern_name, glaze_sampling::Pattern::NAMES)),
+                );
+                return None;
+            };
+            let default_samples = match pattern {
+                glaze_sampling::Pattern::Quincunx => 5,
+                _ => 4,
+            };
+            let n = samples.unwrap_or(default_samples as f64);
+            let Some(n) = whole(n) else {
+                bad(
+                    c,
+                    format!("`samples` is a whole number of at least 1, not {n}"),
+                    None,
+                );
+                return None;
+            };
+            let filter = match (text(c, "filter")?, pattern.weighted()) {
+                (None, true) => None,
+                (Some(_), true) => {
+                    bad(
+                        c,
+                        "pattern `quincunx` weighs its own samples; it takes no `filter`".into(),
+                        None,
+                    );
+                    return None;
+                }
+                (f, false) => {
+                    let name = f.unwrap_or_else(|| "box".into());
+                    let Some(fil) = glaze_sampling::Filter::parse(&name) else {
+                        bad(
+                            c,
+                            format!("unknown filter `{name}`"),
+                            Some(&suggestion(&name, glaze_sampling::Filter::NAMES)),
+                        );
+                        return None;
+                    };
+                    let r = number(c, "radius")?.unwrap_or(fil.default_radius());
+                    Some((fil, r))
+                }
+            };
+            let seed = number(c, "seed")?.unwrap_or(1.0);
+            if !(seed >= 0.0 && seed.fract() == 0.0) {
+                bad(c, format!("`seed` is a whole number, not {seed}"), None);
+                return None;
+            }
+            let ss = Supersampling {
+                pattern,
+                samples: n,
+                filter,
+                seed: seed as u64,
+            };
+            // The pattern and the filter must make a resolve.
+            if let Err(e) = glaze_sampling::samples(pattern, n, ss.seed)
+                .and_then(|set| glaze_sampling::plan(&set, filter))
+            {
+                bad(c, e.to_string(), None);
+                return None;
+            }
+            if method == "ssaa" {
+                AaMethod::Ssaa(ss)
+            } else {
+                AaMethod::Accumulation(ss)
+            }
+        }
+    };
+    Some(Some(Antialias { method, loc }))
 }
 
 fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {

@@ -1,5 +1,5 @@
-//! Every encoding the shipped library declares makes an encode pass that
-//! naga validates, for both sources.
+//! Every encoding the shipped library declares, and every antialiasing
+//! pass, makes a shader that naga validates, for both sources.
 
 use std::path::Path;
 
@@ -44,4 +44,20 @@ fn every_shipped_encoding_makes_a_valid_pass() {
             .unwrap()
             .srgb_target
     );
+}
+
+#[test]
+fn every_antialiasing_pass_validates_for_both_sources() {
+    use glaze_pass::{AaPass, aa_pass};
+    for pass in [
+        AaPass::Resolve,
+        AaPass::Accumulate,
+        AaPass::MsaaResolve,
+        AaPass::Morphological,
+    ] {
+        for source in [Source::Float, Source::Bits] {
+            let code = aa_pass(pass, source);
+            validate(&code).unwrap_or_else(|e| panic!("{pass:?} {source:?}: {e}\n{}", code.wgsl));
+        }
+    }
 }

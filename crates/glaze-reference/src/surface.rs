@@ -1,0 +1,246 @@
+//! A scene's surfaces shaded by the f64 formulas: the lights as each
+//! point sees them, the material's model, its stage of evaluation.
+
+use glam::DVec3;
+use glaze_material::MaterialSet;
+use glaze_scene::Scene;
+
+use crate::shading::{self, LightSample};
+use crate::trace::{Hit, Tracer, unit};
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    #[error("glaze-reference has no formula for material `{0}`")]
+    NoFormula(String),
+}
+
+/// The materials the reference knows, by name.
+pub const KNOWN: [&str; 6] = [
+    "gooch",
+    "gooch-classic",
+    "gooch-rim",
+    "gooch-stages",
+    "lambert",
+    "zone-plate",
+];
+
+fn param(scene_obj: &glaze_scene::Object, materials: &MaterialSet, name: &str) -> Vec<f64> {
+    scene_obj
+        .params
+        .get(name)
+        .cloned()
+        .or_else(|| {
+            materials
+                .get(&scene_obj.material)
+                .and_then(|m| m.params.get(name))
+                .map(|p| p.default.clone())
+        })
+        .unwrap_or_default()
+}
+
+fn v3(v: &[f64]) -> DVec3 {
+    DVec3::new(v[0], v[1], v[2])
+}
+
+/// Samples the shipped capsule's `integrated` evaluation uses (the
+/// library's other evaluations give theirs in `Light::samples`).
+pub const CAPSULE_SAMPLES: u32 = 16;
+
+/// One light as the shading sees it: one sample, or several for an
+/// integrated capsule (as many as its evaluation declares).
+pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample>, ReferenceError> {
+    if l.kind_name == "capsule"
+        && let Some(n) = l.samples
+    {
+        let (params, falloff) = falloff_of(l);
+        return Ok(shading::capsule_samples(
+            l.vec3("start"),
+            l.vec3("end"),
+            l.vec3("color"),
+            falloff,
+            &params,
+            p,
+            n,
+        ));
+    }
+    Ok(vec![light_sample(l, p)?])
+}
+
+fn falloff_of(l: &glaze_scene::Light) -> (shading::FalloffParams, &str) {
+    let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
+    let params = shading::FalloffParams {
+        r0: get("r0"),
+        epsilon: get("epsilon"),
+        r_min: get("r_min"),
+        r_max: get("r_max"),
+    };
+    (params, l.falloff.as_deref().unwrap_or("none"))
+}
+
+/// One light as seen from p: direction and colour after falloffs.
+pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, ReferenceError> {
+    let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
+    let params = shading::FalloffParams {
+        r0: get("r0"),
+        epsilon: get("epsilon"),
+        r_min: get("r_min"),
+        r_max: get("r_max"),
+    };
+    let falloff = l.falloff.as_deref().unwrap_or("none");
+    if shading::falloff(falloff, 1.0, &params).is_none() {
+        return Err(ReferenceError::NoFormula(format!("falloff {falloff}")));
+    }
+    Ok(match l.kind_name.as_str() {
+        "directional" => shading::directional(l.vec3("direction"), l.vec3("color")),
+        "point" => shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p),
+        "capsule" => shading::capsule_representative(
+            l.vec3("start"),
+            l.vec3("end"),
+            l.vec3("color"),
+            falloff,
+            &params,
+            p,
+        ),
+        "spot" => {
+            let mut s = shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p);
+            let t = shading::spot_t(
+                l.vec3("direction"),
+                s.l,
+                get("cos_umbra"),
+                get("cos_penumbra"),
+            );
+            let which = Scene::option_of(l, "spot_falloff").unwrap_or("smoothstep");
+            let f = shading::spot_falloff(which, t)
+                .ok_or_else(|| ReferenceError::NoFormula(format!("spot_falloff {which}")))?;
+            s.c_light *= f;
+            s
+        }
+        other => return Err(ReferenceError::NoFormula(format!("light type {other}"))),
+    })
+}
+
+/// The shaded colour of one surface point of object `oi`.
+pub fn shade(
+    scene: &Scene,
+    materials: &MaterialSet,
+    oi: usize,
+    p: DVec3,
+    n: DVec3,
+) -> Result<DVec3, ReferenceError> {
+    let o = &scene.objects[oi];
+    let v = (scene.camera.position - p).normalize();
+    let mut samples: Vec<LightSample> = Vec::with_capacity(scene.lights.len());
+    for l in &scene.lights {
+        samples.extend(light_samples(l, p)?);
+    }
+    let surface = v3(&param(o, materials, "surface"));
+    let model = |samples: &[LightSample]| -> Result<DVec3, ReferenceError> {
+        Ok(match o.material.as_str() {
+            "gooch" | "gooch-stages" => shading::gooch(n, v, surface, samples),
+            "lambert" => shading::lambert(n, surface, samples),
+            "gooch-classic" => match samples.first() {
+                Some(s) => shading::gooch_classic(n, v, surface, s.l),
+                None => {
+                    return Err(ReferenceError::NoFormula(
+                        "gooch-classic without its light".into(),
+                    ));
+                }
+            },
+            // Unlit: c = surface (1/2 + 1/2 cos(k |p - centre|^2)).
+            "zone-plate" => {
+                let d = p - v3(&param(o, materials, "centre"));
+                let k = param(o, materials, "frequency")[0];
+                surface * (0.5 + 0.5 * (k * d.length_squared()).cos())
+            }
+            "gooch-rim" => {
+                let m = materials.get("gooch-rim").expect("gooch-rim exists");
+                let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
+                let mut c = shading::gooch(n, v, surface, samples);
+                if rim_on {
+                    c += shading::rim(
+                        n,
+                        v,
+                        v3(&param(o, materials, "rim_color")),
+                        param(o, materials, "rim_power")[0],
+                    );
+                }
+                c
+            }
+            other => return Err(ReferenceError::NoFormula(other.to_string())),
+        })
+    };
+    match scene.output.workflow {
+        glaze_scene::Workflow::Linear => model(&samples),
+        // The encoded workflow: each light's term (what it adds to the
+        // unlit shade) encoded before it is summed.
+        glaze_scene::Workflow::Encoded => {
+            let base = model(&[])?;
+            let (name, params) = (&scene.output.encoding, &scene.output.encoding_params);
+            let enc = |x: f64| {
+                crate::encoding::encode(name, params, x)
+                    .ok_or_else(|| ReferenceError::NoFormula(format!("encoding {name}")))
+            };
+            let mut c = base;
+            for s in &samples {
+                let t = model(std::slice::from_ref(s))? - base;
+                c += DVec3::new(enc(t.x)?, enc(t.y)?, enc(t.z)?);
+            }
+            Ok(c)
+        }
+    }
+}
+
+/// An object's `stage` (pixel, vertex, flat) and `renormalize` feature
+/// values; materials without them shade per pixel, renormalised.
+pub(crate) fn stage_of<'a>(
+    scene: &Scene,
+    materials: &'a MaterialSet,
+    oi: usize,
+) -> (&'a str, bool) {
+    let o = &scene.objects[oi];
+    let Some(m) = materials.get(&o.material) else {
+        return ("pixel", true);
+    };
+    let value = |name: &str| {
+        m.feature(name)
+            .map(|(i, f)| f.values[o.features[i]].as_str())
+    };
+    (
+        value("stage").unwrap_or("pixel"),
+        value("renormalize") != Some("false"),
+    )
+}
+
+/// The shade of a hit: interpolated position and normal, by the object's
+/// stage (Gouraud for `vertex`, the face normal for `flat`).
+pub(crate) fn shade_hit(
+    scene: &Scene,
+    materials: &MaterialSet,
+    tracer: &Tracer,
+    hit: &Hit,
+) -> Result<DVec3, ReferenceError> {
+    let t = &tracer.tris[hit.tri];
+    let b = hit.bary;
+    let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
+    let interp = t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z;
+    let (stage, renormalize) = stage_of(scene, materials, t.object);
+    match stage {
+        // Gouraud: shade the three vertices, interpolate.
+        "vertex" => {
+            let mut c = DVec3::ZERO;
+            for k in 0..3 {
+                c += b[k] * shade(scene, materials, t.object, t.p[k], t.n[k])?;
+            }
+            Ok(c)
+        }
+        // Flat: the triangle's own normal, on the side of the
+        // interpolated one.
+        "flat" => {
+            let f = unit((t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]));
+            let f = if f.dot(interp) < 0.0 { -f } else { f };
+            shade(scene, materials, t.object, p, f)
+        }
+        _ if !renormalize => shade(scene, materials, t.object, p, interp),
+        _ => shade(scene, materials, t.object, p, unit(interp)),
+    }
+}
