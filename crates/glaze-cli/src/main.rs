@@ -123,6 +123,12 @@ enum Command {
         no_hoist: bool,
         #[command(flatten)]
         specialize: Specialize,
+        /// Antialiasing instead of the scene's `[output.antialias]`:
+        /// METHOD[:PATTERN[:SAMPLES]] (`none`, `ssaa:rgss`, `ssaa:grid:16`,
+        /// `accumulation:halton:8`, `msaa:4`, `morphological`); other
+        /// fields take their defaults.
+        #[arg(long, value_name = "METHOD[:PATTERN[:SAMPLES]]")]
+        antialias: Option<String>,
     },
     /// Check material and template files; exit 1 on any error.
     Check {
@@ -249,9 +255,13 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             verbose,
             no_hoist,
             specialize,
+            antialias,
         } => {
             let mut project = load(&dirs, Vec::new())?;
-            let parsed = scene::load(&mut project, &scene, width, height)?;
+            let mut parsed = scene::load(&mut project, &scene, width, height)?;
+            if let Some(spec) = &antialias {
+                parsed.output.antialias = scene::antialias_override(&mut project, spec)?;
+            }
             scene::render(
                 &project,
                 &parsed,

@@ -67,6 +67,45 @@ pub fn load(
     Ok(scene)
 }
 
+/// `--antialias METHOD[:PATTERN[:SAMPLES]]` as the `[output.antialias]`
+/// fields it stands for, checked as a scene's are. For `msaa` the second
+/// part is the sample count (`msaa:4`).
+pub fn antialias_override(
+    project: &mut Project,
+    spec: &str,
+) -> Result<Option<glaze_scene::Antialias>, ExitCode> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let quote = |s: &str| format!("{s:?}");
+    let mut fields = vec![format!("method = {}", quote(parts[0]))];
+    let count = |s: &str| match s.parse::<u32>() {
+        Ok(n) => Ok(n.to_string()),
+        Err(_) => Err(fail(format!(
+            "--antialias {spec}: `{s}` is not a sample count"
+        ))),
+    };
+    match (parts[0], &parts[1..]) {
+        (_, []) => {}
+        ("msaa", [n]) => fields.push(format!("samples = {}", count(n)?)),
+        ("ssaa" | "accumulation", [p]) => fields.push(format!("pattern = {}", quote(p))),
+        ("ssaa" | "accumulation", [p, n]) => {
+            fields.push(format!("pattern = {}", quote(p)));
+            fields.push(format!("samples = {}", count(n)?));
+        }
+        _ => {
+            return Err(fail(format!(
+                "--antialias {spec}: expected METHOD[:PATTERN[:SAMPLES]] (ssaa and accumulation take a pattern, msaa a sample count)"
+            )));
+        }
+    }
+    let text = fields.join("\n") + "\n";
+    let file = project.sources.add(format!("--antialias {spec}"), text);
+    glaze_scene::parse_antialias(file, project.sources.text(file)).map_err(|errors| {
+        let d: Vec<_> = errors.iter().map(ToDiagnostic::to_diagnostic).collect();
+        project.sources.emit_stderr(&d);
+        ExitCode::FAILURE
+    })
+}
+
 /// Compiles exactly the variants the scene's objects need, keyed as a
 /// renderer with the same policy keys them.
 pub fn build_for(
@@ -235,12 +274,20 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     }
     let backend = backend.map(Backend::parse).transpose().map_err(fail)?;
     let gpu = Gpu::new(backend).map_err(fail)?;
+    // Errors with a place in the user's files are shown there.
+    let gpu_fail = |e: glaze_runtime::RuntimeError| match e.diagnostic() {
+        Some(d) => {
+            project.sources.emit_stderr(&[d]);
+            ExitCode::FAILURE
+        }
+        None => fail(e),
+    };
     if verbose {
         eprintln!("device: {} ({})", gpu.adapter.name, gpu.backend);
     }
     let mut renderer = Renderer::with_options(gpu, project, options);
     if let Some(dir) = prewarm {
-        let n = renderer.prewarm(dir).map_err(fail)?;
+        let n = renderer.prewarm(dir).map_err(&gpu_fail)?;
         if verbose {
             eprintln!("prewarmed {n} variant(s) from {}", dir.display());
         }
@@ -248,12 +295,12 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     // PFM keeps the linear floats; PNG is encoded on the GPU by the
     // scene's encoding, as an engine would.
     let (bytes, report) = if ext == "pfm" {
-        let (image, report) = renderer.render(scene).map_err(fail)?;
+        let (image, report) = renderer.render(scene).map_err(&gpu_fail)?;
         let mut b = Vec::new();
         write_pfm(&image, &mut b).map_err(fail)?;
         (b, report)
     } else {
-        let (image, report) = renderer.render_display(scene).map_err(fail)?;
+        let (image, report) = renderer.render_display(scene).map_err(&gpu_fail)?;
         (image.png(), report)
     };
     if verbose {
@@ -267,6 +314,12 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         }
         for p in &report.passes {
             eprintln!("pass: {p}");
+        }
+        for t in &report.targets {
+            eprintln!("target: {t}");
+        }
+        if let Some(ns) = report.frame_ns {
+            eprintln!("gpu time: {:.3} ms (timestamps)", ns / 1e6);
         }
         let s = renderer.cache().stats();
         eprintln!(

@@ -22,6 +22,11 @@ pub enum AaPass {
     /// 3.11's quality path with whole-pixel steps, the algorithm
     /// `glaze_reference::morphological` defines in f64.
     Morphological,
+    /// A float texture copied into the frame's texel type: where the
+    /// device cannot bind a multisampled texture (wgpu's GL backend,
+    /// gfx-rs/wgpu#6084), MSAA resolves in the hardware into half floats,
+    /// which this widens to the frame's f32 bits.
+    Widen,
 }
 
 impl AaPass {
@@ -31,6 +36,7 @@ impl AaPass {
             Self::Accumulate => "accumulate",
             Self::MsaaResolve => "msaa-resolve",
             Self::Morphological => "morphological",
+            Self::Widen => "widen",
         }
     }
 }
@@ -80,7 +86,8 @@ fn glaze_clamp_at(p: vec2<i32>, size: vec2<u32>) -> vec2<i32> {
 /// - `MsaaResolve`: 0 `texture_multisampled_2d`, 2 `glaze_samples`
 ///   (uniform: `count: u32`);
 /// - `Morphological`: 0 `texture_2d`, 2 `glaze_edges` (uniform:
-///   `threshold`, `relative`, `subpixel`).
+///   `threshold`, `relative`, `subpixel`);
+/// - `Widen`: 0 `texture_2d<f32>` whatever the source.
 ///
 /// The resolves clamp their result to zero below (a lanczos lobe can make
 /// it negative); reads beyond the image are clamped to its edge.
@@ -165,6 +172,18 @@ fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) {out_ty} {{
         c += {load}(textureLoad(glaze_ms, at, i32(s))).rgb;
     }}
     return {out}(vec4<f32>(c / f32(glaze_samples.count), 1.0));
+}}
+"
+        ),
+        AaPass::Widen => write!(
+            s,
+            "
+@group(0) @binding(0) var glaze_resolved: texture_2d<f32>;
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) {out_ty} {{
+    let c = textureLoad(glaze_resolved, vec2<i32>(pos.xy), 0).rgb;
+    return {out}(vec4<f32>(c, 1.0));
 }}
 "
         ),

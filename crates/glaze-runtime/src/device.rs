@@ -58,6 +58,14 @@ pub struct Gpu {
     pub limits: wgpu::Limits,
     /// Whether `Rgba32Float` can be rendered to (not on wgpu's GL backend).
     pub float_target: bool,
+    /// Sample counts above 1 at which glaze's multisampled colour target
+    /// (and its depth) can be made on this adapter (lavapipe: 4).
+    pub msaa_counts: Vec<u32>,
+    /// Where multisampled textures cannot be bound to a shader (wgpu's GL
+    /// backend, gfx-rs/wgpu#6084): MSAA renders into an `Rgba16Float`
+    /// renderbuffer that the hardware resolves, instead of glaze's f32
+    /// target resolved by its own pass.
+    pub msaa_hardware_resolve: bool,
     /// Set by the device-lost and uncaptured-error callbacks: errors that
     /// no scope caught are reported by the next call, never dropped.
     trouble: Arc<Mutex<Option<String>>>,
@@ -105,10 +113,39 @@ impl Gpu {
             .get_texture_format_features(wgpu::TextureFormat::Rgba32Float)
             .allowed_usages
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
+        // Multisampling f32 targets is beyond WebGPU's baseline: it needs
+        // the adapter's own format features, where it offers them.
+        let specific = adapter
+            .features()
+            .contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
+        let msaa_hardware_resolve = backend == Backend::Gl;
+        let color = if msaa_hardware_resolve {
+            wgpu::TextureFormat::Rgba16Float
+        } else if float_target {
+            wgpu::TextureFormat::Rgba32Float
+        } else {
+            wgpu::TextureFormat::Rgba32Uint
+        };
+        let msaa_counts = if specific {
+            let (c, d) = (
+                adapter.get_texture_format_features(color).flags,
+                adapter
+                    .get_texture_format_features(wgpu::TextureFormat::Depth32Float)
+                    .flags,
+            );
+            [2, 4, 8, 16]
+                .into_iter()
+                .filter(|&n| c.sample_count_supported(n) && d.sample_count_supported(n))
+                .collect()
+        } else {
+            Vec::new()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("glaze"),
             // Timestamps, where offered, time each frame's passes.
-            required_features: adapter.features() & wgpu::Features::TIMESTAMP_QUERY,
+            required_features: adapter.features()
+                & (wgpu::Features::TIMESTAMP_QUERY
+                    | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES),
             required_limits: limits.clone(),
             ..Default::default()
         }))
@@ -136,6 +173,8 @@ impl Gpu {
             adapter: info,
             limits,
             float_target,
+            msaa_counts,
+            msaa_hardware_resolve,
             trouble,
         })
     }

@@ -45,6 +45,30 @@ pub enum RuntimeError {
         y: u32,
         value: [f32; 3],
     },
+    /// Something a scene asks for that this device does not offer, at
+    /// the scene's line that asks.
+    #[error("{message}")]
+    Unsupported {
+        loc: glaze_diag::Loc,
+        message: String,
+        help: String,
+    },
     #[error("{0}")]
     Scene(String),
+}
+
+impl RuntimeError {
+    /// The error as a located diagnostic, where it has a place in the
+    /// user's files.
+    pub fn diagnostic(&self) -> Option<glaze_diag::Diagnostic> {
+        match self {
+            Self::Unsupported { loc, message, help } => Some(
+                glaze_diag::Diagnostic::error()
+                    .with_message(message.clone())
+                    .with_labels(vec![loc.primary("asked for here")])
+                    .with_notes(vec![help.clone()]),
+            ),
+            _ => None,
+        }
+    }
 }

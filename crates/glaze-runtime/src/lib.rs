@@ -18,4 +18,7 @@ pub use device::{Backend, Gpu};
 pub use error::RuntimeError;
 pub use glaze_compile::VariantKey;
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
-pub use render::{FrameReport, GpuVariant, Renderer, RendererOptions, RuntimeBinding, Shape};
+pub use render::{
+    FrameReport, GpuVariant, Renderer, RendererOptions, Resources, RuntimeBinding, Shape,
+    TargetRecord,
+};

@@ -21,7 +21,9 @@ use glaze_diag::Loc;
 pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
-pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
+pub use parse::{
+    LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_antialias, parse_scene,
+};
 
 /// Where a scene does its colour arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -490,6 +490,45 @@ fn output(
     })
 }
 
+/// An `[output.antialias]` table on its own (`text` holds its fields, as
+/// in a scene: `method = "ssaa"`, ...), for overrides such as `glaze
+/// render --antialias`. `Ok(None)` for `method = "none"`.
+pub fn parse_antialias(file: FileId, text: &str) -> Result<Option<Antialias>, Vec<SceneError>> {
+    #[derive(Deserialize)]
+    struct Doc {
+        antialias: Spanned<Value>,
+    }
+    let doc: Doc = toml::from_str(&format!("[antialias]\n{text}")).map_err(|e| {
+        vec![SceneError::Toml {
+            loc: Loc::new(file, 0..text.len()),
+            message: format!("invalid antialias fields: {}", e.message().trim_end()),
+        }]
+    })?;
+    let mut errors = Vec::new();
+    let mut c = Ctx {
+        file,
+        errors: &mut errors,
+    };
+    match antialias(&mut c, &doc.antialias) {
+        Some(mut aa) if errors.is_empty() => {
+            // The table's span is in the wrapped text; the fields are all
+            // the user wrote.
+            if let Some(a) = &mut aa {
+                a.loc = Loc::new(file, 0..text.len());
+            }
+            Ok(aa)
+        }
+        _ => {
+            for e in &mut errors {
+                if let SceneError::Invalid { loc, .. } = e {
+                    *loc = Loc::new(file, 0..text.len());
+                }
+            }
+            Err(errors)
+        }
+    }
+}
+
 /// `[output.antialias]`: `Some(None)` for `method = "none"`, `None` after
 /// an error.
 fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {

@@ -1,25 +1,34 @@
 //! Rendering a scene: the variants its objects need (and nothing else),
-//! their uniforms filled from the layouts naga gave, one render pass into
-//! an `Rgba32Float` target, read back as linear RGB.
+//! their uniforms filled from the layouts naga gave, render passes into
+//! an `Rgba32Float` target (f32 bits in `Rgba32Uint` on GL), read back as
+//! linear RGB or encoded for display.
 //!
+//! - `draw`: one frame, from the scene to the texels read back;
+//! - `draws`: the objects' buffers and bind groups, one opaque pass;
+//! - `antialias`: the sampling a scene asks for and its passes;
+//! - `targets`: the frame's textures and their memory;
 //! - `layouts`: bind group and pipeline layouts per variant interface;
-//! - `pipeline`: a variant's render pipeline for the readback target;
+//! - `pipeline`: a variant's module and render pipelines per sample count;
 //! - `frame`: the camera and light buffers of a frame;
-//! - `readback`: the copy to the CPU and the pass's timestamps;
+//! - `readback`: the copy to the CPU and the passes' timestamps;
+//! - `encode`: the display encoding pass;
 //! - `hoist`, `prewarm`: material-rate values and offline builds.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, HashMap};
 use std::time::{Duration, Instant};
 
 use glaze_compile::{
     Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
     VariantKey,
 };
-use glaze_scene::{Mesh, Scene};
-use wgpu::util::DeviceExt;
+use glaze_pass::AaPass;
+use glaze_scene::Scene;
 
 use crate::{DisplayImage, Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
 
+mod antialias;
+mod draw;
+mod draws;
 mod encode;
 mod frame;
 mod hoist;
@@ -27,19 +36,23 @@ mod layouts;
 mod pipeline;
 mod prewarm;
 mod readback;
+mod targets;
 
 pub use frame::RuntimeBinding;
-use frame::{LightBuffers, mat4_bytes, put};
 use layouts::LayoutCache;
 pub use layouts::Shape;
 use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT};
-use readback::{Readback, Timestamps};
+use readback::Readback;
+pub use targets::TargetRecord;
 
 /// A variant ready to draw.
 pub struct GpuVariant {
     pub material: String,
     pub description: String,
+    /// The pipeline for one-sample targets; others are made from `module`
+    /// per sample count when a scene multisamples.
     pub pipeline: wgpu::RenderPipeline,
+    pub module: wgpu::ShaderModule,
     /// `(name, offset, size)` per `MaterialParams` member, and its size.
     pub params: Vec<(String, u32, u32)>,
     pub params_size: u32,
@@ -70,6 +83,20 @@ pub struct FrameReport {
     pub pass_ns: Option<f64>,
     /// GPU time of the encode pass (8-bit output), likewise.
     pub encode_ns: Option<f64>,
+    /// GPU time of the antialiasing passes (resolve, accumulation, MSAA
+    /// resolve, morphological), likewise.
+    pub antialias_ns: Option<f64>,
+    /// GPU time of every pass of the frame.
+    pub frame_ns: Option<f64>,
+    /// Every texture the frame allocated.
+    pub targets: Vec<TargetRecord>,
+}
+
+impl FrameReport {
+    /// Bytes of every texture the frame allocated.
+    pub fn target_bytes(&self) -> u64 {
+        self.targets.iter().map(|t| t.bytes).sum()
+    }
 }
 
 /// How a renderer builds the variants it misses.
@@ -116,6 +143,22 @@ pub struct Renderer<'p> {
     hoisted: std::collections::HashMap<(VariantKey, Vec<u8>), wgpu::Buffer>,
     /// Encode passes by encoding, made for the scenes that use them.
     encoders: BTreeMap<String, encode::EncodePass>,
+    /// Pipelines for multisampled targets by variant and sample count,
+    /// made for the scenes that multisample.
+    msaa_pipelines: HashMap<(VariantKey, u32), wgpu::RenderPipeline>,
+    /// Antialiasing passes, made for the scenes that use them.
+    aa_pipelines: BTreeMap<AaPass, antialias::AaPipeline>,
+}
+
+/// What a renderer has made beyond its variants' one-sample pipelines.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Resources {
+    /// Variant pipelines by sample count (1: every cached variant).
+    pub pipelines_by_samples: BTreeMap<u32, usize>,
+    /// Antialiasing passes made, by name.
+    pub antialias_passes: Vec<&'static str>,
+    /// Encode passes made, by encoding.
+    pub encode_passes: Vec<String>,
 }
 
 /// What a frame ends in.
@@ -153,6 +196,25 @@ impl<'p> Renderer<'p> {
             options,
             hoisted: std::collections::HashMap::new(),
             encoders: BTreeMap::new(),
+            msaa_pipelines: HashMap::new(),
+            aa_pipelines: BTreeMap::new(),
+        }
+    }
+
+    /// The pipelines and passes this renderer has made: a scene that asks
+    /// for no antialiasing makes none beyond its variants' own.
+    pub fn resources(&self) -> Resources {
+        let mut by_samples = BTreeMap::new();
+        if !self.cache.is_empty() {
+            by_samples.insert(1, self.cache.len());
+        }
+        for (_, samples) in self.msaa_pipelines.keys() {
+            *by_samples.entry(*samples).or_insert(0) += 1;
+        }
+        Resources {
+            pipelines_by_samples: by_samples,
+            antialias_passes: self.aa_pipelines.keys().map(|p| p.name()).collect(),
+            encode_passes: self.encoders.keys().cloned().collect(),
         }
     }
 
@@ -345,7 +407,8 @@ impl<'p> Renderer<'p> {
             }
         }
         let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let pipeline = pipeline::create(&self.gpu, layouts, s.material, s.wgsl, &s.describe)?;
+        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
+        let pipeline = pipeline::create(&self.gpu, layouts, &module, 1, s.material, &s.describe)?;
         let hoist = match s.hoist {
             Some((w, size)) => Some((
                 self.create_hoist_pipeline(s.material, w, &s.describe)?,
@@ -357,6 +420,7 @@ impl<'p> Renderer<'p> {
             material: s.material.to_string(),
             description: s.describe,
             pipeline,
+            module,
             params: s.params,
             params_size: s.params_size,
             light_layouts: s.light_layouts,
@@ -429,421 +493,6 @@ impl<'p> Renderer<'p> {
             report,
         ))
     }
-
-    /// Draws a scene and reads back its final target: 16-byte linear
-    /// texels, or 4-byte codes after the encode pass.
-    fn draw(
-        &mut self,
-        scene: &Scene,
-        output: Output,
-    ) -> Result<(Vec<u8>, FrameReport), RuntimeError> {
-        let (w, h) = (scene.output.width, scene.output.height);
-        let max = self.gpu.limits.max_texture_dimension_2d;
-        if w > max || h > max {
-            return Err(RuntimeError::ImageTooLarge {
-                width: w,
-                height: h,
-                max,
-            });
-        }
-        // The readback buffer holds 16 bytes a texel, rows padded to 256.
-        let readback = (w as u64 * 16).div_ceil(256) * 256 * h as u64;
-        if readback > self.gpu.limits.max_buffer_size {
-            return Err(RuntimeError::Limit {
-                what: format!("reading back a {w}x{h} image of 16-byte texels"),
-                needed: readback,
-                name: "max_buffer_size",
-                limit: self.gpu.limits.max_buffer_size,
-            });
-        }
-        let mut report = FrameReport::default();
-        let counts = scene.light_counts();
-        // The variants this scene calls for, and only those. The lights
-        // part of a key is the same for every object of a material.
-        let mut light_keys: BTreeMap<u32, LightKey> = BTreeMap::new();
-        let mut keys = Vec::with_capacity(scene.objects.len());
-        for o in &scene.objects {
-            if self.keys.name(o.material_index) != Some(o.material.as_str()) {
-                return Err(RuntimeError::Scene(format!(
-                    "the scene was checked against another project: material `{}` is not this project's material {}",
-                    o.material, o.material_index
-                )));
-            }
-            let lights = match light_keys.get(&o.material_index) {
-                Some(l) => *l,
-                None => {
-                    let l = self.light_key(o.material_index, &counts)?;
-                    light_keys.insert(o.material_index, l);
-                    l
-                }
-            };
-            let encoded = match scene.output.workflow {
-                glaze_scene::Workflow::Linear => None,
-                glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
-            };
-            let (key, compiled) =
-                self.variant_in(o.material_index, &o.features, lights, encoded)?;
-            let desc = self
-                .cache
-                .peek(&key)
-                .expect("just ensured")
-                .description
-                .clone();
-            if compiled {
-                report.compiled.push(desc.clone());
-            }
-            if !report.variants.contains(&desc) {
-                report.variants.push(desc);
-            }
-            keys.push(key);
-        }
-        if let Some(limit) = self.gpu.loop_limit() {
-            for key in &keys {
-                let v = self.cache.peek(key).expect("ensured above");
-                let needed = loop_iterations(&self.project.library, v, &counts);
-                if needed > limit {
-                    return Err(RuntimeError::Limit {
-                        what: format!(
-                            "`{}` on {}, whose shaders stop after {limit} loop iterations, loops over the scene's lights",
-                            v.description, self.gpu.adapter.name
-                        ),
-                        needed,
-                        name: "loop limiter (Mesa gallivm)",
-                        limit,
-                    });
-                }
-            }
-        }
-        // Material parameters per object, and the hoisted values they give
-        // (evaluated only when they are new).
-        let mut material_bytes = Vec::with_capacity(scene.objects.len());
-        let mut hoisted = Vec::with_capacity(scene.objects.len());
-        for (o, key) in scene.objects.iter().zip(&keys) {
-            let v = self.cache.peek(key).expect("ensured above");
-            let m = self.project.materials.get(&o.material).expect("known");
-            let mut bytes = vec![0u8; v.params_size.max(16) as usize];
-            for (name, offset, _) in &v.params {
-                let value = o
-                    .params
-                    .get(name)
-                    .or_else(|| m.params.get(name).map(|p| &p.default));
-                if let Some(value) = value {
-                    put(&mut bytes, *offset, value);
-                }
-            }
-            hoisted.push(self.hoisted_buffer(*key, &bytes)?);
-            material_bytes.push(bytes);
-        }
-        let device = &self.gpu.device;
-        let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-        // Frame { view_proj, eye, encode }: every variant's Frame is a
-        // prefix of this; `encode` holds the encoding's parameters for the
-        // encoded workflow.
-        let mut frame_bytes = vec![0u8; 96];
-        frame_bytes[..64].copy_from_slice(&mat4_bytes(view_proj));
-        put(&mut frame_bytes, 64, &scene.camera.position.to_array());
-        put(&mut frame_bytes, 80, &scene.output.encoding_params);
-        if let Output::Display(e) = &output
-            && !self.encoders.contains_key(e)
-        {
-            let pass = encode::EncodePass::new(&self.gpu, &self.project.library, e)?;
-            self.encoders.insert(e.clone(), pass);
-        }
-        let encoder_pass = match &output {
-            Output::Display(e) => Some(&self.encoders[e]),
-            Output::Linear => None,
-        };
-
-        let limits = self.gpu.limits.clone();
-        let cache = &self.cache;
-        let layouts = &self.layouts;
-        let float_target = self.gpu.float_target;
-        let result = self.gpu.scoped(|| -> Result<_, RuntimeError> {
-            let frame_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("frame"),
-                contents: &frame_bytes,
-                usage: wgpu::BufferUsages::UNIFORM,
-            });
-            let mut lights = LightBuffers::new(device, scene);
-            let color = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("color"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: if float_target {
-                    FLOAT_FORMAT
-                } else {
-                    BITS_FORMAT
-                },
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                    | wgpu::TextureUsages::COPY_SRC
-                    | wgpu::TextureUsages::TEXTURE_BINDING,
-                view_formats: &[],
-            });
-            let depth = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("depth"),
-                size: wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: DEPTH_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
-            let color_view = color.create_view(&Default::default());
-            let depth_view = depth.create_view(&Default::default());
-
-            struct Draw {
-                key: VariantKey,
-                bind: [Option<wgpu::BindGroup>; 3],
-                vertices: wgpu::Buffer,
-                indices: wgpu::Buffer,
-                count: u32,
-            }
-            let mut draws = Vec::new();
-            for (oi, (o, key)) in scene.objects.iter().zip(&keys).enumerate() {
-                let v = cache.peek(key).expect("ensured");
-                let layout = layouts.peek(&v.shape).expect("made with the variant");
-                let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
-                for b in &v.bindings {
-                    let kind = &self.project.library.lights[b.kind].name;
-                    let light_layout = v
-                        .light_layouts
-                        .iter()
-                        .find(|l| &l.kind == kind)
-                        .ok_or_else(|| {
-                            RuntimeError::Scene(format!(
-                                "variant `{}` has no layout for its {kind} lights",
-                                v.description
-                            ))
-                        })?;
-                    let buf = lights.buffer(device, &limits, b, light_layout)?.clone();
-                    light_bufs.push((b.binding, buf));
-                }
-                let mut frame_entries = vec![wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: frame_buf.as_entire_binding(),
-                }];
-                frame_entries.extend(light_bufs.iter().map(|(binding, buf)| {
-                    wgpu::BindGroupEntry {
-                        binding: *binding,
-                        resource: buf.as_entire_binding(),
-                    }
-                }));
-                let frame_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("frame"),
-                    layout: &layout.frame,
-                    entries: &frame_entries,
-                });
-                let material_bg = match &layout.material {
-                    None => None,
-                    Some(ml) => {
-                        let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some("material"),
-                            contents: &material_bytes[oi],
-                            usage: wgpu::BufferUsages::UNIFORM,
-                        });
-                        let mut entries = Vec::new();
-                        if v.shape.params {
-                            entries.push(wgpu::BindGroupEntry {
-                                binding: 0,
-                                resource: params.as_entire_binding(),
-                            });
-                        }
-                        if let (true, Some(hb)) = (v.shape.hoisted, &hoisted[oi]) {
-                            entries.push(wgpu::BindGroupEntry {
-                                binding: 1,
-                                resource: hb.as_entire_binding(),
-                            });
-                        }
-                        Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("material"),
-                            layout: ml,
-                            entries: &entries,
-                        }))
-                    }
-                };
-                let mut object_bytes = mat4_bytes(o.transform);
-                object_bytes.extend(mat4_bytes(o.transform.inverse().transpose()));
-                let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("object"),
-                    contents: &object_bytes,
-                    usage: wgpu::BufferUsages::UNIFORM,
-                });
-                let object_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("object"),
-                    layout: &layout.object,
-                    entries: &[wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: obuf.as_entire_binding(),
-                    }],
-                });
-                let mesh = Mesh::build(o.mesh);
-                let mut verts: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
-                for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-                    verts.extend_from_slice(p);
-                    verts.extend_from_slice(n);
-                }
-                draws.push(Draw {
-                    key: *key,
-                    bind: [Some(frame_bg), material_bg, Some(object_bg)],
-                    vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("vertices"),
-                        contents: bytemuck::cast_slice(&verts),
-                        usage: wgpu::BufferUsages::VERTEX,
-                    }),
-                    indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("indices"),
-                        contents: bytemuck::cast_slice(&mesh.indices),
-                        usage: wgpu::BufferUsages::INDEX,
-                    }),
-                    count: mesh.indices.len() as u32,
-                });
-            }
-
-            let timestamps = Timestamps::new(device);
-            let mut encoder = device.create_command_encoder(&Default::default());
-            {
-                let bg = scene.output.background;
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("opaque"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &color_view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(clear_color(bg, float_target)),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                        view: &depth_view,
-                        depth_ops: Some(wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(1.0),
-                            store: wgpu::StoreOp::Discard,
-                        }),
-                        stencil_ops: None,
-                    }),
-                    timestamp_writes: timestamps.as_ref().map(|t| t.writes(0)),
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                for d in &draws {
-                    let v = cache.peek(&d.key).expect("ensured");
-                    pass.set_pipeline(&v.pipeline);
-                    for (i, b) in d.bind.iter().enumerate() {
-                        if let Some(b) = b {
-                            pass.set_bind_group(i as u32, b, &[]);
-                        }
-                    }
-                    pass.set_vertex_buffer(0, d.vertices.slice(..));
-                    pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-                    pass.draw_indexed(0..d.count, 0, 0..1);
-                }
-            }
-            let readback = match encoder_pass {
-                None => Readback::record(device, &mut encoder, &color, w, h, 16),
-                Some(pass) => {
-                    let display = device.create_texture(&wgpu::TextureDescriptor {
-                        label: Some("display"),
-                        size: wgpu::Extent3d {
-                            width: w,
-                            height: h,
-                            depth_or_array_layers: 1,
-                        },
-                        mip_level_count: 1,
-                        sample_count: 1,
-                        dimension: wgpu::TextureDimension::D2,
-                        format: pass.format,
-                        usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                            | wgpu::TextureUsages::COPY_SRC,
-                        view_formats: &[],
-                    });
-                    pass.record(
-                        device,
-                        &mut encoder,
-                        &color_view,
-                        &display.create_view(&Default::default()),
-                        &scene.output.encoding_params,
-                        timestamps.as_ref().map(|t| t.writes(1)),
-                    );
-                    Readback::record(device, &mut encoder, &display, w, h, 4)
-                }
-            };
-            let timed = if encoder_pass.is_some() { 2 } else { 1 };
-            if let Some(t) = &timestamps {
-                t.resolve(&mut encoder, timed);
-            }
-            self.gpu.queue.submit([encoder.finish()]);
-            Ok((readback, timestamps, timed))
-        });
-        let (readback, stamps, timed) = result.map_err(|message| RuntimeError::Frame {
-            during: "recording the frame",
-            message,
-        })??;
-        let target = if self.gpu.float_target {
-            "Rgba32Float"
-        } else {
-            "Rgba32Uint (f32 bits)"
-        };
-        report.passes.push(format!(
-            "opaque: {} draw(s) into {w}x{h} {target}",
-            scene.objects.len()
-        ));
-        let (texels, pass_ns) = readback.finish(&self.gpu, stamps.as_ref().map(|t| (t, timed)))?;
-        report.pass_ns = pass_ns.first().copied();
-        report.encode_ns = pass_ns.get(1).copied();
-        if let Output::Display(e) = &output {
-            report
-                .passes
-                .push(format!("encode: {e} into {w}x{h} 8-bit"));
-        }
-        Ok((texels, report))
-    }
-}
-
-/// Loop iterations one invocation of a variant runs over a frame's lights:
-/// per light sum, each configuration's loop (a dynamic loop handles
-/// `DYNAMIC_UNROLL` lights per iteration) and the sample loops of sampled
-/// evaluations.
-fn loop_iterations(
-    library: &glaze_template::Library,
-    v: &GpuVariant,
-    counts: &[(usize, u32)],
-) -> u64 {
-    let mut per_sum = 0u64;
-    for b in &v.bindings {
-        for slot in &b.slots {
-            let n = counts
-                .iter()
-                .find(|(s, _)| s == slot)
-                .map_or(0, |(_, c)| *c as u64);
-            per_sum += if b.dynamic {
-                n.div_ceil(glaze_graph::DYNAMIC_UNROLL as u64)
-            } else {
-                n
-            };
-            let config = &library.configs[*slot];
-            let kind = &library.lights[config.kind];
-            if let Some(e) = config
-                .evaluation
-                .as_ref()
-                .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
-            {
-                per_sum += n * e.samples as u64;
-            }
-        }
-    }
-    per_sum * v.light_sums as u64
 }
 
 /// The clear colour; for the integer target, the bits of the f32 values

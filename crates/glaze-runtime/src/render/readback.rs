@@ -11,11 +11,11 @@ pub(super) struct Timestamps {
     read: wgpu::Buffer,
 }
 
-/// Passes timed: the material pass and the encode pass.
-const PASSES: u32 = 2;
-
 impl Timestamps {
-    pub fn new(device: &wgpu::Device) -> Option<Self> {
+    /// Room for `passes` passes (at most 64 sample frames and their
+    /// accumulation passes, the resolve and the encode pass: far inside
+    /// wgpu's 4096 queries a set).
+    pub fn new(device: &wgpu::Device, passes: u32) -> Option<Self> {
         device
             .features()
             .contains(wgpu::Features::TIMESTAMP_QUERY)
@@ -23,24 +23,24 @@ impl Timestamps {
                 set: device.create_query_set(&wgpu::QuerySetDescriptor {
                     label: Some("frame timestamps"),
                     ty: wgpu::QueryType::Timestamp,
-                    count: 2 * PASSES,
+                    count: 2 * passes,
                 }),
                 resolve: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("timestamps"),
-                    size: 16 * PASSES as u64,
+                    size: 16 * passes as u64,
                     usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
                     mapped_at_creation: false,
                 }),
                 read: device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("timestamps readback"),
-                    size: 16 * PASSES as u64,
+                    size: 16 * passes as u64,
                     usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
                     mapped_at_creation: false,
                 }),
             })
     }
 
-    /// The writes around pass `i` (0: the material pass, 1: encode).
+    /// The writes around pass `i`, in recording order.
     pub fn writes(&self, i: u32) -> wgpu::RenderPassTimestampWrites<'_> {
         wgpu::RenderPassTimestampWrites {
             query_set: &self.set,

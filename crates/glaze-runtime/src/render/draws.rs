@@ -1,0 +1,255 @@
+//! A scene's draws: per object its buffers and bind groups, per sample
+//! frame the camera (jittered where the frame samples off the pixel
+//! centre), and the recording of one opaque pass over them.
+
+use glam::{DMat4, DVec3};
+use glaze_compile::{Project, VariantKey};
+use glaze_scene::{Mesh, Scene};
+use wgpu::util::DeviceExt;
+
+use super::frame::{LightBuffers, mat4_bytes, put};
+use super::layouts::LayoutCache;
+use super::{GpuVariant, clear_color};
+use crate::{RuntimeError, VariantCache};
+
+/// The projection that makes pixel `k` of a frame hold the shade at image
+/// position `k + offset` (from the pixel's top-left corner): the image
+/// shifted by `(½ − offset)` pixels, in clip space so that it holds for
+/// every depth.
+pub(super) fn jittered(view_proj: DMat4, offset: (f64, f64), width: u32, height: u32) -> DMat4 {
+    let dx = 2.0 * (0.5 - offset.0) / width as f64;
+    let dy = -2.0 * (0.5 - offset.1) / height as f64;
+    DMat4::from_translation(DVec3::new(dx, dy, 0.0)) * view_proj
+}
+
+struct Draw {
+    key: VariantKey,
+    /// Group 0 per sample frame: the frame's camera and the lights.
+    frames: Vec<wgpu::BindGroup>,
+    material: Option<wgpu::BindGroup>,
+    object: wgpu::BindGroup,
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+}
+
+/// What every frame of a scene draws.
+pub(super) struct Draws {
+    draws: Vec<Draw>,
+}
+
+/// What `Draws::new` reads.
+pub(super) struct DrawInputs<'a> {
+    pub project: &'a Project,
+    pub cache: &'a VariantCache<GpuVariant>,
+    pub layouts: &'a LayoutCache,
+    pub scene: &'a Scene,
+    pub keys: &'a [VariantKey],
+    pub material_bytes: &'a [Vec<u8>],
+    pub hoisted: &'a [Option<wgpu::Buffer>],
+    /// The fractional sample position of each frame.
+    pub offsets: &'a [(f64, f64)],
+}
+
+impl Draws {
+    pub fn new(
+        device: &wgpu::Device,
+        limits: &wgpu::Limits,
+        i: DrawInputs<'_>,
+    ) -> Result<Self, RuntimeError> {
+        let scene = i.scene;
+        let (w, h) = (scene.output.width, scene.output.height);
+        let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
+        // Frame { view_proj, eye, encode }: every variant's Frame is a
+        // prefix of this; `encode` holds the encoding's parameters for the
+        // encoded workflow.
+        let frame_bufs: Vec<wgpu::Buffer> = i
+            .offsets
+            .iter()
+            .map(|&offset| {
+                let mut bytes = vec![0u8; 96];
+                let m = if offset == (0.5, 0.5) {
+                    view_proj
+                } else {
+                    jittered(view_proj, offset, w, h)
+                };
+                bytes[..64].copy_from_slice(&mat4_bytes(m));
+                put(&mut bytes, 64, &scene.camera.position.to_array());
+                put(&mut bytes, 80, &scene.output.encoding_params);
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("frame"),
+                    contents: &bytes,
+                    usage: wgpu::BufferUsages::UNIFORM,
+                })
+            })
+            .collect();
+        let mut lights = LightBuffers::new(device, scene);
+        let mut draws = Vec::with_capacity(scene.objects.len());
+        for (oi, (o, key)) in scene.objects.iter().zip(i.keys).enumerate() {
+            let v = i.cache.peek(key).expect("ensured");
+            let layout = i.layouts.peek(&v.shape).expect("made with the variant");
+            let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
+            for b in &v.bindings {
+                let kind = &i.project.library.lights[b.kind].name;
+                let light_layout = v
+                    .light_layouts
+                    .iter()
+                    .find(|l| &l.kind == kind)
+                    .ok_or_else(|| {
+                        RuntimeError::Scene(format!(
+                            "variant `{}` has no layout for its {kind} lights",
+                            v.description
+                        ))
+                    })?;
+                let buf = lights.buffer(device, limits, b, light_layout)?.clone();
+                light_bufs.push((b.binding, buf));
+            }
+            let frames =
+                frame_bufs
+                    .iter()
+                    .map(|frame_buf| {
+                        let mut entries = vec![wgpu::BindGroupEntry {
+                            binding: 0,
+                            resource: frame_buf.as_entire_binding(),
+                        }];
+                        entries.extend(light_bufs.iter().map(|(binding, buf)| {
+                            wgpu::BindGroupEntry {
+                                binding: *binding,
+                                resource: buf.as_entire_binding(),
+                            }
+                        }));
+                        device.create_bind_group(&wgpu::BindGroupDescriptor {
+                            label: Some("frame"),
+                            layout: &layout.frame,
+                            entries: &entries,
+                        })
+                    })
+                    .collect();
+            let material = layout.material.as_ref().map(|ml| {
+                let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("material"),
+                    contents: &i.material_bytes[oi],
+                    usage: wgpu::BufferUsages::UNIFORM,
+                });
+                let mut entries = Vec::new();
+                if v.shape.params {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: params.as_entire_binding(),
+                    });
+                }
+                if let (true, Some(hb)) = (v.shape.hoisted, &i.hoisted[oi]) {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: hb.as_entire_binding(),
+                    });
+                }
+                device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("material"),
+                    layout: ml,
+                    entries: &entries,
+                })
+            });
+            let mut object_bytes = mat4_bytes(o.transform);
+            object_bytes.extend(mat4_bytes(o.transform.inverse().transpose()));
+            let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("object"),
+                contents: &object_bytes,
+                usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("object"),
+                layout: &layout.object,
+                entries: &[wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: obuf.as_entire_binding(),
+                }],
+            });
+            let mesh = Mesh::build(o.mesh);
+            let mut verts: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
+            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                verts.extend_from_slice(p);
+                verts.extend_from_slice(n);
+            }
+            draws.push(Draw {
+                key: *key,
+                frames,
+                material,
+                object,
+                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("vertices"),
+                    contents: bytemuck::cast_slice(&verts),
+                    usage: wgpu::BufferUsages::VERTEX,
+                }),
+                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("indices"),
+                    contents: bytemuck::cast_slice(&mesh.indices),
+                    usage: wgpu::BufferUsages::INDEX,
+                }),
+                count: mesh.indices.len() as u32,
+            });
+        }
+        Ok(Self { draws })
+    }
+
+    /// Records the opaque pass of sample frame `frame` into `color` (with
+    /// `depth` of the same sample count; resolved by the hardware into
+    /// `resolve` where given), each draw with the pipeline `pipeline`
+    /// gives for its variant.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record<'a>(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
+        depth: &wgpu::TextureView,
+        background: DVec3,
+        float_target: bool,
+        frame: usize,
+        pipeline: &dyn Fn(&VariantKey) -> &'a wgpu::RenderPipeline,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
+    ) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("opaque"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(clear_color(
+                        background,
+                        float_target || resolve.is_some(),
+                    )),
+                    // A resolved multisampled target is not read again.
+                    store: if resolve.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        for d in &self.draws {
+            pass.set_pipeline(pipeline(&d.key));
+            pass.set_bind_group(0, &d.frames[frame], &[]);
+            if let Some(m) = &d.material {
+                pass.set_bind_group(1, m, &[]);
+            }
+            pass.set_bind_group(2, &d.object, &[]);
+            pass.set_vertex_buffer(0, d.vertices.slice(..));
+            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.count, 0, 0..1);
+        }
+    }
+}
