@@ -658,3 +658,56 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     assert!(md.contains("## `capsule`") && md.contains("★") && md.contains("Quick run"));
     std::fs::remove_dir_all(d).unwrap();
 }
+
+#[test]
+fn render_antialias_overrides_the_scene_and_reports_its_passes() {
+    let d = temp("antialias");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("edge.png");
+    for (spec, pass) in [
+        ("msaa:4", "MSAA"),
+        ("ssaa:grid:16", "resolve: grid 16"),
+        ("accumulation:halton:8", "accumulate x8"),
+        ("morphological", "morphological: FXAA"),
+        ("none", "opaque: 1 draw(s)"),
+    ] {
+        let o = glaze(&[
+            "render",
+            "tests/scenes/aa/edge-2deg.toml",
+            "--backend",
+            "vulkan",
+            "--antialias",
+            spec,
+            "-v",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = text(&o.stderr);
+        assert!(o.status.success(), "{spec}: {err}");
+        assert!(err.contains(pass), "{spec}: {err}");
+        assert!(err.contains("target: "), "{spec}: {err}");
+    }
+    // A bad override is located in what the flag stands for.
+    let o = glaze(&[
+        "render",
+        "tests/scenes/aa/edge-2deg.toml",
+        "--antialias",
+        "ssaa:grid:7",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = text(&o.stderr);
+    assert!(err.contains("pattern `grid` takes a square"), "{err}");
+    assert!(err.contains("--antialias ssaa:grid:7"), "{err}");
+    let o = glaze(&[
+        "render",
+        "tests/scenes/aa/edge-2deg.toml",
+        "--antialias",
+        "msaa:rgss",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("not a sample count"));
+}

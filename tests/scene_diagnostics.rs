@@ -50,7 +50,15 @@ fn the_documented_scenes_parse() {
     let r = root();
     let mut project =
         Project::load(&LoadOptions::new(r.join("materials"), r.join("templates"))).unwrap();
-    for entry in std::fs::read_dir(r.join("tests/scenes/gpu")).unwrap() {
+    let dirs = [
+        "tests/scenes/gpu",
+        "tests/scenes/aa",
+        "tests/scenes/encoding",
+    ];
+    for entry in dirs
+        .iter()
+        .flat_map(|d| std::fs::read_dir(r.join(d)).unwrap())
+    {
         let path = entry.unwrap().path();
         let file = project.sources.add(
             path.display().to_string(),

@@ -56,7 +56,8 @@ pub struct Output {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Antialias {
     pub method: AaMethod,
-    /// Where the scene chose it, for errors the device finds.
+    /// Where the scene chose it (its `samples` field, else its `method`),
+    /// for errors the device finds: an MSAA count it lacks.
     pub loc: Loc,
 }
 

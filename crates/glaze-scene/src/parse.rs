@@ -47,6 +47,19 @@ fn num(x: f64) -> String {
     }
 }
 
+/// `[output.antialias]`, field by field with spans.
+type AaTable = BTreeMap<Spanned<String>, Spanned<Value>>;
+
+#[derive(Deserialize)]
+struct AaDoc {
+    output: Option<AaOutput>,
+}
+
+#[derive(Deserialize)]
+struct AaOutput {
+    antialias: Option<Spanned<AaTable>>,
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
@@ -87,11 +100,18 @@ struct RawObject {
 struct Ctx<'a> {
     file: FileId,
     errors: &'a mut Vec<SceneError>,
+    /// Bytes the parsed text has before the user's (an override wrapped
+    /// in a table header).
+    shift: usize,
 }
 
 impl Ctx<'_> {
     fn loc<T>(&self, s: &Spanned<T>) -> Loc {
-        Loc::new(self.file, s.span())
+        let r = s.span();
+        Loc::new(
+            self.file,
+            r.start.saturating_sub(self.shift)..r.end.saturating_sub(self.shift),
+        )
     }
 
     fn invalid<T>(&mut self, at: &Spanned<T>, message: impl Into<String>, help: Option<&str>) {
@@ -260,8 +280,15 @@ pub fn parse_scene(
     let mut c = Ctx {
         file,
         errors: &mut errors,
+        shift: 0,
     };
-    let output = output(&mut c, &raw.output, cx.library);
+    // `[output]` is read as values, which keep no spans inside a table:
+    // `[output.antialias]` is read again with a span per field.
+    let aa: Option<Spanned<AaTable>> = toml::from_str::<AaDoc>(text)
+        .ok()
+        .and_then(|d| d.output)
+        .and_then(|o| o.antialias);
+    let output = output(&mut c, &raw.output, cx.library, aa.as_ref());
     let camera = camera(&mut c, &raw.camera);
     let objects: Vec<Object> = raw
         .object
@@ -360,6 +387,7 @@ fn output(
     c: &mut Ctx<'_>,
     o: &Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>,
     lib: &Library,
+    aa: Option<&Spanned<AaTable>>,
 ) -> Option<Output> {
     let table = o.get_ref();
     let get = |k: &str| table.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
@@ -447,9 +475,13 @@ fn output(
         None => Some(DVec3::ZERO),
         Some(b) => c.vec3(b, "background"),
     };
-    let antialias = match get("antialias") {
-        None => Some(None),
-        Some(a) => antialias(c, a),
+    let antialias = match (get("antialias"), aa) {
+        (None, _) => Some(None),
+        (Some(_), Some(t)) => antialias(c, t),
+        (Some(a), None) => {
+            c.invalid(a, "`antialias` is a table: `[output.antialias]`", None);
+            None
+        }
     };
     let mut known: Vec<&str> = vec![
         "width",
@@ -496,11 +528,16 @@ fn output(
 pub fn parse_antialias(file: FileId, text: &str) -> Result<Option<Antialias>, Vec<SceneError>> {
     #[derive(Deserialize)]
     struct Doc {
-        antialias: Spanned<Value>,
+        antialias: Spanned<AaTable>,
     }
-    let doc: Doc = toml::from_str(&format!("[antialias]\n{text}")).map_err(|e| {
+    const HEADER: &str = "[antialias]\n";
+    let doc: Doc = toml::from_str(&format!("{HEADER}{text}")).map_err(|e| {
+        let r = e.span().unwrap_or(0..0);
         vec![SceneError::Toml {
-            loc: Loc::new(file, 0..text.len()),
+            loc: Loc::new(
+                file,
+                r.start.saturating_sub(HEADER.len())..r.end.saturating_sub(HEADER.len()),
+            ),
             message: format!("invalid antialias fields: {}", e.message().trim_end()),
         }]
     })?;
@@ -508,35 +545,19 @@ pub fn parse_antialias(file: FileId, text: &str) -> Result<Option<Antialias>, Ve
     let mut c = Ctx {
         file,
         errors: &mut errors,
+        shift: HEADER.len(),
     };
-    match antialias(&mut c, &doc.antialias) {
-        Some(mut aa) if errors.is_empty() => {
-            // The table's span is in the wrapped text; the fields are all
-            // the user wrote.
-            if let Some(a) = &mut aa {
-                a.loc = Loc::new(file, 0..text.len());
-            }
-            Ok(aa)
-        }
-        _ => {
-            for e in &mut errors {
-                if let SceneError::Invalid { loc, .. } = e {
-                    *loc = Loc::new(file, 0..text.len());
-                }
-            }
-            Err(errors)
-        }
+    let aa = antialias(&mut c, &doc.antialias);
+    match aa {
+        Some(aa) if errors.is_empty() => Ok(aa),
+        _ => Err(errors),
     }
 }
 
 /// `[output.antialias]`: `Some(None)` for `method = "none"`, `None` after
-/// an error.
-fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
-    let Value::Table(t) = v.get_ref() else {
-        c.invalid(v, "`antialias` is a table: `[output.antialias]`", None);
-        return None;
-    };
-    let loc = c.loc(v);
+/// an error. Errors point at the field in question.
+fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Option<Antialias>> {
+    let t = table.get_ref();
     let methods = ["none", "ssaa", "msaa", "accumulation", "morphological"];
     let fields: &[&str] = &[
         "method",
@@ -549,77 +570,88 @@ fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
         "relative_threshold",
         "subpixel",
     ];
-    // Inline tables carry no spans: errors point at the table.
-    let bad = |c: &mut Ctx<'_>, message: String, help: Option<&str>| {
-        c.errors.push(SceneError::Invalid {
-            loc: loc.clone(),
-            message,
-            help: help.map(str::to_string),
+    let get = |k: &str| t.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
+    if let Some(k) = t.keys().find(|k| !fields.contains(&k.get_ref().as_str())) {
+        let loc = c.loc(k);
+        c.errors.push(SceneError::Unknown {
+            what: "antialias field",
+            name: k.get_ref().clone(),
+            loc,
+            help: suggestion(k.get_ref(), fields.iter().copied()),
         });
-    };
-    if let Some(k) = t.keys().find(|k| !fields.contains(&k.as_str())) {
-        bad(
-            c,
-            format!("unknown antialias field `{k}`"),
-            Some(&suggestion(k, fields.iter().copied())),
-        );
         return None;
     }
-    let text = |c: &mut Ctx<'_>, k: &str| -> Option<Option<String>> {
-        match t.get(k) {
+    let text = |c: &mut Ctx<'_>, k: &str| -> Option<Option<Spanned<String>>> {
+        match get(k) {
             None => Some(None),
-            Some(Value::String(s)) => Some(Some(s.clone())),
-            Some(other) => {
-                c.errors.push(SceneError::Invalid {
-                    loc: loc.clone(),
-                    message: format!("antialias `{k}` is a string, not {}", other.type_str()),
-                    help: None,
-                });
-                None
-            }
+            Some(v) => match v.get_ref() {
+                Value::String(s) => Some(Some(Spanned::new(v.span(), s.clone()))),
+                other => {
+                    c.invalid(
+                        v,
+                        format!("antialias `{k}` is a string, not {}", other.type_str()),
+                        None,
+                    );
+                    None
+                }
+            },
         }
     };
-    let number = |c: &mut Ctx<'_>, k: &str| -> Option<Option<f64>> {
-        match t.get(k) {
+    let number = |c: &mut Ctx<'_>, k: &str| -> Option<Option<(f64, &Spanned<Value>)>> {
+        match get(k) {
             None => Some(None),
-            Some(Value::Integer(i)) => Some(Some(*i as f64)),
-            Some(Value::Float(f)) if f.is_finite() => Some(Some(*f)),
-            Some(other) => {
-                c.errors.push(SceneError::Invalid {
-                    loc: loc.clone(),
-                    message: format!(
-                        "antialias `{k}` is a finite number, not {}",
-                        other.type_str()
-                    ),
-                    help: None,
-                });
-                None
-            }
+            Some(v) => match v.get_ref() {
+                Value::Integer(i) => Some(Some((*i as f64, v))),
+                Value::Float(f) if f.is_finite() => Some(Some((*f, v))),
+                other => {
+                    c.invalid(
+                        v,
+                        format!(
+                            "antialias `{k}` is a finite number, not {}",
+                            other.type_str()
+                        ),
+                        None,
+                    );
+                    None
+                }
+            },
         }
     };
-    let method = text(c, "method")?.unwrap_or_else(|| "none".into());
+    let method_field = text(c, "method")?;
+    let method = method_field
+        .as_ref()
+        .map_or("none", |m| m.get_ref().as_str())
+        .to_string();
     if !methods.contains(&method.as_str()) {
-        bad(
-            c,
+        let m = method_field.as_ref().expect("a method was given");
+        c.invalid(
+            m,
             format!("unknown antialias method `{method}`"),
             Some(&suggestion(&method, methods)),
         );
         return None;
     }
     let samples = number(c, "samples")?;
+    // Where an error about the samples, or the method as a whole, points.
+    let samples_at = |c: &Ctx<'_>| match (samples, &method_field) {
+        (Some((_, v)), _) => c.loc(v),
+        (None, Some(m)) => c.loc(m),
+        (None, None) => c.loc(table),
+    };
     let whole = |x: f64| (x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64).then_some(x as u32);
     let method = match method.as_str() {
         "none" => return Some(None),
         "msaa" => {
-            let n = samples.unwrap_or(4.0);
+            let n = samples.map_or(4.0, |s| s.0);
             match whole(n).filter(|n| [1, 2, 4, 8, 16].contains(n)) {
                 Some(n) => AaMethod::Msaa { samples: n },
                 None => {
-                    bad(
-                        c,
-                        format!("MSAA takes 1, 2, 4, 8 or 16 samples, not {n}"),
-                        None,
-                    );
+                    let loc = samples_at(c);
+                    c.errors.push(SceneError::Invalid {
+                        loc,
+                        message: format!("MSAA takes 1, 2, 4, 8 or 16 samples, not {n}"),
+                        help: Some("the device may offer fewer; lavapipe offers 4".into()),
+                    });
                     return None;
                 }
             }
@@ -627,32 +659,39 @@ fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
         "morphological" => {
             // FXAA 3.11's quality defaults (edgeThresholdMin,
             // edgeThreshold, subpix).
-            let threshold = number(c, "threshold")?.unwrap_or(0.0833);
-            let relative = number(c, "relative_threshold")?.unwrap_or(0.166);
-            let subpixel = number(c, "subpixel")?.unwrap_or(0.75);
-            if ![threshold, relative, subpixel]
+            let mut values = [0.0833, 0.166, 0.75];
+            for (k, value) in ["threshold", "relative_threshold", "subpixel"]
                 .iter()
-                .all(|x| (0.0..=1.0).contains(x))
+                .zip(values.iter_mut())
             {
-                bad(
-                    c,
-                    "antialias `threshold`, `relative_threshold` and `subpixel` lie in [0, 1]"
-                        .into(),
-                    None,
-                );
-                return None;
+                if let Some((x, v)) = number(c, k)? {
+                    if !(0.0..=1.0).contains(&x) {
+                        c.invalid(
+                            v,
+                            format!("antialias `{k}` lies in [0, 1], not {}", num(x)),
+                            None,
+                        );
+                        return None;
+                    }
+                    *value = x;
+                }
             }
             AaMethod::Morphological(Morphological {
-                threshold,
-                relative,
-                subpixel,
+                threshold: values[0],
+                relative: values[1],
+                subpixel: values[2],
             })
         }
         _ => {
-            let pattern_name = text(c, "pattern")?.unwrap_or_else(|| "grid".into());
+            let pattern_field = text(c, "pattern")?;
+            let pattern_name = pattern_field
+                .as_ref()
+                .map_or("grid", |p| p.get_ref().as_str())
+                .to_string();
             let Some(pattern) = glaze_sampling::Pattern::parse(&pattern_name) else {
-                bad(
-                    c,
+                let p = pattern_field.as_ref().expect("a pattern was given");
+                c.invalid(
+                    p,
                     format!("unknown sampling pattern `{pattern_name}`"),
                     Some(&suggestion(&pattern_name, glaze_sampling::Pattern::NAMES)),
                 );
@@ -662,55 +701,96 @@ fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
                 glaze_sampling::Pattern::Quincunx => 5,
                 _ => 4,
             };
-            let n = samples.unwrap_or(default_samples as f64);
+            let n = samples.map_or(default_samples as f64, |s| s.0);
             let Some(n) = whole(n) else {
-                bad(
-                    c,
-                    format!("`samples` is a whole number of at least 1, not {n}"),
-                    None,
-                );
+                let loc = samples_at(c);
+                c.errors.push(SceneError::Invalid {
+                    loc,
+                    message: format!("`samples` is a whole number of at least 1, not {n}"),
+                    help: None,
+                });
                 return None;
             };
+            if let Err(e) = glaze_sampling::samples(pattern, n, 0) {
+                let loc = samples_at(c);
+                c.errors.push(SceneError::Invalid {
+                    loc,
+                    message: e.to_string(),
+                    help: (n > glaze_sampling::MAX_SAMPLES).then(|| {
+                        format!(
+                            "at most {} samples: each is a frame of the image, held at once for ssaa",
+                            glaze_sampling::MAX_SAMPLES
+                        )
+                    }),
+                });
+                return None;
+            }
             let filter = match (text(c, "filter")?, pattern.weighted()) {
                 (None, true) => None,
-                (Some(_), true) => {
-                    bad(
-                        c,
-                        "pattern `quincunx` weighs its own samples; it takes no `filter`".into(),
-                        None,
+                (Some(f), true) => {
+                    c.invalid(
+                        &f,
+                        "pattern `quincunx` weighs its own samples; it takes no `filter`",
+                        Some("remove `filter` (and `radius`)"),
                     );
                     return None;
                 }
                 (f, false) => {
-                    let name = f.unwrap_or_else(|| "box".into());
+                    let name = f
+                        .as_ref()
+                        .map_or("box", |f| f.get_ref().as_str())
+                        .to_string();
                     let Some(fil) = glaze_sampling::Filter::parse(&name) else {
-                        bad(
-                            c,
+                        let f = f.as_ref().expect("a filter was given");
+                        c.invalid(
+                            f,
                             format!("unknown filter `{name}`"),
                             Some(&suggestion(&name, glaze_sampling::Filter::NAMES)),
                         );
                         return None;
                     };
-                    let r = number(c, "radius")?.unwrap_or(fil.default_radius());
+                    let r = match number(c, "radius")? {
+                        None => fil.default_radius(),
+                        Some((r, v)) => {
+                            if !(r > 0.0 && r <= 4.0) {
+                                c.invalid(
+                                    v,
+                                    format!("a filter radius must be positive and at most 4 pixels, not {}", num(r)),
+                                    Some("the support is radius pixels either side of the pixel centre; box takes 0.5 for the pixel itself"),
+                                );
+                                return None;
+                            }
+                            r
+                        }
+                    };
                     Some((fil, r))
                 }
             };
-            let seed = number(c, "seed")?.unwrap_or(1.0);
-            if !(seed >= 0.0 && seed.fract() == 0.0) {
-                bad(c, format!("`seed` is a whole number, not {seed}"), None);
-                return None;
-            }
+            let seed = match number(c, "seed")? {
+                None => 1,
+                Some((x, v)) => {
+                    if !(x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53)) {
+                        c.invalid(
+                            v,
+                            format!("`seed` is a whole number of at least 0, not {}", num(x)),
+                            None,
+                        );
+                        return None;
+                    }
+                    x as u64
+                }
+            };
             let ss = Supersampling {
                 pattern,
                 samples: n,
                 filter,
-                seed: seed as u64,
+                seed,
             };
             // The pattern and the filter must make a resolve.
             if let Err(e) = glaze_sampling::samples(pattern, n, ss.seed)
                 .and_then(|set| glaze_sampling::plan(&set, filter))
             {
-                bad(c, e.to_string(), None);
+                c.invalid(table, e.to_string(), None);
                 return None;
             }
             if method == "ssaa" {
@@ -720,6 +800,7 @@ fn antialias(c: &mut Ctx<'_>, v: &Spanned<Value>) -> Option<Option<Antialias>> {
             }
         }
     };
+    let loc = samples_at(c);
     Some(Some(Antialias { method, loc }))
 }
 
