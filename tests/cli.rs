@@ -648,7 +648,42 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     assert_eq!(of("encoding", "srgb")["max_error"], 1.0);
     assert!(mean("encoding", "linear") > 10.0);
     assert_eq!(of("decoding", "exact")["max_error"], 0.0);
-    for f in ["capsule", "stage", "hoisting", "light_count", "encoding"] {
+    // Antialiasing: more samples, less error at edges; MSAA leaves the
+    // zone plate as it was, supersampling does not; every frame timed and
+    // its targets counted.
+    assert!(mean("antialiasing", "ssaa grid 16") < 0.5 * mean("antialiasing", "none"));
+    assert!(mean("antialiasing", "msaa 4") < mean("antialiasing", "none"));
+    let zone = |c: &str| {
+        of("antialiasing", c)["extra"]["zone plate: mean"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!((zone("msaa 4") - zone("none")).abs() < 1e-3 * zone("none"));
+    assert!(zone("ssaa grid 16") < 0.2 * zone("none"));
+    let mib = |c: &str| {
+        of("antialiasing", c)["extra"]["targets (MiB)"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(mib("ssaa grid 16") > mib("accumulation grid 16"));
+    assert!(
+        of("antialiasing", "ssaa grid 64")["time_ms"]
+            .as_f64()
+            .is_some()
+    );
+    assert!(
+        d.join("plots/antialiasing-crops.png")
+            .metadata()
+            .is_ok_and(|m| m.len() > 1000)
+    );
+    for f in [
+        "capsule",
+        "stage",
+        "hoisting",
+        "light_count",
+        "encoding",
+        "antialiasing",
+    ] {
         for ext in ["svg", "png"] {
             let p = d.join(format!("plots/{f}.{ext}"));
             assert!(p.metadata().is_ok_and(|m| m.len() > 500), "{}", p.display());

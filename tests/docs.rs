@@ -72,3 +72,25 @@ fn docs_examples_build() {
     assert_eq!(count("gooch-tones"), 30);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// docs/antialiasing.md shows the antialiasing table of the run that
+/// wrote docs/accuracy.md: the two cannot drift apart.
+#[test]
+fn the_antialiasing_table_is_the_measured_one() {
+    common::at_root();
+    let table = |text: &str, after: &str| -> String {
+        let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));
+        text[start..]
+            .lines()
+            .skip_while(|l| !l.starts_with("| choice |"))
+            .take_while(|l| l.starts_with('|'))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    let doc = std::fs::read_to_string("docs/antialiasing.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy.md").unwrap();
+    let shown = table(&doc, "<!-- table: antialiasing");
+    let measured = table(&acc, "## `antialiasing`");
+    assert!(shown.lines().count() >= 15, "{shown}");
+    assert_eq!(shown, measured, "copy the table from docs/accuracy.md");
+}

@@ -19,7 +19,7 @@ pub(crate) struct Scenes {
     encode_pass: Scene,
 }
 
-fn parse(p: &mut Project, name: &str, text: String) -> Result<Scene, String> {
+pub(crate) fn parse(p: &mut Project, name: &str, text: String) -> Result<Scene, String> {
     let file = p.sources.add(name, text);
     let cx = SceneContext {
         materials: &p.materials,
@@ -41,7 +41,7 @@ fn header(w: u32, h: u32, z: f64) -> String {
 }
 
 impl Scenes {
-    pub fn new(p: &mut Project, opts: Options) -> Result<Self, String> {
+    pub fn new(p: &mut Project, opts: Options<'_>) -> Result<Self, String> {
         let (w, h) = opts.size();
         let capsule_text = |evaluation: &str| {
             header(w, h, 2.6)
@@ -150,7 +150,7 @@ fn entry(family: &str, choice: &str, metric: &str, (mean, max, n): (f64, f64, us
 
 /// Marks the first entry the baseline and records the ratio of its
 /// repeated timing.
-fn finish(mut entries: Vec<Entry>, repeat: Option<f64>) -> Vec<Entry> {
+pub(crate) fn finish(mut entries: Vec<Entry>, repeat: Option<f64>) -> Vec<Entry> {
     if let Some(first) = entries.first_mut() {
         first.baseline = true;
         first.repeat_ratio = match (repeat, first.time_ms) {

@@ -15,12 +15,17 @@
 //! - `encoding`: every display encoding of the library, its 8-bit code
 //!   against the exact sRGB code over 2¹⁶ evenly spaced inputs and the
 //!   f32 neighbours of every code boundary, and the encode pass's time;
-//! - `decoding`: c², c^2.2 and the exact inverse of 8-bit codes (CPU).
+//! - `decoding`: c², c^2.2 and the exact inverse of 8-bit codes (CPU);
+//! - `antialiasing`: every antialiasing method, pattern, sample count and
+//!   filter on the scenes of `tests/scenes/aa` against the box-filtered
+//!   truth, with the whole frame's time and its targets' memory, and
+//!   crops of the same edge (`plots/antialiasing-crops.png`).
 //!
 //! Output ([`Report`]): `accuracy.json`, `accuracy.md` (a table per
 //! family) and `plots/<family>.svg|png` (error against time, the Pareto
 //! front marked).
 
+mod antialias;
 mod families;
 mod plot;
 mod write;
@@ -36,14 +41,31 @@ pub use plot::{plots_have_text, write_plots};
 
 /// How thoroughly to measure.
 #[derive(Clone, Copy, Debug)]
-pub struct Options {
+pub struct Options<'a> {
     /// Small images, few frames, fewer inputs: a smoke run (what the
     /// tests run).
     pub quick: bool,
     pub backend: Option<Backend>,
+    /// Only these families (`None`: all of them).
+    pub only: Option<&'a [String]>,
 }
 
-impl Options {
+/// Every family, in run order.
+pub const FAMILIES: [&str; 7] = [
+    "capsule",
+    "stage",
+    "hoisting",
+    "light_count",
+    "encoding",
+    "decoding",
+    "antialiasing",
+];
+
+impl Options<'_> {
+    fn runs(&self, family: &str) -> bool {
+        self.only.is_none_or(|o| o.iter().any(|f| f == family))
+    }
+
     fn frames(&self) -> usize {
         if self.quick { 3 } else { 15 }
     }
@@ -94,6 +116,18 @@ pub struct Report {
     pub frames: usize,
     pub warmup: usize,
     pub entries: Vec<Entry>,
+    /// The same edge by every antialiasing choice, for
+    /// `plots/antialiasing-crops.png` (not in the JSON).
+    #[serde(skip)]
+    pub crops: Vec<Crop>,
+}
+
+/// A square of 8-bit display codes, row by row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Crop {
+    pub choice: String,
+    pub side: u32,
+    pub codes: Vec<[u8; 3]>,
 }
 
 impl Report {
@@ -138,7 +172,7 @@ impl Progress for Quiet {
 /// Context of a run: the project, a GPU and the options.
 pub(crate) struct Run<'p> {
     pub project: &'p Project,
-    pub opts: Options,
+    pub opts: Options<'p>,
     pub backend: Backend,
 }
 
@@ -185,10 +219,31 @@ impl Run<'_> {
     }
 }
 
-/// Runs the whole suite.
+impl Run<'_> {
+    /// The median GPU time of a whole frame (every pass) over the run's
+    /// frames, after its warm-up frames.
+    pub fn median_frame_ms(&self, r: &mut Renderer<'_>, s: &Scene) -> Result<Option<f64>, String> {
+        for _ in 0..self.opts.warmup() {
+            r.render(s).map_err(|e| e.to_string())?;
+        }
+        let mut t = Vec::new();
+        for _ in 0..self.opts.frames() {
+            if let Some(ns) = r.render(s).map_err(|e| e.to_string())?.1.frame_ns {
+                t.push(ns / 1e6);
+            }
+        }
+        if t.is_empty() {
+            return Ok(None);
+        }
+        t.sort_by(f64::total_cmp);
+        Ok(Some(t[t.len() / 2]))
+    }
+}
+
+/// Runs the suite (every family, or `opts.only`).
 pub fn run(
     project: &mut Project,
-    opts: Options,
+    opts: Options<'_>,
     date: &str,
     progress: &mut dyn Progress,
 ) -> Result<Report, String> {
@@ -196,19 +251,47 @@ pub fn run(
     let adapter = gpu.adapter.name.clone();
     let backend = gpu.backend;
     drop(gpu);
+    if let Some(f) = opts
+        .only
+        .and_then(|o| o.iter().find(|f| !FAMILIES.contains(&f.as_str())))
+    {
+        return Err(format!(
+            "no family `{f}`; the families are {}",
+            FAMILIES.join(", ")
+        ));
+    }
     let mut scenes = families::Scenes::new(project, opts)?;
+    let mut aa_scenes = antialias::AaScenes::new(project, opts)?;
     let run = Run {
         project,
         opts,
         backend,
     };
     let mut entries = Vec::new();
-    entries.extend(families::capsule(&run, &mut scenes, progress)?);
-    entries.extend(families::stage(&run, &mut scenes, progress)?);
-    entries.extend(families::hoisting(&run, &mut scenes, progress)?);
-    entries.extend(families::light_count(&run, &mut scenes, progress)?);
-    entries.extend(families::encoding(&run, &mut scenes, progress)?);
-    entries.extend(families::decoding(progress));
+    let mut crops = Vec::new();
+    if opts.runs("capsule") {
+        entries.extend(families::capsule(&run, &mut scenes, progress)?);
+    }
+    if opts.runs("stage") {
+        entries.extend(families::stage(&run, &mut scenes, progress)?);
+    }
+    if opts.runs("hoisting") {
+        entries.extend(families::hoisting(&run, &mut scenes, progress)?);
+    }
+    if opts.runs("light_count") {
+        entries.extend(families::light_count(&run, &mut scenes, progress)?);
+    }
+    if opts.runs("encoding") {
+        entries.extend(families::encoding(&run, &mut scenes, progress)?);
+    }
+    if opts.runs("decoding") {
+        entries.extend(families::decoding(progress));
+    }
+    if opts.runs("antialiasing") {
+        let (e, c) = antialias::antialiasing(&run, &mut aa_scenes, progress)?;
+        entries.extend(e);
+        crops = c;
+    }
     Ok(Report {
         date: date.to_string(),
         adapter,
@@ -217,5 +300,6 @@ pub fn run(
         frames: opts.frames(),
         warmup: opts.warmup(),
         entries,
+        crops,
     })
 }

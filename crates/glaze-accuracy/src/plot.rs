@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 use plotters::prelude::*;
 
 use crate::write::pareto;
-use crate::{Entry, Report};
+use crate::{Crop, Entry, Report};
 
 /// Fonts plotters can draw text with, looked up once on the system. With
 /// none, plots are drawn without text.
@@ -126,8 +126,64 @@ where
     root.present().map_err(err)
 }
 
+/// The crops side by side, each enlarged `scale` times, labelled.
+fn draw_crops<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    crops: &[Crop],
+    columns: usize,
+    scale: i32,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let text = font();
+    for (i, c) in crops.iter().enumerate() {
+        let side = c.side as i32 * scale;
+        let (cx, cy) = ((i % columns) as i32, (i / columns) as i32);
+        let (x0, y0) = (8 + cx * crop_cell(side), 8 + cy * (side + 30));
+        for (j, code) in c.codes.iter().enumerate() {
+            let (px, py) = ((j as u32 % c.side) as i32, (j as u32 / c.side) as i32);
+            let (x, y) = (x0 + px * scale, y0 + py * scale);
+            root.draw(&Rectangle::new(
+                [(x, y), (x + scale, y + scale)],
+                RGBColor(code[0], code[1], code[2]).filled(),
+            ))
+            .map_err(err)?;
+        }
+        if text {
+            root.draw(&Text::new(
+                c.choice.clone(),
+                (x0, y0 + side + 4),
+                ("sans-serif", 14).into_font(),
+            ))
+            .map_err(err)?;
+        }
+    }
+    root.present().map_err(err)
+}
+
+/// The width a crop takes with its label.
+fn crop_cell(side: i32) -> i32 {
+    side.max(200) + 12
+}
+
+fn write_png(path: &Path, buf: &[u8], (w, h): (u32, u32)) -> Result<(), String> {
+    let mut png_bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut png_bytes, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
+        wr.write_image_data(buf).map_err(|e| e.to_string())?;
+    }
+    std::fs::write(path, png_bytes).map_err(|e| e.to_string())
+}
+
 /// Writes `plots/<family>.svg` and `.png` under `dir` for every family
-/// with times.
+/// with times, and `plots/antialiasing-crops.png` where the report has
+/// crops.
 pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
     let plots = dir.join("plots");
     std::fs::create_dir_all(&plots).map_err(|e| e.to_string())?;
@@ -154,17 +210,26 @@ pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
             family,
             &entries,
         )?;
-        let mut png_bytes = Vec::new();
-        {
-            let mut enc = png::Encoder::new(&mut png_bytes, w, h);
-            enc.set_color(png::ColorType::Rgb);
-            enc.set_depth(png::BitDepth::Eight);
-            let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-            wr.write_image_data(&buf).map_err(|e| e.to_string())?;
-        }
-        std::fs::write(plots.join(format!("{family}.png")), png_bytes)
-            .map_err(|e| e.to_string())?;
+        write_png(&plots.join(format!("{family}.png")), &buf, (w, h))?;
         written.push(family.to_string());
+    }
+    if let Some(first) = report.crops.first() {
+        let (columns, scale) = (5usize, 8i32);
+        let side = first.side * scale as u32;
+        let rows = report.crops.len().div_ceil(columns) as u32;
+        let (w, h) = (
+            8 + columns as u32 * crop_cell(side as i32) as u32,
+            8 + rows * (side + 30),
+        );
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        draw_crops(
+            BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+            &report.crops,
+            columns,
+            scale,
+        )?;
+        write_png(&plots.join("antialiasing-crops.png"), &buf, (w, h))?;
+        written.push("antialiasing-crops".into());
     }
     Ok(written)
 }

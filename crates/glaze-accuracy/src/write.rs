@@ -66,6 +66,15 @@ pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
             if !entries.iter().all(|e| e.time_ms.is_none()) {
                 let _ = writeln!(s, "\n![{family}]({plots}/{family}.svg)");
             }
+            if family == "antialiasing" && !r.crops.is_empty() {
+                let names: Vec<&str> = r.crops.iter().map(|c| c.choice.as_str()).collect();
+                let _ = writeln!(
+                    s,
+                    "\nThe same edge (the 2° scene, a {0}x{0} crop, display-encoded) by every choice, enlarged: {1}.\n\n![crops]({plots}/antialiasing-crops.png)",
+                    r.crops[0].side,
+                    names.join(", ")
+                );
+            }
             s.push('\n');
         }
         let extra_keys: Vec<String> = {

@@ -69,19 +69,13 @@ pub fn run(
     project: &mut Project,
     out: &Path,
     markdown: Option<&Path>,
-    quick: bool,
-    backend: Option<&str>,
+    opts: Options<'_>,
     command: &str,
 ) -> Result<(), ExitCode> {
     let fail = |m: String| {
         eprintln!("error: {m}");
         ExitCode::FAILURE
     };
-    let backend = backend
-        .map(glaze_runtime::Backend::parse)
-        .transpose()
-        .map_err(|e| fail(e.to_string()))?;
-    let opts = Options { quick, backend };
     let report = if std::io::stderr().is_terminal() {
         let bar = indicatif::ProgressBar::new(0);
         bar.set_style(

@@ -159,6 +159,10 @@ enum Command {
         /// `vulkan` or `gl` (default: $GLAZE_BACKEND, else Vulkan, then GL).
         #[arg(long)]
         backend: Option<String>,
+        /// Only these families (comma-separated: capsule, stage, hoisting,
+        /// light_count, encoding, decoding, antialiasing).
+        #[arg(long, value_delimiter = ',')]
+        only: Option<Vec<String>>,
     },
     /// Show a material's feature axes and how many variants they span.
     Variants {
@@ -284,6 +288,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             markdown,
             quick,
             backend,
+            only,
         } => {
             let mut project = load(&dirs, Vec::new())?;
             let command = std::iter::once("glaze".to_string())
@@ -294,8 +299,18 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 &mut project,
                 &out,
                 markdown.as_deref(),
-                quick,
-                backend.as_deref(),
+                glaze_accuracy::Options {
+                    quick,
+                    backend: backend
+                        .as_deref()
+                        .map(glaze_runtime::Backend::parse)
+                        .transpose()
+                        .map_err(|e| {
+                            eprintln!("error: {e}");
+                            ExitCode::FAILURE
+                        })?,
+                    only: only.as_deref(),
+                },
                 &command,
             )
         }

@@ -9,6 +9,7 @@
 // Errors are cold and carry locations and help text.
 #![allow(clippy::result_large_err)]
 
+mod antialias;
 mod error;
 mod mesh;
 mod parse;
@@ -18,12 +19,11 @@ use std::collections::BTreeMap;
 use glam::{DMat4, DVec3};
 use glaze_diag::Loc;
 
+pub use antialias::parse_antialias;
 pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
-pub use parse::{
-    LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_antialias, parse_scene,
-};
+pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
 
 /// Where a scene does its colour arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -4,6 +4,8 @@
 //! linear RGB or encoded for display.
 //!
 //! - `draw`: one frame, from the scene to the texels read back;
+//! - `prepare`: its variants, values, device checks and pipelines;
+//! - `record`: its passes, as its sampling asks;
 //! - `draws`: the objects' buffers and bind groups, one opaque pass;
 //! - `antialias`: the sampling a scene asks for and its passes;
 //! - `targets`: the frame's textures and their memory;
@@ -34,8 +36,10 @@ mod frame;
 mod hoist;
 mod layouts;
 mod pipeline;
+mod prepare;
 mod prewarm;
 mod readback;
+mod record;
 mod targets;
 
 pub use frame::RuntimeBinding;

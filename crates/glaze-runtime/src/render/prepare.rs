@@ -1,0 +1,262 @@
+//! Before a frame is recorded: the variants its objects need (compiled on
+//! a miss) and their material values, what the device must offer for its
+//! sampling, and the pipelines its sample count and antialiasing pass
+//! need — made once, kept by the renderer.
+
+use std::collections::BTreeMap;
+
+use glaze_compile::{LightKey, VariantKey};
+use glaze_pass::AaPass;
+use glaze_scene::Scene;
+
+use super::antialias::{AaPipeline, Sampling};
+use super::frame::put;
+use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, GpuVariant, Renderer, pipeline};
+use crate::RuntimeError;
+
+/// The variants of a scene's objects and their material values.
+pub(super) struct Prepared {
+    pub keys: Vec<VariantKey>,
+    pub material_bytes: Vec<Vec<u8>>,
+    pub hoisted: Vec<Option<wgpu::Buffer>>,
+}
+
+impl Renderer<'_> {
+    /// The variants of the scene's objects (compiled on a miss), the
+    /// loop-limit check, and each object's parameter bytes and hoisted
+    /// values.
+    pub(super) fn prepare(
+        &mut self,
+        scene: &Scene,
+        report: &mut FrameReport,
+    ) -> Result<Prepared, RuntimeError> {
+        let counts = scene.light_counts();
+        // The variants this scene calls for, and only those. The lights
+        // part of a key is the same for every object of a material.
+        let mut light_keys: BTreeMap<u32, LightKey> = BTreeMap::new();
+        let mut keys = Vec::with_capacity(scene.objects.len());
+        for o in &scene.objects {
+            if self.keys.name(o.material_index) != Some(o.material.as_str()) {
+                return Err(RuntimeError::Scene(format!(
+                    "the scene was checked against another project: material `{}` is not this project's material {}",
+                    o.material, o.material_index
+                )));
+            }
+            let lights = match light_keys.get(&o.material_index) {
+                Some(l) => *l,
+                None => {
+                    let l = self.light_key(o.material_index, &counts)?;
+                    light_keys.insert(o.material_index, l);
+                    l
+                }
+            };
+            let encoded = match scene.output.workflow {
+                glaze_scene::Workflow::Linear => None,
+                glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
+            };
+            let (key, compiled) =
+                self.variant_in(o.material_index, &o.features, lights, encoded)?;
+            let desc = self
+                .cache
+                .peek(&key)
+                .expect("just ensured")
+                .description
+                .clone();
+            if compiled {
+                report.compiled.push(desc.clone());
+            }
+            if !report.variants.contains(&desc) {
+                report.variants.push(desc);
+            }
+            keys.push(key);
+        }
+        if let Some(limit) = self.gpu.loop_limit() {
+            for key in &keys {
+                let v = self.cache.peek(key).expect("ensured above");
+                let needed = loop_iterations(&self.project.library, v, &counts);
+                if needed > limit {
+                    return Err(RuntimeError::Limit {
+                        what: format!(
+                            "`{}` on {}, whose shaders stop after {limit} loop iterations, loops over the scene's lights",
+                            v.description, self.gpu.adapter.name
+                        ),
+                        needed,
+                        name: "loop limiter (Mesa gallivm)",
+                        limit,
+                    });
+                }
+            }
+        }
+        // Material parameters per object, and the hoisted values they give
+        // (evaluated only when they are new).
+        let mut material_bytes = Vec::with_capacity(scene.objects.len());
+        let mut hoisted = Vec::with_capacity(scene.objects.len());
+        for (o, key) in scene.objects.iter().zip(&keys) {
+            let v = self.cache.peek(key).expect("ensured above");
+            let m = self.project.materials.get(&o.material).expect("known");
+            let mut bytes = vec![0u8; v.params_size.max(16) as usize];
+            for (name, offset, _) in &v.params {
+                let value = o
+                    .params
+                    .get(name)
+                    .or_else(|| m.params.get(name).map(|p| &p.default));
+                if let Some(value) = value {
+                    put(&mut bytes, *offset, value);
+                }
+            }
+            hoisted.push(self.hoisted_buffer(*key, &bytes)?);
+            material_bytes.push(bytes);
+        }
+        Ok(Prepared {
+            keys,
+            material_bytes,
+            hoisted,
+        })
+    }
+
+    /// What the device must offer for the scene's sampling, checked before
+    /// anything is drawn: an MSAA count the adapter lacks is the scene's
+    /// error, at the line that asked for it.
+    pub(super) fn check_sampling(
+        &self,
+        scene: &Scene,
+        sampling: &Sampling,
+    ) -> Result<(), RuntimeError> {
+        let loc = scene.output.antialias.as_ref().map(|a| a.loc.clone());
+        match sampling {
+            Sampling::Msaa { samples } if *samples > 1 => {
+                let offered = &self.gpu.msaa_counts;
+                if !offered.contains(samples) {
+                    let list: Vec<String> = std::iter::once(1)
+                        .chain(offered.iter().copied())
+                        .map(|n| n.to_string())
+                        .collect();
+                    return Err(RuntimeError::Unsupported {
+                        loc: loc.expect("MSAA comes from [output.antialias]"),
+                        message: format!(
+                            "{} ({}) cannot multisample glaze's {} target with {samples} samples",
+                            self.gpu.adapter.name,
+                            self.gpu.backend,
+                            if self.gpu.msaa_hardware_resolve {
+                                "Rgba16Float"
+                            } else {
+                                self.target_name()
+                            }
+                        ),
+                        help: format!("this device offers samples = {}", list.join(", ")),
+                    });
+                }
+            }
+            Sampling::Frames { plan, held, .. } => {
+                let l = &self.gpu.limits;
+                if l.max_storage_buffers_per_shader_stage == 0 {
+                    return Err(RuntimeError::Limit {
+                        what: "the resolve of supersampled frames reads its taps from a storage buffer".into(),
+                        needed: 1,
+                        name: "max_storage_buffers_per_shader_stage",
+                        limit: 0,
+                    });
+                }
+                let layers = plan.frames.len() as u64;
+                if *held && layers > l.max_texture_array_layers as u64 {
+                    return Err(RuntimeError::Limit {
+                        what: format!("holding {layers} sample frames in one texture array"),
+                        needed: layers,
+                        name: "max_texture_array_layers",
+                        limit: l.max_texture_array_layers as u64,
+                    });
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    }
+
+    pub(super) fn target_name(&self) -> &'static str {
+        if self.gpu.float_target {
+            "Rgba32Float"
+        } else {
+            "Rgba32Uint (f32 bits)"
+        }
+    }
+
+    /// The pipeline of a variant for `samples`-sample targets, made on
+    /// first use from the variant's module.
+    pub(super) fn ensure_msaa_pipeline(
+        &mut self,
+        key: VariantKey,
+        samples: u32,
+    ) -> Result<(), RuntimeError> {
+        if self.msaa_pipelines.contains_key(&(key, samples)) {
+            return Ok(());
+        }
+        let v = self.cache.peek(&key).expect("ensured");
+        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
+        let p = pipeline::create(
+            &self.gpu,
+            layouts,
+            &v.module,
+            samples,
+            &v.material,
+            &v.description,
+        )?;
+        self.msaa_pipelines.insert((key, samples), p);
+        Ok(())
+    }
+
+    /// The antialiasing pass of a frame on this device.
+    pub(super) fn aa_pass(&self, sampling: &Sampling) -> Option<AaPass> {
+        match sampling.pass() {
+            Some(AaPass::MsaaResolve) if self.gpu.msaa_hardware_resolve => Some(AaPass::Widen),
+            p => p,
+        }
+    }
+
+    pub(super) fn ensure_aa_pipeline(&mut self, pass: AaPass) -> Result<(), RuntimeError> {
+        if !self.aa_pipelines.contains_key(&pass) {
+            let format = if self.gpu.float_target {
+                FLOAT_FORMAT
+            } else {
+                BITS_FORMAT
+            };
+            let p = AaPipeline::new(&self.gpu, pass, format)?;
+            self.aa_pipelines.insert(pass, p);
+        }
+        Ok(())
+    }
+}
+
+/// Loop iterations one invocation of a variant runs over a frame's lights:
+/// per light sum, each configuration's loop (a dynamic loop handles
+/// `DYNAMIC_UNROLL` lights per iteration) and the sample loops of sampled
+/// evaluations.
+fn loop_iterations(
+    library: &glaze_template::Library,
+    v: &GpuVariant,
+    counts: &[(usize, u32)],
+) -> u64 {
+    let mut per_sum = 0u64;
+    for b in &v.bindings {
+        for slot in &b.slots {
+            let n = counts
+                .iter()
+                .find(|(s, _)| s == slot)
+                .map_or(0, |(_, c)| *c as u64);
+            per_sum += if b.dynamic {
+                n.div_ceil(glaze_graph::DYNAMIC_UNROLL as u64)
+            } else {
+                n
+            };
+            let config = &library.configs[*slot];
+            let kind = &library.lights[config.kind];
+            if let Some(e) = config
+                .evaluation
+                .as_ref()
+                .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+            {
+                per_sum += n * e.samples as u64;
+            }
+        }
+    }
+    per_sum * v.light_sums as u64
+}
