@@ -168,6 +168,31 @@ fn msaa_matches_the_reference_at_the_standard_positions() {
     ] {
         check(&mut p, scene, "method = \"msaa\"\nsamples = 4");
     }
+    // Every other count a backend offers (llvmpipe's GL: 2), at its
+    // standard positions.
+    let base = scene_of(&mut p, "aa/edge-30deg.toml");
+    for n in [2u32, 8, 16] {
+        let s = with_aa(&mut p, &base, &format!("method = \"msaa\"\nsamples = {n}"));
+        let reference = glaze_reference::render_antialiased(&s, &p.materials).unwrap();
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            let gpu = Gpu::new(Some(backend)).unwrap();
+            if !gpu.msaa_counts.contains(&n) {
+                continue;
+            }
+            let (img, report) = Renderer::new(gpu, &p).render(&s).unwrap();
+            let (abs, rel) = tolerance(&report);
+            let c = compare_images(
+                &img,
+                &reference,
+                &format!("msaa {n} {backend}"),
+                &|_, _| false,
+                abs,
+                rel,
+            );
+            assert!(c.compared > 64 * 64 / 2);
+            eprintln!("msaa {n} {backend}: {} pixels within tolerance", c.compared);
+        }
+    }
     // The zone plate: shaded once per pixel at its centre, so exactly the
     // one-sample image wherever no edge is.
     check(

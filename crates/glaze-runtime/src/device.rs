@@ -133,9 +133,14 @@ impl Gpu {
                     .get_texture_format_features(wgpu::TextureFormat::Depth32Float)
                     .flags,
             );
+            // llvmpipe's GL reports 2x but rasterises 4 samples (a 2x
+            // frame matches the 4x positions, not the 2x ones): it is not
+            // offered. (lavapipe reports 4 only.)
+            let promoted = |n: u32| n == 2 && info.name.contains("llvmpipe");
             [2, 4, 8, 16]
                 .into_iter()
                 .filter(|&n| c.sample_count_supported(n) && d.sample_count_supported(n))
+                .filter(|&n| !promoted(n))
                 .collect()
         } else {
             Vec::new()
