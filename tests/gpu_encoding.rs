@@ -22,21 +22,6 @@ fn gradient(p: &mut glaze_compile::Project, encoding: &str, extra: &str) -> Scen
     scene_text(p, &format!("encoding-{encoding}.toml"), text)
 }
 
-fn scene_text(p: &mut glaze_compile::Project, name: &str, text: String) -> Scene {
-    let file = p.sources.add(name, text);
-    let cx = glaze_scene::SceneContext {
-        materials: &p.materials,
-        library: &p.library,
-    };
-    glaze_scene::parse_scene(file, p.sources.text(file), &cx).unwrap_or_else(|e| {
-        let d: Vec<_> = e
-            .iter()
-            .map(glaze_diag::ToDiagnostic::to_diagnostic)
-            .collect();
-        panic!("{}", p.sources.render(&d))
-    })
-}
-
 #[test]
 fn every_encoding_matches_the_f64_encoding_within_one_code() {
     let mut p = project();

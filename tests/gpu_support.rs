@@ -31,6 +31,11 @@ pub fn project() -> Project {
 pub fn scene(project: &mut Project, name: &str) -> Scene {
     let path = root().join("tests/scenes").join(name);
     let text = std::fs::read_to_string(&path).unwrap();
+    scene_text(project, name, text)
+}
+
+/// A scene from its text, shown as `name` in diagnostics.
+pub fn scene_text(project: &mut Project, name: &str, text: String) -> Scene {
     let file = project.sources.add(name, text);
     let cx = SceneContext {
         materials: &project.materials,

@@ -54,6 +54,7 @@ fn the_documented_scenes_parse() {
         "tests/scenes/gpu",
         "tests/scenes/aa",
         "tests/scenes/encoding",
+        "tests/scenes/transparency",
     ];
     for entry in dirs
         .iter()

@@ -118,8 +118,9 @@ pub fn build_for(
     let counts = scene.light_counts();
     let encoded = (scene.output.workflow == glaze_scene::Workflow::Encoded)
         .then(|| scene.output.encoding.clone());
+    let forms = glaze_runtime::fragment_outputs(scene);
     let mut needs = Vec::new();
-    for o in &scene.objects {
+    for (o, form) in scene.objects.iter().zip(forms) {
         let lights = keys
             .lights(&project.library, o.material_index, &counts)
             .map_err(fail)?;
@@ -128,6 +129,7 @@ pub fn build_for(
             o.features.clone(),
             lights.iter().collect(),
             encoded.clone(),
+            form,
         ));
     }
     compile_set(project, hoist, policy, needs)
@@ -212,14 +214,31 @@ pub fn build_from_log(
                 )));
             }
         };
-        needs.push((v.material.clone(), features, lights, encoded));
+        let Some(output) = glaze_compile::FragmentOutput::parse(&v.output) else {
+            return Err(fail(format!(
+                "`{at}` names fragment output `{}`; expected one of {}",
+                v.output,
+                glaze_compile::FragmentOutput::ALL
+                    .iter()
+                    .map(|f| f.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        };
+        needs.push((v.material.clone(), features, lights, encoded, output));
     }
     compile_set(project, hoist, policy, needs)
 }
 
 /// A variant to compile: material, feature value indices, `(slot,
-/// count)`, and the encoded workflow's encoding.
-type Need = (String, Vec<usize>, Vec<(usize, Count)>, Option<String>);
+/// count)`, the encoded workflow's encoding, the fragment's form.
+type Need = (
+    String,
+    Vec<usize>,
+    Vec<(usize, Count)>,
+    Option<String>,
+    glaze_compile::FragmentOutput,
+);
 
 fn compile_set(
     project: &Project,
@@ -228,8 +247,12 @@ fn compile_set(
     needs: Vec<Need>,
 ) -> Result<BuildOutput, ExitCode> {
     let mut compiled: Vec<glaze_compile::CompiledVariant> = Vec::new();
-    for (material, features, lights, encoded) in needs {
-        let options = glaze_compile::VariantOptions { hoist, encoded };
+    for (material, features, lights, encoded, output) in needs {
+        let options = glaze_compile::VariantOptions {
+            hoist,
+            encoded,
+            output,
+        };
         let c = compile_variant(project, &material, &features, &lights, &options).map_err(|d| {
             project.sources.emit_stderr(&d);
             ExitCode::FAILURE

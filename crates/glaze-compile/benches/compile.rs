@@ -116,6 +116,7 @@ fn per_variant(c: &mut Criterion) {
             features: features.clone(),
             lights: light_list.clone(),
             encoded: None,
+            output: glaze_compile::FragmentOutput::Opaque,
         };
         g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
             b.iter(|| compile_one(&p, &graph, &spec, true, &hoists).unwrap())

@@ -53,6 +53,10 @@ pub struct VariantRecord {
     /// `linear`, or `encoded:<encoding>` (the encoded workflow).
     #[serde(default = "linear")]
     pub workflow: String,
+    /// What the fragment stage writes: `opaque`, `premultiplied`, ... (a
+    /// `glaze_graph::FragmentOutput` name).
+    #[serde(default = "opaque")]
+    pub output: String,
     pub key: KeyRecord,
     /// Axis name → value (`true`/`false` for booleans, else the value name).
     pub features: BTreeMap<String, Value>,
@@ -106,6 +110,10 @@ fn linear() -> String {
     "linear".into()
 }
 
+fn opaque() -> String {
+    "opaque".into()
+}
+
 /// How one variant is compiled, beyond its features and lights.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct VariantOptions {
@@ -113,6 +121,8 @@ pub struct VariantOptions {
     pub hoist: bool,
     /// The encoded workflow with this encoding; `None`: linear.
     pub encoded: Option<String>,
+    /// What the fragment stage writes.
+    pub output: glaze_graph::FragmentOutput,
 }
 
 impl VariantOptions {
@@ -120,6 +130,7 @@ impl VariantOptions {
         Self {
             hoist: true,
             encoded: None,
+            output: glaze_graph::FragmentOutput::Opaque,
         }
     }
 }
@@ -130,7 +141,9 @@ pub struct KeyRecord {
     pub material: u32,
     pub features: u64,
     #[serde(default)]
-    pub workflow: u32,
+    pub workflow: u16,
+    #[serde(default)]
+    pub output: u16,
     pub lights: Vec<KeyLightRecord>,
 }
 
@@ -338,6 +351,7 @@ pub fn compile_one(
         &glaze_graph::GenerateOptions {
             hoist,
             encoded: spec.encoded.clone(),
+            output: spec.output,
         },
     );
     let described = Describe::spec(m, &project.library, spec).to_string();
@@ -485,10 +499,12 @@ pub fn compile_one(
                 None => "linear".into(),
                 Some(e) => format!("encoded:{e}"),
             },
+            output: spec.output.name().into(),
             key: KeyRecord {
                 material: spec.key.material,
                 features: spec.key.features,
                 workflow: spec.key.workflow,
+                output: spec.key.output,
                 lights: spec
                     .key
                     .lights
@@ -560,7 +576,8 @@ pub fn compile_variant(
     let workflow = match &options.encoded {
         None => 0,
         Some(e) => match project.library.encoding(e) {
-            Some((i, _)) => i as u32 + 1,
+            // library.toml holds fewer than MAX_WORKFLOWS encodings.
+            Some((i, _)) => i as u16 + 1,
             None => {
                 return Err(vec![
                     Diagnostic::error().with_message(format!("library.toml has no encoding `{e}`")),
@@ -617,10 +634,12 @@ pub fn compile_variant(
             m.pack_features(features),
             light_key,
         )
-        .with_workflow(workflow),
+        .with_workflow(workflow)
+        .with_output(options.output.index()),
         features: features.to_vec(),
         lights: light_key.iter().collect(),
         encoded: options.encoded.clone(),
+        output: options.output,
     };
     compile_one(project, &graph, &spec, hoist, &HoistShaders::default()).map_err(|d| vec![d])
 }

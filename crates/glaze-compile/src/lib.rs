@@ -32,6 +32,7 @@ pub use build::{
     MaterialRecord, ParamRecord, VariantOptions, VariantRecord, assemble, build, compile_one,
     compile_variant, hash_wgsl, plan,
 };
+pub use glaze_graph::{FragmentOutput, Weight};
 pub use glaze_key::{
     Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
     VariantKey,

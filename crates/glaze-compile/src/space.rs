@@ -191,6 +191,8 @@ pub struct VariantSpec {
     /// The encoded workflow's encoding (`key.workflow` is its index + 1);
     /// `None`: the linear workflow.
     pub encoded: Option<String>,
+    /// What the fragment stage writes (`key.output` is its index).
+    pub output: glaze_graph::FragmentOutput,
 }
 
 /// A material's variant space does not fit a key.
@@ -362,6 +364,7 @@ pub fn enumerate(
                 features: f.clone(),
                 lights: l.iter().collect(),
                 encoded: None,
+                output: glaze_graph::FragmentOutput::Opaque,
             });
         }
     }
@@ -391,6 +394,8 @@ pub struct Describe<'a> {
     pub library: &'a Library,
     pub features: &'a [usize],
     pub lights: &'a [(usize, Count)],
+    /// Named after the lights unless opaque.
+    pub output: glaze_graph::FragmentOutput,
 }
 
 impl<'a> Describe<'a> {
@@ -400,6 +405,7 @@ impl<'a> Describe<'a> {
             library,
             features: &spec.features,
             lights: &spec.lights,
+            output: spec.output,
         }
     }
 }
@@ -431,7 +437,11 @@ impl fmt::Display for Describe<'_> {
             } else {
                 lights.join(" ")
             }
-        )
+        )?;
+        if self.output != glaze_graph::FragmentOutput::Opaque {
+            write!(f, " ({})", self.output.name())?;
+        }
+        Ok(())
     }
 }
 

@@ -77,15 +77,21 @@ pub fn validate_source(
             .map(|r| r.start);
         fail(offset, e.emit_to_string_with_path(wgsl, &path))
     })?;
-    let info = Validator::new(ValidationFlags::all(), Capabilities::default())
-        .validate(&module)
-        .map_err(|e| {
-            let offset = e
-                .spans()
-                .next()
-                .and_then(|(s, _)| s.to_range())
-                .map(|r| r.start);
-            fail(offset, e.emit_to_string_with_path(wgsl, &path))
-        })?;
+    // Early depth tests: a per-pixel list appends only what the opaque
+    // depth lets through. The runtime offers the list method only where
+    // the device has the feature.
+    let info = Validator::new(
+        ValidationFlags::all(),
+        Capabilities::default() | Capabilities::EARLY_DEPTH_TEST,
+    )
+    .validate(&module)
+    .map_err(|e| {
+        let offset = e
+            .spans()
+            .next()
+            .and_then(|(s, _)| s.to_range())
+            .map(|r| r.start);
+        fail(offset, e.emit_to_string_with_path(wgsl, &path))
+    })?;
     Ok((module, info))
 }

@@ -103,10 +103,77 @@ pub struct MaterialGraph<'a> {
     pub graph: DiGraph<Vertex, ()>,
     pub nodes: BTreeMap<String, GraphNode>,
     pub output: String,
+    /// The material's alpha (an f32 parameter or node), if it has one.
+    pub alpha: Option<Arg>,
     /// Light kinds (indices into `library.lights`) the material accepts.
     pub light_kinds: Vec<usize>,
     /// Every node's frequency of evaluation (`rates()`).
     pub(crate) rates: BTreeMap<String, crate::Rate>,
+}
+
+/// The material's `alpha`: an f32 node that is not per-light, or an f32
+/// parameter.
+fn alpha_source(
+    material: &Material,
+    nodes: &BTreeMap<String, GraphNode>,
+    a: &glaze_material::Named,
+    errors: &mut Vec<GraphError>,
+) -> Option<Arg> {
+    let wrong = |found: String, errors: &mut Vec<GraphError>, related| {
+        errors.push(GraphError::Invalid {
+            message: format!("the alpha `{}` is {found}, not f32", a.name),
+            loc: a.loc.clone(),
+            label: "alpha chosen here".into(),
+            help: Some("alpha is one f32 in [0, 1]: a parameter or a node of type f32".into()),
+            related,
+        });
+        None
+    };
+    if let Some(n) = nodes.get(&a.name) {
+        if n.ty != TypeRef::F32 {
+            return wrong(
+                n.ty.to_string(),
+                errors,
+                Some((n.loc.clone(), "node declared here".into())),
+            );
+        }
+        if n.per_light {
+            errors.push(GraphError::Invalid {
+                message: format!("the alpha `{}` is per-light", a.name),
+                loc: a.loc.clone(),
+                label: "alpha chosen here".into(),
+                help: Some(
+                    "alpha is one value per shaded point, read outside any light sum".into(),
+                ),
+                related: Some((n.loc.clone(), "this node reads a per-light value".into())),
+            });
+            return None;
+        }
+        return Some(Arg::Node(a.name.clone()));
+    }
+    if let Some(p) = material.params.get(&a.name) {
+        if p.ty != glaze_material::ParamType::F32 {
+            return wrong(
+                p.ty.wgsl().to_string(),
+                errors,
+                Some((p.loc.clone(), "parameter declared here".into())),
+            );
+        }
+        return Some(Arg::Param(a.name.clone()));
+    }
+    errors.push(GraphError::Unknown {
+        what: "alpha (node or parameter)",
+        name: a.name.clone(),
+        loc: a.loc.clone(),
+        help: suggestion(
+            &a.name,
+            nodes
+                .keys()
+                .chain(material.params.keys())
+                .map(String::as_str),
+        ),
+    });
+    None
 }
 
 /// Spells literal numbers as WGSL of type `ty`.
@@ -362,6 +429,10 @@ impl<'a> MaterialGraph<'a> {
                 related: Some((o.loc.clone(), "node declared here".into())),
             });
         }
+        let alpha = material
+            .alpha
+            .as_ref()
+            .and_then(|a| alpha_source(material, &nodes, a, &mut errors));
         if errors.is_empty() {
             let rates = crate::rate::infer(&nodes, library);
             Ok(Self {
@@ -370,6 +441,7 @@ impl<'a> MaterialGraph<'a> {
                 graph,
                 nodes,
                 output,
+                alpha,
                 light_kinds,
                 rates,
             })

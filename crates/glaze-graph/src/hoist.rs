@@ -84,6 +84,9 @@ impl MaterialGraph<'_> {
         if let Arg::Node(o) = self.effective(&Arg::Node(self.output.clone()), features) {
             read.insert(o);
         }
+        if let Some(Arg::Node(a)) = &sel.alpha {
+            read.insert(a.clone());
+        }
         let passed = hoisted
             .iter()
             .filter(|h| read.contains(*h))

@@ -31,8 +31,9 @@ mod select;
 
 pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
-    DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, GROUP_FRAME, GROUP_MATERIAL, GROUP_OBJECT,
-    GenerateOptions, Interface, LightBinding, Origin, Stage, VERTEX_ENTRY, VariantCode,
+    DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
+    GROUP_MATERIAL, GROUP_OBJECT, GenerateOptions, Interface, LightBinding, Origin, PassGroup,
+    Stage, VERTEX_ENTRY, VariantCode, Weight,
 };
 pub use error::GraphError;
 pub use glaze_key::Count;

@@ -13,6 +13,9 @@ pub struct Selection {
     pub outer: Vec<String>,
     /// For each sum: the per-light nodes of its loop body, in order.
     pub loops: BTreeMap<String, Vec<String>>,
+    /// The alpha the variant writes (after switching), where its fragment
+    /// output reads alpha and the material has one.
+    pub alpha: Option<Arg>,
 }
 
 impl MaterialGraph<'_> {
@@ -63,12 +66,26 @@ impl MaterialGraph<'_> {
     /// Selects, prunes and orders the nodes of one variant. Every node no
     /// output depends on is left out, with the functions only it calls.
     pub fn select(&self, features: &[usize]) -> Selection {
+        self.select_for(features, false)
+    }
+
+    /// As `select`; with `with_alpha` the material's alpha is an output
+    /// too (a variant that blends or is tested by coverage).
+    pub fn select_for(&self, features: &[usize], with_alpha: bool) -> Selection {
         let mut needed = BTreeSet::new();
-        let mut stack: Vec<String> = match self.effective(&Arg::Node(self.output.clone()), features)
-        {
-            Arg::Node(n) => vec![n],
-            _ => vec![],
+        let alpha = if with_alpha {
+            self.alpha.as_ref().map(|a| self.effective(a, features))
+        } else {
+            None
         };
+        let mut stack: Vec<String> = [Some(Arg::Node(self.output.clone())), alpha.clone()]
+            .into_iter()
+            .flatten()
+            .filter_map(|a| match self.effective(&a, features) {
+                Arg::Node(n) => Some(n),
+                _ => None,
+            })
+            .collect();
         while let Some(n) = stack.pop() {
             if needed.insert(n.clone()) {
                 stack.extend(self.deps(&self.nodes[&n], features));
@@ -103,6 +120,7 @@ impl MaterialGraph<'_> {
         Selection {
             outer: self.order(&outer, features),
             loops,
+            alpha,
         }
     }
 

@@ -10,7 +10,8 @@
 //! | --- | --- | --- |
 //! | `material` | index among the project's concrete materials, by name | `u32` |
 //! | `features` | the feature values as one mixed-radix number | product of the axes' sizes ≤ 2⁶⁴ − 1 ([`FeatureRadices`]) |
-//! | `workflow` | linear, or encoded with one of the library's encodings | `u32` |
+//! | `workflow` | linear, or encoded with one of the library's encodings | `u16` ([`MAX_WORKFLOWS`]) |
+//! | `output` | what the fragment stage writes: opaque, blended alpha, a transparency method's form | `u16` |
 //! | `lights` | `(configuration slot, count)` per light configuration in use | [`MAX_LIGHT_CONFIGS`] per variant, slots < 65,535, counts ≤ [`MAX_EXACT_COUNT`] or [`Count::Dynamic`] |
 //!
 //! ```
@@ -253,9 +254,16 @@ pub struct VariantKey {
     /// The workflow: 0 is linear (light sums in linear values); `1 + e`
     /// is the encoded workflow with encoding `e` (library.toml's
     /// `[encodings]` in name order), which changes the code.
-    pub workflow: u32,
+    pub workflow: u16,
+    /// What the fragment stage writes (`glaze_graph::FragmentOutput`'s
+    /// index): 0 is opaque, the colour with alpha 1.
+    pub output: u16,
     pub lights: LightKey,
 }
+
+/// Workflows a key can name: linear and one per encoding, so a library
+/// declares at most `MAX_WORKFLOWS - 1` encodings.
+pub const MAX_WORKFLOWS: usize = u16::MAX as usize;
 
 const _: () = assert!(std::mem::size_of::<VariantKey>() == 64);
 
@@ -265,13 +273,19 @@ impl VariantKey {
             features,
             material,
             workflow: 0,
+            output: 0,
             lights,
         }
     }
 
     /// The same variant in another workflow (see `workflow`).
-    pub fn with_workflow(self, workflow: u32) -> Self {
+    pub fn with_workflow(self, workflow: u16) -> Self {
         Self { workflow, ..self }
+    }
+
+    /// The same variant writing another fragment output (see `output`).
+    pub fn with_output(self, output: u16) -> Self {
+        Self { output, ..self }
     }
 
     /// A material index as a key field, checked.
@@ -280,15 +294,24 @@ impl VariantKey {
     }
 }
 
-/// Sorted by material, then features, then lights: the manifest's order.
+/// Sorted by material, then features, workflow, output and lights: the
+/// manifest's order.
 impl Ord for VariantKey {
     fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        (self.material, self.features, self.workflow, self.lights).cmp(&(
-            other.material,
-            other.features,
-            other.workflow,
-            other.lights,
-        ))
+        (
+            self.material,
+            self.features,
+            self.workflow,
+            self.output,
+            self.lights,
+        )
+            .cmp(&(
+                other.material,
+                other.features,
+                other.workflow,
+                other.output,
+                other.lights,
+            ))
     }
 }
 
@@ -312,7 +335,8 @@ impl Hash for VariantKey {
         let b = w(2) ^ w(6).rotate_left(21) ^ w(10).rotate_left(42);
         state.write_u64(self.features);
         state.write_u64(
-            a ^ (self.material as u64).rotate_left(13) ^ (self.workflow as u64).rotate_left(45),
+            a ^ (self.material as u64).rotate_left(13)
+                ^ (self.workflow as u64 | (self.output as u64) << 16).rotate_left(45),
         );
         state.write_u64(b);
     }

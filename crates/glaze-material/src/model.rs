@@ -171,6 +171,9 @@ pub struct Material {
     pub chain: Vec<String>,
     pub wgsl: Vec<WgslRef>,
     pub output: Named,
+    /// The f32 node or parameter that is the material's coverage (alpha),
+    /// next to `output`; `None`: opaque.
+    pub alpha: Option<Named>,
     pub params: BTreeMap<String, Param>,
     /// Sorted by name: a feature's index is its digit in a variant key.
     pub features: Vec<Feature>,

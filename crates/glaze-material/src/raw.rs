@@ -18,6 +18,8 @@ pub(crate) struct RawMaterial {
     #[serde(default)]
     pub wgsl: Vec<Spanned<String>>,
     pub output: Option<Spanned<String>>,
+    /// The f32 node or parameter that is the material's alpha.
+    pub alpha: Option<Spanned<String>>,
     #[serde(default)]
     pub params: BTreeMap<Key, Spanned<RawParam>>,
     #[serde(default)]

@@ -243,6 +243,7 @@ fn apply(
             name: String::new(),
             loc: Loc::new(file, 0..0),
         },
+        alpha: None,
         params: BTreeMap::new(),
         features: Vec::new(),
         pins: BTreeMap::new(),
@@ -267,6 +268,9 @@ fn apply(
     }
     if let Some(o) = &raw.output {
         m.output = named(file, o);
+    }
+    if let Some(a) = &raw.alpha {
+        m.alpha = Some(named(file, a));
     }
     for w in &raw.wgsl {
         m.wgsl.push(WgslRef {

@@ -13,6 +13,9 @@
 //!   buffer's sum, the resolve of a multisampled target, and the
 //!   morphological post-process (FXAA 3.11 quality) — only the one a
 //!   scene asks for.
+//! - The **compositing passes** (`composite`) of the transparency
+//!   methods: a layer over the opaque image, a peel under the peels before
+//!   it, the weighted blended composite, the per-pixel list resolve.
 //!
 //! ```
 //! # let lib = glaze_template::Library::default();
@@ -21,9 +24,11 @@
 //! ```
 
 mod antialias;
+mod composite;
 mod encode;
 
 pub use antialias::{AaPass, aa_pass};
+pub use composite::{CompositePass, LIST_CAPACITY, WeightedComposite, composite_pass};
 pub use encode::{PassError, encode_pass};
 
 pub const VERTEX_ENTRY: &str = "vs_main";

@@ -61,3 +61,21 @@ fn every_antialiasing_pass_validates_for_both_sources() {
         }
     }
 }
+
+#[test]
+fn every_compositing_pass_validates_for_both_sources() {
+    use glaze_pass::{CompositePass, WeightedComposite, composite_pass};
+    for pass in [
+        CompositePass::Layer,
+        CompositePass::Copy,
+        CompositePass::Weighted(WeightedComposite::McGuireBavoil),
+        CompositePass::Weighted(WeightedComposite::Meshkin),
+        CompositePass::Weighted(WeightedComposite::Average),
+        CompositePass::List,
+    ] {
+        for source in [Source::Float, Source::Bits] {
+            let code = composite_pass(pass, source);
+            validate(&code).unwrap_or_else(|e| panic!("{pass:?} {source:?}: {e}\n{}", code.wgsl));
+        }
+    }
+}

@@ -3,6 +3,7 @@
 //! pixel centres, at any antialiasing method's own sample positions, and
 //! as the box-filtered ground truth. It is the oracle of the GPU tests.
 
+mod alpha_mode;
 mod antialias;
 pub mod encoding;
 pub mod morphological;
@@ -10,8 +11,13 @@ mod render;
 pub mod shading;
 mod surface;
 mod trace;
+pub mod transparency;
 
+pub use alpha_mode::{FilteredLayer, filtered_layer};
 pub use antialias::{Truth, render_antialiased, truth};
 pub use render::{ReferenceImage, render, render_frame};
-pub use surface::{CAPSULE_SAMPLES, KNOWN, ReferenceError, light_sample, light_samples, shade};
+pub use surface::{
+    CAPSULE_SAMPLES, KNOWN, ReferenceError, alpha, light_sample, light_samples, shade,
+};
 pub use trace::unit;
+pub use transparency::{TransparencyImage, render_transparency};

@@ -15,12 +15,15 @@ pub enum ReferenceError {
 }
 
 /// The materials the reference knows, by name.
-pub const KNOWN: [&str; 6] = [
+pub const KNOWN: [&str; 9] = [
+    "chroma-key",
     "gooch",
+    "gooch-alpha",
     "gooch-classic",
     "gooch-rim",
     "gooch-stages",
     "lambert",
+    "lambert-alpha",
     "zone-plate",
 ];
 
@@ -133,13 +136,14 @@ pub fn shade(
     for l in &scene.lights {
         samples.extend(light_samples(l, p)?);
     }
-    let surface = v3(&param(o, materials, "surface"));
+    let surface = || v3(&param(o, materials, "surface"));
     let model = |samples: &[LightSample]| -> Result<DVec3, ReferenceError> {
         Ok(match o.material.as_str() {
-            "gooch" | "gooch-stages" => shading::gooch(n, v, surface, samples),
-            "lambert" => shading::lambert(n, surface, samples),
+            "gooch" | "gooch-stages" | "gooch-alpha" => shading::gooch(n, v, surface(), samples),
+            "lambert" | "lambert-alpha" => shading::lambert(n, surface(), samples),
+            "chroma-key" => chroma_film(o, materials, p),
             "gooch-classic" => match samples.first() {
-                Some(s) => shading::gooch_classic(n, v, surface, s.l),
+                Some(s) => shading::gooch_classic(n, v, surface(), s.l),
                 None => {
                     return Err(ReferenceError::NoFormula(
                         "gooch-classic without its light".into(),
@@ -150,12 +154,12 @@ pub fn shade(
             "zone-plate" => {
                 let d = p - v3(&param(o, materials, "centre"));
                 let k = param(o, materials, "frequency")[0];
-                surface * (0.5 + 0.5 * (k * d.length_squared()).cos())
+                surface() * (0.5 + 0.5 * (k * d.length_squared()).cos())
             }
             "gooch-rim" => {
                 let m = materials.get("gooch-rim").expect("gooch-rim exists");
                 let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
-                let mut c = shading::gooch(n, v, surface, samples);
+                let mut c = shading::gooch(n, v, surface(), samples);
                 if rim_on {
                     c += shading::rim(
                         n,
@@ -188,6 +192,44 @@ pub fn shade(
             Ok(c)
         }
     }
+}
+
+fn scalar(o: &glaze_scene::Object, materials: &MaterialSet, name: &str) -> f64 {
+    param(o, materials, name)[0]
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The chroma-key material's filmed colour: stripes across x.
+fn chroma_film(o: &glaze_scene::Object, materials: &MaterialSet, p: DVec3) -> DVec3 {
+    let s = (scalar(o, materials, "stripes") * p.x).sin();
+    let e = scalar(o, materials, "edge").max(1e-6);
+    let t = smoothstep(-e, e, s);
+    let (fg, bd) = (
+        v3(&param(o, materials, "foreground")),
+        v3(&param(o, materials, "backdrop")),
+    );
+    bd + (fg - bd) * t
+}
+
+/// The alpha of object `oi` at p: its material's `alpha` (1 for a
+/// material without one), clamped to [0, 1] as the generated shader does.
+pub fn alpha(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3) -> f64 {
+    let o = &scene.objects[oi];
+    let a = match o.material.as_str() {
+        "lambert-alpha" | "gooch-alpha" => scalar(o, materials, "alpha"),
+        // alpha = smoothstep(threshold, threshold + softness, |c − key|)
+        "chroma-key" => {
+            let d = (chroma_film(o, materials, p) - v3(&param(o, materials, "key"))).length();
+            let t0 = scalar(o, materials, "threshold");
+            smoothstep(t0, t0 + scalar(o, materials, "softness").max(1e-6), d)
+        }
+        _ => 1.0,
+    };
+    a.clamp(0.0, 1.0)
 }
 
 /// An object's `stage` (pixel, vertex, flat) and `renormalize` feature

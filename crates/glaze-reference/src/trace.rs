@@ -176,6 +176,24 @@ impl Tracer {
         best
     }
 
+    /// Every front face along the ray through (x, y), nearest first
+    /// (equal distances in drawing order).
+    pub fn hits(&self, x: f64, y: f64) -> Vec<Hit> {
+        let cx = ((x / CELL).floor().max(0.0) as usize).min(self.cols - 1);
+        let rows = self.cells.len() / self.cols;
+        let cy = ((y / CELL).floor().max(0.0) as usize).min(rows - 1);
+        let (o, d) = self.ray(x, y);
+        let mut all: Vec<Hit> = self.cells[cy * self.cols + cx]
+            .iter()
+            .filter_map(|&i| {
+                let i = i as usize;
+                intersect(o, d, &self.tris[i], true).map(|(t, bary)| Hit { t, bary, tri: i })
+            })
+            .collect();
+        all.sort_by(|a, b| a.t.total_cmp(&b.t).then(a.tri.cmp(&b.tri)));
+        all
+    }
+
     /// Where the ray through (x, y) meets the plane of triangle `tri`
     /// (barycentrics outside [0, 1] beside it): how a rasteriser
     /// interpolates a triangle's attributes at a pixel centre it does not

@@ -34,11 +34,22 @@ pub struct MissRecord {
     /// `linear`, or `encoded:<encoding>`.
     #[serde(default = "linear", skip_serializing_if = "is_linear")]
     pub workflow: String,
+    /// What the fragment writes (`opaque`, `premultiplied`, ...).
+    #[serde(default = "opaque", skip_serializing_if = "is_opaque")]
+    pub output: String,
     /// Axis → value, as in the manifest.
     pub features: std::collections::BTreeMap<String, serde_json::Value>,
     /// Light configuration label (`point`, `point:windowed`) → count, or
     /// `"dynamic"` where the variant reads its counts at run time.
     pub lights: std::collections::BTreeMap<String, Count>,
+}
+
+fn opaque() -> String {
+    "opaque".into()
+}
+
+fn is_opaque(s: &String) -> bool {
+    s == "opaque"
 }
 
 fn linear() -> String {
@@ -118,6 +129,11 @@ impl<V> VariantCache<V> {
         self.map.is_empty()
     }
 
+    /// Every cached variant, in no particular order.
+    pub fn iter(&self) -> impl Iterator<Item = (&VariantKey, &V)> {
+        self.map.iter()
+    }
+
     pub fn stats(&self) -> &Stats {
         &self.stats
     }
@@ -169,6 +185,7 @@ mod tests {
         let m = MissRecord {
             material: "gooch".into(),
             workflow: "linear".into(),
+            output: "premultiplied".into(),
             features: Default::default(),
             lights: [("directional".to_string(), Count::Exact(1))].into(),
         };

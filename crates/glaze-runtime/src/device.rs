@@ -66,6 +66,15 @@ pub struct Gpu {
     /// renderbuffer that the hardware resolves, instead of glaze's f32
     /// target resolved by its own pass.
     pub msaa_hardware_resolve: bool,
+    /// The float format blended surfaces are composited in: glaze's
+    /// `Rgba32Float` where it blends (`FLOAT32_BLENDABLE`), else
+    /// `Rgba16Float` (wgpu's GL).
+    pub blend_format: wgpu::TextureFormat,
+    /// Fragment shaders may write storage buffers after an early depth
+    /// test (per-pixel lists).
+    pub fragment_storage: bool,
+    /// Float formats of transparency targets that render and blend here.
+    renderable: Vec<wgpu::TextureFormat>,
     /// Set by the device-lost and uncaptured-error callbacks: errors that
     /// no scope caught are reported by the next call, never dropped.
     trouble: Arc<Mutex<Option<String>>>,
@@ -119,6 +128,38 @@ impl Gpu {
             .features()
             .contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
         let msaa_hardware_resolve = backend == Backend::Gl;
+        let blend_format = if float_target
+            && adapter
+                .features()
+                .contains(wgpu::Features::FLOAT32_BLENDABLE)
+        {
+            wgpu::TextureFormat::Rgba32Float
+        } else {
+            wgpu::TextureFormat::Rgba16Float
+        };
+        let renderable = [
+            wgpu::TextureFormat::Rgba16Float,
+            wgpu::TextureFormat::Rgba32Float,
+            wgpu::TextureFormat::R16Float,
+            wgpu::TextureFormat::R32Float,
+        ]
+        .into_iter()
+        .filter(|&f| {
+            let ff = adapter.get_texture_format_features(f);
+            ff.allowed_usages
+                .contains(wgpu::TextureUsages::RENDER_ATTACHMENT)
+                && ff
+                    .flags
+                    .contains(wgpu::TextureFormatFeatureFlags::BLENDABLE)
+        })
+        .collect();
+        let fragment_storage = adapter
+            .get_downlevel_capabilities()
+            .flags
+            .contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE)
+            && adapter
+                .features()
+                .contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST);
         let color = if msaa_hardware_resolve {
             wgpu::TextureFormat::Rgba16Float
         } else if float_target {
@@ -150,7 +191,9 @@ impl Gpu {
             // Timestamps, where offered, time each frame's passes.
             required_features: adapter.features()
                 & (wgpu::Features::TIMESTAMP_QUERY
-                    | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES),
+                    | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES
+                    | wgpu::Features::FLOAT32_BLENDABLE
+                    | wgpu::Features::SHADER_EARLY_DEPTH_TEST),
             required_limits: limits.clone(),
             ..Default::default()
         }))
@@ -180,8 +223,16 @@ impl Gpu {
             float_target,
             msaa_counts,
             msaa_hardware_resolve,
+            blend_format,
+            fragment_storage,
+            renderable,
             trouble,
         })
+    }
+
+    /// Whether `format` can be rendered to and blended on this device.
+    pub fn adapter_format_renderable(&self, format: wgpu::TextureFormat) -> bool {
+        self.renderable.contains(&format)
     }
 
     /// The most loop iterations one shader invocation may run, where the

@@ -20,5 +20,5 @@ pub use glaze_compile::VariantKey;
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use render::{
     FrameReport, GpuVariant, Renderer, RendererOptions, Resources, RuntimeBinding, Shape,
-    TargetRecord,
+    TargetRecord, fragment_outputs,
 };

@@ -660,3 +660,60 @@ mod tests {
         );
     }
 }
+
+/// Coverage thresholds of the transparency methods that test coverage
+/// per pixel: one definition for the runtime's shaders
+/// (`glaze_graph::FragmentOutput`) and the reference.
+pub mod coverage {
+    /// The 4×4 Bayer (ordered dither) matrix.
+    const BAYER4: [u32; 16] = [0, 8, 2, 10, 12, 4, 14, 6, 3, 11, 1, 9, 15, 7, 13, 5];
+
+    /// The screen door's threshold at pixel (x, y): (M + ½)/16. A
+    /// fragment survives where α exceeds it.
+    pub fn bayer4(x: u32, y: u32) -> f64 {
+        (BAYER4[((y % 4) * 4 + x % 4) as usize] as f64 + 0.5) / 16.0
+    }
+
+    /// PCG's output permutation of one LCG step (O'Neill 2014), as a hash.
+    pub fn pcg(v: u32) -> u32 {
+        let s = v.wrapping_mul(747_796_405).wrapping_add(2_891_336_453);
+        let w = ((s >> ((s >> 28) + 4)) ^ s).wrapping_mul(277_803_737);
+        (w >> 22) ^ w
+    }
+
+    /// Stochastic coverage at pixel (x, y) in sample frame `frame` for an
+    /// object of seed `seed`: a number in [0, 1) with 24 bits. A fragment
+    /// survives where α exceeds it.
+    pub fn stochastic(x: u32, y: u32, frame: u32, seed: u32) -> f64 {
+        let h = pcg(x ^ pcg(y ^ pcg(frame ^ pcg(seed))));
+        (h >> 8) as f64 / 16_777_216.0
+    }
+
+    /// An object's seed: its index in the scene mixed with the scene's
+    /// seed.
+    pub fn object_seed(object: u32, scene_seed: u64) -> u32 {
+        pcg(object ^ pcg(scene_seed as u32 ^ (scene_seed >> 32) as u32))
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        #[test]
+        fn thresholds_cover_the_unit_interval() {
+            let mut t: Vec<f64> = (0..16).map(|i| bayer4(i % 4, i / 4)).collect();
+            t.sort_by(f64::total_cmp);
+            for (k, v) in t.iter().enumerate() {
+                assert_eq!(*v, (k as f64 + 0.5) / 16.0);
+            }
+            // Stochastic coverage is uniform: the mean of many is ½.
+            let n = 1 << 14;
+            let mean: f64 = (0..n)
+                .map(|i| stochastic(i % 128, i / 128, 3, 7))
+                .sum::<f64>()
+                / n as f64;
+            assert!((mean - 0.5).abs() < 0.01, "{mean}");
+            assert!((0..n).all(|i| (0.0..1.0).contains(&stochastic(i, 0, 0, 0))));
+        }
+    }
+}

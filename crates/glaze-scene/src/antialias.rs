@@ -22,6 +22,7 @@ pub(crate) struct AaDoc {
 #[derive(Deserialize)]
 pub(crate) struct AaOutput {
     pub(crate) antialias: Option<Spanned<AaTable>>,
+    pub(crate) transparency: Option<Spanned<AaTable>>,
 }
 
 /// An `[output.antialias]` table on its own (`text` holds its fields, as

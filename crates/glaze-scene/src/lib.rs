@@ -13,6 +13,7 @@ mod antialias;
 mod error;
 mod mesh;
 mod parse;
+mod transparency;
 
 use std::collections::BTreeMap;
 
@@ -24,6 +25,9 @@ pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
+pub use transparency::{
+    AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
+};
 
 /// Where a scene does its colour arithmetic.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -50,6 +54,9 @@ pub struct Output {
     pub background: DVec3,
     /// `[output.antialias]`; `None` draws one sample at each pixel centre.
     pub antialias: Option<Antialias>,
+    /// `[output.transparency]`: how blended objects are resolved
+    /// (default `sorted`; nothing runs without a blended object).
+    pub transparency: Transparency,
 }
 
 /// A scene's antialiasing (docs/antialiasing.md).
@@ -142,7 +149,46 @@ pub struct Object {
     pub params: BTreeMap<String, Vec<f64>>,
     /// One value index per material feature (defaults, pins, overrides).
     pub features: Vec<usize>,
+    /// How it is composited: opaque (default), `over` or `additive`.
+    pub blend: Blend,
+    /// Where the scene wrote `blend`, for errors the method finds.
+    pub blend_loc: Option<Loc>,
+    /// Premultiplied (default) or straight colour in blending.
+    pub alpha_mode: AlphaMode,
+    /// Where the scene wrote `alpha_mode`.
+    pub alpha_mode_loc: Option<Loc>,
     pub loc: Loc,
+}
+
+/// How an object's colour meets what is behind it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Blend {
+    /// Drawn first, depth-tested and written; its alpha is ignored.
+    Opaque,
+    /// Porter–Duff over: c·α + (1 − α)·behind.
+    Over,
+    /// Added: c·α + behind.
+    Additive,
+}
+
+impl Blend {
+    pub const NAMES: [&'static str; 3] = ["opaque", "over", "additive"];
+    pub const ALL: [Self; 3] = [Self::Opaque, Self::Over, Self::Additive];
+}
+
+/// How a blended object's colour is carried.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum AlphaMode {
+    /// (c·α, α): what blending and filtering want.
+    Premultiplied,
+    /// (c, α), multiplied in the blend: the same in direct compositing,
+    /// fringes once a layer is filtered (docs/transparency.md).
+    Straight,
+}
+
+impl AlphaMode {
+    pub const NAMES: [&'static str; 2] = ["premultiplied", "straight"];
+    pub const ALL: [Self; 2] = [Self::Premultiplied, Self::Straight];
 }
 
 #[derive(Clone, Debug)]
@@ -182,6 +228,22 @@ pub struct Scene {
     pub camera: Camera,
     pub objects: Vec<Object>,
     pub lights: Vec<Light>,
+}
+
+impl Scene {
+    /// The blended objects back to front: by the distance of their
+    /// centres (the transform's origin) from the eye, far first, equal
+    /// distances in file order — the order `sorted` draws them in (`under`
+    /// the reverse).
+    pub fn blended_back_to_front(&self) -> Vec<usize> {
+        let eye = self.camera.position;
+        let mut order: Vec<usize> = (0..self.objects.len())
+            .filter(|&i| self.objects[i].blend != Blend::Opaque)
+            .collect();
+        let d = |i: usize| (self.objects[i].transform.w_axis.truncate() - eye).length();
+        order.sort_by(|&a, &b| d(b).total_cmp(&d(a)).then(a.cmp(&b)));
+        order
+    }
 }
 
 impl Scene {

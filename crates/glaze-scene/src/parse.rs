@@ -12,7 +12,10 @@ use serde::Deserialize;
 use toml::{Spanned, Value};
 
 use crate::antialias::{AaDoc, AaTable, antialias};
-use crate::{Camera, Light, MeshKind, Object, Output, Scene, SceneError, Workflow};
+use crate::{
+    AlphaMode, Blend, Camera, Light, MeshKind, Object, Output, Scene, SceneError, Transparency,
+    TransparencyMethod, Workflow,
+};
 
 /// Largest image side a scene may ask for; the device may allow less,
 /// which the runtime checks.
@@ -80,6 +83,8 @@ struct RawObject {
     params: BTreeMap<Spanned<String>, Spanned<Value>>,
     #[serde(default)]
     features: BTreeMap<Spanned<String>, Spanned<Value>>,
+    blend: Option<Spanned<String>>,
+    alpha_mode: Option<Spanned<String>>,
 }
 
 pub(crate) struct Ctx<'a> {
@@ -273,12 +278,14 @@ pub fn parse_scene(
         shift: 0,
     };
     // `[output]` is read as values, which keep no spans inside a table:
-    // `[output.antialias]` is read again with a span per field.
-    let aa: Option<Spanned<AaTable>> = toml::from_str::<AaDoc>(text)
-        .ok()
-        .and_then(|d| d.output)
-        .and_then(|o| o.antialias);
-    let output = output(&mut c, &raw.output, cx.library, aa.as_ref());
+    // `[output.antialias]` and `[output.transparency]` are read again with
+    // a span per field.
+    let sub = toml::from_str::<AaDoc>(text).ok().and_then(|d| d.output);
+    let (aa, tr) = match sub {
+        Some(s) => (s.antialias, s.transparency),
+        None => (None, None),
+    };
+    let output = output(&mut c, &raw.output, cx.library, aa.as_ref(), tr.as_ref());
     let camera = camera(&mut c, &raw.camera);
     let objects: Vec<Object> = raw
         .object
@@ -292,6 +299,9 @@ pub fn parse_scene(
         .collect();
     for o in &objects {
         check_lights(&mut c, o, &lights, cx);
+    }
+    if let Some(out) = &output {
+        crate::transparency::check(&mut c, out, &objects);
     }
     check_configs(&mut c, &lights, cx);
     if errors.is_empty() {
@@ -378,6 +388,7 @@ fn output(
     o: &Spanned<BTreeMap<Spanned<String>, Spanned<Value>>>,
     lib: &Library,
     aa: Option<&Spanned<AaTable>>,
+    tr: Option<&Spanned<AaTable>>,
 ) -> Option<Output> {
     let table = o.get_ref();
     let get = |k: &str| table.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
@@ -473,6 +484,21 @@ fn output(
             None
         }
     };
+    let transparency = match (get("transparency"), tr) {
+        (None, _) => Some(Transparency {
+            method: TransparencyMethod::Sorted,
+            loc: c.loc(o),
+        }),
+        (Some(_), Some(t)) => crate::transparency::transparency(c, t),
+        (Some(a), None) => {
+            c.invalid(
+                a,
+                "`transparency` is a table: `[output.transparency]`",
+                None,
+            );
+            None
+        }
+    };
     let mut known: Vec<&str> = vec![
         "width",
         "height",
@@ -480,6 +506,7 @@ fn output(
         "workflow",
         "background",
         "antialias",
+        "transparency",
     ];
     known.extend(params_of.iter().map(String::as_str));
     for k in table.keys() {
@@ -509,6 +536,7 @@ fn output(
         workflow: workflow?,
         background: background?,
         antialias: antialias?,
+        transparency: transparency?,
     })
 }
 
@@ -735,7 +763,30 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
             ),
         }
     }
+    let choice =
+        |c: &mut Ctx<'_>, field: &Option<Spanned<String>>, names: &[&str], what: &'static str| {
+            match field {
+                None => Some(0),
+                Some(f) => match names.iter().position(|n| n == f.get_ref()) {
+                    Some(i) => Some(i),
+                    None => {
+                        let loc = c.loc(f);
+                        c.errors.push(SceneError::Unknown {
+                            what,
+                            name: f.get_ref().clone(),
+                            loc,
+                            help: suggestion(f.get_ref(), names.iter().copied()),
+                        });
+                        None
+                    }
+                },
+            }
+        };
+    let blend = choice(c, &r.blend, &Blend::NAMES, "blend operator").map(|i| Blend::ALL[i]);
+    let alpha_mode =
+        choice(c, &r.alpha_mode, &AlphaMode::NAMES, "alpha mode").map(|i| AlphaMode::ALL[i]);
     let (mesh, translate, rotate, scale) = (mesh?, translate?, rotate?, scale?);
+    let (blend, alpha_mode) = (blend?, alpha_mode?);
     let r = rotate * (std::f64::consts::PI / 180.0);
     // world = translate · Rz · Ry · Rx · scale
     let transform = DMat4::from_translation(translate)
@@ -782,6 +833,10 @@ fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Opt
         transform,
         params,
         features,
+        blend,
+        blend_loc: o.get_ref().blend.as_ref().map(|b| c.loc(b)),
+        alpha_mode,
+        alpha_mode_loc: o.get_ref().alpha_mode.as_ref().map(|b| c.loc(b)),
         loc: c.loc(o),
     })
 }

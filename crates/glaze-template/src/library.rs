@@ -537,6 +537,20 @@ impl LibraryBuilder {
                 );
             }
         }
+        // A variant key names the workflow in 16 bits: linear, and one per
+        // encoding.
+        if m.encodings.len() >= glaze_key::MAX_WORKFLOWS
+            && let Some((name, _)) = m.encodings.iter().nth(glaze_key::MAX_WORKFLOWS - 1)
+        {
+            self.errors.push(TemplateError::Manifest {
+                loc: sloc(file, name),
+                message: format!(
+                    "library.toml declares {} encodings; a variant key holds at most {}",
+                    m.encodings.len(),
+                    glaze_key::MAX_WORKFLOWS - 1
+                ),
+            });
+        }
         for (name, e) in &m.encodings {
             self.check_encoding(file, name, e, lib);
         }

@@ -7,6 +7,7 @@
 
 mod lights;
 mod loops;
+mod output;
 mod skeleton;
 
 use std::collections::BTreeSet;
@@ -18,6 +19,7 @@ use glaze_key::Count;
 use crate::build::{Arg, Builtin, MaterialGraph, Op};
 pub use lights::LightBinding;
 pub use loops::DYNAMIC_UNROLL;
+pub use output::{FragmentOutput, PassGroup, Weight};
 pub use skeleton::Stage;
 use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
 
@@ -76,6 +78,9 @@ pub struct GenerateOptions {
     /// mistake the seed warns of, made so it can be measured. `None`: the
     /// linear workflow.
     pub encoded: Option<String>,
+    /// What the fragment stage writes (opaque, blended alpha, a
+    /// transparency method's form).
+    pub output: FragmentOutput,
 }
 
 /// The bindings a variant declares, within the fixed scheme of
@@ -91,6 +96,9 @@ pub struct Interface {
     pub hoisted: bool,
     /// Light sums that loop over the lights (each loops over all of them).
     pub light_sums: u32,
+    /// What the fragment stage writes; its group-3 bindings, its reads of
+    /// `frame.pass` and `object.seed`, follow from it.
+    pub output: FragmentOutput,
 }
 
 impl VariantCode {
@@ -164,6 +172,7 @@ impl MaterialGraph<'_> {
             &GenerateOptions {
                 hoist,
                 encoded: None,
+                output: FragmentOutput::Opaque,
             },
         )
     }
@@ -182,7 +191,8 @@ impl MaterialGraph<'_> {
             .encoded
             .as_ref()
             .and_then(|e| self.library.encodings.get(e));
-        let sel = self.select(features);
+        let form = options.output;
+        let sel = self.select_for(features, form.reads_alpha());
         // Constant folding happens in both modes: it moves no work between
         // stages, it removes it.
         let folded = self.fold(&sel, features);
@@ -211,6 +221,9 @@ impl MaterialGraph<'_> {
             }
             if let Arg::Node(o) = self.effective(&Arg::Node(self.output.clone()), features) {
                 r.insert(o);
+            }
+            if let Some(Arg::Node(a)) = &sel.alpha {
+                r.insert(a.clone());
             }
             r
         };
@@ -320,7 +333,12 @@ impl MaterialGraph<'_> {
         let renormalize = value_of("renormalize") != Some("false");
         out.push(
             Origin::Skeleton,
-            &skeleton::types(stage == Stage::Vertex, encoded.is_some()),
+            &skeleton::types(&skeleton::Shape {
+                vertex_color: stage == Stage::Vertex,
+                encode: encoded.is_some(),
+                pass: form.reads_frame_pass(),
+                seed: form.reads_object_seed(),
+            }),
         );
         if stage == Stage::Flat {
             out.push(Origin::Skeleton, FACE_NORMAL);
@@ -364,16 +382,28 @@ impl MaterialGraph<'_> {
         if !plan.passed.is_empty() {
             b.push_str("@group(1) @binding(1) var<uniform> hoisted: Hoisted;\n");
         }
-        b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n\n");
+        b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n");
+        b.push_str(&form.declarations());
+        b.push('\n');
         out.push(Origin::Skeleton, &b);
         let mut f = match stage {
             Stage::Vertex => {
+                // The vertex stage shades; the fragment stage writes the
+                // interpolated shade in the variant's form.
                 out.push(Origin::Skeleton, VERTEX_LIT_MAIN);
+                out.push(
+                    Origin::Skeleton,
+                    &format!(
+                        "\n{}    let glaze_shaded = in.color;\n{}",
+                        form.signature(),
+                        form.epilogue("glaze_shaded.rgb", "glaze_shaded.a")
+                    ),
+                );
                 String::from("\nfn glaze_shade(in: VertexOutput) -> vec4<f32> {\n")
             }
             _ => {
                 out.push(Origin::Skeleton, VERTEX_MAIN);
-                format!("\n{FRAGMENT_SIGNATURE}")
+                format!("\n{}", form.signature())
             }
         };
         if all_builtins.contains(&Builtin::N) {
@@ -461,9 +491,27 @@ impl MaterialGraph<'_> {
             }
         }
         let output = self.arg_wgsl(&Arg::Node(self.output.clone()), features);
-        let ret = match &self.nodes[&self.output].ty {
-            glaze_template::TypeRef::VecF(4) => format!("    return {output};\n}}\n"),
-            _ => format!("    return vec4<f32>({output}, 1.0);\n}}\n"),
+        let rgba = matches!(
+            self.nodes[&self.output].ty,
+            glaze_template::TypeRef::VecF(4)
+        );
+        // The straight colour and the alpha: the declared alpha, else an
+        // RGBA output's own, else 1 — clamped to [0, 1], so that no blend
+        // sees a negative weight or a coverage above one.
+        let unit = |a: String| format!("clamp({a}, 0.0, 1.0)");
+        let (rgb, alpha) = match (&sel.alpha, rgba) {
+            (Some(a), true) => (format!("{output}.rgb"), unit(self.arg_wgsl(a, features))),
+            (Some(a), false) => (output.clone(), unit(self.arg_wgsl(a, features))),
+            (None, true) => (format!("{output}.rgb"), unit(format!("{output}.a"))),
+            (None, false) => (output.clone(), "1.0".to_string()),
+        };
+        let ret = match (stage, form) {
+            // Opaque RGBA outputs are written as they are, as always.
+            (Stage::Vertex, FragmentOutput::Opaque) | (_, FragmentOutput::Opaque) if rgba => {
+                format!("    return {output};\n}}\n")
+            }
+            (Stage::Vertex, _) => format!("    return vec4<f32>({rgb}, {alpha});\n}}\n"),
+            _ => form.epilogue(&rgb, &alpha),
         };
         out.push(Origin::Skeleton, &ret);
 
@@ -497,6 +545,7 @@ impl MaterialGraph<'_> {
                 params: !params.is_empty(),
                 hoisted: !plan.passed.is_empty(),
                 light_sums,
+                output: form,
             },
             hoist,
         }

@@ -64,31 +64,53 @@ pub(crate) fn vertex_output(vertex_color: bool) -> Vec<Field> {
     v
 }
 
+/// What the generated structs hold beyond their fixed prefix.
+pub(crate) struct Shape {
+    /// Vertex lighting: the shade is a varying.
+    pub vertex_color: bool,
+    /// `Frame.encode`: the encoding's parameters (the encoded workflow).
+    pub encode: bool,
+    /// `Frame.pass_params`: the sample frame, the image width and list capacity.
+    pub pass: bool,
+    /// `Object.seed`: the object's seed and draw index.
+    pub seed: bool,
+}
+
 /// `Frame`, `Object`, `VertexInput`, `VertexOutput` and `glaze_unit`.
-/// With `encode`, `Frame` carries the encoding's parameters (the encoded
-/// workflow); the runtime's frame buffer always has room for them.
-pub(crate) fn types(vertex_color: bool, encode: bool) -> String {
+/// Every variant's `Frame` and `Object` are prefixes of the runtime's
+/// buffers, which always have room for every field (`Frame.pass` comes
+/// after `encode`, so `encode` is declared wherever `pass_params` is).
+pub(crate) fn types(shape: &Shape) -> String {
     let mut s = String::new();
     let mut frame = vec![field("view_proj", "mat4x4<f32>"), field("eye", "vec3<f32>")];
-    if encode {
+    if shape.encode || shape.pass {
         frame.push(Field {
             doc: Some("The display encoding's parameters (the encoded workflow)."),
             ..field("encode", "vec4<f32>")
         });
     }
+    if shape.pass {
+        frame.push(Field {
+            doc: Some("The pass: sample frame (x); image width (x) and list capacity (y)."),
+            ..field("pass_params", "vec4<u32>")
+        });
+    }
     write_struct(&mut s, "Frame", &frame);
     s.push('\n');
-    write_struct(
-        &mut s,
-        "Object",
-        &[
-            field("model", "mat4x4<f32>"),
-            Field {
-                doc: Some("Inverse transpose of `model`: normals transform by it."),
-                ..field("normal_matrix", "mat4x4<f32>")
-            },
-        ],
-    );
+    let mut object = vec![
+        field("model", "mat4x4<f32>"),
+        Field {
+            doc: Some("Inverse transpose of `model`: normals transform by it."),
+            ..field("normal_matrix", "mat4x4<f32>")
+        },
+    ];
+    if shape.seed {
+        object.push(Field {
+            doc: Some("The object's random seed (x) and draw index (y)."),
+            ..field("seed", "vec4<u32>")
+        });
+    }
+    write_struct(&mut s, "Object", &object);
     s.push('\n');
     write_struct(
         &mut s,
@@ -99,7 +121,7 @@ pub(crate) fn types(vertex_color: bool, encode: bool) -> String {
         ],
     );
     s.push('\n');
-    write_struct(&mut s, "VertexOutput", &vertex_output(vertex_color));
+    write_struct(&mut s, "VertexOutput", &vertex_output(shape.vertex_color));
     s.push('\n');
     s.push_str(UNIT);
     s
@@ -150,11 +172,6 @@ fn vs_main(in: VertexInput) -> VertexOutput {
     out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
     out.color = glaze_shade(out);
     return out;
-}
-
-@fragment
-fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    return in.color;
 }
 ";
 

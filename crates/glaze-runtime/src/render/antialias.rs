@@ -3,12 +3,12 @@
 //! turns them into the frame's one colour per pixel. Without
 //! `[output.antialias]` nothing here runs or is allocated.
 
-use glaze_pass::{AaPass, Source, aa_pass};
+use glaze_pass::AaPass;
 use glaze_sampling::Plan;
 use glaze_scene::{AaMethod, Morphological, Scene};
-use wgpu::util::DeviceExt;
 
-use crate::{Gpu, RuntimeError};
+use super::draws::FrameParams;
+use wgpu::util::DeviceExt;
 
 /// How a frame samples.
 pub(super) enum Sampling {
@@ -30,6 +30,35 @@ pub(super) enum Sampling {
 
 impl Sampling {
     pub fn of(scene: &Scene) -> Self {
+        // Stochastic transparency renders frames of its own (it combines
+        // with no supersampling; the scene checks that): each one random
+        // coverage of every blended object, averaged by a box.
+        if let glaze_scene::TransparencyMethod::Stochastic { samples, .. } =
+            scene.output.transparency.method
+            && scene
+                .objects
+                .iter()
+                .any(|o| o.blend != glaze_scene::Blend::Opaque)
+        {
+            let n = samples as usize;
+            let taps: Vec<glaze_sampling::Tap> = (0..samples)
+                .map(|f| glaze_sampling::Tap {
+                    frame: f,
+                    dx: 0,
+                    dy: 0,
+                    offset: (0.0, 0.0),
+                    weight: 1.0 / samples as f64,
+                })
+                .collect();
+            return Self::Frames {
+                plan: Plan {
+                    frames: vec![(0.5, 0.5); n],
+                    classes: [taps.clone(), taps.clone(), taps.clone(), taps],
+                },
+                held: false,
+                what: format!("stochastic transparency, {samples} frames averaged"),
+            };
+        }
         let Some(aa) = &scene.output.antialias else {
             return Self::Single;
         };
@@ -50,20 +79,33 @@ impl Sampling {
         }
     }
 
-    /// The fractional sample position of each frame drawn.
-    pub fn offsets(&self) -> Vec<(f64, f64)> {
-        match self {
+    /// Each sample frame drawn: its position and `frame.pass` (the
+    /// stochastic frame's index; the image width and list capacity).
+    pub fn frames(&self, scene: &Scene) -> Vec<FrameParams> {
+        let list = match scene.output.transparency.method {
+            glaze_scene::TransparencyMethod::PerPixelList { max_fragments } => max_fragments,
+            _ => 0,
+        };
+        let offsets = match self {
             Self::Frames { plan, .. } => plan.frames.clone(),
             _ => vec![(0.5, 0.5)],
-        }
-    }
-
-    /// Samples a pixel of the drawn targets has: the pipelines' count.
-    pub fn target_samples(&self) -> u32 {
-        match self {
-            Self::Msaa { samples } => *samples,
-            _ => 1,
-        }
+        };
+        let stochastic = matches!(
+            scene.output.transparency.method,
+            glaze_scene::TransparencyMethod::Stochastic { .. }
+        );
+        offsets
+            .into_iter()
+            .enumerate()
+            .map(|(i, offset)| FrameParams {
+                offset,
+                pass: if stochastic {
+                    [i as u32, 0, 0, 0]
+                } else {
+                    [scene.output.width, list, 0, 0]
+                },
+            })
+            .collect()
     }
 
     /// The antialiasing pass the frame runs, if any.
@@ -76,165 +118,6 @@ impl Sampling {
             Self::Msaa { .. } => Some(AaPass::MsaaResolve),
             Self::Morphological(_) => Some(AaPass::Morphological),
         }
-    }
-}
-
-/// A compiled antialiasing pass.
-pub(super) struct AaPipeline {
-    pub pipeline: wgpu::RenderPipeline,
-    pub layout: wgpu::BindGroupLayout,
-}
-
-fn texture_entry(
-    binding: u32,
-    source: Source,
-    dimension: wgpu::TextureViewDimension,
-    multisampled: bool,
-) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: match source {
-                Source::Float => wgpu::TextureSampleType::Float { filterable: false },
-                Source::Bits => wgpu::TextureSampleType::Uint,
-            },
-            view_dimension: dimension,
-            multisampled,
-        },
-        count: None,
-    }
-}
-
-fn buffer_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
-    wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty,
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    }
-}
-
-const STORAGE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: true };
-const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
-
-impl AaPipeline {
-    pub fn new(gpu: &Gpu, pass: AaPass, format: wgpu::TextureFormat) -> Result<Self, RuntimeError> {
-        let source = if gpu.float_target {
-            Source::Float
-        } else {
-            Source::Bits
-        };
-        let code = aa_pass(pass, source);
-        let d2 = wgpu::TextureViewDimension::D2;
-        let entries = match pass {
-            AaPass::Resolve => vec![
-                texture_entry(0, source, wgpu::TextureViewDimension::D2Array, false),
-                buffer_entry(1, STORAGE),
-                buffer_entry(2, UNIFORM),
-            ],
-            AaPass::Accumulate => vec![
-                texture_entry(0, source, d2, false),
-                buffer_entry(1, STORAGE),
-                buffer_entry(2, UNIFORM),
-                texture_entry(3, source, d2, false),
-            ],
-            AaPass::MsaaResolve => {
-                vec![texture_entry(0, source, d2, true), buffer_entry(2, UNIFORM)]
-            }
-            AaPass::Widen => vec![texture_entry(0, Source::Float, d2, false)],
-            AaPass::Morphological => vec![
-                texture_entry(0, source, d2, false),
-                buffer_entry(2, UNIFORM),
-            ],
-        };
-        let device = &gpu.device;
-        gpu.scoped(|| {
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(pass.name()),
-                entries: &entries,
-            });
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(pass.name()),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(pass.name()),
-                source: wgpu::ShaderSource::Wgsl(code.wgsl.as_str().into()),
-            });
-            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(pass.name()),
-                layout: Some(&pl),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::VERTEX_ENTRY),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::FRAGMENT_ENTRY),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
-            Self { pipeline, layout }
-        })
-        .map_err(|message| RuntimeError::Wgpu {
-            during: "creating the antialiasing pipeline",
-            material: format!("({} pass)", pass.name()),
-            variant: pass.name().into(),
-            message,
-        })
-    }
-
-    /// Records the pass over the full target with `entries` bound.
-    pub fn record(
-        &self,
-        device: &wgpu::Device,
-        encoder: &mut wgpu::CommandEncoder,
-        entries: &[wgpu::BindGroupEntry<'_>],
-        target: &wgpu::TextureView,
-        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
-    ) {
-        let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("antialias"),
-            layout: &self.layout,
-            entries,
-        });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("antialias"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bg, &[]);
-        pass.draw(0..3, 0..1);
     }
 }
 

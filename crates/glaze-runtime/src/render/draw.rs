@@ -3,13 +3,16 @@
 //! `[output.antialias]` draws one opaque pass into one colour target, as
 //! it always did.
 
-use glaze_compile::VariantKey;
+use glaze_pass::AaPass;
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
 use super::draws::{DrawInputs, Draws};
+use super::fullscreen::PassKind;
+use super::pipeline::BlendMode;
 use super::readback::Readback;
 use super::record::{Recorder, Timer, passes};
+use super::transparency::Compositing;
 use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, Output, Renderer, encode};
 use crate::RuntimeError;
 
@@ -41,76 +44,95 @@ impl Renderer<'_> {
             });
         }
         let sampling = Sampling::of(scene);
+        let comp = Compositing::of(scene);
         self.check_sampling(scene, &sampling)?;
+        self.check_transparency(scene, &comp)?;
         let mut report = FrameReport::default();
-        let prepared = self.prepare(scene, &mut report)?;
-        let samples = sampling.target_samples();
-        if samples > 1 {
-            for key in &prepared.keys {
-                self.ensure_msaa_pipeline(*key, samples)?;
-            }
-        }
-        if let Some(pass) = self.aa_pass(&sampling) {
-            self.ensure_aa_pipeline(pass)?;
-        }
+        let prepared = self.prepare(scene, &comp, &mut report)?;
         if let Output::Display(e) = &output
             && !self.encoders.contains_key(e)
         {
             let pass = encode::EncodePass::new(&self.gpu, &self.project.library, e)?;
             self.encoders.insert(e.clone(), pass);
         }
+        let this: &Self = self;
         let encoder_pass = match &output {
-            Output::Display(e) => Some(&self.encoders[e]),
+            Output::Display(e) => Some(&this.encoders[e]),
             Output::Linear => None,
         };
-        let offsets = sampling.offsets();
-        let aa = self.aa_pass(&sampling).map(|p| &self.aa_pipelines[&p]);
-        let limits = self.gpu.limits.clone();
-        let device = &self.gpu.device;
-        let cache = &self.cache;
-        let msaa = &self.msaa_pipelines;
-        let float_target = self.gpu.float_target;
-        let pipeline_of = |key: &VariantKey| -> &wgpu::RenderPipeline {
-            if samples == 1 {
-                &cache.peek(key).expect("ensured").pipeline
-            } else {
-                &msaa[&(*key, samples)]
-            }
+        let frames = sampling.frames(scene);
+        let limits = this.gpu.limits.clone();
+        let device = &this.gpu.device;
+        let default_format = if this.gpu.float_target {
+            FLOAT_FORMAT
+        } else {
+            BITS_FORMAT
         };
-        let timed = passes(&sampling, aa.is_some()) + usize::from(encoder_pass.is_some());
-        let result = self.gpu.scoped(|| -> Result<_, RuntimeError> {
+        // A frame that blends in its own target needs a blendable one: on
+        // GL the frame is then composited in half floats and widened into
+        // glaze's f32 bits at the end.
+        let format = if comp.blends_in_frame() && this.gpu.blend_format != default_format {
+            this.gpu.blend_format
+        } else {
+            default_format
+        };
+        let widen = format != default_format;
+        let aa = this.aa_pass(&sampling).is_some();
+        let timed = passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some());
+        let result = this.gpu.scoped(|| -> Result<_, RuntimeError> {
             let draws = Draws::new(
                 device,
                 &limits,
                 DrawInputs {
-                    project: self.project,
-                    cache,
-                    layouts: &self.layouts,
+                    project: this.project,
+                    cache: &this.cache,
+                    layouts: &this.layouts,
                     scene,
                     keys: &prepared.keys,
                     material_bytes: &prepared.material_bytes,
                     hoisted: &prepared.hoisted,
-                    offsets: &offsets,
+                    frames: &frames,
+                    seeds: &comp.seeds,
                 },
             )?;
             let mut rec = Recorder {
-                device,
+                r: this,
+                scene,
                 encoder: device.create_command_encoder(&Default::default()),
                 targets: Default::default(),
                 timer: Timer::new(device, timed),
                 draws: &draws,
-                pipeline_of: &pipeline_of,
-                aa,
+                keys: &prepared.keys,
+                comp: &comp,
                 size: (w, h),
-                format: if float_target {
-                    FLOAT_FORMAT
-                } else {
-                    BITS_FORMAT
-                },
-                float_target,
+                format,
+                float: format != BITS_FORMAT,
                 background: scene.output.background,
+                scratch: Default::default(),
             };
-            let out = rec.record(&sampling, self.gpu.msaa_hardware_resolve);
+            let mut out = rec.record(&sampling)?;
+            if widen {
+                let wide = rec.target("color", 1, 1, default_format, super::record::COLOR);
+                let p = rec.fullscreen(
+                    PassKind::Aa(AaPass::Widen),
+                    glaze_pass::Source::Bits,
+                    default_format,
+                    BlendMode::Replace,
+                )?;
+                let stamps = rec.timer.next("widen");
+                p.record(
+                    device,
+                    &mut rec.encoder,
+                    &[super::record::texture(
+                        0,
+                        &out.create_view(&Default::default()),
+                    )],
+                    &wide.create_view(&Default::default()),
+                    false,
+                    stamps,
+                );
+                out = wide;
+            }
             let readback = match encoder_pass {
                 None => Readback::record(device, &mut rec.encoder, &out, w, h, 16),
                 Some(pass) => {
@@ -133,25 +155,53 @@ impl Renderer<'_> {
                     Readback::record(device, &mut rec.encoder, &display, w, h, 4)
                 }
             };
+            let overflow = rec.list_overflow().map(|b| {
+                let staging = device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("list overflow readback"),
+                    size: 16,
+                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                    mapped_at_creation: false,
+                });
+                rec.encoder.copy_buffer_to_buffer(&b, 0, &staging, 0, 16);
+                staging
+            });
             debug_assert_eq!(rec.timer.names.len(), timed);
             if let Some(t) = &rec.timer.stamps {
                 t.resolve(&mut rec.encoder, timed as u32);
             }
-            self.gpu.queue.submit([rec.encoder.finish()]);
-            Ok((readback, rec.timer, rec.targets))
+            this.gpu.queue.submit([rec.encoder.finish()]);
+            Ok((readback, rec.timer, rec.targets, overflow))
         });
-        let (readback, timer, targets) = result.map_err(|message| RuntimeError::Frame {
-            during: "recording the frame",
-            message,
-        })??;
+        let (readback, timer, targets, overflow) =
+            result.map_err(|message| RuntimeError::Frame {
+                during: "recording the frame",
+                message,
+            })??;
         let (texels, pass_ns) =
             readback.finish(&self.gpu, timer.stamps.as_ref().map(|t| (t, timed as u32)))?;
-        self.describe_frame(scene, &sampling, &output, &mut report);
+        if let Some(b) = overflow {
+            report.list_overflow = Some(super::readback::read_u32(&self.gpu, &b)?);
+        }
+        self.describe_frame(scene, &sampling, &comp, &output, &mut report);
         report.targets = targets.records;
         if !pass_ns.is_empty() {
+            let transparency = |n: &str| {
+                matches!(
+                    n,
+                    "transparency"
+                        | "composite"
+                        | "peel"
+                        | "peel under"
+                        | "peel clear"
+                        | "list resolve"
+                )
+            };
             report.pass_ns = timer.sum(&pass_ns, &|n| n == "opaque");
             report.encode_ns = timer.sum(&pass_ns, &|n| n == "encode");
-            report.antialias_ns = timer.sum(&pass_ns, &|n| n != "opaque" && n != "encode");
+            report.transparency_ns = timer.sum(&pass_ns, &transparency);
+            report.antialias_ns = timer.sum(&pass_ns, &|n| {
+                n != "opaque" && n != "encode" && n != "widen" && !transparency(n)
+            });
             report.frame_ns = timer.sum(&pass_ns, &|_| true);
         }
         Ok((texels, report))
@@ -162,6 +212,7 @@ impl Renderer<'_> {
         &self,
         scene: &Scene,
         sampling: &Sampling,
+        comp: &Compositing,
         output: &Output,
         report: &mut FrameReport,
     ) {
@@ -214,6 +265,9 @@ impl Renderer<'_> {
                     m.threshold, m.relative, m.subpixel
                 ));
             }
+        }
+        if let Some(t) = comp.describe(scene) {
+            passes.push(t);
         }
         if let Output::Display(e) = output {
             passes.push(format!("encode: {e} into {w}x{h} 8-bit"));

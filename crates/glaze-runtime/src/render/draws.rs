@@ -7,9 +7,9 @@ use glaze_compile::{Project, VariantKey};
 use glaze_scene::{Mesh, Scene};
 use wgpu::util::DeviceExt;
 
+use super::GpuVariant;
 use super::frame::{LightBuffers, mat4_bytes, put};
 use super::layouts::LayoutCache;
-use super::{GpuVariant, clear_color};
 use crate::{RuntimeError, VariantCache};
 
 /// The projection that makes pixel `k` of a frame hold the shade at image
@@ -23,7 +23,6 @@ pub(super) fn jittered(view_proj: DMat4, offset: (f64, f64), width: u32, height:
 }
 
 struct Draw {
-    key: VariantKey,
     /// Group 0 per sample frame: the frame's camera and the lights.
     frames: Vec<wgpu::BindGroup>,
     material: Option<wgpu::BindGroup>,
@@ -47,8 +46,38 @@ pub(super) struct DrawInputs<'a> {
     pub keys: &'a [VariantKey],
     pub material_bytes: &'a [Vec<u8>],
     pub hoisted: &'a [Option<wgpu::Buffer>],
-    /// The fractional sample position of each frame.
-    pub offsets: &'a [(f64, f64)],
+    /// Each sample frame's position and pass parameters.
+    pub frames: &'a [FrameParams],
+    /// Each object's random seed (`object.seed.x`).
+    pub seeds: &'a [u32],
+}
+
+/// One sample frame of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FrameParams {
+    /// The fractional sample position (from the pixel's corner).
+    pub offset: (f64, f64),
+    /// `frame.pass`: the stochastic frame; the image width and list
+    /// capacity.
+    pub pass: [u32; 4],
+}
+
+/// A colour attachment of a pass.
+pub(super) struct ColorAttachment<'a> {
+    pub view: &'a wgpu::TextureView,
+    pub resolve: Option<&'a wgpu::TextureView>,
+    /// `None`: load what is there.
+    pub clear: Option<wgpu::Color>,
+    pub store: bool,
+}
+
+/// The depth attachment of a pass.
+pub(super) struct DepthAttachment<'a> {
+    pub view: &'a wgpu::TextureView,
+    /// `None`: load what is there (a later pass testing against the
+    /// opaque depth).
+    pub clear: Option<f32>,
+    pub store: bool,
 }
 
 impl Draws {
@@ -60,22 +89,22 @@ impl Draws {
         let scene = i.scene;
         let (w, h) = (scene.output.width, scene.output.height);
         let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-        // Frame { view_proj, eye, encode }: every variant's Frame is a
-        // prefix of this; `encode` holds the encoding's parameters for the
-        // encoded workflow.
         let frame_bufs: Vec<wgpu::Buffer> = i
-            .offsets
+            .frames
             .iter()
-            .map(|&offset| {
-                let mut bytes = vec![0u8; 96];
-                let m = if offset == (0.5, 0.5) {
+            .map(|f| {
+                // Frame { view_proj, eye, encode, pass }: every variant's
+                // Frame is a prefix of these 112 bytes.
+                let mut bytes = vec![0u8; 112];
+                let m = if f.offset == (0.5, 0.5) {
                     view_proj
                 } else {
-                    jittered(view_proj, offset, w, h)
+                    jittered(view_proj, f.offset, w, h)
                 };
                 bytes[..64].copy_from_slice(&mat4_bytes(m));
                 put(&mut bytes, 64, &scene.camera.position.to_array());
                 put(&mut bytes, 80, &scene.output.encoding_params);
+                bytes[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("frame"),
                     contents: &bytes,
@@ -150,8 +179,11 @@ impl Draws {
                     entries: &entries,
                 })
             });
+            // Object { model, normal_matrix, seed }: 144 bytes, every
+            // variant's Object a prefix.
             let mut object_bytes = mat4_bytes(o.transform);
             object_bytes.extend(mat4_bytes(o.transform.inverse().transpose()));
+            object_bytes.extend(bytemuck::cast_slice(&[i.seeds[oi], oi as u32, 0, 0]));
             let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("object"),
                 contents: &object_bytes,
@@ -172,7 +204,6 @@ impl Draws {
                 verts.extend_from_slice(n);
             }
             draws.push(Draw {
-                key: *key,
                 frames,
                 material,
                 object,
@@ -192,47 +223,49 @@ impl Draws {
         Ok(Self { draws })
     }
 
-    /// Records the opaque pass of sample frame `frame` into `color` (with
-    /// `depth` of the same sample count; resolved by the hardware into
-    /// `resolve` where given), each draw with the pipeline `pipeline`
-    /// gives for its variant.
+    /// Records one pass of sample frame `frame`: the given attachments,
+    /// and `objects` drawn in order, each with its pipeline (and
+    /// `group3`, a transparency pass's bindings, where given).
     #[allow(clippy::too_many_arguments)]
-    pub fn record<'a>(
+    pub fn record(
         &self,
         encoder: &mut wgpu::CommandEncoder,
-        color: &wgpu::TextureView,
-        resolve: Option<&wgpu::TextureView>,
-        depth: &wgpu::TextureView,
-        background: DVec3,
-        float_target: bool,
+        colors: &[ColorAttachment<'_>],
+        depth: &DepthAttachment<'_>,
         frame: usize,
-        pipeline: &dyn Fn(&VariantKey) -> &'a wgpu::RenderPipeline,
+        objects: &[(usize, wgpu::RenderPipeline)],
+        group3: Option<&wgpu::BindGroup>,
         timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("opaque"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: color,
-                depth_slice: None,
-                resolve_target: resolve,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(clear_color(
-                        background,
-                        float_target || resolve.is_some(),
-                    )),
-                    // A resolved multisampled target is not read again.
-                    store: if resolve.is_some() {
-                        wgpu::StoreOp::Discard
-                    } else {
-                        wgpu::StoreOp::Store
+        let store = |s: bool| {
+            if s {
+                wgpu::StoreOp::Store
+            } else {
+                wgpu::StoreOp::Discard
+            }
+        };
+        let color_attachments: Vec<Option<wgpu::RenderPassColorAttachment<'_>>> = colors
+            .iter()
+            .map(|c| {
+                Some(wgpu::RenderPassColorAttachment {
+                    view: c.view,
+                    depth_slice: None,
+                    resolve_target: c.resolve,
+                    ops: wgpu::Operations {
+                        load: c.clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear),
+                        store: store(c.store),
                     },
-                },
-            })],
+                })
+            })
+            .collect();
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &color_attachments,
             depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: depth,
+                view: depth.view,
                 depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
+                    load: depth.clear.map_or(wgpu::LoadOp::Load, wgpu::LoadOp::Clear),
+                    store: store(depth.store),
                 }),
                 stencil_ops: None,
             }),
@@ -240,16 +273,41 @@ impl Draws {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        for d in &self.draws {
-            pass.set_pipeline(pipeline(&d.key));
+        for (oi, pipeline) in objects {
+            let d = &self.draws[*oi];
+            pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &d.frames[frame], &[]);
             if let Some(m) = &d.material {
                 pass.set_bind_group(1, m, &[]);
             }
             pass.set_bind_group(2, &d.object, &[]);
+            if let Some(g) = group3 {
+                pass.set_bind_group(3, g, &[]);
+            }
             pass.set_vertex_buffer(0, d.vertices.slice(..));
             pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..d.count, 0, 0..1);
         }
+    }
+}
+
+/// The clear colour of a target: for the frame's integer target, the bits
+/// of the f32 values (an integer target's clear value is its integer
+/// content).
+pub(super) fn clear_color(bg: DVec3, float: bool) -> wgpu::Color {
+    if float {
+        return wgpu::Color {
+            r: bg.x,
+            g: bg.y,
+            b: bg.z,
+            a: 1.0,
+        };
+    }
+    let bits = |x: f64| (x as f32).to_bits() as f64;
+    wgpu::Color {
+        r: bits(bg.x),
+        g: bits(bg.y),
+        b: bits(bg.z),
+        a: bits(1.0),
     }
 }

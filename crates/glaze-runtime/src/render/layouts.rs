@@ -4,6 +4,7 @@
 use std::collections::HashMap;
 
 use glaze_compile::LightBindingRecord;
+use glaze_graph::PassGroup;
 
 /// The bindings a variant declares: enough to make its layouts.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
@@ -14,14 +15,25 @@ pub struct Shape {
     pub params: bool,
     /// `Hoisted` at group 1, binding 1.
     pub hoisted: bool,
+    /// What a transparency pass binds at group 3.
+    pub pass_group: Option<PassGroup>,
+    /// The fragment stage reads `Object` (its seed and draw index).
+    pub object_in_fragment: bool,
 }
 
 impl Shape {
-    pub fn new(bindings: &[LightBindingRecord], params: bool, hoisted: bool) -> Self {
+    pub fn new(
+        bindings: &[LightBindingRecord],
+        params: bool,
+        hoisted: bool,
+        output: glaze_graph::FragmentOutput,
+    ) -> Self {
         Self {
             lights: bindings.iter().map(|b| (b.binding, b.dynamic)).collect(),
             params,
             hoisted,
+            pass_group: output.pass_group(),
+            object_in_fragment: output.reads_object_seed(),
         }
     }
 
@@ -35,7 +47,43 @@ pub struct Layouts {
     pub frame: wgpu::BindGroupLayout,
     pub material: Option<wgpu::BindGroupLayout>,
     pub object: wgpu::BindGroupLayout,
+    /// Group 3: a transparency pass's textures or storage.
+    pub pass: Option<wgpu::BindGroupLayout>,
     pub pipeline: wgpu::PipelineLayout,
+}
+
+/// The group-3 layout of a transparency pass.
+pub fn pass_layout(device: &wgpu::Device, group: PassGroup) -> wgpu::BindGroupLayout {
+    let depth = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Texture {
+            // Read as unfilterable floats: GL's shading language cannot
+            // load from a depth texture.
+            sample_type: wgpu::TextureSampleType::Float { filterable: false },
+            view_dimension: wgpu::TextureViewDimension::D2,
+            multisampled: false,
+        },
+        count: None,
+    };
+    let storage = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::FRAGMENT,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    let entries = match group {
+        PassGroup::PeelDepth => [depth(0), depth(1)],
+        PassGroup::Fragments => [storage(0), storage(1)],
+    };
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("glaze transparency pass"),
+        entries: &entries,
+    })
 }
 
 fn entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
@@ -88,17 +136,27 @@ impl LayoutCache {
                     entries: &material_entries,
                 })
             });
-            // The object's transform is read by the vertex stage only.
+            // The object's transform is read by the vertex stage; its seed
+            // and draw index by the fragments of transparency passes.
             let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze object"),
                 entries: &[wgpu::BindGroupLayoutEntry {
-                    visibility: wgpu::ShaderStages::VERTEX,
+                    visibility: if shape.pass_group.is_some() || shape.object_in_fragment {
+                        wgpu::ShaderStages::VERTEX_FRAGMENT
+                    } else {
+                        wgpu::ShaderStages::VERTEX
+                    },
                     ..entry(0, UNIFORM)
                 }],
             });
+            let pass = shape.pass_group.map(|g| pass_layout(device, g));
+            let mut groups = vec![Some(&frame), material.as_ref(), Some(&object)];
+            if let Some(p) = &pass {
+                groups.push(Some(p));
+            }
             let pipeline = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("glaze variant"),
-                bind_group_layouts: &[Some(&frame), material.as_ref(), Some(&object)],
+                bind_group_layouts: &groups,
                 immediate_size: 0,
             });
             self.by_shape.insert(
@@ -107,6 +165,7 @@ impl LayoutCache {
                     frame,
                     material,
                     object,
+                    pass,
                     pipeline,
                 },
             );

@@ -8,6 +8,8 @@
 //! - `record`: its passes, as its sampling asks;
 //! - `draws`: the objects' buffers and bind groups, one opaque pass;
 //! - `antialias`: the sampling a scene asks for and its passes;
+//! - `transparency`: how blended objects are drawn and composited;
+//! - `fullscreen`: the antialiasing and compositing passes' pipelines;
 //! - `targets`: the frame's textures and their memory;
 //! - `layouts`: bind group and pipeline layouts per variant interface;
 //! - `pipeline`: a variant's module and render pipelines per sample count;
@@ -17,13 +19,14 @@
 //! - `hoist`, `prewarm`: material-rate values and offline builds.
 
 use std::collections::{BTreeMap, HashMap};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 use glaze_compile::{
     Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
     VariantKey,
 };
-use glaze_pass::AaPass;
+use glaze_graph::FragmentOutput;
 use glaze_scene::Scene;
 
 use crate::{DisplayImage, Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
@@ -33,6 +36,7 @@ mod draw;
 mod draws;
 mod encode;
 mod frame;
+mod fullscreen;
 mod hoist;
 mod layouts;
 mod pipeline;
@@ -40,12 +44,15 @@ mod prepare;
 mod prewarm;
 mod readback;
 mod record;
+mod scene;
 mod targets;
+mod transparency;
 
 pub use frame::RuntimeBinding;
+use fullscreen::{FullScreen, FullScreenKey};
 use layouts::LayoutCache;
 pub use layouts::Shape;
-use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT};
+use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT, PipelineState};
 use readback::Readback;
 pub use targets::TargetRecord;
 
@@ -53,9 +60,10 @@ pub use targets::TargetRecord;
 pub struct GpuVariant {
     pub material: String,
     pub description: String,
-    /// The pipeline for one-sample targets; others are made from `module`
-    /// per sample count when a scene multisamples.
-    pub pipeline: wgpu::RenderPipeline,
+    /// The opaque one-sample pipeline of an opaque variant; every other
+    /// (sample count, target, blending) is made from `module` when a
+    /// frame first needs it.
+    pub pipeline: Option<wgpu::RenderPipeline>,
     pub module: wgpu::ShaderModule,
     /// `(name, offset, size)` per `MaterialParams` member, and its size.
     pub params: Vec<(String, u32, u32)>,
@@ -90,8 +98,14 @@ pub struct FrameReport {
     /// GPU time of the antialiasing passes (resolve, accumulation, MSAA
     /// resolve, morphological), likewise.
     pub antialias_ns: Option<f64>,
+    /// GPU time of the transparency passes beyond the opaque one
+    /// (layers, peels, accumulation, lists, composites), likewise.
+    pub transparency_ns: Option<f64>,
     /// GPU time of every pass of the frame.
     pub frame_ns: Option<f64>,
+    /// Pixels whose fragments overflowed the per-pixel lists (summed over
+    /// the frame's sample frames); `None` without lists.
+    pub list_overflow: Option<u32>,
     /// Every texture the frame allocated.
     pub targets: Vec<TargetRecord>,
 }
@@ -132,6 +146,7 @@ struct VariantSource<'a> {
     light_layouts: Vec<LightLayout>,
     bindings: &'a [LightBindingRecord],
     light_sums: u32,
+    output: FragmentOutput,
 }
 
 /// Draws scenes of one project, caching variants across frames.
@@ -147,22 +162,37 @@ pub struct Renderer<'p> {
     hoisted: std::collections::HashMap<(VariantKey, Vec<u8>), wgpu::Buffer>,
     /// Encode passes by encoding, made for the scenes that use them.
     encoders: BTreeMap<String, encode::EncodePass>,
-    /// Pipelines for multisampled targets by variant and sample count,
-    /// made for the scenes that multisample.
-    msaa_pipelines: HashMap<(VariantKey, u32), wgpu::RenderPipeline>,
-    /// Antialiasing passes, made for the scenes that use them.
-    aa_pipelines: BTreeMap<AaPass, antialias::AaPipeline>,
+    /// Variant pipelines beyond the opaque one-sample ones, by variant and
+    /// state (sample count, target, blending): made when a frame first
+    /// draws with them.
+    pipelines: Mutex<HashMap<(VariantKey, PipelineState), wgpu::RenderPipeline>>,
+    /// Full-screen passes (antialiasing, compositing), made likewise.
+    passes: Mutex<HashMap<FullScreenKey, Arc<FullScreen>>>,
 }
 
 /// What a renderer has made beyond its variants' one-sample pipelines.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Resources {
-    /// Variant pipelines by sample count (1: every cached variant).
+    /// Variant pipelines by sample count.
     pub pipelines_by_samples: BTreeMap<u32, usize>,
+    /// Variant pipelines that blend, or test or write what an opaque draw
+    /// does not (transparency).
+    pub blended_pipelines: usize,
     /// Antialiasing passes made, by name.
     pub antialias_passes: Vec<&'static str>,
+    /// Compositing passes made (transparency), by name.
+    pub composite_passes: Vec<&'static str>,
     /// Encode passes made, by encoding.
     pub encode_passes: Vec<String>,
+}
+
+/// The form each object of a scene draws its variant in (`glaze build
+/// --scene` compiles those): opaque, or its transparency method's.
+pub fn fragment_outputs(scene: &Scene) -> Vec<FragmentOutput> {
+    let comp = transparency::Compositing::of(scene);
+    (0..scene.objects.len())
+        .map(|i| comp.form(scene, i))
+        .collect()
 }
 
 /// What a frame ends in.
@@ -200,8 +230,8 @@ impl<'p> Renderer<'p> {
             options,
             hoisted: std::collections::HashMap::new(),
             encoders: BTreeMap::new(),
-            msaa_pipelines: HashMap::new(),
-            aa_pipelines: BTreeMap::new(),
+            pipelines: Mutex::new(HashMap::new()),
+            passes: Mutex::new(HashMap::new()),
         }
     }
 
@@ -209,17 +239,95 @@ impl<'p> Renderer<'p> {
     /// for no antialiasing makes none beyond its variants' own.
     pub fn resources(&self) -> Resources {
         let mut by_samples = BTreeMap::new();
-        if !self.cache.is_empty() {
-            by_samples.insert(1, self.cache.len());
+        let opaque = self
+            .cache
+            .iter()
+            .filter(|(_, v)| v.pipeline.is_some())
+            .count();
+        if opaque > 0 {
+            by_samples.insert(1, opaque);
         }
-        for (_, samples) in self.msaa_pipelines.keys() {
-            *by_samples.entry(*samples).or_insert(0) += 1;
+        let pipelines = self.pipelines.lock().expect("not poisoned");
+        let mut blended = 0;
+        for (_, state) in pipelines.keys() {
+            *by_samples.entry(state.samples).or_insert(0) += 1;
+            if state.blend != pipeline::BlendMode::Replace
+                || state.target != pipeline::ColorTarget::Frame
+                || !state.depth_write
+                || state.alpha_to_coverage
+            {
+                blended += 1;
+            }
+        }
+        let passes = self.passes.lock().expect("not poisoned");
+        let mut aa: Vec<&'static str> = Vec::new();
+        let mut composite: Vec<&'static str> = Vec::new();
+        for k in passes.keys() {
+            match k.kind {
+                fullscreen::PassKind::Aa(p) => aa.push(p.name()),
+                fullscreen::PassKind::Composite(p) => composite.push(p.name()),
+            }
+        }
+        for v in [&mut aa, &mut composite] {
+            v.sort();
+            v.dedup();
         }
         Resources {
             pipelines_by_samples: by_samples,
-            antialias_passes: self.aa_pipelines.keys().map(|p| p.name()).collect(),
+            blended_pipelines: blended,
+            antialias_passes: aa,
+            composite_passes: composite,
             encode_passes: self.encoders.keys().cloned().collect(),
         }
+    }
+
+    /// The pipeline of variant `key` in `state`, made on first use.
+    pub(super) fn pipeline_for(
+        &self,
+        key: VariantKey,
+        state: PipelineState,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let v = self.cache.peek(&key).expect("compiled before it is drawn");
+        if state == PipelineState::opaque(1)
+            && let Some(p) = &v.pipeline
+        {
+            return Ok(p.clone());
+        }
+        if let Some(p) = self
+            .pipelines
+            .lock()
+            .expect("not poisoned")
+            .get(&(key, state))
+        {
+            return Ok(p.clone());
+        }
+        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
+        let p = pipeline::create(
+            &self.gpu,
+            layouts,
+            &v.module,
+            state,
+            &v.material,
+            &v.description,
+        )?;
+        self.pipelines
+            .lock()
+            .expect("not poisoned")
+            .insert((key, state), p.clone());
+        Ok(p)
+    }
+
+    /// A full-screen pass, made on first use.
+    pub(super) fn fullscreen(&self, key: FullScreenKey) -> Result<Arc<FullScreen>, RuntimeError> {
+        if let Some(p) = self.passes.lock().expect("not poisoned").get(&key) {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(FullScreen::new(&self.gpu, key)?);
+        self.passes
+            .lock()
+            .expect("not poisoned")
+            .insert(key, p.clone());
+        Ok(p)
     }
 
     pub fn cache(&self) -> &VariantCache<GpuVariant> {
@@ -262,13 +370,20 @@ impl<'p> Renderer<'p> {
             .ok_or_else(|| RuntimeError::Scene(format!("unknown material `{material}`")))
     }
 
-    fn describe(&self, material: &str, features: &[usize], lights: &[(usize, Count)]) -> String {
+    fn describe(
+        &self,
+        material: &str,
+        features: &[usize],
+        lights: &[(usize, Count)],
+        output: FragmentOutput,
+    ) -> String {
         match self.project.materials.get(material) {
             Some(m) => Describe {
                 material: m,
                 library: &self.project.library,
                 features,
                 lights,
+                output,
             }
             .to_string(),
             None => material.to_string(),
@@ -296,21 +411,36 @@ impl<'p> Renderer<'p> {
         lights: LightKey,
         encoded: Option<&str>,
     ) -> Result<(VariantKey, bool), RuntimeError> {
+        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
+    }
+
+    /// As `variant_in`, its fragment writing `output` (blended alpha, a
+    /// transparency method's form).
+    pub fn variant_for(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
         let workflow = match encoded {
             None => 0,
             Some(e) => {
+                // library.toml holds fewer than MAX_WORKFLOWS encodings.
                 self.project
                     .library
                     .encoding(e)
                     .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
-                    .0 as u32
+                    .0 as u16
                     + 1
             }
         };
         let key = self
             .keys
             .key(material, features, lights)
-            .with_workflow(workflow);
+            .with_workflow(workflow)
+            .with_output(output.index());
         if self.cache.lookup(&key).is_some() {
             return Ok((key, false));
         }
@@ -320,7 +450,7 @@ impl<'p> Renderer<'p> {
             .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
             .to_string();
         let light_list: Vec<(usize, Count)> = lights.iter().collect();
-        let describe = self.describe(&name, features, &light_list);
+        let describe = self.describe(&name, features, &light_list, output);
         let start = Instant::now();
         let compiled = glaze_compile::compile_variant(
             self.project,
@@ -330,6 +460,7 @@ impl<'p> Renderer<'p> {
             &glaze_compile::VariantOptions {
                 hoist: self.options.hoist,
                 encoded: encoded.map(str::to_string),
+                output,
             },
         )
         .map_err(|d| RuntimeError::Compile {
@@ -351,11 +482,13 @@ impl<'p> Renderer<'p> {
             light_layouts: compiled.light_layouts.clone(),
             bindings: &compiled.record.light_bindings,
             light_sums: compiled.record.light_sums,
+            output,
         };
         let variant = self.make_variant(source, start)?;
         self.cache.record_miss(MissRecord {
             material: name,
             workflow: compiled.record.workflow.clone(),
+            output: compiled.record.output.clone(),
             features: compiled.record.features.clone(),
             lights: compiled.record.light_configs.clone(),
         });
@@ -395,7 +528,7 @@ impl<'p> Renderer<'p> {
                 lights_offset: b.lights_offset,
             });
         }
-        let shape = Shape::new(s.bindings, s.params_size > 0, s.hoist.is_some());
+        let shape = Shape::new(s.bindings, s.params_size > 0, s.hoist.is_some(), s.output);
         if bindings.iter().any(|b| b.dynamic) {
             let l = &self.gpu.limits;
             if l.max_storage_buffers_per_shader_stage == 0 {
@@ -412,7 +545,19 @@ impl<'p> Renderer<'p> {
         }
         let layouts = self.layouts.get(&self.gpu.device, &shape);
         let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
-        let pipeline = pipeline::create(&self.gpu, layouts, &module, 1, s.material, &s.describe)?;
+        // The one pipeline every opaque variant needs is made now (a
+        // prewarm compiles it); the rest as frames ask for them.
+        let pipeline = match s.output {
+            FragmentOutput::Opaque => Some(pipeline::create(
+                &self.gpu,
+                layouts,
+                &module,
+                PipelineState::opaque(1),
+                s.material,
+                &s.describe,
+            )?),
+            _ => None,
+        };
         let hoist = match s.hoist {
             Some((w, size)) => Some((
                 self.create_hoist_pipeline(s.material, w, &s.describe)?,
@@ -496,25 +641,5 @@ impl<'p> Renderer<'p> {
             },
             report,
         ))
-    }
-}
-
-/// The clear colour; for the integer target, the bits of the f32 values
-/// (an integer target's clear value is its integer content).
-fn clear_color(bg: glam::DVec3, float: bool) -> wgpu::Color {
-    if float {
-        return wgpu::Color {
-            r: bg.x,
-            g: bg.y,
-            b: bg.z,
-            a: 1.0,
-        };
-    }
-    let bits = |x: f64| (x as f32).to_bits() as f64;
-    wgpu::Color {
-        r: bits(bg.x),
-        g: bits(bg.y),
-        b: bits(bg.z),
-        a: bits(1.0),
     }
 }

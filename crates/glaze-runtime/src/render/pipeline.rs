@@ -20,9 +20,14 @@ pub(super) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth3
 /// (and one that returns it as it is, for a half-float target).
 /// The variant's first fragment line is fixed (`FRAGMENT_SIGNATURE`), so
 /// this is the one adaptation the runtime makes.
+/// A variant whose fragment writes no frame colour (weighted
+/// accumulation, fragment lists) is left as it is.
 fn with_bits_entry(wgsl: &str) -> Option<String> {
     let sig = glaze_graph::FRAGMENT_SIGNATURE;
-    wgsl.contains(sig).then(|| {
+    if !wgsl.contains(sig) {
+        return wgsl.contains("@fragment").then(|| wgsl.to_string());
+    }
+    Some({
         wgsl.replace(sig, "fn glaze_fragment(in: VertexOutput) -> vec4<f32> {\n")
             + "\n@fragment\nfn fs_main_bits(in: VertexOutput) -> @location(0) vec4<u32> {\n    return bitcast<vec4<u32>>(glaze_fragment(in));\n}\n"
             + "\n@fragment\nfn fs_main_float(in: VertexOutput) -> @location(0) vec4<f32> {\n    return glaze_fragment(in);\n}\n"
@@ -62,25 +67,162 @@ pub(super) fn module(
     })
 }
 
-/// The render pipeline of a variant's module for targets of `samples`
-/// samples a pixel: part of a pipeline's key, as each sample count needs
-/// its own.
+/// How a variant's pipeline draws: part of a pipeline's key, beside the
+/// variant's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) struct PipelineState {
+    /// Samples of the targets.
+    pub samples: u32,
+    pub target: ColorTarget,
+    pub blend: BlendMode,
+    /// Depth is always tested (less); written by opaque-like draws.
+    pub depth_write: bool,
+    pub alpha_to_coverage: bool,
+}
+
+impl PipelineState {
+    /// An opaque draw into the frame's target.
+    pub fn opaque(samples: u32) -> Self {
+        Self {
+            samples,
+            target: ColorTarget::Frame,
+            blend: BlendMode::Replace,
+            depth_write: true,
+            alpha_to_coverage: false,
+        }
+    }
+}
+
+/// What a pipeline's fragment writes into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum ColorTarget {
+    /// glaze's frame target: `Rgba32Float`, or its f32 bits in
+    /// `Rgba32Uint` (GL).
+    Frame,
+    /// A blendable float target where the frame's is not (GL blends in
+    /// `Rgba16Float`; Vulkan blends `Rgba32Float` itself).
+    Blend(wgpu::TextureFormat),
+    /// Weighted blended accumulation: the accumulation format, and the
+    /// second target's (revealage or count), if the weight has one.
+    Weighted(wgpu::TextureFormat, Option<wgpu::TextureFormat>),
+    /// No colour: fragment lists write storage.
+    None,
+}
+
+/// Fixed-function blending of the colour target(s).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum BlendMode {
+    Replace,
+    /// Premultiplied over: src + (1 − αs) dst.
+    Over,
+    /// Straight over: αs src + (1 − αs) dst (alpha: αs + (1 − αs) αd).
+    OverStraight,
+    /// Premultiplied additive: src + dst (alpha unchanged).
+    Additive,
+    /// Straight additive: αs src + dst.
+    AdditiveStraight,
+    /// Premultiplied under, front to back: (1 − αd) src + dst.
+    Under,
+    /// An additive surface under: (1 − αd) src + dst, alpha unchanged.
+    UnderAdditive,
+    /// Weighted accumulation: target 0 added, target 1 multiplied by
+    /// (1 − src) (revealage) or added (count).
+    Weighted {
+        reveal: bool,
+    },
+}
+
+fn component(src: wgpu::BlendFactor, dst: wgpu::BlendFactor) -> wgpu::BlendComponent {
+    wgpu::BlendComponent {
+        src_factor: src,
+        dst_factor: dst,
+        operation: wgpu::BlendOperation::Add,
+    }
+}
+
+impl BlendMode {
+    /// The blend state of colour target `i`.
+    pub fn state(self, i: usize) -> Option<wgpu::BlendState> {
+        use wgpu::BlendFactor as F;
+        let both = |c: wgpu::BlendComponent, a: wgpu::BlendComponent| {
+            Some(wgpu::BlendState { color: c, alpha: a })
+        };
+        match self {
+            Self::Replace => None,
+            Self::Over => both(
+                component(F::One, F::OneMinusSrcAlpha),
+                component(F::One, F::OneMinusSrcAlpha),
+            ),
+            Self::OverStraight => both(
+                component(F::SrcAlpha, F::OneMinusSrcAlpha),
+                component(F::One, F::OneMinusSrcAlpha),
+            ),
+            Self::Additive => both(component(F::One, F::One), component(F::Zero, F::One)),
+            Self::AdditiveStraight => {
+                both(component(F::SrcAlpha, F::One), component(F::Zero, F::One))
+            }
+            Self::Under => both(
+                component(F::OneMinusDstAlpha, F::One),
+                component(F::OneMinusDstAlpha, F::One),
+            ),
+            Self::UnderAdditive => both(
+                component(F::OneMinusDstAlpha, F::One),
+                component(F::Zero, F::One),
+            ),
+            Self::Weighted { reveal } => match i {
+                0 => both(component(F::One, F::One), component(F::One, F::One)),
+                _ if reveal => both(
+                    component(F::Zero, F::OneMinusSrc),
+                    component(F::Zero, F::OneMinusSrc),
+                ),
+                _ => both(component(F::One, F::One), component(F::One, F::One)),
+            },
+        }
+    }
+}
+
+/// The render pipeline of a variant's module drawn as `state` says.
 pub(super) fn create(
     gpu: &Gpu,
     layouts: &Layouts,
     module: &wgpu::ShaderModule,
-    samples: u32,
+    state: PipelineState,
     material: &str,
     describe: &str,
 ) -> Result<wgpu::RenderPipeline, RuntimeError> {
     let device = &gpu.device;
-    let (format, entry) = if samples > 1 && gpu.msaa_hardware_resolve {
-        (HALF_FORMAT, FLOAT_ENTRY)
-    } else if gpu.float_target {
-        (FLOAT_FORMAT, glaze_graph::FRAGMENT_ENTRY)
+    let samples = state.samples;
+    // The entry point for the target: the variant's own on float targets,
+    // its float copy on GL's half-float ones, the bit cast on GL's frame.
+    let float_entry = if gpu.float_target {
+        glaze_graph::FRAGMENT_ENTRY
     } else {
-        (BITS_FORMAT, BITS_ENTRY)
+        FLOAT_ENTRY
     };
+    let (formats, entry): (Vec<wgpu::TextureFormat>, &str) = match state.target {
+        ColorTarget::Frame if samples > 1 && gpu.msaa_hardware_resolve => {
+            (vec![HALF_FORMAT], FLOAT_ENTRY)
+        }
+        ColorTarget::Frame if gpu.float_target => (vec![FLOAT_FORMAT], glaze_graph::FRAGMENT_ENTRY),
+        ColorTarget::Frame => (vec![BITS_FORMAT], BITS_ENTRY),
+        ColorTarget::Blend(f) => (vec![f], float_entry),
+        ColorTarget::Weighted(a, r) => (
+            std::iter::once(a).chain(r).collect(),
+            glaze_graph::FRAGMENT_ENTRY,
+        ),
+        ColorTarget::None => (Vec::new(), glaze_graph::FRAGMENT_ENTRY),
+    };
+    let targets: Vec<Option<wgpu::ColorTargetState>> = formats
+        .iter()
+        .enumerate()
+        .map(|(i, &format)| {
+            Some(wgpu::ColorTargetState {
+                format,
+                blend: state.blend.state(i),
+                write_mask: wgpu::ColorWrites::ALL,
+            })
+        })
+        .collect();
     gpu.scoped(|| {
         let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
@@ -104,24 +246,21 @@ pub(super) fn create(
             },
             depth_stencil: Some(wgpu::DepthStencilState {
                 format: DEPTH_FORMAT,
-                depth_write_enabled: Some(true),
+                depth_write_enabled: Some(state.depth_write),
                 depth_compare: Some(wgpu::CompareFunction::Less),
                 stencil: Default::default(),
                 bias: Default::default(),
             }),
             multisample: wgpu::MultisampleState {
                 count: samples,
+                alpha_to_coverage_enabled: state.alpha_to_coverage,
                 ..Default::default()
             },
             fragment: Some(wgpu::FragmentState {
                 module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
+                targets: &targets,
             }),
             multiview_mask: None,
             cache: None,

@@ -9,9 +9,10 @@ use glaze_compile::{LightKey, VariantKey};
 use glaze_pass::AaPass;
 use glaze_scene::Scene;
 
-use super::antialias::{AaPipeline, Sampling};
+use super::antialias::Sampling;
 use super::frame::put;
-use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, GpuVariant, Renderer, pipeline};
+use super::transparency::{Compositing, Method};
+use super::{FrameReport, GpuVariant, Renderer};
 use crate::RuntimeError;
 
 /// The variants of a scene's objects and their material values.
@@ -28,6 +29,7 @@ impl Renderer<'_> {
     pub(super) fn prepare(
         &mut self,
         scene: &Scene,
+        comp: &Compositing,
         report: &mut FrameReport,
     ) -> Result<Prepared, RuntimeError> {
         let counts = scene.light_counts();
@@ -35,7 +37,7 @@ impl Renderer<'_> {
         // part of a key is the same for every object of a material.
         let mut light_keys: BTreeMap<u32, LightKey> = BTreeMap::new();
         let mut keys = Vec::with_capacity(scene.objects.len());
-        for o in &scene.objects {
+        for (i, o) in scene.objects.iter().enumerate() {
             if self.keys.name(o.material_index) != Some(o.material.as_str()) {
                 return Err(RuntimeError::Scene(format!(
                     "the scene was checked against another project: material `{}` is not this project's material {}",
@@ -54,8 +56,13 @@ impl Renderer<'_> {
                 glaze_scene::Workflow::Linear => None,
                 glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
             };
-            let (key, compiled) =
-                self.variant_in(o.material_index, &o.features, lights, encoded)?;
+            let (key, compiled) = self.variant_for(
+                o.material_index,
+                &o.features,
+                lights,
+                encoded,
+                comp.form(scene, i),
+            )?;
             let desc = self
                 .cache
                 .peek(&key)
@@ -180,30 +187,6 @@ impl Renderer<'_> {
         }
     }
 
-    /// The pipeline of a variant for `samples`-sample targets, made on
-    /// first use from the variant's module.
-    pub(super) fn ensure_msaa_pipeline(
-        &mut self,
-        key: VariantKey,
-        samples: u32,
-    ) -> Result<(), RuntimeError> {
-        if self.msaa_pipelines.contains_key(&(key, samples)) {
-            return Ok(());
-        }
-        let v = self.cache.peek(&key).expect("ensured");
-        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
-        let p = pipeline::create(
-            &self.gpu,
-            layouts,
-            &v.module,
-            samples,
-            &v.material,
-            &v.description,
-        )?;
-        self.msaa_pipelines.insert((key, samples), p);
-        Ok(())
-    }
-
     /// The antialiasing pass of a frame on this device.
     pub(super) fn aa_pass(&self, sampling: &Sampling) -> Option<AaPass> {
         match sampling.pass() {
@@ -212,15 +195,54 @@ impl Renderer<'_> {
         }
     }
 
-    pub(super) fn ensure_aa_pipeline(&mut self, pass: AaPass) -> Result<(), RuntimeError> {
-        if !self.aa_pipelines.contains_key(&pass) {
-            let format = if self.gpu.float_target {
-                FLOAT_FORMAT
-            } else {
-                BITS_FORMAT
-            };
-            let p = AaPipeline::new(&self.gpu, pass, format)?;
-            self.aa_pipelines.insert(pass, p);
+    /// What the device must offer for the scene's transparency: storage
+    /// writes from fragments (lists), a renderable accumulation format.
+    pub(super) fn check_transparency(
+        &self,
+        scene: &Scene,
+        comp: &Compositing,
+    ) -> Result<(), RuntimeError> {
+        let loc = scene.output.transparency.loc.clone();
+        match comp.method {
+            Method::List { capacity } => {
+                if !self.gpu.fragment_storage {
+                    return Err(RuntimeError::Unsupported {
+                        loc,
+                        message: format!(
+                            "{} ({}) cannot write storage buffers from fragment shaders after an early depth test, which per-pixel lists need",
+                            self.gpu.adapter.name, self.gpu.backend
+                        ),
+                        help: "use `weighted` or `depth_peeling`, which need none".into(),
+                    });
+                }
+                let (w, h) = (scene.output.width as u64, scene.output.height as u64);
+                let bytes = 32 * capacity as u64 * w * h;
+                let limit = self.gpu.limits.max_storage_buffer_binding_size;
+                if bytes > limit {
+                    return Err(RuntimeError::Limit {
+                        what: format!(
+                            "{capacity} fragments of 32 bytes for each of {w}x{h} pixels"
+                        ),
+                        needed: bytes,
+                        name: "max_storage_buffer_binding_size",
+                        limit,
+                    });
+                }
+            }
+            Method::Weighted { format, .. } => {
+                let ok = self.gpu.adapter_format_renderable(format);
+                if !ok {
+                    return Err(RuntimeError::Unsupported {
+                        loc,
+                        message: format!(
+                            "{} ({}) cannot render to {format:?}, the accumulation format asked for",
+                            self.gpu.adapter.name, self.gpu.backend
+                        ),
+                        help: "use `format = \"rgba16float\"`".into(),
+                    });
+                }
+            }
+            _ => {}
         }
         Ok(())
     }

@@ -5,6 +5,8 @@ use std::time::Instant;
 
 use glaze_compile::{Count, Manifest, VariantRecord};
 
+use glaze_graph::FragmentOutput;
+
 use super::{Renderer, VariantSource};
 use crate::RuntimeError;
 
@@ -59,7 +61,14 @@ impl Renderer<'_> {
             let Ok(light_key) = glaze_compile::LightKey::new(lights.iter().copied()) else {
                 continue;
             };
-            let key = self.keys.key(index, &features, light_key);
+            let Some(output) = FragmentOutput::parse(&v.output) else {
+                continue;
+            };
+            let key = self
+                .keys
+                .key(index, &features, light_key)
+                .with_workflow(v.key.workflow)
+                .with_output(v.key.output);
             if self.cache.peek(&key).is_some() {
                 continue;
             }
@@ -91,7 +100,7 @@ impl Renderer<'_> {
             let start = Instant::now();
             let source = VariantSource {
                 material: &v.material,
-                describe: self.describe(&v.material, &features, &lights),
+                describe: self.describe(&v.material, &features, &lights, output),
                 wgsl: &wgsl,
                 hoist: hoist_wgsl.as_ref().map(|(w, s)| (w.as_str(), *s)),
                 params,
@@ -99,6 +108,7 @@ impl Renderer<'_> {
                 light_layouts: used,
                 bindings: &v.light_bindings,
                 light_sums: v.light_sums,
+                output,
             };
             let variant = self.make_variant(source, start)?;
             self.cache.insert(key, variant);

@@ -165,3 +165,31 @@ impl Readback {
         Ok((texels, pass_ns))
     }
 }
+
+/// Reads the first u32 of a mappable buffer (after the frame's submit).
+pub(super) fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<u32, RuntimeError> {
+    let fail = |e: String| RuntimeError::Frame {
+        during: "reading back a counter",
+        message: e,
+    };
+    let slice = buffer.slice(..);
+    let (tx, rx) = std::sync::mpsc::channel();
+    slice.map_async(wgpu::MapMode::Read, move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.device
+        .poll(wgpu::PollType::Wait {
+            submission_index: None,
+            timeout: None,
+        })
+        .map_err(|e| fail(e.to_string()))?;
+    rx.recv()
+        .map_err(|e| fail(e.to_string()))?
+        .map_err(|e| fail(e.to_string()))?;
+    let v = {
+        let data = slice.get_mapped_range().map_err(|e| fail(e.to_string()))?;
+        u32::from_le_bytes([data[0], data[1], data[2], data[3]])
+    };
+    buffer.unmap();
+    Ok(v)
+}

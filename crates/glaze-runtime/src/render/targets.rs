@@ -11,12 +11,21 @@ pub struct TargetRecord {
     pub height: u32,
     pub layers: u32,
     pub samples: u32,
-    pub format: wgpu::TextureFormat,
+    /// `None` for a buffer (per-pixel fragment lists).
+    pub format: Option<wgpu::TextureFormat>,
     pub bytes: u64,
 }
 
 impl std::fmt::Display for TargetRecord {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let Some(format) = self.format else {
+            return write!(
+                f,
+                "{} buffer ({} KiB)",
+                self.name,
+                self.bytes.div_ceil(1024)
+            );
+        };
         write!(f, "{} {}x{}", self.name, self.width, self.height)?;
         if self.layers > 1 {
             write!(f, "x{} layers", self.layers)?;
@@ -24,7 +33,7 @@ impl std::fmt::Display for TargetRecord {
         if self.samples > 1 {
             write!(f, " {}x MSAA", self.samples)?;
         }
-        write!(f, " {:?} ({} KiB)", self.format, self.bytes.div_ceil(1024))
+        write!(f, " {format:?} ({} KiB)", self.bytes.div_ceil(1024))
     }
 }
 
@@ -62,7 +71,7 @@ impl Targets {
             height: d.height,
             layers: d.layers,
             samples: d.samples,
-            format: d.format,
+            format: Some(d.format),
             bytes,
         });
         device.create_texture(&wgpu::TextureDescriptor {
@@ -79,6 +88,21 @@ impl Targets {
             usage: d.usage,
             view_formats: &[],
         })
+    }
+}
+
+impl Targets {
+    /// Records a buffer a frame allocated.
+    pub fn buffer(&mut self, name: &'static str, bytes: u64) {
+        self.records.push(TargetRecord {
+            name,
+            width: 0,
+            height: 0,
+            layers: 0,
+            samples: 0,
+            format: None,
+            bytes,
+        });
     }
 }
 
