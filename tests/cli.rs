@@ -35,7 +35,7 @@ fn build_writes_manifest_and_shaders_and_is_reproducible() {
     for d in [&a, &b] {
         let out = glaze(&["build", "--out", d.to_str().unwrap()]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("153 variants of 6 materials"));
+        assert!(text(&out.stdout).contains("184 variants of 9 materials"));
     }
     let ma = std::fs::read(a.join("manifest.json")).unwrap();
     assert_eq!(ma, std::fs::read(b.join("manifest.json")).unwrap());
@@ -676,6 +676,38 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
             .metadata()
             .is_ok_and(|m| m.len() > 1000)
     );
+    // Transparency: lists and enough peels are exact, object order is
+    // not once layers cross or the order is the scene's, weighted OIT is
+    // an approximation; straight alpha fringes once filtered.
+    for (f, c) in [
+        ("transparency-4", "per-pixel list 16"),
+        ("transparency-4", "depth peeling 4"),
+        ("transparency-16", "depth peeling 16"),
+        ("transparency-1", "sorted"),
+    ] {
+        assert!(of(f, c)["max_error"].as_f64().unwrap() < 1e-4, "{f} {c}");
+    }
+    assert!(mean("transparency-4", "unsorted") > 10.0 * mean("transparency-4", "sorted"));
+    assert!(mean("transparency-16", "weighted mcguire_bavoil f32") > 1e-3);
+    assert_eq!(
+        of("transparency-16", "per-pixel list 16")["extra"]["overflowed pixels"],
+        0.0
+    );
+    assert!(mean("alpha_mode", "straight") > 0.01);
+    assert!(
+        of("alpha_mode", "premultiplied")["max_error"]
+            .as_f64()
+            .unwrap()
+            < 1e-12
+    );
+    for f in ["transparency-4-crops", "alpha_mode-crops"] {
+        let p = d.join(format!("plots/{f}.png"));
+        assert!(
+            p.metadata().is_ok_and(|m| m.len() > 1000),
+            "{}",
+            p.display()
+        );
+    }
     for f in [
         "capsule",
         "stage",
@@ -683,6 +715,9 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
         "light_count",
         "encoding",
         "antialiasing",
+        "transparency-1",
+        "transparency-4",
+        "transparency-16",
     ] {
         for ext in ["svg", "png"] {
             let p = d.join(format!("plots/{f}.{ext}"));

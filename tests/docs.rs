@@ -78,19 +78,49 @@ fn docs_examples_build() {
 #[test]
 fn the_antialiasing_table_is_the_measured_one() {
     common::at_root();
-    let table = |text: &str, after: &str| -> String {
-        let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));
-        text[start..]
-            .lines()
-            .skip_while(|l| !l.starts_with("| choice |"))
-            .take_while(|l| l.starts_with('|'))
-            .collect::<Vec<_>>()
-            .join("\n")
-    };
     let doc = std::fs::read_to_string("docs/antialiasing.md").unwrap();
     let acc = std::fs::read_to_string("docs/accuracy.md").unwrap();
     let shown = table(&doc, "<!-- table: antialiasing");
     let measured = table(&acc, "## `antialiasing`");
     assert!(shown.lines().count() >= 15, "{shown}");
     assert_eq!(shown, measured, "copy the table from docs/accuracy.md");
+}
+
+/// docs/transparency.md shows the tables of the run that wrote
+/// docs/accuracy-transparency.md, every depth complexity and the alpha
+/// modes.
+#[test]
+fn the_transparency_tables_are_the_measured_ones() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/transparency.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy-transparency.md").unwrap();
+    for family in [
+        "transparency-1",
+        "transparency-2",
+        "transparency-4",
+        "transparency-8",
+        "transparency-16",
+        "transparency-64",
+        "alpha_mode",
+    ] {
+        let shown = table(&doc, &format!("<!-- table: {family} -->"));
+        let measured = table(&acc, &format!("## `{family}`"));
+        let rows = if family == "alpha_mode" { 4 } else { 17 };
+        assert_eq!(shown.lines().count(), rows, "{family}:\n{shown}");
+        assert_eq!(
+            shown, measured,
+            "{family}: copy the table from docs/accuracy-transparency.md"
+        );
+    }
+}
+
+/// The first table after `after` in a Markdown text.
+fn table(text: &str, after: &str) -> String {
+    let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));
+    text[start..]
+        .lines()
+        .skip_while(|l| !l.starts_with("| choice |"))
+        .take_while(|l| l.starts_with('|'))
+        .collect::<Vec<_>>()
+        .join("\n")
 }

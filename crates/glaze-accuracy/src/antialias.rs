@@ -270,8 +270,10 @@ pub(crate) fn antialiasing(
             }
         }
         crops.push(Crop {
+            family: "antialiasing".into(),
             choice: choice.clone(),
-            side,
+            width: side,
+            height: side,
             codes,
         });
         progress.step(choice);

@@ -19,7 +19,12 @@
 //! - `antialiasing`: every antialiasing method, pattern, sample count and
 //!   filter on the scenes of `tests/scenes/aa` against the box-filtered
 //!   truth, with the whole frame's time and its targets' memory, and
-//!   crops of the same edge (`plots/antialiasing-crops.png`).
+//!   crops of the same edge (`plots/antialiasing-crops.png`);
+//! - `transparency`: every transparency method and its parameter on
+//!   stacks of 1–64 crossing layers against the exact composite, the
+//!   whole frame's time and the memory of its targets and buffers, a
+//!   table per depth complexity (`transparency-<n>`), and the 8-layer
+//!   stack by every method (`plots/transparency-8-crops.png`).
 //!
 //! Output ([`Report`]): `accuracy.json`, `accuracy.md` (a table per
 //! family) and `plots/<family>.svg|png` (error against time, the Pareto
@@ -28,6 +33,7 @@
 mod antialias;
 mod families;
 mod plot;
+mod transparency;
 mod write;
 
 use std::collections::BTreeMap;
@@ -51,7 +57,7 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 7] = [
+pub const FAMILIES: [&str; 8] = [
     "capsule",
     "stage",
     "hoisting",
@@ -59,6 +65,7 @@ pub const FAMILIES: [&str; 7] = [
     "encoding",
     "decoding",
     "antialiasing",
+    "transparency",
 ];
 
 impl Options<'_> {
@@ -116,17 +123,22 @@ pub struct Report {
     pub frames: usize,
     pub warmup: usize,
     pub entries: Vec<Entry>,
-    /// The same edge by every antialiasing choice, for
-    /// `plots/antialiasing-crops.png` (not in the JSON).
+    /// The same picture by every choice of a family, for
+    /// `plots/<family>-crops.png` (not in the JSON): the same edge by every
+    /// antialiasing choice, the same layers by every transparency method.
     #[serde(skip)]
     pub crops: Vec<Crop>,
 }
 
-/// A square of 8-bit display codes, row by row.
+/// A picture of 8-bit display codes, row by row: one choice's rendering
+/// of the same scene as the other crops of its family.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Crop {
+    /// The family whose table shows it (`plots/<family>-crops.png`).
+    pub family: String,
     pub choice: String,
-    pub side: u32,
+    pub width: u32,
+    pub height: u32,
     pub codes: Vec<[u8; 3]>,
 }
 
@@ -262,6 +274,11 @@ pub fn run(
     }
     let mut scenes = families::Scenes::new(project, opts)?;
     let mut aa_scenes = antialias::AaScenes::new(project, opts)?;
+    let tr_scenes = if opts.runs("transparency") {
+        Some(transparency::TrScenes::new(project, opts)?)
+    } else {
+        None
+    };
     let run = Run {
         project,
         opts,
@@ -291,6 +308,11 @@ pub fn run(
         let (e, c) = antialias::antialiasing(&run, &mut aa_scenes, progress)?;
         entries.extend(e);
         crops = c;
+    }
+    if let Some(tr) = &tr_scenes {
+        let (e, c) = transparency::transparency(&run, tr, progress)?;
+        entries.extend(e);
+        crops.extend(c);
     }
     Ok(Report {
         date: date.to_string(),

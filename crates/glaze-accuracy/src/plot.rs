@@ -95,6 +95,7 @@ where
             .configure_mesh()
             .x_desc(format!("time, {} (ms)", entries[0].timed))
             .y_desc("mean error")
+            .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
     }
@@ -129,7 +130,7 @@ where
 /// The crops side by side, each enlarged `scale` times, labelled.
 fn draw_crops<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
-    crops: &[Crop],
+    crops: &[&Crop],
     columns: usize,
     scale: i32,
 ) -> Result<(), String>
@@ -140,11 +141,11 @@ where
     root.fill(&WHITE).map_err(err)?;
     let text = font();
     for (i, c) in crops.iter().enumerate() {
-        let side = c.side as i32 * scale;
+        let (w, h) = (c.width as i32 * scale, c.height as i32 * scale);
         let (cx, cy) = ((i % columns) as i32, (i / columns) as i32);
-        let (x0, y0) = (8 + cx * crop_cell(side), 8 + cy * (side + 30));
+        let (x0, y0) = (8 + cx * crop_cell(w), 8 + cy * (h + 30));
         for (j, code) in c.codes.iter().enumerate() {
-            let (px, py) = ((j as u32 % c.side) as i32, (j as u32 / c.side) as i32);
+            let (px, py) = ((j as u32 % c.width) as i32, (j as u32 / c.width) as i32);
             let (x, y) = (x0 + px * scale, y0 + py * scale);
             root.draw(&Rectangle::new(
                 [(x, y), (x + scale, y + scale)],
@@ -155,7 +156,7 @@ where
         if text {
             root.draw(&Text::new(
                 c.choice.clone(),
-                (x0, y0 + side + 4),
+                (x0, y0 + h + 4),
                 ("sans-serif", 14).into_font(),
             ))
             .map_err(err)?;
@@ -165,8 +166,13 @@ where
 }
 
 /// The width a crop takes with its label.
-fn crop_cell(side: i32) -> i32 {
-    side.max(200) + 12
+fn crop_cell(width: i32) -> i32 {
+    width.max(200) + 12
+}
+
+/// Each crop enlarged to about 160 pixels across, by a whole factor.
+fn crop_scale(c: &Crop) -> i32 {
+    (160 / c.width.max(1)).clamp(1, 8) as i32
 }
 
 fn write_png(path: &Path, buf: &[u8], (w, h): (u32, u32)) -> Result<(), String> {
@@ -182,7 +188,7 @@ fn write_png(path: &Path, buf: &[u8], (w, h): (u32, u32)) -> Result<(), String> 
 }
 
 /// Writes `plots/<family>.svg` and `.png` under `dir` for every family
-/// with times, and `plots/antialiasing-crops.png` where the report has
+/// with times, and `plots/<family>-crops.png` for every family with
 /// crops.
 pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
     let plots = dir.join("plots");
@@ -213,23 +219,29 @@ pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
         write_png(&plots.join(format!("{family}.png")), &buf, (w, h))?;
         written.push(family.to_string());
     }
-    if let Some(first) = report.crops.first() {
-        let (columns, scale) = (5usize, 8i32);
-        let side = first.side * scale as u32;
-        let rows = report.crops.len().div_ceil(columns) as u32;
+    let mut families: Vec<&str> = report.crops.iter().map(|c| c.family.as_str()).collect();
+    families.dedup();
+    for family in families {
+        let crops: Vec<&Crop> = report.crops.iter().filter(|c| c.family == family).collect();
+        let (columns, scale) = (5usize, crop_scale(crops[0]));
+        let (cw, ch) = (
+            crops[0].width * scale as u32,
+            crops[0].height * scale as u32,
+        );
+        let rows = crops.len().div_ceil(columns) as u32;
         let (w, h) = (
-            8 + columns as u32 * crop_cell(side as i32) as u32,
-            8 + rows * (side + 30),
+            8 + columns as u32 * crop_cell(cw as i32) as u32,
+            8 + rows * (ch + 30),
         );
         let mut buf = vec![0u8; (w * h * 3) as usize];
         draw_crops(
             BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
-            &report.crops,
+            &crops,
             columns,
             scale,
         )?;
-        write_png(&plots.join("antialiasing-crops.png"), &buf, (w, h))?;
-        written.push("antialiasing-crops".into());
+        write_png(&plots.join(format!("{family}-crops.png")), &buf, (w, h))?;
+        written.push(format!("{family}-crops"));
     }
     Ok(written)
 }

@@ -66,12 +66,19 @@ pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
             if !entries.iter().all(|e| e.time_ms.is_none()) {
                 let _ = writeln!(s, "\n![{family}]({plots}/{family}.svg)");
             }
-            if family == "antialiasing" && !r.crops.is_empty() {
-                let names: Vec<&str> = r.crops.iter().map(|c| c.choice.as_str()).collect();
+            let crops: Vec<_> = r.crops.iter().filter(|c| c.family == family).collect();
+            if let Some(c) = crops.first() {
+                let names: Vec<&str> = crops.iter().map(|c| c.choice.as_str()).collect();
+                let what = if family == "antialiasing" {
+                    "The same edge (the 2° scene"
+                } else {
+                    "The same scene (all of it"
+                };
                 let _ = writeln!(
                     s,
-                    "\nThe same edge (the 2° scene, a {0}x{0} crop, display-encoded) by every choice, enlarged: {1}.\n\n![crops]({plots}/antialiasing-crops.png)",
-                    r.crops[0].side,
+                    "\n{what}, {}x{}, display-encoded) by every choice, enlarged: {}.\n\n![crops]({plots}/{family}-crops.png)",
+                    c.width,
+                    c.height,
                     names.join(", ")
                 );
             }

@@ -160,7 +160,7 @@ enum Command {
         #[arg(long)]
         backend: Option<String>,
         /// Only these families (comma-separated: capsule, stage, hoisting,
-        /// light_count, encoding, decoding, antialiasing).
+        /// light_count, encoding, decoding, antialiasing, transparency).
         #[arg(long, value_delimiter = ',')]
         only: Option<Vec<String>>,
     },
