@@ -781,3 +781,408 @@ fn render_antialias_overrides_the_scene_and_reports_its_passes() {
     assert_eq!(o.status.code(), Some(1));
     assert!(text(&o.stderr).contains("not a sample count"));
 }
+
+/// A material of `n` boolean features (unused by its nodes: they still
+/// multiply its variants), in a project of its own beside the shipped
+/// templates.
+fn wide_material(dir: &std::path::Path, n: usize, max_variants: Option<u64>) -> PathBuf {
+    let m = dir.join("materials");
+    std::fs::create_dir_all(&m).unwrap();
+    for base in ["surface", "lambert"] {
+        let file = format!("{base}.toml");
+        std::fs::copy(root().join("materials").join(&file), m.join(&file)).unwrap();
+    }
+    let mut t = String::from("description = \"many switches\"\nextends = \"lambert\"\n");
+    if let Some(b) = max_variants {
+        t += &format!("max_variants = {b}\n");
+    }
+    for i in 0..n {
+        t += &format!("\n[features.f{i:02}]\ndefault = false\n");
+    }
+    std::fs::write(m.join("wide.toml"), t).unwrap();
+    m
+}
+
+#[test]
+fn variant_explosion_is_refused_before_anything_is_made() {
+    let d = temp("budget");
+    let m = wide_material(&d, 30, None);
+    let templates = root().join("templates");
+    let dirs = [
+        "--materials",
+        m.to_str().unwrap(),
+        "--templates",
+        templates.to_str().unwrap(),
+    ];
+    let start = std::time::Instant::now();
+    // 2^30 feature combinations x 15 light combinations of the default
+    // --lights: counted, not enumerated.
+    for cmd in [
+        vec!["variants", "wide"],
+        vec!["build", "--out", d.join("out").to_str().unwrap()],
+        vec!["check", m.join("wide.toml").to_str().unwrap()],
+    ] {
+        let mut args: Vec<&str> = cmd.clone();
+        args.extend(dirs);
+        let o = glaze(&args);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{cmd:?}: {err}");
+        assert!(
+            err.contains("material `wide` spans 2^30 (30 boolean features) × 15 light combinations = 16,106,127,360 variants, over the budget of 65,536 (glaze's default)"),
+            "{cmd:?}: {err}"
+        );
+        assert!(err.contains("max_variants"), "{err}");
+    }
+    assert!(!d.join("out/manifest.json").exists());
+    // Counted, not made: three commands well under the time it would take
+    // to allocate 16 billion variants.
+    assert!(start.elapsed().as_secs() < 60);
+    // The build's budget and the material's own.
+    let o = glaze(
+        &[
+            &["variants", "wide", "--max-variants", "1000000"][..],
+            &dirs[..],
+        ]
+        .concat(),
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("over the budget of 1,000,000 (`--max-variants`)"),
+        "{}",
+        text(&o.stderr)
+    );
+    let small = wide_material(&d, 3, Some(120));
+    let o = glaze(
+        &[&[
+            "variants",
+            "wide",
+            "--materials",
+            small.to_str().unwrap(),
+            "--templates",
+            templates.to_str().unwrap(),
+        ][..]]
+        .concat(),
+    );
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stdout).contains("120 variants"),
+        "{}",
+        text(&o.stdout)
+    );
+    let tight = wide_material(&d, 3, Some(119));
+    let o = glaze(&[
+        "variants",
+        "wide",
+        "--materials",
+        tight.to_str().unwrap(),
+        "--templates",
+        templates.to_str().unwrap(),
+    ]);
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        err.contains("= 120 variants, over the budget of 119 (the material's `max_variants`)"),
+        "{err}"
+    );
+    assert!(
+        err.contains("wide.toml:3:"),
+        "located at max_variants: {err}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// `N shaders validated` of a build's summary line.
+fn validated(stdout: &str) -> usize {
+    let at = stdout.find(" shaders validated").expect("a build summary");
+    stdout[..at].rsplit('(').next().unwrap().parse().unwrap()
+}
+
+#[test]
+fn builds_are_incremental_and_content_addressed() {
+    let d = temp("incremental");
+    fn copy(from: &std::path::Path, to: &std::path::Path) {
+        std::fs::create_dir_all(to).unwrap();
+        for e in std::fs::read_dir(from).unwrap() {
+            let e = e.unwrap();
+            if e.file_type().unwrap().is_dir() {
+                copy(&e.path(), &to.join(e.file_name()));
+            } else {
+                std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+            }
+        }
+    }
+    for dir in ["materials", "templates"] {
+        copy(&root().join(dir), &d.join(dir));
+    }
+    let out = d.join("out");
+    let build = || {
+        let o = Command::new(env!("CARGO_BIN_EXE_glaze"))
+            .args(["build", "--out", out.to_str().unwrap()])
+            .current_dir(&d)
+            // One thread: no two threads validate the same shader at once,
+            // so the counts are exact.
+            .env("RAYON_NUM_THREADS", "1")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        text(&o.stdout)
+    };
+    // The distinct variant shaders of a manifest (hoist shaders apart),
+    // of one material or all.
+    let shaders = |of: Option<&str>| -> usize {
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(out.join("manifest.json")).unwrap()).unwrap();
+        let mut h: Vec<String> = m["variants"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|v| of.is_none_or(|o| v["material"] == o))
+            // Of one material: those whose closure holds rim_light (the
+            // variants with the rim switched off do not read rim.wgsl).
+            .filter(|v| {
+                of.is_none()
+                    || std::fs::read_to_string(out.join(v["wgsl"].as_str().unwrap()))
+                        .unwrap()
+                        .contains("fn rim_light")
+            })
+            .map(|v| v["hash"].as_str().unwrap().to_string())
+            .collect();
+        h.sort();
+        h.dedup();
+        h.len()
+    };
+    let cold = build();
+    let distinct = shaders(None);
+    assert_eq!(validated(&cold), distinct, "{cold}");
+    let manifest = std::fs::read(out.join("manifest.json")).unwrap();
+    // Nothing changed: nothing is built, and nothing is written.
+    assert!(build().contains("is up to date"));
+    // A description changes no shader: the build runs, validates nothing.
+    let gr = d.join("materials/gooch-rim.toml");
+    let text0 = std::fs::read_to_string(&gr).unwrap();
+    std::fs::write(
+        &gr,
+        text0.replace("description = \"", "description = \"(edited) "),
+    )
+    .unwrap();
+    let after = build();
+    assert_eq!(validated(&after), 0, "{after}");
+    // A template only gooch-rim reads: only the shaders whose closure
+    // holds it are validated again.
+    let rim = d.join("materials/rim.wgsl");
+    let w = std::fs::read_to_string(&rim).unwrap();
+    std::fs::write(
+        &rim,
+        w.replace(
+            "return rim_color * pow(k, rim_power);",
+            "return rim_color * pow(k, rim_power) * 1.0;",
+        ),
+    )
+    .unwrap();
+    let after = build();
+    let rim_shaders = shaders(Some("gooch-rim"));
+    assert!(rim_shaders > 0);
+    assert_eq!(validated(&after), rim_shaders, "{after}");
+    assert!(rim_shaders < distinct / 2);
+    // Undone: the first manifest again, byte for byte, validating nothing.
+    std::fs::write(&gr, &text0).unwrap();
+    std::fs::write(&rim, &w).unwrap();
+    let again = build();
+    assert_eq!(validated(&again), 0, "{again}");
+    assert_eq!(std::fs::read(out.join("manifest.json")).unwrap(), manifest);
+    // Without the cache, everything is validated again.
+    let o = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args([
+            "build",
+            "--no-cache",
+            "--out",
+            d.join("out2").to_str().unwrap(),
+        ])
+        .current_dir(&d)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    assert_eq!(validated(&text(&o.stdout)), distinct);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// Runs `tool` on `file`: a failure names the file and the tool's output.
+fn check_with(tool: &str, file: &std::path::Path) {
+    let o = Command::new(tool).arg(file).output().unwrap_or_else(|e| {
+        panic!("{tool} is needed to check cross-compiled shaders ({e}); install spirv-tools and glslang-tools (.ci/run does)")
+    });
+    assert!(
+        o.status.success(),
+        "{tool} {}: {}{}",
+        file.display(),
+        text(&o.stdout),
+        text(&o.stderr)
+    );
+}
+
+#[test]
+fn cross_compiled_targets_validate() {
+    let d = temp("targets");
+    let o = glaze(&[
+        "build",
+        "--out",
+        d.to_str().unwrap(),
+        "--target",
+        "wgsl,spirv,glsl,msl,hlsl",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let m: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
+    let (mut spv, mut glsl, mut other) = (0, 0, 0);
+    let mut seen = std::collections::BTreeSet::new();
+    for v in m["variants"].as_array().unwrap() {
+        let mut records = vec![v];
+        if !v["hoist"].is_null() {
+            records.push(&v["hoist"]);
+        }
+        for r in records {
+            let targets = r["targets"].as_object().unwrap();
+            assert_eq!(
+                targets.keys().collect::<Vec<_>>(),
+                ["glsl", "hlsl", "msl", "spirv"]
+            );
+            for files in targets.values() {
+                for f in files.as_array().unwrap() {
+                    let f = f.as_str().unwrap();
+                    if !seen.insert(f.to_string()) {
+                        continue;
+                    }
+                    let path = d.join(f);
+                    if f.ends_with(".spv") {
+                        check_with("spirv-val", &path);
+                        spv += 1;
+                    } else if f.ends_with(".glsl") {
+                        check_with("glslangValidator", &path);
+                        glsl += 1;
+                    } else {
+                        assert!(path.metadata().unwrap().len() > 100, "{f}");
+                        other += 1;
+                    }
+                }
+            }
+        }
+    }
+    // Every distinct shader once per target; GLSL once per entry point.
+    let shaders = std::fs::read_dir(d.join("shaders"))
+        .unwrap()
+        .filter(|e| e.as_ref().unwrap().path().extension().unwrap() == "wgsl")
+        .count();
+    let hoists: std::collections::BTreeSet<&str> = m["variants"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|v| v["hoist"]["hash"].as_str())
+        .collect();
+    assert_eq!(spv, shaders);
+    // A variant has a vertex and a fragment entry point, a hoist shader
+    // one compute entry point.
+    assert_eq!(glsl, 2 * (shaders - hoists.len()) + hoists.len());
+    assert_eq!(other, 2 * shaders);
+    // Without --target the next build removes them, and only them.
+    let o = glaze(&["build", "--out", d.to_str().unwrap()]);
+    assert!(o.status.success());
+    let left: Vec<_> = std::fs::read_dir(d.join("shaders"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().unwrap() != "wgsl")
+        .collect();
+    assert!(
+        left.is_empty(),
+        "{} files left, e.g. {:?}",
+        left.len(),
+        left.first()
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn sharded_builds_merge_into_the_single_machine_output_byte_for_byte() {
+    let d = temp("shards");
+    let whole = d.join("whole");
+    let o = glaze(&[
+        "build",
+        "--out",
+        whole.to_str().unwrap(),
+        "--target",
+        "wgsl,spirv",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let mut parts = Vec::new();
+    let mut counted = 0;
+    for k in 1..=3 {
+        let part = d.join(format!("part{k}"));
+        let o = glaze(&[
+            "build",
+            "--shard",
+            &format!("{k}/3"),
+            "--out",
+            part.to_str().unwrap(),
+            "--target",
+            "wgsl,spirv",
+        ]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        assert!(!text(&o.stderr).contains("warning"), "{}", text(&o.stderr));
+        let m: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(part.join("manifest.json")).unwrap()).unwrap();
+        let n = m["variants"].as_array().unwrap().len();
+        assert!(n > 0);
+        counted += n;
+        parts.push(part);
+    }
+    // Given in any order.
+    let merged = d.join("merged");
+    let mut args = vec!["merge", "--out", merged.to_str().unwrap()];
+    args.extend([2, 0, 1].map(|i| parts[i].to_str().unwrap()));
+    let o = glaze(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let whole_manifest = std::fs::read(whole.join("manifest.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&whole_manifest).unwrap();
+    assert_eq!(counted, v["variants"].as_array().unwrap().len());
+    assert_eq!(
+        std::fs::read(merged.join("manifest.json")).unwrap(),
+        whole_manifest
+    );
+    let files = |dir: &std::path::Path| {
+        let mut f: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir.join("shaders"))
+            .unwrap()
+            .map(|e| {
+                let p = e.unwrap().path();
+                (
+                    p.file_name().unwrap().to_string_lossy().into_owned(),
+                    std::fs::read(&p).unwrap(),
+                )
+            })
+            .collect();
+        f.sort();
+        f
+    };
+    assert_eq!(files(&merged), files(&whole));
+    // A part missing, or a part of another split, is an error.
+    let o = glaze(&[
+        "merge",
+        "--out",
+        d.join("bad").to_str().unwrap(),
+        parts[0].to_str().unwrap(),
+        parts[2].to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("part 2 of 3 is missing"),
+        "{}",
+        text(&o.stderr)
+    );
+    let o = glaze(&[
+        "merge",
+        "--out",
+        d.join("bad").to_str().unwrap(),
+        whole.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(text(&o.stderr).contains("is not the output of a sharded build"));
+    std::fs::remove_dir_all(&d).unwrap();
+}

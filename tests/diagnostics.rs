@@ -22,7 +22,7 @@ fn corpus(dir: &str, ext: &str) -> Vec<PathBuf> {
 fn check(file: &Path) -> String {
     let mut opts = LoadOptions::new("materials", "templates");
     opts.extra_files = vec![file.to_path_buf()];
-    match glaze_compile::check(&opts, DEFAULT_LIGHTS) {
+    match glaze_compile::check(&opts, DEFAULT_LIGHTS, glaze_compile::DEFAULT_MAX_VARIANTS) {
         Ok(n) => panic!("{} passed the check ({n} variants)", file.display()),
         Err(report) => report.render(),
     }
@@ -62,8 +62,8 @@ fn shipped_files_check_clean() {
     common::at_root();
     let mut opts = LoadOptions::new("materials", "templates");
     opts.extra_files = corpus("materials", "toml");
-    let n =
-        glaze_compile::check(&opts, DEFAULT_LIGHTS).unwrap_or_else(|r| panic!("{}", r.render()));
+    let n = glaze_compile::check(&opts, DEFAULT_LIGHTS, glaze_compile::DEFAULT_MAX_VARIANTS)
+        .unwrap_or_else(|r| panic!("{}", r.render()));
     assert!(n > 0);
 }
 

@@ -669,6 +669,7 @@ fn keys_are_unique_across_a_project_at_the_edges_of_exact_and_dynamic() {
                 &p.library,
                 &spec,
                 glaze_compile::Specialization::up_to(up_to),
+                glaze_compile::DEFAULT_MAX_VARIANTS,
             )
             .unwrap();
             assert!(!specs.is_empty());
@@ -807,4 +808,81 @@ fn a_derivative_node_stays_per_pixel_even_when_it_reads_only_parameters() {
         assert!(!h.nodes.contains(&"w".to_string()));
     }
     std::fs::remove_dir_all(dir).unwrap();
+}
+
+/// The same variant cross-compiled: naga's MSL and HLSL of lambert with two
+/// point lights, snapshotted (SPIR-V and GLSL are checked by spirv-val and
+/// glslangValidator in `cross_compiled_targets_validate`).
+#[test]
+fn lambert_variant_msl_and_hlsl_snapshots() {
+    let p = shipped();
+    let opts = glaze_compile::BuildOptions {
+        only: Some(vec!["lambert".into()]),
+        targets: vec![glaze_compile::Target::Msl, glaze_compile::Target::Hlsl],
+        ..glaze_compile::BuildOptions::new(
+            glaze_compile::LightSpec::parse("point=2", &p.library).unwrap(),
+        )
+    };
+    let out =
+        glaze_compile::build(&p, &opts).unwrap_or_else(|d| panic!("{}", p.sources.render(&d)));
+    let v = out
+        .manifest
+        .variants
+        .iter()
+        .find(|v| v.lights.get("point") == Some(&glaze_compile::Count::Exact(2)))
+        .unwrap();
+    for (target, name) in [
+        ("msl", "lambert_point2_msl"),
+        ("hlsl", "lambert_point2_hlsl"),
+    ] {
+        let files = &v.targets[target];
+        assert_eq!(files.len(), 1, "{files:?}");
+        let text = String::from_utf8(out.files[&files[0]].clone()).unwrap();
+        insta::assert_snapshot!(name, text);
+    }
+}
+
+/// Every option that changes a build's output changes its fingerprint (a
+/// no-op build trusts it); the cache directory does not.
+#[test]
+fn every_output_option_is_in_the_fingerprint() {
+    let p = shipped();
+    let base = glaze_compile::BuildOptions::new(
+        glaze_compile::LightSpec::parse("point=1", &p.library).unwrap(),
+    );
+    let f0 = glaze_compile::fingerprint(&p, &base);
+    let changed = [
+        glaze_compile::BuildOptions {
+            lights: glaze_compile::LightSpec::parse("point=2", &p.library).unwrap(),
+            ..base.clone()
+        },
+        glaze_compile::BuildOptions {
+            only: Some(vec!["lambert".into()]),
+            ..base.clone()
+        },
+        glaze_compile::BuildOptions {
+            hoist: false,
+            ..base.clone()
+        },
+        glaze_compile::BuildOptions {
+            specialize: glaze_compile::Specialization::up_to(0),
+            ..base.clone()
+        },
+        glaze_compile::BuildOptions {
+            max_variants: 10,
+            ..base.clone()
+        },
+        glaze_compile::BuildOptions {
+            targets: vec![glaze_compile::Target::Spirv],
+            ..base.clone()
+        },
+    ];
+    for (i, o) in changed.iter().enumerate() {
+        assert_ne!(glaze_compile::fingerprint(&p, o), f0, "option {i}");
+    }
+    let cached = glaze_compile::BuildOptions {
+        cache: Some("elsewhere".into()),
+        ..base.clone()
+    };
+    assert_eq!(glaze_compile::fingerprint(&p, &cached), f0);
 }

@@ -43,6 +43,18 @@ impl Specialize {
     }
 }
 
+/// `--max-variants N`: the budget of a material without its own
+/// `max_variants`.
+#[derive(clap::Args, Clone, Copy)]
+struct Budget {
+    /// The most variants a material may span unless it sets
+    /// `max_variants`: over it, nothing compiles and the axes that
+    /// multiply the count are named.
+    #[arg(long = "max-variants", value_name = "N", default_value_t = glaze_compile::DEFAULT_MAX_VARIANTS,
+          value_parser = clap::value_parser!(u64).range(1..))]
+    max_variants: u64,
+}
+
 #[derive(Parser)]
 #[command(
     name = "glaze",
@@ -93,6 +105,36 @@ enum Command {
         no_hoist: bool,
         #[command(flatten)]
         specialize: Specialize,
+        #[command(flatten)]
+        budget: Budget,
+        /// Where validated results are kept between builds (default:
+        /// OUT/.glaze-cache); content-addressed, safe to share between
+        /// builds and machines.
+        #[arg(long, value_name = "DIR")]
+        cache: Option<PathBuf>,
+        /// Validate every variant again, keeping nothing.
+        #[arg(long, conflicts_with = "cache")]
+        no_cache: bool,
+        /// Languages to write, comma-separated: wgsl (always), spirv,
+        /// glsl, msl, hlsl — each variant cross-compiled by naga's
+        /// backends; the manifest lists each target's files.
+        #[arg(long, value_name = "LIST", default_value = "wgsl")]
+        target: String,
+        /// Build the K-th of N parts of the variant list (1 ≤ K ≤ N), for
+        /// N machines; `glaze merge` joins the parts into the output one
+        /// build would write.
+        #[arg(long, value_name = "K/N", value_parser = glaze_compile::Shard::parse)]
+        shard: Option<glaze_compile::Shard>,
+    },
+    /// Join the outputs of `glaze build --shard K/N` (every K) into one
+    /// output, byte-identical to an unsharded build.
+    Merge {
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// The parts' output directories, in any order.
+        #[arg(required = true)]
+        parts: Vec<PathBuf>,
     },
     /// Render a scene headlessly to PNG (sRGB) or PFM (linear floats).
     Render {
@@ -140,6 +182,8 @@ enum Command {
         /// Files to check (.toml materials, .wgsl templates, library.toml).
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        #[command(flatten)]
+        budget: Budget,
     },
     /// Price every accuracy choice: error against the f64 reference beside
     /// GPU time; writes DIR/accuracy.json, accuracy.md and plots/.
@@ -175,6 +219,8 @@ enum Command {
         verbose: bool,
         #[command(flatten)]
         specialize: Specialize,
+        #[command(flatten)]
+        budget: Budget,
         name: String,
     },
 }
@@ -206,9 +252,20 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             variants_log,
             no_hoist,
             specialize,
+            budget,
+            cache,
+            no_cache,
+            target,
+            shard,
         } => {
+            let targets = glaze_compile::Target::parse_list(&target).map_err(|e| {
+                eprintln!("error: --target: {e}");
+                ExitCode::FAILURE
+            })?;
             let mut project = load(&dirs, Vec::new())?;
             let policy = specialize.policy();
+            let cache = (!no_cache).then(|| cache.unwrap_or_else(|| out.join(".glaze-cache")));
+            let mut stamp = None;
             let output = if let Some(scene_path) = scene {
                 let scene = scene::load(&mut project, &scene_path, None, None)?;
                 scene::build_for(&project, &scene, !no_hoist, policy)?
@@ -219,19 +276,30 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     only: (!only.is_empty()).then_some(only),
                     hoist: !no_hoist,
                     specialize: policy,
+                    max_variants: budget.max_variants,
+                    cache: cache.clone(),
+                    targets,
+                    shard,
                     ..BuildOptions::new(lights(&spec, &project)?)
                 };
+                let f = glaze_compile::fingerprint(&project, &opts);
+                if glaze_compile::up_to_date(&out, &f) {
+                    out!("{} is up to date: nothing to build", out.display());
+                    return Ok(());
+                }
+                stamp = Some(f);
                 build(&project, &opts).map_err(|d| {
                     project.sources.emit_stderr(&d);
                     ExitCode::FAILURE
                 })?
             };
-            output.write(&out).map_err(|e| {
+            output.write_stamped(&out, stamp.as_deref()).map_err(|e| {
                 eprintln!("error: cannot write `{}`: {e}", out.display());
                 ExitCode::FAILURE
             })?;
+            // A part of a sharded build holds some materials' variants only.
             for m in &output.manifest.materials {
-                if m.variant_count == 0 {
+                if m.variant_count == 0 && shard.is_none() {
                     eprintln!(
                         "warning: material `{}` has no variants within --lights {spec}",
                         m.name
@@ -239,10 +307,30 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 }
             }
             out!(
-                "{} variants of {} materials, {} distinct shaders, in {}",
+                "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} variants reused a validated shader)",
                 output.manifest.variants.len(),
                 output.manifest.materials.len(),
                 output.shaders.len(),
+                out.display(),
+                output.stats.validated,
+                output.stats.reused
+            );
+            Ok(())
+        }
+        Command::Merge { out, parts } => {
+            let merged = glaze_compile::merge(&parts).map_err(|e| {
+                eprintln!("error: {e}");
+                ExitCode::FAILURE
+            })?;
+            merged.write(&out).map_err(|e| {
+                eprintln!("error: cannot write `{}`: {e}", out.display());
+                ExitCode::FAILURE
+            })?;
+            out!(
+                "{} variants of {} parts, {} distinct shaders, in {}",
+                merged.manifest.variants.len(),
+                parts.len(),
+                merged.shaders.len(),
                 out.display()
             );
             Ok(())
@@ -318,13 +406,15 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             dirs,
             lights: spec,
             files,
+            budget,
         } => {
             let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
             opts.extra_files = files.clone();
-            let variants = glaze_compile::check(&opts, &spec).map_err(|report| {
-                eprint!("{}", report.render());
-                ExitCode::FAILURE
-            })?;
+            let variants =
+                glaze_compile::check(&opts, &spec, budget.max_variants).map_err(|report| {
+                    eprint!("{}", report.render());
+                    ExitCode::FAILURE
+                })?;
             out!(
                 "{} file(s) checked, {variants} variant(s) validated: no errors",
                 files.len()
@@ -336,12 +426,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             lights: spec,
             verbose,
             specialize,
+            budget,
             name,
         } => {
             let project = load(&dirs, Vec::new())?;
             let opts = BuildOptions {
                 only: Some(vec![name]),
                 specialize: specialize.policy(),
+                max_variants: budget.max_variants,
                 ..BuildOptions::new(lights(&spec, &project)?)
             };
             let planned = plan(&project, &opts).map_err(|d| {

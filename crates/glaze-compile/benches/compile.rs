@@ -10,7 +10,7 @@ use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{
-    BuildOptions, Count, HoistShaders, LightKey, LightSpec, LoadOptions, Project, VariantKey,
+    BuildOptions, CompileContext, Count, LightKey, LightSpec, LoadOptions, Project, VariantKey,
     VariantSpec, build, compile_one, validate,
 };
 use naga_oil::compose::{
@@ -110,7 +110,7 @@ fn per_variant(c: &mut Criterion) {
         // Exactly what `glaze build` does per variant (`compile_one`); the
         // material's hoist shader, the same at every light count, is
         // validated once per build, so it is warm here as in a build.
-        let hoists = HoistShaders::default();
+        let hoists = CompileContext::default();
         let spec = VariantSpec {
             key: VariantKey::new(0, 0, light_key),
             features: features.clone(),

@@ -11,8 +11,12 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use crate::cache::{Cache, Facts, HoistFacts};
 use crate::project::Project;
-use crate::space::{Describe, LightSpec, Specialization, VariantSpec, enumerate};
+use crate::space::{Describe, LightSpec, SpaceError, Specialization, VariantSpec, enumerate};
+use crate::targets::{Target, TargetFiles, translate};
 use crate::validate::validate;
 
 /// The uniform binding size every WebGPU device offers
@@ -31,6 +35,56 @@ pub struct BuildOptions {
     pub hoist: bool,
     /// Which light counts are compile-time constants (`--specialize-up-to`).
     pub specialize: Specialization,
+    /// The most variants a material without its own `max_variants` may
+    /// span (`--max-variants`).
+    pub max_variants: u64,
+    /// Keep what validation established here between builds
+    /// (`--cache DIR`): a shader validated before is not validated again.
+    pub cache: Option<std::path::PathBuf>,
+    /// Languages to write besides WGSL (`--target`).
+    pub targets: Vec<Target>,
+    /// Build only the `index`-th (from 0) of `count` contiguous parts of
+    /// the variant list (`--shard K/N`); `merge` joins the parts.
+    pub shard: Option<Shard>,
+}
+
+/// One of `count` parts of a build.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// From 0.
+    pub index: u32,
+    pub count: u32,
+}
+
+impl Shard {
+    /// `K/N` with 1 ≤ K ≤ N.
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let (k, n) = s
+            .split_once('/')
+            .ok_or_else(|| format!("`{s}` is not K/N"))?;
+        let (k, n): (u32, u32) = (
+            k.trim()
+                .parse()
+                .map_err(|_| format!("`{k}` is not a whole number"))?,
+            n.trim()
+                .parse()
+                .map_err(|_| format!("`{n}` is not a whole number"))?,
+        );
+        if n == 0 || k == 0 || k > n {
+            return Err(format!("shard {k}/{n}: K must be 1 to N"));
+        }
+        Ok(Self {
+            index: k - 1,
+            count: n,
+        })
+    }
+
+    /// The part of `0..len` this shard builds: contiguous, so that the
+    /// parts in order are the whole list in order.
+    pub fn range(self, len: usize) -> std::ops::Range<usize> {
+        let at = |i: u32| (len as u128 * i as u128 / self.count as u128) as usize;
+        at(self.index)..at(self.index + 1)
+    }
 }
 
 impl BuildOptions {
@@ -42,6 +96,10 @@ impl BuildOptions {
             only: None,
             hoist: true,
             specialize: Specialization::default(),
+            max_variants: crate::space::DEFAULT_MAX_VARIANTS,
+            cache: None,
+            targets: Vec::new(),
+            shard: None,
         }
     }
 }
@@ -87,6 +145,9 @@ pub struct VariantRecord {
     /// The material-rate nodes evaluated once per parameter change by a
     /// compute shader, when there are any.
     pub hoist: Option<HoistRecord>,
+    /// The variant in other languages (`--target`): per target, its files.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub targets: BTreeMap<String, Vec<String>>,
 }
 
 /// A variant's hoist compute shader: it reads `MaterialParams` (group 0,
@@ -104,6 +165,9 @@ pub struct HoistRecord {
     /// Every hoisted node (rate `material`).
     pub nodes: Vec<String>,
     pub templates: Vec<String>,
+    /// The hoist shader in other languages (`--target`).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub targets: BTreeMap<String, Vec<String>>,
 }
 
 fn linear() -> String {
@@ -228,6 +292,10 @@ pub struct Manifest {
     pub light_layouts: Vec<LightLayout>,
     pub materials: Vec<MaterialRecord>,
     pub variants: Vec<VariantRecord>,
+    /// Which part of a sharded build this is (absent in a whole build,
+    /// and in the merge of all parts).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
 }
 
 /// The result of a build: the manifest and the distinct shaders.
@@ -236,6 +304,18 @@ pub struct BuildOutput {
     pub manifest: Manifest,
     /// Hash → WGSL; identical variants share one entry.
     pub shaders: BTreeMap<String, String>,
+    /// Cross-compiled files (`--target`), path under the output → bytes.
+    pub files: BTreeMap<String, Vec<u8>>,
+    /// What the build did (not part of the output).
+    pub stats: BuildStats,
+}
+
+/// How many variant shaders a build validated, and how many it took from
+/// the cache.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BuildStats {
+    pub validated: usize,
+    pub reused: usize,
 }
 
 pub fn hash_wgsl(wgsl: &str) -> String {
@@ -258,7 +338,7 @@ fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
 }
 
 /// `(name, offset, size)` per member of `MaterialParams`, and its size.
-type ParamLayout = (Vec<(String, u32, u32)>, u32);
+pub(crate) type ParamLayout = (Vec<(String, u32, u32)>, u32);
 
 /// One compiled variant: its manifest record, its WGSL, and the uniform
 /// layouts a runtime needs to fill its buffers.
@@ -273,6 +353,9 @@ pub struct CompiledVariant {
     /// Layout of each light kind's struct in this variant (kinds with
     /// count > 0 and a light sum only).
     pub light_layouts: Vec<LightLayout>,
+    /// Cross-compiled files, path → bytes (the variant's and its hoist
+    /// shader's).
+    pub files: BTreeMap<String, Vec<u8>>,
 }
 
 impl CompiledVariant {
@@ -336,13 +419,58 @@ fn light_layouts(project: &Project, module: &naga::Module) -> Vec<LightLayout> {
 #[derive(Debug, Default)]
 pub struct HoistShaders(std::sync::Mutex<std::collections::HashMap<String, u32>>);
 
+/// What the variants of one build share: the hoist shaders validated so
+/// far, the cache, and counts of what was validated and what reused.
+#[derive(Debug, Default)]
+pub struct CompileContext<'a> {
+    pub hoists: HoistShaders,
+    /// Variant shaders validated in this build, by the hash of their WGSL:
+    /// equal variants (a feature that changes nothing) validate once.
+    pub seen: std::sync::Mutex<std::collections::HashMap<u128, Facts>>,
+    pub cache: Option<&'a Cache>,
+    /// Languages to write besides WGSL.
+    pub targets: &'a [Target],
+    pub validated: AtomicUsize,
+    pub reused: AtomicUsize,
+}
+
+/// What naga's IR says of a variant shader that the manifest needs.
+fn facts_of(project: &Project, module: &naga::Module) -> Facts {
+    let params = module.types.iter().find_map(|(_, t)| match &t.inner {
+        naga::TypeInner::Struct { members, span }
+            if t.name.as_deref() == Some("MaterialParams") =>
+        {
+            let layout = members
+                .iter()
+                .map(|mem| {
+                    let size = module.types[mem.ty].inner.size(module.to_ctx());
+                    (mem.name.clone().unwrap_or_default(), mem.offset, size)
+                })
+                .collect();
+            Some((layout, *span))
+        }
+        _ => None,
+    });
+    Facts {
+        params,
+        light_layouts: light_layouts(project, module),
+        storage_offsets: project
+            .library
+            .lights
+            .iter()
+            .map(|k| (k.name.clone(), storage_lights_offset(module, &k.name)))
+            .filter(|(_, o)| *o > 0)
+            .collect(),
+    }
+}
+
 /// Generates and validates one variant.
 pub fn compile_one(
     project: &Project,
     graph: &MaterialGraph<'_>,
     spec: &VariantSpec,
     hoist: bool,
-    validated: &HoistShaders,
+    ctx: &CompileContext<'_>,
 ) -> Result<CompiledVariant, Diagnostic> {
     let m = graph.material;
     let code = graph.generate_options(
@@ -360,15 +488,58 @@ pub fn compile_one(
         Origin::Template(t) => project.library.item(t).map(|i| i.loc.clone()),
         Origin::Skeleton => None,
     };
-    let (module, _info) = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
+    // What naga's IR says of the shader: from this build or the cache
+    // when this exact WGSL was validated before, else validated now.
+    let id = xxhash_rust::xxh3::xxh3_128(code.wgsl.as_bytes());
+    let seen = ctx.seen.lock().ok().and_then(|m| m.get(&id).cloned());
+    let known = seen.or_else(|| {
+        ctx.cache
+            .and_then(|c| c.get::<Facts>("variant", &code.wgsl))
+    });
+    let mut module = None;
+    let facts = match known {
+        Some(f) => {
+            ctx.reused.fetch_add(1, Ordering::Relaxed);
+            f
+        }
+        None => {
+            let m = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
+            let f = facts_of(project, &m.0);
+            if let Some(c) = ctx.cache {
+                c.put("variant", &code.wgsl, &f);
+            }
+            ctx.validated.fetch_add(1, Ordering::Relaxed);
+            module = Some(m);
+            f
+        }
+    };
+    let hash = hash_wgsl(&code.wgsl);
+    let mut files = BTreeMap::new();
+    let variant_targets = target_files(ctx, &code.wgsl, module, || {
+        validate(&code, &described, locate).map_err(|e| e.to_diagnostic())
+    })
+    .map_err(|e| {
+        Diagnostic::error().with_message(format!(
+            "{described}: {e} (a bug in glaze or naga, please report it)"
+        ))
+    })?;
+    let variant_paths = file_paths(&hash, &variant_targets, &mut files);
+    if let Ok(mut m) = ctx.seen.lock() {
+        m.entry(id).or_insert_with(|| facts.clone());
+    }
     let hoist_record = match &code.hoist {
         None => None,
         Some(h) => {
             let hash = hash_wgsl(&h.wgsl);
             // A material's hoist shader is the same at every light count:
-            // validate each distinct one once per build.
-            let known = validated.0.lock().ok().and_then(|m| m.get(&hash).copied());
-            let size = match known {
+            // validate each distinct one once per build (and once at all,
+            // with a cache).
+            let known = ctx.hoists.0.lock().ok().and_then(|m| m.get(&hash).copied());
+            let cached = || {
+                ctx.cache
+                    .and_then(|c| c.get::<HoistFacts>("hoist", &h.wgsl))
+            };
+            let size = match known.or_else(|| cached().map(|f| f.size)) {
                 Some(size) => size,
                 None => {
                     let name = format!("{described} (hoist)");
@@ -391,14 +562,28 @@ pub fn compile_one(
                             _ => None,
                         })
                         .unwrap_or(0);
-                    if let Ok(mut m) = validated.0.lock() {
-                        m.insert(hash.clone(), size);
+                    if let Some(c) = ctx.cache {
+                        c.put("hoist", &h.wgsl, &HoistFacts { size });
                     }
                     size
                 }
             };
+            if let Ok(mut m) = ctx.hoists.0.lock() {
+                m.insert(hash.clone(), size);
+            }
+            let name = format!("{described} (hoist)");
+            let hoist_targets = target_files(ctx, &h.wgsl, None, || {
+                crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)
+                    .map_err(|e| e.to_diagnostic())
+            })
+            .map_err(|e| {
+                Diagnostic::error().with_message(format!(
+                    "{name}: {e} (a bug in glaze or naga, please report it)"
+                ))
+            })?;
             Some(HoistRecord {
                 size,
+                targets: file_paths(&hash, &hoist_targets, &mut files),
                 wgsl: format!("shaders/{hash}.wgsl"),
                 hash,
                 entry_point: glaze_graph::HOIST_ENTRY.into(),
@@ -408,24 +593,12 @@ pub fn compile_one(
             })
         }
     };
-    let params = module.types.iter().find_map(|(_, t)| match &t.inner {
-        naga::TypeInner::Struct { members, span }
-            if t.name.as_deref() == Some("MaterialParams") =>
-        {
-            let layout = members
-                .iter()
-                .map(|mem| {
-                    let size = module.types[mem.ty].inner.size(module.to_ctx());
-                    (mem.name.clone().unwrap_or_default(), mem.offset, size)
-                })
-                .collect();
-            Some((layout, *span))
-        }
-        _ => None,
-    });
-    let hash = hash_wgsl(&code.wgsl);
+    let Facts {
+        params,
+        light_layouts: layouts,
+        storage_offsets,
+    } = facts;
     let lib = &project.library;
-    let layouts = light_layouts(project, &module);
     // An exact light array is a uniform: it must fit the binding size
     // every device offers.
     for b in code.interface.lights.iter().filter(|b| !b.dynamic) {
@@ -484,7 +657,10 @@ pub fn compile_one(
                     .map(|(s, _)| lib.configs[*s].label.clone())
                     .collect(),
                 lights_offset: if b.dynamic {
-                    storage_lights_offset(&module, &kind.name)
+                    storage_offsets
+                        .iter()
+                        .find(|(k, _)| *k == kind.name)
+                        .map_or(0, |(_, o)| *o)
                 } else {
                     0
                 },
@@ -538,12 +714,67 @@ pub fn compile_one(
             },
             templates: code.items.clone(),
             hoist: hoist_record,
+            targets: variant_paths,
         },
         hoist_wgsl: code.hoist.as_ref().map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
         params,
         light_layouts: layouts,
+        files,
     })
+}
+
+/// A shader's files in each of the build's targets: from the cache, else
+/// written by naga's backends from `module` (validated now if `None`).
+fn target_files(
+    ctx: &CompileContext<'_>,
+    wgsl: &str,
+    mut module: Option<(naga::Module, naga::valid::ModuleInfo)>,
+    validate: impl FnOnce() -> Result<(naga::Module, naga::valid::ModuleInfo), Diagnostic>,
+) -> Result<BTreeMap<String, TargetFiles>, String> {
+    let mut out = BTreeMap::new();
+    let mut validate = Some(validate);
+    for &t in ctx.targets {
+        let kind = format!("target {}", t.name());
+        if let Some(f) = ctx.cache.and_then(|c| c.get::<TargetFiles>(&kind, wgsl)) {
+            out.insert(t.name().to_string(), f);
+            continue;
+        }
+        if module.is_none() {
+            let v = validate.take().expect("validated once");
+            module = Some(v().map_err(|d| d.message)?);
+        }
+        let (m, info) = module.as_ref().expect("validated above");
+        let f = translate(m, info, t).map_err(|e| format!("naga's {} backend: {e}", t.name()))?;
+        if let Some(c) = ctx.cache {
+            c.put(&kind, wgsl, &f);
+        }
+        out.insert(t.name().to_string(), f);
+    }
+    Ok(out)
+}
+
+/// The manifest's paths of a shader's target files (`shaders/<hash><suffix>`),
+/// their bytes added to `files`.
+fn file_paths(
+    hash: &str,
+    targets: &BTreeMap<String, TargetFiles>,
+    files: &mut BTreeMap<String, Vec<u8>>,
+) -> BTreeMap<String, Vec<String>> {
+    targets
+        .iter()
+        .map(|(t, fs)| {
+            let paths = fs
+                .iter()
+                .map(|(suffix, bytes)| {
+                    let p = format!("shaders/{hash}{suffix}");
+                    files.insert(p.clone(), bytes.clone());
+                    p
+                })
+                .collect();
+            (t.clone(), paths)
+        })
+        .collect()
 }
 
 /// Where the lights start in a dynamic binding's storage struct.
@@ -641,7 +872,7 @@ pub fn compile_variant(
         encoded: options.encoded.clone(),
         output: options.output,
     };
-    compile_one(project, &graph, &spec, hoist, &HoistShaders::default()).map_err(|d| vec![d])
+    compile_one(project, &graph, &spec, hoist, &CompileContext::default()).map_err(|d| vec![d])
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.
@@ -702,9 +933,10 @@ pub fn plan<'p>(
                     &project.library,
                     &opts.lights,
                     opts.specialize,
+                    opts.max_variants,
                 ) {
                     Ok(specs) => out.push((g, specs)),
-                    Err(e) => diags.push(Diagnostic::error().with_message(e.to_string())),
+                    Err(e) => diags.push(space_diagnostic(&e)),
                 }
             }
             Err(errors) => diags.extend(errors.iter().map(ToDiagnostic::to_diagnostic)),
@@ -717,18 +949,75 @@ pub fn plan<'p>(
     }
 }
 
+/// Everything a build's output depends on, hashed: glaze's and naga's
+/// versions, the options, and every source file the project loaded (name
+/// and text, in load order). Equal fingerprints give byte-identical
+/// output, so a build whose output already carries its fingerprint has
+/// nothing to do.
+pub fn fingerprint(project: &Project, opts: &BuildOptions) -> String {
+    let mut h = xxhash_rust::xxh3::Xxh3::new();
+    h.update(crate::cache::CACHE_VERSION.as_bytes());
+    // Every option that changes the output (the cache does not).
+    let options = format!(
+        "{:?}|{:?}|{}|{:?}|{}|{:?}|{:?}",
+        opts.lights,
+        opts.only,
+        opts.hoist,
+        opts.specialize,
+        opts.max_variants,
+        opts.targets,
+        opts.shard
+    );
+    h.update(options.as_bytes());
+    for f in 0..project.sources.len() {
+        for part in [project.sources.name(f), project.sources.text(f)] {
+            h.update(&(part.len() as u64).to_le_bytes());
+            h.update(part.as_bytes());
+        }
+    }
+    format!("{:032x}", h.digest128())
+}
+
+/// A space error as a diagnostic: over budget, at the material's
+/// `max_variants` where it set one, with what to do.
+fn space_diagnostic(e: &SpaceError) -> Diagnostic {
+    let d = Diagnostic::error().with_message(e.to_string());
+    match e {
+        SpaceError::OverBudget { loc, .. } => {
+            let d = match loc {
+                Some(l) => d.with_labels(vec![l.primary("the budget")]),
+                None => d,
+            };
+            d.with_notes(vec![
+                "nothing was compiled: the count comes before any variant is made".into(),
+                "pin axes (`[pin]`), narrow `--lights`, or raise the budget (`max_variants` in the material, `--max-variants` for the build)".into(),
+            ])
+        }
+        SpaceError::Key { .. } => d,
+    }
+}
+
 /// Builds every variant in parallel; the output does not depend on the
 /// number of threads.
 pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<Diagnostic>> {
     let planned = plan(project, opts)?;
-    let jobs: Vec<(&MaterialGraph<'_>, &VariantSpec)> = planned
+    let mut jobs: Vec<(&MaterialGraph<'_>, &VariantSpec)> = planned
         .iter()
         .flat_map(|(g, specs)| specs.iter().map(move |s| (g, s)))
         .collect();
-    let validated = HoistShaders::default();
+    if let Some(shard) = opts.shard {
+        let r = shard.range(jobs.len());
+        jobs = jobs[r].to_vec();
+    }
+    let cache = opts.cache.as_ref().map(Cache::new);
+    let ctx = CompileContext {
+        cache: cache.as_ref(),
+        targets: &opts.targets,
+        ..Default::default()
+    };
     let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
         .par_iter()
-        .map(|(g, s)| compile_one(project, g, s, opts.hoist, &validated))
+        .map(|(g, s)| compile_one(project, g, s, opts.hoist, &ctx))
         .collect();
     let mut diags = Vec::new();
     let mut compiled = Vec::with_capacity(results.len());
@@ -743,12 +1032,13 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     }
 
     let materials: Vec<&Material> = planned.iter().map(|(g, _)| g.material).collect();
-    Ok(assemble_with(
-        project,
-        &materials,
-        compiled,
-        opts.specialize,
-    ))
+    let mut out = assemble_with(project, &materials, compiled, opts.specialize);
+    out.manifest.shard = opts.shard;
+    out.stats = BuildStats {
+        validated: ctx.validated.into_inner(),
+        reused: ctx.reused.into_inner(),
+    };
+    Ok(out)
 }
 
 /// The build output of a given set of compiled variants (as
@@ -836,9 +1126,11 @@ fn assemble_with(
         .collect();
     layouts.sort_by_key(|l| kinds.iter().position(|k| *k == l.kind));
     let mut shaders = BTreeMap::new();
+    let mut files = BTreeMap::new();
     let mut variants = Vec::with_capacity(compiled.len());
     for c in compiled {
         shaders.entry(c.record.hash.clone()).or_insert(c.wgsl);
+        files.extend(c.files);
         if let (Some(h), Some(w)) = (&c.record.hoist, c.hoist_wgsl) {
             shaders.entry(h.hash.clone()).or_insert(w);
         }
@@ -862,8 +1154,11 @@ fn assemble_with(
             light_layouts: layouts,
             materials,
             variants,
+            shard: None,
         },
         shaders,
+        files,
+        stats: BuildStats::default(),
     }
 }
 

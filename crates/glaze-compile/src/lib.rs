@@ -20,31 +20,37 @@
 #![allow(clippy::result_large_err)]
 
 mod build;
+mod cache;
 mod keys;
+mod merge;
 mod output;
 mod project;
 mod space;
+mod targets;
 mod validate;
 
 pub use build::{
-    BuildOptions, BuildOutput, CompiledVariant, EntryPoints, HoistRecord, HoistShaders,
-    KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout, MAX_UNIFORM_LIGHT_BYTES, Manifest,
-    MaterialRecord, ParamRecord, VariantOptions, VariantRecord, assemble, build, compile_one,
-    compile_variant, hash_wgsl, plan,
+    BuildOptions, BuildOutput, BuildStats, CompileContext, CompiledVariant, EntryPoints,
+    HoistRecord, HoistShaders, KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout,
+    MAX_UNIFORM_LIGHT_BYTES, Manifest, MaterialRecord, ParamRecord, Shard, VariantOptions,
+    VariantRecord, assemble, build, compile_one, compile_variant, fingerprint, hash_wgsl, plan,
 };
+pub use cache::{CACHE_VERSION, Cache};
 pub use glaze_graph::{FragmentOutput, Weight};
 pub use glaze_key::{
     Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
     VariantKey,
 };
 pub use keys::{KeyLightsError, KeySpace};
-pub use output::write_atomic;
+pub use merge::{MergeError, merge};
+pub use output::{up_to_date, write_atomic};
 pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, check,
     read_source,
 };
 pub use space::{
-    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, SpaceError, Specialization,
-    VariantSpec, enumerate, specialize,
+    DEFAULT_LIGHTS, DEFAULT_MAX_VARIANTS, Describe, LightSpec, LightSpecError, LightsError,
+    SpaceError, Specialization, VariantSpec, enumerate, specialize, thousands,
 };
+pub use targets::{Target, TargetFiles, translate};
 pub use validate::{ValidationError, validate, validate_source};

@@ -53,14 +53,28 @@ fn listed(out: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = Vec::new();
     for v in &m.variants {
         files.push(PathBuf::from(&v.wgsl));
+        files.extend(v.targets.values().flatten().map(PathBuf::from));
         if let Some(h) = &v.hoist {
             files.push(PathBuf::from(&h.wgsl));
+            files.extend(h.targets.values().flatten().map(PathBuf::from));
         }
     }
     files
 }
 
-/// A file a manifest may name: `shaders/<32 hex digits>.wgsl`, nothing else.
+/// The suffixes of the files a build writes for a shader.
+const SUFFIXES: [&str; 7] = [
+    ".wgsl",
+    ".spv",
+    ".vert.glsl",
+    ".frag.glsl",
+    ".comp.glsl",
+    ".metal",
+    ".hlsl",
+];
+
+/// A file a manifest may name: `shaders/<32 hex digits><suffix>`, nothing
+/// else.
 fn is_shader_path(p: &Path) -> bool {
     let mut c = p.components();
     let (Some(std::path::Component::Normal(d)), Some(std::path::Component::Normal(f)), None) =
@@ -70,15 +84,80 @@ fn is_shader_path(p: &Path) -> bool {
     };
     let f = f.to_string_lossy();
     d == "shaders"
-        && f.strip_suffix(".wgsl")
-            .is_some_and(|h| h.len() == 32 && h.bytes().all(|b| b.is_ascii_hexdigit()))
+        && SUFFIXES.iter().any(|s| {
+            f.strip_suffix(s)
+                .is_some_and(|h| h.len() == 32 && h.bytes().all(|b| b.is_ascii_hexdigit()))
+        })
+}
+
+/// `OUT/.glaze-build`: the fingerprint of the inputs that made the
+/// output, the hash of its manifest and the shaders it lists — what a
+/// no-op build checks instead of building.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct Stamp {
+    fingerprint: String,
+    manifest: String,
+    shaders: Vec<String>,
+    /// Cross-compiled files, relative to the output.
+    files: Vec<String>,
+}
+
+fn manifest_hash(bytes: &[u8]) -> String {
+    format!("{:032x}", xxhash_rust::xxh3::xxh3_128(bytes))
+}
+
+/// Whether `out` holds the complete output of inputs with this
+/// fingerprint: its stamp names it, the manifest is the one it was
+/// written with, and every shader is there.
+pub fn up_to_date(out: &Path, fingerprint: &str) -> bool {
+    let Some(stamp) = std::fs::read(out.join(".glaze-build"))
+        .ok()
+        .and_then(|b| serde_json::from_slice::<Stamp>(&b).ok())
+    else {
+        return false;
+    };
+    stamp.fingerprint == fingerprint
+        && std::fs::read(out.join("manifest.json"))
+            .is_ok_and(|m| manifest_hash(&m) == stamp.manifest)
+        && stamp
+            .shaders
+            .iter()
+            .all(|h| out.join("shaders").join(format!("{h}.wgsl")).is_file())
+        && stamp.files.iter().all(|f| out.join(f).is_file())
 }
 
 impl BuildOutput {
     /// Writes `manifest.json` and `shaders/<hash>.wgsl` into `out`,
     /// atomically and under the output's lock, then removes the shaders
+    /// the previous manifest listed that this build no longer has. With a
+    /// fingerprint, stamps the output with it (`up_to_date`).
+    pub fn write_stamped(&self, out: &Path, fingerprint: Option<&str>) -> std::io::Result<()> {
+        let _ = std::fs::remove_file(out.join(".glaze-build"));
+        let json = self.manifest_json();
+        self.write_with(out, &json)?;
+        if let Some(f) = fingerprint {
+            // Another build may have written between: then the manifest's
+            // hash no longer matches, and the stamp only costs a rebuild.
+            let stamp = Stamp {
+                fingerprint: f.to_string(),
+                manifest: manifest_hash(json.as_bytes()),
+                shaders: self.shaders.keys().cloned().collect(),
+                files: self.files.keys().cloned().collect(),
+            };
+            let bytes = serde_json::to_vec(&stamp).map_err(std::io::Error::other)?;
+            write_atomic(&out.join(".glaze-build"), &bytes)?;
+        }
+        Ok(())
+    }
+
+    /// Writes `manifest.json` and `shaders/<hash>.wgsl` into `out`,
+    /// atomically and under the output's lock, then removes the shaders
     /// the previous manifest listed that this build no longer has.
     pub fn write(&self, out: &Path) -> std::io::Result<()> {
+        self.write_with(out, &self.manifest_json())
+    }
+
+    fn write_with(&self, out: &Path, manifest: &str) -> std::io::Result<()> {
         let dir = out.join("shaders");
         std::fs::create_dir_all(&dir)?;
         let lock = std::fs::OpenOptions::new()
@@ -96,13 +175,22 @@ impl BuildOutput {
                 write_atomic(&path, wgsl.as_bytes())?;
             }
         }
-        write_atomic(&out.join("manifest.json"), self.manifest_json().as_bytes())?;
+        for (rel, bytes) in &self.files {
+            let path = out.join(rel);
+            if std::fs::read(&path).ok().as_deref() != Some(bytes.as_slice()) {
+                write_atomic(&path, bytes)?;
+            }
+        }
+        write_atomic(&out.join("manifest.json"), manifest.as_bytes())?;
         for rel in previous {
-            let stale = rel
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .is_some_and(|h| !self.shaders.contains_key(h));
-            if stale && is_shader_path(&rel) {
+            let name = rel.to_string_lossy().replace('\\', "/");
+            let kept = self.files.contains_key(&name)
+                || rel
+                    .file_name()
+                    .and_then(|s| s.to_str())
+                    .and_then(|f| f.strip_suffix(".wgsl"))
+                    .is_some_and(|h| self.shaders.contains_key(h));
+            if !kept && is_shader_path(&rel) {
                 match std::fs::remove_file(out.join(&rel)) {
                     Ok(()) => {}
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
@@ -123,6 +211,9 @@ mod tests {
     fn only_content_addressed_shader_paths_are_removable() {
         assert!(is_shader_path(Path::new(
             "shaders/0123456789abcdef0123456789abcdef.wgsl"
+        )));
+        assert!(is_shader_path(Path::new(
+            "shaders/0123456789abcdef0123456789abcdef.frag.glsl"
         )));
         for bad in [
             "shaders/../../etc/passwd",

@@ -364,9 +364,10 @@ impl Project {
 
 /// What `glaze check FILE...` does: loads the project with the files given
 /// joining (or replacing) it, then builds in memory every variant of the
-/// materials among them, so that a check finds whatever a build would.
-/// Returns how many variants were validated.
-pub fn check(opts: &LoadOptions, lights: &str) -> Result<usize, Report> {
+/// materials among them, so that a check finds whatever a build would —
+/// a space over `max_variants` included. Returns how many variants were
+/// validated.
+pub fn check(opts: &LoadOptions, lights: &str, max_variants: u64) -> Result<usize, Report> {
     let project = Project::load(opts)?;
     let fail = |project: Project, diagnostics| {
         Err(Report {
@@ -393,6 +394,7 @@ pub fn check(opts: &LoadOptions, lights: &str) -> Result<usize, Report> {
     };
     let build_opts = crate::BuildOptions {
         only: Some(names),
+        max_variants,
         ..crate::BuildOptions::new(spec)
     };
     match crate::build(&project, &build_opts) {

@@ -195,12 +195,74 @@ pub struct VariantSpec {
     pub output: glaze_graph::FragmentOutput,
 }
 
-/// A material's variant space does not fit a key.
+/// The variants a material may span when neither it (`max_variants`) nor
+/// the build (`--max-variants`) says: a gate against a feature or light
+/// range that multiplies the space past what anyone meant to compile.
+pub const DEFAULT_MAX_VARIANTS: u64 = 65_536;
+
+/// A material's variant space does not fit a key, or its budget.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("material `{material}`: {error}")]
-pub struct SpaceError {
-    pub material: String,
-    pub error: KeyError,
+pub enum SpaceError {
+    #[error("material `{material}`: {error}")]
+    Key { material: String, error: KeyError },
+    #[error(
+        "material `{material}` spans {product} = {} variants, over the budget of {} ({from})",
+        thousands(*total),
+        thousands(*budget as u128)
+    )]
+    OverBudget {
+        material: String,
+        /// The factors, e.g. `2^30 (30 boolean features) × 15 light
+        /// combinations`.
+        product: String,
+        total: u128,
+        budget: u64,
+        /// Where the budget comes from.
+        from: String,
+        /// The material's `max_variants`, when it set one.
+        loc: Option<glaze_diag::Loc>,
+    },
+}
+
+/// 16106127360 → `16,106,127,360`.
+pub fn thousands(n: u128) -> String {
+    let digits = n.to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(',');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// The factors of a material's count: boolean axes as one power of two,
+/// other axes by name and size, then the light combinations.
+fn factors(material: &Material, axes: &[Vec<usize>], lights: usize) -> String {
+    let mut parts = Vec::new();
+    let booleans = material
+        .features
+        .iter()
+        .zip(axes)
+        .filter(|(f, a)| f.is_bool && a.len() == 2)
+        .count();
+    if booleans > 0 {
+        parts.push(format!(
+            "2^{booleans} ({booleans} boolean feature{})",
+            if booleans == 1 { "" } else { "s" }
+        ));
+    }
+    for (f, a) in material.features.iter().zip(axes) {
+        if a.len() > 1 && !(f.is_bool && a.len() == 2) {
+            parts.push(format!("{} ({} values)", f.name, a.len()));
+        }
+    }
+    parts.push(format!(
+        "{lights} light combination{}",
+        if lights == 1 { "" } else { "s" }
+    ));
+    parts.join(" × ")
 }
 
 /// One way the lights of one kind can be in a variant.
@@ -281,7 +343,9 @@ fn kind_choices(configs: &[(usize, u32, u32)], t: u32) -> Vec<KindChoice> {
     out
 }
 
-/// Every variant of a material within `spec`, in key order.
+/// Every variant of a material within `spec`, in key order — counted
+/// first, and refused past the material's `max_variants` or else
+/// `budget` before any is materialised.
 pub fn enumerate(
     material_index: u32,
     material: &Material,
@@ -289,12 +353,11 @@ pub fn enumerate(
     library: &Library,
     spec: &LightSpec,
     policy: Specialization,
+    budget: u64,
 ) -> Result<Vec<VariantSpec>, SpaceError> {
-    // Feature combinations, last axis fastest: packed keys ascend.
     let axes: Vec<Vec<usize>> = (0..material.features.len())
         .map(|a| material.axis_values(a))
         .collect();
-    let feature_sets = product(&axes);
 
     // Light counts: only kinds the material accepts, and none at all when
     // no light sum survives in its graph.
@@ -320,7 +383,7 @@ pub fn enumerate(
     let (want_min, want_max) = (lights.min as u64, lights.max.map_or(u64::MAX, |m| m as u64));
     let mut light_sets: BTreeSet<LightKey> = BTreeSet::new();
     let mut combo: Vec<usize> = vec![0; per_kind.len()];
-    let fail = |error| SpaceError {
+    let fail = |error| SpaceError::Key {
         material: material.name.clone(),
         error,
     };
@@ -356,6 +419,26 @@ pub fn enumerate(
         }
     }
 
+    let total = axes.iter().fold(light_sets.len() as u128, |n, a| {
+        n.saturating_mul(a.len() as u128)
+    });
+    let (budget, from) = match &material.max_variants {
+        Some((b, _)) => (*b, "the material's `max_variants`".to_string()),
+        None if budget == DEFAULT_MAX_VARIANTS => (budget, "glaze's default".to_string()),
+        None => (budget, "`--max-variants`".to_string()),
+    };
+    if total > budget as u128 {
+        return Err(SpaceError::OverBudget {
+            material: material.name.clone(),
+            product: factors(material, &axes, light_sets.len()),
+            total,
+            budget,
+            from,
+            loc: material.max_variants.as_ref().map(|(_, l)| l.clone()),
+        });
+    }
+    // Feature combinations, last axis fastest: packed keys ascend.
+    let feature_sets = product(&axes);
     let mut out = Vec::with_capacity(feature_sets.len() * light_sets.len());
     for f in &feature_sets {
         for l in &light_sets {

@@ -174,6 +174,9 @@ pub struct Material {
     /// The f32 node or parameter that is the material's coverage (alpha),
     /// next to `output`; `None`: opaque.
     pub alpha: Option<Named>,
+    /// `max_variants`: the most variants this material may span (its own
+    /// budget, inherited along `extends`); `None`: the project's.
+    pub max_variants: Option<(u64, Loc)>,
     pub params: BTreeMap<String, Param>,
     /// Sorted by name: a feature's index is its digit in a variant key.
     pub features: Vec<Feature>,

@@ -20,6 +20,8 @@ pub(crate) struct RawMaterial {
     pub output: Option<Spanned<String>>,
     /// The f32 node or parameter that is the material's alpha.
     pub alpha: Option<Spanned<String>>,
+    /// The most variants this material may span (its budget).
+    pub max_variants: Option<Spanned<i64>>,
     #[serde(default)]
     pub params: BTreeMap<Key, Spanned<RawParam>>,
     #[serde(default)]

@@ -244,6 +244,7 @@ fn apply(
             loc: Loc::new(file, 0..0),
         },
         alpha: None,
+        max_variants: None,
         params: BTreeMap::new(),
         features: Vec::new(),
         pins: BTreeMap::new(),
@@ -271,6 +272,16 @@ fn apply(
     }
     if let Some(a) = &raw.alpha {
         m.alpha = Some(named(file, a));
+    }
+    if let Some(b) = &raw.max_variants {
+        match u64::try_from(*b.get_ref()) {
+            Ok(v) if v >= 1 => m.max_variants = Some((v, loc(file, b))),
+            _ => errors.push(MaterialError::Invalid {
+                loc: loc(file, b),
+                message: format!("`max_variants` = {} is not a positive count", b.get_ref()),
+                help: Some("the most variants this material may span, at least 1".into()),
+            }),
+        }
     }
     for w in &raw.wgsl {
         m.wgsl.push(WgslRef {
