@@ -1186,3 +1186,79 @@ fn sharded_builds_merge_into_the_single_machine_output_byte_for_byte() {
     assert!(text(&o.stderr).contains("is not the output of a sharded build"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn json_messages_and_a_depfile_for_build_systems() {
+    let d = temp("json");
+    let out = d.join("out");
+    let dep = d.join("shaders.d");
+    let args = [
+        "build",
+        "--out",
+        out.to_str().unwrap(),
+        "--material",
+        "gooch-rim",
+        "--material",
+        "gooch-stages",
+        "--message-format",
+        "json",
+        "--depfile",
+        dep.to_str().unwrap(),
+    ];
+    let lines = |o: &Output| -> Vec<serde_json::Value> {
+        text(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{l}: {e}")))
+            .collect()
+    };
+    let o = glaze(&args);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let msgs = lines(&o);
+    let of = |r: &str| msgs.iter().filter(|m| m["reason"] == r).count();
+    // 120 variants; gooch-stages' flat ones without lights equal others
+    // (threads racing on one shader may both validate it).
+    assert_eq!(of("compiled") + of("reused"), 120);
+    assert!((105..120).contains(&of("compiled")), "{}", of("compiled"));
+    let end = msgs.last().unwrap();
+    assert_eq!(end["reason"], "build-finished");
+    assert_eq!(end["success"], true);
+    assert_eq!(end["validated"], of("compiled"));
+    // The depfile names the manifest and every input, rim.wgsl included.
+    let depfile = std::fs::read_to_string(&dep).unwrap();
+    assert!(depfile.starts_with(&format!("{}:", out.join("manifest.json").display())));
+    for input in [
+        "materials/gooch-rim.toml",
+        "materials/rim.wgsl",
+        "templates/library.toml",
+    ] {
+        assert!(depfile.contains(input), "{input}: {depfile}");
+    }
+    // Nothing to do is said too.
+    let msgs = lines(&glaze(&args));
+    assert_eq!(msgs.len(), 1);
+    assert_eq!(msgs[0]["up_to_date"], true);
+    // An error carries its file, line and column.
+    let bad = d.join("materials");
+    std::fs::create_dir_all(&bad).unwrap();
+    std::fs::write(bad.join("broken.toml"), "description = \"x\"\noutput = 3\n").unwrap();
+    let o = glaze(&[
+        "build",
+        "--out",
+        out.to_str().unwrap(),
+        "--materials",
+        bad.to_str().unwrap(),
+        "--message-format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    let msgs = lines(&o);
+    let e = msgs
+        .iter()
+        .find(|m| m["reason"] == "error")
+        .expect("an error message");
+    assert!(e["file"].as_str().unwrap().ends_with("broken.toml"), "{e}");
+    assert_eq!(e["line"], 2, "{e}");
+    assert!(e["column"].as_u64().unwrap() >= 1);
+    assert_eq!(msgs.last().unwrap()["success"], false);
+    std::fs::remove_dir_all(&d).unwrap();
+}

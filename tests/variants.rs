@@ -886,3 +886,42 @@ fn every_output_option_is_in_the_fingerprint() {
     };
     assert_eq!(glaze_compile::fingerprint(&p, &cached), f0);
 }
+
+#[test]
+fn concurrent_builds_sharing_a_cache_never_tear_it() {
+    // Four builds at once write and read one cache directory; then a
+    // build from the cache alone must equal a build without it.
+    let p = shipped();
+    let dir = std::env::temp_dir().join(format!("glaze-shared-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let opts = |lights: &str, cache: bool| glaze_compile::BuildOptions {
+        cache: cache.then(|| dir.clone()),
+        ..glaze_compile::BuildOptions::new(
+            glaze_compile::LightSpec::parse(lights, &p.library).unwrap(),
+        )
+    };
+    std::thread::scope(|s| {
+        for lights in [
+            "directional=0..1",
+            "point=0..2",
+            "directional=0..1",
+            "point=0..2",
+        ] {
+            let o = opts(lights, true);
+            let p = &p;
+            s.spawn(move || {
+                for _ in 0..3 {
+                    glaze_compile::build(p, &o).unwrap();
+                }
+            });
+        }
+    });
+    for lights in ["directional=0..1", "point=0..2"] {
+        let cached = glaze_compile::build(&p, &opts(lights, true)).unwrap();
+        assert_eq!(cached.stats.validated, 0, "{lights}: all from the cache");
+        let fresh = glaze_compile::build(&p, &opts(lights, false)).unwrap();
+        assert_eq!(cached.manifest_json(), fresh.manifest_json(), "{lights}");
+        assert_eq!(cached.shaders, fresh.shaders);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -14,13 +14,15 @@ macro_rules! out {
     }};
 }
 
+mod build;
+
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use glaze_compile::{
     BuildOptions, DEFAULT_LIGHTS, LightSpec, LoadOptions, MAX_SPECIALIZE_UP_TO, Project,
-    Specialization, build, plan,
+    Specialization, plan,
 };
 
 /// `--specialize-up-to N`: overrides every material's `specialize_up_to`.
@@ -79,53 +81,7 @@ struct Dirs {
 #[derive(Subcommand)]
 enum Command {
     /// Compile every variant of every material; write manifest.json and WGSL.
-    Build {
-        #[command(flatten)]
-        dirs: Dirs,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// Light counts to build per kind: `KIND=N` or `KIND=A..B`
-        /// (inclusive), comma-separated; unlisted kinds get none.
-        #[arg(long, default_value = DEFAULT_LIGHTS)]
-        lights: String,
-        /// Build only this material (repeatable).
-        #[arg(long = "material")]
-        only: Vec<String>,
-        /// Build exactly the variants this scene needs (overrides --lights).
-        #[arg(long)]
-        scene: Option<PathBuf>,
-        /// Build exactly the variants listed in a miss log written by
-        /// `glaze render --miss-log` (record, then prewarm).
-        #[arg(long = "variants")]
-        variants_log: Option<PathBuf>,
-        /// Evaluate every node per pixel: no material-rate hoisting (for
-        /// comparison).
-        #[arg(long)]
-        no_hoist: bool,
-        #[command(flatten)]
-        specialize: Specialize,
-        #[command(flatten)]
-        budget: Budget,
-        /// Where validated results are kept between builds (default:
-        /// OUT/.glaze-cache); content-addressed, safe to share between
-        /// builds and machines.
-        #[arg(long, value_name = "DIR")]
-        cache: Option<PathBuf>,
-        /// Validate every variant again, keeping nothing.
-        #[arg(long, conflicts_with = "cache")]
-        no_cache: bool,
-        /// Languages to write, comma-separated: wgsl (always), spirv,
-        /// glsl, msl, hlsl — each variant cross-compiled by naga's
-        /// backends; the manifest lists each target's files.
-        #[arg(long, value_name = "LIST", default_value = "wgsl")]
-        target: String,
-        /// Build the K-th of N parts of the variant list (1 ≤ K ≤ N), for
-        /// N machines; `glaze merge` joins the parts into the output one
-        /// build would write.
-        #[arg(long, value_name = "K/N", value_parser = glaze_compile::Shard::parse)]
-        shard: Option<glaze_compile::Shard>,
-    },
+    Build(build::BuildArgs),
     /// Join the outputs of `glaze build --shard K/N` (every K) into one
     /// output, byte-identical to an unsharded build.
     Merge {
@@ -243,80 +199,7 @@ fn lights(spec: &str, project: &Project) -> Result<LightSpec, ExitCode> {
 
 fn run(cli: Cli) -> Result<(), ExitCode> {
     match cli.command {
-        Command::Build {
-            dirs,
-            out,
-            lights: spec,
-            only,
-            scene,
-            variants_log,
-            no_hoist,
-            specialize,
-            budget,
-            cache,
-            no_cache,
-            target,
-            shard,
-        } => {
-            let targets = glaze_compile::Target::parse_list(&target).map_err(|e| {
-                eprintln!("error: --target: {e}");
-                ExitCode::FAILURE
-            })?;
-            let mut project = load(&dirs, Vec::new())?;
-            let policy = specialize.policy();
-            let cache = (!no_cache).then(|| cache.unwrap_or_else(|| out.join(".glaze-cache")));
-            let mut stamp = None;
-            let output = if let Some(scene_path) = scene {
-                let scene = scene::load(&mut project, &scene_path, None, None)?;
-                scene::build_for(&project, &scene, !no_hoist, policy)?
-            } else if let Some(log) = variants_log {
-                scene::build_from_log(&project, &log, !no_hoist, policy)?
-            } else {
-                let opts = BuildOptions {
-                    only: (!only.is_empty()).then_some(only),
-                    hoist: !no_hoist,
-                    specialize: policy,
-                    max_variants: budget.max_variants,
-                    cache: cache.clone(),
-                    targets,
-                    shard,
-                    ..BuildOptions::new(lights(&spec, &project)?)
-                };
-                let f = glaze_compile::fingerprint(&project, &opts);
-                if glaze_compile::up_to_date(&out, &f) {
-                    out!("{} is up to date: nothing to build", out.display());
-                    return Ok(());
-                }
-                stamp = Some(f);
-                build(&project, &opts).map_err(|d| {
-                    project.sources.emit_stderr(&d);
-                    ExitCode::FAILURE
-                })?
-            };
-            output.write_stamped(&out, stamp.as_deref()).map_err(|e| {
-                eprintln!("error: cannot write `{}`: {e}", out.display());
-                ExitCode::FAILURE
-            })?;
-            // A part of a sharded build holds some materials' variants only.
-            for m in &output.manifest.materials {
-                if m.variant_count == 0 && shard.is_none() {
-                    eprintln!(
-                        "warning: material `{}` has no variants within --lights {spec}",
-                        m.name
-                    );
-                }
-            }
-            out!(
-                "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} variants reused a validated shader)",
-                output.manifest.variants.len(),
-                output.manifest.materials.len(),
-                output.shaders.len(),
-                out.display(),
-                output.stats.validated,
-                output.stats.reused
-            );
-            Ok(())
-        }
+        Command::Build(args) => build::run(args),
         Command::Merge { out, parts } => {
             let merged = glaze_compile::merge(&parts).map_err(|e| {
                 eprintln!("error: {e}");

@@ -145,5 +145,87 @@ fn whole_project(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(compile, per_variant, whole_project);
+/// The 12,800-variant project of the build-step issue: gooch with eight
+/// boolean features that change the shader (each adds a term), at
+/// `directional=0..4,point=0..9` (50 light combinations).
+fn switches_project(dir: &Path) -> (Project, BuildOptions) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let m = dir.join("materials");
+    std::fs::create_dir_all(&m).unwrap();
+    for base in ["surface", "gooch"] {
+        let f = format!("{base}.toml");
+        std::fs::copy(root.join("materials").join(&f), m.join(&f)).unwrap();
+    }
+    // Each switch scales the shade by its own constant: 256 distinct
+    // shaders per light combination.
+    let mut t = String::from(
+        "description = \"eight switches\"\nextends = \"gooch\"\nwgsl = [\"scale.wgsl\"]\noutput = \"s7\"\n",
+    );
+    let mut prev = "shaded".to_string();
+    for i in 0..8 {
+        t += &format!(
+            "\n[features.f{i}]\ndefault = false\n\n[nodes.s{i}]\nfn = \"scale3\"\nin = {{ x = \"{prev}\" }}\nwhen = \"f{i}\"\nelse = \"{prev}\"\n"
+        );
+        prev = format!("s{i}");
+    }
+    std::fs::write(m.join("switches.toml"), t).unwrap();
+    std::fs::write(
+        m.join("scale.wgsl"),
+        "fn scale3(x: vec3<f32>) -> vec3<f32> {\n    return x * 0.99;\n}\n",
+    )
+    .unwrap();
+    let p = Project::load(&LoadOptions::new(&m, root.join("templates")))
+        .unwrap_or_else(|r| panic!("{}", r.render()));
+    let opts = BuildOptions {
+        only: Some(vec!["switches".into()]),
+        ..BuildOptions::new(LightSpec::parse("directional=0..4,point=0..9", &p.library).unwrap())
+    };
+    (p, opts)
+}
+
+/// Cold, cached and no-op builds of 12,800 variants, and the parallel
+/// speed-up (one thread against all).
+fn build_step(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("glaze-bench-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (p, mut opts) = switches_project(&dir);
+    let mut g = c.benchmark_group("build_step");
+    g.sample_size(10);
+    g.bench_function("cold_12800_variants", |b| {
+        b.iter(|| build(&p, &opts).unwrap())
+    });
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    g.bench_function("cold_12800_variants_one_thread", |b| {
+        b.iter(|| one.install(|| build(&p, &opts).unwrap()))
+    });
+    opts.cache = Some(dir.join("cache"));
+    let out = dir.join("out");
+    let first = build(&p, &opts).unwrap();
+    first
+        .write_stamped(&out, Some(&glaze_compile::fingerprint(&p, &opts)))
+        .unwrap();
+    assert_eq!(first.manifest.variants.len(), 12_800);
+    // Every shader known to the cache: generation and the manifest only.
+    g.bench_function("cached_12800_variants", |b| {
+        b.iter(|| build(&p, &opts).unwrap())
+    });
+    // What `glaze build` does when nothing changed: load, fingerprint,
+    // check the stamp.
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let load = LoadOptions::new(dir.join("materials"), root.join("templates"));
+    g.bench_function("no_op_12800_variants", |b| {
+        b.iter(|| {
+            let p = Project::load(&load).unwrap();
+            let f = glaze_compile::fingerprint(&p, &opts);
+            assert!(glaze_compile::up_to_date(&out, &f));
+        })
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(compile, per_variant, whole_project, build_step);
 criterion_main!(compile);

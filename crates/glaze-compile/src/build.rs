@@ -312,10 +312,12 @@ pub struct BuildOutput {
 
 /// How many variant shaders a build validated, and how many it took from
 /// the cache.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct BuildStats {
     pub validated: usize,
     pub reused: usize,
+    /// Per variant of the manifest, whether this build validated it.
+    pub fresh: Vec<bool>,
 }
 
 pub fn hash_wgsl(wgsl: &str) -> String {
@@ -356,6 +358,9 @@ pub struct CompiledVariant {
     /// Cross-compiled files, path → bytes (the variant's and its hoist
     /// shader's).
     pub files: BTreeMap<String, Vec<u8>>,
+    /// Whether this build validated it (else it reused what an equal
+    /// shader's validation established).
+    pub validated: bool,
 }
 
 impl CompiledVariant {
@@ -497,6 +502,7 @@ pub fn compile_one(
             .and_then(|c| c.get::<Facts>("variant", &code.wgsl))
     });
     let mut module = None;
+    let fresh = known.is_none();
     let facts = match known {
         Some(f) => {
             ctx.reused.fetch_add(1, Ordering::Relaxed);
@@ -721,6 +727,7 @@ pub fn compile_one(
         params,
         light_layouts: layouts,
         files,
+        validated: fresh,
     })
 }
 
@@ -1034,10 +1041,8 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     let materials: Vec<&Material> = planned.iter().map(|(g, _)| g.material).collect();
     let mut out = assemble_with(project, &materials, compiled, opts.specialize);
     out.manifest.shard = opts.shard;
-    out.stats = BuildStats {
-        validated: ctx.validated.into_inner(),
-        reused: ctx.reused.into_inner(),
-    };
+    out.stats.validated = ctx.validated.into_inner();
+    out.stats.reused = ctx.reused.into_inner();
     Ok(out)
 }
 
@@ -1128,7 +1133,9 @@ fn assemble_with(
     let mut shaders = BTreeMap::new();
     let mut files = BTreeMap::new();
     let mut variants = Vec::with_capacity(compiled.len());
+    let mut fresh = Vec::with_capacity(compiled.len());
     for c in compiled {
+        fresh.push(c.validated);
         shaders.entry(c.record.hash.clone()).or_insert(c.wgsl);
         files.extend(c.files);
         if let (Some(h), Some(w)) = (&c.record.hoist, c.hoist_wgsl) {
@@ -1158,7 +1165,10 @@ fn assemble_with(
         },
         shaders,
         files,
-        stats: BuildStats::default(),
+        stats: BuildStats {
+            fresh,
+            ..Default::default()
+        },
     }
 }
 

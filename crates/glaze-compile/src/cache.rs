@@ -99,7 +99,8 @@ mod tests {
             std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../Cargo.lock"),
         )
         .unwrap();
-        let at = lock.find("name = \"naga\"\nversion = \"").unwrap() + 24;
+        let needle = "name = \"naga\"\nversion = \"";
+        let at = lock.find(needle).unwrap() + needle.len();
         let version = &lock[at..at + lock[at..].find('"').unwrap()];
         assert!(
             CACHE_VERSION.contains(&format!("naga {version};")),

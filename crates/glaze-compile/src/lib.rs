@@ -46,7 +46,7 @@ pub use merge::{MergeError, merge};
 pub use output::{up_to_date, write_atomic};
 pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, check,
-    read_source,
+    depfile, inputs, read_source, rerun_if_changed,
 };
 pub use space::{
     DEFAULT_LIGHTS, DEFAULT_MAX_VARIANTS, Describe, LightSpec, LightSpecError, LightsError,

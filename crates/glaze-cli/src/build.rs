@@ -1,0 +1,227 @@
+//! `glaze build`: the options, the no-op check, the build, its output,
+//! and what it tells a person (a summary line) or a build system (JSON
+//! lines, a depfile).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use glaze_compile::{BuildOptions, BuildOutput, DEFAULT_LIGHTS, LoadOptions, Project};
+use serde_json::json;
+
+use crate::{Budget, Dirs, Specialize, lights, load, scene};
+
+#[derive(clap::Args)]
+pub struct BuildArgs {
+    #[command(flatten)]
+    dirs: Dirs,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Light counts to build per kind: `KIND=N` or `KIND=A..B`
+    /// (inclusive), comma-separated; unlisted kinds get none.
+    #[arg(long, default_value = DEFAULT_LIGHTS)]
+    lights: String,
+    /// Build only this material (repeatable).
+    #[arg(long = "material")]
+    only: Vec<String>,
+    /// Build exactly the variants this scene needs (overrides --lights).
+    #[arg(long)]
+    scene: Option<PathBuf>,
+    /// Build exactly the variants listed in a miss log written by
+    /// `glaze render --miss-log` (record, then prewarm).
+    #[arg(long = "variants")]
+    variants_log: Option<PathBuf>,
+    /// Evaluate every node per pixel: no material-rate hoisting (for
+    /// comparison).
+    #[arg(long)]
+    no_hoist: bool,
+    #[command(flatten)]
+    specialize: Specialize,
+    #[command(flatten)]
+    budget: Budget,
+    /// Where validated results are kept between builds (default:
+    /// OUT/.glaze-cache); content-addressed, safe to share between builds
+    /// and machines.
+    #[arg(long, value_name = "DIR")]
+    cache: Option<PathBuf>,
+    /// Validate every variant again, keeping nothing.
+    #[arg(long, conflicts_with = "cache")]
+    no_cache: bool,
+    /// Languages to write, comma-separated: wgsl (always), spirv, glsl,
+    /// msl, hlsl — each variant cross-compiled by naga's backends; the
+    /// manifest lists each target's files.
+    #[arg(long, value_name = "LIST", default_value = "wgsl")]
+    target: String,
+    /// Build the K-th of N parts of the variant list (1 ≤ K ≤ N), for N
+    /// machines; `glaze merge` joins the parts into the output one build
+    /// would write.
+    #[arg(long, value_name = "K/N", value_parser = glaze_compile::Shard::parse)]
+    shard: Option<glaze_compile::Shard>,
+    /// `human` (default) or `json`: one JSON object per line on stdout —
+    /// each variant compiled or reused, each error with its file, line
+    /// and column, and the build's end — as cargo does.
+    #[arg(long, value_name = "FORMAT", default_value = "human",
+          value_parser = ["human", "json"])]
+    message_format: String,
+    /// Write a Makefile-syntax depfile (ninja reads it): the manifest
+    /// depends on every input.
+    #[arg(long, value_name = "FILE")]
+    depfile: Option<PathBuf>,
+}
+
+/// One JSON message on its own line.
+fn emit(v: serde_json::Value) {
+    out!("{v}");
+}
+
+/// Diagnostics as JSON lines: message, and where the first label points.
+fn emit_errors(sources: &glaze_diag::Sources, diags: &[glaze_diag::Diagnostic]) {
+    for d in diags {
+        let at = d.labels.first().map(|l| {
+            let (line, column) = sources.line_col(l.file_id, l.range.start);
+            (sources.name(l.file_id).to_string(), line, column)
+        });
+        emit(json!({
+            "reason": "error",
+            "message": d.message,
+            "file": at.as_ref().map(|a| &a.0),
+            "line": at.as_ref().map(|a| a.1),
+            "column": at.as_ref().map(|a| a.2),
+            "rendered": sources.render(std::slice::from_ref(d)),
+        }));
+    }
+}
+
+pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
+    let json = a.message_format == "json";
+    let targets = glaze_compile::Target::parse_list(&a.target).map_err(|e| {
+        eprintln!("error: --target: {e}");
+        ExitCode::FAILURE
+    })?;
+    let mut project = if json {
+        // Mistakes in the project are messages too.
+        Project::load(&LoadOptions::new(&a.dirs.materials, &a.dirs.templates)).map_err(|r| {
+            emit_errors(&r.sources, &r.diagnostics);
+            emit(json!({"reason": "build-finished", "success": false}));
+            ExitCode::FAILURE
+        })?
+    } else {
+        load(&a.dirs, Vec::new())?
+    };
+    let policy = a.specialize.policy();
+    let cache = (!a.no_cache).then(|| {
+        a.cache
+            .clone()
+            .unwrap_or_else(|| a.out.join(".glaze-cache"))
+    });
+    let fail = |project: &Project, d: Vec<glaze_diag::Diagnostic>| {
+        if json {
+            emit_errors(&project.sources, &d);
+            emit(json!({"reason": "build-finished", "success": false}));
+        } else {
+            project.sources.emit_stderr(&d);
+        }
+        ExitCode::FAILURE
+    };
+    let mut stamp = None;
+    let output = if let Some(scene_path) = &a.scene {
+        let scene = scene::load(&mut project, scene_path, None, None)?;
+        scene::build_for(&project, &scene, !a.no_hoist, policy)?
+    } else if let Some(log) = &a.variants_log {
+        scene::build_from_log(&project, log, !a.no_hoist, policy)?
+    } else {
+        let opts = BuildOptions {
+            only: (!a.only.is_empty()).then_some(a.only.clone()),
+            hoist: !a.no_hoist,
+            specialize: policy,
+            max_variants: a.budget.max_variants,
+            cache,
+            targets,
+            shard: a.shard,
+            ..BuildOptions::new(lights(&a.lights, &project)?)
+        };
+        let f = glaze_compile::fingerprint(&project, &opts);
+        if glaze_compile::up_to_date(&a.out, &f) {
+            write_depfile(&a, &project)?;
+            if json {
+                emit(json!({"reason": "build-finished", "success": true, "up_to_date": true}));
+            } else {
+                out!("{} is up to date: nothing to build", a.out.display());
+            }
+            return Ok(());
+        }
+        stamp = Some(f);
+        glaze_compile::build(&project, &opts).map_err(|d| fail(&project, d))?
+    };
+    output
+        .write_stamped(&a.out, stamp.as_deref())
+        .map_err(|e| {
+            eprintln!("error: cannot write `{}`: {e}", a.out.display());
+            ExitCode::FAILURE
+        })?;
+    write_depfile(&a, &project)?;
+    report(&a, &output, json);
+    Ok(())
+}
+
+fn write_depfile(a: &BuildArgs, project: &Project) -> Result<(), ExitCode> {
+    let Some(path) = &a.depfile else {
+        return Ok(());
+    };
+    let opts = LoadOptions::new(&a.dirs.materials, &a.dirs.templates);
+    let text = glaze_compile::depfile(
+        &a.out.join("manifest.json"),
+        &glaze_compile::inputs(project, &opts),
+    );
+    glaze_compile::write_atomic(path, text.as_bytes()).map_err(|e| {
+        eprintln!("error: cannot write `{}`: {e}", path.display());
+        ExitCode::FAILURE
+    })
+}
+
+fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
+    let m = &output.manifest;
+    if json {
+        for (i, v) in m.variants.iter().enumerate() {
+            let fresh = output.stats.fresh.get(i).copied().unwrap_or(true);
+            emit(json!({
+                "reason": if fresh { "compiled" } else { "reused" },
+                "material": v.material,
+                "features": v.features,
+                "lights": v.light_configs,
+                "output": v.output,
+                "hash": v.hash,
+                "wgsl": v.wgsl,
+                "targets": v.targets,
+            }));
+        }
+        emit(json!({
+            "reason": "build-finished",
+            "success": true,
+            "variants": m.variants.len(),
+            "shaders": output.shaders.len(),
+            "validated": output.stats.validated,
+            "reused": output.stats.reused,
+            "out": a.out,
+        }));
+        return;
+    }
+    // A part of a sharded build holds some materials' variants only.
+    for mat in &m.materials {
+        if mat.variant_count == 0 && a.shard.is_none() {
+            eprintln!(
+                "warning: material `{}` has no variants within --lights {}",
+                mat.name, a.lights
+            );
+        }
+    }
+    out!(
+        "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} variants reused a validated shader)",
+        m.variants.len(),
+        m.materials.len(),
+        output.shaders.len(),
+        a.out.display(),
+        output.stats.validated,
+        output.stats.reused
+    );
+}
