@@ -613,3 +613,45 @@ fn the_largest_image_a_scene_may_ask_for_is_a_named_limit_not_raw_wgpu_text() {
         }
     }
 }
+
+#[test]
+fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
+    // An animated parameter must not grow the renderer without end: past
+    // the capacity the least recently used set goes, and coming back to
+    // it evaluates again, with the right values.
+    let mut p = project();
+    let mut s = scene(&mut p, "gpu/gooch-plane.toml");
+    let mut r = Renderer::with_options(
+        Gpu::new(None).unwrap(),
+        &p,
+        glaze_runtime::RendererOptions {
+            hoisted_capacity: 4,
+            ..Default::default()
+        },
+    );
+    let colour = |i: usize| vec![0.1 + 0.05 * i as f64, 0.5, 0.3];
+    for i in 0..10 {
+        s.objects[0].params.insert("surface".into(), colour(i));
+        r.render(&s).unwrap();
+        assert!(r.resources().hoisted_sets <= 4);
+    }
+    assert_eq!(r.resources().hoisted_sets, 4);
+    assert_eq!(r.cache().stats().hoist_evaluations, 10);
+    // The last four are kept: no evaluation.
+    s.objects[0].params.insert("surface".into(), colour(9));
+    r.render(&s).unwrap();
+    assert_eq!(r.cache().stats().hoist_evaluations, 10);
+    // The first was evicted: evaluated again, and right.
+    s.objects[0].params.insert("surface".into(), colour(0));
+    let (img, _) = r.render(&s).unwrap();
+    assert_eq!(r.cache().stats().hoist_evaluations, 11);
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let centre = (24 * 64 + 32) as usize;
+    let (got, want) = (img.pixels[centre], reference.pixels[centre]);
+    for c in 0..3 {
+        assert!(
+            (got[c] as f64 - want[c]).abs() < ABS + REL * want[c].abs(),
+            "{got:?} vs {want}"
+        );
+    }
+}

@@ -131,6 +131,7 @@ fn exact_and_dynamic_variants_draw_the_same_image() {
                 RendererOptions {
                     hoist: true,
                     specialize: Specialization::up_to(up_to),
+                    ..Default::default()
                 },
             );
             let (img, report) = r.render(&s).unwrap();

@@ -127,6 +127,11 @@ enum Command {
         /// fields take their defaults.
         #[arg(long, value_name = "METHOD[:PATTERN[:SAMPLES]]")]
         antialias: Option<String>,
+        /// Keep the driver's compiled pipelines in DIR between runs, where
+        /// the adapter offers a pipeline cache (Vulkan); a stale or
+        /// corrupted file is ignored with a note.
+        #[arg(long, value_name = "DIR")]
+        pipeline_cache: Option<PathBuf>,
     },
     /// Check material and template files; exit 1 on any error.
     Check {
@@ -231,6 +236,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             no_hoist,
             specialize,
             antialias,
+            pipeline_cache,
         } => {
             let mut project = load(&dirs, Vec::new())?;
             let mut parsed = scene::load(&mut project, &scene, width, height)?;
@@ -249,7 +255,9 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     options: glaze_runtime::RendererOptions {
                         hoist: !no_hoist,
                         specialize: specialize.policy(),
+                        ..Default::default()
                     },
+                    pipeline_cache: pipeline_cache.as_deref(),
                 },
             )
         }

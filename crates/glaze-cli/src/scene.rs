@@ -273,6 +273,8 @@ pub struct RenderArgs<'a> {
     pub miss_log: Option<&'a Path>,
     pub verbose: bool,
     pub options: RendererOptions,
+    /// Keep the driver's compiled pipelines here between runs.
+    pub pipeline_cache: Option<&'a Path>,
 }
 
 pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(), ExitCode> {
@@ -283,6 +285,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         miss_log,
         verbose,
         options,
+        pipeline_cache,
     } = args;
     let ext = out
         .extension()
@@ -296,7 +299,12 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         )));
     }
     let backend = backend.map(Backend::parse).transpose().map_err(fail)?;
-    let gpu = Gpu::new(backend).map_err(fail)?;
+    let mut gpu = Gpu::new(backend).map_err(fail)?;
+    if let Some(dir) = pipeline_cache {
+        for note in gpu.use_pipeline_cache(dir) {
+            eprintln!("note: {note}");
+        }
+    }
     // Errors with a place in the user's files are shown there.
     let gpu_fail = |e: glaze_runtime::RuntimeError| match e.diagnostic() {
         Some(d) => {
@@ -356,6 +364,10 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     }
     glaze_compile::write_atomic(out, &bytes)
         .map_err(|e| fail(format!("cannot write `{}`: {e}", out.display())))?;
+    // A cache that cannot be saved costs the next run its compiles only.
+    if let Err(e) = renderer.gpu.save_pipeline_cache() {
+        eprintln!("note: the pipeline cache was not saved: {e}");
+    }
     if let Some(log) = miss_log {
         glaze_compile::write_atomic(log, renderer.cache().miss_log().to_json().as_bytes())
             .map_err(|e| fail(format!("cannot write `{}`: {e}", log.display())))?;

@@ -45,6 +45,7 @@ fn renderer(p: &glaze_compile::Project, up_to: u32) -> Renderer<'_> {
         RendererOptions {
             hoist: true,
             specialize: Specialization::up_to(up_to),
+            ..Default::default()
         },
     )
 }

@@ -78,6 +78,8 @@ pub struct Gpu {
     /// Set by the device-lost and uncaptured-error callbacks: errors that
     /// no scope caught are reported by the next call, never dropped.
     trouble: Arc<Mutex<Option<String>>>,
+    /// The disk pipeline cache, once `use_pipeline_cache` found one.
+    pub(crate) pipeline_cache: Option<crate::pipeline_cache::DiskCache>,
 }
 
 impl Gpu {
@@ -193,7 +195,8 @@ impl Gpu {
                 & (wgpu::Features::TIMESTAMP_QUERY
                     | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES
                     | wgpu::Features::FLOAT32_BLENDABLE
-                    | wgpu::Features::SHADER_EARLY_DEPTH_TEST),
+                    | wgpu::Features::SHADER_EARLY_DEPTH_TEST
+                    | wgpu::Features::PIPELINE_CACHE),
             required_limits: limits.clone(),
             ..Default::default()
         }))
@@ -227,6 +230,7 @@ impl Gpu {
             fragment_storage,
             renderable,
             trouble,
+            pipeline_cache: None,
         })
     }
 

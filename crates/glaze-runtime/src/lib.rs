@@ -11,6 +11,7 @@ mod cache;
 mod device;
 mod error;
 mod image;
+mod pipeline_cache;
 mod render;
 
 pub use cache::{MissLog, MissRecord, Stats, VariantCache};
@@ -19,6 +20,6 @@ pub use error::RuntimeError;
 pub use glaze_compile::VariantKey;
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use render::{
-    FrameReport, GpuVariant, Renderer, RendererOptions, Resources, RuntimeBinding, Shape,
-    TargetRecord, fragment_outputs,
+    FrameReport, GpuVariant, HOISTED_CAPACITY, Renderer, RendererOptions, Resources,
+    RuntimeBinding, Shape, TargetRecord, fragment_outputs,
 };

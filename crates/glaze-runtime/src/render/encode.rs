@@ -102,7 +102,7 @@ impl EncodePass {
                     })],
                 }),
                 multiview_mask: None,
-                cache: None,
+                cache: gpu.pipeline_cache(),
             });
             Self {
                 pipeline,

@@ -174,7 +174,7 @@ impl FullScreen {
                     })],
                 }),
                 multiview_mask: None,
-                cache: None,
+                cache: gpu.pipeline_cache(),
             });
             Self { pipeline, layout }
         })

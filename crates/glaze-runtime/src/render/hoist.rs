@@ -26,7 +26,7 @@ impl Renderer<'_> {
                     module: &module,
                     entry_point: Some(glaze_graph::HOIST_ENTRY),
                     compilation_options: Default::default(),
-                    cache: None,
+                    cache: self.gpu.pipeline_cache(),
                 })
             })
             .map_err(|message| RuntimeError::Wgpu {
@@ -53,9 +53,8 @@ impl Renderer<'_> {
         };
         // Without parameters the hoist shader binds only its output.
         let has_params = variant.shape.params;
-        let cache_key = (key, params.to_vec());
-        if let Some(b) = self.hoisted.get(&cache_key) {
-            return Ok(Some(b.clone()));
+        if let Some(b) = self.hoisted.get(key, params) {
+            return Ok(Some(b));
         }
         let device = &self.gpu.device;
         let size = (*size).max(16) as u64;
@@ -111,7 +110,7 @@ impl Renderer<'_> {
             message,
         })?;
         self.cache.stats_mut().hoist_evaluations += 1;
-        self.hoisted.insert(cache_key, uniform.clone());
+        self.hoisted.insert(key, params, uniform.clone());
         Ok(Some(uniform))
     }
 }

@@ -38,6 +38,8 @@ mod encode;
 mod frame;
 mod fullscreen;
 mod hoist;
+mod hoisted;
+pub use hoisted::HOISTED_CAPACITY;
 mod layouts;
 mod pipeline;
 mod prepare;
@@ -124,6 +126,8 @@ pub struct RendererOptions {
     pub hoist: bool,
     /// Which light counts are compile-time constants.
     pub specialize: Specialization,
+    /// Hoisted value sets kept (least recently used out past it).
+    pub hoisted_capacity: usize,
 }
 
 impl Default for RendererOptions {
@@ -131,6 +135,7 @@ impl Default for RendererOptions {
         Self {
             hoist: true,
             specialize: Specialization::default(),
+            hoisted_capacity: hoisted::HOISTED_CAPACITY,
         }
     }
 }
@@ -159,7 +164,7 @@ pub struct Renderer<'p> {
     options: RendererOptions,
     /// Hoisted values by variant and parameter bytes: evaluated when the
     /// parameters change, reused on every other frame.
-    hoisted: std::collections::HashMap<(VariantKey, Vec<u8>), wgpu::Buffer>,
+    hoisted: hoisted::HoistedValues,
     /// Encode passes by encoding, made for the scenes that use them.
     encoders: BTreeMap<String, encode::EncodePass>,
     /// Variant pipelines beyond the opaque one-sample ones, by variant and
@@ -184,6 +189,8 @@ pub struct Resources {
     pub composite_passes: Vec<&'static str>,
     /// Encode passes made, by encoding.
     pub encode_passes: Vec<String>,
+    /// Hoisted value sets kept (at most `HOISTED_CAPACITY`).
+    pub hoisted_sets: usize,
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
@@ -228,7 +235,7 @@ impl<'p> Renderer<'p> {
             cache: VariantCache::default(),
             layouts: LayoutCache::default(),
             options,
-            hoisted: std::collections::HashMap::new(),
+            hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
             encoders: BTreeMap::new(),
             pipelines: Mutex::new(HashMap::new()),
             passes: Mutex::new(HashMap::new()),
@@ -278,6 +285,7 @@ impl<'p> Renderer<'p> {
             antialias_passes: aa,
             composite_passes: composite,
             encode_passes: self.encoders.keys().cloned().collect(),
+            hoisted_sets: self.hoisted.len(),
         }
     }
 

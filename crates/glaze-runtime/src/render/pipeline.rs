@@ -263,7 +263,7 @@ pub(super) fn create(
                 targets: &targets,
             }),
             multiview_mask: None,
-            cache: None,
+            cache: gpu.pipeline_cache(),
         })
     })
     .map_err(|message| RuntimeError::Wgpu {
