@@ -655,3 +655,19 @@ fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
         );
     }
 }
+
+#[test]
+fn meshes_are_uploaded_once_per_renderer() {
+    // The regression: every frame built and uploaded every object's mesh
+    // again.
+    let mut p = project();
+    let s = scene(&mut p, "gpu/gooch-plane.toml");
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), &p);
+    let (first, _) = r.render(&s).unwrap();
+    for _ in 0..3 {
+        let (img, _) = r.render(&s).unwrap();
+        assert_eq!(img.pixels, first.pixels);
+    }
+    let kinds: std::collections::HashSet<_> = s.objects.iter().map(|o| o.mesh).collect();
+    assert_eq!(r.resources().meshes, kinds.len());
+}

@@ -3,7 +3,7 @@
 
 use glam::DVec3;
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum MeshKind {
     /// The square [-1, 1]² at z = 0, normal +z, front face towards +z.
     Plane,

@@ -93,6 +93,7 @@ impl Renderer<'_> {
                     hoisted: &prepared.hoisted,
                     frames: &frames,
                     seeds: &comp.seeds,
+                    meshes: &this.meshes,
                 },
             )?;
             let mut rec = Recorder {

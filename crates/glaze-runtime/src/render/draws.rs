@@ -4,7 +4,7 @@
 
 use glam::{DMat4, DVec3};
 use glaze_compile::{Project, VariantKey};
-use glaze_scene::{Mesh, Scene};
+use glaze_scene::{Mesh, MeshKind, Scene};
 use wgpu::util::DeviceExt;
 
 use super::GpuVariant;
@@ -27,9 +27,53 @@ struct Draw {
     frames: Vec<wgpu::BindGroup>,
     material: Option<wgpu::BindGroup>,
     object: wgpu::BindGroup,
+    mesh: MeshBuffers,
+}
+
+/// A built-in mesh on the GPU: built and uploaded once per renderer, then
+/// shared by every object and frame that draws it.
+#[derive(Clone)]
+pub(super) struct MeshBuffers {
     vertices: wgpu::Buffer,
     indices: wgpu::Buffer,
     count: u32,
+}
+
+/// The renderer's meshes, by kind.
+#[derive(Default)]
+pub(super) struct Meshes(std::sync::Mutex<std::collections::HashMap<MeshKind, MeshBuffers>>);
+
+impl Meshes {
+    fn get(&self, device: &wgpu::Device, kind: MeshKind) -> MeshBuffers {
+        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
+        map.entry(kind)
+            .or_insert_with(|| {
+                let mesh = Mesh::build(kind);
+                let mut verts: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
+                for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
+                    verts.extend_from_slice(p);
+                    verts.extend_from_slice(n);
+                }
+                MeshBuffers {
+                    vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("vertices"),
+                        contents: bytemuck::cast_slice(&verts),
+                        usage: wgpu::BufferUsages::VERTEX,
+                    }),
+                    indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some("indices"),
+                        contents: bytemuck::cast_slice(&mesh.indices),
+                        usage: wgpu::BufferUsages::INDEX,
+                    }),
+                    count: mesh.indices.len() as u32,
+                }
+            })
+            .clone()
+    }
+
+    pub fn len(&self) -> usize {
+        self.0.lock().map_or(0, |m| m.len())
+    }
 }
 
 /// What every frame of a scene draws.
@@ -50,6 +94,7 @@ pub(super) struct DrawInputs<'a> {
     pub frames: &'a [FrameParams],
     /// Each object's random seed (`object.seed.x`).
     pub seeds: &'a [u32],
+    pub meshes: &'a Meshes,
 }
 
 /// One sample frame of a scene.
@@ -197,27 +242,11 @@ impl Draws {
                     resource: obuf.as_entire_binding(),
                 }],
             });
-            let mesh = Mesh::build(o.mesh);
-            let mut verts: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
-            for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-                verts.extend_from_slice(p);
-                verts.extend_from_slice(n);
-            }
             draws.push(Draw {
                 frames,
                 material,
                 object,
-                vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("vertices"),
-                    contents: bytemuck::cast_slice(&verts),
-                    usage: wgpu::BufferUsages::VERTEX,
-                }),
-                indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("indices"),
-                    contents: bytemuck::cast_slice(&mesh.indices),
-                    usage: wgpu::BufferUsages::INDEX,
-                }),
-                count: mesh.indices.len() as u32,
+                mesh: i.meshes.get(device, o.mesh),
             });
         }
         Ok(Self { draws })
@@ -284,9 +313,9 @@ impl Draws {
             if let Some(g) = group3 {
                 pass.set_bind_group(3, g, &[]);
             }
-            pass.set_vertex_buffer(0, d.vertices.slice(..));
-            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..d.count, 0, 0..1);
+            pass.set_vertex_buffer(0, d.mesh.vertices.slice(..));
+            pass.set_index_buffer(d.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..d.mesh.count, 0, 0..1);
         }
     }
 }

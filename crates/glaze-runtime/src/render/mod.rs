@@ -165,6 +165,8 @@ pub struct Renderer<'p> {
     /// Hoisted values by variant and parameter bytes: evaluated when the
     /// parameters change, reused on every other frame.
     hoisted: hoisted::HoistedValues,
+    /// Built-in meshes, uploaded once.
+    meshes: draws::Meshes,
     /// Encode passes by encoding, made for the scenes that use them.
     encoders: BTreeMap<String, encode::EncodePass>,
     /// Variant pipelines beyond the opaque one-sample ones, by variant and
@@ -191,6 +193,8 @@ pub struct Resources {
     pub encode_passes: Vec<String>,
     /// Hoisted value sets kept (at most `HOISTED_CAPACITY`).
     pub hoisted_sets: usize,
+    /// Meshes uploaded (each kind once, whatever the frames and objects).
+    pub meshes: usize,
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
@@ -236,6 +240,7 @@ impl<'p> Renderer<'p> {
             layouts: LayoutCache::default(),
             options,
             hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
+            meshes: draws::Meshes::default(),
             encoders: BTreeMap::new(),
             pipelines: Mutex::new(HashMap::new()),
             passes: Mutex::new(HashMap::new()),
@@ -286,6 +291,7 @@ impl<'p> Renderer<'p> {
             composite_passes: composite,
             encode_passes: self.encoders.keys().cloned().collect(),
             hoisted_sets: self.hoisted.len(),
+            meshes: self.meshes.len(),
         }
     }
 
