@@ -925,3 +925,31 @@ fn concurrent_builds_sharing_a_cache_never_tear_it() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn progress_is_told_of_every_variant_and_changes_nothing() {
+    let p = shipped();
+    let calls = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = calls.clone();
+    let base = glaze_compile::BuildOptions::new(
+        glaze_compile::LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &p.library).unwrap(),
+    );
+    let with = glaze_compile::BuildOptions {
+        progress: Some(glaze_compile::Progress(std::sync::Arc::new(move |d, t| {
+            seen.lock().unwrap().push((d, t))
+        }))),
+        ..base.clone()
+    };
+    let a = glaze_compile::build(&p, &with).unwrap();
+    let b = glaze_compile::build(&p, &base).unwrap();
+    assert_eq!(a.manifest_json(), b.manifest_json());
+    let n = a.manifest.variants.len();
+    let mut c = calls.lock().unwrap().clone();
+    assert_eq!(c.len(), n);
+    c.sort();
+    assert_eq!(c, (1..=n).map(|d| (d, n)).collect::<Vec<_>>());
+    assert_eq!(
+        glaze_compile::fingerprint(&p, &with),
+        glaze_compile::fingerprint(&p, &base)
+    );
+}

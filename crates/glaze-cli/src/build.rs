@@ -2,6 +2,7 @@
 //! and what it tells a person (a summary line) or a build system (JSON
 //! lines, a depfile).
 
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -151,7 +152,31 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
             return Ok(());
         }
         stamp = Some(f);
-        glaze_compile::build(&project, &opts).map_err(|d| fail(&project, d))?
+        // A bar on a terminal (never in JSON mode, never into a pipe).
+        let bar = (!json && std::io::stderr().is_terminal()).then(|| {
+            let bar = indicatif::ProgressBar::new(0);
+            if let Ok(style) =
+                indicatif::ProgressStyle::with_template("{prefix:>8} [{bar:30}] {pos}/{len}")
+            {
+                bar.set_style(style);
+            }
+            bar.set_prefix("build");
+            bar
+        });
+        let opts = BuildOptions {
+            progress: bar.clone().map(|b| {
+                glaze_compile::Progress(std::sync::Arc::new(move |done, total| {
+                    b.set_length(total as u64);
+                    b.set_position(done as u64);
+                }))
+            }),
+            ..opts
+        };
+        let r = glaze_compile::build(&project, &opts);
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        r.map_err(|d| fail(&project, d))?
     };
     output
         .write_stamped(&a.out, stamp.as_deref())

@@ -46,6 +46,19 @@ pub struct BuildOptions {
     /// Build only the `index`-th (from 0) of `count` contiguous parts of
     /// the variant list (`--shard K/N`); `merge` joins the parts.
     pub shard: Option<Shard>,
+    /// Told of each variant done (a progress bar); changes no output.
+    pub progress: Option<Progress>,
+}
+
+/// A callback told `(done, total)` as variants finish, from the build's
+/// threads.
+#[derive(Clone)]
+pub struct Progress(pub std::sync::Arc<dyn Fn(usize, usize) + Send + Sync>);
+
+impl std::fmt::Debug for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Progress")
+    }
 }
 
 /// One of `count` parts of a build.
@@ -100,6 +113,7 @@ impl BuildOptions {
             cache: None,
             targets: Vec::new(),
             shard: None,
+            progress: None,
         }
     }
 }
@@ -1022,9 +1036,17 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
         targets: &opts.targets,
         ..Default::default()
     };
+    let done = AtomicUsize::new(0);
+    let total = jobs.len();
     let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
         .par_iter()
-        .map(|(g, s)| compile_one(project, g, s, opts.hoist, &ctx))
+        .map(|(g, s)| {
+            let r = compile_one(project, g, s, opts.hoist, &ctx);
+            if let Some(p) = &opts.progress {
+                (p.0)(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            }
+            r
+        })
         .collect();
     let mut diags = Vec::new();
     let mut compiled = Vec::with_capacity(results.len());
