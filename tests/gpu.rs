@@ -671,3 +671,44 @@ fn meshes_are_uploaded_once_per_renderer() {
     let kinds: std::collections::HashSet<_> = s.objects.iter().map(|o| o.mesh).collect();
     assert_eq!(r.resources().meshes, kinds.len());
 }
+
+#[test]
+fn a_frame_of_the_same_shape_reuses_the_last_frames_buffers() {
+    // Buffers, bind groups and meshes are made once per scene shape;
+    // a moved object, a recoloured light or a new camera only rewrites
+    // their bytes — and the image is the reference's for the new scene.
+    let mut p = project();
+    let s = scene(&mut p, "gpu/gooch-plane.toml");
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        r.render(&s).unwrap();
+        r.render(&s).unwrap();
+        assert_eq!(
+            (r.resources().draws_built, r.resources().draws_reused),
+            (1, 1)
+        );
+        let mut moved = s.clone();
+        moved.objects[0].transform = glam::DMat4::from_rotation_y(0.4) * moved.objects[0].transform;
+        moved.lights[0]
+            .values
+            .insert("color".into(), vec![0.3, 0.9, 0.5]);
+        moved.camera.position += glam::DVec3::new(0.2, 0.1, 0.0);
+        let (img, _) = r.render(&moved).unwrap();
+        assert_eq!(r.resources().draws_built, 1, "{backend}: nothing made");
+        let want = glaze_reference::render(&moved, &p.materials).unwrap();
+        let c = compare_images(
+            &img,
+            &want,
+            &format!("moved {backend}"),
+            &|_, _| false,
+            ABS,
+            REL,
+        );
+        assert!(c.compared > 1000, "{backend}: {}", c.compared);
+        // Another light: another shape, made anew.
+        let mut more = moved.clone();
+        more.lights.push(more.lights[0].clone());
+        let _ = r.render(&more);
+        assert_eq!(r.resources().draws_built, 2, "{backend}");
+    }
+}

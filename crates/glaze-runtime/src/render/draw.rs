@@ -7,7 +7,9 @@ use glaze_pass::AaPass;
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
-use super::draws::{DrawInputs, Draws};
+use std::sync::atomic::Ordering;
+
+use super::draws::{DrawInputs, Draws, DrawsShape};
 use super::fullscreen::PassKind;
 use super::pipeline::BlendMode;
 use super::readback::Readback;
@@ -80,22 +82,33 @@ impl Renderer<'_> {
         let aa = this.aa_pass(&sampling).is_some();
         let timed = passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some());
         let result = this.gpu.scoped(|| -> Result<_, RuntimeError> {
-            let draws = Draws::new(
-                device,
-                &limits,
-                DrawInputs {
-                    project: this.project,
-                    cache: &this.cache,
-                    layouts: &this.layouts,
-                    scene,
-                    keys: &prepared.keys,
-                    material_bytes: &prepared.material_bytes,
-                    hoisted: &prepared.hoisted,
-                    frames: &frames,
-                    seeds: &comp.seeds,
-                    meshes: &this.meshes,
-                },
-            )?;
+            let inputs = DrawInputs {
+                project: this.project,
+                cache: &this.cache,
+                layouts: &this.layouts,
+                scene,
+                keys: &prepared.keys,
+                material_bytes: &prepared.material_bytes,
+                hoisted: &prepared.hoisted,
+                frames: &frames,
+                seeds: &comp.seeds,
+                meshes: &this.meshes,
+            };
+            // A frame of the scene drawn last, in the same shape, rewrites
+            // what changed in its buffers and makes nothing.
+            let shape = DrawsShape::of(&inputs);
+            let kept = this.drawn.lock().ok().and_then(|mut d| d.take());
+            let draws = match kept {
+                Some((s, mut d)) if s == shape => {
+                    d.update(&this.gpu.queue, &inputs);
+                    this.draw_counts.reused.fetch_add(1, Ordering::Relaxed);
+                    d
+                }
+                _ => {
+                    this.draw_counts.built.fetch_add(1, Ordering::Relaxed);
+                    Draws::new(device, &limits, inputs)?
+                }
+            };
             let mut rec = Recorder {
                 r: this,
                 scene,
@@ -171,7 +184,11 @@ impl Renderer<'_> {
                 t.resolve(&mut rec.encoder, timed as u32);
             }
             this.gpu.queue.submit([rec.encoder.finish()]);
-            Ok((readback, rec.timer, rec.targets, overflow))
+            let (timer, targets) = (rec.timer, rec.targets);
+            if let Ok(mut d) = this.drawn.lock() {
+                *d = Some((shape, draws));
+            }
+            Ok((readback, timer, targets, overflow))
         });
         let (readback, timer, targets, overflow) =
             result.map_err(|message| RuntimeError::Frame {

@@ -79,6 +79,75 @@ impl Meshes {
 /// What every frame of a scene draws.
 pub(super) struct Draws {
     draws: Vec<Draw>,
+    /// Every buffer the draws read whose content comes from the scene,
+    /// with the bytes it holds.
+    uploads: Vec<Upload>,
+}
+
+struct Upload {
+    buffer: wgpu::Buffer,
+    bytes: Vec<u8>,
+    what: Holds,
+}
+
+/// Where an upload's bytes come from.
+enum Holds {
+    /// The sample frame's camera and pass parameters.
+    Frame(usize),
+    Object(usize),
+    Material(usize),
+    Lights(super::frame::LightRecipe),
+}
+
+/// What decides the buffers, bind groups and meshes of a scene's draws:
+/// equal shapes can share them, rewriting only their contents.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct DrawsShape {
+    keys: Vec<VariantKey>,
+    meshes: Vec<MeshKind>,
+    hoisted: Vec<Option<wgpu::Buffer>>,
+    frames: usize,
+    /// Lights per configuration slot (a dynamic variant's storage size).
+    lights: Vec<(usize, u32)>,
+}
+
+impl DrawsShape {
+    pub fn of(i: &DrawInputs<'_>) -> Self {
+        Self {
+            keys: i.keys.to_vec(),
+            meshes: i.scene.objects.iter().map(|o| o.mesh).collect(),
+            hoisted: i.hoisted.to_vec(),
+            frames: i.frames.len(),
+            lights: i.scene.light_counts(),
+        }
+    }
+}
+
+/// `Frame { view_proj, eye, encode, pass }`: every variant's Frame is a
+/// prefix of these 112 bytes.
+fn frame_bytes(scene: &Scene, f: &FrameParams) -> Vec<u8> {
+    let (w, h) = (scene.output.width, scene.output.height);
+    let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
+    let mut bytes = vec![0u8; 112];
+    let m = if f.offset == (0.5, 0.5) {
+        view_proj
+    } else {
+        jittered(view_proj, f.offset, w, h)
+    };
+    bytes[..64].copy_from_slice(&mat4_bytes(m));
+    put(&mut bytes, 64, &scene.camera.position.to_array());
+    put(&mut bytes, 80, &scene.output.encoding_params);
+    bytes[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
+    bytes
+}
+
+/// `Object { model, normal_matrix, seed }`: 144 bytes, every variant's
+/// Object a prefix.
+fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> Vec<u8> {
+    let mut b = mat4_bytes(o.transform);
+    b.extend(mat4_bytes(o.transform.inverse().transpose()));
+    b.extend(bytemuck::cast_slice(&[seed, oi as u32, 0, 0]));
+    b
 }
 
 /// What `Draws::new` reads.
@@ -132,29 +201,24 @@ impl Draws {
         i: DrawInputs<'_>,
     ) -> Result<Self, RuntimeError> {
         let scene = i.scene;
-        let (w, h) = (scene.output.width, scene.output.height);
-        let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
+        let mut uploads = Vec::new();
         let frame_bufs: Vec<wgpu::Buffer> = i
             .frames
             .iter()
-            .map(|f| {
-                // Frame { view_proj, eye, encode, pass }: every variant's
-                // Frame is a prefix of these 112 bytes.
-                let mut bytes = vec![0u8; 112];
-                let m = if f.offset == (0.5, 0.5) {
-                    view_proj
-                } else {
-                    jittered(view_proj, f.offset, w, h)
-                };
-                bytes[..64].copy_from_slice(&mat4_bytes(m));
-                put(&mut bytes, 64, &scene.camera.position.to_array());
-                put(&mut bytes, 80, &scene.output.encoding_params);
-                bytes[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
-                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            .enumerate()
+            .map(|(k, f)| {
+                let bytes = frame_bytes(scene, f);
+                let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("frame"),
                     contents: &bytes,
-                    usage: wgpu::BufferUsages::UNIFORM,
-                })
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                });
+                uploads.push(Upload {
+                    buffer: b.clone(),
+                    bytes,
+                    what: Holds::Frame(k),
+                });
+                b
             })
             .collect();
         let mut lights = LightBuffers::new(device, scene);
@@ -203,7 +267,12 @@ impl Draws {
                 let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
                     contents: &i.material_bytes[oi],
-                    usage: wgpu::BufferUsages::UNIFORM,
+                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                });
+                uploads.push(Upload {
+                    buffer: params.clone(),
+                    bytes: i.material_bytes[oi].clone(),
+                    what: Holds::Material(oi),
                 });
                 let mut entries = Vec::new();
                 if v.shape.params {
@@ -224,15 +293,16 @@ impl Draws {
                     entries: &entries,
                 })
             });
-            // Object { model, normal_matrix, seed }: 144 bytes, every
-            // variant's Object a prefix.
-            let mut object_bytes = mat4_bytes(o.transform);
-            object_bytes.extend(mat4_bytes(o.transform.inverse().transpose()));
-            object_bytes.extend(bytemuck::cast_slice(&[i.seeds[oi], oi as u32, 0, 0]));
+            let object_bytes = object_bytes(o, i.seeds[oi], oi);
             let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("object"),
                 contents: &object_bytes,
-                usage: wgpu::BufferUsages::UNIFORM,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            uploads.push(Upload {
+                buffer: obuf.clone(),
+                bytes: object_bytes,
+                what: Holds::Object(oi),
             });
             let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("object"),
@@ -249,7 +319,37 @@ impl Draws {
                 mesh: i.meshes.get(device, o.mesh),
             });
         }
-        Ok(Self { draws })
+        for (buffer, recipe) in std::mem::take(&mut lights.made) {
+            let bytes = lights.bytes(&recipe);
+            uploads.push(Upload {
+                buffer,
+                bytes,
+                what: Holds::Lights(recipe),
+            });
+        }
+        Ok(Self { draws, uploads })
+    }
+
+    /// A later frame of the same shape (`DrawsShape`): every buffer's
+    /// bytes computed from its scene, and written where they changed —
+    /// no buffer, bind group or mesh made. Returns how many were written.
+    pub fn update(&mut self, queue: &wgpu::Queue, i: &DrawInputs<'_>) -> usize {
+        let lights = LightBuffers::bytes_only(i.scene);
+        let mut written = 0;
+        for u in &mut self.uploads {
+            let bytes = match &u.what {
+                Holds::Frame(k) => frame_bytes(i.scene, &i.frames[*k]),
+                Holds::Object(oi) => object_bytes(&i.scene.objects[*oi], i.seeds[*oi], *oi),
+                Holds::Material(oi) => i.material_bytes[*oi].clone(),
+                Holds::Lights(r) => lights.bytes(r),
+            };
+            if bytes != u.bytes {
+                queue.write_buffer(&u.buffer, 0, &bytes);
+                u.bytes = bytes;
+                written += 1;
+            }
+        }
+        written
     }
 
     /// Records one pass of sample frame `frame`: the given attachments,

@@ -23,6 +23,28 @@ pub struct RuntimeBinding {
     pub lights_offset: u32,
 }
 
+/// What one light buffer holds: the kind, how it is bound, its layout.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct LightRecipe {
+    pub kind: usize,
+    pub dynamic: bool,
+    pub lights_offset: u32,
+    pub slots: Vec<usize>,
+    pub layout: LightLayout,
+}
+
+impl LightRecipe {
+    fn of(b: &RuntimeBinding, layout: &LightLayout) -> Self {
+        Self {
+            kind: b.kind,
+            dynamic: b.dynamic,
+            lights_offset: b.lights_offset,
+            slots: b.slots.clone(),
+            layout: layout.clone(),
+        }
+    }
+}
+
 pub(super) fn mat4_bytes(m: DMat4) -> Vec<u8> {
     bytemuck::cast_slice(&m.as_mat4().to_cols_array()).to_vec()
 }
@@ -41,6 +63,9 @@ pub(super) struct LightBuffers<'s> {
     by_kind: BTreeMap<usize, Vec<&'s Light>>,
     uniform: HashMap<usize, wgpu::Buffer>,
     storage: HashMap<(usize, u32), wgpu::Buffer>,
+    /// Every buffer made, with what it holds: a later frame of the same
+    /// shape writes each again from its scene (`bytes`).
+    pub made: Vec<(wgpu::Buffer, LightRecipe)>,
     /// Bound where a kind has no lights in the scene but a shape needs a
     /// buffer (never for a variant compiled for this scene).
     pub placeholder: wgpu::Buffer,
@@ -59,6 +84,7 @@ impl<'s> LightBuffers<'s> {
             by_kind,
             uniform: HashMap::new(),
             storage: HashMap::new(),
+            made: Vec::new(),
             placeholder: device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("no lights"),
                 size: 256,
@@ -66,6 +92,24 @@ impl<'s> LightBuffers<'s> {
                 mapped_at_creation: false,
             }),
         }
+    }
+
+    /// The scene's lights by kind, for `bytes` alone (no buffer made).
+    pub fn bytes_only(scene: &'s Scene) -> LightsBytes<'s> {
+        let mut by_kind: BTreeMap<usize, Vec<&Light>> = BTreeMap::new();
+        for l in &scene.lights {
+            by_kind.entry(l.kind).or_default().push(l);
+        }
+        for lights in by_kind.values_mut() {
+            lights.sort_by_key(|l| l.slot);
+        }
+        LightsBytes { by_kind }
+    }
+
+    /// The bytes of the buffer `recipe` describes, from this scene's
+    /// lights (the same size as long as the counts are).
+    pub fn bytes(&self, recipe: &LightRecipe) -> Vec<u8> {
+        light_bytes(&self.by_kind, recipe)
     }
 
     fn write_lights(bytes: &mut [u8], at: u32, layout: &LightLayout, lights: &[&Light]) {
@@ -115,15 +159,15 @@ impl<'s> LightBuffers<'s> {
                             "max_uniform_buffer_binding_size",
                         ));
                     }
-                    let mut bytes = vec![0u8; size as usize];
-                    Self::write_lights(&mut bytes, 0, layout, lights);
-                    Ok(e.insert(
-                        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                            label: Some(&layout.kind),
-                            contents: &bytes,
-                            usage: wgpu::BufferUsages::UNIFORM,
-                        }),
-                    ))
+                    let recipe = LightRecipe::of(binding, layout);
+                    let bytes = light_bytes(&self.by_kind, &recipe);
+                    let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                        label: Some(&layout.kind),
+                        contents: &bytes,
+                        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                    });
+                    self.made.push((b.clone(), recipe));
+                    Ok(e.insert(b))
                 }
             };
         }
@@ -141,21 +185,50 @@ impl<'s> LightBuffers<'s> {
                         "max_storage_buffer_binding_size",
                     ));
                 }
-                let mut bytes = vec![0u8; size.max(16) as usize];
-                // One count per configuration, in the binding's order.
-                for (j, slot) in binding.slots.iter().enumerate() {
-                    let n = lights.iter().filter(|l| l.slot == *slot).count() as u32;
-                    bytes[4 * j..4 * j + 4].copy_from_slice(&n.to_le_bytes());
-                }
-                Self::write_lights(&mut bytes, binding.lights_offset, layout, lights);
-                Ok(e.insert(
-                    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some(&layout.kind),
-                        contents: &bytes,
-                        usage: wgpu::BufferUsages::STORAGE,
-                    }),
-                ))
+                let recipe = LightRecipe::of(binding, layout);
+                let bytes = light_bytes(&self.by_kind, &recipe);
+                let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&layout.kind),
+                    contents: &bytes,
+                    usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+                });
+                self.made.push((b.clone(), recipe));
+                Ok(e.insert(b))
             }
         }
     }
+}
+
+/// A scene's lights by kind, to compute buffer contents from.
+pub(super) struct LightsBytes<'s> {
+    by_kind: BTreeMap<usize, Vec<&'s Light>>,
+}
+
+impl LightsBytes<'_> {
+    pub fn bytes(&self, recipe: &LightRecipe) -> Vec<u8> {
+        light_bytes(&self.by_kind, recipe)
+    }
+}
+
+/// The bytes of the light buffer `recipe` describes.
+fn light_bytes(by_kind: &BTreeMap<usize, Vec<&Light>>, recipe: &LightRecipe) -> Vec<u8> {
+    let none = Vec::new();
+    let lights = by_kind.get(&recipe.kind).unwrap_or(&none);
+
+    let layout = &recipe.layout;
+    if !recipe.dynamic {
+        let size = (layout.stride as u64 * lights.len() as u64).max(16);
+        let mut bytes = vec![0u8; size as usize];
+        LightBuffers::write_lights(&mut bytes, 0, layout, lights);
+        return bytes;
+    }
+    let size = recipe.lights_offset as u64 + layout.stride as u64 * lights.len() as u64;
+    let mut bytes = vec![0u8; size.max(16) as usize];
+    // One count per configuration, in the binding's order.
+    for (j, slot) in recipe.slots.iter().enumerate() {
+        let n = lights.iter().filter(|l| l.slot == *slot).count() as u32;
+        bytes[4 * j..4 * j + 4].copy_from_slice(&n.to_le_bytes());
+    }
+    LightBuffers::write_lights(&mut bytes, recipe.lights_offset, layout, lights);
+    bytes
 }

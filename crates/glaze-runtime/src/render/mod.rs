@@ -167,6 +167,9 @@ pub struct Renderer<'p> {
     hoisted: hoisted::HoistedValues,
     /// Built-in meshes, uploaded once.
     meshes: draws::Meshes,
+    /// The last frame's draws, kept for a next frame of the same shape.
+    drawn: Mutex<Option<(draws::DrawsShape, draws::Draws)>>,
+    draw_counts: DrawCounts,
     /// Encode passes by encoding, made for the scenes that use them.
     encoders: BTreeMap<String, encode::EncodePass>,
     /// Variant pipelines beyond the opaque one-sample ones, by variant and
@@ -195,6 +198,17 @@ pub struct Resources {
     pub hoisted_sets: usize,
     /// Meshes uploaded (each kind once, whatever the frames and objects).
     pub meshes: usize,
+    /// Frames whose draws (buffers, bind groups) were made, and frames
+    /// that reused the last frame's, rewriting only what changed.
+    pub draws_built: usize,
+    pub draws_reused: usize,
+}
+
+/// How often a frame made its draws, and how often it reused them.
+#[derive(Default)]
+struct DrawCounts {
+    built: std::sync::atomic::AtomicUsize,
+    reused: std::sync::atomic::AtomicUsize,
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
@@ -241,6 +255,8 @@ impl<'p> Renderer<'p> {
             options,
             hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
             meshes: draws::Meshes::default(),
+            drawn: Mutex::new(None),
+            draw_counts: DrawCounts::default(),
             encoders: BTreeMap::new(),
             pipelines: Mutex::new(HashMap::new()),
             passes: Mutex::new(HashMap::new()),
@@ -292,6 +308,14 @@ impl<'p> Renderer<'p> {
             encode_passes: self.encoders.keys().cloned().collect(),
             hoisted_sets: self.hoisted.len(),
             meshes: self.meshes.len(),
+            draws_built: self
+                .draw_counts
+                .built
+                .load(std::sync::atomic::Ordering::Relaxed),
+            draws_reused: self
+                .draw_counts
+                .reused
+                .load(std::sync::atomic::Ordering::Relaxed),
         }
     }
 
