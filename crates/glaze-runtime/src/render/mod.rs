@@ -46,6 +46,7 @@ mod prepare;
 mod prewarm;
 mod readback;
 mod record;
+mod report;
 mod scene;
 mod targets;
 mod transparency;
@@ -56,6 +57,8 @@ use layouts::LayoutCache;
 pub use layouts::Shape;
 use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT, PipelineState};
 use readback::Readback;
+use report::DrawCounts;
+pub use report::{FrameReport, Resources};
 pub use targets::TargetRecord;
 
 /// A variant ready to draw.
@@ -81,42 +84,6 @@ pub struct GpuVariant {
     /// The compute pipeline of the material-rate nodes, and the size of
     /// the `Hoisted` struct it writes.
     pub hoist: Option<(wgpu::ComputePipeline, u32)>,
-}
-
-/// What a frame needed and did, for `glaze render -v`.
-#[derive(Clone, Debug, Default)]
-pub struct FrameReport {
-    /// One line per distinct variant used: `material {features} [lights]`.
-    pub variants: Vec<String>,
-    /// Variants compiled for this frame.
-    pub compiled: Vec<String>,
-    pub passes: Vec<String>,
-    /// GPU time of the render pass from timestamp queries, in
-    /// nanoseconds, where the device offers them (lavapipe: CPU time of
-    /// its execution).
-    pub pass_ns: Option<f64>,
-    /// GPU time of the encode pass (8-bit output), likewise.
-    pub encode_ns: Option<f64>,
-    /// GPU time of the antialiasing passes (resolve, accumulation, MSAA
-    /// resolve, morphological), likewise.
-    pub antialias_ns: Option<f64>,
-    /// GPU time of the transparency passes beyond the opaque one
-    /// (layers, peels, accumulation, lists, composites), likewise.
-    pub transparency_ns: Option<f64>,
-    /// GPU time of every pass of the frame.
-    pub frame_ns: Option<f64>,
-    /// Pixels whose fragments overflowed the per-pixel lists (summed over
-    /// the frame's sample frames); `None` without lists.
-    pub list_overflow: Option<u32>,
-    /// Every texture the frame allocated.
-    pub targets: Vec<TargetRecord>,
-}
-
-impl FrameReport {
-    /// Bytes of every texture the frame allocated.
-    pub fn target_bytes(&self) -> u64 {
-        self.targets.iter().map(|t| t.bytes).sum()
-    }
 }
 
 /// How a renderer builds the variants it misses.
@@ -178,37 +145,6 @@ pub struct Renderer<'p> {
     pipelines: Mutex<HashMap<(VariantKey, PipelineState), wgpu::RenderPipeline>>,
     /// Full-screen passes (antialiasing, compositing), made likewise.
     passes: Mutex<HashMap<FullScreenKey, Arc<FullScreen>>>,
-}
-
-/// What a renderer has made beyond its variants' one-sample pipelines.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct Resources {
-    /// Variant pipelines by sample count.
-    pub pipelines_by_samples: BTreeMap<u32, usize>,
-    /// Variant pipelines that blend, or test or write what an opaque draw
-    /// does not (transparency).
-    pub blended_pipelines: usize,
-    /// Antialiasing passes made, by name.
-    pub antialias_passes: Vec<&'static str>,
-    /// Compositing passes made (transparency), by name.
-    pub composite_passes: Vec<&'static str>,
-    /// Encode passes made, by encoding.
-    pub encode_passes: Vec<String>,
-    /// Hoisted value sets kept (at most `HOISTED_CAPACITY`).
-    pub hoisted_sets: usize,
-    /// Meshes uploaded (each kind once, whatever the frames and objects).
-    pub meshes: usize,
-    /// Frames whose draws (buffers, bind groups) were made, and frames
-    /// that reused the last frame's, rewriting only what changed.
-    pub draws_built: usize,
-    pub draws_reused: usize,
-}
-
-/// How often a frame made its draws, and how often it reused them.
-#[derive(Default)]
-struct DrawCounts {
-    built: std::sync::atomic::AtomicUsize,
-    reused: std::sync::atomic::AtomicUsize,
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
