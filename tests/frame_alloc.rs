@@ -59,11 +59,11 @@ fn per_frame(n: usize) -> usize {
         .unwrap()
 }
 
-/// Measured 2026-12-15 (lavapipe): 223 allocations for a frame of one
-/// object, 7.3 more per object; with the draws made again every frame (as
+/// Measured 2026-12-15 (lavapipe): 218 allocations for a frame of one
+/// object, 2.3 more per object; with the draws made again every frame (as
 /// before they were kept) 438 and 128.6 per object. The bound catches that
-/// regression; the rest per object is glaze's per-frame byte vectors and
-/// wgpu's pass recording.
+/// regression; the rest per object is the frame's parameter bytes
+/// (`prepare`) and wgpu's pass recording.
 #[test]
 fn a_warm_frame_allocates_a_bounded_amount_per_object() {
     let one = per_frame(1);
@@ -73,7 +73,7 @@ fn a_warm_frame_allocates_a_bounded_amount_per_object() {
         "warm frame allocations: 1 object {one}, 64 objects {many}: {per_object:.1} per object"
     );
     assert!(
-        per_object < 20.0,
+        per_object < 8.0,
         "{per_object} allocations per object per frame"
     );
 }

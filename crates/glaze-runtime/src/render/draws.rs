@@ -8,7 +8,7 @@ use glaze_scene::{Mesh, MeshKind, Scene};
 use wgpu::util::DeviceExt;
 
 use super::GpuVariant;
-use super::frame::{LightBuffers, mat4_bytes, put};
+use super::frame::{LightBuffers, put};
 use super::layouts::LayoutCache;
 use crate::{RuntimeError, VariantCache};
 
@@ -82,6 +82,7 @@ pub(super) struct Draws {
     /// Every buffer the draws read whose content comes from the scene,
     /// with the bytes it holds.
     uploads: Vec<Upload>,
+    scratch: Vec<u8>,
 }
 
 struct Upload {
@@ -126,28 +127,44 @@ impl DrawsShape {
 /// `Frame { view_proj, eye, encode, pass }`: every variant's Frame is a
 /// prefix of these 112 bytes.
 fn frame_bytes(scene: &Scene, f: &FrameParams) -> Vec<u8> {
+    let mut bytes = Vec::with_capacity(112);
+    frame_bytes_into(scene, f, &mut bytes);
+    bytes
+}
+
+/// As `frame_bytes`, into `out` (reused: no allocation once it is big
+/// enough).
+fn frame_bytes_into(scene: &Scene, f: &FrameParams, out: &mut Vec<u8>) {
     let (w, h) = (scene.output.width, scene.output.height);
     let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-    let mut bytes = vec![0u8; 112];
+    out.clear();
+    out.resize(112, 0);
     let m = if f.offset == (0.5, 0.5) {
         view_proj
     } else {
         jittered(view_proj, f.offset, w, h)
     };
-    bytes[..64].copy_from_slice(&mat4_bytes(m));
-    put(&mut bytes, 64, &scene.camera.position.to_array());
-    put(&mut bytes, 80, &scene.output.encoding_params);
-    bytes[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
-    bytes
+    out[..64].copy_from_slice(bytemuck::cast_slice(&m.as_mat4().to_cols_array()));
+    put(out, 64, &scene.camera.position.to_array());
+    put(out, 80, &scene.output.encoding_params);
+    out[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
 }
 
 /// `Object { model, normal_matrix, seed }`: 144 bytes, every variant's
 /// Object a prefix.
 fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> Vec<u8> {
-    let mut b = mat4_bytes(o.transform);
-    b.extend(mat4_bytes(o.transform.inverse().transpose()));
-    b.extend(bytemuck::cast_slice(&[seed, oi as u32, 0, 0]));
-    b
+    let mut bytes = Vec::with_capacity(144);
+    object_bytes_into(o, seed, oi, &mut bytes);
+    bytes
+}
+
+fn object_bytes_into(o: &glaze_scene::Object, seed: u32, oi: usize, out: &mut Vec<u8>) {
+    out.clear();
+    out.extend_from_slice(bytemuck::cast_slice(&o.transform.as_mat4().to_cols_array()));
+    out.extend_from_slice(bytemuck::cast_slice(
+        &o.transform.inverse().transpose().as_mat4().to_cols_array(),
+    ));
+    out.extend_from_slice(bytemuck::cast_slice(&[seed, oi as u32, 0, 0]));
 }
 
 /// What `Draws::new` reads.
@@ -327,7 +344,11 @@ impl Draws {
                 what: Holds::Lights(recipe),
             });
         }
-        Ok(Self { draws, uploads })
+        Ok(Self {
+            draws,
+            uploads,
+            scratch: Vec::new(),
+        })
     }
 
     /// A later frame of the same shape (`DrawsShape`): every buffer's
@@ -336,16 +357,30 @@ impl Draws {
     pub fn update(&mut self, queue: &wgpu::Queue, i: &DrawInputs<'_>) -> usize {
         let lights = LightBuffers::bytes_only(i.scene);
         let mut written = 0;
+        // Each upload's bytes are computed into one scratch vector and
+        // copied into the kept ones only where they differ: no allocation
+        // per object.
+        let scratch = &mut self.scratch;
         for u in &mut self.uploads {
-            let bytes = match &u.what {
-                Holds::Frame(k) => frame_bytes(i.scene, &i.frames[*k]),
-                Holds::Object(oi) => object_bytes(&i.scene.objects[*oi], i.seeds[*oi], *oi),
-                Holds::Material(oi) => i.material_bytes[*oi].clone(),
-                Holds::Lights(r) => lights.bytes(r),
+            let bytes: &[u8] = match &u.what {
+                Holds::Frame(k) => {
+                    frame_bytes_into(i.scene, &i.frames[*k], scratch);
+                    scratch
+                }
+                Holds::Object(oi) => {
+                    object_bytes_into(&i.scene.objects[*oi], i.seeds[*oi], *oi, scratch);
+                    scratch
+                }
+                Holds::Material(oi) => &i.material_bytes[*oi],
+                Holds::Lights(r) => {
+                    *scratch = lights.bytes(r);
+                    scratch
+                }
             };
-            if bytes != u.bytes {
-                queue.write_buffer(&u.buffer, 0, &bytes);
-                u.bytes = bytes;
+            if bytes != u.bytes.as_slice() {
+                queue.write_buffer(&u.buffer, 0, bytes);
+                u.bytes.clear();
+                u.bytes.extend_from_slice(bytes);
                 written += 1;
             }
         }

@@ -4,7 +4,6 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use glam::DMat4;
 use glaze_compile::LightLayout;
 use glaze_scene::{Light, Scene};
 use wgpu::util::DeviceExt;
@@ -43,10 +42,6 @@ impl LightRecipe {
             layout: layout.clone(),
         }
     }
-}
-
-pub(super) fn mat4_bytes(m: DMat4) -> Vec<u8> {
-    bytemuck::cast_slice(&m.as_mat4().to_cols_array()).to_vec()
 }
 
 pub(super) fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
