@@ -446,6 +446,10 @@ pub struct CompileContext<'a> {
     /// Variant shaders validated in this build, by the hash of their WGSL:
     /// equal variants (a feature that changes nothing) validate once.
     pub seen: std::sync::Mutex<std::collections::HashMap<u128, Facts>>,
+    /// Shaders translated in this build, by WGSL hash and target: a hoist
+    /// shader shared by a material's variants, or equal variants, are
+    /// translated once even without a cache.
+    pub translated: std::sync::Mutex<std::collections::HashMap<(u128, Target), TargetFiles>>,
     pub cache: Option<&'a Cache>,
     /// Languages to write besides WGSL.
     pub targets: &'a [Target],
@@ -755,9 +759,16 @@ fn target_files(
 ) -> Result<BTreeMap<String, TargetFiles>, String> {
     let mut out = BTreeMap::new();
     let mut validate = Some(validate);
+    let id = xxhash_rust::xxh3::xxh3_128(wgsl.as_bytes());
     for &t in ctx.targets {
         let kind = format!("target {}", t.name());
-        if let Some(f) = ctx.cache.and_then(|c| c.get::<TargetFiles>(&kind, wgsl)) {
+        let known = ctx
+            .translated
+            .lock()
+            .ok()
+            .and_then(|m| m.get(&(id, t)).cloned())
+            .or_else(|| ctx.cache.and_then(|c| c.get::<TargetFiles>(&kind, wgsl)));
+        if let Some(f) = known {
             out.insert(t.name().to_string(), f);
             continue;
         }
@@ -769,6 +780,9 @@ fn target_files(
         let f = translate(m, info, t).map_err(|e| format!("naga's {} backend: {e}", t.name()))?;
         if let Some(c) = ctx.cache {
             c.put(&kind, wgsl, &f);
+        }
+        if let Ok(mut m) = ctx.translated.lock() {
+            m.insert((id, t), f.clone());
         }
         out.insert(t.name().to_string(), f);
     }
