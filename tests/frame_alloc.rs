@@ -3,30 +3,16 @@
 //! readback, the image) and what each object adds once its buffers and
 //! bind groups are kept from the last frame.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+mod counting_alloc;
+
+use std::sync::atomic::Ordering;
+
+use counting_alloc::ALLOCATIONS;
 
 mod gpu_support;
 
 use glaze_runtime::{Backend, Gpu, Renderer};
 use gpu_support::*;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: Counting = Counting;
 
 fn objects(n: usize) -> String {
     let mut s = String::from(

@@ -82,14 +82,8 @@ fn falloff_of(l: &glaze_scene::Light) -> (shading::FalloffParams, &str) {
 
 /// One light as seen from p: direction and colour after falloffs.
 pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, ReferenceError> {
+    let (params, falloff) = falloff_of(l);
     let get = |f: &str| l.values.get(f).map_or(0.0, |v| v[0]);
-    let params = shading::FalloffParams {
-        r0: get("r0"),
-        epsilon: get("epsilon"),
-        r_min: get("r_min"),
-        r_max: get("r_max"),
-    };
-    let falloff = l.falloff.as_deref().unwrap_or("none");
     if shading::falloff(falloff, 1.0, &params).is_none() {
         return Err(ReferenceError::NoFormula(format!("falloff {falloff}")));
     }

@@ -5,12 +5,12 @@
 
 use glaze_pass::{Source, encode_pass};
 
+use super::fullscreen::{FullScreen, UNIFORM, buffer_entry, pipeline, texture_entry};
 use crate::{Gpu, RuntimeError};
 
 /// A compiled encode pass.
 pub struct EncodePass {
-    pub pipeline: wgpu::RenderPipeline,
-    pub layout: wgpu::BindGroupLayout,
+    pass: FullScreen,
     pub format: wgpu::TextureFormat,
 }
 
@@ -38,79 +38,16 @@ impl EncodePass {
         } else {
             wgpu::TextureFormat::Rgba8Unorm
         };
-        let device = &gpu.device;
-        gpu.scoped(|| {
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("glaze encode"),
-                entries: &[
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Texture {
-                            sample_type: match source {
-                                Source::Float => {
-                                    wgpu::TextureSampleType::Float { filterable: false }
-                                }
-                                Source::Bits => wgpu::TextureSampleType::Uint,
-                            },
-                            view_dimension: wgpu::TextureViewDimension::D2,
-                            multisampled: false,
-                        },
-                        count: None,
-                    },
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 1,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Buffer {
-                            ty: wgpu::BufferBindingType::Uniform,
-                            has_dynamic_offset: false,
-                            min_binding_size: None,
-                        },
-                        count: None,
-                    },
-                ],
-            });
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("glaze encode"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(encoding),
-                source: wgpu::ShaderSource::Wgsl(code.wgsl.as_str().into()),
-            });
-            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(encoding),
-                layout: Some(&pl),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::VERTEX_ENTRY),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::FRAGMENT_ENTRY),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: gpu.pipeline_cache(),
-            });
-            Self {
-                pipeline,
-                layout,
-                format,
-            }
+        let entries = [
+            texture_entry(0, source, wgpu::TextureViewDimension::D2, false),
+            buffer_entry(1, UNIFORM),
+        ];
+        let (pipeline, layout) = pipeline(gpu, encoding, &code.wgsl, &entries, format, None)
+            .map_err(|m| fail("creating the encode pipeline", m))?;
+        Ok(Self {
+            pass: FullScreen { pipeline, layout },
+            format,
         })
-        .map_err(|m| fail("creating the encode pipeline", m))
     }
 
     /// Records the pass from `source` into `target` with the encoding's
@@ -134,10 +71,10 @@ impl EncodePass {
             contents: &bytes,
             usage: wgpu::BufferUsages::UNIFORM,
         });
-        let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("encode"),
-            layout: &self.layout,
-            entries: &[
+        self.pass.record(
+            device,
+            encoder,
+            &[
                 wgpu::BindGroupEntry {
                     binding: 0,
                     resource: wgpu::BindingResource::TextureView(source),
@@ -147,26 +84,10 @@ impl EncodePass {
                     resource: uniform.as_entire_binding(),
                 },
             ],
-        });
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("encode"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: None,
-            timestamp_writes: timestamps,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
-        pass.set_pipeline(&self.pipeline);
-        pass.set_bind_group(0, &bg, &[]);
-        pass.draw(0..3, 0..1);
+            target,
+            false,
+            timestamps,
+        );
     }
 }
 

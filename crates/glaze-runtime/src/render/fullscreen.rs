@@ -39,7 +39,7 @@ pub(crate) struct FullScreen {
     pub layout: wgpu::BindGroupLayout,
 }
 
-fn texture_entry(
+pub(super) fn texture_entry(
     binding: u32,
     source: Source,
     dimension: wgpu::TextureViewDimension,
@@ -60,7 +60,10 @@ fn texture_entry(
     }
 }
 
-fn buffer_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+pub(super) fn buffer_entry(
+    binding: u32,
+    ty: wgpu::BufferBindingType,
+) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::FRAGMENT,
@@ -75,7 +78,62 @@ fn buffer_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLay
 
 const STORAGE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: true };
 const STORAGE_RW: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: false };
-const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
+pub(super) const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
+
+/// A full-screen pipeline: one bind group of `entries`, glaze-pass's
+/// vertex and fragment entry points, one colour target. The encode pass
+/// and every other full-screen pass are made by it.
+pub(super) fn pipeline(
+    gpu: &Gpu,
+    name: &str,
+    wgsl: &str,
+    entries: &[wgpu::BindGroupLayoutEntry],
+    format: wgpu::TextureFormat,
+    blend: Option<wgpu::BlendState>,
+) -> Result<(wgpu::RenderPipeline, wgpu::BindGroupLayout), String> {
+    let device = &gpu.device;
+    gpu.scoped(|| {
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(name),
+            entries,
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(name),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(name),
+            source: wgpu::ShaderSource::Wgsl(wgsl.into()),
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(name),
+            layout: Some(&pl),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some(glaze_pass::VERTEX_ENTRY),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: Default::default(),
+            depth_stencil: None,
+            multisample: Default::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some(glaze_pass::FRAGMENT_ENTRY),
+                compilation_options: Default::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format,
+                    blend,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: gpu.pipeline_cache(),
+        });
+        (pipeline, layout)
+    })
+}
 
 impl FullScreen {
     pub fn new(gpu: &Gpu, key: FullScreenKey) -> Result<Self, RuntimeError> {
@@ -136,48 +194,15 @@ impl FullScreen {
             ),
         };
         let name = key.kind.name();
-        let device = &gpu.device;
-        gpu.scoped(|| {
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some(name),
-                entries: &entries,
-            });
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some(name),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(name),
-                source: wgpu::ShaderSource::Wgsl(code.wgsl.as_str().into()),
-            });
-            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(name),
-                layout: Some(&pl),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::VERTEX_ENTRY),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: Default::default(),
-                depth_stencil: None,
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(glaze_pass::FRAGMENT_ENTRY),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: key.format,
-                        blend: key.blend.state(0),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: gpu.pipeline_cache(),
-            });
-            Self { pipeline, layout }
-        })
+        pipeline(
+            gpu,
+            name,
+            &code.wgsl,
+            &entries,
+            key.format,
+            key.blend.state(0),
+        )
+        .map(|(pipeline, layout)| Self { pipeline, layout })
         .map_err(|message| RuntimeError::Wgpu {
             during: "creating a full-screen pipeline",
             material: format!("({name} pass)"),

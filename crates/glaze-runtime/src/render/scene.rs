@@ -94,13 +94,7 @@ impl Recorder<'_, '_> {
                     None,
                     stamps,
                 );
-                let o = view(&opaque);
-                self.run(
-                    PassKind::Composite(CompositePass::Layer),
-                    "composite",
-                    &[texture(0, &o), texture(1, &layer_view)],
-                    color,
-                )
+                self.composite_layer(&opaque, &layer_view, color)
             }
             Method::Peel { layers } => self.peel(color, depth, frame, layers),
             Method::Weighted { .. } => self.weighted(color, &depth_view, frame),
@@ -316,11 +310,21 @@ impl Recorder<'_, '_> {
                 stamps,
             );
         }
-        let o = view(&opaque);
+        self.composite_layer(&opaque, &accum_view, color)
+    }
+
+    /// A premultiplied layer over the opaque image, into `color`.
+    fn composite_layer(
+        &mut self,
+        opaque: &wgpu::Texture,
+        layer: &wgpu::TextureView,
+        color: &wgpu::TextureView,
+    ) -> Result<(), RuntimeError> {
+        let o = view(opaque);
         self.run(
             PassKind::Composite(CompositePass::Layer),
             "composite",
-            &[texture(0, &o), texture(1, &accum_view)],
+            &[texture(0, &o), texture(1, layer)],
             color,
         )
     }
