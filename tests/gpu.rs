@@ -416,12 +416,28 @@ fn every_light_configuration_matches_reference() {
                         -y
                     )
                 }
+                "sphere" => light += &format!("position = [{x:.3}, {y:.3}, 0.6]\nradius = 0.15\n"),
+                "disk" => {
+                    light += &format!(
+                        "position = [{x:.3}, {y:.3}, 0.6]\nnormal = [0.2, 0.1, -1.0]\nradius = 0.2\n"
+                    )
+                }
+                "rect" => {
+                    light += &format!(
+                        "position = [{x:.3}, {y:.3}, 0.6]\nhalf_u = [0.2, 0.0, 0.0]\nhalf_v = [0.0, -0.15, 0.05]\n"
+                    )
+                }
                 _ => light += &format!("position = [{x:.3}, {y:.3}, 0.6]\n"),
             }
             if let Some(f) = &c.falloff {
-                light += &format!(
-                    "falloff = \"{f}\"\nr0 = 0.5\nepsilon = 0.02\nr_min = 0.2\nr_max = 1.5\n"
-                );
+                light += &format!("falloff = \"{f}\"\nr0 = 0.5\n");
+                // The falloff parameters the kind's struct has.
+                let fields = &lib.item(&kind.struct_name).unwrap().fields;
+                for (name, value) in [("epsilon", 0.02), ("r_min", 0.2), ("r_max", 1.5)] {
+                    if fields.iter().any(|(n, _)| n == name) {
+                        light += &format!("{name} = {value}\n");
+                    }
+                }
             }
             for (o, v) in &c.options {
                 light += &format!("{o} = \"{v}\"\n");

@@ -57,7 +57,7 @@ fn manifest_lists_material_features_lights_hash_and_entry_points() {
     assert_eq!(v["features"], json!({ "rim": false }));
     assert_eq!(
         v["lights"],
-        json!({ "directional": 1, "point": 0, "spot": 0, "capsule": 0 })
+        json!({ "directional": 1, "point": 0, "spot": 0, "capsule": 0, "sphere": 0, "disk": 0, "rect": 0 })
     );
     assert_eq!(v["light_configs"], json!({ "directional": 1 }));
     assert_eq!(

@@ -34,7 +34,7 @@ pub(crate) fn parse(p: &mut Project, name: &str, text: String) -> Result<Scene, 
     })
 }
 
-fn header(w: u32, h: u32, z: f64) -> String {
+pub(crate) fn header(w: u32, h: u32, z: f64) -> String {
     format!(
         "[output]\nwidth = {w}\nheight = {h}\n\n[camera]\nposition = [0.0, 0.0, {z}]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n"
     )
@@ -56,6 +56,7 @@ impl Scenes {
             "integrated8",
             "integrated",
             "integrated32",
+            "segment",
         ] {
             capsule.push((
                 e.to_string(),
@@ -108,7 +109,11 @@ impl Scenes {
 /// that show an object and are comparable (not on a silhouette); the
 /// error of a pixel is its largest channel error, absolute or relative to
 /// the truth (floored at 1e-3).
-fn image_error(gpu: &LinearImage, truth: &ReferenceImage, relative: bool) -> (f64, f64, usize) {
+pub(crate) fn image_error(
+    gpu: &LinearImage,
+    truth: &ReferenceImage,
+    relative: bool,
+) -> (f64, f64, usize) {
     let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
     for (i, px) in gpu.pixels.iter().enumerate() {
         if !truth.comparable[i] || truth.object[i].is_none() {
@@ -132,7 +137,33 @@ fn image_error(gpu: &LinearImage, truth: &ReferenceImage, relative: bool) -> (f6
     (sum / n.max(1) as f64, max, n)
 }
 
-fn entry(family: &str, choice: &str, metric: &str, (mean, max, n): (f64, f64, usize)) -> Entry {
+/// As [`image_error`] (relative), between two f64 images.
+pub(crate) fn reference_error(a: &ReferenceImage, truth: &ReferenceImage) -> (f64, f64, usize) {
+    let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0usize);
+    for (i, px) in a.pixels.iter().enumerate() {
+        if !truth.comparable[i] || truth.object[i].is_none() {
+            continue;
+        }
+        let e = (*px - truth.pixels[i])
+            .abs()
+            .to_array()
+            .iter()
+            .zip(truth.pixels[i].to_array())
+            .map(|(d, t)| d / t.abs().max(1e-3))
+            .fold(0.0, f64::max);
+        sum += e;
+        max = max.max(e);
+        n += 1;
+    }
+    (sum / n.max(1) as f64, max, n)
+}
+
+pub(crate) fn entry(
+    family: &str,
+    choice: &str,
+    metric: &str,
+    (mean, max, n): (f64, f64, usize),
+) -> Entry {
     Entry {
         family: family.into(),
         choice: choice.into(),
@@ -165,7 +196,7 @@ pub(crate) fn finish(mut entries: Vec<Entry>, repeat: Option<f64>) -> Vec<Entry>
     entries
 }
 
-fn reference(s: &Scene, run: &Run<'_>) -> Result<ReferenceImage, String> {
+pub(crate) fn reference(s: &Scene, run: &Run<'_>) -> Result<ReferenceImage, String> {
     glaze_reference::render(s, &run.project.materials).map_err(|e| e.to_string())
 }
 
@@ -189,9 +220,11 @@ pub(crate) fn capsule(
         );
         e.params.insert(
             "samples".into(),
-            s.lights[0]
-                .samples
-                .map_or("1 (closest point)".into(), |n| n.to_string()),
+            match (s.lights[0].samples, s.lights[0].evaluation.as_deref()) {
+                (Some(n), _) => n.to_string(),
+                (None, Some(_)) => "closed form".into(),
+                (None, None) => "1 (closest point)".into(),
+            },
         );
         e.time_ms = run.median_ms(&mut r, s, false)?;
         entries.push(e);

@@ -7,7 +7,11 @@
 //! end so that the run's noise is visible):
 //!
 //! - `capsule`: the representative point against the integration at 4, 8,
-//!   16 and 32 samples, against a 1,024-sample f64 integral;
+//!   16 and 32 samples and its closed form (`segment`), against a
+//!   1,024-sample f64 integral;
+//! - `area`: the sphere, disk and rectangle lights by representative
+//!   point, by 4, 16 and 64 samples and (disk, rectangle) by their closed
+//!   form, against their definition integrated on a dense grid in f64;
 //! - `stage`: per pixel (renormalised or not), per vertex, flat, against
 //!   the per-pixel f64 shade;
 //! - `hoisting`: material-rate nodes hoisted or per pixel — both exact;
@@ -31,6 +35,7 @@
 //! front marked).
 
 mod antialias;
+mod area;
 mod families;
 mod plot;
 mod transparency;
@@ -57,8 +62,9 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 8] = [
+pub const FAMILIES: [&str; 9] = [
     "capsule",
+    "area",
     "stage",
     "hoisting",
     "light_count",
@@ -274,6 +280,11 @@ pub fn run(
     }
     let mut scenes = families::Scenes::new(project, opts)?;
     let mut aa_scenes = antialias::AaScenes::new(project, opts)?;
+    let area_scenes = if opts.runs("area") {
+        Some(area::AreaScenes::new(project, opts)?)
+    } else {
+        None
+    };
     let tr_scenes = if opts.runs("transparency") {
         Some(transparency::TrScenes::new(project, opts)?)
     } else {
@@ -288,6 +299,9 @@ pub fn run(
     let mut crops = Vec::new();
     if opts.runs("capsule") {
         entries.extend(families::capsule(&run, &mut scenes, progress)?);
+    }
+    if let Some(scenes) = &area_scenes {
+        entries.extend(area::area(&run, scenes, progress)?);
     }
     if opts.runs("stage") {
         entries.extend(families::stage(&run, &mut scenes, progress)?);

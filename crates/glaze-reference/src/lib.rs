@@ -5,6 +5,7 @@
 
 mod alpha_mode;
 mod antialias;
+pub mod area;
 pub mod encoding;
 pub mod morphological;
 mod render;
@@ -17,7 +18,8 @@ pub use alpha_mode::{FilteredLayer, filtered_layer};
 pub use antialias::{Truth, render_antialiased, truth};
 pub use render::{ReferenceImage, render, render_frame};
 pub use surface::{
-    CAPSULE_SAMPLES, KNOWN, ReferenceError, alpha, light_sample, light_samples, shade,
+    CAPSULE_SAMPLES, KNOWN, ReferenceError, TRUTH, TRUTH_GRID, alpha, area_shape, light_sample,
+    light_samples, shade, truth_of,
 };
 pub use trace::unit;
 pub use transparency::{TransparencyImage, render_transparency};

@@ -5,6 +5,7 @@ use glam::DVec3;
 use glaze_material::MaterialSet;
 use glaze_scene::Scene;
 
+use crate::area;
 use crate::shading::{self, LightSample};
 use crate::trace::{Hit, Tracer, unit};
 
@@ -52,6 +53,32 @@ pub const CAPSULE_SAMPLES: u32 = 16;
 /// One light as the shading sees it: one sample, or several for an
 /// integrated capsule (as many as its evaluation declares).
 pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample>, ReferenceError> {
+    if let Some(shape) = area_shape(l) {
+        let (params, falloff) = falloff_of(l);
+        let color = l.vec3("color");
+        return Ok(match (l.evaluation.as_deref(), l.samples) {
+            (Some(TRUTH), n) => {
+                area::truth(&shape, color, falloff, &params, p, n.unwrap_or(TRUTH_GRID))
+            }
+            (_, Some(n)) => area::sampled(&shape, color, falloff, &params, p, n),
+            (Some(_), None) => {
+                vec![area::polygon(&shape, color, params.r0, p).ok_or_else(|| {
+                    ReferenceError::NoFormula(format!("{} closed form", l.kind_name))
+                })?]
+            }
+            (None, _) => vec![area::representative(&shape, color, falloff, &params, p)],
+        });
+    }
+    if l.kind_name == "capsule" && l.evaluation.as_deref() == Some("segment") {
+        let (params, _) = falloff_of(l);
+        return Ok(vec![area::segment(
+            l.vec3("start"),
+            l.vec3("end"),
+            l.vec3("color"),
+            params.r0,
+            p,
+        )]);
+    }
     if l.kind_name == "capsule"
         && let Some(n) = l.samples
     {
@@ -67,6 +94,50 @@ pub fn light_samples(l: &glaze_scene::Light, p: DVec3) -> Result<Vec<LightSample
         ));
     }
     Ok(vec![light_sample(l, p)?])
+}
+
+/// The evaluation name [`truth_of`] gives area lights: their definition
+/// integrated densely, which only the reference evaluates.
+pub const TRUTH: &str = "glaze_reference_truth";
+
+/// Elements per side of the truth's grid over an area light's surface
+/// when [`truth_of`] is given none.
+pub const TRUTH_GRID: u32 = 48;
+
+/// The scene with every area light evaluated by its definition
+/// ([`area::truth`]) on a `grid` × `grid` grid over its surface — what
+/// the accuracy tables measure against.
+pub fn truth_of(scene: &Scene, grid: u32) -> Scene {
+    let mut s = scene.clone();
+    for l in &mut s.lights {
+        if matches!(l.kind_name.as_str(), "sphere" | "disk" | "rect") {
+            l.evaluation = Some(TRUTH.into());
+            l.samples = Some(grid);
+        }
+    }
+    s
+}
+
+/// The shape of an area light (kinds `sphere`, `disk`, `rect`).
+pub fn area_shape(l: &glaze_scene::Light) -> Option<area::Shape> {
+    let radius = || l.values.get("radius").map_or(0.0, |v| v[0]);
+    Some(match l.kind_name.as_str() {
+        "sphere" => area::Shape::Sphere {
+            centre: l.vec3("position"),
+            radius: radius(),
+        },
+        "disk" => area::Shape::Disk {
+            centre: l.vec3("position"),
+            normal: l.vec3("normal"),
+            radius: radius(),
+        },
+        "rect" => area::Shape::Rect {
+            centre: l.vec3("position"),
+            half_u: l.vec3("half_u"),
+            half_v: l.vec3("half_v"),
+        },
+        _ => return None,
+    })
 }
 
 fn falloff_of(l: &glaze_scene::Light) -> (shading::FalloffParams, &str) {
@@ -90,6 +161,10 @@ pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, Ref
     Ok(match l.kind_name.as_str() {
         "directional" => shading::directional(l.vec3("direction"), l.vec3("color")),
         "point" => shading::point(l.vec3("position"), l.vec3("color"), falloff, &params, p),
+        "sphere" | "disk" | "rect" => match area_shape(l) {
+            Some(shape) => area::representative(&shape, l.vec3("color"), falloff, &params, p),
+            None => unreachable!("an area kind has a shape"),
+        },
         "capsule" => shading::capsule_representative(
             l.vec3("start"),
             l.vec3("end"),

@@ -880,6 +880,7 @@ fn light(
     let mut options: Vec<(String, String)> = Vec::new();
     let mut angles: BTreeMap<String, (f64, Loc)> = BTreeMap::new();
     let mut evaluation: Option<String> = None;
+    let mut falloff_at: Option<Loc> = None;
     let mut ok = true;
     for (k, v) in table {
         let key = k.get_ref().as_str();
@@ -887,6 +888,7 @@ fn light(
             continue;
         }
         if key == "falloff" {
+            falloff_at = Some(c.loc(k));
             match v.get_ref() {
                 Value::String(f) if kind.falloffs.contains(f) => falloff = Some(f.clone()),
                 Value::String(f) if kind.falloffs.is_empty() => {
@@ -1025,7 +1027,27 @@ fn light(
     }
     // The falloff's parameters (after r) must be given; r0 defaults to 1,
     // the colour to white; parameters no falloff reads stay 0.
-    let chosen = falloff.clone().or_else(|| kind.falloffs.first().cloned());
+    // A closed-form evaluation integrates the inverse-square law itself.
+    let closed = evaluation
+        .as_ref()
+        .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+        .is_some_and(|e| matches!(e.method, glaze_template::Method::Vector { .. }));
+    if closed && let (Some(at), Some(f)) = (&falloff_at, &falloff) {
+        c.errors.push(SceneError::Invalid {
+            loc: at.clone(),
+            message: format!(
+                "evaluation `{}` is a closed form of the inverse-square law; it takes no falloff (`{f}`)",
+                evaluation.as_deref().unwrap_or("")
+            ),
+            help: Some("remove `falloff`, or choose a sampled evaluation".into()),
+        });
+        ok = false;
+    }
+    let chosen = if closed {
+        None
+    } else {
+        falloff.clone().or_else(|| kind.falloffs.first().cloned())
+    };
     let needs: Vec<String> = chosen
         .as_ref()
         .and_then(|f| lib.falloffs.get(f))
@@ -1115,7 +1137,8 @@ fn light(
     let samples = evaluation
         .as_ref()
         .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
-        .map(|e| e.samples);
+        .map(|e| e.samples())
+        .filter(|&n| n > 0);
     ok.then(|| Light {
         kind: kind_index,
         slot,

@@ -34,19 +34,53 @@ pub struct LightKind {
     pub falloffs: Vec<String>,
     /// Further choices, each value a `fn(light: S, p) -> f32` factor.
     pub options: Vec<LightOption>,
+    /// `fn(light: S, p: vec3<f32>) -> f32`: a factor of the representative
+    /// evaluation only (a one-sided emitter's cos θ towards p); sampled
+    /// evaluations weigh each sample instead, closed forms include it.
+    pub scale: Option<String>,
     /// Alternatives to evaluating the light at its direction and distance
-    /// functions (the representative point): sampled integrations.
+    /// functions (the representative point): sampled integrations and
+    /// closed forms.
     pub evaluations: Vec<Evaluation>,
     pub loc: Loc,
 }
 
-/// A light evaluated as `samples` point lights, each with 1/samples of
-/// the colour, at `fn sample(light: S, j: u32, count: u32) -> vec3<f32>`.
+/// An evaluation of a light other than its representative point.
 #[derive(Clone, Debug)]
 pub struct Evaluation {
     pub name: String,
-    pub samples: u32,
-    pub sample: String,
+    pub method: Method,
+}
+
+/// How an [`Evaluation`] computes a light's share.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// `samples` point lights, each with 1/samples of the colour times
+    /// `weight(light, p, q)` (1 without one), at
+    /// `fn sample(light: S, [p: vec3<f32>,] j: u32, count: u32) -> vec3<f32>`;
+    /// each takes the configuration's falloff at its own distance.
+    Sampled {
+        samples: u32,
+        sample: String,
+        /// The sample function reads the shaded point (its second parameter).
+        sample_reads_p: bool,
+        weight: Option<String>,
+    },
+    /// A closed form: `fn vector(light: S, p: vec3<f32>) -> vec3<f32>`, the
+    /// light's vector irradiance per unit colour, whose direction is `l`
+    /// and whose length scales the colour. It integrates the
+    /// inverse-square law itself, so its configuration has no falloff.
+    Vector { vector: String },
+}
+
+impl Evaluation {
+    /// Sample points per light (0 for a closed form).
+    pub fn samples(&self) -> u32 {
+        match &self.method {
+            Method::Sampled { samples, .. } => *samples,
+            Method::Vector { .. } => 0,
+        }
+    }
 }
 
 /// A choice a light of some kind makes (a spot light's angular falloff).
@@ -192,7 +226,16 @@ impl Library {
         evaluation: Option<&str>,
     ) -> Option<usize> {
         let k = self.lights.get(kind)?;
-        let falloff = falloff.or(k.falloffs.first().map(String::as_str));
+        let closed = evaluation.is_some_and(|e| {
+            k.evaluations
+                .iter()
+                .any(|x| x.name == e && matches!(x.method, Method::Vector { .. }))
+        });
+        let falloff = if closed {
+            None
+        } else {
+            falloff.or(k.falloffs.first().map(String::as_str))
+        };
         let wanted: Vec<(String, String)> = k
             .options
             .iter()
@@ -245,8 +288,17 @@ fn config_count(kind: &LightKind) -> u64 {
     let options = kind.options.iter().fold(1u64, |acc, o| {
         acc.saturating_mul(o.values.len().max(1) as u64)
     });
-    let evaluations = 1 + kind.evaluations.len() as u64;
-    falloffs.saturating_mul(options).saturating_mul(evaluations)
+    // A closed form has no falloff: one configuration per option values.
+    let closed = kind
+        .evaluations
+        .iter()
+        .filter(|e| matches!(e.method, Method::Vector { .. }))
+        .count() as u64;
+    let per_falloff = 1 + kind.evaluations.len() as u64 - closed;
+    falloffs
+        .saturating_mul(per_falloff)
+        .saturating_add(closed)
+        .saturating_mul(options)
 }
 
 /// Every configuration: kinds in order, then falloffs, then option values
@@ -272,40 +324,52 @@ fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
                 })
                 .collect();
         }
-        let evaluations: Vec<Option<String>> = std::iter::once(None)
-            .chain(kind.evaluations.iter().map(|e| Some(e.name.clone())))
+        // Closed forms take no falloff: they come once per option values,
+        // after the kind's falloff × option × sampled configurations.
+        let per_falloff: Vec<Option<String>> = std::iter::once(None)
+            .chain(
+                kind.evaluations
+                    .iter()
+                    .filter(|e| !matches!(e.method, Method::Vector { .. }))
+                    .map(|e| Some(e.name.clone())),
+            )
             .collect();
-        for (fi, f) in falloffs.iter().enumerate() {
-            for (ci, c) in choices.iter().enumerate() {
-                for (ei, e) in evaluations.iter().enumerate() {
-                    let mut id = kind.name.clone();
-                    if let Some(f) = f {
-                        id.push(':');
-                        id.push_str(f);
-                    }
-                    for (_, v) in c {
-                        id.push(':');
-                        id.push_str(v);
-                    }
-                    if let Some(e) = e {
-                        id.push(':');
-                        id.push_str(e);
-                    }
-                    let default = fi == 0 && ci == 0 && ei == 0;
-                    let label = if default {
-                        kind.name.clone()
-                    } else {
-                        id.clone()
-                    };
-                    out.push(LightConfig {
-                        kind: k,
-                        falloff: f.clone(),
-                        options: c.clone(),
-                        evaluation: e.clone(),
-                        id,
-                        label,
-                    });
+        let closed: Vec<String> = kind
+            .evaluations
+            .iter()
+            .filter(|e| matches!(e.method, Method::Vector { .. }))
+            .map(|e| e.name.clone())
+            .collect();
+        let mut push = |f: &Option<String>, c: &Vec<(String, String)>, e: &Option<String>| {
+            let mut id = kind.name.clone();
+            for part in f.iter().chain(c.iter().map(|(_, v)| v)).chain(e.iter()) {
+                id.push(':');
+                id.push_str(part);
+            }
+            let label = if out.iter().any(|x: &LightConfig| x.kind == k) {
+                id.clone()
+            } else {
+                kind.name.clone()
+            };
+            out.push(LightConfig {
+                kind: k,
+                falloff: f.clone(),
+                options: c.clone(),
+                evaluation: e.clone(),
+                id,
+                label,
+            });
+        };
+        for f in &falloffs {
+            for c in &choices {
+                for e in &per_falloff {
+                    push(f, c, e);
                 }
+            }
+        }
+        for c in &choices {
+            for e in &closed {
+                push(&None, c, &Some(e.clone()));
             }
         }
     }
@@ -346,16 +410,20 @@ struct LightToml {
     falloffs: Vec<Spanned<String>>,
     #[serde(default)]
     option: Vec<OptionToml>,
+    scale: Option<Spanned<String>>,
     #[serde(default)]
     evaluation: Vec<EvaluationToml>,
 }
 
+/// Either `samples` + `sample` (+ `weight`) or `vector`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct EvaluationToml {
     name: Spanned<String>,
-    samples: Spanned<u32>,
-    sample: Spanned<String>,
+    samples: Option<Spanned<u32>>,
+    sample: Option<Spanned<String>>,
+    weight: Option<Spanned<String>>,
+    vector: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -716,24 +784,79 @@ impl LibraryBuilder {
                     });
                 }
                 let s = TypeRef::Struct(sname.clone());
-                self.expect_fn(
-                    file,
-                    &e.sample,
-                    "a light sample",
-                    &[s, TypeRef::U32, TypeRef::U32],
-                    &TypeRef::VecF(3),
-                );
-                if *e.samples.get_ref() == 0 || *e.samples.get_ref() > 1024 {
-                    self.errors.push(TemplateError::Manifest {
-                        loc: sloc_u32(file, &e.samples),
-                        message: "`samples` must be 1..=1024".into(),
-                    });
-                }
+                let v3 = TypeRef::VecF(3);
+                let method = match (&e.samples, &e.sample, &e.weight, &e.vector) {
+                    (Some(samples), Some(sample), weight, None) => {
+                        // The shaded point is an optional second parameter.
+                        let reads_p = self
+                            .items
+                            .get(sample.get_ref())
+                            .and_then(|i| i.signature.as_ref())
+                            .is_some_and(|sig| {
+                                sig.params.get(1).is_some_and(|p| p.ty == TypeRef::VecF(3))
+                            });
+                        let params: Vec<TypeRef> = if reads_p {
+                            vec![s.clone(), v3.clone(), TypeRef::U32, TypeRef::U32]
+                        } else {
+                            vec![s.clone(), TypeRef::U32, TypeRef::U32]
+                        };
+                        self.expect_fn(file, sample, "a light sample", &params, &v3);
+                        if let Some(w) = weight {
+                            self.expect_fn(
+                                file,
+                                w,
+                                "a light sample's weight",
+                                &[s.clone(), v3.clone(), v3.clone()],
+                                &TypeRef::F32,
+                            );
+                        }
+                        if *samples.get_ref() == 0 || *samples.get_ref() > 1024 {
+                            self.errors.push(TemplateError::Manifest {
+                                loc: sloc_u32(file, samples),
+                                message: "`samples` must be 1..=1024".into(),
+                            });
+                        }
+                        Method::Sampled {
+                            samples: *samples.get_ref(),
+                            sample: sample.get_ref().clone(),
+                            sample_reads_p: reads_p,
+                            weight: weight.as_ref().map(|w| w.get_ref().clone()),
+                        }
+                    }
+                    (None, None, None, Some(vector)) => {
+                        self.expect_fn(
+                            file,
+                            vector,
+                            "a light's vector irradiance",
+                            &[s.clone(), v3.clone()],
+                            &v3,
+                        );
+                        Method::Vector {
+                            vector: vector.get_ref().clone(),
+                        }
+                    }
+                    _ => {
+                        self.errors.push(TemplateError::Manifest {
+                            loc: sloc(file, &e.name),
+                            message: "an evaluation is either sampled (`samples`, `sample` and an optional `weight`) or a closed form (`vector`)".into(),
+                        });
+                        continue;
+                    }
+                };
                 evaluations.push(Evaluation {
                     name: e.name.get_ref().clone(),
-                    samples: *e.samples.get_ref(),
-                    sample: e.sample.get_ref().clone(),
+                    method,
                 });
+            }
+            let s = TypeRef::Struct(sname.clone());
+            if let Some(sc) = &l.scale {
+                self.expect_fn(
+                    file,
+                    sc,
+                    "a light's representative scale",
+                    &[s, TypeRef::VecF(3)],
+                    &TypeRef::F32,
+                );
             }
             lib.lights.push(LightKind {
                 name: l.name.get_ref().clone(),
@@ -742,6 +865,7 @@ impl LibraryBuilder {
                 distance: l.distance.as_ref().map(|d| d.get_ref().clone()),
                 falloffs: l.falloffs.iter().map(|f| f.get_ref().clone()).collect(),
                 options,
+                scale: l.scale.as_ref().map(|x| x.get_ref().clone()),
                 evaluations,
                 loc: sloc(file, &l.name),
             });

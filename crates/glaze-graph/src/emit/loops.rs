@@ -11,7 +11,7 @@
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-use glaze_template::{LightConfig, LightKind, TypeRef};
+use glaze_template::{LightConfig, LightKind, Method, TypeRef};
 
 use super::{LightBinding, Origin, Out};
 use crate::build::{Builtin, MaterialGraph, literal_wgsl};
@@ -104,29 +104,48 @@ impl MaterialGraph<'_> {
         let lib = self.library;
         let config = &lib.configs[binding.configs[j].0];
         let kind = &lib.lights[config.kind];
-        let sampled = config
+        let evaluation = config
             .evaluation
             .as_ref()
-            .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e));
+            .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+            .map(|e| &e.method);
+        let sampled = match evaluation {
+            Some(Method::Sampled {
+                samples,
+                sample,
+                sample_reads_p,
+                weight,
+            }) => Some((*samples, sample, *sample_reads_p, weight)),
+            _ => None,
+        };
         let outer = indent(depth);
         let mut s = format!("{outer}let light = {};\n", binding.element(lib));
         // A sampled evaluation runs the body once per sample point, each
-        // a point light with 1/N of the colour.
+        // a point light with 1/N of the colour (times its weight).
         let ind = indent(depth + sampled.is_some() as usize);
-        let (to_light, dist) = match sampled {
-            Some(e) => {
-                let n = e.samples;
+        let (to_light, dist) = match (evaluation, sampled) {
+            (_, Some((n, sample, reads_p, _))) => {
+                let p = if reads_p { "p, " } else { "" };
                 let _ = writeln!(
                     s,
-                    "{outer}for (var j = 0u; j < {n}u; j += 1u) {{\n{ind}let q = {}(light, j, {n}u);",
-                    e.sample
+                    "{outer}for (var j = 0u; j < {n}u; j += 1u) {{\n{ind}let q = {sample}(light, {p}j, {n}u);"
                 );
                 (
                     "glaze_towards(q, p)".to_string(),
                     "length(q - p)".to_string(),
                 )
             }
-            None => (
+            // A closed form: its vector irradiance gives l and the scale.
+            (Some(Method::Vector { vector }), None) => {
+                if sum.uses.contains(&Builtin::L) || sum.uses.contains(&Builtin::CLight) {
+                    let _ = writeln!(s, "{outer}let glaze_e = {vector}(light, p);");
+                }
+                (
+                    "glaze_towards(glaze_e, vec3<f32>(0.0))".to_string(),
+                    String::new(),
+                )
+            }
+            _ => (
                 format!("{}(light, p)", kind.direction),
                 kind.distance
                     .as_ref()
@@ -139,10 +158,20 @@ impl MaterialGraph<'_> {
         }
         if sum.uses.contains(&Builtin::CLight) {
             let mut factors = vec!["light.color".to_string()];
-            if let Some(e) = sampled {
-                factors.push(
-                    literal_wgsl(&[1.0 / e.samples as f64], &TypeRef::F32).unwrap_or_default(),
-                );
+            match (evaluation, sampled) {
+                (_, Some((n, _, _, weight))) => {
+                    factors
+                        .push(literal_wgsl(&[1.0 / n as f64], &TypeRef::F32).unwrap_or_default());
+                    if let Some(w) = weight {
+                        factors.push(format!("{w}(light, p, q)"));
+                    }
+                }
+                (Some(Method::Vector { .. }), None) => factors.push("length(glaze_e)".into()),
+                _ => {
+                    if let Some(sc) = &kind.scale {
+                        factors.push(format!("{sc}(light, p)"));
+                    }
+                }
             }
             if let (Some(_), Some(fo)) = (&kind.distance, &config.falloff) {
                 let fo = &lib.falloffs[fo];

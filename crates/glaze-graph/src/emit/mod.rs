@@ -15,6 +15,7 @@ use std::fmt::Write;
 use std::ops::Range;
 
 use glaze_key::Count;
+use glaze_template::Method;
 
 use crate::build::{Arg, Builtin, MaterialGraph, Op};
 pub use lights::LightBinding;
@@ -274,13 +275,27 @@ impl MaterialGraph<'_> {
                 .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
             {
                 Some(e) => {
-                    roots.insert(e.sample.clone());
+                    match &e.method {
+                        Method::Sampled { sample, weight, .. } => {
+                            roots.insert(sample.clone());
+                            if needs_c_light && let Some(w) = weight {
+                                roots.insert(w.clone());
+                            }
+                        }
+                        Method::Vector { vector } => {
+                            roots.insert(vector.clone());
+                        }
+                    }
                     any_sampled = true;
                 }
-                None if loop_builtins.contains(&Builtin::L) => {
-                    roots.insert(kind.direction.clone());
+                None => {
+                    if loop_builtins.contains(&Builtin::L) {
+                        roots.insert(kind.direction.clone());
+                    }
+                    if needs_c_light && let Some(sc) = &kind.scale {
+                        roots.insert(sc.clone());
+                    }
                 }
-                None => {}
             }
         }
         if needs_c_light {

@@ -276,7 +276,7 @@ fn loop_iterations(
                 .as_ref()
                 .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
             {
-                per_sum += n * e.samples as u64;
+                per_sum += n * e.samples() as u64;
             }
         }
     }
