@@ -114,6 +114,29 @@ fn the_transparency_tables_are_the_measured_ones() {
     }
 }
 
+/// docs/lights.md shows the tables of the run that wrote
+/// docs/accuracy-lights.md.
+#[test]
+fn the_area_light_tables_are_the_measured_ones() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/lights.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy-lights.md").unwrap();
+    for (family, rows) in [
+        ("area-sphere", 6),
+        ("area-disk", 7),
+        ("area-rect", 7),
+        ("capsule", 8),
+    ] {
+        let shown = table(&doc, &format!("<!-- table: {family} -->"));
+        let measured = table(&acc, &format!("## `{family}`"));
+        assert_eq!(shown.lines().count(), rows, "{family}:\n{shown}");
+        assert_eq!(
+            shown, measured,
+            "{family}: copy the table from docs/accuracy-lights.md"
+        );
+    }
+}
+
 /// The first table after `after` in a Markdown text.
 fn table(text: &str, after: &str) -> String {
     let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));

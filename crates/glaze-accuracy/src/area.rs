@@ -78,16 +78,19 @@ impl AreaScenes {
     }
 }
 
+/// One family per kind (`area-sphere`, `area-disk`, `area-rect`), so
+/// that each table and Pareto front compares one light's evaluations.
 pub(crate) fn area(
     run: &Run<'_>,
     scenes: &AreaScenes,
     progress: &mut dyn Progress,
 ) -> Result<Vec<Entry>, String> {
     let steps: usize = scenes.kinds.iter().map(|(_, s)| s.len() + 2).sum();
-    progress.start("area", steps + 1);
+    progress.start("area", steps);
     let mut r = run.renderer(RendererOptions::default())?;
     let mut entries = Vec::new();
     for (kind, list) in &scenes.kinds {
+        let family = format!("area-{kind}");
         let base = &list[0].1;
         let truth = reference(&glaze_reference::truth_of(base, scenes.grid), run)?;
         // How far the truth itself is from converged: the same integral on
@@ -95,16 +98,15 @@ pub(crate) fn area(
         let coarse = reference(&glaze_reference::truth_of(base, scenes.grid / 2), run)?;
         let (truth_change, _, _) = crate::families::reference_error(&coarse, &truth);
         progress.step(&format!("{kind}: the truth"));
+        let mut kind_entries = Vec::new();
         for (ev, s) in list {
             let (img, _) = r.render(s).map_err(|e| e.to_string())?;
             let mut e = entry(
-                "area",
-                &format!("{kind} {ev}"),
+                &family,
+                ev,
                 "relative error of the lit plane and ball against the light's definition integrated in f64",
                 image_error(&img, &truth, true),
             );
-            e.params.insert("kind".into(), kind.to_string());
-            e.params.insert("evaluation".into(), ev.clone());
             e.params.insert(
                 "samples".into(),
                 match (s.lights[0].samples, ev.as_str()) {
@@ -117,12 +119,12 @@ pub(crate) fn area(
             e.extra
                 .insert("truth_change_half_grid".into(), truth_change);
             e.time_ms = run.median_ms(&mut r, s, false)?;
-            entries.push(e);
+            kind_entries.push(e);
             progress.step(&format!("{kind} {ev}"));
         }
-        progress.step(&format!("{kind}: done"));
+        let repeat = run.median_ms(&mut r, base, false)?;
+        progress.step(&format!("{kind}: baseline again"));
+        entries.extend(finish(kind_entries, repeat));
     }
-    let repeat = run.median_ms(&mut r, &scenes.kinds[0].1[0].1, false)?;
-    progress.step("baseline again");
-    Ok(finish(entries, repeat))
+    Ok(entries)
 }
