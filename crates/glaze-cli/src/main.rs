@@ -14,6 +14,7 @@ macro_rules! out {
     }};
 }
 
+mod author;
 mod build;
 
 use std::path::PathBuf;
@@ -69,13 +70,13 @@ struct Cli {
 }
 
 #[derive(clap::Args)]
-struct Dirs {
+pub(crate) struct Dirs {
     /// Directory of material files (*.toml).
     #[arg(long, default_value = "materials")]
-    materials: PathBuf,
+    pub(crate) materials: PathBuf,
     /// Directory of WGSL templates and library.toml.
     #[arg(long, default_value = "templates")]
-    templates: PathBuf,
+    pub(crate) templates: PathBuf,
 }
 
 #[derive(Subcommand)]
@@ -169,6 +170,64 @@ enum Command {
         #[arg(long, value_delimiter = ',')]
         only: Option<Vec<String>>,
     },
+    /// A contact sheet of a material: one labelled tile per feature
+    /// combination on the standard preview scene (a ball before a
+    /// backdrop, a key and a fill light).
+    Preview {
+        #[command(flatten)]
+        dirs: Dirs,
+        material: String,
+        /// Output PNG.
+        #[arg(short, long, default_value = "sheet.png")]
+        out: PathBuf,
+        /// Hold these features: NAME=VALUE,... (the others vary).
+        #[arg(long, value_name = "NAME=VALUE,...")]
+        features: Option<String>,
+        /// Side of each tile in pixels.
+        #[arg(long, default_value_t = 192, value_parser = clap::value_parser!(u32).range(16..=1024))]
+        size: u32,
+        #[arg(long)]
+        backend: Option<String>,
+    },
+    /// A static web page of the project: every material, its parameters,
+    /// features, previews and generated WGSL (DIR/index.html).
+    Gallery {
+        #[command(flatten)]
+        dirs: Dirs,
+        #[arg(long)]
+        out: PathBuf,
+        /// Side of each preview tile in pixels.
+        #[arg(long, default_value_t = 128, value_parser = clap::value_parser!(u32).range(16..=1024))]
+        size: u32,
+        #[arg(long)]
+        backend: Option<String>,
+    },
+    /// Re-render a preview on every save: the materials, the templates
+    /// and the scene are watched; mistakes are printed and the watch goes on.
+    Watch {
+        #[command(flatten)]
+        dirs: Dirs,
+        /// Render this scene...
+        #[arg(long)]
+        scene: Option<PathBuf>,
+        /// ...or this material on the standard preview scene.
+        #[arg(long)]
+        material: Option<String>,
+        /// Output PNG.
+        #[arg(short, long, default_value = "preview.png")]
+        out: PathBuf,
+        /// Side of the standard preview in pixels.
+        #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(16..=4096))]
+        size: u32,
+        /// Stop after N rounds (the first render counts).
+        #[arg(long)]
+        rounds: Option<u64>,
+        /// Saves closer together than this many ms are one round.
+        #[arg(long, default_value_t = 30)]
+        debounce_ms: u64,
+        #[arg(long)]
+        backend: Option<String>,
+    },
     /// Show a material's feature axes and how many variants they span.
     Variants {
         #[command(flatten)]
@@ -261,6 +320,48 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 },
             )
         }
+        Command::Preview {
+            dirs,
+            material,
+            out,
+            features,
+            size,
+            backend,
+        } => author::run_preview(
+            &dirs,
+            &material,
+            &out,
+            features.as_deref(),
+            size,
+            backend.as_deref(),
+        ),
+        Command::Gallery {
+            dirs,
+            out,
+            size,
+            backend,
+        } => author::run_gallery(&dirs, &out, size, backend.as_deref()),
+        Command::Watch {
+            dirs,
+            scene,
+            material,
+            out,
+            size,
+            rounds,
+            debounce_ms,
+            backend,
+        } => author::run_watch(
+            &dirs,
+            author::WatchArgs {
+                scene,
+                material,
+                out,
+                size,
+                rounds,
+                debounce_ms,
+                backend,
+            },
+        ),
         Command::Accuracy {
             dirs,
             out,

@@ -165,6 +165,12 @@ enum Output {
 }
 
 impl<'p> Renderer<'p> {
+    /// The device back, for a renderer of another project (`glaze watch`
+    /// renders each round's project on the same device).
+    pub fn into_gpu(self) -> Gpu {
+        self.gpu
+    }
+
     pub fn new(gpu: Gpu, project: &'p Project) -> Self {
         Self::with_options(gpu, project, RendererOptions::default())
     }

@@ -1,0 +1,167 @@
+//! `glaze watch`: on every save under the materials and templates
+//! directories (and of the scene), load the project again, re-render the
+//! preview and say how long it took — or print the located diagnostics
+//! and keep watching. A mistake never stops the loop; the next good save
+//! brings the preview back.
+//!
+//! What a round rebuilds: the project is re-read (parsing is cheap next to
+//! compiling) and the renderer compiles only the variants the preview
+//! scene draws — one material's, for a one-material edit.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use glaze_compile::{LoadOptions, Project};
+use glaze_runtime::{Gpu, Renderer};
+use notify::{RecursiveMode, Watcher};
+
+/// What the preview shows.
+#[derive(Clone, Debug)]
+pub enum Subject {
+    /// A scene file, rendered as `glaze render` would.
+    Scene(PathBuf),
+    /// A material on the standard preview scene, at its default features.
+    Material(String),
+}
+
+pub struct WatchOptions {
+    pub load: LoadOptions,
+    pub subject: Subject,
+    /// The PNG each good round writes (atomically).
+    pub out: PathBuf,
+    /// The preview's size (the standard scene; a scene keeps its own).
+    pub size: u32,
+    /// Saves closer together than this are one round.
+    pub debounce: Duration,
+    /// Stop after this many rounds (`None`: until killed).
+    pub rounds: Option<u64>,
+}
+
+/// One round's outcome, as printed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Round {
+    /// The preview was written: times in ms (load, render and write).
+    Wrote {
+        load_ms: f64,
+        total_ms: f64,
+        compiled: usize,
+    },
+    /// The project or scene has mistakes: the rendered diagnostics.
+    Failed(String),
+}
+
+/// Loads the project and renders the subject into `out`.
+pub fn round(gpu: Gpu, opts: &WatchOptions) -> (Gpu, Round) {
+    let t0 = Instant::now();
+    let mut project = match Project::load(&opts.load) {
+        Ok(p) => p,
+        Err(report) => return (gpu, Round::Failed(report.render())),
+    };
+    let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let scene = match &opts.subject {
+        Subject::Scene(path) => scene_file(&mut project, path),
+        Subject::Material(name) => match project.materials.get(name).cloned() {
+            Some(m) => crate::preview::scene(&mut project, &m, &[], opts.size),
+            None => Err(format!("error: no material `{name}` in the project")),
+        },
+    };
+    let scene = match scene {
+        Ok(s) => s,
+        Err(d) => return (gpu, Round::Failed(d)),
+    };
+    let mut renderer = Renderer::new(gpu, &project);
+    let result = renderer.render_display(&scene);
+    let outcome = match result {
+        Ok((img, report)) => match glaze_compile::write_atomic(&opts.out, &img.png()) {
+            Ok(()) => Round::Wrote {
+                load_ms,
+                total_ms: t0.elapsed().as_secs_f64() * 1e3,
+                compiled: report.compiled.len(),
+            },
+            Err(e) => Round::Failed(format!("error: cannot write `{}`: {e}", opts.out.display())),
+        },
+        Err(e) => Round::Failed(match e.diagnostic() {
+            Some(d) => project.sources.render(&[d]),
+            None => format!("error: {e}"),
+        }),
+    };
+    (renderer.into_gpu(), outcome)
+}
+
+fn scene_file(project: &mut Project, path: &Path) -> Result<glaze_scene::Scene, String> {
+    let text = glaze_compile::read_source(path)
+        .map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
+    let file = project
+        .sources
+        .add(path.to_string_lossy().replace('\\', "/"), text);
+    let cx = glaze_scene::SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    glaze_scene::parse_scene(file, project.sources.text(file), &cx).map_err(|e| {
+        let d: Vec<_> = e
+            .iter()
+            .map(glaze_diag::ToDiagnostic::to_diagnostic)
+            .collect();
+        project.sources.render(&d)
+    })
+}
+
+/// Runs rounds until `opts.rounds` or forever: one now, then one per
+/// debounced burst of changes; `report` sees each round as it ends.
+pub fn watch(
+    gpu: Gpu,
+    opts: &WatchOptions,
+    mut report: impl FnMut(u64, &Round),
+) -> Result<(), String> {
+    let (tx, rx) = mpsc::channel();
+    let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
+        if let Ok(e) = e
+            && !matches!(e.kind, notify::EventKind::Access(_))
+        {
+            let _ = tx.send(e.paths);
+        }
+    })
+    .map_err(|e| format!("cannot watch: {e}"))?;
+    let mut watched = vec![opts.load.materials.clone(), opts.load.templates.clone()];
+    if let Subject::Scene(s) = &opts.subject {
+        watched.push(s.clone());
+    }
+    for p in &watched {
+        watcher
+            .watch(p, RecursiveMode::Recursive)
+            .map_err(|e| format!("cannot watch `{}`: {e}", p.display()))?;
+    }
+    let out = std::fs::canonicalize(opts.out.parent().unwrap_or(Path::new(".")))
+        .ok()
+        .map(|d| d.join(opts.out.file_name().unwrap_or_default()));
+    let mut gpu = Some(gpu);
+    let mut n = 0u64;
+    loop {
+        n += 1;
+        let (g, r) = round(gpu.take().expect("the GPU is back after each round"), opts);
+        gpu = Some(g);
+        report(n, &r);
+        if opts.rounds.is_some_and(|max| n >= max) {
+            return Ok(());
+        }
+        // Wait for a change that is not our own output, then let the
+        // burst settle.
+        loop {
+            let paths = rx.recv().map_err(|_| "the watcher stopped".to_string())?;
+            let ours = |p: &PathBuf| {
+                out.as_ref()
+                    .is_some_and(|o| std::fs::canonicalize(p).ok().as_ref() == Some(o))
+                    || p.file_name().is_some_and(|f| {
+                        let f = f.to_string_lossy();
+                        f.starts_with('.') && f.contains(".tmp-")
+                    })
+            };
+            if paths.iter().any(|p| !ours(p)) {
+                break;
+            }
+        }
+        while rx.recv_timeout(opts.debounce).is_ok() {}
+    }
+}

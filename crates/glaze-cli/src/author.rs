@@ -1,0 +1,227 @@
+//! `glaze preview`, `glaze gallery` and `glaze watch`: argument handling
+//! and printing around glaze-author.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use glaze_author::{gallery, preview, watch};
+use glaze_compile::{LoadOptions, Project};
+use glaze_runtime::{Backend, Gpu, Renderer};
+
+use crate::Dirs;
+
+fn fail(message: impl std::fmt::Display) -> ExitCode {
+    eprintln!("error: {message}");
+    ExitCode::FAILURE
+}
+
+fn gpu(backend: Option<&str>) -> Result<Gpu, ExitCode> {
+    let backend = backend.map(Backend::parse).transpose().map_err(fail)?;
+    Gpu::new(backend).map_err(fail)
+}
+
+/// `a=true,mode=x` as (name, value) pairs.
+pub fn parse_features(s: &str) -> Result<Vec<(String, String)>, ExitCode> {
+    s.split(',')
+        .filter(|p| !p.trim().is_empty())
+        .map(|p| match p.split_once('=') {
+            Some((n, v)) => Ok((n.trim().to_string(), v.trim().to_string())),
+            None => Err(fail(format!(
+                "--features `{p}`: write NAME=VALUE (e.g. rim=true)"
+            ))),
+        })
+        .collect()
+}
+
+/// The contact sheet of one material: one tile per combination.
+pub fn sheet(
+    project: &mut Project,
+    material: &str,
+    fixed: &[(String, String)],
+    size: u32,
+    renderer_gpu: Gpu,
+) -> Result<(glaze_runtime::DisplayImage, Gpu), String> {
+    let m = project.materials.get(material).cloned().ok_or_else(|| {
+        let names: Vec<&str> = project
+            .materials
+            .concrete()
+            .map(|m| m.name.as_str())
+            .collect();
+        format!(
+            "no material `{material}`{}",
+            glaze_diag::suggestion(material, names.iter().copied())
+        )
+    })?;
+    if m.is_abstract {
+        return Err(format!(
+            "`{material}` is abstract: it has no variants to preview"
+        ));
+    }
+    let combos = preview::combinations(&m, fixed)?;
+    let mut scenes = Vec::new();
+    for c in &combos {
+        scenes.push((preview::label(c), preview::scene(project, &m, c, size)?));
+    }
+    let mut r = Renderer::new(renderer_gpu, project);
+    let img = preview::sheet(&mut r, &scenes)?;
+    Ok((img, r.into_gpu()))
+}
+
+pub fn run_preview(
+    dirs: &Dirs,
+    material: &str,
+    out: &Path,
+    features: Option<&str>,
+    size: u32,
+    backend: Option<&str>,
+) -> Result<(), ExitCode> {
+    let mut project = crate::load(dirs, Vec::new())?;
+    let fixed = features
+        .map(parse_features)
+        .transpose()?
+        .unwrap_or_default();
+    let g = gpu(backend)?;
+    let (img, _) = sheet(&mut project, material, &fixed, size, g).map_err(fail)?;
+    glaze_compile::write_atomic(out, &img.png())
+        .map_err(|e| fail(format!("cannot write `{}`: {e}", out.display())))?;
+    out!(
+        "{}: {}×{} contact sheet in {}",
+        material,
+        img.width,
+        img.height,
+        out.display()
+    );
+    Ok(())
+}
+
+pub fn run_gallery(
+    dirs: &Dirs,
+    out: &Path,
+    size: u32,
+    backend: Option<&str>,
+) -> Result<(), ExitCode> {
+    let images = out.join("images");
+    std::fs::create_dir_all(&images)
+        .map_err(|e| fail(format!("cannot create `{}`: {e}", images.display())))?;
+    let write = |path: &Path, bytes: &[u8]| {
+        glaze_compile::write_atomic(path, bytes)
+            .map_err(|e| fail(format!("cannot write `{}`: {e}", path.display())))
+    };
+    let opts = LoadOptions::new(&dirs.materials, &dirs.templates);
+    let mut project = match Project::load(&opts) {
+        Ok(p) => p,
+        Err(report) => {
+            let text = report.render();
+            write(
+                &out.join("index.html"),
+                gallery::broken_page(&text).as_bytes(),
+            )?;
+            eprint!("{text}");
+            return Err(fail(format!(
+                "the project does not load; {} shows its diagnostics",
+                out.join("index.html").display()
+            )));
+        }
+    };
+    let mut g = gpu(backend)?;
+    let mut names: Vec<String> = project.materials.iter().map(|m| m.name.clone()).collect();
+    names.sort();
+    let mut previews = Vec::new();
+    for name in &names {
+        let m = project.materials.get(name).expect("listed").clone();
+        if m.is_abstract {
+            previews.push(Err("abstract".to_string()));
+            continue;
+        }
+        // Every combination while there are few, else the defaults.
+        let fixed: Vec<(String, String)> = match preview::combinations(&m, &[]) {
+            Ok(c) if c.len() <= 8 => Vec::new(),
+            _ => m
+                .features
+                .iter()
+                .map(|f| (f.name.clone(), f.values[f.default].clone()))
+                .collect(),
+        };
+        match sheet(&mut project, name, &fixed, size, g) {
+            Ok((img, back)) => {
+                g = back;
+                let rel = format!("images/{name}.png");
+                write(&out.join(&rel), &img.png())?;
+                previews.push(Ok(rel));
+            }
+            Err(e) => {
+                g = gpu(backend)?;
+                previews.push(Err(e));
+            }
+        }
+    }
+    let entries: Vec<gallery::Entry<'_>> = names
+        .iter()
+        .zip(previews)
+        .map(|(n, preview)| gallery::Entry {
+            material: project.materials.get(n).expect("listed"),
+            preview,
+        })
+        .collect();
+    let html = gallery::page(&project, &entries);
+    write(&out.join("index.html"), html.as_bytes())?;
+    out!(
+        "{} materials in {}",
+        entries.len(),
+        out.join("index.html").display()
+    );
+    Ok(())
+}
+
+pub struct WatchArgs {
+    pub scene: Option<PathBuf>,
+    pub material: Option<String>,
+    pub out: PathBuf,
+    pub size: u32,
+    pub rounds: Option<u64>,
+    pub debounce_ms: u64,
+    pub backend: Option<String>,
+}
+
+pub fn run_watch(dirs: &Dirs, a: WatchArgs) -> Result<(), ExitCode> {
+    let subject = match (a.scene, a.material) {
+        (Some(s), None) => watch::Subject::Scene(s),
+        (None, Some(m)) => watch::Subject::Material(m),
+        _ => {
+            return Err(fail(
+                "give a scene (--scene FILE) or a material (--material NAME), one of them",
+            ));
+        }
+    };
+    let opts = watch::WatchOptions {
+        load: LoadOptions::new(&dirs.materials, &dirs.templates),
+        subject,
+        out: a.out.clone(),
+        size: a.size,
+        debounce: Duration::from_millis(a.debounce_ms),
+        rounds: a.rounds,
+    };
+    let g = gpu(a.backend.as_deref())?;
+    out!(
+        "watching {} and {}; preview in {}",
+        dirs.materials.display(),
+        dirs.templates.display(),
+        a.out.display()
+    );
+    watch::watch(g, &opts, |n, r| match r {
+        watch::Round::Wrote {
+            load_ms,
+            total_ms,
+            compiled,
+        } => out!(
+            "round {n}: wrote {} in {total_ms:.0} ms (load {load_ms:.0} ms, {compiled} variant(s) compiled)",
+            a.out.display()
+        ),
+        watch::Round::Failed(d) => {
+            eprint!("{d}");
+            out!("round {n}: errors (the last good preview stays); watching");
+        }
+    })
+    .map_err(fail)
+}

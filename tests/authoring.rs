@@ -1,0 +1,316 @@
+//! The authoring tools as an artist uses them: `glaze preview` sheets,
+//! the gallery page loaded in a real browser (headless Chromium), and
+//! `glaze watch` through a broken and a fixed save.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+use std::sync::mpsc;
+use std::time::Duration;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .canonicalize()
+        .unwrap()
+}
+
+fn glaze(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("glaze runs")
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn temp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("glaze-author-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn png(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut r = decoder.read_info().unwrap();
+    let mut buf = vec![0; r.output_buffer_size().unwrap()];
+    let info = r.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    (info.width, info.height, buf)
+}
+
+#[test]
+fn a_preview_sheet_has_one_labelled_tile_per_feature_combination() {
+    let d = temp("sheet");
+    let out = d.join("rim.png");
+    let o = glaze(&[
+        "preview",
+        "gooch-rim",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "64",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let (w, h, px) = png(&out);
+    // Two tiles (rim off, on) side by side over 22-pixel captions.
+    assert_eq!((w, h), (128, 64 + 22));
+    let half = |x0: u32| -> u64 {
+        (0..64)
+            .flat_map(|y| (x0..x0 + 64).map(move |x| (y, x)))
+            .map(|(y, x)| {
+                let i = ((y * w + x) * 3) as usize;
+                px[i] as u64 + px[i + 1] as u64 + px[i + 2] as u64
+            })
+            .sum()
+    };
+    assert_ne!(half(0), half(64), "the rim tile differs from the plain one");
+    // Holding the feature leaves one tile; a wrong name is told.
+    let o = glaze(&[
+        "preview",
+        "gooch-rim",
+        "-o",
+        out.to_str().unwrap(),
+        "--size",
+        "64",
+        "--features",
+        "rim=true",
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert_eq!(png(&out).0, 64);
+    let o = glaze(&[
+        "preview",
+        "gooch-rim",
+        "-o",
+        out.to_str().unwrap(),
+        "--features",
+        "rym=true",
+    ]);
+    assert!(!o.status.success());
+    assert!(
+        text(&o.stderr).contains("no feature `rym`"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(text(&o.stderr).contains("rim"));
+    let o = glaze(&["preview", "gooch-rimm", "-o", out.to_str().unwrap()]);
+    assert!(text(&o.stderr).contains("gooch-rim"), "{}", text(&o.stderr));
+}
+
+fn chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser", "google-chrome"]
+        .into_iter()
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+}
+
+/// CI installs Chromium (`.ci/run`); elsewhere set GLAZE_SKIP_BROWSER=1 to
+/// skip the browser half rather than fail.
+fn browser() -> Option<&'static str> {
+    let c = chromium();
+    if c.is_none() && std::env::var_os("GLAZE_SKIP_BROWSER").is_none() {
+        panic!("no chromium: install it (apt-get install chromium) or set GLAZE_SKIP_BROWSER=1");
+    }
+    c
+}
+
+#[test]
+fn the_gallery_loads_in_a_real_browser_with_every_image_and_no_errors() {
+    let d = temp("gallery");
+    let o = glaze(&["gallery", "--out", d.to_str().unwrap(), "--size", "64"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let html = std::fs::read_to_string(d.join("index.html")).unwrap();
+    for m in ["gooch", "lambert", "gooch-rim", "surface", "zone-plate"] {
+        assert!(html.contains(&format!("<section id=\"{m}\"")), "{m} listed");
+    }
+    assert!(
+        html.contains("<a href=\"#gooch\">gooch</a>"),
+        "extends chains link"
+    );
+    assert!(html.contains("node "), "WGSL lines name their node");
+    let Some(chrome) = browser() else { return };
+    let url = format!("file://{}", d.join("index.html").display());
+    let run = Command::new(chrome)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--window-size=1280,20000",
+            "--dump-dom",
+            &url,
+        ])
+        .output()
+        .unwrap();
+    let dom = text(&run.stdout);
+    let log = text(&run.stderr);
+    let body = dom
+        .split("<body")
+        .nth(1)
+        .and_then(|b| b.split('>').next())
+        .unwrap_or_else(|| panic!("no body in the DOM:\n{dom}\n{log}"));
+    assert!(body.contains("data-loaded=\"yes\""), "{body}\n{log}");
+    // Every concrete material has a sheet; none failed to load.
+    assert!(body.contains("data-images=\"9\""), "{body}");
+    assert!(body.contains("data-broken=\"0\""), "{body}");
+    assert!(
+        !body.contains("data-errors"),
+        "a script error: {body}\n{log}"
+    );
+    assert!(
+        !log.lines()
+            .any(|l| l.contains("CONSOLE") && l.contains("rror")),
+        "console errors:\n{log}"
+    );
+    let shot = d.join("shot.png");
+    let run = Command::new(chrome)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--window-size=1280,900",
+            &format!("--screenshot={}", shot.display()),
+            &url,
+        ])
+        .output()
+        .unwrap();
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert_eq!(png(&shot).0, 1280);
+}
+
+#[test]
+fn the_gallery_of_a_broken_project_shows_its_located_diagnostics() {
+    let d = temp("broken");
+    std::fs::create_dir_all(d.join("materials")).unwrap();
+    std::fs::write(
+        d.join("materials/bad.toml"),
+        "description = \"x\"\nextends = \"lambertt\"\n",
+    )
+    .unwrap();
+    let out = d.join("site");
+    let o = glaze(&[
+        "gallery",
+        "--materials",
+        d.join("materials").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success());
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+    assert!(html.contains("bad.toml:2:"), "{html}");
+    assert!(html.contains("lambertt"));
+}
+
+/// Reads lines until one contains `what` (60 s at most).
+fn wait_for(rx: &mpsc::Receiver<String>, seen: &mut Vec<String>, what: &str) {
+    loop {
+        match rx.recv_timeout(Duration::from_secs(60)) {
+            Ok(l) => {
+                let hit = l.contains(what);
+                seen.push(l);
+                if hit {
+                    return;
+                }
+            }
+            Err(_) => panic!("no `{what}` within 60 s; saw:\n{}", seen.join("\n")),
+        }
+    }
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        let t = to.join(e.file_name());
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &t);
+        } else {
+            std::fs::copy(e.path(), &t).unwrap();
+        }
+    }
+}
+
+#[test]
+fn watch_renders_on_save_survives_a_mistake_and_recovers() {
+    let d = temp("watch");
+    copy_dir(&root().join("materials"), &d.join("materials"));
+    copy_dir(&root().join("templates"), &d.join("templates"));
+    let out = d.join("preview.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args([
+            "watch",
+            "--materials",
+            d.join("materials").to_str().unwrap(),
+            "--templates",
+            d.join("templates").to_str().unwrap(),
+            "--material",
+            "lambert",
+            "--size",
+            "64",
+            "--rounds",
+            "3",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel::<String>();
+    let stdout = child.stdout.take().unwrap();
+    let tx2 = tx.clone();
+    std::thread::spawn(move || {
+        for l in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(format!("out: {l}"));
+        }
+    });
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(stderr).lines().map_while(Result::ok) {
+            let _ = tx2.send(format!("err: {l}"));
+        }
+    });
+    let mut seen = Vec::new();
+    wait_for(&rx, &mut seen, "round 1: wrote");
+    let first = std::fs::read(&out).unwrap();
+    let lambert = d.join("materials/lambert.toml");
+    let good = std::fs::read_to_string(&lambert).unwrap();
+    std::fs::write(
+        &lambert,
+        good.replace("output = \"lights\"", "output = \"lightz\""),
+    )
+    .unwrap();
+    wait_for(&rx, &mut seen, "round 2: errors");
+    assert!(
+        seen.iter().any(|l| l.contains("lambert.toml:")),
+        "the mistake is located:\n{}",
+        seen.join("\n")
+    );
+    assert_eq!(
+        std::fs::read(&out).unwrap(),
+        first,
+        "the last good preview stays"
+    );
+    std::fs::write(
+        &lambert,
+        good.replace("default = [0.8, 0.8, 0.8]", "default = [0.2, 0.8, 0.3]"),
+    )
+    .unwrap();
+    wait_for(&rx, &mut seen, "round 3: wrote");
+    assert_ne!(
+        std::fs::read(&out).unwrap(),
+        first,
+        "the fixed material shows"
+    );
+    let status = child.wait().unwrap();
+    assert!(status.success());
+}
