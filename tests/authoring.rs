@@ -226,6 +226,54 @@ fn wait_for(rx: &mpsc::Receiver<String>, seen: &mut Vec<String>, what: &str) {
     }
 }
 
+#[test]
+fn watch_without_a_subject_previews_the_material_saved_last() {
+    let d = temp("edited");
+    copy_dir(&root().join("materials"), &d.join("materials"));
+    copy_dir(&root().join("templates"), &d.join("templates"));
+    let out = d.join("preview.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args([
+            "watch",
+            "--materials",
+            d.join("materials").to_str().unwrap(),
+            "--templates",
+            d.join("templates").to_str().unwrap(),
+            "--size",
+            "32",
+            "--rounds",
+            "3",
+            "-o",
+            out.to_str().unwrap(),
+        ])
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel::<String>();
+    let stdout = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(l);
+        }
+    });
+    let mut seen = Vec::new();
+    // At first the first concrete material by name.
+    wait_for(&rx, &mut seen, "round 1: wrote");
+    assert!(seen.last().unwrap().contains("(chroma-key)"), "{seen:?}");
+    let rim = d.join("materials/gooch-rim.toml");
+    let text = std::fs::read_to_string(&rim).unwrap();
+    std::fs::write(&rim, text.clone() + "# saved\n").unwrap();
+    wait_for(&rx, &mut seen, "round 2: wrote");
+    assert!(seen.last().unwrap().contains("(gooch-rim)"), "{seen:?}");
+    // A template's save keeps the last material.
+    let lights = d.join("templates/lights/point.wgsl");
+    let t = std::fs::read_to_string(&lights).unwrap();
+    std::fs::write(&lights, t + "// saved\n").unwrap();
+    wait_for(&rx, &mut seen, "round 3: wrote");
+    assert!(seen.last().unwrap().contains("(gooch-rim)"), "{seen:?}");
+    assert!(child.wait().unwrap().success());
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {

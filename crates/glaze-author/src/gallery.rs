@@ -26,6 +26,9 @@ pub fn escape(s: &str) -> String {
     o
 }
 
+/// Variants listed per material; the rest are counted.
+const MAX_LISTED: usize = 64;
+
 /// One material's entry, with the preview image's path relative to the
 /// page (or why it has none).
 pub struct Entry<'a> {
@@ -177,10 +180,21 @@ fn material(h: &mut String, project: &Project, lights: Option<&LightSpec>, e: &E
         match plan(project, &opts) {
             Ok(planned) => {
                 let n: usize = planned.iter().map(|(_, s)| s.len()).sum();
+                let noun = if n == 1 { "variant" } else { "variants" };
                 let _ = write!(
                     h,
-                    "<p>{n} variants at <code>--lights {DEFAULT_LIGHTS}</code></p>"
+                    "<details><summary>{n} {noun} at <code>--lights {DEFAULT_LIGHTS}</code></summary><ul>"
                 );
+                for (g, specs) in &planned {
+                    for spec in specs.iter().take(MAX_LISTED) {
+                        let d = glaze_compile::Describe::spec(g.material, &project.library, spec);
+                        let _ = write!(h, "<li><code>{}</code></li>", escape(&d.to_string()));
+                    }
+                    if specs.len() > MAX_LISTED {
+                        let _ = write!(h, "<li>… and {} more</li>", specs.len() - MAX_LISTED);
+                    }
+                }
+                h.push_str("</ul></details>");
             }
             Err(d) => {
                 let _ = write!(

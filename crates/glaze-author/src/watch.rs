@@ -23,6 +23,10 @@ pub enum Subject {
     Scene(PathBuf),
     /// A material on the standard preview scene, at its default features.
     Material(String),
+    /// The material whose file was saved last (at first, the first
+    /// concrete material by name) on the standard preview scene; a
+    /// template's save re-renders the same one.
+    Edited,
 }
 
 pub struct WatchOptions {
@@ -43,6 +47,8 @@ pub struct WatchOptions {
 pub enum Round {
     /// The preview was written: times in ms (load, render and write).
     Wrote {
+        /// What was rendered: the scene's path or the material's name.
+        what: String,
         load_ms: f64,
         total_ms: f64,
         compiled: usize,
@@ -51,20 +57,52 @@ pub enum Round {
     Failed(String),
 }
 
-/// Loads the project and renders the subject into `out`.
-pub fn round(gpu: Gpu, opts: &WatchOptions) -> (Gpu, Round) {
+/// Loads the project and renders the subject into `out`; for
+/// [`Subject::Edited`], `edited` holds the material last saved (updated
+/// from `changed`, the paths this round's saves touched).
+pub fn round(
+    gpu: Gpu,
+    opts: &WatchOptions,
+    changed: &[PathBuf],
+    edited: &mut Option<String>,
+) -> (Gpu, Round) {
     let t0 = Instant::now();
     let mut project = match Project::load(&opts.load) {
         Ok(p) => p,
         Err(report) => return (gpu, Round::Failed(report.render())),
     };
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let mut what = String::new();
     let scene = match &opts.subject {
-        Subject::Scene(path) => scene_file(&mut project, path),
-        Subject::Material(name) => match project.materials.get(name).cloned() {
-            Some(m) => crate::preview::scene(&mut project, &m, &[], opts.size),
-            None => Err(format!("error: no material `{name}` in the project")),
-        },
+        Subject::Scene(path) => {
+            what = path.display().to_string();
+            scene_file(&mut project, path)
+        }
+        Subject::Material(name) => {
+            what.clone_from(name);
+            material_preview(&mut project, name, opts.size)
+        }
+        Subject::Edited => {
+            let saved = project.materials.concrete().find(|m| {
+                let file = std::fs::canonicalize(project.sources.name(m.file)).ok();
+                changed
+                    .iter()
+                    .any(|c| file.is_some() && std::fs::canonicalize(c).ok() == file)
+            });
+            if let Some(m) = saved {
+                *edited = Some(m.name.clone());
+            }
+            let name = edited
+                .clone()
+                .or_else(|| project.materials.concrete().map(|m| m.name.clone()).min());
+            match name {
+                Some(n) => {
+                    what.clone_from(&n);
+                    material_preview(&mut project, &n, opts.size)
+                }
+                None => Err("error: the project has no concrete material to preview".into()),
+            }
+        }
     };
     let scene = match scene {
         Ok(s) => s,
@@ -75,6 +113,7 @@ pub fn round(gpu: Gpu, opts: &WatchOptions) -> (Gpu, Round) {
     let outcome = match result {
         Ok((img, report)) => match glaze_compile::write_atomic(&opts.out, &img.png()) {
             Ok(()) => Round::Wrote {
+                what,
                 load_ms,
                 total_ms: t0.elapsed().as_secs_f64() * 1e3,
                 compiled: report.compiled.len(),
@@ -87,6 +126,17 @@ pub fn round(gpu: Gpu, opts: &WatchOptions) -> (Gpu, Round) {
         }),
     };
     (renderer.into_gpu(), outcome)
+}
+
+fn material_preview(
+    project: &mut Project,
+    name: &str,
+    size: u32,
+) -> Result<glaze_scene::Scene, String> {
+    match project.materials.get(name).cloned() {
+        Some(m) => crate::preview::scene(project, &m, &[], size),
+        None => Err(format!("error: no material `{name}` in the project")),
+    }
 }
 
 fn scene_file(project: &mut Project, path: &Path) -> Result<glaze_scene::Scene, String> {
@@ -138,9 +188,16 @@ pub fn watch(
         .map(|d| d.join(opts.out.file_name().unwrap_or_default()));
     let mut gpu = Some(gpu);
     let mut n = 0u64;
+    let mut changed: Vec<PathBuf> = Vec::new();
+    let mut edited = None;
     loop {
         n += 1;
-        let (g, r) = round(gpu.take().expect("the GPU is back after each round"), opts);
+        let (g, r) = round(
+            gpu.take().expect("the GPU is back after each round"),
+            opts,
+            &changed,
+            &mut edited,
+        );
         gpu = Some(g);
         report(n, &r);
         if opts.rounds.is_some_and(|max| n >= max) {
@@ -148,8 +205,10 @@ pub fn watch(
         }
         // Wait for a change that is not our own output, then let the
         // burst settle.
+        changed.clear();
         loop {
             let paths = rx.recv().map_err(|_| "the watcher stopped".to_string())?;
+            changed.extend(paths.iter().cloned());
             let ours = |p: &PathBuf| {
                 out.as_ref()
                     .is_some_and(|o| std::fs::canonicalize(p).ok().as_ref() == Some(o))
@@ -162,6 +221,8 @@ pub fn watch(
                 break;
             }
         }
-        while rx.recv_timeout(opts.debounce).is_ok() {}
+        while let Ok(paths) = rx.recv_timeout(opts.debounce) {
+            changed.extend(paths);
+        }
     }
 }

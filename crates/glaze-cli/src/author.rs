@@ -188,9 +188,10 @@ pub fn run_watch(dirs: &Dirs, a: WatchArgs) -> Result<(), ExitCode> {
     let subject = match (a.scene, a.material) {
         (Some(s), None) => watch::Subject::Scene(s),
         (None, Some(m)) => watch::Subject::Material(m),
+        (None, None) => watch::Subject::Edited,
         _ => {
             return Err(fail(
-                "give a scene (--scene FILE) or a material (--material NAME), one of them",
+                "give a scene (--scene FILE) or a material (--material NAME), not both",
             ));
         }
     };
@@ -211,11 +212,12 @@ pub fn run_watch(dirs: &Dirs, a: WatchArgs) -> Result<(), ExitCode> {
     );
     watch::watch(g, &opts, |n, r| match r {
         watch::Round::Wrote {
+            what,
             load_ms,
             total_ms,
             compiled,
         } => out!(
-            "round {n}: wrote {} in {total_ms:.0} ms (load {load_ms:.0} ms, {compiled} variant(s) compiled)",
+            "round {n}: wrote {} ({what}) in {total_ms:.0} ms (load {load_ms:.0} ms, {compiled} variant(s) compiled)",
             a.out.display()
         ),
         watch::Round::Failed(d) => {

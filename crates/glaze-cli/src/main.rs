@@ -210,7 +210,8 @@ enum Command {
         /// Render this scene...
         #[arg(long)]
         scene: Option<PathBuf>,
-        /// ...or this material on the standard preview scene.
+        /// ...or this material on the standard preview scene (without
+        /// either: the material whose file was saved last).
         #[arg(long)]
         material: Option<String>,
         /// Output PNG.
