@@ -338,11 +338,11 @@ fn watch_renders_on_save_survives_a_mistake_and_recovers() {
     )
     .unwrap();
     wait_for(&rx, &mut seen, "round 2: errors");
-    assert!(
-        seen.iter().any(|l| l.contains("lambert.toml:")),
-        "the mistake is located:\n{}",
-        seen.join("\n")
-    );
+    // The located diagnostic, on stderr (read by its own thread, so it
+    // may come before or after the round's line).
+    if !seen.iter().any(|l| l.contains("lambert.toml:")) {
+        wait_for(&rx, &mut seen, "lambert.toml:");
+    }
     assert_eq!(
         std::fs::read(&out).unwrap(),
         first,

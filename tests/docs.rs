@@ -137,6 +137,28 @@ fn the_area_light_tables_are_the_measured_ones() {
     }
 }
 
+/// docs/shadows.md shows the tables of the run that wrote
+/// docs/accuracy-shadows.md.
+#[test]
+fn the_shadow_tables_are_the_measured_ones() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/shadows.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy-shadows.md").unwrap();
+    for (family, rows) in [
+        ("shadows-hard", 7),
+        ("shadows-soft", 8),
+        ("shadows-bias", 8),
+    ] {
+        let shown = table(&doc, &format!("<!-- table: {family} -->"));
+        let measured = table(&acc, &format!("## `{family}`"));
+        assert_eq!(shown.lines().count(), rows, "{family}:\n{shown}");
+        assert_eq!(
+            shown, measured,
+            "{family}: copy the table from docs/accuracy-shadows.md"
+        );
+    }
+}
+
 /// The first table after `after` in a Markdown text.
 fn table(text: &str, after: &str) -> String {
     let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));

@@ -384,8 +384,21 @@ fn every_light_configuration_matches_reference() {
         .iter()
         .enumerate()
         .flat_map(|(k, _)| {
-            let all: Vec<_> = lib.configs.iter().filter(|c| c.kind == k).collect();
-            all.chunks(glaze_compile::MAX_LIGHT_CONFIGS)
+            // Shadowed configurations apart: a scene has at most 8
+            // shadowed lights.
+            let plain: Vec<_> = lib
+                .configs
+                .iter()
+                .filter(|c| c.kind == k && c.shadow.is_none())
+                .collect();
+            let shadowed: Vec<_> = lib
+                .configs
+                .iter()
+                .filter(|c| c.kind == k && c.shadow.is_some())
+                .collect();
+            plain
+                .chunks(glaze_compile::MAX_LIGHT_CONFIGS)
+                .chain(shadowed.chunks(glaze_scene::MAX_SHADOWED_LIGHTS))
                 .map(|c| (k, c.to_vec()))
                 .collect::<Vec<_>>()
         })
@@ -448,6 +461,9 @@ fn every_light_configuration_matches_reference() {
             }
             if let Some(e) = &c.evaluation {
                 light += &format!("evaluation = \"{e}\"\n");
+            }
+            if let Some(m) = &c.shadow {
+                light += &format!("shadows = \"{m}\"\nshadow_map_size = 64\n");
             }
             text += &light;
         }

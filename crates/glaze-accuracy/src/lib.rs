@@ -12,6 +12,9 @@
 //! - `area`: the sphere, disk and rectangle lights by representative
 //!   point, by 4, 16 and 64 samples and (disk, rectangle) by their closed
 //!   form, against their definition integrated on a dense grid in f64;
+//! - `shadows` (`shadows-hard`, `-soft`, `-bias`): shadow maps by size,
+//!   filter (hard, PCF, PCSS) and bias against shadow rays traced in f64,
+//!   with the whole frame's time and the maps' memory;
 //! - `stage`: per pixel (renormalised or not), per vertex, flat, against
 //!   the per-pixel f64 shade;
 //! - `hoisting`: material-rate nodes hoisted or per pixel — both exact;
@@ -38,6 +41,7 @@ mod antialias;
 mod area;
 mod families;
 mod plot;
+mod shadows;
 mod transparency;
 mod write;
 
@@ -62,9 +66,10 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 9] = [
+pub const FAMILIES: [&str; 10] = [
     "capsule",
     "area",
+    "shadows",
     "stage",
     "hoisting",
     "light_count",
@@ -285,6 +290,11 @@ pub fn run(
     } else {
         None
     };
+    let shadow_scenes = if opts.runs("shadows") {
+        Some(shadows::ShadowScenes::new(project, opts)?)
+    } else {
+        None
+    };
     let tr_scenes = if opts.runs("transparency") {
         Some(transparency::TrScenes::new(project, opts)?)
     } else {
@@ -302,6 +312,9 @@ pub fn run(
     }
     if let Some(scenes) = &area_scenes {
         entries.extend(area::area(&run, scenes, progress)?);
+    }
+    if let Some(scenes) = &shadow_scenes {
+        entries.extend(shadows::shadows(&run, scenes, progress)?);
     }
     if opts.runs("stage") {
         entries.extend(families::stage(&run, &mut scenes, progress)?);

@@ -142,6 +142,9 @@ pub struct VariantRecord {
     pub light_bindings: Vec<LightBindingRecord>,
     /// How many light sums loop over the lights.
     pub light_sums: u32,
+    /// It binds the shadow data and map (group 0, bindings 30 and 31).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub shadows: bool,
     /// xxh3-128 of the WGSL, 32 hex digits.
     pub hash: String,
     /// Path of the WGSL file, relative to the output directory.
@@ -721,6 +724,7 @@ pub fn compile_one(
             light_configs,
             light_bindings,
             light_sums: code.interface.light_sums,
+            shadows: code.interface.shadows,
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {

@@ -16,6 +16,8 @@
 //! - The **compositing passes** (`composite`) of the transparency
 //!   methods: a layer over the opaque image, a peel under the peels before
 //!   it, the weighted blended composite, the per-pixel list resolve.
+//! - The **shadow-map pass** (`shadow`): a shadowed light's view of the
+//!   opaque objects, its linear depth per texel.
 //!
 //! ```
 //! # let lib = glaze_template::Library::default();
@@ -26,10 +28,12 @@
 mod antialias;
 mod composite;
 mod encode;
+mod shadow;
 
 pub use antialias::{AaPass, aa_pass};
 pub use composite::{CompositePass, LIST_CAPACITY, WeightedComposite, composite_pass};
 pub use encode::{PassError, encode_pass};
+pub use shadow::SHADOW_PASS;
 
 pub const VERTEX_ENTRY: &str = "vs_main";
 pub const FRAGMENT_ENTRY: &str = "fs_main";

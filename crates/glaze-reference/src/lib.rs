@@ -10,13 +10,14 @@ pub mod encoding;
 pub mod morphological;
 mod render;
 pub mod shading;
+pub mod shadow;
 mod surface;
 mod trace;
 pub mod transparency;
 
 pub use alpha_mode::{FilteredLayer, filtered_layer};
 pub use antialias::{Truth, render_antialiased, truth};
-pub use render::{ReferenceImage, render, render_frame};
+pub use render::{ReferenceImage, render, render_frame, render_shadow_truth};
 pub use surface::{
     CAPSULE_SAMPLES, KNOWN, ReferenceError, TRUTH, TRUTH_GRID, alpha, area_shape, light_sample,
     light_samples, shade, truth_of,

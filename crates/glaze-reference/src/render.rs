@@ -144,6 +144,21 @@ pub fn render(scene: &Scene, materials: &MaterialSet) -> Result<ReferenceImage, 
     render_frame(scene, materials, (0.5, 0.5))
 }
 
+/// Renders `scene` at pixel centres with every shadowed light's
+/// visibility from shadow rays — `n` × `n` over the light's size (1: one
+/// ray to its centre) — instead of its shadow map: the truth the shadow
+/// methods are measured against.
+pub fn render_shadow_truth(
+    scene: &Scene,
+    materials: &MaterialSet,
+    n: u32,
+) -> Result<ReferenceImage, ReferenceError> {
+    let mut s = Sampler::new(scene, materials)?;
+    s.tracer.shadows = crate::shadow::traced_truth(scene, n);
+    let frame = s.frame((0.5, 0.5))?;
+    Ok(s.image(&frame))
+}
+
 /// Renders the frame whose pixel `k` holds the shade at image position
 /// `k + offset` (offset from the pixel's top-left corner, in [0, 1)²).
 pub fn render_frame(

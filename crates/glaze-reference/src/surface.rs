@@ -191,7 +191,9 @@ pub fn light_sample(l: &glaze_scene::Light, p: DVec3) -> Result<LightSample, Ref
     })
 }
 
-/// The shaded colour of one surface point of object `oi`.
+/// The shaded colour of one surface point of object `oi` (a scene with
+/// shadowed lights has its maps traced on each call: renders trace them
+/// once).
 pub fn shade(
     scene: &Scene,
     materials: &MaterialSet,
@@ -199,11 +201,34 @@ pub fn shade(
     p: DVec3,
     n: DVec3,
 ) -> Result<DVec3, ReferenceError> {
+    let sh = crate::shadow::Shadows::of(scene);
+    shade_in(scene, materials, sh.as_ref(), oi, p, n)
+}
+
+/// As [`shade`], with the scene's shadows: each shadowed light's colour
+/// scaled by its visibility from p.
+pub(crate) fn shade_in(
+    scene: &Scene,
+    materials: &MaterialSet,
+    shadows: Option<&crate::shadow::Shadows>,
+    oi: usize,
+    p: DVec3,
+    n: DVec3,
+) -> Result<DVec3, ReferenceError> {
     let o = &scene.objects[oi];
     let v = (scene.camera.position - p).normalize();
     let mut samples: Vec<LightSample> = Vec::with_capacity(scene.lights.len());
-    for l in &scene.lights {
+    for (li, l) in scene.lights.iter().enumerate() {
+        let from = samples.len();
         samples.extend(light_samples(l, p)?);
+        if let Some(sh) = shadows
+            && l.shadow.is_some()
+        {
+            let vis = sh.visibility(scene, li, p, n);
+            for s in &mut samples[from..] {
+                s.c_light *= vis;
+            }
+        }
     }
     let surface = || v3(&param(o, materials, "surface"));
     let model = |samples: &[LightSample]| -> Result<DVec3, ReferenceError> {
@@ -331,6 +356,7 @@ pub(crate) fn shade_hit(
     hit: &Hit,
 ) -> Result<DVec3, ReferenceError> {
     let t = &tracer.tris[hit.tri];
+    let sh = tracer.shadows.as_ref();
     let b = hit.bary;
     let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
     let interp = t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z;
@@ -340,7 +366,7 @@ pub(crate) fn shade_hit(
         "vertex" => {
             let mut c = DVec3::ZERO;
             for k in 0..3 {
-                c += b[k] * shade(scene, materials, t.object, t.p[k], t.n[k])?;
+                c += b[k] * shade_in(scene, materials, sh, t.object, t.p[k], t.n[k])?;
             }
             Ok(c)
         }
@@ -349,9 +375,9 @@ pub(crate) fn shade_hit(
         "flat" => {
             let f = unit((t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]));
             let f = if f.dot(interp) < 0.0 { -f } else { f };
-            shade(scene, materials, t.object, p, f)
+            shade_in(scene, materials, sh, t.object, p, f)
         }
-        _ if !renormalize => shade(scene, materials, t.object, p, interp),
-        _ => shade(scene, materials, t.object, p, unit(interp)),
+        _ if !renormalize => shade_in(scene, materials, sh, t.object, p, interp),
+        _ => shade_in(scene, materials, sh, t.object, p, unit(interp)),
     }
 }

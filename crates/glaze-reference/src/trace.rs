@@ -80,6 +80,8 @@ const CELL: f64 = 4.0;
 
 pub(crate) struct Tracer {
     pub tris: Vec<Tri>,
+    /// The scene's shadow maps (or traced shadows), when a light casts them.
+    pub shadows: Option<crate::shadow::Shadows>,
     inv: DMat4,
     width: f64,
     height: f64,
@@ -138,6 +140,7 @@ impl Tracer {
         }
         Self {
             tris,
+            shadows: crate::shadow::Shadows::of(scene),
             inv: view_proj.inverse(),
             width: w,
             height: h,

@@ -13,6 +13,7 @@ mod antialias;
 mod error;
 mod mesh;
 mod parse;
+mod shadow;
 mod transparency;
 
 use std::collections::BTreeMap;
@@ -25,6 +26,7 @@ pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
+pub use shadow::{SPOT_MAP_HALF_ANGLE, ShadowView, casters_bounds};
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
 };
@@ -160,6 +162,14 @@ pub struct Object {
     pub loc: Loc,
 }
 
+impl Object {
+    /// Opaque objects cast shadows; blended ones (a glass, a smoke
+    /// layer) do not: a shadow map holds one depth per texel.
+    pub fn casts_shadows(&self) -> bool {
+        self.blend == Blend::Opaque
+    }
+}
+
 /// How an object's colour meets what is behind it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Blend {
@@ -206,9 +216,44 @@ pub struct Light {
     pub evaluation: Option<String>,
     /// Its sample count, from library.toml.
     pub samples: Option<u32>,
+    /// Its shadow map and lookup, when it casts shadows.
+    pub shadow: Option<Shadow>,
     /// The light struct's fields by name (`color`, `direction`, ...).
     pub values: BTreeMap<String, Vec<f64>>,
     pub loc: Loc,
+}
+
+/// The most shadowed lights a scene may have: each has a layer of the
+/// frame's shadow map array and an entry of its uniform array.
+pub const MAX_SHADOWED_LIGHTS: usize = 8;
+
+/// The largest shadow map side a scene may ask for; the runtime also
+/// checks it against the adapter's largest 2D texture.
+pub const MAX_SHADOW_MAP: u32 = 16384;
+
+/// The widest box a PCF or PCSS lookup filters over: (2·8 + 1)² texels.
+pub const MAX_SHADOW_KERNEL: u32 = 8;
+
+/// A light's shadow: `shadows = METHOD` and its parameters.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Shadow {
+    /// The library's shadow method (`hard`, `pcf`, `pcss`).
+    pub method: String,
+    pub filter: glaze_template::ShadowFilter,
+    /// How the kind's map sees the scene (library.toml's `shadow`).
+    pub projection: glaze_template::Projection,
+    /// The map's side in texels (`shadow_map_size`, default 1024).
+    pub map_size: u32,
+    /// World units a receiver must lie behind the map's depth to be in
+    /// shadow (`shadow_bias`, default 0.01): against acne.
+    pub bias: f64,
+    /// PCF's k: (2k + 1)² texels (`shadow_kernel`, default 1); PCSS's
+    /// largest radius.
+    pub kernel: u32,
+    /// PCSS: the light's size — a spot's diameter in world units
+    /// (`light_size`), a directional light's angular diameter in degrees
+    /// (`light_size_degrees`); default 0.1 and 2.
+    pub light_size: f64,
 }
 
 impl Light {

@@ -13,8 +13,9 @@ use toml::{Spanned, Value};
 
 use crate::antialias::{AaDoc, AaTable, antialias};
 use crate::{
-    AlphaMode, Blend, Camera, Light, MeshKind, Object, Output, Scene, SceneError, Transparency,
-    TransparencyMethod, Workflow,
+    AlphaMode, Blend, Camera, Light, MAX_SHADOW_KERNEL, MAX_SHADOW_MAP, MAX_SHADOWED_LIGHTS,
+    MeshKind, Object, Output, Scene, SceneError, Shadow, Transparency, TransparencyMethod,
+    Workflow,
 };
 
 /// Largest image side a scene may ask for; the device may allow less,
@@ -304,6 +305,7 @@ pub fn parse_scene(
         crate::transparency::check(&mut c, out, &objects);
     }
     check_configs(&mut c, &lights, cx);
+    check_shadowed(&mut c, &lights);
     if errors.is_empty() {
         Ok(Scene {
             output: output.expect("checked"),
@@ -313,6 +315,25 @@ pub fn parse_scene(
         })
     } else {
         Err(errors)
+    }
+}
+
+/// At most MAX_SHADOWED_LIGHTS lights cast shadows: the one past it is
+/// named.
+fn check_shadowed(c: &mut Ctx<'_>, lights: &[Light]) {
+    if let Some(l) = lights
+        .iter()
+        .filter(|l| l.shadow.is_some())
+        .nth(MAX_SHADOWED_LIGHTS)
+    {
+        c.errors.push(SceneError::Invalid {
+            loc: l.loc.clone(),
+            message: format!(
+                "this is shadowed light {}; a scene has at most {MAX_SHADOWED_LIGHTS}",
+                MAX_SHADOWED_LIGHTS + 1
+            ),
+            help: Some("each shadowed light renders its own shadow map every frame; set `shadows = \"none\"` on the lights that matter least".into()),
+        });
     }
 }
 
@@ -881,6 +902,8 @@ fn light(
     let mut angles: BTreeMap<String, (f64, Loc)> = BTreeMap::new();
     let mut evaluation: Option<String> = None;
     let mut falloff_at: Option<Loc> = None;
+    let mut shadow: Option<Shadow> = None;
+    let mut shadow_params: BTreeMap<&str, (f64, Loc)> = BTreeMap::new();
     let mut ok = true;
     for (k, v) in table {
         let key = k.get_ref().as_str();
@@ -919,6 +942,69 @@ fn light(
             match c.choice(v, "evaluation", &names, None) {
                 Some(e) if e == "representative" => {}
                 Some(e) => evaluation = Some(e),
+                None => ok = false,
+            }
+            continue;
+        }
+        if key == "shadows" && kind.shadow.is_none() {
+            c.invalid(
+                k,
+                format!("a {name} light casts no shadows"),
+                Some("library.toml gives shadows to the kinds with a `shadow` projection (directional, spot); a point-like light would need a cube map of six views, which glaze does not build yet"),
+            );
+            ok = false;
+            continue;
+        }
+        if key == "shadows" && kind.shadow.is_some() {
+            let mut names: Vec<&str> = vec!["none"];
+            names.extend(lib.shadows.keys().map(String::as_str));
+            match c.choice(v, "shadow method", &names, None) {
+                Some(m) if m == "none" => {}
+                Some(m) => {
+                    shadow = Some(Shadow {
+                        filter: lib.shadows[&m].filter,
+                        projection: kind
+                            .shadow
+                            .clone()
+                            .expect("checked: the kind casts shadows"),
+                        method: m,
+                        map_size: 1024,
+                        bias: 0.01,
+                        kernel: 1,
+                        light_size: match kind.shadow {
+                            Some(glaze_template::Projection::Orthographic { .. }) => 2.0,
+                            _ => 0.1,
+                        },
+                    })
+                }
+                None => ok = false,
+            }
+            continue;
+        }
+        let ortho = matches!(
+            kind.shadow,
+            Some(glaze_template::Projection::Orthographic { .. })
+        );
+        let shadow_key = match key {
+            "shadow_map_size" | "shadow_bias" | "shadow_kernel" => kind.shadow.is_some(),
+            "light_size" => kind.shadow.is_some() && !ortho,
+            "light_size_degrees" => ortho,
+            _ => false,
+        };
+        if shadow_key {
+            match c.scalar(v, &format!("`{key}`")) {
+                Some(x) => {
+                    shadow_params.insert(
+                        match key {
+                            "shadow_map_size" => "shadow_map_size",
+                            "shadow_bias" => "shadow_bias",
+                            "shadow_kernel" => "shadow_kernel",
+                            "light_size" => "light_size",
+                            _ => "light_size_degrees",
+                        },
+                        (x, c.loc(v)),
+                    );
+                }
                 None => ok = false,
             }
             continue;
@@ -966,6 +1052,19 @@ fn light(
             names.extend(kind.options.iter().map(|o| o.name.clone()));
             if !kind.evaluations.is_empty() {
                 names.push("evaluation".into());
+            }
+            if kind.shadow.is_some() {
+                for n in ["shadows", "shadow_map_size", "shadow_bias", "shadow_kernel"] {
+                    names.push(n.into());
+                }
+                names.push(
+                    if ortho {
+                        "light_size_degrees"
+                    } else {
+                        "light_size"
+                    }
+                    .into(),
+                );
             }
             c.errors.push(SceneError::Unknown {
                 what: "light field",
@@ -1133,7 +1232,57 @@ fn light(
         .iter()
         .map(|(a, b)| (a.as_str(), b.as_str()))
         .collect();
-    let slot = lib.config_with(kind_index, falloff.as_deref(), &opts, evaluation.as_deref())?;
+    // Shadow parameters: only with `shadows`, each within its range.
+    for (name, (x, at)) in &shadow_params {
+        let Some(sh) = shadow.as_mut() else {
+            c.errors.push(SceneError::Invalid {
+                loc: at.clone(),
+                message: format!("`{name}` without `shadows`"),
+                help: Some("add `shadows = \"hard\"`, `\"pcf\"` or `\"pcss\"` to the light".into()),
+            });
+            ok = false;
+            continue;
+        };
+        let whole = x.fract() == 0.0;
+        let problem = match *name {
+            "shadow_map_size" if !(whole && (1.0..=MAX_SHADOW_MAP as f64).contains(x)) => {
+                Some(format!("a whole number of texels in 1..={MAX_SHADOW_MAP}"))
+            }
+            "shadow_kernel" if !(whole && (0.0..=MAX_SHADOW_KERNEL as f64).contains(x)) => {
+                Some(format!("a whole number in 0..={MAX_SHADOW_KERNEL}"))
+            }
+            "shadow_bias" if !(0.0..=1e3).contains(x) => {
+                Some("at least 0 (and at most 1000)".into())
+            }
+            "light_size" if !(0.0..=1e3).contains(x) => {
+                Some("at least 0 (and at most 1000)".into())
+            }
+            "light_size_degrees" if !(0.0..90.0).contains(x) => Some("in [0, 90)".into()),
+            _ => None,
+        };
+        if let Some(p) = problem {
+            c.errors.push(SceneError::Invalid {
+                loc: at.clone(),
+                message: format!("`{name}` = {x} is out of range: it is {p}"),
+                help: None,
+            });
+            ok = false;
+            continue;
+        }
+        match *name {
+            "shadow_map_size" => sh.map_size = *x as u32,
+            "shadow_kernel" => sh.kernel = *x as u32,
+            "shadow_bias" => sh.bias = *x,
+            _ => sh.light_size = *x,
+        }
+    }
+    let slot = lib.config_shadowed(
+        kind_index,
+        falloff.as_deref(),
+        &opts,
+        evaluation.as_deref(),
+        shadow.as_ref().map(|s| s.method.as_str()),
+    )?;
     let samples = evaluation
         .as_ref()
         .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
@@ -1147,6 +1296,7 @@ fn light(
         options,
         evaluation,
         samples,
+        shadow,
         values,
         loc: c.loc(l),
     })

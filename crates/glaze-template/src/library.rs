@@ -42,6 +42,47 @@ pub struct LightKind {
     /// functions (the representative point): sampled integrations and
     /// closed forms.
     pub evaluations: Vec<Evaluation>,
+    /// How a light of this kind sees the scene for a shadow map; `None`:
+    /// it casts no shadows (its configurations have no shadow axis).
+    pub shadow: Option<Projection>,
+    pub loc: Loc,
+}
+
+/// A shadow map's view of the scene, from a light's fields by name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Projection {
+    /// Parallel rays along the vec3 field `axis` (the way light travels),
+    /// fitted to the scene's bounds.
+    Orthographic { axis: String },
+    /// From the vec3 field `origin` along `axis`, over the cone whose
+    /// half-angle's cosine is the f32 field `cone`.
+    Perspective {
+        origin: String,
+        axis: String,
+        cone: String,
+    },
+}
+
+/// What a shadow lookup reads of a light's map, per shaded point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowFilter {
+    /// The one texel the point falls in: a hard edge.
+    Nearest,
+    /// The mean of the depth tests of (2k + 1)² texels around it
+    /// (percentage-closer filtering), k the light's `shadow_kernel`.
+    Box,
+    /// Percentage-closer soft shadows (Fernando 2005): the mean depth of
+    /// the blockers near the point, a penumbra from the light's size and
+    /// the blocker and receiver depths, then the box over that penumbra.
+    Pcss,
+}
+
+/// A shadow method of `library.toml`'s `[shadows]`: a name a scene's
+/// light writes (`shadows = "pcf"`) and its filter.
+#[derive(Clone, Debug)]
+pub struct ShadowMethod {
+    pub name: String,
+    pub filter: ShadowFilter,
     pub loc: Loc,
 }
 
@@ -101,6 +142,8 @@ pub struct LightConfig {
     pub options: Vec<(String, String)>,
     /// A sampled evaluation (`None`: the direction and distance functions).
     pub evaluation: Option<String>,
+    /// A shadow method (`None`: no shadows).
+    pub shadow: Option<String>,
     /// `point:inverse_square`, `spot:windowed:frostbite`, `directional`.
     pub id: String,
     /// The kind's name for its default configuration, else `id`: what
@@ -150,6 +193,8 @@ pub struct Library {
     pub falloffs: BTreeMap<String, Falloff>,
     /// Display encodings by name (`[encodings]`).
     pub encodings: BTreeMap<String, Encoding>,
+    /// Shadow methods by name (`[shadows]`).
+    pub shadows: BTreeMap<String, ShadowMethod>,
 }
 
 impl Library {
@@ -225,6 +270,18 @@ impl Library {
         options: &[(&str, &str)],
         evaluation: Option<&str>,
     ) -> Option<usize> {
+        self.config_shadowed(kind, falloff, options, evaluation, None)
+    }
+
+    /// As `config_with`, with a shadow method (`None`: no shadows).
+    pub fn config_shadowed(
+        &self,
+        kind: usize,
+        falloff: Option<&str>,
+        options: &[(&str, &str)],
+        evaluation: Option<&str>,
+        shadow: Option<&str>,
+    ) -> Option<usize> {
         let k = self.lights.get(kind)?;
         let closed = evaluation.is_some_and(|e| {
             k.evaluations
@@ -253,6 +310,7 @@ impl Library {
                 && c.falloff.as_deref() == falloff
                 && c.options == wanted
                 && c.evaluation.as_deref() == evaluation
+                && c.shadow.as_deref() == shadow
         })
     }
 
@@ -282,8 +340,18 @@ impl Library {
     }
 }
 
-/// How many configurations a kind makes, saturating.
-fn config_count(kind: &LightKind) -> u64 {
+/// How many configurations a kind makes, saturating: a kind that casts
+/// shadows has each again per shadow method.
+fn config_count(kind: &LightKind, shadows: usize) -> u64 {
+    let unshadowed = unshadowed_count(kind);
+    if kind.shadow.is_some() {
+        unshadowed.saturating_mul(1 + shadows as u64)
+    } else {
+        unshadowed
+    }
+}
+
+fn unshadowed_count(kind: &LightKind) -> u64 {
     let falloffs = kind.falloffs.len().max(1) as u64;
     let options = kind.options.iter().fold(1u64, |acc, o| {
         acc.saturating_mul(o.values.len().max(1) as u64)
@@ -303,7 +371,7 @@ fn config_count(kind: &LightKind) -> u64 {
 
 /// Every configuration: kinds in order, then falloffs, then option values
 /// (the last option fastest).
-fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
+fn configs(kinds: &[LightKind], shadows: &BTreeMap<String, ShadowMethod>) -> Vec<LightConfig> {
     let mut out = Vec::new();
     for (k, kind) in kinds.iter().enumerate() {
         let falloffs: Vec<Option<String>> = if kind.falloffs.is_empty() {
@@ -356,6 +424,7 @@ fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
                 falloff: f.clone(),
                 options: c.clone(),
                 evaluation: e.clone(),
+                shadow: None,
                 id,
                 label,
             });
@@ -370,6 +439,30 @@ fn configs(kinds: &[LightKind]) -> Vec<LightConfig> {
         for c in &choices {
             for e in &closed {
                 push(&None, c, &Some(e.clone()));
+            }
+        }
+        // Each of the kind's configurations again per shadow method, after
+        // all of them, so that unshadowed slots keep their order.
+        if kind.shadow.is_some() {
+            let first = out.iter().position(|x| x.kind == k).unwrap_or(out.len());
+            let base: Vec<LightConfig> = out[first..].to_vec();
+            for method in shadows.keys() {
+                for b in &base {
+                    let id = format!("{}:{method}", b.id);
+                    // The kind's default configuration shadowed is
+                    // `spot:pcf`.
+                    let label = if b.label == kind.name {
+                        format!("{}:{method}", kind.name)
+                    } else {
+                        id.clone()
+                    };
+                    out.push(LightConfig {
+                        shadow: Some(method.clone()),
+                        label,
+                        id,
+                        ..b.clone()
+                    });
+                }
             }
         }
     }
@@ -396,6 +489,9 @@ struct ManifestToml {
     /// `name = "function"` or `name = { function = "...", target = "srgb" }`.
     #[serde(default)]
     encodings: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    /// `name = "nearest" | "box" | "pcss"`.
+    #[serde(default)]
+    shadows: BTreeMap<Spanned<String>, Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -413,6 +509,18 @@ struct LightToml {
     scale: Option<Spanned<String>>,
     #[serde(default)]
     evaluation: Vec<EvaluationToml>,
+    shadow: Option<ShadowToml>,
+}
+
+/// `{ projection = "orthographic", axis = FIELD }` or
+/// `{ projection = "perspective", origin = FIELD, axis = FIELD, cone = FIELD }`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShadowToml {
+    projection: Spanned<String>,
+    axis: Spanned<String>,
+    origin: Option<Spanned<String>>,
+    cone: Option<Spanned<String>>,
 }
 
 /// Either `samples` + `sample` (+ `weight`) or `vector`.
@@ -484,7 +592,7 @@ impl LibraryBuilder {
         // stores a slot in 16 bits.
         let mut total: u64 = 0;
         for kind in &lib.lights {
-            total = total.saturating_add(config_count(kind));
+            total = total.saturating_add(config_count(kind, lib.shadows.len()));
             if total > glaze_key::MAX_SLOTS as u64 {
                 self.errors.push(TemplateError::Manifest {
                     loc: kind.loc.clone(),
@@ -498,7 +606,7 @@ impl LibraryBuilder {
             }
         }
         if self.errors.is_empty() {
-            lib.configs = configs(&lib.lights);
+            lib.configs = configs(&lib.lights, &lib.shadows);
             // Ids name configurations in scenes, logs and `--lights`.
             let mut ids = BTreeSet::new();
             for c in &lib.configs {
@@ -583,6 +691,37 @@ impl LibraryBuilder {
                 Interface {
                     name: i.get_ref().clone(),
                     loc: sloc(file, i),
+                },
+            );
+        }
+        for (name, filter) in &m.shadows {
+            if let Some(why) = crate::names::library_name_problem(name.get_ref()) {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, name),
+                    message: format!("shadow method name: {why}"),
+                });
+                continue;
+            }
+            let f = match filter.get_ref().as_str() {
+                "nearest" => ShadowFilter::Nearest,
+                "box" => ShadowFilter::Box,
+                "pcss" => ShadowFilter::Pcss,
+                other => {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc(file, filter),
+                        message: format!(
+                            "no shadow filter `{other}`; the filters are `nearest`, `box` and `pcss`"
+                        ),
+                    });
+                    continue;
+                }
+            };
+            lib.shadows.insert(
+                name.get_ref().clone(),
+                ShadowMethod {
+                    name: name.get_ref().clone(),
+                    filter: f,
+                    loc: sloc(file, name),
                 },
             );
         }
@@ -867,8 +1006,55 @@ impl LibraryBuilder {
                 options,
                 scale: l.scale.as_ref().map(|x| x.get_ref().clone()),
                 evaluations,
+                shadow: l
+                    .shadow
+                    .as_ref()
+                    .and_then(|sh| self.projection(file, sh, &fields)),
                 loc: sloc(file, &l.name),
             });
+        }
+    }
+
+    /// A kind's shadow projection, its fields checked against the struct's.
+    fn projection(
+        &mut self,
+        file: FileId,
+        sh: &ShadowToml,
+        fields: &[(String, TypeRef)],
+    ) -> Option<Projection> {
+        let mut field = |f: &Spanned<String>, ty: TypeRef| -> bool {
+            let ok = fields.iter().any(|(n, t)| n == f.get_ref() && *t == ty);
+            if !ok {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, f),
+                    message: format!("the light struct has no field `{}: {ty}`", f.get_ref()),
+                });
+            }
+            ok
+        };
+        match (sh.projection.get_ref().as_str(), &sh.origin, &sh.cone) {
+            ("orthographic", None, None) => {
+                field(&sh.axis, TypeRef::VecF(3)).then(|| Projection::Orthographic {
+                    axis: sh.axis.get_ref().clone(),
+                })
+            }
+            ("perspective", Some(o), Some(c)) => {
+                let ok = field(&sh.axis, TypeRef::VecF(3))
+                    & field(o, TypeRef::VecF(3))
+                    & field(c, TypeRef::F32);
+                ok.then(|| Projection::Perspective {
+                    origin: o.get_ref().clone(),
+                    axis: sh.axis.get_ref().clone(),
+                    cone: c.get_ref().clone(),
+                })
+            }
+            _ => {
+                self.errors.push(TemplateError::Manifest {
+                    loc: sloc(file, &sh.projection),
+                    message: "a shadow is `{ projection = \"orthographic\", axis = FIELD }` or `{ projection = \"perspective\", origin = FIELD, axis = FIELD, cone = FIELD }`".into(),
+                });
+                None
+            }
         }
     }
 

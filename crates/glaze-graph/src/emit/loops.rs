@@ -51,6 +51,8 @@ fn indent(depth: usize) -> String {
 
 impl MaterialGraph<'_> {
     /// Emits the loop over the `j`-th configuration of `binding`.
+    /// `shadow_base` is the first `glaze_shadows` entry of the
+    /// configuration's lights, when it is shadowed.
     pub(crate) fn light_loop(
         &self,
         out: &mut Out,
@@ -58,6 +60,7 @@ impl MaterialGraph<'_> {
         j: usize,
         sum: &Sum<'_>,
         features: &[usize],
+        shadow_base: Option<&str>,
     ) {
         let lib = self.library;
         if !binding.dynamic {
@@ -65,11 +68,17 @@ impl MaterialGraph<'_> {
                 Origin::Skeleton,
                 &format!("    for ({}) {{\n", binding.loop_bounds(lib, j)),
             );
-            self.light_body(out, binding, j, sum, features, 2);
+            let start: u32 = binding.configs[..j]
+                .iter()
+                .filter_map(|(_, c)| c.exact())
+                .sum();
+            let index = shadow_base.map(|b| format!("{b} + (i - {start}u)"));
+            self.light_body(out, binding, j, sum, features, 2, index.as_deref());
             out.push(Origin::Skeleton, "    }\n");
             return;
         }
         let (start, end) = binding.dynamic_range(lib, j);
+        let index = shadow_base.map(|b| format!("{b} + (i - ({start}))"));
         out.push(
             Origin::Skeleton,
             &format!(
@@ -83,7 +92,7 @@ impl MaterialGraph<'_> {
                     "            if (glaze_i + {u}u < glaze_end) {{\n                let i = glaze_i + {u}u;\n"
                 ),
             );
-            self.light_body(out, binding, j, sum, features, 4);
+            self.light_body(out, binding, j, sum, features, 4, index.as_deref());
             out.push(Origin::Skeleton, "            }\n");
         }
         out.push(Origin::Skeleton, "        }\n    }\n");
@@ -92,6 +101,7 @@ impl MaterialGraph<'_> {
     /// One light's share of the sum, `i` being its index: the light, its
     /// direction and colour, the per-light nodes and the addition (once
     /// per sample point for a sampled evaluation).
+    #[allow(clippy::too_many_arguments)]
     fn light_body(
         &self,
         out: &mut Out,
@@ -100,6 +110,7 @@ impl MaterialGraph<'_> {
         sum: &Sum<'_>,
         features: &[usize],
         depth: usize,
+        shadow_index: Option<&str>,
     ) {
         let lib = self.library;
         let config = &lib.configs[binding.configs[j].0];
@@ -188,6 +199,13 @@ impl MaterialGraph<'_> {
             }
             for f in option_functions(kind, config) {
                 factors.push(format!("{f}(light, p)"));
+            }
+            // The light's visibility from its shadow map.
+            if let (Some(index), Some(filter)) = (
+                shadow_index,
+                super::shadow::filter_of(lib, binding.configs[j].0),
+            ) {
+                factors.push(format!("{}({index}, p)", super::shadow::function(filter)));
             }
             let _ = writeln!(s, "{ind}let c_light = {};", factors.join(" * "));
         }

@@ -8,6 +8,7 @@
 mod lights;
 mod loops;
 mod output;
+mod shadow;
 mod skeleton;
 
 use std::collections::BTreeSet;
@@ -21,6 +22,7 @@ use crate::build::{Arg, Builtin, MaterialGraph, Op};
 pub use lights::LightBinding;
 pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};
+pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING};
 pub use skeleton::Stage;
 use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
 
@@ -100,6 +102,8 @@ pub struct Interface {
     /// What the fragment stage writes; its group-3 bindings, its reads of
     /// `frame.pass` and `object.seed`, follow from it.
     pub output: FragmentOutput,
+    /// The shadow data and the maps' texels at group 0, bindings 14 and 15 (storage).
+    pub shadows: bool,
 }
 
 impl VariantCode {
@@ -401,6 +405,20 @@ impl MaterialGraph<'_> {
         b.push_str(&form.declarations());
         b.push('\n');
         out.push(Origin::Skeleton, &b);
+        // Shadow lookups, for the shadowed configurations whose light
+        // sums read c_light.
+        let filters: BTreeSet<shadow::FilterKey> = if needs_c_light {
+            slots
+                .iter()
+                .filter_map(|&slot| shadow::filter_of(lib, slot))
+                .map(shadow::FilterKey)
+                .collect()
+        } else {
+            BTreeSet::new()
+        };
+        if !filters.is_empty() {
+            out.push(Origin::Skeleton, &shadow::declarations(&filters));
+        }
         let mut f = match stage {
             Stage::Vertex => {
                 // The vertex stage shades; the fragment stage writes the
@@ -487,15 +505,19 @@ impl MaterialGraph<'_> {
                     let uses = self.builtins_of(body, features);
                     let configs = bindings
                         .iter()
-                        .flat_map(|b| (0..b.configs.len()).map(move |j| (b, j)));
-                    for (binding, j) in configs {
+                        .enumerate()
+                        .flat_map(|(bi, b)| (0..b.configs.len()).map(move |j| (bi, b, j)));
+                    for (bi, binding, j) in configs {
                         let sum = loops::Sum {
                             name,
                             term: &term_wgsl,
                             body,
                             uses: &uses,
                         };
-                        self.light_loop(&mut out, binding, j, &sum, features);
+                        let base = (uses.contains(&Builtin::CLight)
+                            && shadow::filter_of(lib, binding.configs[j].0).is_some())
+                        .then(|| shadow::base(lib, &bindings, bi, j));
+                        self.light_loop(&mut out, binding, j, &sum, features, base.as_deref());
                     }
                     for n in body {
                         if !per_light.contains(n) {
@@ -561,6 +583,7 @@ impl MaterialGraph<'_> {
                 hoisted: !plan.passed.is_empty(),
                 light_sums,
                 output: form,
+                shadows: !filters.is_empty(),
             },
             hoist,
         }

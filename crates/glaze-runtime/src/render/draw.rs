@@ -14,6 +14,7 @@ use super::fullscreen::PassKind;
 use super::pipeline::BlendMode;
 use super::readback::Readback;
 use super::record::{Recorder, Timer, passes};
+use super::shadow;
 use super::transparency::Compositing;
 use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, Output, Renderer, encode};
 use crate::RuntimeError;
@@ -80,7 +81,36 @@ impl Renderer<'_> {
         };
         let widen = format != default_format;
         let aa = this.aa_pass(&sampling).is_some();
-        let timed = passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some());
+        // Shadow maps only for a scene with shadowed lights: kept while
+        // their size and layers stay, their data written every frame.
+        let views = scene.shadow_views();
+        let mut maps = this.shadow_maps.lock().unwrap_or_else(|e| e.into_inner());
+        let shadow_pipe = (!views.is_empty()).then(|| {
+            this.shadow_pipeline
+                .get_or_init(|| shadow::ShadowPipeline::new(&this.gpu))
+        });
+        if let Some(pipe) = shadow_pipe {
+            if !maps.as_ref().is_some_and(|m| m.fits(&views)) {
+                let made = this
+                    .gpu
+                    .scoped(|| shadow::ShadowMaps::new(&this.gpu, pipe, scene, &views))
+                    .map_err(|message| RuntimeError::Frame {
+                        during: "making the shadow maps",
+                        message,
+                    })??;
+                *maps = Some(made);
+            }
+            if let Some(m) = maps.as_mut() {
+                m.write(device, &this.gpu.queue, pipe, scene, &views);
+            }
+        }
+        let shadow_maps = if views.is_empty() {
+            None
+        } else {
+            maps.as_ref()
+        };
+        let timed =
+            passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some()) + views.len();
         let result = this.gpu.scoped(|| -> Result<_, RuntimeError> {
             let inputs = DrawInputs {
                 project: this.project,
@@ -93,6 +123,7 @@ impl Renderer<'_> {
                 frames: &frames,
                 seeds: &comp.seeds,
                 meshes: &this.meshes,
+                shadows: shadow_maps,
             };
             // A frame of the scene drawn last, in the same shape, rewrites
             // what changed in its buffers and makes nothing.
@@ -124,6 +155,16 @@ impl Renderer<'_> {
                 background: scene.output.background,
                 scratch: Default::default(),
             };
+            if let (Some(m), Some(pipe)) = (shadow_maps, shadow_pipe) {
+                m.record(
+                    device,
+                    &mut rec.encoder,
+                    pipe,
+                    scene,
+                    &this.meshes,
+                    &mut rec.timer,
+                );
+            }
             let mut out = rec.record(&sampling)?;
             if widen {
                 let wide = rec.target("color", 1, 1, default_format, super::record::COLOR);
@@ -195,6 +236,8 @@ impl Renderer<'_> {
                 during: "recording the frame",
                 message,
             })??;
+        // The maps stay for the next frame; the lock goes.
+        drop(maps);
         let (texels, pass_ns) =
             readback.finish(&self.gpu, timer.stamps.as_ref().map(|t| (t, timed as u32)))?;
         if let Some(b) = overflow {
@@ -202,6 +245,19 @@ impl Renderer<'_> {
         }
         self.describe_frame(scene, &sampling, &comp, &output, &mut report);
         report.targets = targets.records;
+        if !scene.shadowed().is_empty()
+            && let Some(m) = self
+                .shadow_maps
+                .lock()
+                .ok()
+                .as_ref()
+                .and_then(|m| m.as_ref())
+        {
+            let mut passes = m.describe(scene);
+            passes.append(&mut report.passes);
+            report.passes = passes;
+            report.targets.extend(m.records());
+        }
         if !pass_ns.is_empty() {
             let transparency = |n: &str| {
                 matches!(

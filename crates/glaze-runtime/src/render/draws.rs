@@ -34,9 +34,9 @@ struct Draw {
 /// shared by every object and frame that draws it.
 #[derive(Clone)]
 pub(super) struct MeshBuffers {
-    vertices: wgpu::Buffer,
-    indices: wgpu::Buffer,
-    count: u32,
+    pub vertices: wgpu::Buffer,
+    pub indices: wgpu::Buffer,
+    pub count: u32,
 }
 
 /// The renderer's meshes, by kind.
@@ -44,7 +44,7 @@ pub(super) struct MeshBuffers {
 pub(super) struct Meshes(std::sync::Mutex<std::collections::HashMap<MeshKind, MeshBuffers>>);
 
 impl Meshes {
-    fn get(&self, device: &wgpu::Device, kind: MeshKind) -> MeshBuffers {
+    pub fn get(&self, device: &wgpu::Device, kind: MeshKind) -> MeshBuffers {
         let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
         map.entry(kind)
             .or_insert_with(|| {
@@ -110,6 +110,8 @@ pub(super) struct DrawsShape {
     frames: usize,
     /// Lights per configuration slot (a dynamic variant's storage size).
     lights: Vec<(usize, u32)>,
+    /// The shadow data the frame bind groups point at.
+    shadows: Option<wgpu::Buffer>,
 }
 
 impl DrawsShape {
@@ -120,6 +122,7 @@ impl DrawsShape {
             hoisted: i.hoisted.to_vec(),
             frames: i.frames.len(),
             lights: i.scene.light_counts(),
+            shadows: i.shadows.map(|s| s.data.clone()),
         }
     }
 }
@@ -181,6 +184,8 @@ pub(super) struct DrawInputs<'a> {
     /// Each object's random seed (`object.seed.x`).
     pub seeds: &'a [u32],
     pub meshes: &'a Meshes,
+    /// The frame's shadow maps, when a light casts shadows.
+    pub shadows: Option<&'a super::shadow::ShadowMaps>,
 }
 
 /// One sample frame of a scene.
@@ -273,6 +278,17 @@ impl Draws {
                                 resource: buf.as_entire_binding(),
                             }
                         }));
+                        if let (true, Some(sh)) = (v.shape.shadows, i.shadows) {
+                            entries.push(wgpu::BindGroupEntry {
+                                binding: glaze_graph::SHADOW_DATA_BINDING,
+                                resource: sh.data.as_entire_binding(),
+                            });
+                            entries.push(wgpu::BindGroupEntry {
+                                binding: glaze_graph::SHADOW_MAP_BINDING,
+                                resource: sh.texels.as_entire_binding(),
+                            });
+                        }
+
                         device.create_bind_group(&wgpu::BindGroupDescriptor {
                             label: Some("frame"),
                             layout: &layout.frame,
@@ -321,13 +337,14 @@ impl Draws {
                 bytes: object_bytes,
                 what: Holds::Object(oi),
             });
+            let object_entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: obuf.as_entire_binding(),
+            }];
             let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("object"),
                 layout: &layout.object,
-                entries: &[wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: obuf.as_entire_binding(),
-                }],
+                entries: &object_entries,
             });
             draws.push(Draw {
                 frames,

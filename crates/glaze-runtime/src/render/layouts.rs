@@ -19,6 +19,8 @@ pub struct Shape {
     pub pass_group: Option<PassGroup>,
     /// The fragment stage reads `Object` (its seed and draw index).
     pub object_in_fragment: bool,
+    /// The shadow data and the maps' texels at group 0, bindings 14 and 15 (storage).
+    pub shadows: bool,
 }
 
 impl Shape {
@@ -27,6 +29,7 @@ impl Shape {
         params: bool,
         hoisted: bool,
         output: glaze_graph::FragmentOutput,
+        shadows: bool,
     ) -> Self {
         Self {
             lights: bindings.iter().map(|b| (b.binding, b.dynamic)).collect(),
@@ -34,6 +37,7 @@ impl Shape {
             hoisted,
             pass_group: output.pass_group(),
             object_in_fragment: output.reads_object_seed(),
+            shadows,
         }
     }
 
@@ -119,6 +123,13 @@ impl LayoutCache {
                     .iter()
                     .map(|&(b, dynamic)| entry(b, if dynamic { STORAGE } else { UNIFORM })),
             );
+            // The shadow data and the maps' texels (the f32 bits of each
+            // depth, glaze-pass's shadow pass) are storage, not uniforms:
+            // see glaze-graph's emit/shadow.rs.
+            if shape.shadows {
+                frame_entries.push(entry(glaze_graph::SHADOW_DATA_BINDING, STORAGE));
+                frame_entries.push(entry(glaze_graph::SHADOW_MAP_BINDING, STORAGE));
+            }
             let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze frame"),
                 entries: &frame_entries,
@@ -138,16 +149,17 @@ impl LayoutCache {
             });
             // The object's transform is read by the vertex stage; its seed
             // and draw index by the fragments of transparency passes.
+            let object_entries = vec![wgpu::BindGroupLayoutEntry {
+                visibility: if shape.pass_group.is_some() || shape.object_in_fragment {
+                    wgpu::ShaderStages::VERTEX_FRAGMENT
+                } else {
+                    wgpu::ShaderStages::VERTEX
+                },
+                ..entry(0, UNIFORM)
+            }];
             let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze object"),
-                entries: &[wgpu::BindGroupLayoutEntry {
-                    visibility: if shape.pass_group.is_some() || shape.object_in_fragment {
-                        wgpu::ShaderStages::VERTEX_FRAGMENT
-                    } else {
-                        wgpu::ShaderStages::VERTEX
-                    },
-                    ..entry(0, UNIFORM)
-                }],
+                entries: &object_entries,
             });
             let pass = shape.pass_group.map(|g| pass_layout(device, g));
             let mut groups = vec![Some(&frame), material.as_ref(), Some(&object)];

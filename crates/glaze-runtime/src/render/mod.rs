@@ -48,6 +48,7 @@ mod readback;
 mod record;
 mod report;
 mod scene;
+mod shadow;
 mod targets;
 mod transparency;
 
@@ -119,6 +120,7 @@ struct VariantSource<'a> {
     bindings: &'a [LightBindingRecord],
     light_sums: u32,
     output: FragmentOutput,
+    shadows: bool,
 }
 
 /// Draws scenes of one project, caching variants across frames.
@@ -145,6 +147,10 @@ pub struct Renderer<'p> {
     pipelines: Mutex<HashMap<(VariantKey, PipelineState), wgpu::RenderPipeline>>,
     /// Full-screen passes (antialiasing, compositing), made likewise.
     passes: Mutex<HashMap<FullScreenKey, Arc<FullScreen>>>,
+    /// The shadow pass's pipeline, made when a scene first casts shadows,
+    /// and the last frame's maps.
+    shadow_pipeline: std::sync::OnceLock<shadow::ShadowPipeline>,
+    shadow_maps: Mutex<Option<shadow::ShadowMaps>>,
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
@@ -202,6 +208,8 @@ impl<'p> Renderer<'p> {
             encoders: BTreeMap::new(),
             pipelines: Mutex::new(HashMap::new()),
             passes: Mutex::new(HashMap::new()),
+            shadow_pipeline: std::sync::OnceLock::new(),
+            shadow_maps: Mutex::new(None),
         }
     }
 
@@ -463,6 +471,7 @@ impl<'p> Renderer<'p> {
             bindings: &compiled.record.light_bindings,
             light_sums: compiled.record.light_sums,
             output,
+            shadows: compiled.record.shadows,
         };
         let variant = self.make_variant(source, start)?;
         self.cache.record_miss(MissRecord {
@@ -508,7 +517,13 @@ impl<'p> Renderer<'p> {
                 lights_offset: b.lights_offset,
             });
         }
-        let shape = Shape::new(s.bindings, s.params_size > 0, s.hoist.is_some(), s.output);
+        let shape = Shape::new(
+            s.bindings,
+            s.params_size > 0,
+            s.hoist.is_some(),
+            s.output,
+            s.shadows,
+        );
         if bindings.iter().any(|b| b.dynamic) {
             let l = &self.gpu.limits;
             if l.max_storage_buffers_per_shader_stage == 0 {

@@ -109,6 +109,7 @@ impl Renderer<'_> {
                 bindings: &v.light_bindings,
                 light_sums: v.light_sums,
                 output,
+                shadows: v.shadows,
             };
             let variant = self.make_variant(source, start)?;
             self.cache.insert(key, variant);

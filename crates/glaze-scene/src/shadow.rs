@@ -1,0 +1,133 @@
+//! Shadow maps' views: one definition, in f64, for the runtime (which
+//! renders and reads the maps) and the reference (which traces them).
+//!
+//! A shadowed light's map holds, per texel, the depth along the light's
+//! axis of the nearest opaque surface through the texel's centre, over
+//! `far`. Lights are ordered by configuration slot, then as the scene
+//! lists them — the order of the variant's `glaze_shadows` entries.
+
+use glam::{DMat4, DVec3};
+use glaze_template::Projection;
+
+use crate::{Mesh, Scene};
+
+/// One shadowed light's map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ShadowView {
+    /// Index of the light in `Scene::lights`.
+    pub light: usize,
+    /// Its layer of the frame's map array and its entry of `glaze_shadows`.
+    pub layer: u32,
+    pub view: DMat4,
+    pub proj: DMat4,
+    /// The depth the map's 1 stands for (world units along the axis).
+    pub far: f64,
+    /// Perspective: the lateral extent per unit depth, 2 tan(fov/2); 0
+    /// for an orthographic map.
+    pub lateral: f64,
+    /// Orthographic: the map's side in world units; 0 for perspective.
+    pub extent: f64,
+    /// The map's side in texels.
+    pub size: u32,
+}
+
+/// The bounding sphere of every opaque object (what casts shadows).
+pub fn casters_bounds(scene: &Scene) -> (DVec3, f64) {
+    let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
+    for o in scene.objects.iter().filter(|o| o.casts_shadows()) {
+        let mesh = Mesh::build(o.mesh);
+        for p in &mesh.positions {
+            let w = o
+                .transform
+                .transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64));
+            lo = lo.min(w);
+            hi = hi.max(w);
+        }
+    }
+    if lo.x > hi.x {
+        return (DVec3::ZERO, 1.0);
+    }
+    let c = (lo + hi) / 2.0;
+    (c, ((hi - lo).length() / 2.0).max(1e-3))
+}
+
+/// An up vector not parallel to `axis`.
+fn up_for(axis: DVec3) -> DVec3 {
+    if axis.cross(DVec3::Y).length_squared() > 1e-6 {
+        DVec3::Y
+    } else {
+        DVec3::X
+    }
+}
+
+/// Half-angles of a spot's map are kept within this range (degrees): a
+/// single perspective map cannot cover a hemisphere.
+pub const SPOT_MAP_HALF_ANGLE: (f64, f64) = (1.0, 80.0);
+
+impl Scene {
+    /// The shadowed lights, in the order of their maps.
+    pub fn shadowed(&self) -> Vec<usize> {
+        let mut v: Vec<usize> = (0..self.lights.len())
+            .filter(|&i| self.lights[i].shadow.is_some())
+            .collect();
+        v.sort_by_key(|&i| (self.lights[i].slot, i));
+        v
+    }
+
+    /// Every shadowed light's map, fitted to the casters' bounds.
+    pub fn shadow_views(&self) -> Vec<ShadowView> {
+        let (c, r) = casters_bounds(self);
+        self.shadowed()
+            .into_iter()
+            .enumerate()
+            .filter_map(|(layer, i)| {
+                let l = &self.lights[i];
+                let sh = l.shadow.as_ref()?;
+                let size = sh.map_size;
+                Some(match &sh.projection {
+                    Projection::Orthographic { axis } => {
+                        let dir = l.vec3(axis).normalize_or(DVec3::NEG_Z);
+                        let margin = 0.05 * r;
+                        let eye = c - dir * (r + margin);
+                        let view = DMat4::look_at_rh(eye, c, up_for(dir));
+                        let far = 2.0 * (r + margin);
+                        ShadowView {
+                            light: i,
+                            layer: layer as u32,
+                            view,
+                            proj: DMat4::orthographic_rh(-r, r, -r, r, 0.0, far),
+                            far,
+                            lateral: 0.0,
+                            extent: 2.0 * r,
+                            size,
+                        }
+                    }
+                    Projection::Perspective { origin, axis, cone } => {
+                        let eye = l.vec3(origin);
+                        let dir = l.vec3(axis).normalize_or(DVec3::NEG_Z);
+                        let cos = l.values.get(cone).map_or(0.5, |v| v[0]);
+                        let (lo, hi) = SPOT_MAP_HALF_ANGLE;
+                        let half = cos
+                            .clamp(-1.0, 1.0)
+                            .acos()
+                            .to_degrees()
+                            .clamp(lo, hi)
+                            .to_radians();
+                        let far = ((c - eye).length() + r).max(1e-3);
+                        let near = far * 1e-3;
+                        ShadowView {
+                            light: i,
+                            layer: layer as u32,
+                            view: DMat4::look_at_rh(eye, eye + dir, up_for(dir)),
+                            proj: DMat4::perspective_rh(2.0 * half, 1.0, near, far),
+                            far,
+                            lateral: 2.0 * half.tan(),
+                            extent: 0.0,
+                            size,
+                        }
+                    }
+                })
+            })
+            .collect()
+    }
+}
