@@ -7,7 +7,9 @@
 //! - `shadows-soft`: the soft shadow of a spot light 0.3 wide (64 rays
 //!   over its disk): hard and PCF maps against PCSS;
 //! - `shadows-bias`: the hard shadow by bias — acne below, peter-panning
-//!   above — with the pixels each artefact costs.
+//!   above — with the pixels each artefact costs;
+//! - `shadows-area`: a disk light 0.6 wide (its closed form) against its
+//!   definition with a shadow ray to every element.
 
 use std::collections::BTreeMap;
 
@@ -30,37 +32,47 @@ pub(crate) struct ShadowScenes {
     hard: Vec<Choice>,
     soft: Vec<Choice>,
     bias: Vec<Choice>,
+    area: Vec<Choice>,
     /// Rays per side over the light for the soft truth.
     rays: u32,
 }
 
-fn text(w: u32, h: u32, shadow: &str) -> String {
+const SPOT: &str = "[[light]]\ntype = \"spot\"\nposition = [0.3, -0.4, 1.8]\ndirection = [-0.15, 0.2, -1.0]\numbra_degrees = 45.0\npenumbra_degrees = 38.0\ncolor = [2.0, 1.8, 1.5]\nr0 = 1.5\n";
+const DISK: &str = "[[light]]\ntype = \"disk\"\nposition = [0.2, -0.3, 1.5]\nnormal = [-0.1, 0.2, -1.0]\nradius = 0.3\ncolor = [2.0, 1.8, 1.5]\nr0 = 1.5\nevaluation = \"polygon\"\n";
+
+fn scene_text(w: u32, h: u32, light: &str, shadow: &str) -> String {
     header(w, h, 2.4).replace("position = [0.0, 0.0, 2.4]", "position = [0.0, -1.6, 2.4]")
         + "[[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\nscale = [1.6, 1.6, 1.0]\n\n\
          [[object]]\nmesh = \"sphere\"\nmaterial = \"lambert\"\ntranslate = [-0.35, 0.1, 0.35]\nscale = [0.25, 0.25, 0.25]\n\n\
-         [[object]]\nmesh = \"cube\"\nmaterial = \"lambert\"\ntranslate = [0.45, 0.25, 0.2]\nscale = [0.15, 0.15, 0.2]\n\n\
-         [[light]]\ntype = \"spot\"\nposition = [0.3, -0.4, 1.8]\ndirection = [-0.15, 0.2, -1.0]\numbra_degrees = 45.0\npenumbra_degrees = 38.0\ncolor = [2.0, 1.8, 1.5]\nr0 = 1.5\n"
+         [[object]]\nmesh = \"cube\"\nmaterial = \"lambert\"\ntranslate = [0.45, 0.25, 0.2]\nscale = [0.15, 0.15, 0.2]\n\n"
+        + light
         + shadow
 }
 
 impl ShadowScenes {
     pub fn new(p: &mut Project, opts: Options<'_>) -> Result<Self, String> {
         let (w, h) = opts.size();
-        let mut make = |label: &str, fields: &[(&str, String)]| -> Result<Choice, String> {
-            let mut s = String::new();
-            let mut params = BTreeMap::new();
-            for (k, v) in fields {
-                s += &format!("{k} = {v}\n");
-                if *k != "shadows" {
-                    params.insert(k.to_string(), v.trim_matches('"').to_string());
+        let mut make_with =
+            |light: &str, label: &str, fields: &[(&str, String)]| -> Result<Choice, String> {
+                let mut s = String::new();
+                let mut params = BTreeMap::new();
+                for (k, v) in fields {
+                    s += &format!("{k} = {v}\n");
+                    if *k != "shadows" {
+                        params.insert(k.to_string(), v.trim_matches('"').to_string());
+                    }
                 }
-            }
-            Ok(Choice {
-                label: label.into(),
-                params,
-                scene: parse(p, &format!("shadow-{label}.toml"), text(w, h, &s))?,
-            })
-        };
+                Ok(Choice {
+                    label: label.into(),
+                    params,
+                    scene: parse(
+                        p,
+                        &format!("shadow-{label}.toml"),
+                        scene_text(w, h, light, &s),
+                    )?,
+                })
+            };
+        let mut make = |label: &str, fields: &[(&str, String)]| make_with(SPOT, label, fields);
         let q = |s: &str| format!("\"{s}\"");
         let mut hard = Vec::new();
         for size in [64u32, 256, 1024] {
@@ -129,10 +141,32 @@ impl ShadowScenes {
                 ],
             )?);
         }
+        let mut area = Vec::new();
+        for (label, method, size, k) in [
+            ("hard 256", "hard", 256u32, 1u32),
+            ("pcf 2 (256)", "pcf", 256, 2),
+            ("pcss 4 (256)", "pcss", 256, 4),
+            ("pcss 8 (256)", "pcss", 256, 8),
+            ("hard 1024", "hard", 1024, 1),
+            ("pcss 8 (1024)", "pcss", 1024, 8),
+        ] {
+            area.push(make_with(
+                DISK,
+                &format!("disk {label}"),
+                &[
+                    ("shadows", q(method)),
+                    ("shadow_map_size", size.to_string()),
+                    ("shadow_kernel", k.to_string()),
+                    ("shadow_bias", "0.03".into()),
+                    ("light_size", "0.6".into()),
+                ],
+            )?);
+        }
         Ok(Self {
             hard,
             soft,
             bias,
+            area,
             rays: if opts.quick { 3 } else { 8 },
         })
     }
@@ -245,7 +279,7 @@ pub(crate) fn shadows(
 ) -> Result<Vec<Entry>, String> {
     progress.start(
         "shadows",
-        scenes.hard.len() + scenes.soft.len() + scenes.bias.len() + 2,
+        scenes.hard.len() + scenes.soft.len() + scenes.bias.len() + scenes.area.len() + 3,
     );
     let materials = &run.project.materials;
     let hard_truth = glaze_reference::render_shadow_truth(&scenes.hard[0].scene, materials, 1)
@@ -285,6 +319,39 @@ pub(crate) fn shadows(
         &scenes.bias,
         &hard_truth,
         &pen,
+        progress,
+    )?);
+    let area_truth =
+        glaze_reference::render_shadow_truth(&scenes.area[0].scene, materials, scenes.rays)
+            .map_err(|e| e.to_string())?;
+    // The disk's penumbra: pixels that see part of it (a single light on
+    // a Lambert surface, so the shade's ratio to the unshadowed one is the
+    // visible fraction).
+    let mut unshadowed = scenes.area[0].scene.clone();
+    for l in &mut unshadowed.lights {
+        l.shadow = None;
+    }
+    let open = glaze_reference::render(&unshadowed, materials).map_err(|e| e.to_string())?;
+    let area_pen: Vec<bool> = area_truth
+        .pixels
+        .iter()
+        .zip(&open.pixels)
+        .map(|(t, o)| {
+            let f = t.x / o.x.max(1e-9);
+            o.x > 1e-3 && f > 0.02 && f < 0.98
+        })
+        .collect();
+    progress.step("the disk's traced truth");
+    out.extend(family(
+        run,
+        "shadows-area",
+        &format!(
+            "absolute error against the disk's definition with a shadow ray to each of its {0}×{0} elements",
+            2 * scenes.rays
+        ),
+        &scenes.area,
+        &area_truth,
+        &area_pen,
         progress,
     )?);
     progress.step("done");

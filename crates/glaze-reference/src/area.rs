@@ -135,11 +135,27 @@ pub fn truth(
     p: DVec3,
     n: u32,
 ) -> Vec<LightSample> {
+    truth_elements(shape, color, fo, f, p, n)
+        .into_iter()
+        .map(|(s, _)| s)
+        .collect()
+}
+
+/// As [`truth`], each element with its point on the light (for shadow
+/// rays: the fraction of the light a point sees).
+pub fn truth_elements(
+    shape: &Shape,
+    color: DVec3,
+    fo: &str,
+    f: &FalloffParams,
+    p: DVec3,
+    n: u32,
+) -> Vec<(LightSample, DVec3)> {
     let count = n * n;
     let a_perp = shape.head_on_area();
     if a_perp <= 0.0 {
         // A zero-size light: the definition's limit.
-        return vec![zero_size(shape, color, fo, f, p)];
+        return vec![(zero_size(shape, color, fo, f, p), shape.centre())];
     }
     (0..count)
         .filter_map(|j| {
@@ -182,7 +198,7 @@ pub fn truth(
                 ),
             };
             let w = facing(normal, q, p) * da / a_perp;
-            (w > 0.0).then(|| element(q, color, w, fo, f, p))
+            (w > 0.0).then(|| (element(q, color, w, fo, f, p), q))
         })
         .collect()
 }

@@ -950,7 +950,7 @@ fn light(
             c.invalid(
                 k,
                 format!("a {name} light casts no shadows"),
-                Some("library.toml gives shadows to the kinds with a `shadow` projection (directional, spot); a point-like light would need a cube map of six views, which glaze does not build yet"),
+                Some("library.toml gives shadows to the kinds with a `shadow` projection (directional, spot, disk, rect); a light that shines every way would need a cube map of six views, which glaze does not build yet"),
             );
             ok = false;
             continue;

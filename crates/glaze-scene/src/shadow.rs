@@ -7,7 +7,7 @@
 //! lists them — the order of the variant's `glaze_shadows` entries.
 
 use glam::{DMat4, DVec3};
-use glaze_template::Projection;
+use glaze_template::{Axis, Projection};
 
 use crate::{Mesh, Scene};
 
@@ -104,8 +104,16 @@ impl Scene {
                     }
                     Projection::Perspective { origin, axis, cone } => {
                         let eye = l.vec3(origin);
-                        let dir = l.vec3(axis).normalize_or(DVec3::NEG_Z);
-                        let cos = l.values.get(cone).map_or(0.5, |v| v[0]);
+                        let dir = match axis {
+                            Axis::Field(a) => l.vec3(a),
+                            Axis::Cross(a, b) => l.vec3(a).cross(l.vec3(b)),
+                        }
+                        .normalize_or(DVec3::NEG_Z);
+                        // Without a cone: the widest one view covers.
+                        let cos = cone
+                            .as_ref()
+                            .and_then(|c| l.values.get(c))
+                            .map_or(-1.0, |v| v[0]);
                         let (lo, hi) = SPOT_MAP_HALF_ANGLE;
                         let half = cos
                             .clamp(-1.0, 1.0)

@@ -30,8 +30,8 @@ pub use depth::MAX_EXPRESSION_DEPTH;
 pub use error::TemplateError;
 pub use eval::{Value, evaluate};
 pub use library::{
-    Encoding, Evaluation, Falloff, Interface, Library, LibraryBuilder, LightConfig, LightKind,
-    LightOption, MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
+    Axis, Encoding, Evaluation, Falloff, Interface, Library, LibraryBuilder, LightConfig,
+    LightKind, LightOption, MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
 };
 pub use parse::{Item, ItemKind, Port, Signature, identifiers, parse_template};
 pub use types::TypeRef;

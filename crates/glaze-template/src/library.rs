@@ -55,12 +55,21 @@ pub enum Projection {
     /// fitted to the scene's bounds.
     Orthographic { axis: String },
     /// From the vec3 field `origin` along `axis`, over the cone whose
-    /// half-angle's cosine is the f32 field `cone`.
+    /// half-angle's cosine is the f32 field `cone` (none: the widest map,
+    /// an emitter's front hemisphere as far as one view reaches).
     Perspective {
         origin: String,
-        axis: String,
-        cone: String,
+        axis: Axis,
+        cone: Option<String>,
     },
+}
+
+/// A perspective shadow's axis: a vec3 field, or the cross product of two
+/// (a rectangle's half_u × half_v, its front).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Axis {
+    Field(String),
+    Cross(String, String),
 }
 
 /// What a shadow lookup reads of a light's map, per shaded point.
@@ -513,12 +522,14 @@ struct LightToml {
 }
 
 /// `{ projection = "orthographic", axis = FIELD }` or
-/// `{ projection = "perspective", origin = FIELD, axis = FIELD, cone = FIELD }`.
+/// `{ projection = "perspective", origin = FIELD, axis = FIELD | axis_cross
+/// = [FIELD, FIELD], cone = FIELD (optional) }`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ShadowToml {
     projection: Spanned<String>,
-    axis: Spanned<String>,
+    axis: Option<Spanned<String>>,
+    axis_cross: Option<Vec<Spanned<String>>>,
     origin: Option<Spanned<String>>,
     cone: Option<Spanned<String>>,
 }
@@ -1032,26 +1043,29 @@ impl LibraryBuilder {
             }
             ok
         };
-        match (sh.projection.get_ref().as_str(), &sh.origin, &sh.cone) {
-            ("orthographic", None, None) => {
-                field(&sh.axis, TypeRef::VecF(3)).then(|| Projection::Orthographic {
-                    axis: sh.axis.get_ref().clone(),
-                })
+        let axis = match (&sh.axis, sh.axis_cross.as_deref()) {
+            (Some(a), None) => field(a, TypeRef::VecF(3)).then(|| Axis::Field(a.get_ref().clone())),
+            (None, Some([a, b])) => (field(a, TypeRef::VecF(3)) & field(b, TypeRef::VecF(3)))
+                .then(|| Axis::Cross(a.get_ref().clone(), b.get_ref().clone())),
+            _ => None,
+        };
+        match (sh.projection.get_ref().as_str(), axis, &sh.origin, &sh.cone) {
+            ("orthographic", Some(Axis::Field(axis)), None, None) => {
+                Some(Projection::Orthographic { axis })
             }
-            ("perspective", Some(o), Some(c)) => {
-                let ok = field(&sh.axis, TypeRef::VecF(3))
-                    & field(o, TypeRef::VecF(3))
-                    & field(c, TypeRef::F32);
+            ("perspective", Some(axis), Some(o), cone) => {
+                let ok = field(o, TypeRef::VecF(3))
+                    & cone.as_ref().is_none_or(|c| field(c, TypeRef::F32));
                 ok.then(|| Projection::Perspective {
                     origin: o.get_ref().clone(),
-                    axis: sh.axis.get_ref().clone(),
-                    cone: c.get_ref().clone(),
+                    axis,
+                    cone: cone.as_ref().map(|c| c.get_ref().clone()),
                 })
             }
             _ => {
                 self.errors.push(TemplateError::Manifest {
                     loc: sloc(file, &sh.projection),
-                    message: "a shadow is `{ projection = \"orthographic\", axis = FIELD }` or `{ projection = \"perspective\", origin = FIELD, axis = FIELD, cone = FIELD }`".into(),
+                    message: "a shadow is `{ projection = \"orthographic\", axis = FIELD }` or `{ projection = \"perspective\", origin = FIELD, axis = FIELD (or axis_cross = [FIELD, FIELD]), cone = FIELD (optional) }`".into(),
                 });
                 None
             }
