@@ -463,7 +463,9 @@ fn every_light_configuration_matches_reference() {
                 light += &format!("evaluation = \"{e}\"\n");
             }
             if let Some(m) = &c.shadow {
-                light += &format!("shadows = \"{m}\"\nshadow_map_size = 64\n");
+                // A bias well above the plane's depth steps: nothing here
+                // shadows the plane, so every pixel stays comparable.
+                light += &format!("shadows = \"{m}\"\nshadow_map_size = 64\nshadow_bias = 0.1\n");
             }
             text += &light;
         }
