@@ -228,34 +228,7 @@ fn wait_for(rx: &mpsc::Receiver<String>, seen: &mut Vec<String>, what: &str) {
 
 #[test]
 fn watch_without_a_subject_previews_the_material_saved_last() {
-    let d = temp("edited");
-    copy_dir(&root().join("materials"), &d.join("materials"));
-    copy_dir(&root().join("templates"), &d.join("templates"));
-    let out = d.join("preview.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
-        .args([
-            "watch",
-            "--materials",
-            d.join("materials").to_str().unwrap(),
-            "--templates",
-            d.join("templates").to_str().unwrap(),
-            "--size",
-            "32",
-            "--rounds",
-            "3",
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (tx, rx) = mpsc::channel::<String>();
-    let stdout = child.stdout.take().unwrap();
-    std::thread::spawn(move || {
-        for l in BufReader::new(stdout).lines().map_while(Result::ok) {
-            let _ = tx.send(l);
-        }
-    });
+    let (d, _out, mut child, rx) = watch_copy("edited", &["--size", "32", "--rounds", "3"]);
     let mut seen = Vec::new();
     // At first the first concrete material by name.
     wait_for(&rx, &mut seen, "round 1: wrote");
@@ -274,6 +247,51 @@ fn watch_without_a_subject_previews_the_material_saved_last() {
     assert!(child.wait().unwrap().success());
 }
 
+/// `glaze watch ARGS` on a fresh copy of the shipped project: its
+/// directory, its preview's path, the child, and its stdout and stderr
+/// lines (`out: `, `err: `) as they come.
+fn watch_copy(
+    name: &str,
+    args: &[&str],
+) -> (
+    PathBuf,
+    PathBuf,
+    std::process::Child,
+    mpsc::Receiver<String>,
+) {
+    let d = temp(name);
+    copy_dir(&root().join("materials"), &d.join("materials"));
+    copy_dir(&root().join("templates"), &d.join("templates"));
+    let out = d.join("preview.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .arg("watch")
+        .arg("--materials")
+        .arg(d.join("materials"))
+        .arg("--templates")
+        .arg(d.join("templates"))
+        .args(args)
+        .arg("-o")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel::<String>();
+    let pipes: [(Box<dyn std::io::Read + Send>, &str); 2] = [
+        (Box::new(child.stdout.take().unwrap()), "out"),
+        (Box::new(child.stderr.take().unwrap()), "err"),
+    ];
+    for (pipe, tag) in pipes {
+        let tx = tx.clone();
+        std::thread::spawn(move || {
+            for l in BufReader::new(pipe).lines().map_while(Result::ok) {
+                let _ = tx.send(format!("{tag}: {l}"));
+            }
+        });
+    }
+    (d, out, child, rx)
+}
+
 fn copy_dir(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for e in std::fs::read_dir(from).unwrap() {
@@ -289,44 +307,10 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 fn watch_renders_on_save_survives_a_mistake_and_recovers() {
-    let d = temp("watch");
-    copy_dir(&root().join("materials"), &d.join("materials"));
-    copy_dir(&root().join("templates"), &d.join("templates"));
-    let out = d.join("preview.png");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
-        .args([
-            "watch",
-            "--materials",
-            d.join("materials").to_str().unwrap(),
-            "--templates",
-            d.join("templates").to_str().unwrap(),
-            "--material",
-            "lambert",
-            "--size",
-            "64",
-            "--rounds",
-            "3",
-            "-o",
-            out.to_str().unwrap(),
-        ])
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (tx, rx) = mpsc::channel::<String>();
-    let stdout = child.stdout.take().unwrap();
-    let tx2 = tx.clone();
-    std::thread::spawn(move || {
-        for l in BufReader::new(stdout).lines().map_while(Result::ok) {
-            let _ = tx.send(format!("out: {l}"));
-        }
-    });
-    let stderr = child.stderr.take().unwrap();
-    std::thread::spawn(move || {
-        for l in BufReader::new(stderr).lines().map_while(Result::ok) {
-            let _ = tx2.send(format!("err: {l}"));
-        }
-    });
+    let (d, out, mut child, rx) = watch_copy(
+        "watch",
+        &["--material", "lambert", "--size", "64", "--rounds", "3"],
+    );
     let mut seen = Vec::new();
     wait_for(&rx, &mut seen, "round 1: wrote");
     let first = std::fs::read(&out).unwrap();

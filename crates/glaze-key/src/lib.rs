@@ -26,6 +26,11 @@
 use std::fmt;
 use std::hash::{Hash, Hasher};
 
+/// Lights of one scene that cast shadows: each has a map (a layer of the
+/// frame's maps) and an entry of the variants' `glaze_shadows` array; a
+/// scene with more is told so at the light past it.
+pub const MAX_SHADOWED_LIGHTS: usize = 8;
+
 /// Distinct light configurations one variant can hold. Twelve entries
 /// make the key exactly one 64-byte cache line; a scene that mixes more
 /// configurations in one draw is told so (`KeyError::TooManyConfigs`).

@@ -66,6 +66,27 @@ pub fn cell(j: u32, count: u32) -> (f64, f64) {
     )
 }
 
+/// Cell (u, v) of the unit square on the unit disk, area-uniformly
+/// (r = √u, φ = 2πv): the disk's samples, its truth's elements and the
+/// spot's shadow rays share it.
+pub fn unit_disk(u: f64, v: f64) -> (f64, f64) {
+    let r = u.sqrt();
+    let phi = 2.0 * PI * v;
+    (r * phi.cos(), r * phi.sin())
+}
+
+/// The disk's point at cell (u, v).
+fn disk_point(centre: DVec3, normal: DVec3, radius: f64, u: f64, v: f64) -> DVec3 {
+    let (t, b) = frame(disk_axis(normal));
+    let (x, y) = unit_disk(u, v);
+    centre + radius * (x * t + y * b)
+}
+
+/// The rectangle's point at cell (u, v).
+fn rect_point(centre: DVec3, half_u: DVec3, half_v: DVec3, u: f64, v: f64) -> DVec3 {
+    centre + (2.0 * u - 1.0) * half_u + (2.0 * v - 1.0) * half_v
+}
+
 /// A right-handed orthonormal frame (t, b) around the unit vector a.
 fn frame(a: DVec3) -> (DVec3, DVec3) {
     let s = if a.z >= 0.0 { 1.0 } else { -1.0 };
@@ -176,23 +197,17 @@ pub fn truth_elements(
                     centre,
                     normal,
                     radius,
-                } => {
-                    let (t, b) = frame(disk_axis(normal));
-                    // Polar cells of equal area: r = R √u.
-                    let r = radius * u.sqrt();
-                    let phi = 2.0 * PI * v;
-                    (
-                        centre + r * (phi.cos() * t + phi.sin() * b),
-                        normal,
-                        PI * radius * radius / count as f64,
-                    )
-                }
+                } => (
+                    disk_point(centre, normal, radius, u, v),
+                    normal,
+                    PI * radius * radius / count as f64,
+                ),
                 Shape::Rect {
                     centre,
                     half_u,
                     half_v,
                 } => (
-                    centre + (2.0 * u - 1.0) * half_u + (2.0 * v - 1.0) * half_v,
+                    rect_point(centre, half_u, half_v, u, v),
                     rect_normal(half_u, half_v),
                     4.0 * half_u.cross(half_v).length() / count as f64,
                 ),
@@ -285,10 +300,7 @@ pub fn sampled(
                     normal,
                     radius,
                 } => {
-                    let (t, b) = frame(disk_axis(normal));
-                    let r = radius * u.sqrt();
-                    let phi = 2.0 * PI * v;
-                    let q = centre + r * (phi.cos() * t + phi.sin() * b);
+                    let q = disk_point(centre, normal, radius, u, v);
                     (q, facing(normal, q, p))
                 }
                 Shape::Rect {
@@ -296,7 +308,7 @@ pub fn sampled(
                     half_u,
                     half_v,
                 } => {
-                    let q = centre + (2.0 * u - 1.0) * half_u + (2.0 * v - 1.0) * half_v;
+                    let q = rect_point(centre, half_u, half_v, u, v);
                     (q, facing(rect_normal(half_u, half_v), q, p))
                 }
             };

@@ -318,9 +318,7 @@ impl Shadows {
             } else {
                 // Equal-area polar cells over the unit disk.
                 let (u, w) = crate::area::cell(j, count);
-                let r = u.sqrt();
-                let phi = std::f64::consts::TAU * w;
-                (r * phi.cos(), r * phi.sin())
+                crate::area::unit_disk(u, w)
             };
             let (dir, dist) = if v.lateral > 0.0 {
                 let q = eye + (right * a + up * b) * (sh.light_size / 2.0);

@@ -26,7 +26,7 @@ pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
-pub use shadow::{SPOT_MAP_HALF_ANGLE, ShadowView, casters_bounds};
+pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds};
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
 };
@@ -223,9 +223,7 @@ pub struct Light {
     pub loc: Loc,
 }
 
-/// The most shadowed lights a scene may have: each has a layer of the
-/// frame's shadow map array and an entry of its uniform array.
-pub const MAX_SHADOWED_LIGHTS: usize = 8;
+pub use glaze_key::MAX_SHADOWED_LIGHTS;
 
 /// The largest shadow map side a scene may ask for; the runtime also
 /// checks it against the adapter's largest 2D texture.

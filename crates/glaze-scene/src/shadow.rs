@@ -60,9 +60,10 @@ fn up_for(axis: DVec3) -> DVec3 {
     }
 }
 
-/// Half-angles of a spot's map are kept within this range (degrees): a
+/// Half-angles of a perspective map (a spot's cone, an emitter's front)
+/// are kept within this range (degrees): a
 /// single perspective map cannot cover a hemisphere.
-pub const SPOT_MAP_HALF_ANGLE: (f64, f64) = (1.0, 80.0);
+pub const PERSPECTIVE_MAP_HALF_ANGLE: (f64, f64) = (1.0, 80.0);
 
 impl Scene {
     /// The shadowed lights, in the order of their maps.
@@ -76,8 +77,13 @@ impl Scene {
 
     /// Every shadowed light's map, fitted to the casters' bounds.
     pub fn shadow_views(&self) -> Vec<ShadowView> {
+        let shadowed = self.shadowed();
+        if shadowed.is_empty() {
+            // Every frame asks: a scene without shadows builds no meshes.
+            return Vec::new();
+        }
         let (c, r) = casters_bounds(self);
-        self.shadowed()
+        shadowed
             .into_iter()
             .enumerate()
             .filter_map(|(layer, i)| {
@@ -114,7 +120,7 @@ impl Scene {
                             .as_ref()
                             .and_then(|c| l.values.get(c))
                             .map_or(-1.0, |v| v[0]);
-                        let (lo, hi) = SPOT_MAP_HALF_ANGLE;
+                        let (lo, hi) = PERSPECTIVE_MAP_HALF_ANGLE;
                         let half = cos
                             .clamp(-1.0, 1.0)
                             .acos()

@@ -72,8 +72,9 @@ pub enum Axis {
     Cross(String, String),
 }
 
-/// What a shadow lookup reads of a light's map, per shaded point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// What a shadow lookup reads of a light's map, per shaded point
+/// (ordered as a variant declares their functions).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum ShadowFilter {
     /// The one texel the point falls in: a hard edge.
     Nearest,

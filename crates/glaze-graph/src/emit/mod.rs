@@ -407,11 +407,10 @@ impl MaterialGraph<'_> {
         out.push(Origin::Skeleton, &b);
         // Shadow lookups, for the shadowed configurations whose light
         // sums read c_light.
-        let filters: BTreeSet<shadow::FilterKey> = if needs_c_light {
+        let filters: BTreeSet<glaze_template::ShadowFilter> = if needs_c_light {
             slots
                 .iter()
                 .filter_map(|&slot| shadow::filter_of(lib, slot))
-                .map(shadow::FilterKey)
                 .collect()
         } else {
             BTreeSet::new()

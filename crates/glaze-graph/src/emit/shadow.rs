@@ -18,14 +18,15 @@
 //! specialises shaders on uniform contents).
 
 use std::collections::BTreeSet;
+use std::fmt::Write;
 
 use glaze_key::Count;
 use glaze_template::{Library, ShadowFilter};
 
 use super::LightBinding;
 
-/// The most shadowed lights a frame binds (the uniform array's length).
-pub const MAX_SHADOWED: u32 = 8;
+/// The most shadowed lights a frame binds (`glaze_shadows`' length).
+pub const MAX_SHADOWED: u32 = glaze_key::MAX_SHADOWED_LIGHTS as u32;
 
 /// Group 0 bindings of the shadow data and map, after the light kinds'.
 pub const SHADOW_DATA_BINDING: u32 = 14;
@@ -46,9 +47,6 @@ struct GlazeShadow {
     extra: vec4<f32>,
     texels: vec4<u32>,
 }
-
-@group(0) @binding(14) var<storage, read> glaze_shadows: array<GlazeShadow, 8>;
-@group(0) @binding(15) var<storage, read> glaze_shadow_map: array<u32>;
 
 // Where p falls in the map: its texel (x, y), its depth along the light's
 // axis in world units, and w = 1 inside the map (0 outside: lit).
@@ -92,7 +90,7 @@ fn glaze_shadow_box_at(s: GlazeShadow, t: vec2<i32>, d: f32, k: i32) -> f32 {
 
 const NEAREST: &str = "
 fn glaze_shadow_nearest(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[min(i, 7u)];
+    let s = glaze_shadows[i];
     let a = glaze_shadow_at(s, p);
     if (a.w == 0.0) {
         return 1.0;
@@ -103,7 +101,7 @@ fn glaze_shadow_nearest(i: u32, p: vec3<f32>) -> f32 {
 
 const BOX: &str = "
 fn glaze_shadow_box(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[min(i, 7u)];
+    let s = glaze_shadows[i];
     let a = glaze_shadow_at(s, p);
     if (a.w == 0.0) {
         return 1.0;
@@ -119,7 +117,7 @@ fn glaze_shadow_box(i: u32, p: vec3<f32>) -> f32 {
 /// texels (at most k).
 const PCSS: &str = "
 fn glaze_shadow_pcss(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[min(i, 7u)];
+    let s = glaze_shadows[i];
     let a = glaze_shadow_at(s, p);
     if (a.w == 0.0) {
         return 1.0;
@@ -152,42 +150,21 @@ fn glaze_shadow_pcss(i: u32, p: vec3<f32>) -> f32 {
 
 /// The WGSL a variant needs for these filters: the common part once,
 /// then each filter's function.
-pub(crate) fn declarations(filters: &BTreeSet<FilterKey>) -> String {
+pub(crate) fn declarations(filters: &BTreeSet<ShadowFilter>) -> String {
     let mut s = String::from(COMMON);
+    let _ = write!(
+        s,
+        "\n@group(0) @binding({SHADOW_DATA_BINDING}) var<storage, read> glaze_shadows: array<GlazeShadow, {MAX_SHADOWED}>;\n\
+         @group(0) @binding({SHADOW_MAP_BINDING}) var<storage, read> glaze_shadow_map: array<u32>;\n"
+    );
     for f in filters {
-        s.push_str(match f.0 {
+        s.push_str(match f {
             ShadowFilter::Nearest => NEAREST,
             ShadowFilter::Box => BOX,
             ShadowFilter::Pcss => PCSS,
         });
     }
     s
-}
-
-/// A filter, ordered so that a variant's declarations come in one order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct FilterKey(pub ShadowFilter);
-
-impl FilterKey {
-    fn rank(self) -> u8 {
-        match self.0 {
-            ShadowFilter::Nearest => 0,
-            ShadowFilter::Box => 1,
-            ShadowFilter::Pcss => 2,
-        }
-    }
-}
-
-impl PartialOrd for FilterKey {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for FilterKey {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.rank().cmp(&other.rank())
-    }
 }
 
 /// The function a filter's lookup calls.

@@ -1,5 +1,6 @@
-//! Shadow maps: a frame's shadowed lights each get a layer of one depth
-//! array texture and an entry of the `glaze_shadows` uniform (laid out as
+//! Shadow maps: a frame's shadowed lights each get a layer of one
+//! `R32Uint` array texture (copied into the storage buffer the variants
+//! read) and an entry of the `glaze_shadows` storage buffer (laid out as
 //! glaze-graph's `GlazeShadow`), rendered by glaze-pass's shadow pass
 //! before the opaque pass. A scene without a shadowed light makes none of
 //! this: no texture, no buffer, no pass, no pipeline.
