@@ -121,7 +121,9 @@ pub enum Method {
     /// light's vector irradiance per unit colour, whose direction is `l`
     /// and whose length scales the colour. It integrates the
     /// inverse-square law itself, so its configuration has no falloff.
-    Vector { vector: String },
+    /// `loops`: the loop iterations the function runs per light (library
+    /// .toml's `loops`), which count against llvmpipe's loop limit.
+    Vector { vector: String, loops: u32 },
 }
 
 impl Evaluation {
@@ -130,6 +132,15 @@ impl Evaluation {
         match &self.method {
             Method::Sampled { samples, .. } => *samples,
             Method::Vector { .. } => 0,
+        }
+    }
+
+    /// Loop iterations per light beyond the light loop's own: the samples,
+    /// or the closed form's declared `loops`.
+    pub fn loop_iterations(&self) -> u32 {
+        match &self.method {
+            Method::Sampled { samples, .. } => *samples,
+            Method::Vector { loops, .. } => *loops,
         }
     }
 }
@@ -544,6 +555,8 @@ struct EvaluationToml {
     sample: Option<Spanned<String>>,
     weight: Option<Spanned<String>>,
     vector: Option<Spanned<String>>,
+    /// A closed form's loop iterations per light.
+    loops: Option<Spanned<u32>>,
 }
 
 #[derive(Deserialize)]
@@ -984,6 +997,7 @@ impl LibraryBuilder {
                         );
                         Method::Vector {
                             vector: vector.get_ref().clone(),
+                            loops: e.loops.as_ref().map_or(0, |l| *l.get_ref()),
                         }
                     }
                     _ => {
@@ -994,6 +1008,12 @@ impl LibraryBuilder {
                         continue;
                     }
                 };
+                if let (Method::Sampled { .. }, Some(l)) = (&method, &e.loops) {
+                    self.errors.push(TemplateError::Manifest {
+                        loc: sloc_u32(file, l),
+                        message: "`loops` belongs to a closed form (`vector`); a sampled evaluation's loop is its `samples`".into(),
+                    });
+                }
                 evaluations.push(Evaluation {
                     name: e.name.get_ref().clone(),
                     method,

@@ -147,7 +147,7 @@ impl MaterialGraph<'_> {
                 )
             }
             // A closed form: its vector irradiance gives l and the scale.
-            (Some(Method::Vector { vector }), None) => {
+            (Some(Method::Vector { vector, .. }), None) => {
                 if sum.uses.contains(&Builtin::L) || sum.uses.contains(&Builtin::CLight) {
                     let _ = writeln!(s, "{outer}let glaze_e = {vector}(light, p);");
                 }

@@ -286,7 +286,7 @@ impl MaterialGraph<'_> {
                                 roots.insert(w.clone());
                             }
                         }
-                        Method::Vector { vector } => {
+                        Method::Vector { vector, .. } => {
                             roots.insert(vector.clone());
                         }
                     }

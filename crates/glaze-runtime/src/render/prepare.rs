@@ -250,8 +250,9 @@ impl Renderer<'_> {
 
 /// Loop iterations one invocation of a variant runs over a frame's lights:
 /// per light sum, each configuration's loop (a dynamic loop handles
-/// `DYNAMIC_UNROLL` lights per iteration) and the sample loops of sampled
-/// evaluations.
+/// `DYNAMIC_UNROLL` lights per iteration), the sample loops of sampled
+/// evaluations and closed forms' own loops, and the shadow lookups' loops
+/// (at their widest kernel).
 fn loop_iterations(
     library: &glaze_template::Library,
     v: &GpuVariant,
@@ -276,7 +277,12 @@ fn loop_iterations(
                 .as_ref()
                 .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
             {
-                per_sum += n * e.samples() as u64;
+                per_sum += n * e.loop_iterations() as u64;
+            }
+            if config.shadow.is_some() {
+                // PCSS: a blocker search and a box, each (2k + 1)².
+                let side = 2 * glaze_scene::MAX_SHADOW_KERNEL as u64 + 1;
+                per_sum += n * 2 * side * side;
             }
         }
     }
