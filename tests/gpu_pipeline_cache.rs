@@ -14,7 +14,7 @@ fn render_with(dir: &std::path::Path, backend: Backend) -> (Vec<String>, Vec<[f3
     let notes = gpu.use_pipeline_cache(dir);
     let mut r = Renderer::new(gpu, &p);
     let (img, _) = r.render(&s).unwrap();
-    (notes, img.pixels, r.gpu)
+    (notes, img.pixels, r.into_gpu())
 }
 
 #[test]

@@ -76,7 +76,7 @@ pub fn round(
     let scene = match &opts.subject {
         Subject::Scene(path) => {
             what = path.display().to_string();
-            scene_file(&mut project, path)
+            load_scene(&mut project, path)
         }
         Subject::Material(name) => {
             what.clone_from(name);
@@ -139,7 +139,7 @@ fn material_preview(
     }
 }
 
-fn scene_file(project: &mut Project, path: &Path) -> Result<glaze_scene::Scene, String> {
+pub fn load_scene(project: &mut Project, path: &Path) -> Result<glaze_scene::Scene, String> {
     let text = glaze_compile::read_source(path)
         .map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
     let file = project
@@ -165,24 +165,11 @@ pub fn watch(
     opts: &WatchOptions,
     mut report: impl FnMut(u64, &Round),
 ) -> Result<(), String> {
-    let (tx, rx) = mpsc::channel();
-    let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
-        if let Ok(e) = e
-            && !matches!(e.kind, notify::EventKind::Access(_))
-        {
-            let _ = tx.send(e.paths);
-        }
-    })
-    .map_err(|e| format!("cannot watch: {e}"))?;
     let mut watched = vec![opts.load.materials.clone(), opts.load.templates.clone()];
     if let Subject::Scene(s) = &opts.subject {
         watched.push(s.clone());
     }
-    for p in &watched {
-        watcher
-            .watch(p, RecursiveMode::Recursive)
-            .map_err(|e| format!("cannot watch `{}`: {e}", p.display()))?;
-    }
+    let changes = Changes::new(&watched)?;
     let out = std::fs::canonicalize(opts.out.parent().unwrap_or(Path::new(".")))
         .ok()
         .map(|d| d.join(opts.out.file_name().unwrap_or_default()));
@@ -207,7 +194,7 @@ pub fn watch(
         // burst settle.
         changed.clear();
         loop {
-            let paths = rx.recv().map_err(|_| "the watcher stopped".to_string())?;
+            let paths = changes.recv()?;
             changed.extend(paths.iter().cloned());
             let ours = |p: &PathBuf| {
                 out.as_ref()
@@ -221,8 +208,59 @@ pub fn watch(
                 break;
             }
         }
-        while let Ok(paths) = rx.recv_timeout(opts.debounce) {
+        changes.settle(opts.debounce, &mut changed);
+    }
+}
+
+/// Changes to files under some paths (recursively), from `notify`:
+/// `glaze watch` blocks on them, the viewer polls them between frames.
+pub struct Changes {
+    rx: mpsc::Receiver<Vec<PathBuf>>,
+    _watcher: notify::RecommendedWatcher,
+}
+
+impl Changes {
+    pub fn new(paths: &[PathBuf]) -> Result<Self, String> {
+        let (tx, rx) = mpsc::channel();
+        let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
+            if let Ok(e) = e
+                && !matches!(e.kind, notify::EventKind::Access(_))
+            {
+                let _ = tx.send(e.paths);
+            }
+        })
+        .map_err(|e| format!("cannot watch: {e}"))?;
+        for p in paths {
+            watcher
+                .watch(p, RecursiveMode::Recursive)
+                .map_err(|e| format!("cannot watch `{}`: {e}", p.display()))?;
+        }
+        Ok(Self {
+            rx,
+            _watcher: watcher,
+        })
+    }
+
+    /// The paths of the next change, waiting for it.
+    pub fn recv(&self) -> Result<Vec<PathBuf>, String> {
+        self.rx
+            .recv()
+            .map_err(|_| "the watcher stopped".to_string())
+    }
+
+    /// Adds to `changed` what else changes until nothing has for
+    /// `debounce`: an editor's save is several events.
+    pub fn settle(&self, debounce: Duration, changed: &mut Vec<PathBuf>) {
+        while let Ok(paths) = self.rx.recv_timeout(debounce) {
             changed.extend(paths);
         }
+    }
+
+    /// What changed since the last call, settled; `None` if nothing did.
+    /// Never waits when nothing changed.
+    pub fn poll(&self, debounce: Duration) -> Option<Vec<PathBuf>> {
+        let mut changed = self.rx.try_recv().ok()?;
+        self.settle(debounce, &mut changed);
+        Some(changed)
     }
 }

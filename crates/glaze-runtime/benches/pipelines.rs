@@ -30,7 +30,7 @@ fn prewarm(p: &glaze_compile::Project, out: &Path, cache: Option<&Path>) -> (Dur
     let n = r.prewarm(out).unwrap();
     let t = start.elapsed();
     assert!(n > 100, "{n} variants");
-    (t, r.gpu)
+    (t, r.into_gpu())
 }
 
 fn pipelines(c: &mut Criterion) {

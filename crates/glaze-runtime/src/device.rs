@@ -118,23 +118,75 @@ impl Gpu {
             wanted: backend.to_string(),
             help: format!("{} ({e})", backend.help()),
         })?;
+        let wanted = wgpu::Features::TIMESTAMP_QUERY
+            | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES
+            | wgpu::Features::FLOAT32_BLENDABLE
+            | wgpu::Features::SHADER_EARLY_DEPTH_TEST
+            | wgpu::Features::PIPELINE_CACHE;
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("glaze"),
+            // Timestamps, where offered, time each frame's passes.
+            required_features: adapter.features() & wanted,
+            required_limits: adapter.limits(),
+            ..Default::default()
+        }))
+        .map_err(|e| RuntimeError::Device {
+            adapter: adapter.get_info().name,
+            message: e.to_string(),
+        })?;
+        let gpu = Self::from_device(&adapter, device, queue)?;
+        // glaze's own device: errors no scope caught are reported by the
+        // next call. (An engine's device keeps the engine's handlers.)
+        let lost = gpu.trouble.clone();
+        gpu.device.set_device_lost_callback(move |reason, message| {
+            if let Ok(mut t) = lost.lock() {
+                t.get_or_insert(format!("device lost ({reason:?}): {message}"));
+            }
+        });
+        let uncaptured = gpu.trouble.clone();
+        gpu.device
+            .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                if let Ok(mut t) = uncaptured.lock() {
+                    t.get_or_insert(e.to_string());
+                }
+            }));
+        Ok(gpu)
+    }
+
+    /// glaze on an engine's device: what it can do is read from the
+    /// adapter and the features and limits the device was opened with
+    /// (glaze asks for none; timestamps, MSAA of float targets, f32
+    /// blending, fragment lists and the disk pipeline cache are used where
+    /// the device has them). glaze's errors come back through error
+    /// scopes; the device's lost and uncaptured-error callbacks stay the
+    /// engine's.
+    pub fn from_device(
+        adapter: &wgpu::Adapter,
+        device: wgpu::Device,
+        queue: wgpu::Queue,
+    ) -> Result<Self, RuntimeError> {
         let info = adapter.get_info();
-        let limits = adapter.limits();
+        let backend = match info.backend {
+            wgpu::Backend::Vulkan => Backend::Vulkan,
+            wgpu::Backend::Gl => Backend::Gl,
+            other => {
+                return Err(RuntimeError::Device {
+                    adapter: info.name.clone(),
+                    message: format!("glaze's runtime is built for Vulkan and GL, not {other:?}"),
+                });
+            }
+        };
+        let features = device.features();
+        let limits = device.limits();
         let float_target = adapter
             .get_texture_format_features(wgpu::TextureFormat::Rgba32Float)
             .allowed_usages
             .contains(wgpu::TextureUsages::RENDER_ATTACHMENT);
         // Multisampling f32 targets is beyond WebGPU's baseline: it needs
         // the adapter's own format features, where it offers them.
-        let specific = adapter
-            .features()
-            .contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
+        let specific = features.contains(wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES);
         let msaa_hardware_resolve = backend == Backend::Gl;
-        let blend_format = if float_target
-            && adapter
-                .features()
-                .contains(wgpu::Features::FLOAT32_BLENDABLE)
-        {
+        let blend_format = if float_target && features.contains(wgpu::Features::FLOAT32_BLENDABLE) {
             wgpu::TextureFormat::Rgba32Float
         } else {
             wgpu::TextureFormat::Rgba16Float
@@ -159,9 +211,7 @@ impl Gpu {
             .get_downlevel_capabilities()
             .flags
             .contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE)
-            && adapter
-                .features()
-                .contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST);
+            && features.contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST);
         let color = if msaa_hardware_resolve {
             wgpu::TextureFormat::Rgba16Float
         } else if float_target {
@@ -188,35 +238,7 @@ impl Gpu {
         } else {
             Vec::new()
         };
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("glaze"),
-            // Timestamps, where offered, time each frame's passes.
-            required_features: adapter.features()
-                & (wgpu::Features::TIMESTAMP_QUERY
-                    | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES
-                    | wgpu::Features::FLOAT32_BLENDABLE
-                    | wgpu::Features::SHADER_EARLY_DEPTH_TEST
-                    | wgpu::Features::PIPELINE_CACHE),
-            required_limits: limits.clone(),
-            ..Default::default()
-        }))
-        .map_err(|e| RuntimeError::Device {
-            adapter: info.name.clone(),
-            message: e.to_string(),
-        })?;
         let trouble = Arc::new(Mutex::new(None));
-        let lost = trouble.clone();
-        device.set_device_lost_callback(move |reason, message| {
-            if let Ok(mut t) = lost.lock() {
-                t.get_or_insert(format!("device lost ({reason:?}): {message}"));
-            }
-        });
-        let uncaptured = trouble.clone();
-        device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            if let Ok(mut t) = uncaptured.lock() {
-                t.get_or_insert(e.to_string());
-            }
-        }));
         Ok(Self {
             device,
             queue,

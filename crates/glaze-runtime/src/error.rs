@@ -6,6 +6,8 @@ pub enum RuntimeError {
     NoAdapter { wanted: String, help: String },
     #[error("cannot open the device on {adapter}: {message}")]
     Device { adapter: String, message: String },
+    #[error(transparent)]
+    Embed(#[from] crate::EmbedError),
     #[error("unknown backend `{0}`; expected `vulkan` or `gl`")]
     UnknownBackend(String),
     #[error("variant `{variant}` of material `{material}` could not be compiled:\n{message}")]

@@ -11,6 +11,7 @@ mod cache;
 mod device;
 mod error;
 mod image;
+mod materials;
 mod pipeline_cache;
 mod render;
 
@@ -19,7 +20,11 @@ pub use device::{Backend, Gpu};
 pub use error::RuntimeError;
 pub use glaze_compile::VariantKey;
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
-pub use render::{
-    FrameReport, GpuVariant, HOISTED_CAPACITY, Renderer, RendererOptions, Resources,
-    RuntimeBinding, Shape, TargetRecord, fragment_outputs,
+pub use materials::hoisted::HOISTED_CAPACITY;
+pub use materials::{
+    BindGroupLayouts, Depth, EmbedError, FRAME_SIZE, FrameUniform, GpuVariant, LightBlock,
+    MaterialHandle, Materials, OBJECT_SIZE, ObjectUniform, ParamsWriter, RendererOptions,
+    RuntimeBinding, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+    VariantHandle,
 };
+pub use render::{FrameReport, Renderer, Resources, TargetRecord, fragment_outputs};

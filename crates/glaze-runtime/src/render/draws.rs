@@ -8,8 +8,9 @@ use glaze_scene::{Mesh, MeshKind, Scene};
 use wgpu::util::DeviceExt;
 
 use super::GpuVariant;
-use super::frame::{LightBuffers, put};
+use super::frame::LightBuffers;
 use super::layouts::LayoutCache;
+use crate::materials::{FRAME_SIZE, FrameUniform, OBJECT_SIZE, ObjectUniform};
 use crate::{RuntimeError, VariantCache};
 
 /// The projection that makes pixel `k` of a frame hold the shade at image
@@ -127,47 +128,31 @@ impl DrawsShape {
     }
 }
 
-/// `Frame { view_proj, eye, encode, pass }`: every variant's Frame is a
-/// prefix of these 112 bytes.
-fn frame_bytes(scene: &Scene, f: &FrameParams) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(112);
-    frame_bytes_into(scene, f, &mut bytes);
-    bytes
-}
-
-/// As `frame_bytes`, into `out` (reused: no allocation once it is big
-/// enough).
-fn frame_bytes_into(scene: &Scene, f: &FrameParams, out: &mut Vec<u8>) {
+/// The frame uniform of one sample frame.
+fn frame_bytes(scene: &Scene, f: &FrameParams) -> [u8; FRAME_SIZE] {
     let (w, h) = (scene.output.width, scene.output.height);
     let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-    out.clear();
-    out.resize(112, 0);
     let m = if f.offset == (0.5, 0.5) {
         view_proj
     } else {
         jittered(view_proj, f.offset, w, h)
     };
-    out[..64].copy_from_slice(bytemuck::cast_slice(&m.as_mat4().to_cols_array()));
-    put(out, 64, &scene.camera.position.to_array());
-    put(out, 80, &scene.output.encoding_params);
-    out[96..112].copy_from_slice(bytemuck::cast_slice(&f.pass));
+    let mut encode = [0f32; 4];
+    for (e, v) in encode.iter_mut().zip(&scene.output.encoding_params) {
+        *e = *v as f32;
+    }
+    FrameUniform {
+        view_proj: m.as_mat4().to_cols_array(),
+        eye: scene.camera.position.as_vec3().to_array(),
+        encode,
+        pass: f.pass,
+    }
+    .bytes()
 }
 
-/// `Object { model, normal_matrix, seed }`: 144 bytes, every variant's
-/// Object a prefix.
-fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> Vec<u8> {
-    let mut bytes = Vec::with_capacity(144);
-    object_bytes_into(o, seed, oi, &mut bytes);
-    bytes
-}
-
-fn object_bytes_into(o: &glaze_scene::Object, seed: u32, oi: usize, out: &mut Vec<u8>) {
-    out.clear();
-    out.extend_from_slice(bytemuck::cast_slice(&o.transform.as_mat4().to_cols_array()));
-    out.extend_from_slice(bytemuck::cast_slice(
-        &o.transform.inverse().transpose().as_mat4().to_cols_array(),
-    ));
-    out.extend_from_slice(bytemuck::cast_slice(&[seed, oi as u32, 0, 0]));
+/// The object uniform of object `oi`.
+fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> [u8; OBJECT_SIZE] {
+    ObjectUniform::from_dmat4(o.transform, seed, oi as u32).bytes()
 }
 
 /// What `Draws::new` reads.
@@ -237,7 +222,7 @@ impl Draws {
                 });
                 uploads.push(Upload {
                     buffer: b.clone(),
-                    bytes,
+                    bytes: bytes.to_vec(),
                     what: Holds::Frame(k),
                 });
                 b
@@ -334,7 +319,7 @@ impl Draws {
             });
             uploads.push(Upload {
                 buffer: obuf.clone(),
-                bytes: object_bytes,
+                bytes: object_bytes.to_vec(),
                 what: Holds::Object(oi),
             });
             let object_entries = vec![wgpu::BindGroupEntry {
@@ -381,11 +366,17 @@ impl Draws {
         for u in &mut self.uploads {
             let bytes: &[u8] = match &u.what {
                 Holds::Frame(k) => {
-                    frame_bytes_into(i.scene, &i.frames[*k], scratch);
+                    scratch.clear();
+                    scratch.extend_from_slice(&frame_bytes(i.scene, &i.frames[*k]));
                     scratch
                 }
                 Holds::Object(oi) => {
-                    object_bytes_into(&i.scene.objects[*oi], i.seeds[*oi], *oi, scratch);
+                    scratch.clear();
+                    scratch.extend_from_slice(&object_bytes(
+                        &i.scene.objects[*oi],
+                        i.seeds[*oi],
+                        *oi,
+                    ));
                     scratch
                 }
                 Holds::Material(oi) => &i.material_bytes[*oi],

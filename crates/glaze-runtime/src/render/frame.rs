@@ -9,18 +9,7 @@ use glaze_scene::{Light, Scene};
 use wgpu::util::DeviceExt;
 
 use crate::RuntimeError;
-
-/// How a variant binds one light kind (a manifest's `light_bindings`,
-/// with slots instead of labels).
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct RuntimeBinding {
-    pub kind: usize,
-    pub binding: u32,
-    pub dynamic: bool,
-    /// Configuration slots, in the order of the lights and the counts.
-    pub slots: Vec<usize>,
-    pub lights_offset: u32,
-}
+use crate::materials::{LightBlock, RuntimeBinding};
 
 /// What one light buffer holds: the kind, how it is bound, its layout.
 #[derive(Clone, Debug, PartialEq)]
@@ -41,13 +30,6 @@ impl LightRecipe {
             slots: b.slots.clone(),
             layout: layout.clone(),
         }
-    }
-}
-
-pub(super) fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
-    for (i, v) in values.iter().enumerate() {
-        let at = offset as usize + 4 * i;
-        buf[at..at + 4].copy_from_slice(&(*v as f32).to_le_bytes());
     }
 }
 
@@ -105,16 +87,6 @@ impl<'s> LightBuffers<'s> {
     /// lights (the same size as long as the counts are).
     pub fn bytes(&self, recipe: &LightRecipe) -> Vec<u8> {
         light_bytes(&self.by_kind, recipe)
-    }
-
-    fn write_lights(bytes: &mut [u8], at: u32, layout: &LightLayout, lights: &[&Light]) {
-        for (i, light) in lights.iter().enumerate() {
-            for (field, offset, _) in &layout.fields {
-                if let Some(v) = light.values.get(field) {
-                    put(bytes, at + layout.stride * i as u32 + offset, v);
-                }
-            }
-        }
     }
 
     /// The buffer a variant binds for one kind, made once per frame.
@@ -205,25 +177,25 @@ impl LightsBytes<'_> {
     }
 }
 
-/// The bytes of the light buffer `recipe` describes.
+/// The bytes of the light buffer `recipe` describes: each configuration's
+/// count from the scene, its lights in slot order.
 fn light_bytes(by_kind: &BTreeMap<usize, Vec<&Light>>, recipe: &LightRecipe) -> Vec<u8> {
     let none = Vec::new();
     let lights = by_kind.get(&recipe.kind).unwrap_or(&none);
-
-    let layout = &recipe.layout;
-    if !recipe.dynamic {
-        let size = (layout.stride as u64 * lights.len() as u64).max(16);
-        let mut bytes = vec![0u8; size as usize];
-        LightBuffers::write_lights(&mut bytes, 0, layout, lights);
-        return bytes;
+    let binding = RuntimeBinding {
+        kind: recipe.kind,
+        binding: 0,
+        dynamic: recipe.dynamic,
+        slots: recipe.slots.clone(),
+        lights_offset: recipe.lights_offset,
+    };
+    let mut block = LightBlock::new(&binding, &recipe.layout, |slot| {
+        lights.iter().filter(|l| l.slot == slot).count() as u32
+    });
+    for (i, light) in lights.iter().enumerate() {
+        for (field, values) in &light.values {
+            block.put(i as u32, field, values);
+        }
     }
-    let size = recipe.lights_offset as u64 + layout.stride as u64 * lights.len() as u64;
-    let mut bytes = vec![0u8; size.max(16) as usize];
-    // One count per configuration, in the binding's order.
-    for (j, slot) in recipe.slots.iter().enumerate() {
-        let n = lights.iter().filter(|l| l.slot == *slot).count() as u32;
-        bytes[4 * j..4 * j + 4].copy_from_slice(&n.to_le_bytes());
-    }
-    LightBuffers::write_lights(&mut bytes, recipe.lights_offset, layout, lights);
-    bytes
+    block.bytes().to_vec()
 }

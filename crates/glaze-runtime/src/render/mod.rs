@@ -11,25 +11,22 @@
 //! - `transparency`: how blended objects are drawn and composited;
 //! - `fullscreen`: the antialiasing and compositing passes' pipelines;
 //! - `targets`: the frame's textures and their memory;
-//! - `layouts`: bind group and pipeline layouts per variant interface;
-//! - `pipeline`: a variant's module and render pipelines per sample count;
+//! - `pipeline`: the states it draws variants in, as targets;
 //! - `frame`: the camera and light buffers of a frame;
 //! - `readback`: the copy to the CPU and the passes' timestamps;
-//! - `encode`: the display encoding pass;
-//! - `hoist`, `prewarm`: material-rate values and offline builds.
+//! - `encode`: the display encoding pass.
+//!
+//! Variants, layouts, hoisting and prewarming are `crate::materials`'.
 
 use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex};
-use std::time::{Duration, Instant};
 
-use glaze_compile::{
-    Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
-    VariantKey,
-};
+use glaze_compile::{Project, VariantKey};
 use glaze_graph::FragmentOutput;
 use glaze_scene::Scene;
 
-use crate::{DisplayImage, Gpu, LinearImage, MissRecord, RuntimeError, VariantCache};
+use crate::materials::{GpuVariant, Materials, RendererOptions, layouts};
+use crate::{DisplayImage, Gpu, LinearImage, RuntimeError};
 
 mod antialias;
 mod draw;
@@ -37,13 +34,8 @@ mod draws;
 mod encode;
 mod frame;
 mod fullscreen;
-mod hoist;
-mod hoisted;
-pub use hoisted::HOISTED_CAPACITY;
-mod layouts;
 mod pipeline;
 mod prepare;
-mod prewarm;
 mod readback;
 mod record;
 mod report;
@@ -52,88 +44,19 @@ mod shadow;
 mod targets;
 mod transparency;
 
-pub use frame::RuntimeBinding;
 use fullscreen::{FullScreen, FullScreenKey};
-use layouts::LayoutCache;
-pub use layouts::Shape;
 use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT, PipelineState};
 use readback::Readback;
 use report::DrawCounts;
 pub use report::{FrameReport, Resources};
 pub use targets::TargetRecord;
 
-/// A variant ready to draw.
-pub struct GpuVariant {
-    pub material: String,
-    pub description: String,
-    /// The opaque one-sample pipeline of an opaque variant; every other
-    /// (sample count, target, blending) is made from `module` when a
-    /// frame first needs it.
-    pub pipeline: Option<wgpu::RenderPipeline>,
-    pub module: wgpu::ShaderModule,
-    /// `(name, offset, size)` per `MaterialParams` member, and its size.
-    pub params: Vec<(String, u32, u32)>,
-    pub params_size: u32,
-    pub light_layouts: Vec<LightLayout>,
-    /// How each light kind is bound.
-    pub bindings: Vec<RuntimeBinding>,
-    /// What the variant declares: the key of its layouts.
-    pub shape: Shape,
-    /// Light sums looping over the lights.
-    pub light_sums: u32,
-    pub compile_time: Duration,
-    /// The compute pipeline of the material-rate nodes, and the size of
-    /// the `Hoisted` struct it writes.
-    pub hoist: Option<(wgpu::ComputePipeline, u32)>,
-}
-
-/// How a renderer builds the variants it misses.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RendererOptions {
-    /// Hoist material-rate nodes (`false`: `--no-hoist`).
-    pub hoist: bool,
-    /// Which light counts are compile-time constants.
-    pub specialize: Specialization,
-    /// Hoisted value sets kept (least recently used out past it).
-    pub hoisted_capacity: usize,
-}
-
-impl Default for RendererOptions {
-    fn default() -> Self {
-        Self {
-            hoist: true,
-            specialize: Specialization::default(),
-            hoisted_capacity: hoisted::HOISTED_CAPACITY,
-        }
-    }
-}
-
-/// What a compiled or loaded variant brings, before it has a pipeline.
-struct VariantSource<'a> {
-    material: &'a str,
-    describe: String,
-    wgsl: &'a str,
-    hoist: Option<(&'a str, u32)>,
-    params: Vec<(String, u32, u32)>,
-    params_size: u32,
-    light_layouts: Vec<LightLayout>,
-    bindings: &'a [LightBindingRecord],
-    light_sums: u32,
-    output: FragmentOutput,
-    shadows: bool,
-}
-
-/// Draws scenes of one project, caching variants across frames.
+/// Draws scenes of one project: one user of [`Materials`] (which it
+/// dereferences to), whose variants, layouts, hoisted values and
+/// pipeline constructor it shares with an embedding engine; it adds
+/// glaze's own targets, passes and per-scene buffers.
 pub struct Renderer<'p> {
-    pub gpu: Gpu,
-    project: &'p Project,
-    keys: KeySpace,
-    cache: VariantCache<GpuVariant>,
-    layouts: LayoutCache,
-    options: RendererOptions,
-    /// Hoisted values by variant and parameter bytes: evaluated when the
-    /// parameters change, reused on every other frame.
-    hoisted: hoisted::HoistedValues,
+    materials: Materials<'p>,
     /// Built-in meshes, uploaded once.
     meshes: draws::Meshes,
     /// The last frame's draws, kept for a next frame of the same shape.
@@ -151,6 +74,19 @@ pub struct Renderer<'p> {
     /// and the last frame's maps.
     shadow_pipeline: std::sync::OnceLock<shadow::ShadowPipeline>,
     shadow_maps: Mutex<Option<shadow::ShadowMaps>>,
+}
+
+impl<'p> std::ops::Deref for Renderer<'p> {
+    type Target = Materials<'p>;
+    fn deref(&self) -> &Materials<'p> {
+        &self.materials
+    }
+}
+
+impl<'p> std::ops::DerefMut for Renderer<'p> {
+    fn deref_mut(&mut self) -> &mut Materials<'p> {
+        &mut self.materials
+    }
 }
 
 /// The form each object of a scene draws its variant in (`glaze build
@@ -174,7 +110,7 @@ impl<'p> Renderer<'p> {
     /// The device back, for a renderer of another project (`glaze watch`
     /// renders each round's project on the same device).
     pub fn into_gpu(self) -> Gpu {
-        self.gpu
+        self.materials.into_gpu()
     }
 
     pub fn new(gpu: Gpu, project: &'p Project) -> Self {
@@ -194,14 +130,10 @@ impl<'p> Renderer<'p> {
     }
 
     pub fn with_options(gpu: Gpu, project: &'p Project, options: RendererOptions) -> Self {
+        let (target, entry) = PipelineState::opaque(1).target(&gpu);
         Self {
-            gpu,
-            project,
-            keys: KeySpace::new(project, options.specialize),
-            cache: VariantCache::default(),
-            layouts: LayoutCache::default(),
-            options,
-            hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
+            materials: Materials::with_options(gpu, project, options)
+                .with_frame_target(target, entry),
             meshes: draws::Meshes::default(),
             drawn: Mutex::new(None),
             draw_counts: DrawCounts::default(),
@@ -290,11 +222,13 @@ impl<'p> Renderer<'p> {
             return Ok(p.clone());
         }
         let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
-        let p = pipeline::create(
+        let (target, entry) = state.target(&self.gpu);
+        let p = crate::materials::pipeline::create(
             &self.gpu,
             layouts,
             &v.module,
-            state,
+            &target,
+            entry,
             &v.material,
             &v.description,
         )?;
@@ -316,264 +250,6 @@ impl<'p> Renderer<'p> {
             .expect("not poisoned")
             .insert(key, p.clone());
         Ok(p)
-    }
-
-    pub fn cache(&self) -> &VariantCache<GpuVariant> {
-        &self.cache
-    }
-
-    /// The key space this renderer computes keys in.
-    pub fn keys(&self) -> &KeySpace {
-        &self.keys
-    }
-
-    /// The lights part of a material's keys for a frame's `(slot,
-    /// count)` pairs.
-    pub fn light_key(
-        &self,
-        material: u32,
-        counts: &[(usize, u32)],
-    ) -> Result<LightKey, RuntimeError> {
-        self.keys
-            .lights(&self.project.library, material, counts)
-            .map_err(|e| RuntimeError::Scene(e.to_string()))
-    }
-
-    /// The key of a material's variant by name, for feature value indices
-    /// and a frame's `(slot, count)` pairs.
-    pub fn key(
-        &self,
-        material: &str,
-        features: &[usize],
-        counts: &[(usize, u32)],
-    ) -> Result<VariantKey, RuntimeError> {
-        let index = self.material_index(material)?;
-        let lights = self.light_key(index, counts)?;
-        Ok(self.keys.key(index, features, lights))
-    }
-
-    fn material_index(&self, material: &str) -> Result<u32, RuntimeError> {
-        self.keys
-            .index(material)
-            .ok_or_else(|| RuntimeError::Scene(format!("unknown material `{material}`")))
-    }
-
-    fn describe(
-        &self,
-        material: &str,
-        features: &[usize],
-        lights: &[(usize, Count)],
-        output: FragmentOutput,
-    ) -> String {
-        match self.project.materials.get(material) {
-            Some(m) => Describe {
-                material: m,
-                library: &self.project.library,
-                features,
-                lights,
-                output,
-            }
-            .to_string(),
-            None => material.to_string(),
-        }
-    }
-
-    /// The variant of a material (by index) for feature value indices and
-    /// the lights part of its key; on a miss it is compiled in-process
-    /// and the miss is logged. Returns whether it was compiled now.
-    pub fn variant(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_in(material, features, lights, None)
-    }
-
-    /// As `variant`, in the encoded workflow with `encoded`'s encoding
-    /// when it is given.
-    pub fn variant_in(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
-    }
-
-    /// As `variant_in`, its fragment writing `output` (blended alpha, a
-    /// transparency method's form).
-    pub fn variant_for(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        let workflow = match encoded {
-            None => 0,
-            Some(e) => {
-                // library.toml holds fewer than MAX_WORKFLOWS encodings.
-                self.project
-                    .library
-                    .encoding(e)
-                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
-                    .0 as u16
-                    + 1
-            }
-        };
-        let key = self
-            .keys
-            .key(material, features, lights)
-            .with_workflow(workflow)
-            .with_output(output.index());
-        if self.cache.lookup(&key).is_some() {
-            return Ok((key, false));
-        }
-        let name = self
-            .keys
-            .name(material)
-            .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
-            .to_string();
-        let light_list: Vec<(usize, Count)> = lights.iter().collect();
-        let describe = self.describe(&name, features, &light_list, output);
-        let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(
-            self.project,
-            &name,
-            features,
-            &light_list,
-            &glaze_compile::VariantOptions {
-                hoist: self.options.hoist,
-                encoded: encoded.map(str::to_string),
-                output,
-            },
-        )
-        .map_err(|d| RuntimeError::Compile {
-            material: name.clone(),
-            variant: describe.clone(),
-            message: self.project.sources.render(&d),
-        })?;
-        let (params, params_size) = compiled.param_layout();
-        let source = VariantSource {
-            material: &name,
-            describe,
-            wgsl: &compiled.wgsl,
-            hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
-                (Some(w), Some(r)) => Some((w.as_str(), r.size)),
-                _ => None,
-            },
-            params: params.to_vec(),
-            params_size,
-            light_layouts: compiled.light_layouts.clone(),
-            bindings: &compiled.record.light_bindings,
-            light_sums: compiled.record.light_sums,
-            output,
-            shadows: compiled.record.shadows,
-        };
-        let variant = self.make_variant(source, start)?;
-        self.cache.record_miss(MissRecord {
-            material: name,
-            workflow: compiled.record.workflow.clone(),
-            output: compiled.record.output.clone(),
-            features: compiled.record.features.clone(),
-            lights: compiled.record.light_configs.clone(),
-        });
-        let stats = self.cache.stats_mut();
-        stats.compiled += 1;
-        stats.compile_time += variant.compile_time;
-        self.cache.insert(key, variant);
-        Ok((key, true))
-    }
-
-    /// Pipelines for a variant's WGSL (compiled now or loaded).
-    fn make_variant(
-        &mut self,
-        s: VariantSource<'_>,
-        start: Instant,
-    ) -> Result<GpuVariant, RuntimeError> {
-        let lib = &self.project.library;
-        let mut bindings = Vec::with_capacity(s.bindings.len());
-        for b in s.bindings {
-            let kind = lib.light(&b.kind).map(|(k, _)| k);
-            let slots: Option<Vec<usize>> = b
-                .configs
-                .iter()
-                .map(|c| lib.config(c).map(|(s, _)| s))
-                .collect();
-            let (Some(kind), Some(slots)) = (kind, slots) else {
-                return Err(RuntimeError::Scene(format!(
-                    "variant `{}` binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
-                    s.describe, b.kind, b.configs
-                )));
-            };
-            bindings.push(RuntimeBinding {
-                kind,
-                binding: b.binding,
-                dynamic: b.dynamic,
-                slots,
-                lights_offset: b.lights_offset,
-            });
-        }
-        let shape = Shape::new(
-            s.bindings,
-            s.params_size > 0,
-            s.hoist.is_some(),
-            s.output,
-            s.shadows,
-        );
-        if bindings.iter().any(|b| b.dynamic) {
-            let l = &self.gpu.limits;
-            if l.max_storage_buffers_per_shader_stage == 0 {
-                return Err(RuntimeError::Limit {
-                    what: format!(
-                        "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
-                        s.describe
-                    ),
-                    needed: 1,
-                    name: "max_storage_buffers_per_shader_stage",
-                    limit: 0,
-                });
-            }
-        }
-        let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
-        // The one pipeline every opaque variant needs is made now (a
-        // prewarm compiles it); the rest as frames ask for them.
-        let pipeline = match s.output {
-            FragmentOutput::Opaque => Some(pipeline::create(
-                &self.gpu,
-                layouts,
-                &module,
-                PipelineState::opaque(1),
-                s.material,
-                &s.describe,
-            )?),
-            _ => None,
-        };
-        let hoist = match s.hoist {
-            Some((w, size)) => Some((
-                self.create_hoist_pipeline(s.material, w, &s.describe)?,
-                size,
-            )),
-            None => None,
-        };
-        Ok(GpuVariant {
-            material: s.material.to_string(),
-            description: s.describe,
-            pipeline,
-            module,
-            params: s.params,
-            params_size: s.params_size,
-            light_layouts: s.light_layouts,
-            bindings,
-            shape,
-            light_sums: s.light_sums,
-            compile_time: start.elapsed(),
-            hoist,
-        })
     }
 
     /// Renders a scene and reads it back as linear RGB.

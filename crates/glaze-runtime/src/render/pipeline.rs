@@ -1,72 +1,19 @@
-//! Render pipelines of variants, for glaze's own readback target.
+//! How the renderer draws a variant into its own targets (its readback
+//! frame, blend and accumulation targets): each state is a
+//! [`TargetDesc`] and a fragment entry point for the one pipeline
+//! constructor, `materials::pipeline::create`.
 
-use super::layouts::Layouts;
-use crate::{Gpu, RuntimeError};
+use crate::Gpu;
+use crate::materials::pipeline::{BITS_ENTRY, FLOAT_ENTRY};
+use crate::materials::{Depth, TargetDesc};
 
 pub(super) const FLOAT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Where float targets cannot be rendered to, the f32 bits are written
 /// into an integer target instead, so the readback stays exact.
 pub(super) const BITS_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Uint;
-const BITS_ENTRY: &str = "fs_main_bits";
-/// The float entry point kept beside the bits one, for the half-float
-/// multisampled target of hardware-resolved MSAA.
-const FLOAT_ENTRY: &str = "fs_main_float";
 /// The multisampled target where the hardware resolves.
 pub(super) const HALF_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba16Float;
 pub(super) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-
-/// Turns a variant's fragment entry point into a plain function and adds
-/// an entry point that bit-casts its result for an `Rgba32Uint` target
-/// (and one that returns it as it is, for a half-float target).
-/// The variant's first fragment line is fixed (`FRAGMENT_SIGNATURE`), so
-/// this is the one adaptation the runtime makes.
-/// A variant whose fragment writes no frame colour (weighted
-/// accumulation, fragment lists) is left as it is.
-fn with_bits_entry(wgsl: &str) -> Option<String> {
-    let sig = glaze_graph::FRAGMENT_SIGNATURE;
-    if !wgsl.contains(sig) {
-        return wgsl.contains("@fragment").then(|| wgsl.to_string());
-    }
-    Some({
-        wgsl.replace(sig, "fn glaze_fragment(in: VertexOutput) -> vec4<f32> {\n")
-            + "\n@fragment\nfn fs_main_bits(in: VertexOutput) -> @location(0) vec4<u32> {\n    return bitcast<vec4<u32>>(glaze_fragment(in));\n}\n"
-            + "\n@fragment\nfn fs_main_float(in: VertexOutput) -> @location(0) vec4<f32> {\n    return glaze_fragment(in);\n}\n"
-    })
-}
-
-/// A variant's shader module, adapted to the device's target (a bits
-/// entry point where float targets cannot be rendered to).
-pub(super) fn module(
-    gpu: &Gpu,
-    material: &str,
-    wgsl: &str,
-    describe: &str,
-) -> Result<wgpu::ShaderModule, RuntimeError> {
-    let source = if gpu.float_target {
-        wgsl.to_string()
-    } else {
-        with_bits_entry(wgsl).ok_or_else(|| RuntimeError::Wgpu {
-            during: "adapting the fragment entry point",
-            material: material.into(),
-            variant: describe.into(),
-            message: "the WGSL has no glaze fragment entry point".into(),
-        })?
-    };
-    gpu.scoped(|| {
-        gpu.device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(describe),
-                source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-            })
-    })
-    .map_err(|message| RuntimeError::Wgpu {
-        during: "creating the shader module",
-        material: material.into(),
-        variant: describe.into(),
-        message,
-    })
-}
-
 /// How a variant's pipeline draws: part of a pipeline's key, beside the
 /// variant's.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -181,95 +128,54 @@ impl BlendMode {
     }
 }
 
-/// The render pipeline of a variant's module drawn as `state` says.
-pub(super) fn create(
-    gpu: &Gpu,
-    layouts: &Layouts,
-    module: &wgpu::ShaderModule,
-    state: PipelineState,
-    material: &str,
-    describe: &str,
-) -> Result<wgpu::RenderPipeline, RuntimeError> {
-    let device = &gpu.device;
-    let samples = state.samples;
-    // The entry point for the target: the variant's own on float targets,
-    // its float copy on GL's half-float ones, the bit cast on GL's frame.
-    let float_entry = if gpu.float_target {
-        glaze_graph::FRAGMENT_ENTRY
-    } else {
-        FLOAT_ENTRY
-    };
-    let (formats, entry): (Vec<wgpu::TextureFormat>, &str) = match state.target {
-        ColorTarget::Frame if samples > 1 && gpu.msaa_hardware_resolve => {
-            (vec![HALF_FORMAT], FLOAT_ENTRY)
-        }
-        ColorTarget::Frame if gpu.float_target => (vec![FLOAT_FORMAT], glaze_graph::FRAGMENT_ENTRY),
-        ColorTarget::Frame => (vec![BITS_FORMAT], BITS_ENTRY),
-        ColorTarget::Blend(f) => (vec![f], float_entry),
-        ColorTarget::Weighted(a, r) => (
-            std::iter::once(a).chain(r).collect(),
-            glaze_graph::FRAGMENT_ENTRY,
-        ),
-        ColorTarget::None => (Vec::new(), glaze_graph::FRAGMENT_ENTRY),
-    };
-    let targets: Vec<Option<wgpu::ColorTargetState>> = formats
-        .iter()
-        .enumerate()
-        .map(|(i, &format)| {
-            Some(wgpu::ColorTargetState {
+impl PipelineState {
+    /// The target this state draws into on `gpu`, and the fragment entry
+    /// point for it: the variant's own on float targets, its float copy
+    /// on GL's half-float ones, the bit cast on GL's frame.
+    pub fn target(&self, gpu: &Gpu) -> (TargetDesc, &'static str) {
+        let samples = self.samples;
+        let float_entry = if gpu.float_target {
+            glaze_graph::FRAGMENT_ENTRY
+        } else {
+            FLOAT_ENTRY
+        };
+        let (formats, entry): (Vec<wgpu::TextureFormat>, &'static str) = match self.target {
+            ColorTarget::Frame if samples > 1 && gpu.msaa_hardware_resolve => {
+                (vec![HALF_FORMAT], FLOAT_ENTRY)
+            }
+            ColorTarget::Frame if gpu.float_target => {
+                (vec![FLOAT_FORMAT], glaze_graph::FRAGMENT_ENTRY)
+            }
+            ColorTarget::Frame => (vec![BITS_FORMAT], BITS_ENTRY),
+            ColorTarget::Blend(f) => (vec![f], float_entry),
+            ColorTarget::Weighted(a, r) => (
+                std::iter::once(a).chain(r).collect(),
+                glaze_graph::FRAGMENT_ENTRY,
+            ),
+            ColorTarget::None => (Vec::new(), glaze_graph::FRAGMENT_ENTRY),
+        };
+        let colors = formats
+            .iter()
+            .enumerate()
+            .map(|(i, &format)| wgpu::ColorTargetState {
                 format,
-                blend: state.blend.state(i),
+                blend: self.blend.state(i),
                 write_mask: wgpu::ColorWrites::ALL,
             })
-        })
-        .collect();
-    gpu.scoped(|| {
-        let attrs = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
-        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some(describe),
-            layout: Some(&layouts.pipeline),
-            vertex: wgpu::VertexState {
-                module,
-                entry_point: Some(glaze_graph::VERTEX_ENTRY),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: 24,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attrs,
-                })],
+            .collect();
+        (
+            TargetDesc {
+                colors,
+                depth: Some(Depth {
+                    format: DEPTH_FORMAT,
+                    compare: wgpu::CompareFunction::Less,
+                    write: self.depth_write,
+                }),
+                samples,
+                alpha_to_coverage: self.alpha_to_coverage,
+                cull: Some(wgpu::Face::Back),
             },
-            primitive: wgpu::PrimitiveState {
-                topology: wgpu::PrimitiveTopology::TriangleList,
-                front_face: wgpu::FrontFace::Ccw,
-                cull_mode: Some(wgpu::Face::Back),
-                ..Default::default()
-            },
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: DEPTH_FORMAT,
-                depth_write_enabled: Some(state.depth_write),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: samples,
-                alpha_to_coverage_enabled: state.alpha_to_coverage,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                targets: &targets,
-            }),
-            multiview_mask: None,
-            cache: gpu.pipeline_cache(),
-        })
-    })
-    .map_err(|message| RuntimeError::Wgpu {
-        during: "creating the pipeline",
-        material: material.into(),
-        variant: describe.into(),
-        message,
-    })
+            entry,
+        )
+    }
 }

@@ -10,10 +10,10 @@ use glaze_pass::AaPass;
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
-use super::frame::put;
 use super::transparency::{Compositing, Method};
 use super::{FrameReport, GpuVariant, Renderer};
 use crate::RuntimeError;
+use crate::materials::writers::param_bytes;
 
 /// The variants of a scene's objects and their material values.
 pub(super) struct Prepared {
@@ -101,16 +101,9 @@ impl Renderer<'_> {
         for (o, key) in scene.objects.iter().zip(&keys) {
             let v = self.cache.peek(key).expect("ensured above");
             let m = self.project.materials.get(&o.material).expect("known");
-            let mut bytes = vec![0u8; v.params_size.max(16) as usize];
-            for (name, offset, _) in &v.params {
-                let value = o
-                    .params
-                    .get(name)
-                    .or_else(|| m.params.get(name).map(|p| &p.default));
-                if let Some(value) = value {
-                    put(&mut bytes, *offset, value);
-                }
-            }
+            // The object's values (checked when the scene was), else the
+            // material's defaults.
+            let bytes = param_bytes(v, m, |name| o.params.get(name).map(Vec::as_slice));
             hoisted.push(self.hoisted_buffer(*key, &bytes)?);
             material_bytes.push(bytes);
         }

@@ -3,10 +3,10 @@
 
 use wgpu::util::DeviceExt;
 
-use super::Renderer;
+use super::Materials;
 use crate::{RuntimeError, VariantKey};
 
-impl Renderer<'_> {
+impl Materials<'_> {
     pub(super) fn create_hoist_pipeline(
         &self,
         material: &str,
@@ -40,7 +40,7 @@ impl Renderer<'_> {
     /// The hoisted values of a variant for these parameter bytes: a
     /// uniform buffer, evaluated by the variant's compute shader on first
     /// use and reused until the parameters change.
-    pub(super) fn hoisted_buffer(
+    pub(crate) fn hoisted_buffer(
         &mut self,
         key: VariantKey,
         params: &[u8],

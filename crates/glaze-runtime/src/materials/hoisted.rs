@@ -19,7 +19,7 @@ struct Entry {
 /// Keyed by the variant and a 128-bit hash of the parameter bytes; the
 /// bytes are kept and compared, so equal hashes of different bytes are a
 /// miss, never another object's values.
-pub(super) struct HoistedValues {
+pub(crate) struct HoistedValues {
     map: HashMap<(VariantKey, u128), Entry, rustc_hash::FxBuildHasher>,
     clock: u64,
     capacity: usize,

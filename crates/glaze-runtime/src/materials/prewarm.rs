@@ -7,7 +7,7 @@ use glaze_compile::{Count, Manifest, VariantRecord};
 
 use glaze_graph::FragmentOutput;
 
-use super::{Renderer, VariantSource};
+use super::{Materials, VariantSource};
 use crate::RuntimeError;
 
 /// A file a manifest names: relative, inside the build directory, never
@@ -36,7 +36,7 @@ fn inside(dir: &Path, relative: &str) -> Result<PathBuf, String> {
 /// Feature value indices and `(slot, count)` lights.
 type Resolved = (Vec<usize>, Vec<(usize, Count)>);
 
-impl Renderer<'_> {
+impl Materials<'_> {
     /// Loads every variant of an offline build (`manifest.json` and its
     /// WGSL files) into the cache, so that a run compiles nothing.
     /// Variants of materials this project does not have, or whose

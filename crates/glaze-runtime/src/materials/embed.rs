@@ -1,0 +1,517 @@
+//! The embedding API: an engine names a material, its feature values and
+//! its lights once, gets typed handles back, and looks pipelines up by
+//! handle and target every frame — one hash lookup, no allocation.
+//!
+//! ```no_run
+//! # fn demo(adapter: &wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue,
+//! #         project: &glaze_compile::Project) -> Result<(), Box<dyn std::error::Error>> {
+//! use glaze_runtime::{Depth, Gpu, Materials, TargetDesc};
+//! let mut materials = Materials::new(Gpu::from_device(adapter, device, queue)?, project);
+//! let gooch = materials.material("gooch")?;
+//! let variant = materials.variant_handle(gooch, &[("rim", "true")], &[("directional", 1)])?;
+//! let target = materials.target(TargetDesc::new(wgpu::TextureFormat::Bgra8UnormSrgb)
+//!     .with_depth(Depth::less(wgpu::TextureFormat::Depth32Float)));
+//! // Every frame:
+//! let pipeline = materials.pipeline(variant, target)?;
+//! # let _ = pipeline; Ok(()) }
+//! ```
+
+use glaze_compile::{Count, LightKey, VariantKey};
+use glaze_diag::{Diagnostic, Label, Loc, ToDiagnostic, suggestion};
+use glaze_graph::FragmentOutput;
+
+use super::{GpuVariant, Materials, ParamsWriter, pipeline};
+use crate::RuntimeError;
+use crate::materials::LightBlock;
+
+/// A material of the project, resolved by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct MaterialHandle(u32);
+
+/// A variant — material, feature values, light counts — compiled when it
+/// was resolved; `Copy`, and its own cache key.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VariantHandle(VariantKey);
+
+impl VariantHandle {
+    pub fn key(&self) -> VariantKey {
+        self.0
+    }
+}
+
+/// A target an engine draws into, interned by [`Materials::target`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct TargetHandle(u32);
+
+/// The depth attachment of a target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Depth {
+    pub format: wgpu::TextureFormat,
+    pub compare: wgpu::CompareFunction,
+    pub write: bool,
+}
+
+impl Depth {
+    /// Tested with `Less` and written: an opaque pass.
+    pub fn less(format: wgpu::TextureFormat) -> Self {
+        Self {
+            format,
+            compare: wgpu::CompareFunction::Less,
+            write: true,
+        }
+    }
+}
+
+/// What a pipeline draws into: part of what it is cached by — the same
+/// variant for two targets is two pipelines of one shader module.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct TargetDesc {
+    /// One per `@location` the fragment writes (glaze's opaque and
+    /// blended variants write location 0).
+    pub colors: Vec<wgpu::ColorTargetState>,
+    pub depth: Option<Depth>,
+    pub samples: u32,
+    pub alpha_to_coverage: bool,
+    /// Faces culled (glaze's meshes wind counter-clockwise).
+    pub cull: Option<wgpu::Face>,
+}
+
+impl TargetDesc {
+    /// One colour target of `format`, no blending, no depth, one sample,
+    /// back faces culled.
+    pub fn new(format: wgpu::TextureFormat) -> Self {
+        Self {
+            colors: vec![wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            }],
+            depth: None,
+            samples: 1,
+            alpha_to_coverage: false,
+            cull: Some(wgpu::Face::Back),
+        }
+    }
+
+    pub fn with_depth(mut self, depth: Depth) -> Self {
+        self.depth = Some(depth);
+        self
+    }
+
+    pub fn with_samples(mut self, samples: u32) -> Self {
+        self.samples = samples;
+        self
+    }
+
+    pub fn with_blend(mut self, blend: wgpu::BlendState) -> Self {
+        for c in &mut self.colors {
+            c.blend = Some(blend);
+        }
+        self
+    }
+}
+
+/// A mistake in what an engine asked for: a name the project does not
+/// have (with the nearest it does), a value outside what it declares.
+/// Where the project declares the thing asked about, the diagnostic
+/// points at that declaration.
+#[derive(Debug, thiserror::Error)]
+pub enum EmbedError {
+    #[error("the project has no material `{name}`; {help}")]
+    UnknownMaterial { name: String, help: String },
+    #[error("material `{material}` has no feature `{feature}`; {help}")]
+    UnknownFeature {
+        material: String,
+        feature: String,
+        help: String,
+        loc: Loc,
+    },
+    #[error(
+        "feature `{feature}` of material `{material}` has no value `{value}`: it takes {values}"
+    )]
+    UnknownValue {
+        material: String,
+        feature: String,
+        value: String,
+        values: String,
+        loc: Loc,
+    },
+    #[error("feature `{feature}` of material `{material}` is set twice")]
+    RepeatedFeature {
+        material: String,
+        feature: String,
+        loc: Loc,
+    },
+    #[error("the project's library has no light configuration `{name}`; {help}")]
+    UnknownLight { name: String, help: String },
+    #[error("{message}")]
+    Lights { message: String, loc: Loc },
+    #[error(
+        "material `{material}` with lights {lights} casts shadows, which need glaze's shadow pass: draw it with `Renderer`"
+    )]
+    Shadowed {
+        material: String,
+        lights: String,
+        loc: Loc,
+    },
+    #[error("material `{material}` has no parameter `{name}`; {help}")]
+    UnknownParam {
+        material: String,
+        name: String,
+        help: String,
+    },
+    #[error("parameter `{name}` of material `{material}`: {message}")]
+    ParamValue {
+        material: String,
+        name: String,
+        message: String,
+    },
+    #[error("light kind `{kind}` has no field `{field}`; {help}")]
+    UnknownLightField {
+        kind: String,
+        field: String,
+        help: String,
+    },
+    #[error("field `{field}` of a `{kind}` light: {message}")]
+    LightValue {
+        kind: String,
+        field: String,
+        message: String,
+    },
+    #[error("this handle was not made by these materials")]
+    ForeignHandle,
+}
+
+impl ToDiagnostic for EmbedError {
+    fn to_diagnostic(&self) -> Diagnostic {
+        let d = Diagnostic::error().with_message(self.to_string());
+        let label =
+            |loc: &Loc, what: &str| -> Vec<Label<glaze_diag::FileId>> { vec![loc.primary(what)] };
+        match self {
+            Self::UnknownFeature { loc, .. } => {
+                d.with_labels(label(loc, "the material declared here"))
+            }
+            Self::UnknownValue { loc, .. } | Self::RepeatedFeature { loc, .. } => {
+                d.with_labels(label(loc, "the feature declared here"))
+            }
+            Self::Lights { loc, .. } | Self::Shadowed { loc, .. } => {
+                d.with_labels(label(loc, "the material declared here"))
+            }
+            _ => d,
+        }
+    }
+}
+
+impl Materials<'_> {
+    /// A material by name.
+    pub fn material(&self, name: &str) -> Result<MaterialHandle, EmbedError> {
+        self.keys
+            .index(name)
+            .map(MaterialHandle)
+            .ok_or_else(|| EmbedError::UnknownMaterial {
+                name: name.to_string(),
+                help: suggestion(
+                    name,
+                    self.project.materials.concrete().map(|m| m.name.as_str()),
+                ),
+            })
+    }
+
+    /// The variant of `material` with feature values by name (bool
+    /// features take `true` or `false`; a feature not named takes its
+    /// default) and light counts by configuration (`point`,
+    /// `spot:windowed:frostbite`, ...; a configuration not named has no
+    /// lights). Compiled now if it is not cached: resolve handles before
+    /// the frame loop, and reuse them.
+    pub fn variant_handle(
+        &mut self,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+        lights: &[(&str, u32)],
+    ) -> Result<VariantHandle, RuntimeError> {
+        self.variant_handle_for(material, features, lights, FragmentOutput::Opaque)
+    }
+
+    /// As [`Materials::variant_handle`], its fragment writing `output` (e.g.
+    /// premultiplied alpha for a blended pass).
+    pub fn variant_handle_for(
+        &mut self,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+        lights: &[(&str, u32)],
+        output: FragmentOutput,
+    ) -> Result<VariantHandle, RuntimeError> {
+        let (values, light_key) = self.resolve_names(material, features, lights)?;
+        let (key, _) = self.variant_for(material.0, &values, light_key, None, output)?;
+        Ok(VariantHandle(key))
+    }
+
+    /// Feature value indices and the lights part of the key, checked.
+    fn resolve_names(
+        &self,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+        lights: &[(&str, u32)],
+    ) -> Result<(Vec<usize>, LightKey), EmbedError> {
+        let name = self
+            .keys
+            .name(material.0)
+            .ok_or(EmbedError::ForeignHandle)?;
+        let m = self
+            .project
+            .materials
+            .get(name)
+            .ok_or(EmbedError::ForeignHandle)?;
+        let mut values: Vec<Option<usize>> = vec![None; m.features.len()];
+        for &(feature, value) in features {
+            let Some(i) = m.features.iter().position(|f| f.name == feature) else {
+                return Err(EmbedError::UnknownFeature {
+                    material: name.to_string(),
+                    feature: feature.to_string(),
+                    help: suggestion(feature, m.features.iter().map(|f| f.name.as_str())),
+                    loc: Loc::new(m.file, 0..0),
+                });
+            };
+            let f = &m.features[i];
+            if values[i].is_some() {
+                return Err(EmbedError::RepeatedFeature {
+                    material: name.to_string(),
+                    feature: feature.to_string(),
+                    loc: f.loc.clone(),
+                });
+            }
+            let Some(v) = f.values.iter().position(|x| x == value) else {
+                return Err(EmbedError::UnknownValue {
+                    material: name.to_string(),
+                    feature: feature.to_string(),
+                    value: value.to_string(),
+                    values: f
+                        .values
+                        .iter()
+                        .map(|v| format!("`{v}`"))
+                        .collect::<Vec<_>>()
+                        .join(", "),
+                    loc: f.loc.clone(),
+                });
+            };
+            values[i] = Some(v);
+        }
+        let values: Vec<usize> = values
+            .iter()
+            .zip(&m.features)
+            .map(|(v, f)| v.unwrap_or(f.default))
+            .collect();
+        let lib = &self.project.library;
+        let mut counts = Vec::with_capacity(lights.len());
+        for &(config, n) in lights {
+            let Some((slot, _)) = lib.config(config) else {
+                return Err(EmbedError::UnknownLight {
+                    name: config.to_string(),
+                    help: suggestion(
+                        config,
+                        lib.configs
+                            .iter()
+                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
+                    ),
+                });
+            };
+            counts.push((slot, n));
+        }
+        let key = self
+            .keys
+            .lights(lib, material.0, &counts)
+            .map_err(|e| EmbedError::Lights {
+                message: e.to_string(),
+                loc: m.lights.loc.clone().unwrap_or(Loc::new(m.file, 0..0)),
+            })?;
+        let shadowed: Vec<&str> = key
+            .iter()
+            .filter(|(slot, c)| *c != Count::Exact(0) && lib.configs[*slot].shadow.is_some())
+            .map(|(slot, _)| lib.configs[slot].label.as_str())
+            .collect();
+        if !shadowed.is_empty() {
+            return Err(EmbedError::Shadowed {
+                material: name.to_string(),
+                lights: shadowed.join(", "),
+                loc: Loc::new(m.file, 0..0),
+            });
+        }
+        Ok((values, key))
+    }
+
+    /// The handle of a target (the same description, the same handle).
+    pub fn target(&mut self, desc: TargetDesc) -> TargetHandle {
+        if let Some(i) = self.targets.iter().position(|t| *t == desc) {
+            return TargetHandle(i as u32);
+        }
+        self.targets.push(desc);
+        TargetHandle(self.targets.len() as u32 - 1)
+    }
+
+    /// The render pipeline of `variant` for `target`: made on first use,
+    /// then one hash lookup with no allocation.
+    pub fn pipeline(
+        &mut self,
+        variant: VariantHandle,
+        target: TargetHandle,
+    ) -> Result<&wgpu::RenderPipeline, RuntimeError> {
+        let k = (variant.0, target);
+        if !self.by_target.contains_key(&k) {
+            let p = self.make_pipeline(variant, target)?;
+            self.by_target.insert(k, p);
+        }
+        Ok(&self.by_target[&k])
+    }
+
+    /// How many pipelines were made for an embedder's targets.
+    pub fn pipelines_made(&self) -> usize {
+        self.by_target.len()
+    }
+
+    /// The pipeline of `variant` for `target` if it was made, else `None`:
+    /// a lookup through `&self`.
+    pub fn cached_pipeline(
+        &self,
+        variant: VariantHandle,
+        target: TargetHandle,
+    ) -> Option<&wgpu::RenderPipeline> {
+        self.by_target.get(&(variant.0, target))
+    }
+
+    fn make_pipeline(
+        &self,
+        variant: VariantHandle,
+        target: TargetHandle,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let foreign = || RuntimeError::Embed(EmbedError::ForeignHandle);
+        let desc = self.targets.get(target.0 as usize).ok_or_else(foreign)?;
+        let v = self.cache.peek(&variant.0).ok_or_else(foreign)?;
+        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
+        // A module adapted for GL's bit-cast frame keeps the variant's
+        // colour in its float entry point.
+        let entry = if self.gpu.float_target {
+            glaze_graph::FRAGMENT_ENTRY
+        } else {
+            pipeline::FLOAT_ENTRY
+        };
+        pipeline::create(
+            &self.gpu,
+            layouts,
+            &v.module,
+            desc,
+            entry,
+            &v.material,
+            &v.description,
+        )
+    }
+
+    /// What a variant is: its description, module, parameter and light
+    /// layouts, how it binds its lights.
+    pub fn info(&self, variant: VariantHandle) -> Option<&GpuVariant> {
+        self.cache.peek(&variant.0)
+    }
+
+    /// The bind group layouts of a variant: group 0 (frame and lights),
+    /// group 1 (material, if it has parameters or hoisted values), group 2
+    /// (object).
+    pub fn bind_group_layouts(&self, variant: VariantHandle) -> Option<BindGroupLayouts<'_>> {
+        let v = self.cache.peek(&variant.0)?;
+        let l = self.layouts.peek(&v.shape)?;
+        Some(BindGroupLayouts {
+            frame: &l.frame,
+            material: l.material.as_ref(),
+            object: &l.object,
+        })
+    }
+
+    /// The variant's `MaterialParams` bytes at the material's defaults.
+    pub fn params(&self, variant: VariantHandle) -> Result<ParamsWriter, EmbedError> {
+        let v = self
+            .cache
+            .peek(&variant.0)
+            .ok_or(EmbedError::ForeignHandle)?;
+        let m = self
+            .project
+            .materials
+            .get(&v.material)
+            .ok_or(EmbedError::ForeignHandle)?;
+        Ok(ParamsWriter::new(v, m))
+    }
+
+    /// The variant's light buffers, one per light kind it binds, sized for
+    /// the counts its handle was resolved with, every field zero.
+    pub fn lights(&self, variant: VariantHandle) -> Result<Vec<LightBlock>, EmbedError> {
+        let v = self
+            .cache
+            .peek(&variant.0)
+            .ok_or(EmbedError::ForeignHandle)?;
+        let key = variant.0.lights;
+        Ok(v.bindings
+            .iter()
+            .zip(&v.light_layouts)
+            .map(|(b, layout)| {
+                LightBlock::new(b, layout, |slot| match key.get(slot) {
+                    Count::Exact(n) => n,
+                    _ => 0,
+                })
+            })
+            .collect())
+    }
+
+    /// The material bind group (group 1) for these parameter bytes: the
+    /// hoisted values evaluated first if they are new. Make it when the
+    /// parameters change, and keep it.
+    pub fn material_bind_group(
+        &mut self,
+        variant: VariantHandle,
+        params: &ParamsWriter,
+    ) -> Result<Option<wgpu::BindGroup>, RuntimeError> {
+        let hoisted = self.hoisted_buffer(variant.0, params.bytes())?;
+        let v = self
+            .cache
+            .peek(&variant.0)
+            .ok_or(RuntimeError::Embed(EmbedError::ForeignHandle))?;
+        let Some(layout) = self
+            .layouts
+            .peek(&v.shape)
+            .and_then(|l| l.material.as_ref())
+        else {
+            return Ok(None);
+        };
+        use wgpu::util::DeviceExt;
+        let device = &self.gpu.device;
+        let buffer = v.shape.params.then(|| {
+            device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("material params"),
+                contents: params.bytes(),
+                usage: wgpu::BufferUsages::UNIFORM,
+            })
+        });
+        let mut entries = Vec::new();
+        if let Some(b) = &buffer {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 0,
+                resource: b.as_entire_binding(),
+            });
+        }
+        if let Some(h) = &hoisted {
+            entries.push(wgpu::BindGroupEntry {
+                binding: 1,
+                resource: h.as_entire_binding(),
+            });
+        }
+        Ok(Some(device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("material"),
+            layout,
+            entries: &entries,
+        })))
+    }
+}
+
+/// A variant's bind group layouts, for the engine's bind groups.
+#[derive(Clone, Copy, Debug)]
+pub struct BindGroupLayouts<'a> {
+    pub frame: &'a wgpu::BindGroupLayout,
+    pub material: Option<&'a wgpu::BindGroupLayout>,
+    pub object: &'a wgpu::BindGroupLayout,
+}

@@ -1,0 +1,436 @@
+//! The variants of one project on one device: compiled (or loaded from an
+//! offline build) on a miss, cached by [`VariantKey`], with their shader
+//! modules, bind group layouts, hoisted material values and render
+//! pipelines per target. [`Renderer`](crate::Renderer) draws scenes
+//! through it; an engine uses it directly (`embed`): its own device,
+//! its own targets, variants named by typed handles.
+//!
+//! - `embed`: handles, targets and the per-frame pipeline lookup;
+//! - `writers`: the bytes of parameters, frame, object and light buffers;
+//! - `layouts`: bind group and pipeline layouts per variant interface;
+//! - `pipeline`: a variant's module and its pipeline for a target;
+//! - `hoist`, `hoisted`: material-rate values, once per parameter change;
+//! - `prewarm`: loading an offline build.
+
+use std::collections::HashMap;
+use std::time::{Duration, Instant};
+
+use glaze_compile::{
+    Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
+    VariantKey,
+};
+use glaze_graph::FragmentOutput;
+
+use crate::{Gpu, MissRecord, RuntimeError, VariantCache};
+
+pub(crate) mod embed;
+mod hoist;
+pub(crate) mod hoisted;
+pub(crate) mod layouts;
+pub(crate) mod pipeline;
+mod prewarm;
+pub(crate) mod writers;
+
+pub use embed::{
+    BindGroupLayouts, Depth, EmbedError, MaterialHandle, TargetDesc, TargetHandle, VariantHandle,
+};
+use layouts::LayoutCache;
+pub use layouts::Shape;
+pub use writers::{
+    FRAME_SIZE, FrameUniform, LightBlock, OBJECT_SIZE, ObjectUniform, ParamsWriter,
+    VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+};
+
+/// How a variant binds one light kind (a manifest's `light_bindings`,
+/// with slots instead of labels).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct RuntimeBinding {
+    pub kind: usize,
+    pub binding: u32,
+    pub dynamic: bool,
+    /// Configuration slots, in the order of the lights and the counts.
+    pub slots: Vec<usize>,
+    pub lights_offset: u32,
+}
+
+/// A variant ready to draw.
+pub struct GpuVariant {
+    pub material: String,
+    pub description: String,
+    /// The renderer's opaque one-sample pipeline of an opaque variant
+    /// (`None` for an embedder, whose targets are its own); every other
+    /// (sample count, target, blending) is made from `module` when a
+    /// frame first needs it.
+    pub pipeline: Option<wgpu::RenderPipeline>,
+    pub module: wgpu::ShaderModule,
+    /// `(name, offset, size)` per `MaterialParams` member, and its size.
+    pub params: Vec<(String, u32, u32)>,
+    pub params_size: u32,
+    pub light_layouts: Vec<LightLayout>,
+    /// How each light kind is bound.
+    pub bindings: Vec<RuntimeBinding>,
+    /// What the variant declares: the key of its layouts.
+    pub shape: Shape,
+    /// Light sums looping over the lights.
+    pub light_sums: u32,
+    pub compile_time: Duration,
+    /// The compute pipeline of the material-rate nodes, and the size of
+    /// the `Hoisted` struct it writes.
+    pub hoist: Option<(wgpu::ComputePipeline, u32)>,
+}
+
+/// How the variants a lookup misses are built.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// Hoist material-rate nodes (`false`: `--no-hoist`).
+    pub hoist: bool,
+    /// Which light counts are compile-time constants.
+    pub specialize: Specialization,
+    /// Hoisted value sets kept (least recently used out past it).
+    pub hoisted_capacity: usize,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        Self {
+            hoist: true,
+            specialize: Specialization::default(),
+            hoisted_capacity: hoisted::HOISTED_CAPACITY,
+        }
+    }
+}
+
+/// What a compiled or loaded variant brings, before it has a pipeline.
+pub(crate) struct VariantSource<'a> {
+    material: &'a str,
+    describe: String,
+    wgsl: &'a str,
+    hoist: Option<(&'a str, u32)>,
+    params: Vec<(String, u32, u32)>,
+    params_size: u32,
+    light_layouts: Vec<LightLayout>,
+    bindings: &'a [LightBindingRecord],
+    light_sums: u32,
+    output: FragmentOutput,
+    shadows: bool,
+}
+
+/// The variants of one project on one device, and everything made from
+/// them: modules, layouts, hoisted values, pipelines per target.
+pub struct Materials<'p> {
+    pub gpu: Gpu,
+    pub(crate) project: &'p Project,
+    pub(crate) keys: KeySpace,
+    pub(crate) cache: VariantCache<GpuVariant>,
+    pub(crate) layouts: LayoutCache,
+    pub(crate) options: RendererOptions,
+    /// Hoisted values by variant and parameter bytes: evaluated when the
+    /// parameters change, reused on every other frame.
+    pub(crate) hoisted: hoisted::HoistedValues,
+    /// The target (and fragment entry) of the pipeline made with each
+    /// opaque variant: the renderer's own frame; `None` for an embedder.
+    frame_target: Option<(TargetDesc, &'static str)>,
+    /// An embedder's targets, by handle.
+    targets: Vec<TargetDesc>,
+    /// Pipelines by variant and target handle: the per-frame lookup.
+    by_target: HashMap<(VariantKey, TargetHandle), wgpu::RenderPipeline, rustc_hash::FxBuildHasher>,
+}
+
+impl<'p> Materials<'p> {
+    /// The variants of `project` on `gpu` (the engine's device, through
+    /// [`Gpu::from_device`], or glaze's own headless one).
+    pub fn new(gpu: Gpu, project: &'p Project) -> Self {
+        Self::with_options(gpu, project, RendererOptions::default())
+    }
+
+    pub fn with_options(gpu: Gpu, project: &'p Project, options: RendererOptions) -> Self {
+        Self {
+            gpu,
+            project,
+            keys: KeySpace::new(project, options.specialize),
+            cache: VariantCache::default(),
+            layouts: LayoutCache::default(),
+            options,
+            hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
+            frame_target: None,
+            targets: Vec::new(),
+            by_target: HashMap::default(),
+        }
+    }
+
+    /// The renderer's: each opaque variant gets its pipeline for this
+    /// target when it is compiled (a prewarm makes them all).
+    pub(crate) fn with_frame_target(mut self, target: TargetDesc, entry: &'static str) -> Self {
+        self.frame_target = Some((target, entry));
+        self
+    }
+
+    /// The project the variants are of.
+    pub fn project(&self) -> &'p Project {
+        self.project
+    }
+
+    /// The device back.
+    pub fn into_gpu(self) -> Gpu {
+        self.gpu
+    }
+
+    pub fn cache(&self) -> &VariantCache<GpuVariant> {
+        &self.cache
+    }
+
+    /// The key space keys are computed in.
+    pub fn keys(&self) -> &KeySpace {
+        &self.keys
+    }
+
+    /// The lights part of a material's keys for a frame's `(slot,
+    /// count)` pairs.
+    pub fn light_key(
+        &self,
+        material: u32,
+        counts: &[(usize, u32)],
+    ) -> Result<LightKey, RuntimeError> {
+        self.keys
+            .lights(&self.project.library, material, counts)
+            .map_err(|e| RuntimeError::Scene(e.to_string()))
+    }
+
+    /// The key of a material's variant by name, for feature value indices
+    /// and a frame's `(slot, count)` pairs.
+    pub fn key(
+        &self,
+        material: &str,
+        features: &[usize],
+        counts: &[(usize, u32)],
+    ) -> Result<VariantKey, RuntimeError> {
+        let index = self.material_index(material)?;
+        let lights = self.light_key(index, counts)?;
+        Ok(self.keys.key(index, features, lights))
+    }
+
+    pub(crate) fn material_index(&self, material: &str) -> Result<u32, RuntimeError> {
+        self.keys
+            .index(material)
+            .ok_or_else(|| RuntimeError::Scene(format!("unknown material `{material}`")))
+    }
+
+    pub(crate) fn describe(
+        &self,
+        material: &str,
+        features: &[usize],
+        lights: &[(usize, Count)],
+        output: FragmentOutput,
+    ) -> String {
+        match self.project.materials.get(material) {
+            Some(m) => Describe {
+                material: m,
+                library: &self.project.library,
+                features,
+                lights,
+                output,
+            }
+            .to_string(),
+            None => material.to_string(),
+        }
+    }
+
+    /// The variant of a material (by index) for feature value indices and
+    /// the lights part of its key; on a miss it is compiled in-process
+    /// and the miss is logged. Returns whether it was compiled now.
+    pub fn variant(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        self.variant_in(material, features, lights, None)
+    }
+
+    /// As `variant`, in the encoded workflow with `encoded`'s encoding
+    /// when it is given.
+    pub fn variant_in(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
+    }
+
+    /// As `variant_in`, its fragment writing `output` (blended alpha, a
+    /// transparency method's form).
+    pub fn variant_for(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        let workflow = match encoded {
+            None => 0,
+            Some(e) => {
+                // library.toml holds fewer than MAX_WORKFLOWS encodings.
+                self.project
+                    .library
+                    .encoding(e)
+                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
+                    .0 as u16
+                    + 1
+            }
+        };
+        let key = self
+            .keys
+            .key(material, features, lights)
+            .with_workflow(workflow)
+            .with_output(output.index());
+        if self.cache.lookup(&key).is_some() {
+            return Ok((key, false));
+        }
+        let name = self
+            .keys
+            .name(material)
+            .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
+            .to_string();
+        let light_list: Vec<(usize, Count)> = lights.iter().collect();
+        let describe = self.describe(&name, features, &light_list, output);
+        let start = Instant::now();
+        let compiled = glaze_compile::compile_variant(
+            self.project,
+            &name,
+            features,
+            &light_list,
+            &glaze_compile::VariantOptions {
+                hoist: self.options.hoist,
+                encoded: encoded.map(str::to_string),
+                output,
+            },
+        )
+        .map_err(|d| RuntimeError::Compile {
+            material: name.clone(),
+            variant: describe.clone(),
+            message: self.project.sources.render(&d),
+        })?;
+        let (params, params_size) = compiled.param_layout();
+        let source = VariantSource {
+            material: &name,
+            describe,
+            wgsl: &compiled.wgsl,
+            hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
+                (Some(w), Some(r)) => Some((w.as_str(), r.size)),
+                _ => None,
+            },
+            params: params.to_vec(),
+            params_size,
+            light_layouts: compiled.light_layouts.clone(),
+            bindings: &compiled.record.light_bindings,
+            light_sums: compiled.record.light_sums,
+            output,
+            shadows: compiled.record.shadows,
+        };
+        let variant = self.make_variant(source, start)?;
+        self.cache.record_miss(MissRecord {
+            material: name,
+            workflow: compiled.record.workflow.clone(),
+            output: compiled.record.output.clone(),
+            features: compiled.record.features.clone(),
+            lights: compiled.record.light_configs.clone(),
+        });
+        let stats = self.cache.stats_mut();
+        stats.compiled += 1;
+        stats.compile_time += variant.compile_time;
+        self.cache.insert(key, variant);
+        Ok((key, true))
+    }
+
+    /// Pipelines for a variant's WGSL (compiled now or loaded).
+    pub(crate) fn make_variant(
+        &mut self,
+        s: VariantSource<'_>,
+        start: Instant,
+    ) -> Result<GpuVariant, RuntimeError> {
+        let lib = &self.project.library;
+        let mut bindings = Vec::with_capacity(s.bindings.len());
+        for b in s.bindings {
+            let kind = lib.light(&b.kind).map(|(k, _)| k);
+            let slots: Option<Vec<usize>> = b
+                .configs
+                .iter()
+                .map(|c| lib.config(c).map(|(s, _)| s))
+                .collect();
+            let (Some(kind), Some(slots)) = (kind, slots) else {
+                return Err(RuntimeError::Scene(format!(
+                    "variant `{}` binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
+                    s.describe, b.kind, b.configs
+                )));
+            };
+            bindings.push(RuntimeBinding {
+                kind,
+                binding: b.binding,
+                dynamic: b.dynamic,
+                slots,
+                lights_offset: b.lights_offset,
+            });
+        }
+        let shape = Shape::new(
+            s.bindings,
+            s.params_size > 0,
+            s.hoist.is_some(),
+            s.output,
+            s.shadows,
+        );
+        if bindings.iter().any(|b| b.dynamic) {
+            let l = &self.gpu.limits;
+            if l.max_storage_buffers_per_shader_stage == 0 {
+                return Err(RuntimeError::Limit {
+                    what: format!(
+                        "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
+                        s.describe
+                    ),
+                    needed: 1,
+                    name: "max_storage_buffers_per_shader_stage",
+                    limit: 0,
+                });
+            }
+        }
+        let layouts = self.layouts.get(&self.gpu.device, &shape);
+        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
+        // The one pipeline every opaque variant needs is made now (a
+        // prewarm compiles it); the rest as frames ask for them.
+        let pipeline = match (&self.frame_target, s.output) {
+            (Some((target, entry)), FragmentOutput::Opaque) => Some(pipeline::create(
+                &self.gpu,
+                layouts,
+                &module,
+                target,
+                entry,
+                s.material,
+                &s.describe,
+            )?),
+            _ => None,
+        };
+        let hoist = match s.hoist {
+            Some((w, size)) => Some((
+                self.create_hoist_pipeline(s.material, w, &s.describe)?,
+                size,
+            )),
+            None => None,
+        };
+        Ok(GpuVariant {
+            material: s.material.to_string(),
+            description: s.describe,
+            pipeline,
+            module,
+            params: s.params,
+            params_size: s.params_size,
+            light_layouts: s.light_layouts,
+            bindings,
+            shape,
+            light_sums: s.light_sums,
+            compile_time: start.elapsed(),
+            hoist,
+        })
+    }
+}

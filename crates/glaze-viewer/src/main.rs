@@ -1,0 +1,412 @@
+//! `glaze-viewer SCENE`: the scene in a window, drawn every frame through
+//! glaze's embedding API by the engine of this crate — an orbit camera
+//! (drag to turn, scroll to zoom), the frame time and the variant cache's
+//! statistics in the title, and the materials, templates and scene
+//! reloaded when a file under them is saved (a mistake is printed with
+//! its location and the last good picture stays).
+//!
+//! `--frames N --screenshot FILE` draws N frames, writes the last one as
+//! presented (copied from the swapchain's texture) and exits: how the
+//! viewer is tested under a virtual X server.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use clap::Parser;
+use glaze_compile::{LoadOptions, Project};
+use glaze_runtime::{Materials, TargetHandle};
+use glaze_scene::{Camera, Scene};
+use glaze_viewer::engine::{self, Device, Frame};
+use glaze_viewer::scene;
+use winit::application::ApplicationHandler;
+use winit::dpi::PhysicalSize;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{Key, NamedKey};
+use winit::platform::pump_events::{EventLoopExtPumpEvents, PumpStatus};
+use winit::window::{Window, WindowId};
+
+#[derive(Parser)]
+#[command(
+    name = "glaze-viewer",
+    about = "A glaze scene in a window, reloaded on save"
+)]
+struct Args {
+    /// The scene file.
+    scene: PathBuf,
+    #[arg(long, default_value = "materials")]
+    materials: PathBuf,
+    #[arg(long, default_value = "templates")]
+    templates: PathBuf,
+    /// The window's size in pixels (default: the scene's output size).
+    #[arg(long)]
+    width: Option<u32>,
+    #[arg(long)]
+    height: Option<u32>,
+    /// Exit after this many frames.
+    #[arg(long)]
+    frames: Option<u64>,
+    /// Write the last frame (as presented) to this PNG, then exit.
+    #[arg(long)]
+    screenshot: Option<PathBuf>,
+}
+
+/// What the window tells us between frames.
+struct Input {
+    window: Option<Arc<Window>>,
+    size: PhysicalSize<u32>,
+    resized: bool,
+    close: bool,
+    dragging: bool,
+    cursor: Option<(f64, f64)>,
+    /// Accumulated turns (radians) and zoom steps since the last frame.
+    turn: (f64, f64),
+    zoom: f64,
+}
+
+impl ApplicationHandler for Input {
+    fn resumed(&mut self, event_loop: &ActiveEventLoop) {
+        if self.window.is_none() {
+            let attrs = Window::default_attributes()
+                .with_title("glaze-viewer")
+                .with_inner_size(self.size)
+                .with_resizable(true);
+            match event_loop.create_window(attrs) {
+                Ok(w) => self.window = Some(Arc::new(w)),
+                Err(e) => {
+                    eprintln!("error: cannot open a window: {e}");
+                    self.close = true;
+                }
+            }
+        }
+    }
+
+    fn window_event(&mut self, _: &ActiveEventLoop, _: WindowId, event: WindowEvent) {
+        match event {
+            WindowEvent::CloseRequested => self.close = true,
+            WindowEvent::KeyboardInput { event, .. }
+                if event.logical_key == Key::Named(NamedKey::Escape) =>
+            {
+                self.close = true
+            }
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                self.size = size;
+                self.resized = true;
+            }
+            WindowEvent::MouseInput {
+                state,
+                button: MouseButton::Left,
+                ..
+            } => self.dragging = state == ElementState::Pressed,
+            WindowEvent::CursorMoved { position, .. } => {
+                if let (true, Some((x, y))) = (self.dragging, self.cursor) {
+                    self.turn.0 += (position.x - x) * 0.01;
+                    self.turn.1 += (position.y - y) * 0.01;
+                }
+                self.cursor = Some((position.x, position.y));
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                self.zoom += match delta {
+                    MouseScrollDelta::LineDelta(_, y) => f64::from(y),
+                    MouseScrollDelta::PixelDelta(p) => p.y / 40.0,
+                };
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The camera turned about its target: yaw about the up axis, pitch
+/// kept short of the poles, distance scaled by the zoom.
+fn orbit(camera: &mut Camera, turn: (f64, f64), zoom: f64) {
+    let up = camera.up.normalize();
+    let offset = camera.position - camera.target;
+    let r = offset.length() * 0.9f64.powf(zoom);
+    let dir = offset.normalize();
+    let yawed = glam::DQuat::from_axis_angle(up, -turn.0) * dir;
+    let side = up.cross(yawed).normalize_or_zero();
+    let pitched = glam::DQuat::from_axis_angle(side, -turn.1) * yawed;
+    // Past ~85° from the horizon the view's up would flip.
+    let dir = if pitched.dot(up).abs() < 0.996 {
+        pitched
+    } else {
+        yawed
+    };
+    camera.position = camera.target + dir * r.max(1e-3);
+}
+
+/// One loaded project and scene: what a reload replaces.
+struct Loaded {
+    project: Project,
+    scene: Scene,
+}
+
+fn load(args: &Args) -> Result<Loaded, String> {
+    let mut project = Project::load(&LoadOptions::new(&args.materials, &args.templates))
+        .map_err(|e| e.render())?;
+    let scene = glaze_author::watch::load_scene(&mut project, &args.scene)?;
+    Ok(Loaded { project, scene })
+}
+
+struct Surface {
+    surface: wgpu::Surface<'static>,
+    config: wgpu::SurfaceConfiguration,
+    depth: wgpu::Texture,
+}
+
+impl Surface {
+    fn configure(&mut self, device: &wgpu::Device, size: PhysicalSize<u32>) {
+        self.config.width = size.width;
+        self.config.height = size.height;
+        self.surface.configure(device, &self.config);
+        self.depth = depth(device, size);
+    }
+}
+
+fn depth(device: &wgpu::Device, size: PhysicalSize<u32>) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("viewer depth"),
+        size: wgpu::Extent3d {
+            width: size.width,
+            height: size.height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: engine::DEPTH,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    })
+}
+
+fn main() {
+    let args = Args::parse();
+    if let Err(e) = run(&args) {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+}
+
+fn run(args: &Args) -> Result<(), String> {
+    let mut loaded = load(args)?;
+    let out = &loaded.scene.output;
+    let mut input = Input {
+        window: None,
+        size: PhysicalSize::new(
+            args.width.unwrap_or(out.width).max(1),
+            args.height.unwrap_or(out.height).max(1),
+        ),
+        resized: false,
+        close: false,
+        dragging: false,
+        cursor: None,
+        turn: (0.0, 0.0),
+        zoom: 0.0,
+    };
+    let mut event_loop = EventLoop::new().map_err(|e| format!("no display: {e}"))?;
+    while input.window.is_none() && !input.close {
+        if let PumpStatus::Exit(_) =
+            event_loop.pump_app_events(Some(Duration::from_millis(10)), &mut input)
+        {
+            return Ok(());
+        }
+    }
+    let Some(window) = input.window.clone() else {
+        return Err("no window was opened".into());
+    };
+    let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+        event_loop.owned_display_handle(),
+    ));
+    desc.backends = wgpu::Backends::VULKAN;
+    let instance = wgpu::Instance::new(desc);
+    let surface = instance
+        .create_surface(window.clone())
+        .map_err(|e| format!("cannot make a surface: {e}"))?;
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        compatible_surface: Some(&surface),
+        ..Default::default()
+    }))
+    .map_err(|e| format!("no Vulkan adapter for the window: {e}"))?;
+    let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))
+        .map_err(|e| format!("cannot open the device: {e}"))?;
+    let engine = Device {
+        adapter,
+        device,
+        queue,
+    };
+    let caps = surface.get_capabilities(&engine.adapter);
+    let format = [
+        wgpu::TextureFormat::Bgra8UnormSrgb,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+    ]
+    .into_iter()
+    .find(|f| caps.formats.contains(f))
+    .ok_or_else(|| {
+        format!(
+            "the surface offers no 8-bit sRGB format: {:?}",
+            caps.formats
+        )
+    })?;
+    let copyable = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+    if args.screenshot.is_some() && !copyable {
+        return Err("this surface's textures cannot be copied from, so --screenshot cannot read what was presented".into());
+    }
+    let size = window.inner_size();
+    let mut surface = Surface {
+        surface,
+        config: wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | if copyable {
+                    wgpu::TextureUsages::COPY_SRC
+                } else {
+                    wgpu::TextureUsages::empty()
+                },
+            format,
+            color_space: wgpu::SurfaceColorSpace::Auto,
+            width: size.width,
+            height: size.height,
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+        },
+        depth: depth(&engine.device, size),
+    };
+    surface.configure(&engine.device, size);
+    let mut watched = vec![
+        args.materials.clone(),
+        args.templates.clone(),
+        args.scene.clone(),
+    ];
+    watched.dedup();
+    let changes = glaze_author::watch::Changes::new(&watched)?;
+    let mut camera = loaded.scene.camera.clone();
+    let mut frames = 0u64;
+    loop {
+        // One project and scene until a file changes.
+        let Loaded { project, scene } = &loaded;
+        let mut materials = Materials::new(engine.gpu().map_err(|e| e.to_string())?, project);
+        let target = materials.target(engine::target(format));
+        let built = scene::objects(&mut materials, scene).and_then(|objects| {
+            let lights = scene::lights(&materials, scene, None);
+            let frame = scene::frame_uniform(&camera, scene.aspect());
+            Frame::new(&mut materials, &objects, &frame, &lights)
+        });
+        let frame = built.map_err(|e| e.to_string())?;
+        let mut title_at = Instant::now();
+        let mut frame_time = Duration::ZERO;
+        loop {
+            if let PumpStatus::Exit(_) =
+                event_loop.pump_app_events(Some(Duration::ZERO), &mut input)
+            {
+                return Ok(());
+            }
+            if input.close {
+                return Ok(());
+            }
+            if input.resized {
+                input.resized = false;
+                surface.configure(&engine.device, input.size);
+            }
+            orbit(&mut camera, input.turn, input.zoom);
+            input.turn = (0.0, 0.0);
+            input.zoom = 0.0;
+            let start = Instant::now();
+            let aspect = f64::from(surface.config.width) / f64::from(surface.config.height);
+            frame.write_frame(&engine.queue, &scene::frame_uniform(&camera, aspect));
+            let last = args.frames.is_some_and(|n| frames + 1 >= n);
+            present(
+                &engine,
+                &mut materials,
+                &mut surface,
+                &frame,
+                target,
+                scene::clear(scene),
+                if last { args.screenshot.as_ref() } else { None },
+            )?;
+            frame_time = frame_time.mul_f64(0.9) + start.elapsed().mul_f64(0.1);
+            frames += 1;
+            if last {
+                return Ok(());
+            }
+            if title_at.elapsed() > Duration::from_millis(250) {
+                title_at = Instant::now();
+                let stats = materials.cache().stats();
+                window.set_title(&format!(
+                    "glaze-viewer — {} — {:.2} ms/frame — {} variants ({} compiled), {} pipelines",
+                    args.scene.display(),
+                    frame_time.as_secs_f64() * 1e3,
+                    materials.cache().len(),
+                    stats.compiled,
+                    materials.pipelines_made(),
+                ));
+            }
+            if let Some(paths) = changes.poll(Duration::from_millis(30)) {
+                eprintln!("changed: {}", paths.len());
+                match load(args) {
+                    Ok(l) => {
+                        drop(materials);
+                        loaded = l;
+                        break;
+                    }
+                    // The last good scene stays on screen.
+                    Err(diagnostics) => eprintln!("{diagnostics}"),
+                }
+            }
+        }
+    }
+}
+
+/// Draws one frame into the swapchain's next texture and presents it;
+/// `screenshot`: writes what is presented to that PNG first.
+fn present(
+    engine: &Device,
+    materials: &mut Materials<'_>,
+    surface: &mut Surface,
+    frame: &Frame,
+    target: TargetHandle,
+    clear: wgpu::Color,
+    screenshot: Option<&PathBuf>,
+) -> Result<(), String> {
+    let texture = match surface.surface.get_current_texture() {
+        wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => t,
+        other => {
+            // Outdated or lost: configure again and skip this frame.
+            let size = PhysicalSize::new(surface.config.width, surface.config.height);
+            surface.configure(&engine.device, size);
+            eprintln!("note: the surface was {other:?}; configured again");
+            return Ok(());
+        }
+    };
+    let color = texture.texture.create_view(&Default::default());
+    let depth = surface.depth.create_view(&Default::default());
+    let mut encoder = engine.device.create_command_encoder(&Default::default());
+    frame
+        .record(materials, target, &mut encoder, &color, &depth, clear)
+        .map_err(|e| e.to_string())?;
+    engine.queue.submit([encoder.finish()]);
+    if let Some(path) = screenshot {
+        let codes = engine::read_rgba8(&engine.device, &engine.queue, &texture.texture);
+        write_png(
+            path,
+            texture.texture.width(),
+            texture.texture.height(),
+            &codes,
+        )?;
+    }
+    engine.queue.present(texture);
+    Ok(())
+}
+
+fn write_png(path: &PathBuf, width: u32, height: u32, codes: &[[u8; 4]]) -> Result<(), String> {
+    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
+    enc.set_color(png::ColorType::Rgb);
+    enc.set_depth(png::BitDepth::Eight);
+    let rgb: Vec<u8> = codes.iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
+    enc.write_header()
+        .and_then(|mut w| w.write_image_data(&rgb))
+        .map_err(|e| format!("{}: {e}", path.display()))
+}

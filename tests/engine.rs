@@ -1,0 +1,216 @@
+//! An engine with its own device and an 8-bit sRGB + `Depth24Plus` target
+//! draws the shipped materials through the embedding API, and the
+//! picture matches glaze's f64 reference encoded the same way.
+
+use std::path::{Path, PathBuf};
+
+use glaze_compile::{LoadOptions, Project};
+use glaze_diag::ToDiagnostic;
+use glaze_runtime::{EmbedError, Materials, RuntimeError};
+use glaze_scene::{Scene, SceneContext, parse_scene};
+use glaze_viewer::engine::{Device, target};
+use glaze_viewer::scene::draw_offscreen;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn project() -> Project {
+    let r = root();
+    Project::load(&LoadOptions::new(r.join("materials"), r.join("templates")))
+        .unwrap_or_else(|e| panic!("{}", e.render()))
+}
+
+fn scene(project: &mut Project, name: &str) -> Scene {
+    let path = root().join("tests/scenes/gpu").join(name);
+    let text = std::fs::read_to_string(&path).unwrap();
+    let file = project.sources.add(name, text);
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
+        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+        panic!("{}", project.sources.render(&d))
+    })
+}
+
+fn draw(
+    project: &Project,
+    scene: &Scene,
+    device: &Device,
+    dark: Option<usize>,
+) -> Result<Vec<[u8; 4]>, Box<dyn std::error::Error>> {
+    let mut materials = Materials::new(device.gpu()?, project);
+    draw_offscreen(&mut materials, device, scene, dark)
+}
+
+fn backends() -> Vec<(&'static str, Device)> {
+    let mut out = Vec::new();
+    for (name, b) in [
+        ("vulkan", wgpu::Backends::VULKAN),
+        ("gl", wgpu::Backends::GL),
+    ] {
+        let d = Device::open(b).unwrap_or_else(|| panic!("no {name} adapter"));
+        out.push((name, d));
+    }
+    out
+}
+
+/// Every comparable pixel within one 8-bit code of the reference's sRGB
+/// code (the GPU's f32 shading and its own sRGB conversion round where
+/// the f64 reference does not); every light changes the picture.
+fn check(name: &str) {
+    let mut p = project();
+    let s = scene(&mut p, name);
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let lit = reference.object.iter().filter(|o| o.is_some()).count();
+    for (backend, device) in backends() {
+        let codes = draw(&p, &s, &device, None).unwrap_or_else(|e| panic!("{name} {backend}: {e}"));
+        let mut compared = 0;
+        let mut exact = 0;
+        for (i, got) in codes.iter().enumerate() {
+            if !reference.comparable[i] {
+                continue;
+            }
+            let want = reference.pixels[i]
+                .to_array()
+                .map(glaze_reference::encoding::srgb_code);
+            for ch in 0..3 {
+                let d = (i32::from(got[ch]) - i32::from(want[ch])).abs();
+                assert!(
+                    d <= 1,
+                    "{name} {backend}: pixel {i} channel {ch}: engine code {} vs reference {} ",
+                    got[ch],
+                    want[ch]
+                );
+            }
+            exact += usize::from(got[..3] == want[..]);
+            compared += 1;
+        }
+        assert!(
+            compared > lit / 2 && lit > 100,
+            "{name} {backend}: compared {compared} of {lit} lit pixels"
+        );
+        for l in 0..s.lights.len() {
+            let dark = draw(&p, &s, &device, Some(l)).unwrap();
+            let changed = codes
+                .iter()
+                .zip(&dark)
+                .filter(|(a, b)| a[..3].iter().zip(&b[..3]).any(|(x, y)| x.abs_diff(*y) > 2))
+                .count();
+            assert!(
+                changed >= 20,
+                "{name} {backend}: light {l} changes only {changed} pixels"
+            );
+        }
+        eprintln!(
+            "{name} {backend} ({:?}): {compared} pixels within one code, {exact} exact",
+            device.color_format()
+        );
+    }
+}
+
+#[test]
+fn gooch_rim_sphere_matches_the_reference() {
+    check("gooch-rim-sphere.toml");
+}
+
+#[test]
+fn several_materials_and_parameters_match_the_reference() {
+    check("lambert-several-objects.toml");
+}
+
+#[test]
+fn spot_falloffs_match_the_reference() {
+    check("spot-both-falloffs.toml");
+}
+
+#[test]
+fn vertex_stage_matches_the_reference() {
+    check("stage-vertex-true.toml");
+}
+
+/// The same variant for two targets: two pipelines, one module, one
+/// compile; the same target description twice: one handle.
+#[test]
+fn two_targets_share_the_variant() {
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let gooch = m.material("gooch").unwrap();
+    let v = m.variant_handle(gooch, &[], &[("directional", 1)]).unwrap();
+    let a = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    let b = m.target(target(wgpu::TextureFormat::Rgba16Float));
+    assert_eq!(a, m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb)));
+    assert_ne!(a, b);
+    let pa = m.pipeline(v, a).unwrap().clone();
+    let pb = m.pipeline(v, b).unwrap().clone();
+    assert_ne!(pa, pb);
+    assert_eq!(m.pipeline(v, a).unwrap(), &pa, "looked up, not made again");
+    assert_eq!(m.cache().stats().compiled, 1);
+    assert_eq!(m.cache().len(), 1);
+}
+
+/// A name the material does not have is a typed error naming the nearest
+/// one, and its diagnostic points at the material's file.
+#[test]
+fn misspelled_names_are_located_errors() {
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let err = m.material("goch").unwrap_err();
+    assert!(err.to_string().contains("did you mean `gooch`"), "{err}");
+    let rim = m.material("gooch-rim").unwrap();
+    let embed = |e: RuntimeError| match e {
+        RuntimeError::Embed(e) => e,
+        other => panic!("not an embedding error: {other}"),
+    };
+    let e = embed(m.variant_handle(rim, &[("rimm", "true")], &[]).unwrap_err());
+    assert!(matches!(e, EmbedError::UnknownFeature { .. }), "{e}");
+    assert!(e.to_string().contains("did you mean `rim`"), "{e}");
+    let shown = p.sources.render(&[e.to_diagnostic()]);
+    assert!(shown.contains("gooch-rim.toml"), "{shown}");
+    let e = embed(m.variant_handle(rim, &[("rim", "yes")], &[]).unwrap_err());
+    assert!(
+        e.to_string().contains("`true`") && e.to_string().contains("`false`"),
+        "{e}"
+    );
+    let shown = p.sources.render(&[e.to_diagnostic()]);
+    assert!(
+        shown.contains("gooch-rim.toml:"),
+        "located at the feature: {shown}"
+    );
+    let e = embed(m.variant_handle(rim, &[], &[("pointt", 1)]).unwrap_err());
+    assert!(e.to_string().contains("did you mean `point`"), "{e}");
+    let v = m
+        .variant_handle(rim, &[("rim", "true")], &[("point", 1)])
+        .unwrap();
+    let mut params = m.params(v).unwrap();
+    assert!(matches!(
+        params.set("rim_colr", &[1.0, 0.0, 0.0]),
+        Err(EmbedError::UnknownParam { .. })
+    ));
+    assert!(matches!(
+        params.set("rim_color", &[1.0]),
+        Err(EmbedError::ParamValue { .. })
+    ));
+    assert!(matches!(
+        params.set("rim_color", &[f32::NAN, 0.0, 0.0]),
+        Err(EmbedError::ParamValue { .. })
+    ));
+    let e = params.set("rim_power", &[100.0]).unwrap_err();
+    assert!(e.to_string().contains("outside its range 0.5..=16"), "{e}");
+    assert!(params.set("rim_power", &[4.0]).is_ok());
+    let mut blocks = m.lights(v).unwrap();
+    assert_eq!(blocks.len(), 1);
+    assert!(matches!(
+        blocks[0].set(0, "positon", &[0.0; 3]),
+        Err(EmbedError::UnknownLightField { .. })
+    ));
+    assert!(matches!(
+        blocks[0].set(1, "position", &[0.0; 3]),
+        Err(EmbedError::LightValue { .. })
+    ));
+    assert!(blocks[0].set(0, "position", &[1.0, 2.0, 3.0]).is_ok());
+}
