@@ -150,6 +150,23 @@ fn two_targets_share_the_variant() {
     assert_eq!(m.pipeline(v, a).unwrap(), &pa, "looked up, not made again");
     assert_eq!(m.cache().stats().compiled, 1);
     assert_eq!(m.cache().len(), 1);
+    assert_eq!(m.pipelines_made(), 2);
+    // Resolving the same variant again gives the same handle.
+    let again = m.variant_handle(gooch, &[], &[("directional", 1)]).unwrap();
+    assert_eq!(again, v);
+    // Another instance's handle is refused, never taken for its own.
+    let mut other = Materials::new(d.gpu().unwrap(), &p);
+    let lambert = other.material("lambert").unwrap();
+    let w = other
+        .variant_handle(lambert, &[], &[("directional", 1)])
+        .unwrap();
+    let t = other.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    assert!(matches!(
+        m.pipeline(w, a),
+        Err(RuntimeError::Embed(EmbedError::ForeignHandle))
+    ));
+    assert!(m.cached_pipeline(v, t).is_none());
+    assert!(other.pipeline(w, t).is_ok());
 }
 
 /// A name the material does not have is a typed error naming the nearest

@@ -46,33 +46,41 @@ fn bench(c: &mut Criterion) {
     for v in &variants {
         for (i, t) in targets.iter().enumerate() {
             let pipe = m.pipeline(*v, *t).unwrap().clone();
-            peer.insert((v.key(), i as u32), pipe);
+            peer.insert((m.variant_key(*v).unwrap(), i as u32), pipe);
         }
     }
+    // 16 (variant, target) pairs visited in turn, indexed by a mask so
+    // that the loop adds no division.
+    let pairs: Vec<_> = variants
+        .iter()
+        .flat_map(|v| targets.iter().map(move |t| (*v, *t)))
+        .collect();
+    let keys: Vec<_> = variants
+        .iter()
+        .flat_map(|v| (0..2u32).map(move |t| (*v, t)))
+        .map(|(v, t)| (m.variant_key(v).unwrap(), t))
+        .collect();
+    assert_eq!(pairs.len(), 16);
     let mut g = c.benchmark_group("handles to pipeline (16 pipelines)");
     let mut i = 0usize;
     g.bench_function("Materials::pipeline (&mut)", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);
-            let v = variants[i % variants.len()];
-            let t = targets[(i / variants.len()) % 2];
+            let (v, t) = pairs[i & 15];
             black_box(m.pipeline(black_box(v), black_box(t)).ok());
         })
     });
     g.bench_function("Materials::cached_pipeline (&self)", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);
-            let v = variants[i % variants.len()];
-            let t = targets[(i / variants.len()) % 2];
+            let (v, t) = pairs[i & 15];
             black_box(m.cached_pipeline(black_box(v), black_box(t)));
         })
     });
     g.bench_function("peer: foldhash map of (VariantKey, target)", |b| {
         b.iter(|| {
             i = i.wrapping_add(1);
-            let v = variants[i % variants.len()];
-            let t = (i / variants.len()) % 2;
-            black_box(peer.get(&(black_box(v).key(), black_box(t as u32))));
+            black_box(peer.get(black_box(&keys[i & 15])));
         })
     });
     g.finish();

@@ -50,6 +50,10 @@ struct Args {
     /// Write the last frame (as presented) to this PNG, then exit.
     #[arg(long)]
     screenshot: Option<PathBuf>,
+    /// Exit after the first frame drawn once the files have been reloaded
+    /// this many times (with `--screenshot`: how reloading is tested).
+    #[arg(long)]
+    reloads: Option<u64>,
 }
 
 /// What the window tells us between frames.
@@ -284,6 +288,7 @@ fn run(args: &Args) -> Result<(), String> {
     let changes = glaze_author::watch::Changes::new(&watched)?;
     let mut camera = loaded.scene.camera.clone();
     let mut frames = 0u64;
+    let mut reloads = 0u64;
     loop {
         // One project and scene until a file changes.
         let Loaded { project, scene } = &loaded;
@@ -294,8 +299,26 @@ fn run(args: &Args) -> Result<(), String> {
             let frame = scene::frame_uniform(&camera, scene.aspect());
             Frame::new(&mut materials, &objects, &frame, &lights)
         });
-        let frame = built.map_err(|e| e.to_string())?;
+        let frame = match built {
+            Ok(f) => f,
+            // A scene the project cannot draw (a material it no longer
+            // has, a light count it refuses): said, and the next save is
+            // waited for.
+            Err(e) => {
+                eprintln!("error: {e}");
+                drop(materials);
+                match wait_for_fix(args, &mut event_loop, &mut input, &changes) {
+                    Some(l) => {
+                        loaded = l;
+                        reloads += 1;
+                    }
+                    None => return Ok(()),
+                }
+                continue;
+            }
+        };
         let mut title_at = Instant::now();
+        let mut drawn = false;
         let mut frame_time = Duration::ZERO;
         loop {
             if let PumpStatus::Exit(_) =
@@ -316,7 +339,8 @@ fn run(args: &Args) -> Result<(), String> {
             let start = Instant::now();
             let aspect = f64::from(surface.config.width) / f64::from(surface.config.height);
             frame.write_frame(&engine.queue, &scene::frame_uniform(&camera, aspect));
-            let last = args.frames.is_some_and(|n| frames + 1 >= n);
+            let last = args.frames.is_some_and(|n| frames + 1 >= n)
+                || args.reloads.is_some_and(|n| reloads >= n);
             present(
                 &engine,
                 &mut materials,
@@ -328,6 +352,11 @@ fn run(args: &Args) -> Result<(), String> {
             )?;
             frame_time = frame_time.mul_f64(0.9) + start.elapsed().mul_f64(0.1);
             frames += 1;
+            if !drawn {
+                // Said once per load: a test waits for it before it saves.
+                drawn = true;
+                eprintln!("glaze-viewer: drawing {}", args.scene.display());
+            }
             if last {
                 return Ok(());
             }
@@ -344,16 +373,39 @@ fn run(args: &Args) -> Result<(), String> {
                 ));
             }
             if let Some(paths) = changes.poll(Duration::from_millis(30)) {
-                eprintln!("changed: {}", paths.len());
+                eprintln!("{} file(s) changed: reloading", paths.len());
                 match load(args) {
                     Ok(l) => {
                         drop(materials);
                         loaded = l;
+                        reloads += 1;
                         break;
                     }
                     // The last good scene stays on screen.
                     Err(diagnostics) => eprintln!("{diagnostics}"),
                 }
+            }
+        }
+    }
+}
+
+/// Keeps the window responsive until a save gives a project and scene
+/// that load; `None`: the window was closed.
+fn wait_for_fix(
+    args: &Args,
+    event_loop: &mut EventLoop<()>,
+    input: &mut Input,
+    changes: &glaze_author::watch::Changes,
+) -> Option<Loaded> {
+    loop {
+        let status = event_loop.pump_app_events(Some(Duration::from_millis(50)), input);
+        if matches!(status, PumpStatus::Exit(_)) || input.close {
+            return None;
+        }
+        if changes.poll(Duration::from_millis(30)).is_some() {
+            match load(args) {
+                Ok(l) => return Some(l),
+                Err(diagnostics) => eprintln!("{diagnostics}"),
             }
         }
     }

@@ -29,19 +29,21 @@ use crate::materials::LightBlock;
 pub struct MaterialHandle(u32);
 
 /// A variant — material, feature values, light counts — compiled when it
-/// was resolved; `Copy`, and its own cache key.
+/// was resolved: an index into the materials that resolved it (and their
+/// number, so another's handle is refused). The same variant resolved
+/// twice is the same handle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct VariantHandle(VariantKey);
-
-impl VariantHandle {
-    pub fn key(&self) -> VariantKey {
-        self.0
-    }
+pub struct VariantHandle {
+    owner: u32,
+    index: u32,
 }
 
 /// A target an engine draws into, interned by [`Materials::target`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct TargetHandle(u32);
+pub struct TargetHandle {
+    owner: u32,
+    index: u32,
+}
 
 /// The depth attachment of a target.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -243,7 +245,21 @@ impl Materials<'_> {
     ) -> Result<VariantHandle, RuntimeError> {
         let (values, light_key) = self.resolve_names(material, features, lights)?;
         let (key, _) = self.variant_for(material.0, &values, light_key, None, output)?;
-        Ok(VariantHandle(key))
+        let index = match self.handle_of.get(&key) {
+            Some(&i) => i,
+            None => {
+                // Handles are u32 indices; a project has fewer variants
+                // than that in memory long before.
+                let i = u32::try_from(self.handles.len()).expect("fewer than 2^32 handles");
+                self.handles.push(key);
+                self.handle_of.insert(key, i);
+                i
+            }
+        };
+        Ok(VariantHandle {
+            owner: self.id,
+            index,
+        })
     }
 
     /// Feature value indices and the lights part of the key, checked.
@@ -341,31 +357,62 @@ impl Materials<'_> {
 
     /// The handle of a target (the same description, the same handle).
     pub fn target(&mut self, desc: TargetDesc) -> TargetHandle {
-        if let Some(i) = self.targets.iter().position(|t| *t == desc) {
-            return TargetHandle(i as u32);
+        let index = match self.targets.iter().position(|t| *t == desc) {
+            Some(i) => i,
+            None => {
+                self.targets.push(desc);
+                self.targets.len() - 1
+            }
+        };
+        TargetHandle {
+            owner: self.id,
+            index: index as u32,
         }
-        self.targets.push(desc);
-        TargetHandle(self.targets.len() as u32 - 1)
+    }
+
+    /// The cache key of a variant handle.
+    pub fn variant_key(&self, variant: VariantHandle) -> Result<VariantKey, EmbedError> {
+        self.own(variant).map(|i| self.handles[i])
+    }
+
+    fn own(&self, variant: VariantHandle) -> Result<usize, EmbedError> {
+        let i = variant.index as usize;
+        if variant.owner != self.id || i >= self.handles.len() {
+            return Err(EmbedError::ForeignHandle);
+        }
+        Ok(i)
     }
 
     /// The render pipeline of `variant` for `target`: made on first use,
-    /// then one hash lookup with no allocation.
+    /// then two indexings with no allocation.
     pub fn pipeline(
         &mut self,
         variant: VariantHandle,
         target: TargetHandle,
     ) -> Result<&wgpu::RenderPipeline, RuntimeError> {
-        let k = (variant.0, target);
-        if !self.by_target.contains_key(&k) {
+        let (v, t) = (variant.index as usize, target.index as usize);
+        let made = self
+            .table
+            .get(v)
+            .and_then(|row| row.get(t))
+            .is_some_and(Option::is_some);
+        if !made || variant.owner != self.id || target.owner != self.id {
             let p = self.make_pipeline(variant, target)?;
-            self.by_target.insert(k, p);
+            if self.table.len() <= v {
+                self.table.resize_with(v + 1, Vec::new);
+            }
+            let row = &mut self.table[v];
+            if row.len() <= t {
+                row.resize_with(t + 1, || None);
+            }
+            row[t] = Some(p);
         }
-        Ok(&self.by_target[&k])
+        Ok(self.table[v][t].as_ref().expect("made above"))
     }
 
     /// How many pipelines were made for an embedder's targets.
     pub fn pipelines_made(&self) -> usize {
-        self.by_target.len()
+        self.table.iter().flatten().filter(|p| p.is_some()).count()
     }
 
     /// The pipeline of `variant` for `target` if it was made, else `None`:
@@ -375,7 +422,13 @@ impl Materials<'_> {
         variant: VariantHandle,
         target: TargetHandle,
     ) -> Option<&wgpu::RenderPipeline> {
-        self.by_target.get(&(variant.0, target))
+        if variant.owner != self.id || target.owner != self.id {
+            return None;
+        }
+        self.table
+            .get(variant.index as usize)?
+            .get(target.index as usize)?
+            .as_ref()
     }
 
     fn make_pipeline(
@@ -384,8 +437,15 @@ impl Materials<'_> {
         target: TargetHandle,
     ) -> Result<wgpu::RenderPipeline, RuntimeError> {
         let foreign = || RuntimeError::Embed(EmbedError::ForeignHandle);
-        let desc = self.targets.get(target.0 as usize).ok_or_else(foreign)?;
-        let v = self.cache.peek(&variant.0).ok_or_else(foreign)?;
+        let key = self.variant_key(variant)?;
+        if target.owner != self.id {
+            return Err(foreign());
+        }
+        let desc = self
+            .targets
+            .get(target.index as usize)
+            .ok_or_else(foreign)?;
+        let v = self.cache.peek(&key).ok_or_else(foreign)?;
         let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
         // A module adapted for GL's bit-cast frame keeps the variant's
         // colour in its float entry point.
@@ -408,14 +468,14 @@ impl Materials<'_> {
     /// What a variant is: its description, module, parameter and light
     /// layouts, how it binds its lights.
     pub fn info(&self, variant: VariantHandle) -> Option<&GpuVariant> {
-        self.cache.peek(&variant.0)
+        self.cache.peek(&self.variant_key(variant).ok()?)
     }
 
     /// The bind group layouts of a variant: group 0 (frame and lights),
     /// group 1 (material, if it has parameters or hoisted values), group 2
     /// (object).
     pub fn bind_group_layouts(&self, variant: VariantHandle) -> Option<BindGroupLayouts<'_>> {
-        let v = self.cache.peek(&variant.0)?;
+        let v = self.info(variant)?;
         let l = self.layouts.peek(&v.shape)?;
         Some(BindGroupLayouts {
             frame: &l.frame,
@@ -426,10 +486,7 @@ impl Materials<'_> {
 
     /// The variant's `MaterialParams` bytes at the material's defaults.
     pub fn params(&self, variant: VariantHandle) -> Result<ParamsWriter, EmbedError> {
-        let v = self
-            .cache
-            .peek(&variant.0)
-            .ok_or(EmbedError::ForeignHandle)?;
+        let v = self.info(variant).ok_or(EmbedError::ForeignHandle)?;
         let m = self
             .project
             .materials
@@ -441,11 +498,8 @@ impl Materials<'_> {
     /// The variant's light buffers, one per light kind it binds, sized for
     /// the counts its handle was resolved with, every field zero.
     pub fn lights(&self, variant: VariantHandle) -> Result<Vec<LightBlock>, EmbedError> {
-        let v = self
-            .cache
-            .peek(&variant.0)
-            .ok_or(EmbedError::ForeignHandle)?;
-        let key = variant.0.lights;
+        let v = self.info(variant).ok_or(EmbedError::ForeignHandle)?;
+        let key = self.variant_key(variant)?.lights;
         Ok(v.bindings
             .iter()
             .zip(&v.light_layouts)
@@ -466,10 +520,11 @@ impl Materials<'_> {
         variant: VariantHandle,
         params: &ParamsWriter,
     ) -> Result<Option<wgpu::BindGroup>, RuntimeError> {
-        let hoisted = self.hoisted_buffer(variant.0, params.bytes())?;
+        let key = self.variant_key(variant)?;
+        let hoisted = self.hoisted_buffer(key, params.bytes())?;
         let v = self
             .cache
-            .peek(&variant.0)
+            .peek(&key)
             .ok_or(RuntimeError::Embed(EmbedError::ForeignHandle))?;
         let Some(layout) = self
             .layouts

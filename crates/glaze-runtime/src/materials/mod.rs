@@ -130,11 +130,20 @@ pub struct Materials<'p> {
     /// The target (and fragment entry) of the pipeline made with each
     /// opaque variant: the renderer's own frame; `None` for an embedder.
     frame_target: Option<(TargetDesc, &'static str)>,
-    /// An embedder's targets, by handle.
-    targets: Vec<TargetDesc>,
-    /// Pipelines by variant and target handle: the per-frame lookup.
-    by_target: HashMap<(VariantKey, TargetHandle), wgpu::RenderPipeline, rustc_hash::FxBuildHasher>,
+    /// This instance's number: handles carry it, so a handle of other
+    /// materials is an error, never another variant.
+    pub(crate) id: u32,
+    /// An embedder's targets and variants, by handle index.
+    pub(crate) targets: Vec<TargetDesc>,
+    pub(crate) handles: Vec<VariantKey>,
+    pub(crate) handle_of: HashMap<VariantKey, u32, rustc_hash::FxBuildHasher>,
+    /// Pipelines by variant handle, then target handle: the per-frame
+    /// lookup is two indexings.
+    pub(crate) table: Vec<Vec<Option<wgpu::RenderPipeline>>>,
 }
+
+/// Numbers for `Materials::id`.
+static NEXT_ID: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(1);
 
 impl<'p> Materials<'p> {
     /// The variants of `project` on `gpu` (the engine's device, through
@@ -153,8 +162,11 @@ impl<'p> Materials<'p> {
             options,
             hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
             frame_target: None,
+            id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             targets: Vec::new(),
-            by_target: HashMap::default(),
+            handles: Vec::new(),
+            handle_of: HashMap::default(),
+            table: Vec::new(),
         }
     }
 
