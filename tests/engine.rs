@@ -231,3 +231,46 @@ fn misspelled_names_are_located_errors() {
     ));
     assert!(blocks[0].set(0, "position", &[1.0, 2.0, 3.0]).is_ok());
 }
+
+/// What the runtime does besides drawing works through the embedding API
+/// the same: a prewarm from an offline build leaves nothing to compile,
+/// and a miss is logged for `glaze build --variants`.
+#[test]
+fn prewarm_and_miss_log_work_through_handles() {
+    let p = project();
+    let dir = std::env::temp_dir().join(format!("glaze-engine-prewarm-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = glaze_compile::build(
+        &p,
+        &glaze_compile::BuildOptions {
+            only: Some(vec!["gooch-rim".into()]),
+            ..glaze_compile::BuildOptions::new(
+                glaze_compile::LightSpec::parse("directional=1,point=0..2", &p.library).unwrap(),
+            )
+        },
+    )
+    .unwrap_or_else(|d| panic!("{}", p.sources.render(&d)));
+    out.write(&dir).unwrap();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let loaded = m.prewarm(&dir).unwrap();
+    assert_eq!(loaded, 6, "2 feature values x 3 point counts");
+    let rim = m.material("gooch-rim").unwrap();
+    let t = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    for on in ["true", "false"] {
+        let v = m
+            .variant_handle(rim, &[("rim", on)], &[("directional", 1), ("point", 2)])
+            .unwrap();
+        m.pipeline(v, t).unwrap();
+    }
+    assert_eq!(m.cache().stats().compiled, 0, "all prewarmed");
+    assert!(m.cache().miss_log().variants.is_empty());
+    let lambert = m.material("lambert").unwrap();
+    m.variant_handle(lambert, &[], &[("directional", 1)])
+        .unwrap();
+    assert_eq!(m.cache().stats().compiled, 1);
+    let log = m.cache().miss_log();
+    assert_eq!(log.variants.len(), 1);
+    assert_eq!(log.variants[0].material, "lambert");
+    let _ = std::fs::remove_dir_all(&dir);
+}
