@@ -120,6 +120,11 @@ enum Command {
         /// Evaluate every node per pixel: no material-rate hoisting.
         #[arg(long)]
         no_hoist: bool,
+        /// Compile every missing variant before drawing, instead of
+        /// drawing a missing exact variant's objects with the dynamic
+        /// variant while the exact one compiles on a worker thread.
+        #[arg(long)]
+        no_fallback: bool,
         #[command(flatten)]
         specialize: Specialize,
         /// Antialiasing instead of the scene's `[output.antialias]`:
@@ -294,6 +299,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             miss_log,
             verbose,
             no_hoist,
+            no_fallback,
             specialize,
             antialias,
             pipeline_cache,
@@ -315,6 +321,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     options: glaze_runtime::RendererOptions {
                         hoist: !no_hoist,
                         specialize: specialize.policy(),
+                        fallback: !no_fallback,
                         ..Default::default()
                     },
                     pipeline_cache: pipeline_cache.as_deref(),

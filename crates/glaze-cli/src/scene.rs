@@ -343,6 +343,9 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
             };
             eprintln!("variant: {v} ({how})");
         }
+        for v in &report.fallbacks {
+            eprintln!("fallback: {v} (drawn by its dynamic variant while it compiles)");
+        }
         for p in &report.passes {
             eprintln!("pass: {p}");
         }
@@ -369,6 +372,8 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         eprintln!("note: the pipeline cache was not saved: {e}");
     }
     if let Some(log) = miss_log {
+        // The log names what the scene needs: the exact variants too.
+        renderer.wait_compiled().map_err(&gpu_fail)?;
         glaze_compile::write_atomic(log, renderer.cache().miss_log().to_json().as_bytes())
             .map_err(|e| fail(format!("cannot write `{}`: {e}", log.display())))?;
     }

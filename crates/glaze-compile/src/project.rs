@@ -27,7 +27,9 @@ impl std::fmt::Debug for Report {
     }
 }
 
-/// A loaded, checked project.
+/// A loaded, checked project. Cloned once by a renderer that compiles
+/// on a worker thread (`RendererOptions::fallback`).
+#[derive(Clone)]
 pub struct Project {
     pub sources: Sources,
     pub library: Library,

@@ -56,7 +56,7 @@ impl Loc {
 }
 
 /// The text of every file a run has read, so diagnostics can quote them.
-#[derive(Default)]
+#[derive(Clone, Default)]
 pub struct Sources {
     files: SimpleFiles<String, String>,
     count: usize,

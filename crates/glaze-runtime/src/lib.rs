@@ -24,7 +24,7 @@ pub use materials::hoisted::HOISTED_CAPACITY;
 pub use materials::{
     BindGroupLayouts, Depth, EmbedError, FRAME_SIZE, FrameUniform, GpuVariant, LightBlock,
     MaterialHandle, Materials, OBJECT_SIZE, ObjectUniform, ParamsWriter, RendererOptions,
-    RuntimeBinding, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+    RuntimeBinding, Served, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
     VariantHandle,
 };
 pub use render::{FrameReport, Renderer, Resources, TargetRecord, fragment_outputs};

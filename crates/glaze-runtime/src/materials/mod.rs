@@ -29,7 +29,10 @@ pub(crate) mod hoisted;
 pub(crate) mod layouts;
 pub(crate) mod pipeline;
 mod prewarm;
+mod worker;
 pub(crate) mod writers;
+
+use worker::Worker;
 
 pub use embed::{
     BindGroupLayouts, Depth, EmbedError, MaterialHandle, TargetDesc, TargetHandle, VariantHandle,
@@ -88,6 +91,9 @@ pub struct RendererOptions {
     pub specialize: Specialization,
     /// Hoisted value sets kept (least recently used out past it).
     pub hoisted_capacity: usize,
+    /// Serve a missing exact variant by its dynamic one while the exact
+    /// one compiles on a worker thread (`variant_served`).
+    pub fallback: bool,
 }
 
 impl Default for RendererOptions {
@@ -96,6 +102,7 @@ impl Default for RendererOptions {
             hoist: true,
             specialize: Specialization::default(),
             hoisted_capacity: hoisted::HOISTED_CAPACITY,
+            fallback: false,
         }
     }
 }
@@ -140,6 +147,25 @@ pub struct Materials<'p> {
     /// Pipelines by variant handle, then target handle: the per-frame
     /// lookup is two indexings.
     pub(crate) table: Vec<Vec<Option<wgpu::RenderPipeline>>>,
+    /// Compiles exact variants while their dynamic ones are drawn;
+    /// started by the first fallback.
+    worker: Option<Worker>,
+    /// Variants the worker could not make: compiled on the caller's
+    /// thread when asked for again, so their error is returned there.
+    worker_failed: rustc_hash::FxHashSet<VariantKey>,
+}
+
+/// How `variant_served` served a variant.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Served {
+    Cached,
+    /// Compiled now, on the caller's thread.
+    Compiled,
+    /// The dynamic variant, while the exact one (described) compiles on
+    /// the worker.
+    Fallback {
+        exact: String,
+    },
 }
 
 /// Numbers for `Materials::id`.
@@ -167,6 +193,8 @@ impl<'p> Materials<'p> {
             handles: Vec::new(),
             handle_of: HashMap::default(),
             table: Vec::new(),
+            worker: None,
+            worker_failed: Default::default(),
         }
     }
 
@@ -281,6 +309,142 @@ impl<'p> Materials<'p> {
         encoded: Option<&str>,
         output: FragmentOutput,
     ) -> Result<(VariantKey, bool), RuntimeError> {
+        let key = self.full_key(material, features, lights, encoded, output)?;
+        if self.cache.lookup(&key).is_some() {
+            return Ok((key, false));
+        }
+        let job = self.job(key, material, features, lights, encoded, output)?;
+        let start = Instant::now();
+        let compiled = glaze_compile::compile_variant(
+            self.project,
+            &job.material,
+            &job.features,
+            &job.lights,
+            &job.options,
+        )
+        .map_err(|d| RuntimeError::Compile {
+            material: job.material.clone(),
+            variant: job.describe.clone(),
+            message: self.project.sources.render(&d),
+        })?;
+        self.insert_compiled(key, &job.material, job.describe, output, &compiled, start)?;
+        Ok((key, true))
+    }
+
+    /// As `variant_for`; with `RendererOptions::fallback`, a miss of a
+    /// variant with exact light counts is served at once by the dynamic
+    /// variant of the same material, features and configurations when
+    /// that is cached, while the exact one compiles on the worker (a later
+    /// call after `poll_compiled` finds it). When the dynamic variant is
+    /// missing too, the exact one is compiled now — compiling the dynamic
+    /// one instead would cost as much, and measured more — and the dynamic
+    /// one is compiled on the worker, ready for the next light count.
+    pub fn variant_served(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, Served), RuntimeError> {
+        let key = self.full_key(material, features, lights, encoded, output)?;
+        if self.cache.lookup(&key).is_some() {
+            return Ok((key, Served::Cached));
+        }
+        let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
+        if !(self.options.fallback && exact) || self.worker_failed.contains(&key) {
+            return self
+                .variant_for(material, features, lights, encoded, output)
+                .map(|(k, _)| (k, Served::Compiled));
+        }
+        let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
+            .expect("the same slots as a valid key");
+        let fallback = self.full_key(material, features, dynamic, encoded, output)?;
+        // A dynamic variant the worker could not make (a device without
+        // storage buffers in the fragment stage): no fallback.
+        let ready = self.cache.peek(&fallback).is_some();
+        if !ready && self.worker_failed.contains(&fallback) {
+            return self
+                .variant_for(material, features, lights, encoded, output)
+                .map(|(k, _)| (k, Served::Compiled));
+        }
+        let background = if ready {
+            self.job(key, material, features, lights, encoded, output)?
+        } else {
+            self.job(fallback, material, features, dynamic, encoded, output)?
+        };
+        let exact_describe = self
+            .job(key, material, features, lights, encoded, output)?
+            .describe;
+        let project = self.project;
+        self.worker
+            .get_or_insert_with(|| Worker::start(project))
+            .submit(background);
+        if ready {
+            self.cache.lookup(&fallback);
+            return Ok((
+                fallback,
+                Served::Fallback {
+                    exact: exact_describe,
+                },
+            ));
+        }
+        self.variant_for(material, features, lights, encoded, output)
+            .map(|(k, _)| (k, Served::Compiled))
+    }
+
+    /// Exact variants the worker finished, made and cached: the next
+    /// lookup finds them. Returns their descriptions.
+    ///
+    /// A variant the worker could not make is not an error here: its key
+    /// is remembered, and the next request of it compiles on the caller's
+    /// thread, where its error is returned.
+    pub fn poll_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
+        let done = match &mut self.worker {
+            Some(w) => w.finished(),
+            None => return Ok(Vec::new()),
+        };
+        Ok(done.into_iter().filter_map(|d| self.take_done(d)).collect())
+    }
+
+    /// Waits for every variant the worker has, and caches them.
+    pub fn wait_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
+        let mut out = Vec::new();
+        while let Some(d) = self.worker.as_mut().and_then(Worker::wait_one) {
+            out.extend(self.take_done(d));
+        }
+        Ok(out)
+    }
+
+    /// Exact variants still compiling on the worker.
+    pub fn compiling(&self) -> usize {
+        self.worker.as_ref().map_or(0, Worker::pending)
+    }
+
+    fn take_done(&mut self, d: worker::Done) -> Option<String> {
+        let key = d.key;
+        let describe = d.describe.clone();
+        let start = Instant::now() - d.time;
+        let made = d.result.ok().and_then(|compiled| {
+            self.insert_compiled(key, &d.material, d.describe, d.output, &compiled, start)
+                .ok()
+        });
+        if made.is_none() {
+            self.worker_failed.insert(key);
+        }
+        made.map(|()| describe)
+    }
+
+    /// The cache key of a variant: the material's key space, the workflow
+    /// and the fragment output form.
+    fn full_key(
+        &self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<VariantKey, RuntimeError> {
         let workflow = match encoded {
             None => 0,
             Some(e) => {
@@ -293,14 +457,23 @@ impl<'p> Materials<'p> {
                     + 1
             }
         };
-        let key = self
+        Ok(self
             .keys
             .key(material, features, lights)
             .with_workflow(workflow)
-            .with_output(output.index());
-        if self.cache.lookup(&key).is_some() {
-            return Ok((key, false));
-        }
+            .with_output(output.index()))
+    }
+
+    /// What compiling one variant takes.
+    fn job(
+        &self,
+        key: VariantKey,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<worker::Job, RuntimeError> {
         let name = self
             .keys
             .name(material)
@@ -308,26 +481,34 @@ impl<'p> Materials<'p> {
             .to_string();
         let light_list: Vec<(usize, Count)> = lights.iter().collect();
         let describe = self.describe(&name, features, &light_list, output);
-        let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(
-            self.project,
-            &name,
-            features,
-            &light_list,
-            &glaze_compile::VariantOptions {
+        Ok(worker::Job {
+            key,
+            material: name,
+            describe,
+            features: features.to_vec(),
+            lights: light_list,
+            options: glaze_compile::VariantOptions {
                 hoist: self.options.hoist,
                 encoded: encoded.map(str::to_string),
                 output,
             },
-        )
-        .map_err(|d| RuntimeError::Compile {
-            material: name.clone(),
-            variant: describe.clone(),
-            message: self.project.sources.render(&d),
-        })?;
+        })
+    }
+
+    /// A compiled variant made (module, pipelines) and cached, its miss
+    /// logged.
+    fn insert_compiled(
+        &mut self,
+        key: VariantKey,
+        name: &str,
+        describe: String,
+        output: FragmentOutput,
+        compiled: &glaze_compile::CompiledVariant,
+        start: Instant,
+    ) -> Result<(), RuntimeError> {
         let (params, params_size) = compiled.param_layout();
         let source = VariantSource {
-            material: &name,
+            material: name,
             describe,
             wgsl: &compiled.wgsl,
             hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
@@ -344,7 +525,7 @@ impl<'p> Materials<'p> {
         };
         let variant = self.make_variant(source, start)?;
         self.cache.record_miss(MissRecord {
-            material: name,
+            material: name.to_string(),
             workflow: compiled.record.workflow.clone(),
             output: compiled.record.output.clone(),
             features: compiled.record.features.clone(),
@@ -354,7 +535,7 @@ impl<'p> Materials<'p> {
         stats.compiled += 1;
         stats.compile_time += variant.compile_time;
         self.cache.insert(key, variant);
-        Ok((key, true))
+        Ok(())
     }
 
     /// Pipelines for a variant's WGSL (compiled now or loaded).

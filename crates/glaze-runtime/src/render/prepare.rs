@@ -13,6 +13,7 @@ use super::antialias::Sampling;
 use super::transparency::{Compositing, Method};
 use super::{FrameReport, GpuVariant, Renderer};
 use crate::RuntimeError;
+use crate::materials::Served;
 use crate::materials::writers::param_bytes;
 
 /// The variants of a scene's objects and their material values.
@@ -32,6 +33,9 @@ impl Renderer<'_> {
         comp: &Compositing,
         report: &mut FrameReport,
     ) -> Result<Prepared, RuntimeError> {
+        // Exact variants finished on the worker replace their fallbacks
+        // from this frame on.
+        report.swapped = self.poll_compiled()?;
         let counts = scene.light_counts();
         // The variants this scene calls for, and only those. The lights
         // part of a key is the same for every object of a material.
@@ -56,13 +60,19 @@ impl Renderer<'_> {
                 glaze_scene::Workflow::Linear => None,
                 glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
             };
-            let (key, compiled) = self.variant_for(
+            let (key, served) = self.variant_served(
                 o.material_index,
                 &o.features,
                 lights,
                 encoded,
                 comp.form(scene, i),
             )?;
+            let compiled = served == Served::Compiled;
+            if let Served::Fallback { exact } = served
+                && !report.fallbacks.contains(&exact)
+            {
+                report.fallbacks.push(exact);
+            }
             let desc = self
                 .cache
                 .peek(&key)

@@ -12,6 +12,13 @@ pub struct FrameReport {
     pub variants: Vec<String>,
     /// Variants compiled for this frame.
     pub compiled: Vec<String>,
+    /// Exact variants missing from the cache whose objects this frame
+    /// drew with the dynamic variant instead, while they compile on the
+    /// worker (`RendererOptions::fallback`).
+    pub fallbacks: Vec<String>,
+    /// Exact variants the worker finished before this frame: from now on
+    /// drawn in place of their fallbacks.
+    pub swapped: Vec<String>,
     pub passes: Vec<String>,
     /// GPU time of the render pass from timestamp queries, in
     /// nanoseconds, where the device offers them (lavapipe: CPU time of
