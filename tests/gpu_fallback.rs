@@ -144,6 +144,33 @@ fn frames_swap_the_exact_variants_in_when_they_are_ready() {
     );
 }
 
+/// The miss log names what frames drew: a dynamic variant compiled
+/// ahead of need joins it only when a frame draws with it.
+#[test]
+fn the_miss_log_names_only_what_frames_drew() {
+    let mut p = project();
+    let (s1, s2) = scenes(&mut p, "gpu/gooch-rim-sphere.toml");
+    let mut r = renderer(&p, Backend::Vulkan, true);
+    warmed(&mut r, &s1);
+    let logged = |r: &Renderer<'_>| {
+        let mut v: Vec<String> = r
+            .cache()
+            .miss_log()
+            .variants
+            .iter()
+            .map(|m| format!("{} {:?}", m.material, m.lights))
+            .collect();
+        v.sort();
+        v
+    };
+    // Two exact variants drawn; the two dynamic ones compiled on the side.
+    assert_eq!(logged(&r).len(), 2, "{:?}", logged(&r));
+    r.render(&s2).unwrap();
+    r.wait_compiled().unwrap();
+    // The dynamic ones drew the second scene, and its exact ones came.
+    assert_eq!(logged(&r).len(), 6, "{:?}", logged(&r));
+}
+
 /// Without the fallback nothing runs on the worker: every miss compiles
 /// before the frame, as before.
 #[test]

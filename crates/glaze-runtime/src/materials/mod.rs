@@ -153,6 +153,19 @@ pub struct Materials<'p> {
     /// Variants the worker could not make: compiled on the caller's
     /// thread when asked for again, so their error is returned there.
     worker_failed: rustc_hash::FxHashSet<VariantKey>,
+    /// The miss records of dynamic variants compiled ahead of need, kept
+    /// until a frame draws with one (then it is a miss the run had).
+    unlogged: HashMap<VariantKey, MissRecord, rustc_hash::FxBuildHasher>,
+}
+
+/// A compiled variant's identity, for `insert_compiled`; `log`: record
+/// it as a miss now.
+struct Made {
+    key: VariantKey,
+    name: String,
+    describe: String,
+    output: FragmentOutput,
+    log: bool,
 }
 
 /// How `variant_served` served a variant.
@@ -195,6 +208,7 @@ impl<'p> Materials<'p> {
             table: Vec::new(),
             worker: None,
             worker_failed: Default::default(),
+            unlogged: HashMap::default(),
         }
     }
 
@@ -327,7 +341,14 @@ impl<'p> Materials<'p> {
             variant: job.describe.clone(),
             message: self.project.sources.render(&d),
         })?;
-        self.insert_compiled(key, &job.material, job.describe, output, &compiled, start)?;
+        let made = Made {
+            key,
+            name: job.material,
+            describe: job.describe,
+            output,
+            log: true,
+        };
+        self.insert_compiled(made, &compiled, start)?;
         Ok((key, true))
     }
 
@@ -371,7 +392,10 @@ impl<'p> Materials<'p> {
         let background = if ready {
             self.job(key, material, features, lights, encoded, output)?
         } else {
-            self.job(fallback, material, features, dynamic, encoded, output)?
+            worker::Job {
+                speculative: true,
+                ..self.job(fallback, material, features, dynamic, encoded, output)?
+            }
         };
         let exact_describe = self
             .job(key, material, features, lights, encoded, output)?
@@ -382,6 +406,9 @@ impl<'p> Materials<'p> {
             .submit(background);
         if ready {
             self.cache.lookup(&fallback);
+            if let Some(miss) = self.unlogged.remove(&fallback) {
+                self.cache.record_miss(miss);
+            }
             return Ok((
                 fallback,
                 Served::Fallback {
@@ -426,8 +453,16 @@ impl<'p> Materials<'p> {
         let describe = d.describe.clone();
         let start = Instant::now() - d.time;
         let made = d.result.ok().and_then(|compiled| {
-            self.insert_compiled(key, &d.material, d.describe, d.output, &compiled, start)
-                .ok()
+            // A dynamic variant compiled ahead of need is logged as a
+            // miss only once a frame draws with it.
+            let made = Made {
+                key,
+                name: d.material,
+                describe: d.describe,
+                output: d.output,
+                log: !d.speculative,
+            };
+            self.insert_compiled(made, &compiled, start).ok()
         });
         if made.is_none() {
             self.worker_failed.insert(key);
@@ -482,6 +517,7 @@ impl<'p> Materials<'p> {
         let light_list: Vec<(usize, Count)> = lights.iter().collect();
         let describe = self.describe(&name, features, &light_list, output);
         Ok(worker::Job {
+            speculative: false,
             key,
             material: name,
             describe,
@@ -499,13 +535,18 @@ impl<'p> Materials<'p> {
     /// logged.
     fn insert_compiled(
         &mut self,
-        key: VariantKey,
-        name: &str,
-        describe: String,
-        output: FragmentOutput,
+        made: Made,
         compiled: &glaze_compile::CompiledVariant,
         start: Instant,
     ) -> Result<(), RuntimeError> {
+        let Made {
+            key,
+            name,
+            describe,
+            output,
+            log,
+        } = made;
+        let name = name.as_str();
         let (params, params_size) = compiled.param_layout();
         let source = VariantSource {
             material: name,
@@ -524,13 +565,18 @@ impl<'p> Materials<'p> {
             shadows: compiled.record.shadows,
         };
         let variant = self.make_variant(source, start)?;
-        self.cache.record_miss(MissRecord {
+        let miss = MissRecord {
             material: name.to_string(),
             workflow: compiled.record.workflow.clone(),
             output: compiled.record.output.clone(),
             features: compiled.record.features.clone(),
             lights: compiled.record.light_configs.clone(),
-        });
+        };
+        if log {
+            self.cache.record_miss(miss);
+        } else {
+            self.unlogged.insert(key, miss);
+        }
         let stats = self.cache.stats_mut();
         stats.compiled += 1;
         stats.compile_time += variant.compile_time;

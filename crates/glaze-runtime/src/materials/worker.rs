@@ -13,8 +13,11 @@ use std::time::{Duration, Instant};
 use glaze_compile::{CompiledVariant, Count, Project, VariantKey, VariantOptions};
 use rustc_hash::FxHashSet;
 
-/// One exact variant to compile.
+/// One variant to compile.
 pub(crate) struct Job {
+    /// A dynamic variant compiled ahead of need (for the next light
+    /// count), not one a frame asked for.
+    pub speculative: bool,
     pub key: VariantKey,
     pub material: String,
     pub describe: String,
@@ -29,6 +32,7 @@ pub(crate) struct Done {
     pub material: String,
     pub describe: String,
     pub output: glaze_graph::FragmentOutput,
+    pub speculative: bool,
     pub result: Result<CompiledVariant, String>,
     pub time: Duration,
 }
@@ -65,6 +69,7 @@ impl Worker {
                         material: job.material,
                         describe: job.describe,
                         output: job.options.output,
+                        speculative: job.speculative,
                         result,
                         time: start.elapsed(),
                     };
