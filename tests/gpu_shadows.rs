@@ -93,6 +93,19 @@ fn pcf_shadows_match_their_definition() {
     check_shadow_scene("shadows/spot-pcf.toml", 0.05);
 }
 
+/// A point light's cube of six maps: shadows on the floor and the wall
+/// fall in different faces, each lookup in the face its direction from
+/// the light selects.
+#[test]
+fn point_light_cube_shadows_match_their_definition() {
+    check_shadow_scene("shadows/point-hard.toml", 0.05);
+}
+
+#[test]
+fn sphere_light_cube_shadows_match_their_definition() {
+    check_shadow_scene("shadows/sphere-pcf.toml", 0.05);
+}
+
 #[test]
 fn pcss_shadows_match_their_definition() {
     check_shadow_scene("shadows/spot-pcss.toml", 0.05);
@@ -249,6 +262,37 @@ fn hard_cases_of_shadow_maps() {
     }
 }
 
+/// A cube of 1×1 maps, and a point light on its receiver (the floor
+/// through the light's centre): finite, and what the reference says.
+#[test]
+fn hard_cases_of_cube_shadows() {
+    let mut p = project();
+    let base =
+        std::fs::read_to_string(root().join("tests/scenes/shadows/point-hard.toml")).unwrap();
+    let tiny = scene_text(
+        &mut p,
+        "tiny-cube.toml",
+        base.replace("shadow_map_size = 256", "shadow_map_size = 1"),
+    );
+    let on_floor = scene_text(
+        &mut p,
+        "on-floor.toml",
+        base.replace("position = [0.0, 0.1, 0.75]", "position = [0.0, 0.1, 0.0]"),
+    );
+    for s in [&tiny, &on_floor] {
+        let reference = glaze_reference::render(s, &p.materials).unwrap();
+        assert!(reference.pixels.iter().all(|c| c.is_finite()));
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            let (compared, off, _) = shadow_comparison(&p, s, backend);
+            assert!(compared > 3000);
+            assert!(
+                off * 50 <= compared,
+                "{backend}: {off} of {compared} differ"
+            );
+        }
+    }
+}
+
 /// Against shadow rays: the hard shadows of the test scene (a spot and a
 /// directional light, 256² maps, bias 0.01) stay within a bound — mean
 /// error under 5e-3 (measured 2.75e-3 on both backends, 2026-12-15) and
@@ -257,8 +301,19 @@ fn hard_cases_of_shadow_maps() {
 /// leaves (docs/shadows.md prices both).
 #[test]
 fn hard_shadows_are_within_the_published_bound_of_the_traced_truth() {
+    within_the_bound_of_the_traced_truth("shadows/spot-hard.toml");
+}
+
+/// The same bound for a point light's cube of maps (measured 2026-12-15:
+/// see docs/shadows.md).
+#[test]
+fn cube_shadows_are_within_the_published_bound_of_the_traced_truth() {
+    within_the_bound_of_the_traced_truth("shadows/point-hard.toml");
+}
+
+fn within_the_bound_of_the_traced_truth(name: &str) {
     let mut p = project();
-    let s = scene(&mut p, "shadows/spot-hard.toml");
+    let s = scene(&mut p, name);
     let truth = glaze_reference::render_shadow_truth(&s, &p.materials, 1).unwrap();
     for backend in [Backend::Vulkan, Backend::Gl] {
         let (img, _) = render(&p, &s, backend);
@@ -276,7 +331,7 @@ fn hard_shadows_are_within_the_published_bound_of_the_traced_truth() {
         }
         let mean = sum / n as f64;
         eprintln!(
-            "{backend}: {n} pixels, mean error {mean:.2e} against the traced truth, {edge} off by more than 0.05"
+            "{name} {backend}: {n} pixels, mean error {mean:.2e} against the traced truth, {edge} off by more than 0.05"
         );
         assert!(n > 3000);
         assert!(mean < 5e-3, "{backend}: mean error {mean}");

@@ -27,9 +27,16 @@ use std::fmt;
 use std::hash::{Hash, Hasher};
 
 /// Lights of one scene that cast shadows: each has a map (a layer of the
-/// frame's maps) and an entry of the variants' `glaze_shadows` array; a
-/// scene with more is told so at the light past it.
+/// frame's maps) and an entry of the variants' `glaze_shadows` array —
+/// six of each for a light with a cube of maps; a scene with more is told
+/// so at the light past it.
 pub const MAX_SHADOWED_LIGHTS: usize = 8;
+
+/// The most maps one shadowed light has (a cube's six faces).
+pub const MAX_MAPS_PER_LIGHT: usize = 6;
+
+/// `glaze_shadows`' length: every shadowed light a cube.
+pub const MAX_SHADOW_ENTRIES: usize = MAX_SHADOWED_LIGHTS * MAX_MAPS_PER_LIGHT;
 
 /// Distinct light configurations one variant can hold. Twelve entries
 /// make the key exactly one 64-byte cache line; a scene that mixes more

@@ -282,8 +282,21 @@ impl Shadows {
 
     /// The visibility of light `li` from p (1 for an unshadowed light).
     pub fn visibility(&self, scene: &Scene, li: usize, p: DVec3, normal: DVec3) -> f64 {
-        let Some(m) = self.maps.iter().find(|m| m.view.light == li) else {
+        let Some(first) = self.maps.iter().find(|m| m.view.light == li) else {
             return 1.0;
+        };
+        // A cube: the face p is seen in from the light (the rule the
+        // variants apply).
+        let m = match first.view.face {
+            None => first,
+            Some(_) => {
+                let eye = first.view.view.inverse().w_axis.truncate();
+                let face = glaze_scene::cube_face(p - eye);
+                self.maps
+                    .iter()
+                    .find(|m| m.view.light == li && m.view.face == Some(face))
+                    .unwrap_or(first)
+            }
         };
         match self.traced {
             None => m.visibility(scene, p),

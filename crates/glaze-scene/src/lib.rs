@@ -26,7 +26,7 @@ pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
-pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds};
+pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds, cube_axis, cube_face};
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
 };

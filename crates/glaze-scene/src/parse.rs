@@ -947,11 +947,17 @@ fn light(
             continue;
         }
         if key == "shadows" && kind.shadow.is_none() {
-            c.invalid(
-                k,
-                format!("a {name} light casts no shadows"),
-                Some("library.toml gives shadows to the kinds with a `shadow` projection (directional, spot, disk, rect); a light that shines every way would need a cube map of six views, which glaze does not build yet"),
+            let casting: Vec<&str> = lib
+                .lights
+                .iter()
+                .filter(|k| k.shadow.is_some())
+                .map(|k| k.name.as_str())
+                .collect();
+            let help = format!(
+                "library.toml gives shadows to the kinds with a `shadow` projection ({})",
+                casting.join(", ")
             );
+            c.invalid(k, format!("a {name} light casts no shadows"), Some(&help));
             ok = false;
             continue;
         }

@@ -29,6 +29,33 @@ pub struct ShadowView {
     pub extent: f64,
     /// The map's side in texels.
     pub size: u32,
+    /// A cube's face (+x, −x, +y, −y, +z, −z: 0..6), for a light with a
+    /// cube of maps; `None` for a light with one map.
+    pub face: Option<u32>,
+}
+
+/// The cube face a direction from a cube's centre falls in: the axis of
+/// its largest component (x before y before z on a tie), and its sign —
+/// the rule the variants' `glaze_cube_face` applies in f32.
+pub fn cube_face(d: DVec3) -> u32 {
+    let a = d.abs();
+    if a.x >= a.y && a.x >= a.z {
+        u32::from(d.x < 0.0)
+    } else if a.y >= a.z {
+        2 + u32::from(d.y < 0.0)
+    } else {
+        4 + u32::from(d.z < 0.0)
+    }
+}
+
+/// The axis of cube face `f`.
+pub fn cube_axis(f: u32) -> DVec3 {
+    let sign = if f % 2 == 0 { 1.0 } else { -1.0 };
+    match f / 2 {
+        0 => DVec3::X * sign,
+        1 => DVec3::Y * sign,
+        _ => DVec3::Z * sign,
+    }
 }
 
 /// The bounding sphere of every opaque object (what casts shadows).
@@ -83,65 +110,107 @@ impl Scene {
             return Vec::new();
         }
         let (c, r) = casters_bounds(self);
-        shadowed
-            .into_iter()
-            .enumerate()
-            .filter_map(|(layer, i)| {
-                let l = &self.lights[i];
-                let sh = l.shadow.as_ref()?;
-                let size = sh.map_size;
-                Some(match &sh.projection {
-                    Projection::Orthographic { axis } => {
-                        let dir = l.vec3(axis).normalize_or(DVec3::NEG_Z);
-                        let margin = 0.05 * r;
-                        let eye = c - dir * (r + margin);
-                        let view = DMat4::look_at_rh(eye, c, up_for(dir));
-                        let far = 2.0 * (r + margin);
-                        ShadowView {
-                            light: i,
-                            layer: layer as u32,
-                            view,
-                            proj: DMat4::orthographic_rh(-r, r, -r, r, 0.0, far),
-                            far,
-                            lateral: 0.0,
-                            extent: 2.0 * r,
-                            size,
-                        }
+        let mut views = Vec::new();
+        for i in shadowed {
+            let l = &self.lights[i];
+            let Some(sh) = l.shadow.as_ref() else {
+                continue;
+            };
+            let layer = views.len() as u32;
+            let size = sh.map_size;
+            match &sh.projection {
+                Projection::Orthographic { axis } => {
+                    let dir = l.vec3(axis).normalize_or(DVec3::NEG_Z);
+                    let margin = 0.05 * r;
+                    let eye = c - dir * (r + margin);
+                    let view = DMat4::look_at_rh(eye, c, up_for(dir));
+                    let far = 2.0 * (r + margin);
+                    views.push(ShadowView {
+                        light: i,
+                        layer,
+                        view,
+                        proj: DMat4::orthographic_rh(-r, r, -r, r, 0.0, far),
+                        far,
+                        lateral: 0.0,
+                        extent: 2.0 * r,
+                        size,
+                        face: None,
+                    });
+                }
+                Projection::Perspective { origin, axis, cone } => {
+                    let eye = l.vec3(origin);
+                    let dir = match axis {
+                        Axis::Field(a) => l.vec3(a),
+                        Axis::Cross(a, b) => l.vec3(a).cross(l.vec3(b)),
                     }
-                    Projection::Perspective { origin, axis, cone } => {
-                        let eye = l.vec3(origin);
-                        let dir = match axis {
-                            Axis::Field(a) => l.vec3(a),
-                            Axis::Cross(a, b) => l.vec3(a).cross(l.vec3(b)),
-                        }
-                        .normalize_or(DVec3::NEG_Z);
-                        // Without a cone: the widest one view covers.
-                        let cos = cone
-                            .as_ref()
-                            .and_then(|c| l.values.get(c))
-                            .map_or(-1.0, |v| v[0]);
-                        let (lo, hi) = PERSPECTIVE_MAP_HALF_ANGLE;
-                        let half = cos
-                            .clamp(-1.0, 1.0)
-                            .acos()
-                            .to_degrees()
-                            .clamp(lo, hi)
-                            .to_radians();
-                        let far = ((c - eye).length() + r).max(1e-3);
-                        let near = far * 1e-3;
-                        ShadowView {
-                            light: i,
-                            layer: layer as u32,
-                            view: DMat4::look_at_rh(eye, eye + dir, up_for(dir)),
-                            proj: DMat4::perspective_rh(2.0 * half, 1.0, near, far),
-                            far,
-                            lateral: 2.0 * half.tan(),
-                            extent: 0.0,
+                    .normalize_or(DVec3::NEG_Z);
+                    // Without a cone: the widest one view covers.
+                    let cos = cone.as_ref().map_or(f64::NEG_INFINITY, |f| l.scalar(f));
+                    let (lo, hi) = PERSPECTIVE_MAP_HALF_ANGLE;
+                    let half = cos
+                        .clamp(-1.0, 1.0)
+                        .acos()
+                        .to_degrees()
+                        .clamp(lo, hi)
+                        .to_radians();
+                    views.push(perspective(i, layer, eye, dir, half, size, c, r, None));
+                }
+                Projection::Cube { origin } => {
+                    let eye = l.vec3(origin);
+                    // Each face's map reaches past its 90° by the filter's
+                    // kernel and a texel, so that a lookup near an edge
+                    // stays inside the face it chose: the central
+                    // size − 2m texels span the face.
+                    let m = f64::from(sh.kernel + 1);
+                    let n = f64::from(size);
+                    let t = if n > 2.0 * m { n / (n - 2.0 * m) } else { 1.0 };
+                    let half = t.atan();
+                    for f in 0..6 {
+                        let layer = views.len() as u32;
+                        views.push(perspective(
+                            i,
+                            layer,
+                            eye,
+                            cube_axis(f),
+                            half,
                             size,
-                        }
+                            c,
+                            r,
+                            Some(f),
+                        ));
                     }
-                })
-            })
-            .collect()
+                }
+            }
+        }
+        views
+    }
+}
+
+/// A perspective map from `eye` along `dir` over the half-angle `half`,
+/// as deep as the casters' bounds (centre `c`, radius `r`) reach.
+#[allow(clippy::too_many_arguments)]
+fn perspective(
+    light: usize,
+    layer: u32,
+    eye: DVec3,
+    dir: DVec3,
+    half: f64,
+    size: u32,
+    c: DVec3,
+    r: f64,
+    face: Option<u32>,
+) -> ShadowView {
+    let far = ((c - eye).length() + r).max(1e-3);
+    let near = far * 1e-3;
+    ShadowView {
+        light,
+        layer,
+        view: DMat4::look_at_rh(eye, eye + dir, up_for(dir)),
+        proj: DMat4::perspective_rh(2.0 * half, 1.0, near, far),
+        far,
+        lateral: 2.0 * half.tan(),
+        extent: 0.0,
+        size,
+        face,
     }
 }

@@ -62,6 +62,21 @@ pub enum Projection {
         axis: Axis,
         cone: Option<String>,
     },
+    /// From the vec3 field `origin` in every direction: six perspective
+    /// maps, the faces of a cube (+x, −x, +y, −y, +z, −z), a shaded point
+    /// reading the face its direction from the origin falls in.
+    Cube { origin: String },
+}
+
+impl Projection {
+    /// The maps (and `glaze_shadows` entries) one light of this
+    /// projection has.
+    pub fn maps(&self) -> u32 {
+        match self {
+            Self::Cube { .. } => 6,
+            _ => 1,
+        }
+    }
 }
 
 /// A perspective shadow's axis: a vec3 field, or the cross product of two
@@ -533,9 +548,10 @@ struct LightToml {
     shadow: Option<ShadowToml>,
 }
 
-/// `{ projection = "orthographic", axis = FIELD }` or
+/// `{ projection = "orthographic", axis = FIELD }`,
 /// `{ projection = "perspective", origin = FIELD, axis = FIELD | axis_cross
-/// = [FIELD, FIELD], cone = FIELD (optional) }`.
+/// = [FIELD, FIELD], cone = FIELD (optional) }` or `{ projection = "cube",
+/// origin = FIELD }`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ShadowToml {
@@ -1083,10 +1099,15 @@ impl LibraryBuilder {
                     cone: cone.as_ref().map(|c| c.get_ref().clone()),
                 })
             }
+            ("cube", None, Some(o), None) if sh.axis.is_none() && sh.axis_cross.is_none() => {
+                field(o, TypeRef::VecF(3)).then(|| Projection::Cube {
+                    origin: o.get_ref().clone(),
+                })
+            }
             _ => {
                 self.errors.push(TemplateError::Manifest {
                     loc: sloc(file, &sh.projection),
-                    message: "a shadow is `{ projection = \"orthographic\", axis = FIELD }` or `{ projection = \"perspective\", origin = FIELD, axis = FIELD (or axis_cross = [FIELD, FIELD]), cone = FIELD (optional) }`".into(),
+                    message: "a shadow is `{ projection = \"orthographic\", axis = FIELD }`, `{ projection = \"perspective\", origin = FIELD, axis = FIELD (or axis_cross = [FIELD, FIELD]), cone = FIELD (optional) }` or `{ projection = \"cube\", origin = FIELD }`".into(),
                 });
                 None
             }

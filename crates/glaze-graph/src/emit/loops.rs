@@ -72,13 +72,15 @@ impl MaterialGraph<'_> {
                 .iter()
                 .filter_map(|(_, c)| c.exact())
                 .sum();
-            let index = shadow_base.map(|b| format!("{b} + (i - {start}u)"));
+            let m = super::shadow::maps_of(lib, binding.configs[j].0);
+            let index = shadow_base.map(|b| format!("{b} + {m}u * (i - {start}u)"));
             self.light_body(out, binding, j, sum, features, 2, index.as_deref());
             out.push(Origin::Skeleton, "    }\n");
             return;
         }
         let (start, end) = binding.dynamic_range(lib, j);
-        let index = shadow_base.map(|b| format!("{b} + (i - ({start}))"));
+        let m = super::shadow::maps_of(lib, binding.configs[j].0);
+        let index = shadow_base.map(|b| format!("{b} + {m}u * (i - ({start}))"));
         out.push(
             Origin::Skeleton,
             &format!(
@@ -205,7 +207,17 @@ impl MaterialGraph<'_> {
                 shadow_index,
                 super::shadow::filter_of(lib, binding.configs[j].0),
             ) {
-                factors.push(format!("{}({index}, p)", super::shadow::function(filter)));
+                // A cube's six maps: the face p is seen in from the light.
+                let face = match &kind.shadow {
+                    Some(glaze_template::Projection::Cube { origin }) => {
+                        format!(" + glaze_cube_face(p - light.{origin})")
+                    }
+                    _ => String::new(),
+                };
+                factors.push(format!(
+                    "{}({index}{face}, p)",
+                    super::shadow::function(filter)
+                ));
             }
             let _ = writeln!(s, "{ind}let c_light = {};", factors.join(" * "));
         }

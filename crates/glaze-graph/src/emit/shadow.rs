@@ -25,8 +25,9 @@ use glaze_template::{Library, ShadowFilter};
 
 use super::LightBinding;
 
-/// The most shadowed lights a frame binds (`glaze_shadows`' length).
-pub const MAX_SHADOWED: u32 = glaze_key::MAX_SHADOWED_LIGHTS as u32;
+/// `glaze_shadows`' length: the entries of the most shadowed lights a
+/// frame binds, each a cube.
+pub const MAX_SHADOWED: u32 = glaze_key::MAX_SHADOW_ENTRIES as u32;
 
 /// Group 0 bindings of the shadow data and map, after the light kinds'.
 pub const SHADOW_DATA_BINDING: u32 = 14;
@@ -57,6 +58,21 @@ fn glaze_shadow_at(s: GlazeShadow, p: vec3<f32>) -> vec4<f32> {
     let uv = vec2<f32>(c.x / w * 0.5 + 0.5, 0.5 - c.y / w * 0.5);
     let inside = c.w > 0.0 && -v.z > 0.0 && all(uv >= vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0));
     return vec4<f32>(floor(uv * s.params.w), -v.z, select(0.0, 1.0, inside));
+}
+
+// The face of a cube of maps a direction from its centre falls in (+x,
+// -x, +y, -y, +z, -z): the largest component's axis, x before y before z
+// on a tie, and its sign (glaze_scene::cube_face, in f64, for the
+// reference).
+fn glaze_cube_face(d: vec3<f32>) -> u32 {
+    let a = abs(d);
+    if (a.x >= a.y && a.x >= a.z) {
+        return select(0u, 1u, d.x < 0.0);
+    }
+    if (a.y >= a.z) {
+        return select(2u, 3u, d.y < 0.0);
+    }
+    return select(4u, 5u, d.z < 0.0);
 }
 
 // The map's depth at texel t (clamped to the map), in world units.
@@ -176,6 +192,13 @@ pub(crate) fn function(f: ShadowFilter) -> &'static str {
     }
 }
 
+/// The maps (and entries) one light of a configuration has: six for a
+/// cube, else one.
+pub(crate) fn maps_of(lib: &Library, slot: usize) -> u32 {
+    let kind = &lib.lights[lib.configs[slot].kind];
+    kind.shadow.as_ref().map_or(1, |p| p.maps())
+}
+
 /// The filter of a configuration's shadow method, if it has one.
 pub(crate) fn filter_of(lib: &Library, slot: usize) -> Option<ShadowFilter> {
     let m = lib.configs[slot].shadow.as_ref()?;
@@ -197,9 +220,11 @@ pub(crate) fn base(lib: &Library, bindings: &[LightBinding], b: usize, j: usize)
             if filter_of(lib, *slot).is_none() {
                 continue;
             }
+            let m = maps_of(lib, *slot);
             match count {
-                Count::Exact(n) => constant += n,
-                Count::Dynamic => terms.push(format!("lights_{kind}.counts[{ji}]")),
+                Count::Exact(n) => constant += n * m,
+                Count::Dynamic if m == 1 => terms.push(format!("lights_{kind}.counts[{ji}]")),
+                Count::Dynamic => terms.push(format!("{m}u * lights_{kind}.counts[{ji}]")),
             }
         }
     }

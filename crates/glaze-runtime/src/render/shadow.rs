@@ -186,9 +186,8 @@ impl ShadowMaps {
             size: wgpu::Extent3d {
                 width: side,
                 height: side,
-                // wgpu's GL makes a one-layer texture a plain 2D one, which
-                // has no array view.
-                depth_or_array_layers: layers.max(2),
+                // Not 1 nor a multiple of 6 (see `allocated_layers`).
+                depth_or_array_layers: allocated_layers(layers),
             },
             mip_level_count: 1,
             sample_count: 1,
@@ -202,7 +201,7 @@ impl ShadowMaps {
             / 4;
         let texels = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow map texels"),
-            size: pitch as u64 * side as u64 * layers.max(2) as u64 * 4,
+            size: pitch as u64 * side as u64 * allocated_layers(layers) as u64 * 4,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
@@ -310,7 +309,7 @@ impl ShadowMaps {
 
     /// The textures and the buffer, as the frame reports its memory.
     pub fn records(&self) -> Vec<super::targets::TargetRecord> {
-        let layers = self.layers.max(2);
+        let layers = allocated_layers(self.layers);
         let side = self.side as u64;
         vec![
             super::targets::TargetRecord {
@@ -423,27 +422,45 @@ impl ShadowMaps {
             }
         }
         // Every layer into the buffer the variants read.
-        encoder.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &self.texture,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &self.texels,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.pitch * 4),
-                    rows_per_image: Some(self.side),
+        for layer in 0..self.layers {
+            encoder.copy_texture_to_buffer(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &self.texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: layer,
+                    },
+                    aspect: wgpu::TextureAspect::All,
                 },
-            },
-            wgpu::Extent3d {
-                width: self.side,
-                height: self.side,
-                depth_or_array_layers: self.layers.max(2),
-            },
-        );
+                wgpu::TexelCopyBufferInfo {
+                    buffer: &self.texels,
+                    layout: wgpu::TexelCopyBufferLayout {
+                        offset: u64::from(layer) * u64::from(self.side) * u64::from(self.pitch) * 4,
+                        bytes_per_row: Some(self.pitch * 4),
+                        rows_per_image: Some(self.side),
+                    },
+                },
+                wgpu::Extent3d {
+                    width: self.side,
+                    height: self.side,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
+    }
+}
+
+/// The layers the maps' texture is made with: wgpu's GL backend makes a
+/// texture of one layer a plain 2D one (no array view), and a square one
+/// whose layers are a multiple of six a cube map — into whose faces our
+/// layer views then do not render (a point light's six maps came back
+/// black) — so neither count is allocated.
+fn allocated_layers(layers: u32) -> u32 {
+    match layers.max(2) {
+        n if n % 6 == 0 => n + 1,
+        n => n,
     }
 }
 
