@@ -50,7 +50,7 @@ pub fn cube_face(d: DVec3) -> u32 {
 
 /// The axis of cube face `f`.
 pub fn cube_axis(f: u32) -> DVec3 {
-    let sign = if f % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if f.is_multiple_of(2) { 1.0 } else { -1.0 };
     match f / 2 {
         0 => DVec3::X * sign,
         1 => DVec3::Y * sign,

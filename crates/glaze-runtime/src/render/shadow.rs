@@ -459,7 +459,7 @@ impl ShadowMaps {
 /// black) — so neither count is allocated.
 fn allocated_layers(layers: u32) -> u32 {
     match layers.max(2) {
-        n if n % 6 == 0 => n + 1,
+        n if n.is_multiple_of(6) => n + 1,
         n => n,
     }
 }
