@@ -2,38 +2,15 @@
 //! draws the shipped materials through the embedding API, and the
 //! picture matches glaze's f64 reference encoded the same way.
 
-use std::path::{Path, PathBuf};
+mod gpu_support;
 
-use glaze_compile::{LoadOptions, Project};
+use glaze_compile::Project;
 use glaze_diag::ToDiagnostic;
 use glaze_runtime::{EmbedError, Materials, RuntimeError};
-use glaze_scene::{Scene, SceneContext, parse_scene};
+use glaze_scene::Scene;
 use glaze_viewer::engine::{Device, target};
 use glaze_viewer::scene::draw_offscreen;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn project() -> Project {
-    let r = root();
-    Project::load(&LoadOptions::new(r.join("materials"), r.join("templates")))
-        .unwrap_or_else(|e| panic!("{}", e.render()))
-}
-
-fn scene(project: &mut Project, name: &str) -> Scene {
-    let path = root().join("tests/scenes/gpu").join(name);
-    let text = std::fs::read_to_string(&path).unwrap();
-    let file = project.sources.add(name, text);
-    let cx = SceneContext {
-        materials: &project.materials,
-        library: &project.library,
-    };
-    parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
-        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
-        panic!("{}", project.sources.render(&d))
-    })
-}
+use gpu_support::{project, scene};
 
 fn draw(
     project: &Project,
@@ -62,7 +39,7 @@ fn backends() -> Vec<(&'static str, Device)> {
 /// the f64 reference does not); every light changes the picture.
 fn check(name: &str) {
     let mut p = project();
-    let s = scene(&mut p, name);
+    let s = scene(&mut p, &format!("gpu/{name}"));
     let reference = glaze_reference::render(&s, &p.materials).unwrap();
     let lit = reference.object.iter().filter(|o| o.is_some()).count();
     for (backend, device) in backends() {

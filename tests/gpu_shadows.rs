@@ -231,18 +231,7 @@ fn hard_cases_of_shadow_maps() {
             "direction = [1.0, 0.2, -0.02]",
         ),
     );
-    for s in [&tiny, &grazing] {
-        let reference = glaze_reference::render(s, &p.materials).unwrap();
-        assert!(reference.pixels.iter().all(|c| c.is_finite()));
-        for backend in [Backend::Vulkan, Backend::Gl] {
-            let (compared, off, _) = shadow_comparison(&p, s, backend);
-            assert!(compared > 3000);
-            assert!(
-                off * 50 <= compared,
-                "{backend}: {off} of {compared} differ"
-            );
-        }
-    }
+    finite_and_as_defined(&p, &[&tiny, &grazing]);
     for backend in [Backend::Vulkan, Backend::Gl] {
         let gpu = Gpu::new(Some(backend)).unwrap();
         let max = gpu.limits.max_texture_dimension_2d;
@@ -279,11 +268,17 @@ fn hard_cases_of_cube_shadows() {
         "on-floor.toml",
         base.replace("position = [0.0, 0.1, 0.75]", "position = [0.0, 0.1, 0.0]"),
     );
-    for s in [&tiny, &on_floor] {
+    finite_and_as_defined(&p, &[&tiny, &on_floor]);
+}
+
+/// Each scene's reference is finite, and on both backends at most 2% of
+/// its pixels lie on the other side of a depth test from it.
+fn finite_and_as_defined(p: &glaze_compile::Project, scenes: &[&Scene]) {
+    for s in scenes {
         let reference = glaze_reference::render(s, &p.materials).unwrap();
         assert!(reference.pixels.iter().all(|c| c.is_finite()));
         for backend in [Backend::Vulkan, Backend::Gl] {
-            let (compared, off, _) = shadow_comparison(&p, s, backend);
+            let (compared, off, _) = shadow_comparison(p, s, backend);
             assert!(compared > 3000);
             assert!(
                 off * 50 <= compared,
