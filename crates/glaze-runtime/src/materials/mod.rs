@@ -323,8 +323,8 @@ impl<'p> Materials<'p> {
         encoded: Option<&str>,
         output: FragmentOutput,
     ) -> Result<(VariantKey, bool), RuntimeError> {
-        let key = self.full_key(material, features, lights, encoded, output)?;
-        if self.cache.lookup(&key).is_some() {
+        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        if hit {
             return Ok((key, false));
         }
         let job = self.job(key, material, features, lights, encoded, output)?;
@@ -368,8 +368,8 @@ impl<'p> Materials<'p> {
         encoded: Option<&str>,
         output: FragmentOutput,
     ) -> Result<(VariantKey, Served), RuntimeError> {
-        let key = self.full_key(material, features, lights, encoded, output)?;
-        if self.cache.lookup(&key).is_some() {
+        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        if hit {
             return Ok((key, Served::Cached));
         }
         let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
@@ -468,6 +468,21 @@ impl<'p> Materials<'p> {
             self.worker_failed.insert(key);
         }
         made.map(|()| describe)
+    }
+
+    /// A variant's key, and whether the cache has it (counted as a hit or
+    /// a miss).
+    fn look_up(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        let key = self.full_key(material, features, lights, encoded, output)?;
+        let hit = self.cache.lookup(&key).is_some();
+        Ok((key, hit))
     }
 
     /// The cache key of a variant: the material's key space, the workflow
