@@ -16,17 +16,15 @@
 //! # let _ = pipeline; Ok(()) }
 //! ```
 
-use glaze_compile::{Count, LightKey, VariantKey};
-use glaze_diag::{Diagnostic, Label, Loc, ToDiagnostic, suggestion};
-use glaze_graph::FragmentOutput;
+use glaze_compile::{Count, VariantKey};
 
-use super::{GpuVariant, Materials, ParamsWriter, pipeline};
+use super::{EmbedError, GpuVariant, Materials, ParamsWriter, pipeline};
 use crate::RuntimeError;
 use crate::materials::LightBlock;
 
 /// A material of the project, resolved by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct MaterialHandle(u32);
+pub struct MaterialHandle(pub(super) u32);
 
 /// A variant — material, feature values, light counts — compiled when it
 /// was resolved: an index into the materials that resolved it (and their
@@ -34,8 +32,8 @@ pub struct MaterialHandle(u32);
 /// twice is the same handle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct VariantHandle {
-    owner: u32,
-    index: u32,
+    pub(super) owner: u32,
+    pub(super) index: u32,
 }
 
 /// A target an engine draws into, interned by [`Materials::target`].
@@ -113,248 +111,7 @@ impl TargetDesc {
     }
 }
 
-/// A mistake in what an engine asked for: a name the project does not
-/// have (with the nearest it does), a value outside what it declares.
-/// Where the project declares the thing asked about, the diagnostic
-/// points at that declaration.
-#[derive(Debug, thiserror::Error)]
-pub enum EmbedError {
-    #[error("the project has no material `{name}`; {help}")]
-    UnknownMaterial { name: String, help: String },
-    #[error("material `{material}` has no feature `{feature}`; {help}")]
-    UnknownFeature {
-        material: String,
-        feature: String,
-        help: String,
-        loc: Loc,
-    },
-    #[error(
-        "feature `{feature}` of material `{material}` has no value `{value}`: it takes {values}"
-    )]
-    UnknownValue {
-        material: String,
-        feature: String,
-        value: String,
-        values: String,
-        loc: Loc,
-    },
-    #[error("feature `{feature}` of material `{material}` is set twice")]
-    RepeatedFeature {
-        material: String,
-        feature: String,
-        loc: Loc,
-    },
-    #[error("the project's library has no light configuration `{name}`; {help}")]
-    UnknownLight { name: String, help: String },
-    #[error("{message}")]
-    Lights { message: String, loc: Loc },
-    #[error(
-        "material `{material}` with lights {lights} casts shadows, which need glaze's shadow pass: draw it with `Renderer`"
-    )]
-    Shadowed {
-        material: String,
-        lights: String,
-        loc: Loc,
-    },
-    #[error("material `{material}` has no parameter `{name}`; {help}")]
-    UnknownParam {
-        material: String,
-        name: String,
-        help: String,
-    },
-    #[error("parameter `{name}` of material `{material}`: {message}")]
-    ParamValue {
-        material: String,
-        name: String,
-        message: String,
-    },
-    #[error("light kind `{kind}` has no field `{field}`; {help}")]
-    UnknownLightField {
-        kind: String,
-        field: String,
-        help: String,
-    },
-    #[error("field `{field}` of a `{kind}` light: {message}")]
-    LightValue {
-        kind: String,
-        field: String,
-        message: String,
-    },
-    #[error("this handle was not made by these materials")]
-    ForeignHandle,
-}
-
-impl ToDiagnostic for EmbedError {
-    fn to_diagnostic(&self) -> Diagnostic {
-        let d = Diagnostic::error().with_message(self.to_string());
-        let label =
-            |loc: &Loc, what: &str| -> Vec<Label<glaze_diag::FileId>> { vec![loc.primary(what)] };
-        match self {
-            Self::UnknownFeature { loc, .. } => {
-                d.with_labels(label(loc, "the material declared here"))
-            }
-            Self::UnknownValue { loc, .. } | Self::RepeatedFeature { loc, .. } => {
-                d.with_labels(label(loc, "the feature declared here"))
-            }
-            Self::Lights { loc, .. } | Self::Shadowed { loc, .. } => {
-                d.with_labels(label(loc, "the material declared here"))
-            }
-            _ => d,
-        }
-    }
-}
-
 impl Materials<'_> {
-    /// A material by name.
-    pub fn material(&self, name: &str) -> Result<MaterialHandle, EmbedError> {
-        self.keys
-            .index(name)
-            .map(MaterialHandle)
-            .ok_or_else(|| EmbedError::UnknownMaterial {
-                name: name.to_string(),
-                help: suggestion(
-                    name,
-                    self.project.materials.concrete().map(|m| m.name.as_str()),
-                ),
-            })
-    }
-
-    /// The variant of `material` with feature values by name (bool
-    /// features take `true` or `false`; a feature not named takes its
-    /// default) and light counts by configuration (`point`,
-    /// `spot:windowed:frostbite`, ...; a configuration not named has no
-    /// lights). Compiled now if it is not cached: resolve handles before
-    /// the frame loop, and reuse them.
-    pub fn variant_handle(
-        &mut self,
-        material: MaterialHandle,
-        features: &[(&str, &str)],
-        lights: &[(&str, u32)],
-    ) -> Result<VariantHandle, RuntimeError> {
-        self.variant_handle_for(material, features, lights, FragmentOutput::Opaque)
-    }
-
-    /// As [`Materials::variant_handle`], its fragment writing `output` (e.g.
-    /// premultiplied alpha for a blended pass).
-    pub fn variant_handle_for(
-        &mut self,
-        material: MaterialHandle,
-        features: &[(&str, &str)],
-        lights: &[(&str, u32)],
-        output: FragmentOutput,
-    ) -> Result<VariantHandle, RuntimeError> {
-        let (values, light_key) = self.resolve_names(material, features, lights)?;
-        let (key, _) = self.variant_for(material.0, &values, light_key, None, output)?;
-        let index = match self.handle_of.get(&key) {
-            Some(&i) => i,
-            None => {
-                // Handles are u32 indices; a project has fewer variants
-                // than that in memory long before.
-                let i = u32::try_from(self.handles.len()).expect("fewer than 2^32 handles");
-                self.handles.push(key);
-                self.handle_of.insert(key, i);
-                i
-            }
-        };
-        Ok(VariantHandle {
-            owner: self.id,
-            index,
-        })
-    }
-
-    /// Feature value indices and the lights part of the key, checked.
-    fn resolve_names(
-        &self,
-        material: MaterialHandle,
-        features: &[(&str, &str)],
-        lights: &[(&str, u32)],
-    ) -> Result<(Vec<usize>, LightKey), EmbedError> {
-        let name = self
-            .keys
-            .name(material.0)
-            .ok_or(EmbedError::ForeignHandle)?;
-        let m = self
-            .project
-            .materials
-            .get(name)
-            .ok_or(EmbedError::ForeignHandle)?;
-        let mut values: Vec<Option<usize>> = vec![None; m.features.len()];
-        for &(feature, value) in features {
-            let Some(i) = m.features.iter().position(|f| f.name == feature) else {
-                return Err(EmbedError::UnknownFeature {
-                    material: name.to_string(),
-                    feature: feature.to_string(),
-                    help: suggestion(feature, m.features.iter().map(|f| f.name.as_str())),
-                    loc: Loc::new(m.file, 0..0),
-                });
-            };
-            let f = &m.features[i];
-            if values[i].is_some() {
-                return Err(EmbedError::RepeatedFeature {
-                    material: name.to_string(),
-                    feature: feature.to_string(),
-                    loc: f.loc.clone(),
-                });
-            }
-            let Some(v) = f.values.iter().position(|x| x == value) else {
-                return Err(EmbedError::UnknownValue {
-                    material: name.to_string(),
-                    feature: feature.to_string(),
-                    value: value.to_string(),
-                    values: f
-                        .values
-                        .iter()
-                        .map(|v| format!("`{v}`"))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    loc: f.loc.clone(),
-                });
-            };
-            values[i] = Some(v);
-        }
-        let values: Vec<usize> = values
-            .iter()
-            .zip(&m.features)
-            .map(|(v, f)| v.unwrap_or(f.default))
-            .collect();
-        let lib = &self.project.library;
-        let mut counts = Vec::with_capacity(lights.len());
-        for &(config, n) in lights {
-            let Some((slot, _)) = lib.config(config) else {
-                return Err(EmbedError::UnknownLight {
-                    name: config.to_string(),
-                    help: suggestion(
-                        config,
-                        lib.configs
-                            .iter()
-                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
-                    ),
-                });
-            };
-            counts.push((slot, n));
-        }
-        let key = self
-            .keys
-            .lights(lib, material.0, &counts)
-            .map_err(|e| EmbedError::Lights {
-                message: e.to_string(),
-                loc: m.lights.loc.clone().unwrap_or(Loc::new(m.file, 0..0)),
-            })?;
-        let shadowed: Vec<&str> = key
-            .iter()
-            .filter(|(slot, c)| *c != Count::Exact(0) && lib.configs[*slot].shadow.is_some())
-            .map(|(slot, _)| lib.configs[slot].label.as_str())
-            .collect();
-        if !shadowed.is_empty() {
-            return Err(EmbedError::Shadowed {
-                material: name.to_string(),
-                lights: shadowed.join(", "),
-                loc: Loc::new(m.file, 0..0),
-            });
-        }
-        Ok((values, key))
-    }
-
     /// The handle of a target (the same description, the same handle).
     pub fn target(&mut self, desc: TargetDesc) -> TargetHandle {
         let index = match self.targets.iter().position(|t| *t == desc) {

@@ -5,6 +5,9 @@
 //! through it; an engine uses it directly (`embed`): its own device,
 //! its own targets, variants named by typed handles.
 //!
+//! - `compile`: the compile path of a miss (key, naga, module, pipeline);
+//! - `fallback`, `worker`: the dynamic fallback and its worker thread;
+//! - `names`: names to handles, and `EmbedError`;
 //! - `embed`: handles, targets and the per-frame pipeline lookup;
 //! - `writers`: the bytes of parameters, frame, object and light buffers;
 //! - `layouts`: bind group and pipeline layouts per variant interface;
@@ -13,7 +16,7 @@
 //! - `prewarm`: loading an offline build.
 
 use std::collections::HashMap;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 use glaze_compile::{
     Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
@@ -23,10 +26,13 @@ use glaze_graph::FragmentOutput;
 
 use crate::{Gpu, MissRecord, RuntimeError, VariantCache};
 
+mod compile;
 pub(crate) mod embed;
+mod fallback;
 mod hoist;
 pub(crate) mod hoisted;
 pub(crate) mod layouts;
+mod names;
 pub(crate) mod pipeline;
 mod prewarm;
 mod worker;
@@ -34,11 +40,10 @@ pub(crate) mod writers;
 
 use worker::Worker;
 
-pub use embed::{
-    BindGroupLayouts, Depth, EmbedError, MaterialHandle, TargetDesc, TargetHandle, VariantHandle,
-};
+pub use embed::{BindGroupLayouts, Depth, MaterialHandle, TargetDesc, TargetHandle, VariantHandle};
 use layouts::LayoutCache;
 pub use layouts::Shape;
+pub use names::EmbedError;
 pub use writers::{
     FRAME_SIZE, FrameUniform, LightBlock, OBJECT_SIZE, ObjectUniform, ParamsWriter,
     VERTEX_ATTRIBUTES, VERTEX_STRIDE,
@@ -287,404 +292,5 @@ impl<'p> Materials<'p> {
             .to_string(),
             None => material.to_string(),
         }
-    }
-
-    /// The variant of a material (by index) for feature value indices and
-    /// the lights part of its key; on a miss it is compiled in-process
-    /// and the miss is logged. Returns whether it was compiled now.
-    pub fn variant(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_in(material, features, lights, None)
-    }
-
-    /// As `variant`, in the encoded workflow with `encoded`'s encoding
-    /// when it is given.
-    pub fn variant_in(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
-    }
-
-    /// As `variant_in`, its fragment writing `output` (blended alpha, a
-    /// transparency method's form).
-    pub fn variant_for(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
-        if hit {
-            return Ok((key, false));
-        }
-        let job = self.job(key, material, features, lights, encoded, output)?;
-        let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(
-            self.project,
-            &job.material,
-            &job.features,
-            &job.lights,
-            &job.options,
-        )
-        .map_err(|d| RuntimeError::Compile {
-            material: job.material.clone(),
-            variant: job.describe.clone(),
-            message: self.project.sources.render(&d),
-        })?;
-        let made = Made {
-            key,
-            name: job.material,
-            describe: job.describe,
-            output,
-            log: true,
-        };
-        self.insert_compiled(made, &compiled, start)?;
-        Ok((key, true))
-    }
-
-    /// As `variant_for`; with `RendererOptions::fallback`, a miss of a
-    /// variant with exact light counts is served at once by the dynamic
-    /// variant of the same material, features and configurations when
-    /// that is cached, while the exact one compiles on the worker (a later
-    /// call after `poll_compiled` finds it). When the dynamic variant is
-    /// missing too, the exact one is compiled now — compiling the dynamic
-    /// one instead would cost as much, and measured more — and the dynamic
-    /// one is compiled on the worker, ready for the next light count.
-    pub fn variant_served(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<(VariantKey, Served), RuntimeError> {
-        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
-        if hit {
-            return Ok((key, Served::Cached));
-        }
-        let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
-        if !(self.options.fallback && exact) || self.worker_failed.contains(&key) {
-            return self
-                .variant_for(material, features, lights, encoded, output)
-                .map(|(k, _)| (k, Served::Compiled));
-        }
-        let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
-            .expect("the same slots as a valid key");
-        let fallback = self.full_key(material, features, dynamic, encoded, output)?;
-        // A dynamic variant the worker could not make (a device without
-        // storage buffers in the fragment stage): no fallback.
-        let ready = self.cache.peek(&fallback).is_some();
-        if !ready && self.worker_failed.contains(&fallback) {
-            return self
-                .variant_for(material, features, lights, encoded, output)
-                .map(|(k, _)| (k, Served::Compiled));
-        }
-        let background = if ready {
-            self.job(key, material, features, lights, encoded, output)?
-        } else {
-            worker::Job {
-                speculative: true,
-                ..self.job(fallback, material, features, dynamic, encoded, output)?
-            }
-        };
-        let exact_describe = self
-            .job(key, material, features, lights, encoded, output)?
-            .describe;
-        let project = self.project;
-        self.worker
-            .get_or_insert_with(|| Worker::start(project))
-            .submit(background);
-        if ready {
-            self.cache.lookup(&fallback);
-            if let Some(miss) = self.unlogged.remove(&fallback) {
-                self.cache.record_miss(miss);
-            }
-            return Ok((
-                fallback,
-                Served::Fallback {
-                    exact: exact_describe,
-                },
-            ));
-        }
-        self.variant_for(material, features, lights, encoded, output)
-            .map(|(k, _)| (k, Served::Compiled))
-    }
-
-    /// Exact variants the worker finished, made and cached: the next
-    /// lookup finds them. Returns their descriptions.
-    ///
-    /// A variant the worker could not make is not an error here: its key
-    /// is remembered, and the next request of it compiles on the caller's
-    /// thread, where its error is returned.
-    pub fn poll_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
-        let done = match &mut self.worker {
-            Some(w) => w.finished(),
-            None => return Ok(Vec::new()),
-        };
-        Ok(done.into_iter().filter_map(|d| self.take_done(d)).collect())
-    }
-
-    /// Waits for every variant the worker has, and caches them.
-    pub fn wait_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
-        let mut out = Vec::new();
-        while let Some(d) = self.worker.as_mut().and_then(Worker::wait_one) {
-            out.extend(self.take_done(d));
-        }
-        Ok(out)
-    }
-
-    /// Exact variants still compiling on the worker.
-    pub fn compiling(&self) -> usize {
-        self.worker.as_ref().map_or(0, Worker::pending)
-    }
-
-    fn take_done(&mut self, d: worker::Done) -> Option<String> {
-        let key = d.key;
-        let describe = d.describe.clone();
-        let start = Instant::now() - d.time;
-        let made = d.result.ok().and_then(|compiled| {
-            // A dynamic variant compiled ahead of need is logged as a
-            // miss only once a frame draws with it.
-            let made = Made {
-                key,
-                name: d.material,
-                describe: d.describe,
-                output: d.output,
-                log: !d.speculative,
-            };
-            self.insert_compiled(made, &compiled, start).ok()
-        });
-        if made.is_none() {
-            self.worker_failed.insert(key);
-        }
-        made.map(|()| describe)
-    }
-
-    /// A variant's key, and whether the cache has it (counted as a hit or
-    /// a miss).
-    fn look_up(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        let key = self.full_key(material, features, lights, encoded, output)?;
-        let hit = self.cache.lookup(&key).is_some();
-        Ok((key, hit))
-    }
-
-    /// The cache key of a variant: the material's key space, the workflow
-    /// and the fragment output form.
-    fn full_key(
-        &self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<VariantKey, RuntimeError> {
-        let workflow = match encoded {
-            None => 0,
-            Some(e) => {
-                // library.toml holds fewer than MAX_WORKFLOWS encodings.
-                self.project
-                    .library
-                    .encoding(e)
-                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
-                    .0 as u16
-                    + 1
-            }
-        };
-        Ok(self
-            .keys
-            .key(material, features, lights)
-            .with_workflow(workflow)
-            .with_output(output.index()))
-    }
-
-    /// What compiling one variant takes.
-    fn job(
-        &self,
-        key: VariantKey,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<worker::Job, RuntimeError> {
-        let name = self
-            .keys
-            .name(material)
-            .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
-            .to_string();
-        let light_list: Vec<(usize, Count)> = lights.iter().collect();
-        let describe = self.describe(&name, features, &light_list, output);
-        Ok(worker::Job {
-            speculative: false,
-            key,
-            material: name,
-            describe,
-            features: features.to_vec(),
-            lights: light_list,
-            options: glaze_compile::VariantOptions {
-                hoist: self.options.hoist,
-                encoded: encoded.map(str::to_string),
-                output,
-            },
-        })
-    }
-
-    /// A compiled variant made (module, pipelines) and cached, its miss
-    /// logged.
-    fn insert_compiled(
-        &mut self,
-        made: Made,
-        compiled: &glaze_compile::CompiledVariant,
-        start: Instant,
-    ) -> Result<(), RuntimeError> {
-        let Made {
-            key,
-            name,
-            describe,
-            output,
-            log,
-        } = made;
-        let name = name.as_str();
-        let (params, params_size) = compiled.param_layout();
-        let source = VariantSource {
-            material: name,
-            describe,
-            wgsl: &compiled.wgsl,
-            hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
-                (Some(w), Some(r)) => Some((w.as_str(), r.size)),
-                _ => None,
-            },
-            params: params.to_vec(),
-            params_size,
-            light_layouts: compiled.light_layouts.clone(),
-            bindings: &compiled.record.light_bindings,
-            light_sums: compiled.record.light_sums,
-            output,
-            shadows: compiled.record.shadows,
-        };
-        let variant = self.make_variant(source, start)?;
-        let miss = MissRecord {
-            material: name.to_string(),
-            workflow: compiled.record.workflow.clone(),
-            output: compiled.record.output.clone(),
-            features: compiled.record.features.clone(),
-            lights: compiled.record.light_configs.clone(),
-        };
-        if log {
-            self.cache.record_miss(miss);
-        } else {
-            self.unlogged.insert(key, miss);
-        }
-        let stats = self.cache.stats_mut();
-        stats.compiled += 1;
-        stats.compile_time += variant.compile_time;
-        self.cache.insert(key, variant);
-        Ok(())
-    }
-
-    /// Pipelines for a variant's WGSL (compiled now or loaded).
-    pub(crate) fn make_variant(
-        &mut self,
-        s: VariantSource<'_>,
-        start: Instant,
-    ) -> Result<GpuVariant, RuntimeError> {
-        let lib = &self.project.library;
-        let mut bindings = Vec::with_capacity(s.bindings.len());
-        for b in s.bindings {
-            let kind = lib.light(&b.kind).map(|(k, _)| k);
-            let slots: Option<Vec<usize>> = b
-                .configs
-                .iter()
-                .map(|c| lib.config(c).map(|(s, _)| s))
-                .collect();
-            let (Some(kind), Some(slots)) = (kind, slots) else {
-                return Err(RuntimeError::Scene(format!(
-                    "variant `{}` binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
-                    s.describe, b.kind, b.configs
-                )));
-            };
-            bindings.push(RuntimeBinding {
-                kind,
-                binding: b.binding,
-                dynamic: b.dynamic,
-                slots,
-                lights_offset: b.lights_offset,
-            });
-        }
-        let shape = Shape::new(
-            s.bindings,
-            s.params_size > 0,
-            s.hoist.is_some(),
-            s.output,
-            s.shadows,
-        );
-        if bindings.iter().any(|b| b.dynamic) {
-            let l = &self.gpu.limits;
-            if l.max_storage_buffers_per_shader_stage == 0 {
-                return Err(RuntimeError::Limit {
-                    what: format!(
-                        "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
-                        s.describe
-                    ),
-                    needed: 1,
-                    name: "max_storage_buffers_per_shader_stage",
-                    limit: 0,
-                });
-            }
-        }
-        let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
-        // The one pipeline every opaque variant needs is made now (a
-        // prewarm compiles it); the rest as frames ask for them.
-        let pipeline = match (&self.frame_target, s.output) {
-            (Some((target, entry)), FragmentOutput::Opaque) => Some(pipeline::create(
-                &self.gpu,
-                layouts,
-                &module,
-                target,
-                entry,
-                s.material,
-                &s.describe,
-            )?),
-            _ => None,
-        };
-        let hoist = match s.hoist {
-            Some((w, size)) => Some((
-                self.create_hoist_pipeline(s.material, w, &s.describe)?,
-                size,
-            )),
-            None => None,
-        };
-        Ok(GpuVariant {
-            material: s.material.to_string(),
-            description: s.describe,
-            pipeline,
-            module,
-            params: s.params,
-            params_size: s.params_size,
-            light_layouts: s.light_layouts,
-            bindings,
-            shape,
-            light_sums: s.light_sums,
-            compile_time: start.elapsed(),
-            hoist,
-        })
     }
 }

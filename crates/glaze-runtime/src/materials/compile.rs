@@ -1,0 +1,295 @@
+//! The compile path every variant takes on a miss: its key, the job,
+//! naga through `glaze_compile::compile_variant`, then its module, layouts
+//! and pipelines (`make_variant`), cached and logged.
+
+use std::time::Instant;
+
+use glaze_compile::{Count, LightKey, VariantKey};
+use glaze_graph::FragmentOutput;
+
+use super::layouts::Shape;
+use super::{GpuVariant, Made, Materials, RuntimeBinding, VariantSource, pipeline, worker};
+use crate::{MissRecord, RuntimeError};
+
+impl Materials<'_> {
+    /// The variant of a material (by index) for feature value indices and
+    /// the lights part of its key; on a miss it is compiled in-process
+    /// and the miss is logged. Returns whether it was compiled now.
+    pub fn variant(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        self.variant_in(material, features, lights, None)
+    }
+
+    /// As `variant`, in the encoded workflow with `encoded`'s encoding
+    /// when it is given.
+    pub fn variant_in(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
+    }
+
+    /// As `variant_in`, its fragment writing `output` (blended alpha, a
+    /// transparency method's form).
+    pub fn variant_for(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        if hit {
+            return Ok((key, false));
+        }
+        let job = self.job(key, material, features, lights, encoded, output)?;
+        let start = Instant::now();
+        let compiled = glaze_compile::compile_variant(
+            self.project,
+            &job.material,
+            &job.features,
+            &job.lights,
+            &job.options,
+        )
+        .map_err(|d| RuntimeError::Compile {
+            material: job.material.clone(),
+            variant: job.describe.clone(),
+            message: self.project.sources.render(&d),
+        })?;
+        let made = Made {
+            key,
+            name: job.material,
+            describe: job.describe,
+            output,
+            log: true,
+        };
+        self.insert_compiled(made, &compiled, start)?;
+        Ok((key, true))
+    }
+
+    /// A variant's key, and whether the cache has it (counted as a hit or
+    /// a miss).
+    pub(super) fn look_up(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, bool), RuntimeError> {
+        let key = self.full_key(material, features, lights, encoded, output)?;
+        let hit = self.cache.lookup(&key).is_some();
+        Ok((key, hit))
+    }
+
+    /// The cache key of a variant: the material's key space, the workflow
+    /// and the fragment output form.
+    pub(super) fn full_key(
+        &self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<VariantKey, RuntimeError> {
+        let workflow = match encoded {
+            None => 0,
+            Some(e) => {
+                // library.toml holds fewer than MAX_WORKFLOWS encodings.
+                self.project
+                    .library
+                    .encoding(e)
+                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
+                    .0 as u16
+                    + 1
+            }
+        };
+        Ok(self
+            .keys
+            .key(material, features, lights)
+            .with_workflow(workflow)
+            .with_output(output.index()))
+    }
+
+    /// What compiling one variant takes.
+    pub(super) fn job(
+        &self,
+        key: VariantKey,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<worker::Job, RuntimeError> {
+        let name = self
+            .keys
+            .name(material)
+            .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
+            .to_string();
+        let light_list: Vec<(usize, Count)> = lights.iter().collect();
+        let describe = self.describe(&name, features, &light_list, output);
+        Ok(worker::Job {
+            speculative: false,
+            key,
+            material: name,
+            describe,
+            features: features.to_vec(),
+            lights: light_list,
+            options: glaze_compile::VariantOptions {
+                hoist: self.options.hoist,
+                encoded: encoded.map(str::to_string),
+                output,
+            },
+        })
+    }
+
+    /// A compiled variant made (module, pipelines) and cached, its miss
+    /// logged.
+    pub(super) fn insert_compiled(
+        &mut self,
+        made: Made,
+        compiled: &glaze_compile::CompiledVariant,
+        start: Instant,
+    ) -> Result<(), RuntimeError> {
+        let Made {
+            key,
+            name,
+            describe,
+            output,
+            log,
+        } = made;
+        let name = name.as_str();
+        let (params, params_size) = compiled.param_layout();
+        let source = VariantSource {
+            material: name,
+            describe,
+            wgsl: &compiled.wgsl,
+            hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
+                (Some(w), Some(r)) => Some((w.as_str(), r.size)),
+                _ => None,
+            },
+            params: params.to_vec(),
+            params_size,
+            light_layouts: compiled.light_layouts.clone(),
+            bindings: &compiled.record.light_bindings,
+            light_sums: compiled.record.light_sums,
+            output,
+            shadows: compiled.record.shadows,
+        };
+        let variant = self.make_variant(source, start)?;
+        let miss = MissRecord {
+            material: name.to_string(),
+            workflow: compiled.record.workflow.clone(),
+            output: compiled.record.output.clone(),
+            features: compiled.record.features.clone(),
+            lights: compiled.record.light_configs.clone(),
+        };
+        if log {
+            self.cache.record_miss(miss);
+        } else {
+            self.unlogged.insert(key, miss);
+        }
+        let stats = self.cache.stats_mut();
+        stats.compiled += 1;
+        stats.compile_time += variant.compile_time;
+        self.cache.insert(key, variant);
+        Ok(())
+    }
+
+    /// Pipelines for a variant's WGSL (compiled now or loaded).
+    pub(crate) fn make_variant(
+        &mut self,
+        s: VariantSource<'_>,
+        start: Instant,
+    ) -> Result<GpuVariant, RuntimeError> {
+        let lib = &self.project.library;
+        let mut bindings = Vec::with_capacity(s.bindings.len());
+        for b in s.bindings {
+            let kind = lib.light(&b.kind).map(|(k, _)| k);
+            let slots: Option<Vec<usize>> = b
+                .configs
+                .iter()
+                .map(|c| lib.config(c).map(|(s, _)| s))
+                .collect();
+            let (Some(kind), Some(slots)) = (kind, slots) else {
+                return Err(RuntimeError::Scene(format!(
+                    "variant `{}` binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
+                    s.describe, b.kind, b.configs
+                )));
+            };
+            bindings.push(RuntimeBinding {
+                kind,
+                binding: b.binding,
+                dynamic: b.dynamic,
+                slots,
+                lights_offset: b.lights_offset,
+            });
+        }
+        let shape = Shape::new(
+            s.bindings,
+            s.params_size > 0,
+            s.hoist.is_some(),
+            s.output,
+            s.shadows,
+        );
+        if bindings.iter().any(|b| b.dynamic) {
+            let l = &self.gpu.limits;
+            if l.max_storage_buffers_per_shader_stage == 0 {
+                return Err(RuntimeError::Limit {
+                    what: format!(
+                        "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
+                        s.describe
+                    ),
+                    needed: 1,
+                    name: "max_storage_buffers_per_shader_stage",
+                    limit: 0,
+                });
+            }
+        }
+        let layouts = self.layouts.get(&self.gpu.device, &shape);
+        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
+        // The one pipeline every opaque variant needs is made now (a
+        // prewarm compiles it); the rest as frames ask for them.
+        let pipeline = match (&self.frame_target, s.output) {
+            (Some((target, entry)), FragmentOutput::Opaque) => Some(pipeline::create(
+                &self.gpu,
+                layouts,
+                &module,
+                target,
+                entry,
+                s.material,
+                &s.describe,
+            )?),
+            _ => None,
+        };
+        let hoist = match s.hoist {
+            Some((w, size)) => Some((
+                self.create_hoist_pipeline(s.material, w, &s.describe)?,
+                size,
+            )),
+            None => None,
+        };
+        Ok(GpuVariant {
+            material: s.material.to_string(),
+            description: s.describe,
+            pipeline,
+            module,
+            params: s.params,
+            params_size: s.params_size,
+            light_layouts: s.light_layouts,
+            bindings,
+            shape,
+            light_sums: s.light_sums,
+            compile_time: start.elapsed(),
+            hoist,
+        })
+    }
+}

@@ -1,0 +1,132 @@
+//! The dynamic fallback (`RendererOptions::fallback`): a missing exact
+//! variant's objects drawn by the cached dynamic variant while the worker
+//! compiles the exact one; polling and waiting for what it finished.
+
+use std::time::Instant;
+
+use glaze_compile::{Count, LightKey, VariantKey};
+use glaze_graph::FragmentOutput;
+
+use super::worker::{self, Worker};
+use super::{Made, Materials, Served};
+use crate::RuntimeError;
+
+impl Materials<'_> {
+    /// As `variant_for`; with `RendererOptions::fallback`, a miss of a
+    /// variant with exact light counts is served at once by the dynamic
+    /// variant of the same material, features and configurations when
+    /// that is cached, while the exact one compiles on the worker (a later
+    /// call after `poll_compiled` finds it). When the dynamic variant is
+    /// missing too, the exact one is compiled now — compiling the dynamic
+    /// one instead would cost as much, and measured more — and the dynamic
+    /// one is compiled on the worker, ready for the next light count.
+    pub fn variant_served(
+        &mut self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(VariantKey, Served), RuntimeError> {
+        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        if hit {
+            return Ok((key, Served::Cached));
+        }
+        let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
+        if !(self.options.fallback && exact) || self.worker_failed.contains(&key) {
+            return self
+                .variant_for(material, features, lights, encoded, output)
+                .map(|(k, _)| (k, Served::Compiled));
+        }
+        let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
+            .expect("the same slots as a valid key");
+        let fallback = self.full_key(material, features, dynamic, encoded, output)?;
+        // A dynamic variant the worker could not make (a device without
+        // storage buffers in the fragment stage): no fallback.
+        let ready = self.cache.peek(&fallback).is_some();
+        if !ready && self.worker_failed.contains(&fallback) {
+            return self
+                .variant_for(material, features, lights, encoded, output)
+                .map(|(k, _)| (k, Served::Compiled));
+        }
+        let background = if ready {
+            self.job(key, material, features, lights, encoded, output)?
+        } else {
+            worker::Job {
+                speculative: true,
+                ..self.job(fallback, material, features, dynamic, encoded, output)?
+            }
+        };
+        let exact_describe = self
+            .job(key, material, features, lights, encoded, output)?
+            .describe;
+        let project = self.project;
+        self.worker
+            .get_or_insert_with(|| Worker::start(project))
+            .submit(background);
+        if ready {
+            self.cache.lookup(&fallback);
+            if let Some(miss) = self.unlogged.remove(&fallback) {
+                self.cache.record_miss(miss);
+            }
+            return Ok((
+                fallback,
+                Served::Fallback {
+                    exact: exact_describe,
+                },
+            ));
+        }
+        self.variant_for(material, features, lights, encoded, output)
+            .map(|(k, _)| (k, Served::Compiled))
+    }
+
+    /// Exact variants the worker finished, made and cached: the next
+    /// lookup finds them. Returns their descriptions.
+    ///
+    /// A variant the worker could not make is not an error here: its key
+    /// is remembered, and the next request of it compiles on the caller's
+    /// thread, where its error is returned.
+    pub fn poll_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
+        let done = match &mut self.worker {
+            Some(w) => w.finished(),
+            None => return Ok(Vec::new()),
+        };
+        Ok(done.into_iter().filter_map(|d| self.take_done(d)).collect())
+    }
+
+    /// Waits for every variant the worker has, and caches them.
+    pub fn wait_compiled(&mut self) -> Result<Vec<String>, RuntimeError> {
+        let mut out = Vec::new();
+        while let Some(d) = self.worker.as_mut().and_then(Worker::wait_one) {
+            out.extend(self.take_done(d));
+        }
+        Ok(out)
+    }
+
+    /// Exact variants still compiling on the worker.
+    pub fn compiling(&self) -> usize {
+        self.worker.as_ref().map_or(0, Worker::pending)
+    }
+
+    fn take_done(&mut self, d: worker::Done) -> Option<String> {
+        let key = d.key;
+        let describe = d.describe.clone();
+        let start = Instant::now() - d.time;
+        let made = d.result.ok().and_then(|compiled| {
+            // A dynamic variant compiled ahead of need is logged as a
+            // miss only once a frame draws with it.
+            let made = Made {
+                key,
+                name: d.material,
+                describe: d.describe,
+                output: d.output,
+                log: !d.speculative,
+            };
+            self.insert_compiled(made, &compiled, start).ok()
+        });
+        if made.is_none() {
+            self.worker_failed.insert(key);
+        }
+        made.map(|()| describe)
+    }
+}
