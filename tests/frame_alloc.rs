@@ -45,8 +45,8 @@ fn per_frame(n: usize) -> usize {
         .unwrap()
 }
 
-/// Measured 2026-12-15 (lavapipe): 228 allocations for a frame of one
-/// object, 2.3 more per object; with the draws made again every frame (as
+/// Measured 2026-12-15 (lavapipe): 230 allocations for a frame of one
+/// object, 2.2 more per object; with the draws made again every frame (as
 /// before they were kept) 438 and 128.6 per object. The bound catches that
 /// regression; the rest per object is the frame's parameter bytes
 /// (`prepare`) and wgpu's pass recording.
@@ -163,7 +163,7 @@ fn wgpu_floor() -> usize {
 }
 
 /// Measured 2026-12-15 (lavapipe): wgpu's floor 77 allocations, a glaze
-/// frame of one object 228 — its passes' timestamps and their readback,
+/// frame of one object 230 — its passes' timestamps and their readback,
 /// the light, frame and material uploads, the report and the image.
 /// Bounded, so that a regression in the fixed cost shows. (Called from
 /// the one test of this binary: the counter is global, and tests run in

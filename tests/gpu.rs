@@ -746,3 +746,35 @@ fn a_frame_of_the_same_shape_reuses_the_last_frames_buffers() {
         assert_eq!(r.resources().draws_built, 2, "{backend}");
     }
 }
+
+/// Identical objects in a row (same variant, mesh and parameters) are one
+/// instanced draw; an object that differs splits the run; the picture is
+/// still the reference's, on both backends.
+#[test]
+fn identical_objects_are_one_instanced_draw() {
+    let mut text = String::from(
+        "[output]\nwidth = 64\nheight = 64\n\n[camera]\nposition = [0.0, 0.0, 6.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n",
+    );
+    for i in 0..64 {
+        let (x, y) = ((i % 8) as f64 * 0.5 - 1.75, (i / 8) as f64 * 0.5 - 1.75);
+        // Object 40 has its own parameters: the run breaks around it.
+        let params = if i == 40 {
+            "\n[object.params]\nsurface = [0.9, 0.2, 0.1]\n"
+        } else {
+            ""
+        };
+        text += &format!(
+            "\n[[object]]\nmesh = \"plane\"\nmaterial = \"gooch\"\ntranslate = [{x}, {y}, 0.0]\nscale = [0.2, 0.2, 1.0]\n{params}"
+        );
+    }
+    text += "\n[[light]]\ntype = \"directional\"\ndirection = [0.2, -0.3, -1.0]\ncolor = [1.0, 1.0, 1.0]\n";
+    let mut p = project();
+    let s = scene_text(&mut p, "64 planes", text);
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let (_, report) = r.render(&s).unwrap();
+        assert_eq!(report.draw_calls, 3, "{backend}: objects 0–39, 40, 41–63");
+        let c = compare(&p, &s, backend);
+        assert!(c.compared > 1000, "{backend}: compared {}", c.compared);
+    }
+}

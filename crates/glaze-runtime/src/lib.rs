@@ -22,9 +22,9 @@ pub use glaze_compile::VariantKey;
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use materials::hoisted::HOISTED_CAPACITY;
 pub use materials::{
-    BindGroupLayouts, Depth, EmbedError, FRAME_SIZE, FrameUniform, GpuVariant, LightBlock,
-    MaterialHandle, Materials, OBJECT_SIZE, ObjectUniform, ParamsWriter, RendererOptions,
-    RuntimeBinding, Served, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
-    VariantHandle,
+    BindGroupLayouts, Depth, EmbedError, FRAME_SIZE, FrameUniform, GpuVariant, INSTANCE_ATTRIBUTES,
+    INSTANCE_STRIDE, LightBlock, MaterialHandle, Materials, OBJECT_SIZE, ObjectUniform,
+    ParamsWriter, RendererOptions, RuntimeBinding, Served, Shape, TargetDesc, TargetHandle,
+    VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle,
 };
 pub use render::{FrameReport, Renderer, Resources, TargetRecord, fragment_outputs};

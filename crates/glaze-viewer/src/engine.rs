@@ -90,6 +90,8 @@ pub struct Object {
 /// An object's GPU side, made once.
 struct Prepared {
     vertices: wgpu::Buffer,
+    /// The object's transform, glaze's instance layout (vertex slot 1).
+    instance: wgpu::Buffer,
     indices: wgpu::Buffer,
     count: u32,
     frame: wgpu::BindGroup,
@@ -159,10 +161,16 @@ impl Frame {
                 layout: layouts.frame,
                 entries: &entries,
             });
+            let object = ObjectUniform::new(o.model);
             let object_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("engine object"),
-                contents: &ObjectUniform::new(o.model).bytes(),
+                contents: &object.bytes(),
                 usage: wgpu::BufferUsages::UNIFORM,
+            });
+            let instance = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("engine instance"),
+                contents: &object.instance_bytes(),
+                usage: wgpu::BufferUsages::VERTEX,
             });
             let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("engine object"),
@@ -175,6 +183,7 @@ impl Frame {
             prepared.push((
                 o.variant,
                 Prepared {
+                    instance,
                     vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some("engine vertices"),
                         contents: bytemuck::cast_slice(&o.vertices),
@@ -250,6 +259,7 @@ impl Frame {
             }
             pass.set_bind_group(2, &p.object, &[]);
             pass.set_vertex_buffer(0, p.vertices.slice(..));
+            pass.set_vertex_buffer(1, p.instance.slice(..));
             pass.set_index_buffer(p.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..p.count, 0, 0..1);
         }

@@ -121,11 +121,32 @@ pub(crate) fn types(shape: &Shape) -> String {
         ],
     );
     s.push('\n');
+    s.push_str(INSTANCE);
+    s.push('\n');
     write_struct(&mut s, "VertexOutput", &vertex_output(shape.vertex_color));
     s.push('\n');
     s.push_str(UNIT);
     s
 }
+
+/// The per-instance vertex buffer (slot 1): each object's `model` and
+/// `normal_matrix`, column by column — the first 128 bytes of its
+/// `Object`. The vertex stage reads the transform from here, so identical
+/// objects draw as one instanced draw.
+const INSTANCE: &str = "\
+// One instance's transform and normal matrix, column by column (vertex
+// buffer slot 1, stepped per instance).
+struct Instance {
+    @location(2) model_0: vec4<f32>,
+    @location(3) model_1: vec4<f32>,
+    @location(4) model_2: vec4<f32>,
+    @location(5) model_3: vec4<f32>,
+    @location(6) normal_0: vec4<f32>,
+    @location(7) normal_1: vec4<f32>,
+    @location(8) normal_2: vec4<f32>,
+    @location(9) normal_3: vec4<f32>,
+}
+";
 
 const UNIT: &str = "\
 // x / |x|, or zero for a zero x. Scaled by its largest component first, so
@@ -164,12 +185,14 @@ fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 /// fragment stage returns the interpolated colour.
 pub(crate) const VERTEX_LIT_MAIN: &str = "\
 @vertex
-fn vs_main(in: VertexInput) -> VertexOutput {
-    let world = object.model * vec4<f32>(in.position, 1.0);
+fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
+    let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
+    let normal_matrix = mat4x4<f32>(instance.normal_0, instance.normal_1, instance.normal_2, instance.normal_3);
+    let world = model * vec4<f32>(in.position, 1.0);
     var out: VertexOutput;
     out.clip = frame.view_proj * world;
     out.world_pos = world.xyz;
-    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
     out.color = glaze_shade(out);
     return out;
 }
@@ -177,12 +200,14 @@ fn vs_main(in: VertexInput) -> VertexOutput {
 
 pub(crate) const VERTEX_MAIN: &str = "\
 @vertex
-fn vs_main(in: VertexInput) -> VertexOutput {
-    let world = object.model * vec4<f32>(in.position, 1.0);
+fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
+    let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
+    let normal_matrix = mat4x4<f32>(instance.normal_0, instance.normal_1, instance.normal_2, instance.normal_3);
+    let world = model * vec4<f32>(in.position, 1.0);
     var out: VertexOutput;
     out.clip = frame.view_proj * world;
     out.world_pos = world.xyz;
-    out.normal = glaze_unit((object.normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+    out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
     return out;
 }
 ";

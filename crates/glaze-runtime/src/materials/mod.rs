@@ -45,8 +45,8 @@ use layouts::LayoutCache;
 pub use layouts::Shape;
 pub use names::EmbedError;
 pub use writers::{
-    FRAME_SIZE, FrameUniform, LightBlock, OBJECT_SIZE, ObjectUniform, ParamsWriter,
-    VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+    FRAME_SIZE, FrameUniform, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, LightBlock, OBJECT_SIZE,
+    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
 };
 
 /// How a variant binds one light kind (a manifest's `light_bindings`,

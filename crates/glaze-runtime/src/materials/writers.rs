@@ -18,6 +18,14 @@ pub const OBJECT_SIZE: usize = 144;
 pub const VERTEX_STRIDE: u64 = 24;
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+/// Every variant's instance buffer (vertex buffer slot 1, stepped per
+/// instance): each object's `model` then `normal_matrix`, column major —
+/// `ObjectUniform::instance_bytes`, the first 128 bytes of its `Object`.
+pub const INSTANCE_STRIDE: u64 = 128;
+pub const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 8] = wgpu::vertex_attr_array![
+    2 => Float32x4, 3 => Float32x4, 4 => Float32x4, 5 => Float32x4,
+    6 => Float32x4, 7 => Float32x4, 8 => Float32x4, 9 => Float32x4
+];
 
 /// Writes f64 values as the f32 components a shader reads.
 pub(crate) fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
@@ -93,6 +101,13 @@ impl ObjectUniform {
         put_f32(&mut out, 0, &self.model);
         put_f32(&mut out, 64, &self.normal_matrix);
         out[128..144].copy_from_slice(bytemuck::cast_slice(&[self.seed, self.draw, 0, 0]));
+        out
+    }
+
+    /// The object's entry of the instance buffer.
+    pub fn instance_bytes(&self) -> [u8; INSTANCE_STRIDE as usize] {
+        let mut out = [0u8; INSTANCE_STRIDE as usize];
+        out.copy_from_slice(&self.bytes()[..INSTANCE_STRIDE as usize]);
         out
     }
 }

@@ -226,12 +226,13 @@ impl Renderer<'_> {
             }
             this.gpu.queue.submit([rec.encoder.finish()]);
             let (timer, targets) = (rec.timer, rec.targets);
+            let calls = draws.take_calls();
             if let Ok(mut d) = this.drawn.lock() {
                 *d = Some((shape, draws));
             }
-            Ok((readback, timer, targets, overflow))
+            Ok((readback, timer, targets, (overflow, calls)))
         });
-        let (readback, timer, targets, overflow) =
+        let (readback, timer, targets, (overflow, calls)) =
             result.map_err(|message| RuntimeError::Frame {
                 during: "recording the frame",
                 message,
@@ -245,6 +246,7 @@ impl Renderer<'_> {
         }
         self.describe_frame(scene, &sampling, &comp, &output, &mut report);
         report.targets = targets.records;
+        report.draw_calls = calls;
         if !scene.shadowed().is_empty()
             && let Some(m) = self
                 .shadow_maps

@@ -12,6 +12,7 @@ use super::frame::LightBuffers;
 use super::layouts::LayoutCache;
 use crate::materials::{FRAME_SIZE, FrameUniform, OBJECT_SIZE, ObjectUniform};
 use crate::{RuntimeError, VariantCache};
+use std::collections::HashMap;
 
 /// The projection that makes pixel `k` of a frame hold the shade at image
 /// position `k + offset` (from the pixel's top-left corner): the image
@@ -24,11 +25,17 @@ pub(super) fn jittered(view_proj: DMat4, offset: (f64, f64), width: u32, height:
 }
 
 struct Draw {
-    /// Group 0 per sample frame: the frame's camera and the lights.
+    /// Group 0 per sample frame: the frame's camera and the lights
+    /// (shared by the objects of one variant).
     frames: Vec<wgpu::BindGroup>,
+    /// Shared by the objects of one variant with equal parameters.
     material: Option<wgpu::BindGroup>,
     object: wgpu::BindGroup,
     mesh: MeshBuffers,
+    /// Whether its fragments read nothing of its own `Object` (its seed):
+    /// then a run of such draws with the same pipeline, mesh and groups is
+    /// one instanced draw.
+    instanceable: bool,
 }
 
 /// A built-in mesh on the GPU: built and uploaded once per renderer, then
@@ -80,6 +87,10 @@ impl Meshes {
 /// What every frame of a scene draws.
 pub(super) struct Draws {
     draws: Vec<Draw>,
+    /// Every object's transform and normal matrix (vertex slot 1).
+    instances: wgpu::Buffer,
+    /// Draw calls recorded since the frame began (`take_calls`).
+    calls: std::sync::atomic::AtomicU32,
     /// Every buffer the draws read whose content comes from the scene,
     /// with the bytes it holds.
     uploads: Vec<Upload>,
@@ -97,6 +108,8 @@ enum Holds {
     /// The sample frame's camera and pass parameters.
     Frame(usize),
     Object(usize),
+    /// The instance buffer: every object's transform.
+    Instances,
     Material(usize),
     Lights(super::frame::LightRecipe),
 }
@@ -113,6 +126,28 @@ pub(super) struct DrawsShape {
     lights: Vec<(usize, u32)>,
     /// The shadow data the frame bind groups point at.
     shadows: Option<wgpu::Buffer>,
+    /// Per object, the first object whose material group it shares (same
+    /// variant, parameter bytes and hoisted values).
+    material_groups: Vec<usize>,
+}
+
+/// Per object, the first object with the same variant, material bytes and
+/// hoisted buffer: they share one material bind group.
+// wgpu::Buffer hashes and compares by its id, which never changes.
+#[allow(clippy::mutable_key_type)]
+fn material_groups(i: &DrawInputs<'_>) -> Vec<usize> {
+    let mut first: HashMap<(&VariantKey, &[u8], Option<&wgpu::Buffer>), usize> = HashMap::new();
+    (0..i.keys.len())
+        .map(|oi| {
+            *first
+                .entry((
+                    &i.keys[oi],
+                    i.material_bytes[oi].as_slice(),
+                    i.hoisted[oi].as_ref(),
+                ))
+                .or_insert(oi)
+        })
+        .collect()
 }
 
 impl DrawsShape {
@@ -124,7 +159,18 @@ impl DrawsShape {
             frames: i.frames.len(),
             lights: i.scene.light_counts(),
             shadows: i.shadows.map(|s| s.data.clone()),
+            material_groups: material_groups(i),
         }
+    }
+}
+
+/// The instance buffer's bytes: every object's transform, in order.
+fn instance_bytes_into(scene: &Scene, out: &mut Vec<u8>) {
+    out.clear();
+    for (oi, o) in scene.objects.iter().enumerate() {
+        out.extend_from_slice(
+            &ObjectUniform::from_dmat4(o.transform, 0, oi as u32).instance_bytes(),
+        );
     }
 }
 
@@ -229,10 +275,49 @@ impl Draws {
             })
             .collect();
         let mut lights = LightBuffers::new(device, scene);
-        let mut draws = Vec::with_capacity(scene.objects.len());
+        let mut draws: Vec<Draw> = Vec::with_capacity(scene.objects.len());
+        let groups = material_groups(&i);
+        let mut frames_of: HashMap<VariantKey, Vec<wgpu::BindGroup>> = HashMap::new();
         for (oi, (o, key)) in scene.objects.iter().zip(i.keys).enumerate() {
             let v = i.cache.peek(key).expect("ensured");
             let layout = i.layouts.peek(&v.shape).expect("made with the variant");
+            let instanceable = v.shape.pass_group.is_none() && !v.shape.object_in_fragment;
+            let object_bytes = object_bytes(o, i.seeds[oi], oi);
+            let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("object"),
+                contents: &object_bytes,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            uploads.push(Upload {
+                buffer: obuf.clone(),
+                bytes: object_bytes.to_vec(),
+                what: Holds::Object(oi),
+            });
+            let object_entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: obuf.as_entire_binding(),
+            }];
+            let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("object"),
+                layout: &layout.object,
+                entries: &object_entries,
+            });
+            let mesh = i.meshes.get(device, o.mesh);
+            // The objects of one variant share its frame groups, and those
+            // with equal parameters its material group.
+            if let Some(frames) = frames_of.get(key)
+                && groups[oi] != oi
+            {
+                let material = draws[groups[oi]].material.clone();
+                draws.push(Draw {
+                    frames: frames.clone(),
+                    material,
+                    object,
+                    mesh,
+                    instanceable,
+                });
+                continue;
+            }
             let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
             for b in &v.bindings {
                 let kind = &i.project.library.lights[b.kind].name;
@@ -249,7 +334,9 @@ impl Draws {
                 let buf = lights.buffer(device, limits, b, light_layout)?.clone();
                 light_bufs.push((b.binding, buf));
             }
-            let frames =
+            let frames = if let Some(f) = frames_of.get(key) {
+                f.clone()
+            } else {
                 frame_bufs
                     .iter()
                     .map(|frame_buf| {
@@ -280,7 +367,9 @@ impl Draws {
                             entries: &entries,
                         })
                     })
-                    .collect();
+                    .collect::<Vec<_>>()
+            };
+            frames_of.entry(*key).or_insert_with(|| frames.clone());
             let material = layout.material.as_ref().map(|ml| {
                 let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some("material"),
@@ -311,33 +400,31 @@ impl Draws {
                     entries: &entries,
                 })
             });
-            let object_bytes = object_bytes(o, i.seeds[oi], oi);
-            let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("object"),
-                contents: &object_bytes,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            });
-            uploads.push(Upload {
-                buffer: obuf.clone(),
-                bytes: object_bytes.to_vec(),
-                what: Holds::Object(oi),
-            });
-            let object_entries = vec![wgpu::BindGroupEntry {
-                binding: 0,
-                resource: obuf.as_entire_binding(),
-            }];
-            let object = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("object"),
-                layout: &layout.object,
-                entries: &object_entries,
-            });
             draws.push(Draw {
                 frames,
                 material,
                 object,
-                mesh: i.meshes.get(device, o.mesh),
+                mesh,
+                instanceable,
             });
         }
+        let mut bytes = Vec::new();
+        instance_bytes_into(scene, &mut bytes);
+        let instances = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("instances"),
+            // A scene without objects still binds a buffer.
+            contents: if bytes.is_empty() {
+                &[0u8; 128]
+            } else {
+                &bytes
+            },
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+        });
+        uploads.push(Upload {
+            buffer: instances.clone(),
+            bytes,
+            what: Holds::Instances,
+        });
         for (buffer, recipe) in std::mem::take(&mut lights.made) {
             let bytes = lights.bytes(&recipe);
             uploads.push(Upload {
@@ -348,6 +435,8 @@ impl Draws {
         }
         Ok(Self {
             draws,
+            instances,
+            calls: std::sync::atomic::AtomicU32::new(0),
             uploads,
             scratch: Vec::new(),
         })
@@ -377,6 +466,10 @@ impl Draws {
                         i.seeds[*oi],
                         *oi,
                     ));
+                    scratch
+                }
+                Holds::Instances => {
+                    instance_bytes_into(i.scene, scratch);
                     scratch
                 }
                 Holds::Material(oi) => &i.material_bytes[*oi],
@@ -445,8 +538,28 @@ impl Draws {
             occlusion_query_set: None,
             multiview_mask: None,
         });
-        for (oi, pipeline) in objects {
+        pass.set_vertex_buffer(1, self.instances.slice(..));
+        let mut k = 0;
+        let mut calls = 0;
+        while k < objects.len() {
+            let (oi, pipeline) = &objects[k];
             let d = &self.draws[*oi];
+            // A run of consecutive objects drawn alike: one instanced draw.
+            let mut n = 1;
+            while d.instanceable && k + n < objects.len() {
+                let (oj, pj) = &objects[k + n];
+                let e = &self.draws[*oj];
+                let alike = *oj == *oi + n
+                    && pj == pipeline
+                    && e.instanceable
+                    && e.mesh.vertices == d.mesh.vertices
+                    && e.frames[frame] == d.frames[frame]
+                    && e.material == d.material;
+                if !alike {
+                    break;
+                }
+                n += 1;
+            }
             pass.set_pipeline(pipeline);
             pass.set_bind_group(0, &d.frames[frame], &[]);
             if let Some(m) = &d.material {
@@ -458,8 +571,18 @@ impl Draws {
             }
             pass.set_vertex_buffer(0, d.mesh.vertices.slice(..));
             pass.set_index_buffer(d.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..d.mesh.count, 0, 0..1);
+            let first = *oi as u32;
+            pass.draw_indexed(0..d.mesh.count, 0, first..first + n as u32);
+            calls += 1;
+            k += n;
         }
+        self.calls
+            .fetch_add(calls, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// The draw calls recorded since the last call.
+    pub fn take_calls(&self) -> u32 {
+        self.calls.swap(0, std::sync::atomic::Ordering::Relaxed)
     }
 }
 

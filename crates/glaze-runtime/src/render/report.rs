@@ -39,6 +39,9 @@ pub struct FrameReport {
     pub list_overflow: Option<u32>,
     /// Every texture the frame allocated.
     pub targets: Vec<TargetRecord>,
+    /// Draw calls of the frame's scene passes (every pass, every sample
+    /// frame): a run of identical objects is one instanced draw.
+    pub draw_calls: u32,
 }
 
 impl FrameReport {
