@@ -11,23 +11,132 @@ pub(crate) const BITS_ENTRY: &str = "fs_main_bits";
 /// multisampled target of hardware-resolved MSAA.
 pub(crate) const FLOAT_ENTRY: &str = "fs_main_float";
 
-/// Turns a variant's fragment entry point into a plain function and adds
-/// an entry point that bit-casts its result for an `Rgba32Uint` target
-/// (and one that returns it as it is, for a half-float target).
-/// The variant's first fragment line is fixed (`FRAGMENT_SIGNATURE`), so
-/// this is the one adaptation the runtime makes.
-/// A variant whose fragment writes no frame colour (weighted
-/// accumulation, fragment lists) is left as it is.
-fn with_bits_entry(wgsl: &str) -> Option<String> {
-    let sig = glaze_graph::FRAGMENT_SIGNATURE;
-    if !wgsl.contains(sig) {
-        return wgsl.contains("@fragment").then(|| wgsl.to_string());
+/// Turns a variant's fragment entry point into a plain function
+/// (`glaze_fragment`) and adds, in naga's IR, an entry point that
+/// bit-casts its colour for an `Rgba32Uint` target and one that returns it
+/// as it is (for a half-float target); the module is validated and
+/// written back by naga's WGSL backend. A variant whose fragment writes no
+/// single `vec4<f32>` colour at location 0 (weighted accumulation,
+/// fragment lists) is left as it is.
+fn with_bits_entry(wgsl: &str) -> Result<String, String> {
+    use naga::{
+        Binding, EntryPoint, Expression, Function, FunctionResult, Scalar, ScalarKind, ShaderStage,
+        Span, Statement, Type, TypeInner, VectorSize,
+    };
+    let mut module = naga::front::wgsl::parse_str(wgsl).map_err(|e| e.emit_to_string(wgsl))?;
+    let Some(at) = module
+        .entry_points
+        .iter()
+        .position(|e| e.stage == ShaderStage::Fragment && e.name == glaze_graph::FRAGMENT_ENTRY)
+    else {
+        return Ok(wgsl.to_string());
+    };
+    let colour = module.entry_points[at]
+        .function
+        .result
+        .as_ref()
+        .is_some_and(|r| {
+            matches!(r.binding, Some(Binding::Location { location: 0, .. }))
+                && module.types[r.ty].inner
+                    == (TypeInner::Vector {
+                        size: VectorSize::Quad,
+                        scalar: Scalar::F32,
+                    })
+        });
+    if !colour {
+        return Ok(wgsl.to_string());
     }
-    Some({
-        wgsl.replace(sig, "fn glaze_fragment(in: VertexOutput) -> vec4<f32> {\n")
-            + "\n@fragment\nfn fs_main_bits(in: VertexOutput) -> @location(0) vec4<u32> {\n    return bitcast<vec4<u32>>(glaze_fragment(in));\n}\n"
-            + "\n@fragment\nfn fs_main_float(in: VertexOutput) -> @location(0) vec4<f32> {\n    return glaze_fragment(in);\n}\n"
-    })
+    let entry = module.entry_points.remove(at);
+    let arguments = entry.function.arguments.clone();
+    let result = entry.function.result.clone().expect("checked above");
+    let mut plain = entry.function;
+    plain.name = Some("glaze_fragment".into());
+    for a in &mut plain.arguments {
+        a.binding = None;
+    }
+    if let Some(r) = &mut plain.result {
+        r.binding = None;
+    }
+    let fragment = module.functions.append(plain, Span::UNDEFINED);
+    let uint4 = module.types.insert(
+        Type {
+            name: None,
+            inner: TypeInner::Vector {
+                size: VectorSize::Quad,
+                scalar: Scalar::U32,
+            },
+        },
+        Span::UNDEFINED,
+    );
+    for (name, bits) in [(BITS_ENTRY, true), (FLOAT_ENTRY, false)] {
+        let mut f = Function {
+            name: Some(name.into()),
+            arguments: arguments.clone(),
+            result: Some(FunctionResult {
+                ty: if bits { uint4 } else { result.ty },
+                binding: result.binding.clone(),
+            }),
+            ..Default::default()
+        };
+        let args = (0..arguments.len() as u32)
+            .map(|i| {
+                f.expressions
+                    .append(Expression::FunctionArgument(i), Span::UNDEFINED)
+            })
+            .collect();
+        let call = f
+            .expressions
+            .append(Expression::CallResult(fragment), Span::UNDEFINED);
+        f.body.push(
+            Statement::Call {
+                function: fragment,
+                arguments: args,
+                result: Some(call),
+            },
+            Span::UNDEFINED,
+        );
+        let value = if bits {
+            let start = f.expressions.len();
+            let cast = f.expressions.append(
+                Expression::As {
+                    expr: call,
+                    kind: ScalarKind::Uint,
+                    convert: None,
+                },
+                Span::UNDEFINED,
+            );
+            f.body.push(
+                Statement::Emit(f.expressions.range_from(start)),
+                Span::UNDEFINED,
+            );
+            cast
+        } else {
+            call
+        };
+        f.body
+            .push(Statement::Return { value: Some(value) }, Span::UNDEFINED);
+        module.entry_points.push(EntryPoint {
+            name: name.into(),
+            stage: ShaderStage::Fragment,
+            early_depth_test: entry.early_depth_test,
+            workgroup_size: [0; 3],
+            workgroup_size_overrides: None,
+            function: f,
+            mesh_info: None,
+            task_payload: None,
+            incoming_ray_payload: None,
+        });
+    }
+    // The module info the writer needs; wgpu validates the result fully
+    // when it makes the module.
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::empty(),
+        naga::valid::Capabilities::all(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string(wgsl))?;
+    naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+        .map_err(|e| e.to_string())
 }
 
 /// A variant's shader module, adapted to the device's target (a bits
@@ -41,11 +150,11 @@ pub(crate) fn module(
     let source = if gpu.float_target {
         wgsl.to_string()
     } else {
-        with_bits_entry(wgsl).ok_or_else(|| RuntimeError::Wgpu {
+        with_bits_entry(wgsl).map_err(|message| RuntimeError::Wgpu {
             during: "adapting the fragment entry point",
             material: material.into(),
             variant: describe.into(),
-            message: "the WGSL has no glaze fragment entry point".into(),
+            message,
         })?
     };
     gpu.scoped(|| {
