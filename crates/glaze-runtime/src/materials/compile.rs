@@ -47,9 +47,22 @@ impl Materials<'_> {
         output: FragmentOutput,
     ) -> Result<(VariantKey, bool), RuntimeError> {
         let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
-        if hit {
-            return Ok((key, false));
+        if !hit {
+            self.compile_now(key, material, features, lights, encoded, output)?;
         }
+        Ok((key, !hit))
+    }
+
+    /// Compiles the variant `key` names on this thread, and caches it.
+    pub(super) fn compile_now(
+        &mut self,
+        key: VariantKey,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        encoded: Option<&str>,
+        output: FragmentOutput,
+    ) -> Result<(), RuntimeError> {
         let job = self.job(key, material, features, lights, encoded, output)?;
         let start = Instant::now();
         let compiled = glaze_compile::compile_variant(
@@ -71,8 +84,7 @@ impl Materials<'_> {
             output,
             log: true,
         };
-        self.insert_compiled(made, &compiled, start)?;
-        Ok((key, true))
+        self.insert_compiled(made, &compiled, start)
     }
 
     /// A variant's key, and whether the cache has it (counted as a hit or

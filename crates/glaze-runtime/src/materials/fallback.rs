@@ -33,51 +33,40 @@ impl Materials<'_> {
             return Ok((key, Served::Cached));
         }
         let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
-        if !(self.options.fallback && exact) || self.worker_failed.contains(&key) {
-            return self
-                .variant_for(material, features, lights, encoded, output)
-                .map(|(k, _)| (k, Served::Compiled));
-        }
-        let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
-            .expect("the same slots as a valid key");
-        let fallback = self.full_key(material, features, dynamic, encoded, output)?;
-        // A dynamic variant the worker could not make (a device without
-        // storage buffers in the fragment stage): no fallback.
-        let ready = self.cache.peek(&fallback).is_some();
-        if !ready && self.worker_failed.contains(&fallback) {
-            return self
-                .variant_for(material, features, lights, encoded, output)
-                .map(|(k, _)| (k, Served::Compiled));
-        }
-        let background = if ready {
-            self.job(key, material, features, lights, encoded, output)?
-        } else {
-            worker::Job {
-                speculative: true,
-                ..self.job(fallback, material, features, dynamic, encoded, output)?
+        if self.options.fallback && exact && !self.worker_failed.contains(&key) {
+            let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
+                .expect("the same slots as a valid key");
+            let fallback = self.full_key(material, features, dynamic, encoded, output)?;
+            // Peeked first: a missing fallback is no miss of the frame's.
+            if self.cache.peek(&fallback).is_some() {
+                self.cache.lookup(&fallback);
+                let job = self.job(key, material, features, lights, encoded, output)?;
+                let exact = job.describe.clone();
+                self.submit(job);
+                if let Some(miss) = self.unlogged.remove(&fallback) {
+                    self.cache.record_miss(miss);
+                }
+                return Ok((fallback, Served::Fallback { exact }));
             }
-        };
-        let exact_describe = self
-            .job(key, material, features, lights, encoded, output)?
-            .describe;
+            // A dynamic variant the worker could not make (a device without
+            // storage buffers in the fragment stage) is not tried again.
+            if !self.worker_failed.contains(&fallback) {
+                let job = self.job(fallback, material, features, dynamic, encoded, output)?;
+                self.submit(worker::Job {
+                    speculative: true,
+                    ..job
+                });
+            }
+        }
+        self.compile_now(key, material, features, lights, encoded, output)?;
+        Ok((key, Served::Compiled))
+    }
+
+    fn submit(&mut self, job: worker::Job) {
         let project = self.project;
         self.worker
             .get_or_insert_with(|| Worker::start(project))
-            .submit(background);
-        if ready {
-            self.cache.lookup(&fallback);
-            if let Some(miss) = self.unlogged.remove(&fallback) {
-                self.cache.record_miss(miss);
-            }
-            return Ok((
-                fallback,
-                Served::Fallback {
-                    exact: exact_describe,
-                },
-            ));
-        }
-        self.variant_for(material, features, lights, encoded, output)
-            .map(|(k, _)| (k, Served::Compiled))
+            .submit(job);
     }
 
     /// Exact variants the worker finished, made and cached: the next
