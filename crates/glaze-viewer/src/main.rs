@@ -335,12 +335,10 @@ fn present(
 }
 
 fn write_png(path: &PathBuf, width: u32, height: u32, codes: &[[u8; 4]]) -> Result<(), String> {
-    let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), width, height);
-    enc.set_color(png::ColorType::Rgb);
-    enc.set_depth(png::BitDepth::Eight);
-    let rgb: Vec<u8> = codes.iter().flat_map(|c| [c[0], c[1], c[2]]).collect();
-    enc.write_header()
-        .and_then(|mut w| w.write_image_data(&rgb))
-        .map_err(|e| format!("{}: {e}", path.display()))
+    let image = glaze_runtime::DisplayImage {
+        width,
+        height,
+        codes: codes.iter().map(|c| [c[0], c[1], c[2]]).collect(),
+    };
+    glaze_compile::write_atomic(path, &image.png()).map_err(|e| format!("{}: {e}", path.display()))
 }
