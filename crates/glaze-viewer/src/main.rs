@@ -334,7 +334,12 @@ fn present(
     Ok(())
 }
 
-fn write_png(path: &PathBuf, width: u32, height: u32, codes: &[[u8; 4]]) -> Result<(), String> {
+fn write_png(
+    path: &std::path::Path,
+    width: u32,
+    height: u32,
+    codes: &[[u8; 4]],
+) -> Result<(), String> {
     let image = glaze_runtime::DisplayImage {
         width,
         height,
