@@ -137,7 +137,7 @@ impl Renderer<'_> {
                 }
                 _ => {
                     this.draw_counts.built.fetch_add(1, Ordering::Relaxed);
-                    Draws::new(device, &limits, inputs)?
+                    Draws::new(device, &limits, inputs, &shape)?
                 }
             };
             let mut rec = Recorder {

@@ -248,10 +248,13 @@ pub(super) struct DepthAttachment<'a> {
 }
 
 impl Draws {
+    /// The draws of `shape` (`DrawsShape::of(&i)`, whose material groups
+    /// they share).
     pub fn new(
         device: &wgpu::Device,
         limits: &wgpu::Limits,
         i: DrawInputs<'_>,
+        shape: &DrawsShape,
     ) -> Result<Self, RuntimeError> {
         let scene = i.scene;
         let mut uploads = Vec::new();
@@ -276,7 +279,7 @@ impl Draws {
             .collect();
         let mut lights = LightBuffers::new(device, scene);
         let mut draws: Vec<Draw> = Vec::with_capacity(scene.objects.len());
-        let groups = material_groups(&i);
+        let groups = &shape.material_groups;
         let mut frames_of: HashMap<VariantKey, Vec<wgpu::BindGroup>> = HashMap::new();
         for (oi, (o, key)) in scene.objects.iter().zip(i.keys).enumerate() {
             let v = i.cache.peek(key).expect("ensured");
