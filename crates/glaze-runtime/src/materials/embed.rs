@@ -123,7 +123,8 @@ impl Materials<'_> {
         };
         TargetHandle {
             owner: self.id,
-            index: index as u32,
+            // As with variant handles: memory runs out long before 2^32.
+            index: u32::try_from(index).expect("fewer than 2^32 targets"),
         }
     }
 
