@@ -953,3 +953,90 @@ fn progress_is_told_of_every_variant_and_changes_nothing() {
         glaze_compile::fingerprint(&p, &base)
     );
 }
+
+/// naga's WGSL of a module, for comparing two modules' content.
+fn written(m: &naga::Module) -> String {
+    let info = naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::default() | naga::valid::Capabilities::EARLY_DEPTH_TEST,
+    )
+    .validate(m)
+    .unwrap_or_else(|e| panic!("{e:?}"));
+    naga::back::wgsl::write_string(m, &info, naga::back::wgsl::WriterFlags::empty()).unwrap()
+}
+
+/// Guards `glaze_compile::Shapes`: a variant's module made from its
+/// shape's IR with its light counts set must be exactly what parsing the
+/// variant's own text gives — for every shipped material, every light
+/// configuration alone at several counts and dynamic, and pairs of
+/// configurations (several of one kind share one array).
+#[test]
+fn modules_made_from_a_shape_equal_the_parsed_variant() {
+    let p = shipped();
+    let shapes = glaze_compile::Shapes::default();
+    let configs = p.library.configs.len();
+    let mut lists: Vec<Vec<(usize, Count)>> = Vec::new();
+    for s in 0..configs {
+        for c in [
+            Count::Exact(1),
+            Count::Exact(3),
+            Count::Exact(2),
+            Count::Dynamic,
+        ] {
+            lists.push(vec![(s, c)]);
+        }
+    }
+    for s in 0..configs.min(10) {
+        for t in s + 1..configs.min(10) {
+            for (a, b) in [(1, 2), (2, 1), (4, 4)] {
+                lists.push(vec![(s, Count::Exact(a)), (t, Count::Exact(b))]);
+            }
+        }
+    }
+    let (mut compared, mut shaped) = (0, 0);
+    for m in p.materials.concrete() {
+        let g = p.graph(m).unwrap();
+        let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
+        for lights in &lists {
+            let code = g.generate(&features, lights);
+            let parsed = naga::front::wgsl::parse_str(&code.wgsl)
+                .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&code.wgsl)));
+            compared += 1;
+            if let Some(made) = shapes.module(&code) {
+                shaped += 1;
+                assert_eq!(
+                    written(&made),
+                    written(&parsed),
+                    "{} at {lights:?}: the shape's module differs from the parsed text",
+                    m.name
+                );
+            }
+        }
+    }
+    // Every variant but those whose text spells a count (several
+    // configurations of one kind loop over literal sub-ranges) is made
+    // from a shape, and far fewer shapes than variants were parsed.
+    assert!(compared > 1000, "{compared} variants compared");
+    assert!(
+        shaped * 10 >= compared * 8,
+        "{shaped} of {compared} made from a shape"
+    );
+    assert!(
+        shapes.parsed() * 2 < compared,
+        "{} shapes parsed for {compared} variants",
+        shapes.parsed()
+    );
+}
+
+/// A build parses one text per shape: the variants that differ only in
+/// their light counts are made from its IR (`BuildStats::parsed`).
+#[test]
+fn a_build_parses_each_shape_once() {
+    let p = shipped();
+    let out = build_with(&p, "directional=0..3,point=0..4", None);
+    let s = &out.stats;
+    // 4 × 5 light counts per material and feature values, in 4 shapes
+    // (each kind with lights or without).
+    assert!(s.validated >= 100, "{s:?}");
+    assert!(s.parsed > 0 && s.parsed * 4 <= s.validated, "{s:?}");
+}

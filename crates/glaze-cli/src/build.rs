@@ -226,6 +226,7 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             "variants": m.variants.len(),
             "shaders": output.shaders.len(),
             "validated": output.stats.validated,
+            "parsed": output.stats.parsed,
             "reused": output.stats.reused,
             "out": a.out,
         }));
@@ -241,12 +242,13 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
         }
     }
     out!(
-        "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} variants reused a validated shader)",
+        "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} of them parsed, {} variants reused a validated shader)",
         m.variants.len(),
         m.materials.len(),
         output.shaders.len(),
         a.out.display(),
         output.stats.validated,
+        output.stats.parsed,
         output.stats.reused
     );
 }

@@ -74,8 +74,8 @@ fn naga_oil_variant(composer: &mut Composer, source: &str, lights: &[u32]) -> na
 }
 
 /// (material, [directional, point]) over the shipped materials and a
-/// range of light counts. The counts are the first two light
-/// configuration slots: `directional` and `point` (inverse square).
+/// range of light counts: the `directional` and `point` (inverse square)
+/// configurations, as in the naga_oil sources.
 const CASES: &[(&str, [u32; 2])] = &[
     ("gooch", [0, 0]),
     ("gooch", [1, 0]),
@@ -94,23 +94,36 @@ fn per_variant(c: &mut Criterion) {
         let graph = p.graph(m).unwrap();
         let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
         let id = format!("{material}_d{}_p{}", lights[0], lights[1]);
-        let light_key =
-            LightKey::new([(0, Count::Exact(lights[0])), (1, Count::Exact(lights[1]))]).unwrap();
+        let slot = |label: &str| {
+            p.library
+                .configs
+                .iter()
+                .position(|c| c.label == label)
+                .unwrap()
+        };
+        let light_key = LightKey::new([
+            (slot("directional"), Count::Exact(lights[0])),
+            (slot("point"), Count::Exact(lights[1])),
+        ])
+        .unwrap();
         let light_list: Vec<(usize, Count)> = light_key.iter().collect();
         let mut g = c.benchmark_group("variant");
         g.bench_function(BenchmarkId::new("glaze_generate", &id), |b| {
-            b.iter(|| graph.generate(&features, &light_list))
+            b.iter(|| graph.generate_with(&features, &light_list, false))
         });
         // naga's share: the render variant (the hoist shader is validated
         // once per material and feature values, not per variant).
-        let code = graph.generate(&features, &light_list);
+        let code = graph.generate_with(&features, &light_list, false);
         g.bench_function(BenchmarkId::new("naga_parse_validate", &id), |b| {
             b.iter(|| validate(&code, &id, |_| None).unwrap())
         });
-        // Exactly what `glaze build` does per variant (`compile_one`); the
-        // material's hoist shader, the same at every light count, is
-        // validated once per build, so it is warm here as in a build.
-        let hoists = CompileContext::default();
+        // Exactly what `glaze build` does per variant (`compile_one`),
+        // without hoisting, as naga_oil's sources have it: like for like.
+        // `glaze_total` is a variant whose shape (the same material,
+        // features and light configurations at other counts) the build has
+        // already parsed — the setup compiles it with one more light of
+        // each configuration; a fresh context each time, so the variant's
+        // own text was never validated before (an equal text is reused).
         let spec = VariantSpec {
             key: VariantKey::new(0, 0, light_key),
             features: features.clone(),
@@ -118,8 +131,57 @@ fn per_variant(c: &mut Criterion) {
             encoded: None,
             output: glaze_compile::FragmentOutput::Opaque,
         };
-        g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
-            b.iter(|| compile_one(&p, &graph, &spec, true, &hoists).unwrap())
+        let more: Vec<(usize, Count)> = light_list
+            .iter()
+            .map(|&(s, c)| {
+                let n = c.exact().unwrap();
+                (s, Count::Exact(if n > 0 { n + 1 } else { 0 }))
+            })
+            .collect();
+        let sibling = VariantSpec {
+            key: VariantKey::new(0, 0, LightKey::new(more.iter().copied()).unwrap()),
+            lights: more,
+            ..spec.clone()
+        };
+        // Without lights a variant's shape is its text: every variant is
+        // the first of its shape (the next benchmark).
+        if lights != [0, 0] {
+            g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
+                b.iter_batched(
+                    || {
+                        let ctx = CompileContext::default();
+                        compile_one(&p, &graph, &sibling, false, &ctx).unwrap();
+                        ctx
+                    },
+                    |ctx| compile_one(&p, &graph, &spec, false, &ctx).unwrap(),
+                    criterion::BatchSize::LargeInput,
+                )
+            });
+        }
+        // `glaze_total_new_shape`: the first variant of its shape in the
+        // build, its text parsed (with sentinel counts). The setup compiles
+        // another shape — without lights, or with one directional light for
+        // the variant without lights — so that only the shape is cold.
+        let other: Vec<(usize, Count)> = if lights == [0, 0] {
+            vec![(slot("directional"), Count::Exact(1))]
+        } else {
+            Vec::new()
+        };
+        let unlit = VariantSpec {
+            key: VariantKey::new(0, 0, LightKey::new(other.iter().copied()).unwrap()),
+            lights: other,
+            ..spec.clone()
+        };
+        g.bench_function(BenchmarkId::new("glaze_total_new_shape", &id), |b| {
+            b.iter_batched(
+                || {
+                    let ctx = CompileContext::default();
+                    compile_one(&p, &graph, &unlit, false, &ctx).unwrap();
+                    ctx
+                },
+                |ctx| compile_one(&p, &graph, &spec, false, &ctx).unwrap(),
+                criterion::BatchSize::LargeInput,
+            )
         });
         let source = naga_oil_main(material);
         g.bench_function(BenchmarkId::new("naga_oil_make_naga_module", &id), |b| {

@@ -17,7 +17,7 @@ use crate::cache::{Cache, Facts, HoistFacts};
 use crate::project::Project;
 use crate::space::{Describe, LightSpec, SpaceError, Specialization, VariantSpec, enumerate};
 use crate::targets::{Target, TargetFiles, translate};
-use crate::validate::validate;
+use crate::validate::validate_shaped;
 
 /// The uniform binding size every WebGPU device offers
 /// (`maxUniformBufferBindingSize`): an exact light array past it would
@@ -332,6 +332,9 @@ pub struct BuildOutput {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct BuildStats {
     pub validated: usize,
+    /// Shader texts naga parsed: one per shape (`Shapes`); the other
+    /// validated shaders were made from a parsed shape's IR.
+    pub parsed: usize,
     pub reused: usize,
     /// Per variant of the manifest, whether this build validated it.
     pub fresh: Vec<bool>,
@@ -454,6 +457,9 @@ pub struct CompileContext<'a> {
     /// translated once even without a cache.
     pub translated: std::sync::Mutex<std::collections::HashMap<(u128, Target), TargetFiles>>,
     pub cache: Option<&'a Cache>,
+    /// Variant shapes parsed in this build: each is parsed once for all
+    /// its light counts.
+    pub shapes: crate::Shapes,
     /// Languages to write besides WGSL.
     pub targets: &'a [Target],
     pub validated: AtomicUsize,
@@ -530,7 +536,8 @@ pub fn compile_one(
             f
         }
         None => {
-            let m = validate(&code, &described, locate).map_err(|e| e.to_diagnostic())?;
+            let m = validate_shaped(&ctx.shapes, &code, &described, locate)
+                .map_err(|e| e.to_diagnostic())?;
             let f = facts_of(project, &m.0);
             if let Some(c) = ctx.cache {
                 c.put("variant", &code.wgsl, &f);
@@ -543,7 +550,7 @@ pub fn compile_one(
     let hash = hash_wgsl(&code.wgsl);
     let mut files = BTreeMap::new();
     let variant_targets = target_files(ctx, &code.wgsl, module, || {
-        validate(&code, &described, locate).map_err(|e| e.to_diagnostic())
+        validate_shaped(&ctx.shapes, &code, &described, locate).map_err(|e| e.to_diagnostic())
     })
     .map_err(|e| {
         Diagnostic::error().with_message(format!(
@@ -1083,6 +1090,7 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     out.manifest.shard = opts.shard;
     out.stats.validated = ctx.validated.into_inner();
     out.stats.reused = ctx.reused.into_inner();
+    out.stats.parsed = ctx.shapes.parsed();
     Ok(out)
 }
 

@@ -25,6 +25,7 @@ mod keys;
 mod merge;
 mod output;
 mod project;
+mod shape;
 mod space;
 mod targets;
 mod validate;
@@ -49,9 +50,10 @@ pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, check,
     depfile, inputs, read_source, rerun_if_changed,
 };
+pub use shape::Shapes;
 pub use space::{
     DEFAULT_LIGHTS, DEFAULT_MAX_VARIANTS, Describe, LightSpec, LightSpecError, LightsError,
     SpaceError, Specialization, VariantSpec, enumerate, specialize, thousands,
 };
 pub use targets::{Target, TargetFiles, translate};
-pub use validate::{ValidationError, validate, validate_source};
+pub use validate::{ValidationError, validate, validate_shaped, validate_source};

@@ -52,6 +52,34 @@ pub fn validate(
     validate_source(&code.wgsl, |o| code.origin_at(o).clone(), variant, locate)
 }
 
+/// As `validate`, making the module from the variant's shape where
+/// `shapes` can (`crate::shape`): parsed once for every light count,
+/// validated whole. A shape that cannot be used, or a module that fails,
+/// goes through the variant's own text, which locates the error.
+pub fn validate_shaped(
+    shapes: &crate::Shapes,
+    code: &VariantCode,
+    variant: &str,
+    locate: impl Fn(&Origin) -> Option<Loc>,
+) -> Result<(naga::Module, ModuleInfo), ValidationError> {
+    if let Some(module) = shapes.module(code)
+        && let Ok(info) = validator().validate(&module)
+    {
+        return Ok((module, info));
+    }
+    validate(code, variant, locate)
+}
+
+/// naga's validator with every flag. Early depth tests: a per-pixel list
+/// appends only what the opaque depth lets through; the runtime offers the
+/// list method only where the device has the feature.
+fn validator() -> Validator {
+    Validator::new(
+        ValidationFlags::all(),
+        Capabilities::default() | Capabilities::EARLY_DEPTH_TEST,
+    )
+}
+
 /// As `validate`, for any generated source (the hoist compute shader).
 pub fn validate_source(
     wgsl: &str,
@@ -77,15 +105,7 @@ pub fn validate_source(
             .map(|r| r.start);
         fail(offset, e.emit_to_string_with_path(wgsl, &path))
     })?;
-    // Early depth tests: a per-pixel list appends only what the opaque
-    // depth lets through. The runtime offers the list method only where
-    // the device has the feature.
-    let info = Validator::new(
-        ValidationFlags::all(),
-        Capabilities::default() | Capabilities::EARLY_DEPTH_TEST,
-    )
-    .validate(&module)
-    .map_err(|e| {
+    let info = validator().validate(&module).map_err(|e| {
         let offset = e
             .spans()
             .next()

@@ -15,6 +15,32 @@ use std::fmt::Write;
 use glaze_key::Count;
 use glaze_template::Library;
 
+/// A light count that is a compile-time constant of the variant: the
+/// length of an exact binding's array and its loop's bound. The rest of the
+/// variant's text names it rather than spelling its value, so variants that
+/// differ only in these values differ only in their declarations
+/// ([`count_declarations`]) — the compiler parses one of them and sets the
+/// values in naga's IR for the others. (Where several configurations of a
+/// kind share one array, their loops' sub-ranges are literals: such
+/// variants differ in more than the declarations, and each is parsed.)
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct CountConstant {
+    pub name: String,
+    pub value: u32,
+}
+
+/// The WGSL declarations of count constants, as every variant has them.
+pub fn count_declarations(counts: &[CountConstant]) -> String {
+    let mut s = String::new();
+    for c in counts {
+        let _ = writeln!(s, "const {}: u32 = {}u;", c.name, c.value);
+    }
+    if !s.is_empty() {
+        s.push('\n');
+    }
+    s
+}
+
 /// How one light kind reaches a variant (group 0, binding `1 + kind`).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct LightBinding {
@@ -86,13 +112,14 @@ impl LightBinding {
         );
     }
 
-    pub(crate) fn count_constant(&self, library: &Library) -> Option<String> {
-        (!self.dynamic).then(|| {
-            format!(
-                "const LIGHT_COUNT_{}: u32 = {}u;\n",
-                library.lights[self.kind].name.to_uppercase(),
-                self.len
-            )
+    /// The compile-time length of an exact binding's array.
+    pub(crate) fn count_constant(&self, library: &Library) -> Option<CountConstant> {
+        (!self.dynamic).then(|| CountConstant {
+            name: format!(
+                "LIGHT_COUNT_{}",
+                library.lights[self.kind].name.to_uppercase()
+            ),
+            value: self.len,
         })
     }
 

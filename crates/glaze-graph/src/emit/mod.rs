@@ -19,7 +19,7 @@ use glaze_key::Count;
 use glaze_template::Method;
 
 use crate::build::{Arg, Builtin, MaterialGraph, Op};
-pub use lights::LightBinding;
+pub use lights::{CountConstant, LightBinding, count_declarations};
 pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};
 pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING};
@@ -62,6 +62,10 @@ pub struct VariantCode {
     pub per_light: Vec<String>,
     /// Template declarations included, in output order.
     pub items: Vec<String>,
+    /// The light counts that are compile-time constants, in declaration
+    /// order, and where their declarations stand in `wgsl`.
+    pub counts: Vec<CountConstant>,
+    pub counts_at: Range<usize>,
     /// `(slot, count)` of each light configuration the variant loops
     /// over (none where the material has no light sum).
     pub lights: Vec<(usize, Count)>,
@@ -107,6 +111,26 @@ pub struct Interface {
 }
 
 impl VariantCode {
+    /// The variant's text with other values for its count constants
+    /// (`values[i]` for `counts[i]`): what the same material, features
+    /// and light configurations generate at those counts.
+    pub fn with_counts(&self, values: &[u32]) -> String {
+        let counts: Vec<CountConstant> = self
+            .counts
+            .iter()
+            .zip(values)
+            .map(|(c, &value)| CountConstant {
+                name: c.name.clone(),
+                value,
+            })
+            .collect();
+        let mut s = String::with_capacity(self.wgsl.len() + 16);
+        s.push_str(&self.wgsl[..self.counts_at.start]);
+        s.push_str(&count_declarations(&counts));
+        s.push_str(&self.wgsl[self.counts_at.end..]);
+        s
+    }
+
     /// The origin of a byte offset of `wgsl`.
     pub fn origin_at(&self, offset: usize) -> &Origin {
         self.origins
@@ -328,13 +352,16 @@ impl MaterialGraph<'_> {
             text: String::new(),
             origins: Vec::new(),
         };
-        let constants: String = bindings
+        let counts: Vec<CountConstant> = bindings
             .iter()
             .filter_map(|b| b.count_constant(lib))
             .collect();
-        if !constants.is_empty() {
-            out.push(Origin::Skeleton, &format!("{constants}\n"));
-        }
+        let counts_at = if counts.is_empty() {
+            0..0
+        } else {
+            out.push(Origin::Skeleton, &count_declarations(&counts));
+            0..out.text.len()
+        };
         for item in &items {
             out.push(Origin::Template(item.name.clone()), &item.text);
             out.push(Origin::Skeleton, "\n\n");
@@ -575,6 +602,8 @@ impl MaterialGraph<'_> {
             nodes,
             per_light,
             items: items.iter().map(|i| i.name.clone()).collect(),
+            counts,
+            counts_at,
             lights: used,
             interface: Interface {
                 lights: bindings,
