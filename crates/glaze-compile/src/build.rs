@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 
 use glaze_diag::{Diagnostic, ToDiagnostic};
-use glaze_graph::{FRAGMENT_ENTRY, MaterialGraph, Origin, VERTEX_ENTRY};
+use glaze_graph::{FRAGMENT_ENTRY, MaterialGraph, Origin, Prepared, VERTEX_ENTRY};
 use glaze_key::{Count, VariantKey};
 use glaze_material::Material;
 use rayon::prelude::*;
@@ -504,16 +504,34 @@ pub fn compile_one(
     hoist: bool,
     ctx: &CompileContext<'_>,
 ) -> Result<CompiledVariant, Diagnostic> {
-    let m = graph.material;
-    let code = graph.generate_options(
+    compile_prepared(project, &prepare(graph, spec, hoist), spec, ctx)
+}
+
+/// What `spec`'s code depends on besides its lights: shared by every
+/// light combination of its material at its feature values and options.
+pub fn prepare<'g>(graph: &'g MaterialGraph<'g>, spec: &VariantSpec, hoist: bool) -> Prepared<'g> {
+    graph.prepare(
         &spec.features,
-        &spec.lights,
         &glaze_graph::GenerateOptions {
             hoist,
             encoded: spec.encoded.clone(),
             output: spec.output,
         },
-    );
+    )
+}
+
+/// As `compile_one`, from the variant's prepared code (`prepare` of a
+/// spec with the same material, features, workflow and output).
+pub fn compile_prepared(
+    project: &Project,
+    prepared: &Prepared<'_>,
+    spec: &VariantSpec,
+    ctx: &CompileContext<'_>,
+) -> Result<CompiledVariant, Diagnostic> {
+    debug_assert_eq!(prepared.features(), &spec.features[..]);
+    let graph = prepared.graph();
+    let m = graph.material;
+    let code = prepared.generate(&spec.lights);
     let described = Describe::spec(m, &project.library, spec).to_string();
     let locate = |o: &Origin| match o {
         Origin::Node(n) => m.nodes.get(n).map(|n| n.loc.clone()),
@@ -1063,14 +1081,33 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     };
     let done = AtomicUsize::new(0);
     let total = jobs.len();
-    let results: Vec<Result<CompiledVariant, Diagnostic>> = jobs
+    // Consecutive variants of one material at the same feature values and
+    // options (its light combinations) share their prepared code. A thread
+    // takes up to RUN of them at a time: few enough to spread one long run
+    // over the threads, and each goes through its shapes in order, so two
+    // threads seldom wait for the same shape's parse.
+    const RUN: usize = 16;
+    let runs: Vec<&[(&MaterialGraph<'_>, &VariantSpec)]> = jobs
+        .chunk_by(|(ga, a), (gb, b)| {
+            std::ptr::eq(*ga, *gb)
+                && a.features == b.features
+                && a.encoded == b.encoded
+                && a.output == b.output
+        })
+        .flat_map(|run| run.chunks(RUN))
+        .collect();
+    let (ctx_ref, done) = (&ctx, &done);
+    let results: Vec<Result<CompiledVariant, Diagnostic>> = runs
         .par_iter()
-        .map(|(g, s)| {
-            let r = compile_one(project, g, s, opts.hoist, &ctx);
-            if let Some(p) = &opts.progress {
-                (p.0)(done.fetch_add(1, Ordering::Relaxed) + 1, total);
-            }
-            r
+        .flat_map_iter(|run| {
+            let prepared = prepare(run[0].0, run[0].1, opts.hoist);
+            run.iter().map(move |(_, s)| {
+                let r = compile_prepared(project, &prepared, s, ctx_ref);
+                if let Some(p) = &opts.progress {
+                    (p.0)(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+                }
+                r
+            })
         })
         .collect();
     let mut diags = Vec::new();
@@ -1091,6 +1128,8 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     out.stats.validated = ctx.validated.into_inner();
     out.stats.reused = ctx.reused.into_inner();
     out.stats.parsed = ctx.shapes.parsed();
+    let CompileContext { shapes, seen, .. } = ctx;
+    rayon::join(|| shapes.free_in_parallel(), || drop(seen));
     Ok(out)
 }
 

@@ -34,8 +34,8 @@ pub use build::{
     BuildOptions, BuildOutput, BuildStats, CompileContext, CompiledVariant, EntryPoints,
     HoistRecord, HoistShaders, KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout,
     MAX_UNIFORM_LIGHT_BYTES, Manifest, MaterialRecord, ParamRecord, Progress, Shard,
-    VariantOptions, VariantRecord, assemble, build, compile_one, compile_variant, fingerprint,
-    hash_wgsl, plan,
+    VariantOptions, VariantRecord, assemble, build, compile_one, compile_prepared, compile_variant,
+    fingerprint, hash_wgsl, plan, prepare,
 };
 pub use cache::{CACHE_VERSION, Cache};
 pub use glaze_graph::{FragmentOutput, Weight};

@@ -57,6 +57,16 @@ impl Shapes {
         shape.instantiate(code)
     }
 
+    /// Frees the parsed shapes on the current rayon pool's threads: a big
+    /// build's shapes are thousands of naga modules, and freeing them on
+    /// one thread was a tenth of a two-thread build.
+    pub fn free_in_parallel(self) {
+        use rayon::prelude::*;
+        if let Ok(map) = self.map.into_inner() {
+            map.into_par_iter().for_each(drop);
+        }
+    }
+
     /// How many shapes this build parsed.
     pub fn parsed(&self) -> usize {
         self.parsed.load(Ordering::Relaxed)

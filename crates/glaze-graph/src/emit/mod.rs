@@ -8,11 +8,11 @@
 mod lights;
 mod loops;
 mod output;
+mod prepare;
 mod shadow;
 mod skeleton;
 
 use std::collections::BTreeSet;
-use std::fmt::Write;
 use std::ops::Range;
 
 use glaze_key::Count;
@@ -22,6 +22,7 @@ use crate::build::{Arg, Builtin, MaterialGraph, Op};
 pub use lights::{CountConstant, LightBinding, count_declarations};
 pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};
+pub use prepare::Prepared;
 pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING};
 pub use skeleton::Stage;
 use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
@@ -213,50 +214,40 @@ impl MaterialGraph<'_> {
         lights: &[(usize, Count)],
         options: &GenerateOptions,
     ) -> VariantCode {
-        let hoist = options.hoist;
-        // The encoded workflow: each light term encoded before it is
-        // summed, the encoding's parameters from `frame.encode`.
-        let encoded = options
-            .encoded
-            .as_ref()
-            .and_then(|e| self.library.encodings.get(e));
-        let form = options.output;
-        let sel = self.select_for(features, form.reads_alpha());
-        // Constant folding happens in both modes: it moves no work between
-        // stages, it removes it.
-        let folded = self.fold(&sel, features);
-        let plan = if hoist {
-            self.hoist_plan(&sel, features, &folded)
-        } else {
-            crate::hoist::HoistPlan::default()
-        };
+        self.prepare(features, options).generate(lights)
+    }
+}
+
+impl Prepared<'_> {
+    /// The variant of these features and options with these lights: a
+    /// `(slot, count)` per light configuration (`Library::configs`) with
+    /// lights, exact or dynamic.
+    pub fn generate(&self, lights: &[(usize, Count)]) -> VariantCode {
+        let g = self.graph;
+        let Prepared {
+            features,
+            encoded,
+            form,
+            sel,
+            folded,
+            plan,
+            render_reads,
+            loop_builtins,
+            needs_c_light,
+            all_builtins,
+            node_roots,
+            stage,
+            renormalize,
+            params_struct,
+            hoisted_struct,
+            nodes,
+            hoist,
+            ..
+        } = self;
+        let (encoded, form, stage, renormalize, needs_c_light) =
+            (*encoded, *form, *stage, *renormalize, *needs_c_light);
         let is_hoisted = |n: &String| plan.hoisted.contains(n);
-        let evaluated: Vec<String> = sel
-            .outer
-            .iter()
-            .filter(|n| !is_hoisted(n) && !folded.contains_key(*n))
-            .cloned()
-            .collect();
-        // Folded nodes the render variant itself reads (the others live
-        // only in the hoist shader).
-        let render_reads: BTreeSet<String> = {
-            let mut r = BTreeSet::new();
-            for n in evaluated.iter().chain(sel.loops.values().flatten()) {
-                for (_, a) in &self.nodes[n].args {
-                    if let Arg::Node(m) = self.effective(a, features) {
-                        r.insert(m);
-                    }
-                }
-            }
-            if let Arg::Node(o) = self.effective(&Arg::Node(self.output.clone()), features) {
-                r.insert(o);
-            }
-            if let Some(Arg::Node(a)) = &sel.alpha {
-                r.insert(a.clone());
-            }
-            r
-        };
-        let lib = self.library;
+        let lib = g.library;
         // Light configurations that get a loop: of a kind the material
         // accepts, with lights, and some light sum survives pruning.
         let any_sum = !sel.loops.is_empty();
@@ -264,9 +255,7 @@ impl MaterialGraph<'_> {
             .iter()
             .copied()
             .filter(|(slot, c)| {
-                any_sum
-                    && *c != Count::Exact(0)
-                    && self.light_kinds.contains(&lib.configs[*slot].kind)
+                any_sum && *c != Count::Exact(0) && g.light_kinds.contains(&lib.configs[*slot].kind)
             })
             .collect();
         let bindings = LightBinding::plan(lib, &used);
@@ -275,23 +264,8 @@ impl MaterialGraph<'_> {
             .flat_map(|b| b.configs.iter().map(|(s, _)| *s))
             .collect();
 
-        let outer_builtins = self.builtins_of(&evaluated, features);
-        let mut needs_c_light = false;
-        let mut loop_builtins = BTreeSet::new();
-        for body in sel.loops.values() {
-            loop_builtins.extend(self.builtins_of(body, features));
-        }
-        needs_c_light |= loop_builtins.contains(&Builtin::CLight);
-        let all_builtins: BTreeSet<Builtin> =
-            outer_builtins.union(&loop_builtins).copied().collect();
-
         // Template declarations: what the nodes call, and the light kinds.
-        let mut roots: BTreeSet<String> = BTreeSet::new();
-        for n in evaluated.iter().chain(sel.loops.values().flatten()) {
-            if let Op::Call { func } = &self.nodes[n].op {
-                roots.insert(func.clone());
-            }
-        }
+        let mut roots = node_roots.clone();
         let mut any_sampled = false;
         for &slot in &slots {
             let config = &lib.configs[slot];
@@ -341,11 +315,6 @@ impl MaterialGraph<'_> {
                 }
             }
         }
-        if let Some(e) = encoded
-            && !sel.loops.is_empty()
-        {
-            roots.insert(e.function.clone());
-        }
         let items = lib.closure(roots.iter().map(String::as_str));
 
         let mut out = Out {
@@ -366,17 +335,6 @@ impl MaterialGraph<'_> {
             out.push(Origin::Template(item.name.clone()), &item.text);
             out.push(Origin::Skeleton, "\n\n");
         }
-        // Stage features: `stage` (pixel | vertex | flat) and `renormalize`
-        // (normalise the interpolated normal again per pixel).
-        let value_of = |name: &str| {
-            self.material
-                .feature(name)
-                .map(|(i, f)| f.values[features.get(i).copied().unwrap_or(f.default)].as_str())
-        };
-        let stage = value_of("stage")
-            .and_then(Stage::parse)
-            .unwrap_or(Stage::Pixel);
-        let renormalize = value_of("renormalize") != Some("false");
         out.push(
             Origin::Skeleton,
             &skeleton::types(&skeleton::Shape {
@@ -392,24 +350,12 @@ impl MaterialGraph<'_> {
         if any_sampled {
             out.push(Origin::Skeleton, TOWARDS);
         }
-        let params = &self.material.params;
-        let mut params_struct = String::new();
-        if !params.is_empty() {
-            params_struct.push_str("\nstruct MaterialParams {\n");
-            for p in params.values() {
-                let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
-            }
-            params_struct.push_str("}\n");
-            out.push(Origin::Skeleton, &params_struct);
+        let params = &g.material.params;
+        if !params_struct.is_empty() {
+            out.push(Origin::Skeleton, params_struct);
         }
-        let mut hoisted_struct = String::new();
-        if !plan.passed.is_empty() {
-            hoisted_struct.push_str("\n// Material-rate values, evaluated once per parameter change.\nstruct Hoisted {\n");
-            for n in &plan.passed {
-                let _ = writeln!(hoisted_struct, "    {n}: {},", self.nodes[n].ty.wgsl());
-            }
-            hoisted_struct.push_str("}\n");
-            out.push(Origin::Skeleton, &hoisted_struct);
+        if !hoisted_struct.is_empty() {
+            out.push(Origin::Skeleton, hoisted_struct);
         }
         let mut storage_types = String::new();
         for binding in &bindings {
@@ -487,7 +433,7 @@ impl MaterialGraph<'_> {
         out.push(Origin::Skeleton, &f);
         let mut per_light = Vec::new();
         for name in &sel.outer {
-            let node = &self.nodes[name];
+            let node = &g.nodes[name];
             match &node.op {
                 Op::Call { .. } if folded.contains_key(name) => {
                     if render_reads.contains(name) {
@@ -502,7 +448,7 @@ impl MaterialGraph<'_> {
                     }
                 }
                 Op::Call { .. } => {
-                    let line = self.node_line(name, features, "    ");
+                    let line = g.node_line(name, features, "    ");
                     out.push(Origin::Node(name.clone()), &line);
                 }
                 Op::SumLights { term } => {
@@ -519,7 +465,7 @@ impl MaterialGraph<'_> {
                         Origin::Node(name.clone()),
                         &format!("    var node_{name} = {zero};\n"),
                     );
-                    let mut term_wgsl = self.arg_wgsl(&Arg::Node(term.clone()), features);
+                    let mut term_wgsl = g.arg_wgsl(&Arg::Node(term.clone()), features);
                     if let Some(e) = encoded {
                         let args: String = ["x", "y", "z", "w"]
                             .iter()
@@ -528,7 +474,7 @@ impl MaterialGraph<'_> {
                             .collect();
                         term_wgsl = format!("{}({term_wgsl}{args})", e.function);
                     }
-                    let uses = self.builtins_of(body, features);
+                    let uses = g.builtins_of(body, features);
                     let configs = bindings
                         .iter()
                         .enumerate()
@@ -543,7 +489,7 @@ impl MaterialGraph<'_> {
                         let base = (uses.contains(&Builtin::CLight)
                             && shadow::filter_of(lib, binding.configs[j].0).is_some())
                         .then(|| shadow::base(lib, &bindings, bi, j));
-                        self.light_loop(&mut out, binding, j, &sum, features, base.as_deref());
+                        g.light_loop(&mut out, binding, j, &sum, features, base.as_deref());
                     }
                     for n in body {
                         if !per_light.contains(n) {
@@ -553,18 +499,15 @@ impl MaterialGraph<'_> {
                 }
             }
         }
-        let output = self.arg_wgsl(&Arg::Node(self.output.clone()), features);
-        let rgba = matches!(
-            self.nodes[&self.output].ty,
-            glaze_template::TypeRef::VecF(4)
-        );
+        let output = g.arg_wgsl(&Arg::Node(g.output.clone()), features);
+        let rgba = matches!(g.nodes[&g.output].ty, glaze_template::TypeRef::VecF(4));
         // The straight colour and the alpha: the declared alpha, else an
         // RGBA output's own, else 1 — clamped to [0, 1], so that no blend
         // sees a negative weight or a coverage above one.
         let unit = |a: String| format!("clamp({a}, 0.0, 1.0)");
         let (rgb, alpha) = match (&sel.alpha, rgba) {
-            (Some(a), true) => (format!("{output}.rgb"), unit(self.arg_wgsl(a, features))),
-            (Some(a), false) => (output.clone(), unit(self.arg_wgsl(a, features))),
+            (Some(a), true) => (format!("{output}.rgb"), unit(g.arg_wgsl(a, features))),
+            (Some(a), false) => (output.clone(), unit(g.arg_wgsl(a, features))),
             (None, true) => (format!("{output}.rgb"), unit(format!("{output}.a"))),
             (None, false) => (output.clone(), "1.0".to_string()),
         };
@@ -578,19 +521,6 @@ impl MaterialGraph<'_> {
         };
         out.push(Origin::Skeleton, &ret);
 
-        let mut nodes: Vec<String> = Vec::new();
-        for n in &sel.outer {
-            if let Some(body) = sel.loops.get(n) {
-                for b in body {
-                    if !nodes.contains(b) {
-                        nodes.push(b.clone());
-                    }
-                }
-            }
-            nodes.push(n.clone());
-        }
-        let hoist = (!plan.passed.is_empty())
-            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded));
         let light_sums = if bindings.is_empty() {
             0
         } else {
@@ -599,7 +529,7 @@ impl MaterialGraph<'_> {
         VariantCode {
             wgsl: out.text,
             origins: out.origins,
-            nodes,
+            nodes: nodes.clone(),
             per_light,
             items: items.iter().map(|i| i.name.clone()).collect(),
             counts,
@@ -613,7 +543,7 @@ impl MaterialGraph<'_> {
                 output: form,
                 shadows: !filters.is_empty(),
             },
-            hoist,
+            hoist: hoist.clone(),
         }
     }
 }

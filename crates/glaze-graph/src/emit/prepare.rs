@@ -1,0 +1,184 @@
+//! What a variant's code depends on besides its lights: the nodes its
+//! features select, folding, hoisting, the builtins read, the structs of
+//! its parameters and hoisted values, and its hoist shader. A build
+//! prepares this once per material and feature values and generates each
+//! light combination from it (`Prepared::generate`).
+
+use std::collections::BTreeSet;
+use std::fmt::Write;
+
+use glaze_template::Encoding;
+
+use super::{FragmentOutput, GenerateOptions, Stage};
+use crate::build::{Arg, Builtin, MaterialGraph, Op};
+use crate::hoist::{HoistCode, HoistPlan};
+use crate::select::Selection;
+
+/// A material's code at fixed feature values and options, before lights.
+pub struct Prepared<'g> {
+    pub(super) graph: &'g MaterialGraph<'g>,
+    pub(super) features: Vec<usize>,
+    pub(super) encoded: Option<&'g Encoding>,
+    pub(super) form: FragmentOutput,
+    pub(super) sel: Selection,
+    pub(super) folded: std::collections::BTreeMap<String, String>,
+    pub(super) plan: HoistPlan,
+    /// Folded nodes the render variant itself reads.
+    pub(super) render_reads: BTreeSet<String>,
+    pub(super) loop_builtins: BTreeSet<Builtin>,
+    pub(super) needs_c_light: bool,
+    pub(super) all_builtins: BTreeSet<Builtin>,
+    /// The template functions the nodes call (and the encoding's).
+    pub(super) node_roots: BTreeSet<String>,
+    pub(super) stage: Stage,
+    pub(super) renormalize: bool,
+    pub(super) params_struct: String,
+    pub(super) hoisted_struct: String,
+    /// Material nodes in evaluation order.
+    pub(super) nodes: Vec<String>,
+    pub(super) hoist: Option<HoistCode>,
+}
+
+impl<'g> Prepared<'g> {
+    /// The graph it was prepared from.
+    pub fn graph(&self) -> &'g MaterialGraph<'g> {
+        self.graph
+    }
+
+    /// The feature values it was prepared at.
+    pub fn features(&self) -> &[usize] {
+        &self.features
+    }
+}
+
+impl MaterialGraph<'_> {
+    /// Everything of a variant that its lights do not change, for
+    /// `Prepared::generate` to make each light combination from.
+    pub fn prepare(&self, features: &[usize], options: &GenerateOptions) -> Prepared<'_> {
+        let hoist = options.hoist;
+        // The encoded workflow: each light term encoded before it is
+        // summed, the encoding's parameters from `frame.encode`.
+        let encoded = options
+            .encoded
+            .as_ref()
+            .and_then(|e| self.library.encodings.get(e));
+        let form = options.output;
+        let sel = self.select_for(features, form.reads_alpha());
+        // Constant folding happens in both modes: it moves no work between
+        // stages, it removes it.
+        let folded = self.fold(&sel, features);
+        let plan = if hoist {
+            self.hoist_plan(&sel, features, &folded)
+        } else {
+            crate::hoist::HoistPlan::default()
+        };
+        let is_hoisted = |n: &String| plan.hoisted.contains(n);
+        let evaluated: Vec<String> = sel
+            .outer
+            .iter()
+            .filter(|n| !is_hoisted(n) && !folded.contains_key(*n))
+            .cloned()
+            .collect();
+        // Folded nodes the render variant itself reads (the others live
+        // only in the hoist shader).
+        let render_reads: BTreeSet<String> = {
+            let mut r = BTreeSet::new();
+            for n in evaluated.iter().chain(sel.loops.values().flatten()) {
+                for (_, a) in &self.nodes[n].args {
+                    if let Arg::Node(m) = self.effective(a, features) {
+                        r.insert(m);
+                    }
+                }
+            }
+            if let Arg::Node(o) = self.effective(&Arg::Node(self.output.clone()), features) {
+                r.insert(o);
+            }
+            if let Some(Arg::Node(a)) = &sel.alpha {
+                r.insert(a.clone());
+            }
+            r
+        };
+        let outer_builtins = self.builtins_of(&evaluated, features);
+        let mut needs_c_light = false;
+        let mut loop_builtins = BTreeSet::new();
+        for body in sel.loops.values() {
+            loop_builtins.extend(self.builtins_of(body, features));
+        }
+        needs_c_light |= loop_builtins.contains(&Builtin::CLight);
+        let all_builtins: BTreeSet<Builtin> =
+            outer_builtins.union(&loop_builtins).copied().collect();
+
+        let mut node_roots: BTreeSet<String> = BTreeSet::new();
+        for n in evaluated.iter().chain(sel.loops.values().flatten()) {
+            if let Op::Call { func } = &self.nodes[n].op {
+                node_roots.insert(func.clone());
+            }
+        }
+        if let Some(e) = encoded
+            && !sel.loops.is_empty()
+        {
+            node_roots.insert(e.function.clone());
+        }
+        // Stage features: `stage` (pixel | vertex | flat) and `renormalize`
+        // (normalise the interpolated normal again per pixel).
+        let value_of = |name: &str| {
+            self.material
+                .feature(name)
+                .map(|(i, f)| f.values[features.get(i).copied().unwrap_or(f.default)].as_str())
+        };
+        let stage = value_of("stage")
+            .and_then(Stage::parse)
+            .unwrap_or(Stage::Pixel);
+        let renormalize = value_of("renormalize") != Some("false");
+        let params = &self.material.params;
+        let mut params_struct = String::new();
+        if !params.is_empty() {
+            params_struct.push_str("\nstruct MaterialParams {\n");
+            for p in params.values() {
+                let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
+            }
+            params_struct.push_str("}\n");
+        }
+        let mut hoisted_struct = String::new();
+        if !plan.passed.is_empty() {
+            hoisted_struct.push_str("\n// Material-rate values, evaluated once per parameter change.\nstruct Hoisted {\n");
+            for n in &plan.passed {
+                let _ = writeln!(hoisted_struct, "    {n}: {},", self.nodes[n].ty.wgsl());
+            }
+            hoisted_struct.push_str("}\n");
+        }
+        let mut nodes: Vec<String> = Vec::new();
+        for n in &sel.outer {
+            if let Some(body) = sel.loops.get(n) {
+                for b in body {
+                    if !nodes.contains(b) {
+                        nodes.push(b.clone());
+                    }
+                }
+            }
+            nodes.push(n.clone());
+        }
+        let hoist = (!plan.passed.is_empty())
+            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded));
+        Prepared {
+            graph: self,
+            features: features.to_vec(),
+            encoded,
+            form,
+            sel,
+            folded,
+            plan,
+            render_reads,
+            loop_builtins,
+            needs_c_light,
+            all_builtins,
+            node_roots,
+            stage,
+            renormalize,
+            params_struct,
+            hoisted_struct,
+            nodes,
+            hoist,
+        }
+    }
+}
