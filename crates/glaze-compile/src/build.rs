@@ -332,8 +332,9 @@ pub struct BuildOutput {
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct BuildStats {
     pub validated: usize,
-    /// Shader texts naga parsed: one per shape (`Shapes`); the other
-    /// validated shaders were made from a parsed shape's IR.
+    /// Shader texts naga parsed: one per shape (`Shapes`), and each
+    /// variant without count constants; the other validated shaders were
+    /// made from a parsed shape's IR.
     pub parsed: usize,
     pub reused: usize,
     /// Per variant of the manifest, whether this build validated it.

@@ -44,6 +44,11 @@ impl Shapes {
     /// or its IR depends on a count beyond the places set here): the caller
     /// parses `code.wgsl` itself, which also locates any error.
     pub fn module(&self, code: &VariantCode) -> Option<naga::Module> {
+        // Without count constants a shape is one text: nothing to share
+        // (equal texts are validated once by the build anyway).
+        if code.counts.is_empty() {
+            return None;
+        }
         let cell = {
             let mut map = self.map.lock().ok()?;
             map.entry(shape_key(code)).or_default().clone()
@@ -67,7 +72,13 @@ impl Shapes {
         }
     }
 
-    /// How many shapes this build parsed.
+    /// Counts a variant parsed from its own text (no usable shape).
+    pub(crate) fn note_parsed(&self) {
+        self.parsed.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// How many shader texts this build parsed: one per shape, and the
+    /// variants parsed from their own text.
     pub fn parsed(&self) -> usize {
         self.parsed.load(Ordering::Relaxed)
     }

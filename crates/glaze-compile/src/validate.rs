@@ -67,6 +67,7 @@ pub fn validate_shaped(
     {
         return Ok((module, info));
     }
+    shapes.note_parsed();
     validate(code, variant, locate)
 }
 
