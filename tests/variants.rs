@@ -1001,6 +1001,11 @@ fn modules_made_from_a_shape_equal_the_parsed_variant() {
             let code = g.generate(&features, lights);
             let parsed = naga::front::wgsl::parse_str(&code.wgsl)
                 .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&code.wgsl)));
+            if code.counts.is_empty() {
+                // Its own shape: parsed from its text (see `Shapes::module`).
+                assert!(shapes.module(&code).is_none());
+                continue;
+            }
             compared += 1;
             if let Some(made) = shapes.module(&code) {
                 shaped += 1;
@@ -1013,14 +1018,12 @@ fn modules_made_from_a_shape_equal_the_parsed_variant() {
             }
         }
     }
-    // Every variant but those whose text spells a count (several
-    // configurations of one kind loop over literal sub-ranges) is made
-    // from a shape, and far fewer shapes than variants were parsed.
+    // Every variant with count constants is made from a shape (also where
+    // several configurations of one kind loop over literal sub-ranges:
+    // those have a shape per count), and far fewer shapes than variants
+    // were parsed.
     assert!(compared > 1000, "{compared} variants compared");
-    assert!(
-        shaped * 10 >= compared * 8,
-        "{shaped} of {compared} made from a shape"
-    );
+    assert_eq!(shaped, compared, "{shaped} of {compared} made from a shape");
     assert!(
         shapes.parsed() * 2 < compared,
         "{} shapes parsed for {compared} variants",

@@ -186,6 +186,10 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
         })?;
     write_depfile(&a, &project)?;
     report(&a, &output, json);
+    // The process ends after this: freeing a big build's output (each
+    // variant record's names and maps; ~140 ms for 12,800 variants, on one
+    // thread) is work the operating system does at exit anyway.
+    std::mem::forget(output);
     Ok(())
 }
 

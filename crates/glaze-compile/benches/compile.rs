@@ -253,15 +253,25 @@ fn build_step(c: &mut Criterion) {
     let (p, mut opts) = switches_project(&dir);
     let mut g = c.benchmark_group("build_step");
     g.sample_size(10);
+    // The build itself: its output is freed outside the timing, as
+    // `glaze build` never frees it (the process exits); the next benchmark
+    // prices the freeing on its own.
     g.bench_function("cold_12800_variants", |b| {
-        b.iter(|| build(&p, &opts).unwrap())
+        b.iter_with_large_drop(|| build(&p, &opts).unwrap())
+    });
+    g.bench_function("free_12800_variant_output", |b| {
+        b.iter_batched(
+            || build(&p, &opts).unwrap(),
+            drop,
+            criterion::BatchSize::PerIteration,
+        )
     });
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     g.bench_function("cold_12800_variants_one_thread", |b| {
-        b.iter(|| one.install(|| build(&p, &opts).unwrap()))
+        b.iter_with_large_drop(|| one.install(|| build(&p, &opts).unwrap()))
     });
     opts.cache = Some(dir.join("cache"));
     let out = dir.join("out");
@@ -289,5 +299,50 @@ fn build_step(c: &mut Criterion) {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
-criterion_group!(compile, per_variant, whole_project, build_step);
+/// The machine's own ceiling for the build's scaling: naga parsing one
+/// variant's text 1,000 times on one thread, and 500 times on each of two
+/// (no state shared but the allocator).
+fn machine_scaling(c: &mut Criterion) {
+    let p = project();
+    let m = p.materials.get("gooch").unwrap();
+    let graph = p.graph(m).unwrap();
+    let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
+    let slot = |label: &str| {
+        p.library
+            .configs
+            .iter()
+            .position(|c| c.label == label)
+            .unwrap()
+    };
+    let lights = [
+        (slot("directional"), Count::Exact(2)),
+        (slot("point"), Count::Exact(4)),
+    ];
+    let text = graph.generate_with(&features, &lights, false).wgsl;
+    let parse = |n: usize| {
+        for _ in 0..n {
+            std::hint::black_box(naga::front::wgsl::parse_str(&text).unwrap());
+        }
+    };
+    let mut g = c.benchmark_group("machine");
+    g.sample_size(10);
+    g.bench_function("naga_parse_1000_one_thread", |b| b.iter(|| parse(1000)));
+    g.bench_function("naga_parse_1000_two_threads", |b| {
+        b.iter(|| {
+            std::thread::scope(|s| {
+                s.spawn(|| parse(500));
+                parse(500);
+            })
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(
+    compile,
+    per_variant,
+    whole_project,
+    build_step,
+    machine_scaling
+);
 criterion_main!(compile);

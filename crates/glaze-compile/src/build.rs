@@ -370,7 +370,9 @@ pub struct CompiledVariant {
     pub key: VariantKey,
     pub record: VariantRecord,
     pub wgsl: String,
-    /// The hoist compute shader, when the variant hoists nodes.
+    /// The hoist compute shader, when the variant hoists nodes: carried by
+    /// the first variant of a build to record it (the output stores each
+    /// shader once; `compile_variant` always carries it).
     pub hoist_wgsl: Option<String>,
     params: Option<ParamLayout>,
     /// Layout of each light kind's struct in this variant (kinds with
@@ -580,6 +582,7 @@ pub fn compile_prepared(
     if let Ok(mut m) = ctx.seen.lock() {
         m.entry(id).or_insert_with(|| facts.clone());
     }
+    let mut carry_hoist = false;
     let hoist_record = match &code.hoist {
         None => None,
         Some(h) => {
@@ -621,9 +624,14 @@ pub fn compile_prepared(
                     size
                 }
             };
-            if let Ok(mut m) = ctx.hoists.0.lock() {
-                m.insert(hash.clone(), size);
-            }
+            // The first variant to record it carries its text to the
+            // output: the others of the material's run need not copy it.
+            let first = ctx
+                .hoists
+                .0
+                .lock()
+                .map_or(true, |mut m| m.insert(hash.clone(), size).is_none());
+            carry_hoist = first;
             let name = format!("{described} (hoist)");
             let hoist_targets = target_files(ctx, &h.wgsl, None, || {
                 crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)
@@ -770,7 +778,11 @@ pub fn compile_prepared(
             hoist: hoist_record,
             targets: variant_paths,
         },
-        hoist_wgsl: code.hoist.as_ref().map(|h| h.wgsl.clone()),
+        hoist_wgsl: code
+            .hoist
+            .as_ref()
+            .filter(|_| carry_hoist)
+            .map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
         params,
         light_layouts: layouts,
