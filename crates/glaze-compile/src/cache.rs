@@ -81,8 +81,11 @@ impl Cache {
         if std::fs::create_dir_all(dir).is_err() {
             return;
         }
+        // Renamed into place but not synced: an entry lost or emptied by
+        // a crash is unreadable, which is a miss (one fsync per entry
+        // was half of a 12,800-variant build's time).
         if let Ok(bytes) = serde_json::to_vec(value) {
-            let _ = crate::output::write_atomic(&path, &bytes);
+            let _ = crate::output::write_renamed(&path, &bytes, false);
         }
     }
 }
