@@ -1043,3 +1043,46 @@ fn a_build_parses_each_shape_once() {
     assert!(s.validated >= 100, "{s:?}");
     assert!(s.parsed > 0 && s.parsed * 4 <= s.validated, "{s:?}");
 }
+
+/// A variant whose text fails is located at the node that made it, also
+/// when the build would make it from a shape: the shape of the broken text
+/// does not parse, and the variant's own text names the node.
+#[test]
+fn a_failing_variant_is_located_at_its_node_through_the_shape_path() {
+    let p = shipped();
+    let m = p.materials.get("gooch").unwrap();
+    let g = p.graph(m).unwrap();
+    let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
+    let point = p
+        .library
+        .configs
+        .iter()
+        .position(|c| c.label == "point")
+        .unwrap();
+    let mut code = g.generate(&features, &[(point, Count::Exact(2))]);
+    let shapes = glaze_compile::Shapes::default();
+    glaze_compile::validate_shaped(&shapes, &code, "good", |_| None).unwrap();
+    assert_eq!(
+        shapes.parsed(),
+        1,
+        "the good variant went through its shape"
+    );
+    // Break one node's line, keeping its length (so every recorded range
+    // still holds).
+    let broken = |node: &str| format!("    let node_{node} = 1u + vec3<f32>(0.0); //");
+    let (range, origin, mut bad) = code
+        .origins
+        .iter()
+        .find_map(|(r, o)| match o {
+            glaze_graph::Origin::Node(n) if r.len() > broken(n).len() => {
+                Some((r.clone(), o.clone(), broken(n)))
+            }
+            _ => None,
+        })
+        .expect("a node line");
+    bad.push_str(&"-".repeat(range.len() - bad.len() - 1));
+    bad.push('\n');
+    code.wgsl.replace_range(range.clone(), &bad);
+    let e = glaze_compile::validate_shaped(&shapes, &code, "broken", |_| None).unwrap_err();
+    assert_eq!(e.origin, origin, "{}", e.report);
+}
