@@ -949,7 +949,11 @@ pub fn compile_variant(
         encoded: options.encoded.clone(),
         output: options.output,
     };
-    compile_one(project, &graph, &spec, hoist, &CompileContext::default()).map_err(|d| vec![d])
+    let ctx = CompileContext {
+        shapes: crate::Shapes::alone(),
+        ..Default::default()
+    };
+    compile_one(project, &graph, &spec, hoist, &ctx).map_err(|d| vec![d])
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.

@@ -36,9 +36,21 @@ type Cell = Arc<OnceLock<Option<Arc<Shape>>>>;
 pub struct Shapes {
     map: Mutex<HashMap<u128, Cell>>,
     parsed: AtomicUsize,
+    /// Compiling one variant alone: keeping its shape would only cost a
+    /// copy of its module.
+    alone: bool,
 }
 
 impl Shapes {
+    /// For compiling a single variant (`compile_variant`): every variant
+    /// is parsed from its own text, nothing is kept.
+    pub fn alone() -> Self {
+        Shapes {
+            alone: true,
+            ..Default::default()
+        }
+    }
+
     /// `code`'s module: its shape's IR with `code`'s counts, not yet
     /// validated. `None` where the shape cannot be used (it does not parse,
     /// or its IR depends on a count beyond the places set here): the caller
@@ -46,7 +58,7 @@ impl Shapes {
     pub fn module(&self, code: &VariantCode) -> Option<naga::Module> {
         // Without count constants a shape is one text: nothing to share
         // (equal texts are validated once by the build anyway).
-        if code.counts.is_empty() {
+        if code.counts.is_empty() || self.alone {
             return None;
         }
         let cell = {
