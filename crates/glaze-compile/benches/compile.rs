@@ -147,41 +147,13 @@ fn per_variant(c: &mut Criterion) {
         // the first of its shape (the next benchmark).
         if lights != [0, 0] {
             g.bench_function(BenchmarkId::new("glaze_total", &id), |b| {
-                b.iter_batched(
-                    || {
-                        let ctx = CompileContext::default();
-                        compile_one(&p, &graph, &sibling, false, &ctx).unwrap();
-                        ctx
-                    },
-                    |ctx| compile_one(&p, &graph, &spec, false, &ctx).unwrap(),
-                    criterion::BatchSize::LargeInput,
-                )
+                compile_after(b, &p, &graph, Some(&sibling), &spec)
             });
         }
         // `glaze_total_new_shape`: the first variant of its shape in the
-        // build, its text parsed (with sentinel counts). The setup compiles
-        // another shape — without lights, or with one directional light for
-        // the variant without lights — so that only the shape is cold.
-        let other: Vec<(usize, Count)> = if lights == [0, 0] {
-            vec![(slot("directional"), Count::Exact(1))]
-        } else {
-            Vec::new()
-        };
-        let unlit = VariantSpec {
-            key: VariantKey::new(0, 0, LightKey::new(other.iter().copied()).unwrap()),
-            lights: other,
-            ..spec.clone()
-        };
+        // build, its text parsed (with sentinel counts).
         g.bench_function(BenchmarkId::new("glaze_total_new_shape", &id), |b| {
-            b.iter_batched(
-                || {
-                    let ctx = CompileContext::default();
-                    compile_one(&p, &graph, &unlit, false, &ctx).unwrap();
-                    ctx
-                },
-                |ctx| compile_one(&p, &graph, &spec, false, &ctx).unwrap(),
-                criterion::BatchSize::LargeInput,
-            )
+            compile_after(b, &p, &graph, None, &spec)
         });
         let source = naga_oil_main(material);
         g.bench_function(BenchmarkId::new("naga_oil_make_naga_module", &id), |b| {
@@ -189,6 +161,28 @@ fn per_variant(c: &mut Criterion) {
         });
         g.finish();
     }
+}
+
+/// Times compiling `spec` in a fresh build context, after `first` where
+/// given (the setup, not timed).
+fn compile_after(
+    b: &mut criterion::Bencher<'_>,
+    p: &Project,
+    graph: &glaze_graph::MaterialGraph<'_>,
+    first: Option<&VariantSpec>,
+    spec: &VariantSpec,
+) {
+    b.iter_batched(
+        || {
+            let ctx = CompileContext::default();
+            if let Some(f) = first {
+                compile_one(p, graph, f, false, &ctx).unwrap();
+            }
+            ctx
+        },
+        |ctx| compile_one(p, graph, spec, false, &ctx).unwrap(),
+        criterion::BatchSize::LargeInput,
+    )
 }
 
 fn whole_project(c: &mut Criterion) {
