@@ -532,6 +532,7 @@ pub fn compile_prepared(
     ctx: &CompileContext<'_>,
 ) -> Result<CompiledVariant, Diagnostic> {
     debug_assert_eq!(prepared.features(), &spec.features[..]);
+    debug_assert_eq!(prepared.output(), spec.output);
     let graph = prepared.graph();
     let m = graph.material;
     let code = prepared.generate(&spec.lights);
@@ -626,12 +627,11 @@ pub fn compile_prepared(
             };
             // The first variant to record it carries its text to the
             // output: the others of the material's run need not copy it.
-            let first = ctx
+            carry_hoist = ctx
                 .hoists
                 .0
                 .lock()
                 .map_or(true, |mut m| m.insert(hash.clone(), size).is_none());
-            carry_hoist = first;
             let name = format!("{described} (hoist)");
             let hoist_targets = target_files(ctx, &h.wgsl, None, || {
                 crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)

@@ -75,8 +75,8 @@ impl Shapes {
     }
 
     /// Frees the parsed shapes on the current rayon pool's threads: a big
-    /// build's shapes are thousands of naga modules, and freeing them on
-    /// one thread was a tenth of a two-thread build.
+    /// build's shapes are a thousand naga modules or more (freeing the
+    /// 12,800-variant build's on one thread took ~65 ms of its ~1.1 s).
     pub fn free_in_parallel(self) {
         use rayon::prelude::*;
         if let Ok(map) = self.map.into_inner() {

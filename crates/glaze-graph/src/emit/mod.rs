@@ -116,6 +116,7 @@ impl VariantCode {
     /// (`values[i]` for `counts[i]`): what the same material, features
     /// and light configurations generate at those counts.
     pub fn with_counts(&self, values: &[u32]) -> String {
+        debug_assert_eq!(values.len(), self.counts.len());
         let counts: Vec<CountConstant> = self
             .counts
             .iter()

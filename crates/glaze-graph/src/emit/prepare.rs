@@ -49,6 +49,11 @@ impl<'g> Prepared<'g> {
     pub fn features(&self) -> &[usize] {
         &self.features
     }
+
+    /// The fragment output form it was prepared for.
+    pub fn output(&self) -> FragmentOutput {
+        self.form
+    }
 }
 
 impl MaterialGraph<'_> {
