@@ -11,6 +11,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use crate::cache::{Cache, Facts, HoistFacts};
@@ -374,10 +375,9 @@ pub struct CompiledVariant {
     /// the first variant of a build to record it (the output stores each
     /// shader once; `compile_variant` always carries it).
     pub hoist_wgsl: Option<String>,
-    params: Option<ParamLayout>,
-    /// Layout of each light kind's struct in this variant (kinds with
-    /// count > 0 and a light sum only).
-    pub light_layouts: Vec<LightLayout>,
+    /// What naga's IR says of the shader, shared with every variant of
+    /// equal facts (`CompileContext::facts`).
+    facts: Arc<Facts>,
     /// Cross-compiled files, path → bytes (the variant's and its hoist
     /// shader's).
     pub files: BTreeMap<String, Vec<u8>>,
@@ -389,15 +389,21 @@ pub struct CompiledVariant {
 impl CompiledVariant {
     /// Offset and size of each `MaterialParams` member, and the struct's size.
     pub fn param_layout(&self) -> (&[(String, u32, u32)], u32) {
-        match &self.params {
+        match &self.facts.params {
             Some((m, s)) => (m, *s),
             None => (&[], 0),
         }
     }
+
+    /// Layout of each light kind's struct in this variant (kinds with
+    /// count > 0 and a light sum only).
+    pub fn light_layouts(&self) -> &[LightLayout] {
+        &self.facts.light_layouts
+    }
 }
 
 /// Where the fields of one light kind's struct lie in its array.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq, Hash)]
 pub struct LightLayout {
     pub kind: String,
     #[serde(rename = "struct")]
@@ -454,7 +460,11 @@ pub struct CompileContext<'a> {
     pub hoists: HoistShaders,
     /// Variant shaders validated in this build, by the hash of their WGSL:
     /// equal variants (a feature that changes nothing) validate once.
-    pub seen: std::sync::Mutex<std::collections::HashMap<u128, Facts>>,
+    pub seen: std::sync::Mutex<std::collections::HashMap<u128, Arc<Facts>>>,
+    /// Each distinct `Facts` of this build, once: most variants of a
+    /// project share a handful (their parameter and light layouts), so a
+    /// variant holds a reference, not a copy of some twenty strings.
+    pub facts: std::sync::Mutex<std::collections::HashSet<Arc<Facts>>>,
     /// Shaders translated in this build, by WGSL hash and target: a hoist
     /// shader shared by a material's variants, or equal variants, are
     /// translated once even without a cache.
@@ -467,6 +477,21 @@ pub struct CompileContext<'a> {
     pub targets: &'a [Target],
     pub validated: AtomicUsize,
     pub reused: AtomicUsize,
+}
+
+impl CompileContext<'_> {
+    /// `facts` as held by this build: an equal value seen before is shared.
+    fn intern(&self, facts: Facts) -> Arc<Facts> {
+        let Ok(mut set) = self.facts.lock() else {
+            return Arc::new(facts);
+        };
+        if let Some(f) = set.get(&facts) {
+            return f.clone();
+        }
+        let f = Arc::new(facts);
+        set.insert(f.clone());
+        f
+    }
 }
 
 /// What naga's IR says of a variant shader that the manifest needs.
@@ -507,7 +532,13 @@ pub fn compile_one(
     hoist: bool,
     ctx: &CompileContext<'_>,
 ) -> Result<CompiledVariant, Diagnostic> {
-    compile_prepared(project, &prepare(graph, spec, hoist), spec, ctx)
+    compile_prepared(
+        project,
+        &prepare(graph, spec, hoist),
+        spec,
+        &ctx.shapes,
+        ctx,
+    )
 }
 
 /// What `spec`'s code depends on besides its lights: shared by every
@@ -524,11 +555,13 @@ pub fn prepare<'g>(graph: &'g MaterialGraph<'g>, spec: &VariantSpec, hoist: bool
 }
 
 /// As `compile_one`, from the variant's prepared code (`prepare` of a
-/// spec with the same material, features, workflow and output).
+/// spec with the same material, features, workflow and output), making
+/// its module from `shapes` where it can (`ctx.shapes` is not used).
 pub fn compile_prepared(
     project: &Project,
     prepared: &Prepared<'_>,
     spec: &VariantSpec,
+    shapes: &crate::Shapes,
     ctx: &CompileContext<'_>,
 ) -> Result<CompiledVariant, Diagnostic> {
     debug_assert_eq!(prepared.features(), &spec.features[..]);
@@ -549,6 +582,7 @@ pub fn compile_prepared(
     let known = seen.or_else(|| {
         ctx.cache
             .and_then(|c| c.get::<Facts>("variant", &code.wgsl))
+            .map(|f| ctx.intern(f))
     });
     let mut module = None;
     let fresh = known.is_none();
@@ -558,7 +592,7 @@ pub fn compile_prepared(
             f
         }
         None => {
-            let m = validate_shaped(&ctx.shapes, &code, &described, locate)
+            let m = validate_shaped(shapes, &code, &described, locate)
                 .map_err(|e| e.to_diagnostic())?;
             let f = facts_of(project, &m.0);
             if let Some(c) = ctx.cache {
@@ -566,13 +600,13 @@ pub fn compile_prepared(
             }
             ctx.validated.fetch_add(1, Ordering::Relaxed);
             module = Some(m);
-            f
+            ctx.intern(f)
         }
     };
     let hash = hash_wgsl(&code.wgsl);
     let mut files = BTreeMap::new();
     let variant_targets = target_files(ctx, &code.wgsl, module, || {
-        validate_shaped(&ctx.shapes, &code, &described, locate).map_err(|e| e.to_diagnostic())
+        validate_shaped(shapes, &code, &described, locate).map_err(|e| e.to_diagnostic())
     })
     .map_err(|e| {
         Diagnostic::error().with_message(format!(
@@ -654,11 +688,7 @@ pub fn compile_prepared(
             })
         }
     };
-    let Facts {
-        params,
-        light_layouts: layouts,
-        storage_offsets,
-    } = facts;
+    let (layouts, storage_offsets) = (&facts.light_layouts, &facts.storage_offsets);
     let lib = &project.library;
     // An exact light array is a uniform: it must fit the binding size
     // every device offers.
@@ -784,8 +814,7 @@ pub fn compile_prepared(
             .filter(|_| carry_hoist)
             .map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
-        params,
-        light_layouts: layouts,
+        facts,
         files,
         validated: fresh,
     })
@@ -1082,7 +1111,7 @@ fn space_diagnostic(e: &SpaceError) -> Diagnostic {
 /// number of threads.
 pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<Diagnostic>> {
     let planned = plan(project, opts)?;
-    let mut jobs: Vec<(&MaterialGraph<'_>, &VariantSpec)> = planned
+    let mut jobs: Vec<Job<'_>> = planned
         .iter()
         .flat_map(|(g, specs)| specs.iter().map(move |s| (g, s)))
         .collect();
@@ -1099,27 +1128,37 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     let done = AtomicUsize::new(0);
     let total = jobs.len();
     // Consecutive variants of one material at the same feature values and
-    // options (its light combinations) share their prepared code. A thread
-    // takes up to RUN of them at a time: few enough to spread one long run
-    // over the threads, and each goes through its shapes in order, so two
-    // threads seldom wait for the same shape's parse.
+    // options (its light combinations) share their prepared code and their
+    // shapes — no other variant has those shapes. A thread takes up to RUN
+    // of them at a time: few enough to spread one long run over the
+    // threads, and each goes through its shapes in order, so two threads
+    // seldom wait for the same shape's parse.
     const RUN: usize = 16;
-    let runs: Vec<&[(&MaterialGraph<'_>, &VariantSpec)]> = jobs
+    let parsed = AtomicUsize::new(0);
+    let runs: Vec<(Arc<RunShapes<'_>>, &[Job<'_>])> = jobs
         .chunk_by(|(ga, a), (gb, b)| {
             std::ptr::eq(*ga, *gb)
                 && a.features == b.features
                 && a.encoded == b.encoded
                 && a.output == b.output
         })
-        .flat_map(|run| run.chunks(RUN))
+        .flat_map(|run| {
+            let shapes = Arc::new(RunShapes {
+                shapes: crate::Shapes::default(),
+                parsed: &parsed,
+            });
+            run.chunks(RUN).map(move |c| (shapes.clone(), c))
+        })
         .collect();
     let (ctx_ref, done) = (&ctx, &done);
     let results: Vec<Result<CompiledVariant, Diagnostic>> = runs
-        .par_iter()
-        .flat_map_iter(|run| {
+        .into_par_iter()
+        .flat_map_iter(|(shapes, run)| {
             let prepared = prepare(run[0].0, run[0].1, opts.hoist);
+            // `shapes` moves into the iterator: the chunk that finishes its
+            // run last frees the run's shapes, while the build goes on.
             run.iter().map(move |(_, s)| {
-                let r = compile_prepared(project, &prepared, s, ctx_ref);
+                let r = compile_prepared(project, &prepared, s, &shapes.shapes, ctx_ref);
                 if let Some(p) = &opts.progress {
                     (p.0)(done.fetch_add(1, Ordering::Relaxed) + 1, total);
                 }
@@ -1144,10 +1183,26 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     out.manifest.shard = opts.shard;
     out.stats.validated = ctx.validated.into_inner();
     out.stats.reused = ctx.reused.into_inner();
-    out.stats.parsed = ctx.shapes.parsed();
-    let CompileContext { shapes, seen, .. } = ctx;
-    rayon::join(|| shapes.free_in_parallel(), || drop(seen));
+    out.stats.parsed = parsed.into_inner();
     Ok(out)
+}
+
+/// One variant to build: its material's graph and its spec.
+type Job<'p> = (&'p MaterialGraph<'p>, &'p VariantSpec);
+
+/// The shapes of one run of light combinations (one material at one
+/// feature values and options), counting its parses into the build's
+/// total when the run's last chunk drops it.
+struct RunShapes<'a> {
+    shapes: crate::Shapes,
+    parsed: &'a AtomicUsize,
+}
+
+impl Drop for RunShapes<'_> {
+    fn drop(&mut self) {
+        self.parsed
+            .fetch_add(self.shapes.parsed(), Ordering::Relaxed);
+    }
 }
 
 /// The build output of a given set of compiled variants (as
@@ -1177,7 +1232,7 @@ fn assemble_with(
         let layout = compiled
             .iter()
             .find(|c| c.record.material == m.name)
-            .and_then(|c| c.params.clone());
+            .and_then(|c| c.facts.params.clone());
         let (offsets, params_size) = layout.unwrap_or_default();
         let params = m
             .params
@@ -1221,7 +1276,7 @@ fn assemble_with(
     }
     let mut layouts: Vec<LightLayout> = Vec::new();
     for c in &compiled {
-        for l in &c.light_layouts {
+        for l in c.light_layouts() {
             if !layouts.iter().any(|x| x.kind == l.kind) {
                 layouts.push(l.clone());
             }

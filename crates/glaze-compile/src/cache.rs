@@ -26,7 +26,7 @@ pub const CACHE_VERSION: &str = concat!(
 );
 
 /// What validation established about a variant shader.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq, Hash)]
 pub struct Facts {
     /// `MaterialParams`' members and size.
     pub params: Option<ParamLayout>,

@@ -74,16 +74,6 @@ impl Shapes {
         shape.instantiate(code)
     }
 
-    /// Frees the parsed shapes on the current rayon pool's threads: a big
-    /// build's shapes are a thousand naga modules or more (freeing the
-    /// 12,800-variant build's on one thread took ~65 ms of its ~1.1 s).
-    pub fn free_in_parallel(self) {
-        use rayon::prelude::*;
-        if let Ok(map) = self.map.into_inner() {
-            map.into_par_iter().for_each(drop);
-        }
-    }
-
     /// Counts a variant parsed from its own text (no usable shape).
     pub(crate) fn note_parsed(&self) {
         self.parsed.fetch_add(1, Ordering::Relaxed);

@@ -190,7 +190,7 @@ impl Materials<'_> {
             },
             params: params.to_vec(),
             params_size,
-            light_layouts: compiled.light_layouts.clone(),
+            light_layouts: compiled.light_layouts().to_vec(),
             bindings: &compiled.record.light_bindings,
             light_sums: compiled.record.light_sums,
             output,
