@@ -559,7 +559,8 @@ fn building_an_abstract_material_says_it_is_abstract() {
 #[test]
 fn a_build_killed_at_any_moment_leaves_a_complete_output() {
     // kill -9 a build at 20 points in its run: the manifest always parses
-    // and lists only files that exist.
+    // and lists only files that exist, each shader whole (its bytes hash to
+    // its name: shaders are written in place, not renamed).
     let d = temp("killed");
     let out_dir = d.join("out");
     let first = glaze(&[
@@ -602,9 +603,15 @@ fn a_build_killed_at_any_moment_leaves_a_complete_output() {
                 .unwrap_or_else(|e| panic!("kill {i}: the manifest does not parse: {e}"));
         for v in m["variants"].as_array().unwrap() {
             let f = out_dir.join(v["wgsl"].as_str().unwrap());
-            assert!(
-                f.exists(),
-                "kill {i}: {} is listed and missing",
+            let bytes = std::fs::read(&f).unwrap_or_else(|e| {
+                panic!("kill {i}: {} is listed and unreadable: {e}", f.display())
+            });
+            let wgsl = String::from_utf8(bytes)
+                .unwrap_or_else(|_| panic!("kill {i}: {} is not UTF-8", f.display()));
+            assert_eq!(
+                glaze_compile::hash_wgsl(&wgsl),
+                v["hash"].as_str().unwrap(),
+                "kill {i}: {} is listed and torn",
                 f.display()
             );
         }

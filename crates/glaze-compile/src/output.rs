@@ -1,13 +1,18 @@
 //! Writing a build's output so that a reader never sees it torn.
 //!
-//! Every file is written to a temporary file in the same directory and
-//! renamed over its name (atomic on POSIX file systems), shaders before
-//! the manifest that lists them, with one durability barrier (`syncfs`)
-//! between the shaders and the manifest; only then are the shaders that the
-//! previous manifest listed and this one does not removed. A build killed
-//! at any moment leaves the previous complete output or the new one, and
-//! files glaze did not write are never touched. Builds into one output
-//! directory take turns through an exclusive lock on `OUT/.glaze.lock`.
+//! Shaders are written before the manifest that lists them, with one
+//! durability barrier (`syncfs`) between the shaders and the manifest;
+//! only then are the shaders that the previous manifest listed and this
+//! one does not removed. The manifest, the stamp and the cross-compiled
+//! files are written to a temporary file in the same directory and renamed
+//! over their name (atomic on POSIX file systems). A WGSL shader's name is
+//! the hash of its bytes, so it is written in place: a complete file of
+//! that name never changes (it is left alone), and a torn one — a build
+//! killed while writing it — is listed by no manifest and is rewritten by
+//! the next build that needs it. A build killed at any moment leaves the
+//! previous complete output or the new one, and files glaze did not write
+//! are never touched. Builds into one output directory take turns through
+//! an exclusive lock on `OUT/.glaze.lock`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -173,8 +178,7 @@ impl BuildOutput {
     /// fingerprint, stamps the output with it (`up_to_date`).
     pub fn write_stamped(&self, out: &Path, fingerprint: Option<&str>) -> std::io::Result<()> {
         let _ = std::fs::remove_file(out.join(".glaze-build"));
-        let json = self.manifest_json();
-        self.write_with(out, &json)?;
+        let json = self.write_with(out)?;
         if let Some(f) = fingerprint {
             // Another build may have written between: then the manifest's
             // hash no longer matches, and the stamp only costs a rebuild.
@@ -194,10 +198,11 @@ impl BuildOutput {
     /// atomically and under the output's lock, then removes the shaders
     /// the previous manifest listed that this build no longer has.
     pub fn write(&self, out: &Path) -> std::io::Result<()> {
-        self.write_with(out, &self.manifest_json())
+        self.write_with(out).map(drop)
     }
 
-    fn write_with(&self, out: &Path, manifest: &str) -> std::io::Result<()> {
+    /// As `write`, returning the manifest's text.
+    fn write_with(&self, out: &Path) -> std::io::Result<String> {
         let dir = out.join("shaders");
         std::fs::create_dir_all(&dir)?;
         let lock = std::fs::OpenOptions::new()
@@ -206,31 +211,41 @@ impl BuildOutput {
             .write(true)
             .open(out.join(".glaze.lock"))?;
         lock.lock()?;
-        let previous = listed(out);
+        // `true`: named by the hash of its bytes (written in place).
         let files = self
             .shaders
             .iter()
-            .map(|(hash, wgsl)| (dir.join(format!("{hash}.wgsl")), wgsl.as_bytes()))
+            .map(|(hash, wgsl)| (dir.join(format!("{hash}.wgsl")), wgsl.as_bytes(), true))
             .chain(
                 self.files
                     .iter()
-                    .map(|(rel, bytes)| (out.join(rel), bytes.as_slice())),
+                    .map(|(rel, bytes)| (out.join(rel), bytes.as_slice(), false)),
             )
             .collect::<Vec<_>>();
         // Unchanged files are left alone, so their timestamps tell a build
-        // system that nothing downstream needs redoing.
-        let written: Vec<PathBuf> = files
-            .par_iter()
-            .map(|(path, bytes)| {
-                if std::fs::read(path).ok().as_deref() == Some(*bytes) {
-                    return Ok(None);
-                }
-                write_renamed(path, bytes, false).map(|()| Some(path.clone()))
-            })
-            .collect::<std::io::Result<Vec<_>>>()?
-            .into_iter()
-            .flatten()
-            .collect();
+        // system that nothing downstream needs redoing. The manifest's text
+        // and the previous manifest's list are made meanwhile (a 12,800
+        // variant manifest is ~36 MB).
+        let (written, (manifest, previous)) = rayon::join(
+            || {
+                files
+                    .par_iter()
+                    .map(|(path, bytes, addressed)| {
+                        if std::fs::read(path).ok().as_deref() == Some(*bytes) {
+                            return Ok(None);
+                        }
+                        if *addressed {
+                            std::fs::write(path, bytes)?;
+                        } else {
+                            write_renamed(path, bytes, false)?;
+                        }
+                        Ok(Some(path.clone()))
+                    })
+                    .collect::<std::io::Result<Vec<_>>>()
+            },
+            || rayon::join(|| self.manifest_json(), || listed(out)),
+        );
+        let written: Vec<PathBuf> = written?.into_iter().flatten().collect();
         if !written.is_empty() {
             sync_written(out, &written)?;
         }
@@ -252,7 +267,7 @@ impl BuildOutput {
             }
         }
         drop(lock);
-        Ok(())
+        Ok(manifest)
     }
 }
 
