@@ -10,8 +10,8 @@ use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{
-    BuildOptions, CompileContext, Count, LightKey, LightSpec, LoadOptions, Project, VariantKey,
-    VariantSpec, build, compile_one, validate,
+    BuildOptions, CompileContext, Count, LightKey, LightSpec, LoadOptions, Project, Shapes,
+    VariantKey, VariantSpec, build, compile_one, compile_prepared, prepare, validate,
 };
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
@@ -161,6 +161,70 @@ fn per_variant(c: &mut Criterion) {
         });
         g.finish();
     }
+}
+
+/// Per variant as a build pays it: every light combination of
+/// `directional=0..4,point=0..8` (45 variants, exact counts — the default
+/// `specialize_up_to` is 8) of one material at its default features,
+/// compiled on one thread the way `build` compiles a run of them — one
+/// `prepare`, then `compile_prepared` for each, parsing 4 texts as they
+/// come (3 shapes — directional lights only, point only, both — and the
+/// light-free variant's own text) — beside naga_oil
+/// making the same 45 modules. Both without hoisting, as above; the
+/// per-variant figure is the total over 45.
+fn per_variant_in_a_run(c: &mut Criterion) {
+    let p = project();
+    let mut composer = composer();
+    let slot = |label: &str| {
+        p.library
+            .configs
+            .iter()
+            .position(|c| c.label == label)
+            .unwrap()
+    };
+    let (d, pt) = (slot("directional"), slot("point"));
+    let combos: Vec<[u32; 2]> = (0..=4).flat_map(|a| (0..=8).map(move |b| [a, b])).collect();
+    let mut g = c.benchmark_group("run");
+    g.sample_size(20);
+    for material in ["gooch", "lambert"] {
+        let m = p.materials.get(material).unwrap();
+        let graph = p.graph(m).unwrap();
+        let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
+        let specs: Vec<VariantSpec> = combos
+            .iter()
+            .map(|l| {
+                let key =
+                    LightKey::new([(d, Count::Exact(l[0])), (pt, Count::Exact(l[1]))]).unwrap();
+                VariantSpec {
+                    key: VariantKey::new(0, 0, key),
+                    features: features.clone(),
+                    lights: key.iter().collect(),
+                    encoded: None,
+                    output: glaze_compile::FragmentOutput::Opaque,
+                }
+            })
+            .collect();
+        g.bench_function(BenchmarkId::new("glaze_45_variants", material), |b| {
+            b.iter(|| {
+                let ctx = CompileContext::default();
+                let prepared = prepare(&graph, &specs[0], false);
+                let shapes = Shapes::default();
+                for s in &specs {
+                    compile_prepared(&p, &prepared, s, &shapes, &ctx).unwrap();
+                }
+                assert_eq!(shapes.parsed(), 4);
+            })
+        });
+        let source = naga_oil_main(material);
+        g.bench_function(BenchmarkId::new("naga_oil_45_variants", material), |b| {
+            b.iter(|| {
+                for l in &combos {
+                    naga_oil_variant(&mut composer, source, l);
+                }
+            })
+        });
+    }
+    g.finish();
 }
 
 /// Times compiling `spec` in a fresh build context, after `first` where
@@ -335,6 +399,7 @@ fn machine_scaling(c: &mut Criterion) {
 criterion_group!(
     compile,
     per_variant,
+    per_variant_in_a_run,
     whole_project,
     build_step,
     machine_scaling
