@@ -27,6 +27,15 @@ fn project() -> Project {
     .unwrap_or_else(|r| panic!("{}", r.render()))
 }
 
+/// The slot of the light configuration labelled `label`.
+fn config_slot(p: &Project, label: &str) -> usize {
+    p.library
+        .configs
+        .iter()
+        .position(|c| c.label == label)
+        .unwrap()
+}
+
 const LIB: &str = include_str!("naga_oil/lib.wgsl");
 
 /// naga_oil's source for each compared material.
@@ -94,13 +103,7 @@ fn per_variant(c: &mut Criterion) {
         let graph = p.graph(m).unwrap();
         let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
         let id = format!("{material}_d{}_p{}", lights[0], lights[1]);
-        let slot = |label: &str| {
-            p.library
-                .configs
-                .iter()
-                .position(|c| c.label == label)
-                .unwrap()
-        };
+        let slot = |label: &str| config_slot(&p, label);
         let light_key = LightKey::new([
             (slot("directional"), Count::Exact(lights[0])),
             (slot("point"), Count::Exact(lights[1])),
@@ -175,13 +178,7 @@ fn per_variant(c: &mut Criterion) {
 fn per_variant_in_a_run(c: &mut Criterion) {
     let p = project();
     let mut composer = composer();
-    let slot = |label: &str| {
-        p.library
-            .configs
-            .iter()
-            .position(|c| c.label == label)
-            .unwrap()
-    };
+    let slot = |label: &str| config_slot(&p, label);
     let (d, pt) = (slot("directional"), slot("point"));
     let combos: Vec<[u32; 2]> = (0..=4).flat_map(|a| (0..=8).map(move |b| [a, b])).collect();
     let mut g = c.benchmark_group("run");
@@ -365,13 +362,7 @@ fn machine_scaling(c: &mut Criterion) {
     let m = p.materials.get("gooch").unwrap();
     let graph = p.graph(m).unwrap();
     let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
-    let slot = |label: &str| {
-        p.library
-            .configs
-            .iter()
-            .position(|c| c.label == label)
-            .unwrap()
-    };
+    let slot = |label: &str| config_slot(&p, label);
     let lights = [
         (slot("directional"), Count::Exact(2)),
         (slot("point"), Count::Exact(4)),
