@@ -470,8 +470,10 @@ pub struct CompileContext<'a> {
     /// translated once even without a cache.
     pub translated: std::sync::Mutex<std::collections::HashMap<(u128, Target), TargetFiles>>,
     pub cache: Option<&'a Cache>,
-    /// Variant shapes parsed in this build: each is parsed once for all
-    /// its light counts.
+    /// The shapes `compile_one` parses and reuses: each once for all its
+    /// light counts. `build` does not use them: it gives each run of light
+    /// combinations its own (`compile_prepared`'s `shapes`), freed with the
+    /// run.
     pub shapes: crate::Shapes,
     /// Languages to write besides WGSL.
     pub targets: &'a [Target],
