@@ -9,7 +9,8 @@
 //! the hash of its bytes, so it is written in place: a complete file of
 //! that name never changes (it is left alone), and a torn one — a build
 //! killed while writing it — is listed by no manifest and is rewritten by
-//! the next build that needs it. A build killed at any moment leaves the
+//! the next build that needs it (unlinked and created anew: a link at that
+//! name is never written through). A build killed at any moment leaves the
 //! previous complete output or the new one, and files glaze did not write
 //! are never touched. Builds into one output directory take turns through
 //! an exclusive lock on `OUT/.glaze.lock`.
@@ -84,6 +85,27 @@ pub(crate) fn write_renamed(path: &Path, bytes: &[u8], sync: bool) -> std::io::R
         let _ = std::fs::remove_file(&temp);
     }
     result
+}
+
+/// Writes `bytes` to a new file at `path`, in place. Whatever was there
+/// (a shader torn by a killed build, or anything else of that name) is
+/// unlinked first, never written through: a symbolic or hard link there
+/// leaves the file it points to untouched, as a rename over it would.
+fn write_new(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let create = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+    };
+    let mut f = match create() {
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            std::fs::remove_file(path)?;
+            create()?
+        }
+        r => r?,
+    };
+    f.write_all(bytes)
 }
 
 /// The files a manifest in `out` lists (paths relative to `out`), if it
@@ -235,7 +257,7 @@ impl BuildOutput {
                             return Ok(None);
                         }
                         if *addressed {
-                            std::fs::write(path, bytes)?;
+                            write_new(path, bytes)?;
                         } else {
                             write_renamed(path, bytes, false)?;
                         }
@@ -274,6 +296,28 @@ impl BuildOutput {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Guards `write_new`: a link at a shader's name is replaced, and the
+    /// file it pointed to keeps its bytes.
+    #[cfg(unix)]
+    #[test]
+    fn a_link_at_a_shaders_name_is_replaced_not_written_through() {
+        let d = std::env::temp_dir().join(format!("glaze-write-new-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        std::fs::create_dir_all(&d).unwrap();
+        let target = d.join("precious");
+        std::fs::write(&target, b"keep me").unwrap();
+        let (soft, hard) = (d.join("soft.wgsl"), d.join("hard.wgsl"));
+        std::os::unix::fs::symlink(&target, &soft).unwrap();
+        std::fs::hard_link(&target, &hard).unwrap();
+        for link in [&soft, &hard] {
+            write_new(link, b"fn f() {}").unwrap();
+            assert_eq!(std::fs::read(link).unwrap(), b"fn f() {}");
+            assert!(!std::fs::symlink_metadata(link).unwrap().is_symlink());
+        }
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 
     #[test]
     fn only_content_addressed_shader_paths_are_removable() {
