@@ -32,8 +32,9 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     write_renamed(path, bytes, true)
 }
 
-/// Makes the files written by `write_renamed` under `dir` durable: one
-/// `syncfs` on Linux, else each file's own sync. A build's shaders pass
+/// Makes the files just written under `dir` (`written`: renamed in or
+/// written in place, not yet synced) durable: one `syncfs` on Linux, else
+/// each file's own sync. A build's shaders pass
 /// this barrier before the manifest that lists them is renamed into
 /// place, so after a crash the manifest never lists a file whose data
 /// was lost (one fsync per shader was 0.5 ms each: 6 s of a 12,800-variant

@@ -28,10 +28,14 @@ use naga::{ArraySize, Expression, Handle, Literal, Type, TypeInner};
 /// spells (checked per shape, see `Shape::parse`).
 const SENTINEL: u32 = 61_417;
 
-type Cell = Arc<OnceLock<Option<Arc<Shape>>>>;
+/// A shape, parsed once (`None`: it could not be used); shared so that the
+/// map's lock is not held while it is parsed.
+type Cell = Arc<OnceLock<Option<Shape>>>;
 
-/// The shapes parsed in one build, shared by its threads. Each is parsed
-/// once: a thread that asks for a shape another is parsing waits for it.
+/// Parsed shapes, shared by the threads that compile a run of light
+/// combinations (`build` gives each run its own) or by one
+/// `CompileContext`. Each is parsed once: a thread that asks for a shape
+/// another is parsing waits for it.
 #[derive(Debug, Default)]
 pub struct Shapes {
     map: Mutex<HashMap<u128, Cell>>,
@@ -65,13 +69,11 @@ impl Shapes {
             let mut map = self.map.lock().ok()?;
             map.entry(shape_key(code)).or_default().clone()
         };
-        let shape = cell
-            .get_or_init(|| {
-                self.parsed.fetch_add(1, Ordering::Relaxed);
-                Shape::parse(code).map(Arc::new)
-            })
-            .clone()?;
-        shape.instantiate(code)
+        let shape = cell.get_or_init(|| {
+            self.parsed.fetch_add(1, Ordering::Relaxed);
+            Shape::parse(code)
+        });
+        shape.as_ref()?.instantiate(code)
     }
 
     /// Counts a variant parsed from its own text (no usable shape).
