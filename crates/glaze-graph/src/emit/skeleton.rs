@@ -181,36 +181,35 @@ fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 }
 ";
 
+/// `vs_main`: the transform from the instance buffer, then `$tail` (the
+/// lines before `return out;`). Both vertex stages share it.
+macro_rules! vertex_main {
+    ($tail:literal) => {
+        concat!(
+            "\
+@vertex
+fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
+    let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
+    let normal_matrix = mat4x4<f32>(instance.normal_0, instance.normal_1, instance.normal_2, instance.normal_3);
+    let world = model * vec4<f32>(in.position, 1.0);
+    var out: VertexOutput;
+    out.clip = frame.view_proj * world;
+    out.world_pos = world.xyz;
+    out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
+",
+            $tail,
+            "    return out;
+}
+"
+        )
+    };
+}
+
 /// Vertex lighting: the vertex stage shades (`glaze_shade`) and the
 /// fragment stage returns the interpolated colour.
-pub(crate) const VERTEX_LIT_MAIN: &str = "\
-@vertex
-fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
-    let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
-    let normal_matrix = mat4x4<f32>(instance.normal_0, instance.normal_1, instance.normal_2, instance.normal_3);
-    let world = model * vec4<f32>(in.position, 1.0);
-    var out: VertexOutput;
-    out.clip = frame.view_proj * world;
-    out.world_pos = world.xyz;
-    out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
-    out.color = glaze_shade(out);
-    return out;
-}
-";
+pub(crate) const VERTEX_LIT_MAIN: &str = vertex_main!("    out.color = glaze_shade(out);\n");
 
-pub(crate) const VERTEX_MAIN: &str = "\
-@vertex
-fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
-    let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
-    let normal_matrix = mat4x4<f32>(instance.normal_0, instance.normal_1, instance.normal_2, instance.normal_3);
-    let world = model * vec4<f32>(in.position, 1.0);
-    var out: VertexOutput;
-    out.clip = frame.view_proj * world;
-    out.world_pos = world.xyz;
-    out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
-    return out;
-}
-";
+pub(crate) const VERTEX_MAIN: &str = vertex_main!("");
 
 /// The shading stage a variant uses: the `stage` feature, when the
 /// material declares it.
