@@ -103,6 +103,28 @@ struct Upload {
     what: Holds,
 }
 
+/// A uniform buffer holding `bytes`, listed in `uploads` so that a later
+/// frame rewrites it when what it holds changes.
+fn uniform_upload(
+    device: &wgpu::Device,
+    label: &str,
+    bytes: Vec<u8>,
+    what: Holds,
+    uploads: &mut Vec<Upload>,
+) -> wgpu::Buffer {
+    let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: &bytes,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    });
+    uploads.push(Upload {
+        buffer: buffer.clone(),
+        bytes,
+        what,
+    });
+    buffer
+}
+
 /// Where an upload's bytes come from.
 enum Holds {
     /// The sample frame's camera and pass parameters.
@@ -263,18 +285,8 @@ impl Draws {
             .iter()
             .enumerate()
             .map(|(k, f)| {
-                let bytes = frame_bytes(scene, f);
-                let b = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("frame"),
-                    contents: &bytes,
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                });
-                uploads.push(Upload {
-                    buffer: b.clone(),
-                    bytes: bytes.to_vec(),
-                    what: Holds::Frame(k),
-                });
-                b
+                let bytes = frame_bytes(scene, f).to_vec();
+                uniform_upload(device, "frame", bytes, Holds::Frame(k), &mut uploads)
             })
             .collect();
         let mut lights = LightBuffers::new(device, scene);
@@ -285,17 +297,13 @@ impl Draws {
             let v = i.cache.peek(key).expect("ensured");
             let layout = i.layouts.peek(&v.shape).expect("made with the variant");
             let instanceable = v.shape.pass_group.is_none() && !v.shape.object_in_fragment;
-            let object_bytes = object_bytes(o, i.seeds[oi], oi);
-            let obuf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some("object"),
-                contents: &object_bytes,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            });
-            uploads.push(Upload {
-                buffer: obuf.clone(),
-                bytes: object_bytes.to_vec(),
-                what: Holds::Object(oi),
-            });
+            let obuf = uniform_upload(
+                device,
+                "object",
+                object_bytes(o, i.seeds[oi], oi).to_vec(),
+                Holds::Object(oi),
+                &mut uploads,
+            );
             let object_entries = vec![wgpu::BindGroupEntry {
                 binding: 0,
                 resource: obuf.as_entire_binding(),
@@ -321,25 +329,25 @@ impl Draws {
                 });
                 continue;
             }
-            let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
-            for b in &v.bindings {
-                let kind = &i.project.library.lights[b.kind].name;
-                let light_layout = v
-                    .light_layouts
-                    .iter()
-                    .find(|l| &l.kind == kind)
-                    .ok_or_else(|| {
-                        RuntimeError::Scene(format!(
-                            "variant `{}` has no layout for its {kind} lights",
-                            v.description
-                        ))
-                    })?;
-                let buf = lights.buffer(device, limits, b, light_layout)?.clone();
-                light_bufs.push((b.binding, buf));
-            }
             let frames = if let Some(f) = frames_of.get(key) {
                 f.clone()
             } else {
+                let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
+                for b in &v.bindings {
+                    let kind = &i.project.library.lights[b.kind].name;
+                    let light_layout = v
+                        .light_layouts
+                        .iter()
+                        .find(|l| &l.kind == kind)
+                        .ok_or_else(|| {
+                            RuntimeError::Scene(format!(
+                                "variant `{}` has no layout for its {kind} lights",
+                                v.description
+                            ))
+                        })?;
+                    let buf = lights.buffer(device, limits, b, light_layout)?.clone();
+                    light_bufs.push((b.binding, buf));
+                }
                 frame_bufs
                     .iter()
                     .map(|frame_buf| {
@@ -374,16 +382,13 @@ impl Draws {
             };
             frames_of.entry(*key).or_insert_with(|| frames.clone());
             let material = layout.material.as_ref().map(|ml| {
-                let params = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                    label: Some("material"),
-                    contents: &i.material_bytes[oi],
-                    usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                });
-                uploads.push(Upload {
-                    buffer: params.clone(),
-                    bytes: i.material_bytes[oi].clone(),
-                    what: Holds::Material(oi),
-                });
+                let params = uniform_upload(
+                    device,
+                    "material",
+                    i.material_bytes[oi].clone(),
+                    Holds::Material(oi),
+                    &mut uploads,
+                );
                 let mut entries = Vec::new();
                 if v.shape.params {
                     entries.push(wgpu::BindGroupEntry {
