@@ -11,6 +11,18 @@ use super::layouts::Shape;
 use super::{GpuVariant, Made, Materials, RuntimeBinding, VariantSource, pipeline, worker};
 use crate::{MissRecord, RuntimeError};
 
+/// One variant asked for: a material (by index), a value index per
+/// feature, the lights part of its key, the encoding of the encoded
+/// workflow (if any) and the fragment output form.
+#[derive(Clone, Copy)]
+pub(super) struct Request<'a> {
+    pub material: u32,
+    pub features: &'a [usize],
+    pub lights: LightKey,
+    pub encoded: Option<&'a str>,
+    pub output: FragmentOutput,
+}
+
 impl Materials<'_> {
     /// The variant of a material (by index) for feature value indices and
     /// the lights part of its key; on a miss it is compiled in-process
@@ -46,24 +58,28 @@ impl Materials<'_> {
         encoded: Option<&str>,
         output: FragmentOutput,
     ) -> Result<(VariantKey, bool), RuntimeError> {
-        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        let r = Request {
+            material,
+            features,
+            lights,
+            encoded,
+            output,
+        };
+        let (key, hit) = self.look_up(r)?;
         if !hit {
-            self.compile_now(key, material, features, lights, encoded, output)?;
+            self.compile_now(key, r)?;
         }
         Ok((key, !hit))
     }
 
-    /// Compiles the variant `key` names on this thread, and caches it.
+    /// Compiles the variant `key` names (`r`'s) on this thread, and caches
+    /// it.
     pub(super) fn compile_now(
         &mut self,
         key: VariantKey,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
+        r: Request<'_>,
     ) -> Result<(), RuntimeError> {
-        let job = self.job(key, material, features, lights, encoded, output)?;
+        let job = self.job(key, r)?;
         let start = Instant::now();
         let compiled = glaze_compile::compile_variant(
             self.project,
@@ -81,7 +97,7 @@ impl Materials<'_> {
             key,
             name: job.material,
             describe: job.describe,
-            output,
+            output: r.output,
             log: true,
         };
         self.insert_compiled(made, &compiled, start)
@@ -89,30 +105,16 @@ impl Materials<'_> {
 
     /// A variant's key, and whether the cache has it (counted as a hit or
     /// a miss).
-    pub(super) fn look_up(
-        &mut self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<(VariantKey, bool), RuntimeError> {
-        let key = self.full_key(material, features, lights, encoded, output)?;
+    pub(super) fn look_up(&mut self, r: Request<'_>) -> Result<(VariantKey, bool), RuntimeError> {
+        let key = self.full_key(r)?;
         let hit = self.cache.lookup(&key).is_some();
         Ok((key, hit))
     }
 
     /// The cache key of a variant: the material's key space, the workflow
     /// and the fragment output form.
-    pub(super) fn full_key(
-        &self,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<VariantKey, RuntimeError> {
-        let workflow = match encoded {
+    pub(super) fn full_key(&self, r: Request<'_>) -> Result<VariantKey, RuntimeError> {
+        let workflow = match r.encoded {
             None => 0,
             Some(e) => {
                 // library.toml holds fewer than MAX_WORKFLOWS encodings.
@@ -126,21 +128,20 @@ impl Materials<'_> {
         };
         Ok(self
             .keys
-            .key(material, features, lights)
+            .key(r.material, r.features, r.lights)
             .with_workflow(workflow)
-            .with_output(output.index()))
+            .with_output(r.output.index()))
     }
 
     /// What compiling one variant takes.
-    pub(super) fn job(
-        &self,
-        key: VariantKey,
-        material: u32,
-        features: &[usize],
-        lights: LightKey,
-        encoded: Option<&str>,
-        output: FragmentOutput,
-    ) -> Result<worker::Job, RuntimeError> {
+    pub(super) fn job(&self, key: VariantKey, r: Request<'_>) -> Result<worker::Job, RuntimeError> {
+        let Request {
+            material,
+            features,
+            lights,
+            encoded,
+            output,
+        } = r;
         let name = self
             .keys
             .name(material)

@@ -7,6 +7,7 @@ use std::time::Instant;
 use glaze_compile::{Count, LightKey, VariantKey};
 use glaze_graph::FragmentOutput;
 
+use super::compile::Request;
 use super::worker::{self, Worker};
 use super::{Made, Materials, Served};
 use crate::RuntimeError;
@@ -28,7 +29,14 @@ impl Materials<'_> {
         encoded: Option<&str>,
         output: FragmentOutput,
     ) -> Result<(VariantKey, Served), RuntimeError> {
-        let (key, hit) = self.look_up(material, features, lights, encoded, output)?;
+        let r = Request {
+            material,
+            features,
+            lights,
+            encoded,
+            output,
+        };
+        let (key, hit) = self.look_up(r)?;
         if hit {
             return Ok((key, Served::Cached));
         }
@@ -36,11 +44,15 @@ impl Materials<'_> {
         if self.options.fallback && exact && !self.worker_failed.contains(&key) {
             let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
                 .expect("the same slots as a valid key");
-            let fallback = self.full_key(material, features, dynamic, encoded, output)?;
+            let dynamic = Request {
+                lights: dynamic,
+                ..r
+            };
+            let fallback = self.full_key(dynamic)?;
             // Peeked first: a missing fallback is no miss of the frame's.
             if self.cache.peek(&fallback).is_some() {
                 self.cache.lookup(&fallback);
-                let job = self.job(key, material, features, lights, encoded, output)?;
+                let job = self.job(key, r)?;
                 let exact = job.describe.clone();
                 self.submit(job);
                 if let Some(miss) = self.unlogged.remove(&fallback) {
@@ -51,14 +63,14 @@ impl Materials<'_> {
             // A dynamic variant the worker could not make (a device without
             // storage buffers in the fragment stage) is not tried again.
             if !self.worker_failed.contains(&fallback) {
-                let job = self.job(fallback, material, features, dynamic, encoded, output)?;
+                let job = self.job(fallback, dynamic)?;
                 self.submit(worker::Job {
                     speculative: true,
                     ..job
                 });
             }
         }
-        self.compile_now(key, material, features, lights, encoded, output)?;
+        self.compile_now(key, r)?;
         Ok((key, Served::Compiled))
     }
 
