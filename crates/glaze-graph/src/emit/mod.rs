@@ -72,8 +72,9 @@ pub struct VariantCode {
     pub lights: Vec<(usize, Count)>,
     /// What the variant binds.
     pub interface: Interface,
-    /// The compute shader of the hoisted material-rate nodes, if any.
-    pub hoist: Option<crate::hoist::HoistCode>,
+    /// The compute shader of the hoisted material-rate nodes, if any:
+    /// the same for every light combination, so shared, not copied.
+    pub hoist: Option<std::sync::Arc<crate::hoist::HoistCode>>,
 }
 
 /// How a variant is generated, beyond its features and lights.

@@ -36,7 +36,7 @@ pub struct Prepared<'g> {
     pub(super) hoisted_struct: String,
     /// Material nodes in evaluation order.
     pub(super) nodes: Vec<String>,
-    pub(super) hoist: Option<HoistCode>,
+    pub(super) hoist: Option<std::sync::Arc<HoistCode>>,
 }
 
 impl<'g> Prepared<'g> {
@@ -164,7 +164,8 @@ impl MaterialGraph<'_> {
             nodes.push(n.clone());
         }
         let hoist = (!plan.passed.is_empty())
-            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded));
+            .then(|| self.hoist_code(&plan, features, &params_struct, &hoisted_struct, &folded))
+            .map(std::sync::Arc::new);
         Prepared {
             graph: self,
             features: features.to_vec(),
