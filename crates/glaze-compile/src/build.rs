@@ -343,7 +343,12 @@ pub struct BuildStats {
 }
 
 pub fn hash_wgsl(wgsl: &str) -> String {
-    format!("{:032x}", xxhash_rust::xxh3::xxh3_128(wgsl.as_bytes()))
+    hex(xxhash_rust::xxh3::xxh3_128(wgsl.as_bytes()))
+}
+
+/// A shader's name from its xxh3-128 hash (`hash_wgsl`).
+fn hex(id: u128) -> String {
+    format!("{id:032x}")
 }
 
 fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
@@ -605,9 +610,9 @@ pub fn compile_prepared(
             ctx.intern(f)
         }
     };
-    let hash = hash_wgsl(&code.wgsl);
+    let hash = hex(id);
     let mut files = BTreeMap::new();
-    let variant_targets = target_files(ctx, &code.wgsl, module, || {
+    let variant_targets = target_files(ctx, id, &code.wgsl, module, || {
         validate_shaped(shapes, &code, &described, locate).map_err(|e| e.to_diagnostic())
     })
     .map_err(|e| {
@@ -623,7 +628,8 @@ pub fn compile_prepared(
     let hoist_record = match &code.hoist {
         None => None,
         Some(h) => {
-            let hash = hash_wgsl(&h.wgsl);
+            let hoist_id = xxhash_rust::xxh3::xxh3_128(h.wgsl.as_bytes());
+            let hash = hex(hoist_id);
             // A material's hoist shader is the same at every light count:
             // validate each distinct one once per build (and once at all,
             // with a cache).
@@ -669,7 +675,7 @@ pub fn compile_prepared(
                 .lock()
                 .map_or(true, |mut m| m.insert(hash.clone(), size).is_none());
             let name = format!("{described} (hoist)");
-            let hoist_targets = target_files(ctx, &h.wgsl, None, || {
+            let hoist_targets = target_files(ctx, hoist_id, &h.wgsl, None, || {
                 crate::validate::validate_source(&h.wgsl, |_| Origin::Skeleton, &name, locate)
                     .map_err(|e| e.to_diagnostic())
             })
@@ -824,15 +830,16 @@ pub fn compile_prepared(
 
 /// A shader's files in each of the build's targets: from the cache, else
 /// written by naga's backends from `module` (validated now if `None`).
+/// `id` is `wgsl`'s xxh3-128 hash.
 fn target_files(
     ctx: &CompileContext<'_>,
+    id: u128,
     wgsl: &str,
     mut module: Option<(naga::Module, naga::valid::ModuleInfo)>,
     validate: impl FnOnce() -> Result<(naga::Module, naga::valid::ModuleInfo), Diagnostic>,
 ) -> Result<BTreeMap<String, TargetFiles>, String> {
     let mut out = BTreeMap::new();
     let mut validate = Some(validate);
-    let id = xxhash_rust::xxh3::xxh3_128(wgsl.as_bytes());
     for &t in ctx.targets {
         let kind = format!("target {}", t.name());
         let known = ctx
