@@ -191,7 +191,7 @@ fn instance_bytes_into(scene: &Scene, out: &mut Vec<u8>) {
     out.clear();
     for (oi, o) in scene.objects.iter().enumerate() {
         out.extend_from_slice(
-            &ObjectUniform::from_dmat4(o.transform, 0, oi as u32).instance_bytes(),
+            &ObjectUniform::from_dmat4(o.transform, 0, draw_index(oi)).instance_bytes(),
         );
     }
 }
@@ -220,7 +220,14 @@ fn frame_bytes(scene: &Scene, f: &FrameParams) -> [u8; FRAME_SIZE] {
 
 /// The object uniform of object `oi`.
 fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> [u8; OBJECT_SIZE] {
-    ObjectUniform::from_dmat4(o.transform, seed, oi as u32).bytes()
+    ObjectUniform::from_dmat4(o.transform, seed, draw_index(oi)).bytes()
+}
+
+/// Object `oi`'s index as the GPU sees it (its instance, its `draw`).
+/// Converted checked, like the handles' indices: a scene's objects take
+/// hundreds of bytes each, so memory runs out long before 2^32 of them.
+fn draw_index(oi: usize) -> u32 {
+    u32::try_from(oi).expect("fewer than 2^32 objects")
 }
 
 /// What `Draws::new` reads.
@@ -579,8 +586,8 @@ impl Draws {
             }
             pass.set_vertex_buffer(0, d.mesh.vertices.slice(..));
             pass.set_index_buffer(d.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-            let first = *oi as u32;
-            pass.draw_indexed(0..d.mesh.count, 0, first..first + n as u32);
+            let first = draw_index(*oi);
+            pass.draw_indexed(0..d.mesh.count, 0, first..draw_index(*oi + n));
             calls += 1;
             k += n;
         }
