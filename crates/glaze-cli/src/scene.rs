@@ -4,9 +4,9 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use glaze_compile::{BuildOutput, Count, KeySpace, Project, Specialization, compile_variant};
+use glaze_compile::{BuildOutput, KeySpace, MissLog, Project, Specialization, VariantSpec};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, MissLog, Renderer, RendererOptions, write_pfm};
+use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions, write_pfm};
 use glaze_scene::{Scene, SceneContext, parse_scene};
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {
@@ -116,23 +116,24 @@ pub fn build_for(
 ) -> Result<BuildOutput, ExitCode> {
     let keys = KeySpace::new(project, policy);
     let counts = scene.light_counts();
-    let encoded = (scene.output.workflow == glaze_scene::Workflow::Encoded)
-        .then(|| scene.output.encoding.clone());
-    let forms = glaze_runtime::fragment_outputs(scene);
-    let mut needs = Vec::new();
-    for (o, form) in scene.objects.iter().zip(forms) {
+    let workflow = scene.workflow(&project.library).ok_or_else(|| {
+        fail(format!(
+            "library.toml has no encoding `{}`",
+            scene.output.encoding
+        ))
+    })?;
+    let mut specs = Vec::with_capacity(scene.objects.len());
+    for (i, o) in scene.objects.iter().enumerate() {
         let lights = keys
             .lights(&project.library, o.material_index, &counts)
             .map_err(fail)?;
-        needs.push((
-            o.material.clone(),
-            o.features.clone(),
-            lights.iter().collect(),
-            encoded.clone(),
-            form,
-        ));
+        let key = keys.key(o.material_index, &o.features, lights);
+        specs.push(
+            VariantSpec::new(key, o.features.clone(), scene.fragment_output(i))
+                .with_workflow(workflow),
+        );
     }
-    compile_set(project, hoist, policy, needs)
+    compile_set(project, hoist, policy, &specs)
 }
 
 /// Compiles exactly the variants a miss log lists: each as the run that
@@ -148,121 +149,25 @@ pub fn build_from_log(
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let log = MissLog::from_json(&text)
         .map_err(|e| fail(format!("`{}` is not a miss log: {e}", path.display())))?;
-    let at = path.display();
-    let mut needs = Vec::new();
-    for v in &log.variants {
-        let Some(m) = project
-            .materials
-            .get(&v.material)
-            .filter(|m| !m.is_abstract)
-        else {
-            return Err(fail(format!(
-                "`{at}` names material `{}`, which is not a concrete material of this project; {}",
-                v.material,
-                glaze_diag::suggestion(
-                    &v.material,
-                    project.materials.concrete().map(|m| m.name.as_str())
-                )
-            )));
-        };
-        if let Some(k) = v.features.keys().find(|k| m.feature(k).is_none()) {
-            return Err(fail(format!(
-                "`{at}` gives material `{}` a feature `{k}` it does not have",
-                m.name
-            )));
-        }
-        let mut features = Vec::with_capacity(m.features.len());
-        for f in &m.features {
-            let value = match v.features.get(&f.name) {
-                None => Some(f.default),
-                Some(serde_json::Value::Bool(b)) if f.is_bool => Some(*b as usize),
-                Some(serde_json::Value::String(s)) => f.values.iter().position(|x| x == s),
-                Some(_) => None,
-            };
-            let Some(value) = value else {
-                return Err(fail(format!(
-                    "`{at}` gives feature `{}` of material `{}` the value {}, which it does not take ({})",
-                    f.name,
-                    m.name,
-                    v.features[&f.name],
-                    f.values.join(", ")
-                )));
-            };
-            features.push(value);
-        }
-        // The log counts lights per configuration, by label.
-        let mut lights: Vec<(usize, Count)> = Vec::new();
-        for (label, count) in &v.lights {
-            let Some((slot, _)) = project.library.config(label) else {
-                return Err(fail(format!(
-                    "`{at}` names light configuration `{label}`, which library.toml does not declare; {}",
-                    glaze_diag::suggestion(
-                        label,
-                        project.library.configs.iter().map(|c| c.label.as_str())
-                    )
-                )));
-            };
-            lights.push((slot, *count));
-        }
-        let encoded = match v.workflow.strip_prefix("encoded:") {
-            None if v.workflow == "linear" => None,
-            Some(e) if project.library.encodings.contains_key(e) => Some(e.to_string()),
-            _ => {
-                return Err(fail(format!(
-                    "`{at}` names workflow `{}`; expected `linear` or `encoded:<encoding>`",
-                    v.workflow
-                )));
-            }
-        };
-        let Some(output) = glaze_compile::FragmentOutput::parse(&v.output) else {
-            return Err(fail(format!(
-                "`{at}` names fragment output `{}`; expected one of {}",
-                v.output,
-                glaze_compile::FragmentOutput::ALL
-                    .iter()
-                    .map(|f| f.name())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            )));
-        };
-        needs.push((v.material.clone(), features, lights, encoded, output));
-    }
-    compile_set(project, hoist, policy, needs)
+    let specs = log
+        .variants
+        .iter()
+        .map(|v| v.spec(project))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| fail(format!("`{}` {e}", path.display())))?;
+    compile_set(project, hoist, policy, &specs)
 }
-
-/// A variant to compile: material, feature value indices, `(slot,
-/// count)`, the encoded workflow's encoding, the fragment's form.
-type Need = (
-    String,
-    Vec<usize>,
-    Vec<(usize, Count)>,
-    Option<String>,
-    glaze_compile::FragmentOutput,
-);
 
 fn compile_set(
     project: &Project,
     hoist: bool,
     policy: Specialization,
-    needs: Vec<Need>,
+    specs: &[VariantSpec],
 ) -> Result<BuildOutput, ExitCode> {
-    let mut compiled: Vec<glaze_compile::CompiledVariant> = Vec::new();
-    for (material, features, lights, encoded, output) in needs {
-        let options = glaze_compile::VariantOptions {
-            hoist,
-            encoded,
-            output,
-        };
-        let c = compile_variant(project, &material, &features, &lights, &options).map_err(|d| {
-            project.sources.emit_stderr(&d);
-            ExitCode::FAILURE
-        })?;
-        if !compiled.iter().any(|x| x.key == c.key) {
-            compiled.push(c);
-        }
-    }
-    compiled.sort_by_key(|c| c.key);
-    Ok(glaze_compile::assemble(project, compiled, policy))
+    glaze_compile::build_variants(project, specs, hoist, policy).map_err(|d| {
+        project.sources.emit_stderr(&d);
+        ExitCode::FAILURE
+    })
 }
 
 /// How `glaze render` was asked to run.

@@ -131,7 +131,6 @@ fn per_variant(c: &mut Criterion) {
             key: VariantKey::new(0, 0, light_key),
             features: features.clone(),
             lights: light_list.clone(),
-            encoded: None,
             output: glaze_compile::FragmentOutput::Opaque,
         };
         let more: Vec<(usize, Count)> = light_list
@@ -196,7 +195,6 @@ fn per_variant_in_a_run(c: &mut Criterion) {
                     key: VariantKey::new(0, 0, key),
                     features: features.clone(),
                     lights: key.iter().collect(),
-                    encoded: None,
                     output: glaze_compile::FragmentOutput::Opaque,
                 }
             })

@@ -13,8 +13,6 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::build::{LightLayout, ParamLayout};
-
 /// What an entry's key includes besides the shader: glaze's version, the
 /// version of naga that validated it, and the entry format.
 pub const CACHE_VERSION: &str = concat!(
@@ -24,23 +22,6 @@ pub const CACHE_VERSION: &str = concat!(
     "30.0.2",
     "; entries 1"
 );
-
-/// What validation established about a variant shader.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq, Hash)]
-pub struct Facts {
-    /// `MaterialParams`' members and size.
-    pub params: Option<ParamLayout>,
-    pub light_layouts: Vec<LightLayout>,
-    /// Per light kind with a dynamic binding, where its lights start in
-    /// the storage struct.
-    pub storage_offsets: Vec<(String, u32)>,
-}
-
-/// What validation established about a hoist shader: its `Hoisted` size.
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-pub struct HoistFacts {
-    pub size: u32,
-}
 
 /// A cache directory (`glaze build --cache DIR`).
 #[derive(Clone, Debug)]
@@ -85,7 +66,7 @@ impl Cache {
         // a crash is unreadable, which is a miss (one fsync per entry
         // was half of a 12,800-variant build's time).
         if let Ok(bytes) = serde_json::to_vec(value) {
-            let _ = crate::output::write_renamed(&path, &bytes, false);
+            let _ = crate::atomic::write_renamed(&path, &bytes, false);
         }
     }
 }
@@ -93,6 +74,7 @@ impl Cache {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::facts::HoistFacts;
 
     #[test]
     fn the_key_names_the_naga_that_validated() {

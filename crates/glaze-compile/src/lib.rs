@@ -19,10 +19,17 @@
 // add noise at every construction site.
 #![allow(clippy::result_large_err)]
 
+mod atomic;
 mod build;
 mod cache;
+mod check;
+mod compile;
+mod facts;
+mod inputs;
 mod keys;
+mod manifest;
 mod merge;
+mod misses;
 mod output;
 mod project;
 mod shape;
@@ -30,25 +37,33 @@ mod space;
 mod targets;
 mod validate;
 
+pub use atomic::write_atomic;
 pub use build::{
-    BuildOptions, BuildOutput, BuildStats, CompileContext, CompiledVariant, EntryPoints,
-    HoistRecord, HoistShaders, KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout,
-    MAX_UNIFORM_LIGHT_BYTES, Manifest, MaterialRecord, ParamRecord, Progress, Shard,
-    VariantOptions, VariantRecord, assemble, build, compile_one, compile_prepared, compile_variant,
-    fingerprint, hash_wgsl, plan, prepare,
+    BuildOptions, BuildOutput, BuildStats, Progress, assemble, build, build_variants, fingerprint,
+    plan,
 };
 pub use cache::{CACHE_VERSION, Cache};
+pub use check::check;
+pub use compile::{
+    CompileContext, CompiledVariant, HoistShaders, MAX_UNIFORM_LIGHT_BYTES, compile_one,
+    compile_prepared, compile_variant, prepare,
+};
 pub use glaze_graph::{FragmentOutput, Weight};
 pub use glaze_key::{
     Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
-    VariantKey,
+    VariantKey, Workflow,
 };
+pub use inputs::{depfile, inputs, rerun_if_changed};
 pub use keys::{KeyLightsError, KeySpace};
+pub use manifest::{
+    EntryPoints, FeatureRecord, HoistRecord, KeyLightRecord, KeyRecord, LightBindingRecord,
+    LightLayout, Manifest, MaterialRecord, ParamRecord, Shard, VariantRecord, hash_wgsl,
+};
 pub use merge::{MergeError, merge};
-pub use output::{up_to_date, write_atomic};
+pub use misses::{MissError, MissLog, MissRecord};
+pub use output::up_to_date;
 pub use project::{
-    LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, check,
-    depfile, inputs, read_source, rerun_if_changed,
+    LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_source,
 };
 pub use shape::Shapes;
 pub use space::{

@@ -5,7 +5,8 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::build::{BuildOutput, BuildStats, Manifest};
+use crate::build::{BuildOutput, BuildStats};
+use crate::manifest::Manifest;
 
 /// Why parts do not merge.
 #[derive(Debug, thiserror::Error)]

@@ -196,7 +196,7 @@ fn local_file(base: &Path, rel: &str) -> Result<PathBuf, &'static str> {
     Ok(path)
 }
 
-fn display(path: &Path) -> String {
+pub(crate) fn display(path: &Path) -> String {
     path.to_string_lossy().replace('\\', "/")
 }
 
@@ -362,88 +362,4 @@ impl Project {
     ) -> Result<MaterialGraph<'a>, Vec<GraphError>> {
         MaterialGraph::build(&self.library, material)
     }
-}
-
-/// What `glaze check FILE...` does: loads the project with the files given
-/// joining (or replacing) it, then builds in memory every variant of the
-/// materials among them, so that a check finds whatever a build would —
-/// a space over `max_variants` included. Returns how many variants were
-/// validated.
-pub fn check(opts: &LoadOptions, lights: &str, max_variants: u64) -> Result<usize, Report> {
-    let project = Project::load(opts)?;
-    let fail = |project: Project, diagnostics| {
-        Err(Report {
-            sources: project.sources,
-            diagnostics,
-        })
-    };
-    let names: Vec<String> = opts
-        .extra_files
-        .iter()
-        .filter(|f| f.extension().is_some_and(|e| e == "toml"))
-        .map(|f| material_name(&display(f)))
-        .filter(|n| project.materials.get(n).is_some_and(|m| !m.is_abstract))
-        .collect();
-    if names.is_empty() {
-        return Ok(0);
-    }
-    let spec = match crate::LightSpec::parse(lights, &project.library) {
-        Ok(s) => s,
-        Err(e) => {
-            let d = Diagnostic::error().with_message(format!("--lights {e}"));
-            return fail(project, vec![d]);
-        }
-    };
-    let build_opts = crate::BuildOptions {
-        only: Some(names),
-        max_variants,
-        ..crate::BuildOptions::new(spec)
-    };
-    match crate::build(&project, &build_opts) {
-        Ok(out) => Ok(out.manifest.variants.len()),
-        Err(d) => fail(project, d),
-    }
-}
-
-/// Every input of a project loaded with `opts`: the material and template
-/// directories (a file added to them is a change) and every file read —
-/// what a build system must watch.
-pub fn inputs(project: &Project, opts: &LoadOptions) -> Vec<String> {
-    let mut out = vec![
-        opts.materials.display().to_string(),
-        opts.templates.display().to_string(),
-    ];
-    for f in 0..project.sources.len() {
-        let name = project.sources.name(f).to_string();
-        if !out.contains(&name) {
-            out.push(name);
-        }
-    }
-    out
-}
-
-/// The lines a `build.rs` prints so that cargo runs it again when an
-/// input changes.
-pub fn rerun_if_changed(project: &Project, opts: &LoadOptions) -> String {
-    inputs(project, opts)
-        .iter()
-        .map(|i| format!("cargo:rerun-if-changed={i}\n"))
-        .collect()
-}
-
-/// A Makefile-syntax depfile (ninja reads it): `target` depends on every
-/// input, spaces escaped.
-pub fn depfile(target: &std::path::Path, inputs: &[String]) -> String {
-    let esc = |s: &str| {
-        s.replace('\\', "\\\\")
-            .replace(' ', "\\ ")
-            .replace('$', "$$")
-    };
-    let mut s = format!("{}:", esc(&target.display().to_string()));
-    for i in inputs {
-        s.push_str(" \\\n  ");
-        s.push_str(&esc(i));
-    }
-    s.push('\n');
-    s
 }

@@ -180,7 +180,11 @@ pub enum LightsError {
     Key(KeyError),
 }
 
-/// One variant to build.
+/// One variant to build, or to compile on a runtime's miss: its key and,
+/// typed, what the key packs — a value index per feature, the `(slot,
+/// count)` of each configuration with lights (the key's, in slot order)
+/// and the fragment output (the key's `output` is its index; the
+/// workflow is the key's own).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct VariantSpec {
     pub key: VariantKey,
@@ -188,11 +192,34 @@ pub struct VariantSpec {
     pub features: Vec<usize>,
     /// `(slot, count)` per light configuration with lights, slot order.
     pub lights: Vec<(usize, Count)>,
-    /// The encoded workflow's encoding (`key.workflow` is its index + 1);
-    /// `None`: the linear workflow.
-    pub encoded: Option<String>,
     /// What the fragment stage writes (`key.output` is its index).
     pub output: glaze_graph::FragmentOutput,
+}
+
+impl VariantSpec {
+    /// The variant `key` names, with the feature values it packs, writing
+    /// `output` (set in the key too).
+    pub fn new(key: VariantKey, features: Vec<usize>, output: glaze_graph::FragmentOutput) -> Self {
+        Self {
+            key: key.with_output(output.index()),
+            features,
+            lights: key.lights.iter().collect(),
+            output,
+        }
+    }
+
+    /// The same variant in another workflow.
+    pub fn with_workflow(mut self, workflow: glaze_key::Workflow) -> Self {
+        self.key = self.key.with_workflow(workflow);
+        self
+    }
+
+    /// The same variant writing another fragment output.
+    pub fn with_output(mut self, output: glaze_graph::FragmentOutput) -> Self {
+        self.key = self.key.with_output(output.index());
+        self.output = output;
+        self
+    }
 }
 
 /// The variants a material may span when neither it (`max_variants`) nor
@@ -442,13 +469,11 @@ pub fn enumerate(
     let mut out = Vec::with_capacity(feature_sets.len() * light_sets.len());
     for f in &feature_sets {
         for l in &light_sets {
-            out.push(VariantSpec {
-                key: VariantKey::new(material_index, material.pack_features(f), *l),
-                features: f.clone(),
-                lights: l.iter().collect(),
-                encoded: None,
-                output: glaze_graph::FragmentOutput::Opaque,
-            });
+            out.push(VariantSpec::new(
+                VariantKey::new(material_index, material.pack_features(f), *l),
+                f.clone(),
+                glaze_graph::FragmentOutput::Opaque,
+            ));
         }
     }
     Ok(out)

@@ -35,7 +35,8 @@ pub struct HoistCode {
     pub items: Vec<String>,
 }
 
-pub const HOIST_ENTRY: &str = "hoist_main";
+pub use glaze_template::names::HOIST_ENTRY;
+use glaze_template::names::{HOISTED_STRUCT, PARAMS_STRUCT};
 
 impl MaterialGraph<'_> {
     /// The material-rate calls among the variant's evaluated nodes, and
@@ -130,11 +131,15 @@ impl MaterialGraph<'_> {
         wgsl.push_str(hoisted_struct.trim_start());
         wgsl.push('\n');
         if has_params {
-            wgsl.push_str("@group(0) @binding(0) var<uniform> material: MaterialParams;\n");
+            let _ = writeln!(
+                wgsl,
+                "@group(0) @binding(0) var<uniform> material: {PARAMS_STRUCT};"
+            );
         }
-        wgsl.push_str(
-            "@group(0) @binding(1) var<storage, read_write> hoisted: Hoisted;\n\n\
-             @compute @workgroup_size(1)\nfn hoist_main() {\n",
+        let _ = write!(
+            wgsl,
+            "@group(0) @binding(1) var<storage, read_write> hoisted: {HOISTED_STRUCT};\n\n\
+             @compute @workgroup_size(1)\nfn {HOIST_ENTRY}() {{\n",
         );
         // Folded constants the hoisted nodes read, as literals.
         for (k, lit) in folded {

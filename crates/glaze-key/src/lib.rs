@@ -153,6 +153,8 @@ pub enum KeyError {
     CountTooLarge { count: u32 },
     #[error("light configuration slot {slot} is listed twice")]
     DuplicateSlot { slot: usize },
+    #[error("encoding index {index} is past the key's {} workflows", MAX_WORKFLOWS)]
+    WorkflowOutOfRange { index: usize },
     #[error("material index {index} is past the key's limit of {}", u32::MAX)]
     MaterialOutOfRange { index: usize },
     #[error(
@@ -277,6 +279,55 @@ pub struct VariantKey {
 /// declares at most `MAX_WORKFLOWS - 1` encodings.
 pub const MAX_WORKFLOWS: usize = u16::MAX as usize;
 
+/// Where a variant's light sums happen: in linear values (the encode pass
+/// encodes the frame), or encoded per light term with one of the
+/// library's encodings (by index in `[encodings]`' name order; the
+/// library names it: `glaze_template::Library::workflow_label`). A key's
+/// `workflow` field is [`Workflow::index`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Workflow {
+    #[default]
+    Linear,
+    Encoded(u16),
+}
+
+impl Workflow {
+    /// The encoded workflow with encoding `index`, checked against the
+    /// key's capacity.
+    pub fn encoded(index: usize) -> Result<Self, KeyError> {
+        if index + 1 < MAX_WORKFLOWS {
+            Ok(Self::Encoded(index as u16))
+        } else {
+            Err(KeyError::WorkflowOutOfRange { index })
+        }
+    }
+
+    /// The key's `workflow` field: 0 linear, `1 + e` encoded with `e`.
+    pub fn index(self) -> u16 {
+        match self {
+            Self::Linear => 0,
+            // `encoded` keeps `e + 1` within u16.
+            Self::Encoded(e) => e + 1,
+        }
+    }
+
+    /// The workflow a key's `workflow` field names.
+    pub fn from_index(index: u16) -> Self {
+        match index {
+            0 => Self::Linear,
+            i => Self::Encoded(i - 1),
+        }
+    }
+
+    /// The encoding's index, in the encoded workflow.
+    pub fn encoding(self) -> Option<usize> {
+        match self {
+            Self::Linear => None,
+            Self::Encoded(e) => Some(e as usize),
+        }
+    }
+}
+
 const _: () = assert!(std::mem::size_of::<VariantKey>() == 64);
 
 impl VariantKey {
@@ -290,9 +341,17 @@ impl VariantKey {
         }
     }
 
-    /// The same variant in another workflow (see `workflow`).
-    pub fn with_workflow(self, workflow: u16) -> Self {
-        Self { workflow, ..self }
+    /// The same variant in another workflow.
+    pub fn with_workflow(self, workflow: Workflow) -> Self {
+        Self {
+            workflow: workflow.index(),
+            ..self
+        }
+    }
+
+    /// The workflow the key's `workflow` field names.
+    pub fn workflow(&self) -> Workflow {
+        Workflow::from_index(self.workflow)
     }
 
     /// The same variant writing another fragment output (see `output`).
@@ -451,6 +510,29 @@ mod tests {
         assert_eq!(k.get(2), Count::Exact(0));
         assert_eq!(k.len(), 2);
         assert!(LightKey::new([]).unwrap().is_empty());
+    }
+
+    #[test]
+    fn workflows_round_trip_through_the_key_and_the_last_index_is_refused() {
+        for w in [
+            Workflow::Linear,
+            Workflow::Encoded(0),
+            Workflow::encoded(MAX_WORKFLOWS - 2).unwrap(),
+        ] {
+            let k = VariantKey::new(1, 2, LightKey::NONE).with_workflow(w);
+            assert_eq!(k.workflow(), w);
+            assert_eq!(Workflow::from_index(w.index()), w);
+        }
+        assert_eq!(
+            Workflow::encoded(MAX_WORKFLOWS - 1),
+            Err(KeyError::WorkflowOutOfRange {
+                index: MAX_WORKFLOWS - 1
+            })
+        );
+        assert_ne!(
+            VariantKey::new(0, 0, LightKey::NONE),
+            VariantKey::new(0, 0, LightKey::NONE).with_workflow(Workflow::Encoded(0))
+        );
     }
 
     #[test]

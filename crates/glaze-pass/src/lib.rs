@@ -35,8 +35,7 @@ pub use composite::{CompositePass, LIST_CAPACITY, WeightedComposite, composite_p
 pub use encode::{PassError, encode_pass};
 pub use shadow::SHADOW_PASS;
 
-pub const VERTEX_ENTRY: &str = "vs_main";
-pub const FRAGMENT_ENTRY: &str = "fs_main";
+pub use glaze_template::names::{FRAGMENT_ENTRY, VERTEX_ENTRY};
 
 /// What the frame's linear colours are stored in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

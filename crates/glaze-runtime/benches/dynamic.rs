@@ -114,15 +114,10 @@ fn dynamic(c: &mut Criterion) {
             let wgsl = |up_to: Count| {
                 let m = p.materials.get(material).unwrap();
                 let features: Vec<usize> = m.features.iter().map(|f| f.default).collect();
-                glaze_compile::compile_variant(
-                    p,
-                    material,
-                    &features,
-                    &[(point, up_to)],
-                    &glaze_compile::VariantOptions::hoisted(),
-                )
-                .unwrap()
-                .wgsl
+                let spec =
+                    glaze_compile::VariantSpec::named(p, material, features, &[(point, up_to)])
+                        .unwrap();
+                glaze_compile::compile_variant(p, &spec, true).unwrap().wgsl
             };
             let (xe, xd) = (
                 fragment_expressions(&wgsl(Count::Exact(*n as u32))),

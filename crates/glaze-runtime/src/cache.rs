@@ -7,9 +7,8 @@
 
 use std::time::Duration;
 
-use glaze_compile::{Count, VariantKey};
+use glaze_compile::{MissLog, MissRecord, VariantKey};
 use rustc_hash::FxHashMap;
-use serde::{Deserialize, Serialize};
 
 /// Counters of a cache's use.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -25,57 +24,6 @@ pub struct Stats {
     /// Runs of a hoist compute shader: once per variant and distinct
     /// material parameter values, not per frame.
     pub hoist_evaluations: u64,
-}
-
-/// A variant a run needed and did not find: enough to build it offline.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct MissRecord {
-    pub material: String,
-    /// `linear`, or `encoded:<encoding>`.
-    #[serde(default = "linear", skip_serializing_if = "is_linear")]
-    pub workflow: String,
-    /// What the fragment writes (`opaque`, `premultiplied`, ...).
-    #[serde(default = "opaque", skip_serializing_if = "is_opaque")]
-    pub output: String,
-    /// Axis → value, as in the manifest.
-    pub features: std::collections::BTreeMap<String, serde_json::Value>,
-    /// Light configuration label (`point`, `point:windowed`) → count, or
-    /// `"dynamic"` where the variant reads its counts at run time.
-    pub lights: std::collections::BTreeMap<String, Count>,
-}
-
-fn opaque() -> String {
-    "opaque".into()
-}
-
-fn is_opaque(s: &String) -> bool {
-    s == "opaque"
-}
-
-fn linear() -> String {
-    "linear".into()
-}
-
-fn is_linear(w: &String) -> bool {
-    w == "linear"
-}
-
-/// The miss log `glaze build --variants FILE` reads back.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct MissLog {
-    pub variants: Vec<MissRecord>,
-}
-
-impl MissLog {
-    pub fn to_json(&self) -> String {
-        let mut s = serde_json::to_string_pretty(self).expect("miss log serialises");
-        s.push('\n');
-        s
-    }
-
-    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
-        serde_json::from_str(text)
-    }
 }
 
 /// Variants by key. A hit allocates nothing.
@@ -161,6 +109,7 @@ impl<V> VariantCache<V> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glaze_compile::Count;
 
     fn key(m: u32) -> VariantKey {
         let lights = glaze_compile::LightKey::new([(0, Count::Exact(1))]).unwrap();

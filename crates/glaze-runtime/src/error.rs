@@ -55,8 +55,31 @@ pub enum RuntimeError {
         message: String,
         help: String,
     },
-    #[error("{0}")]
-    Scene(String),
+    /// The lights asked for do not fit the material (its kinds, its
+    /// total, the key's capacities).
+    #[error(transparent)]
+    Lights(#[from] glaze_compile::KeyLightsError),
+    #[error("no concrete material of this project has index {0}")]
+    UnknownMaterialIndex(u32),
+    #[error(
+        "the encoded workflow with encoding {encoding} was asked for, and this project's library.toml declares {encodings} encodings"
+    )]
+    UnknownWorkflow { encoding: usize, encodings: usize },
+    #[error("this project's library.toml has no encoding `{0}`")]
+    UnknownEncoding(String),
+    /// A variant (compiled, or loaded from a manifest) that is not of
+    /// this project: it binds lights the library does not declare.
+    #[error("variant `{variant}` {problem}")]
+    ForeignVariant { variant: String, problem: String },
+    #[error(
+        "the scene was checked against another project: material `{material}` is not this project's material {index}"
+    )]
+    ForeignScene { material: String, index: u32 },
+    #[error("cannot prewarm from `{dir}`: {message}")]
+    Prewarm {
+        dir: std::path::PathBuf,
+        message: String,
+    },
 }
 
 impl RuntimeError {

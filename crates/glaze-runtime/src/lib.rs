@@ -15,10 +15,11 @@ mod materials;
 mod pipeline_cache;
 mod render;
 
-pub use cache::{MissLog, MissRecord, Stats, VariantCache};
+pub use cache::{Stats, VariantCache};
 pub use device::{Backend, Gpu};
 pub use error::RuntimeError;
 pub use glaze_compile::VariantKey;
+pub use glaze_compile::{MissLog, MissRecord};
 pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use materials::hoisted::HOISTED_CAPACITY;
 pub use materials::{
@@ -27,4 +28,4 @@ pub use materials::{
     ParamsWriter, RendererOptions, RuntimeBinding, Served, Shape, TargetDesc, TargetHandle,
     VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle,
 };
-pub use render::{FrameReport, Renderer, Resources, TargetRecord, fragment_outputs};
+pub use render::{FrameReport, Renderer, Resources, TargetRecord};

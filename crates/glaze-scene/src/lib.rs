@@ -15,6 +15,7 @@ mod mesh;
 mod parse;
 mod shadow;
 mod transparency;
+mod variants;
 
 use std::collections::BTreeMap;
 

@@ -243,6 +243,52 @@ impl Library {
             .find(|(_, e)| e.name == name)
     }
 
+    /// The workflow of a variant: linear, or encoded with the encoding
+    /// named (`None` if the library has no such encoding).
+    pub fn workflow(&self, encoding: Option<&str>) -> Option<glaze_key::Workflow> {
+        match encoding {
+            None => Some(glaze_key::Workflow::Linear),
+            // The library holds fewer encodings than a key's workflows
+            // (checked when it loads).
+            Some(e) => self
+                .encoding(e)
+                .and_then(|(i, _)| glaze_key::Workflow::encoded(i).ok()),
+        }
+    }
+
+    /// The encoding of the encoded workflow.
+    pub fn workflow_encoding(&self, w: glaze_key::Workflow) -> Option<&Encoding> {
+        self.encodings.values().nth(w.encoding()?)
+    }
+
+    /// A workflow as the manifest and miss logs spell it: `linear`, or
+    /// `encoded:<encoding>`.
+    pub fn workflow_label(&self, w: glaze_key::Workflow) -> String {
+        match self.workflow_encoding(w) {
+            None => "linear".into(),
+            Some(e) => format!("encoded:{}", e.name),
+        }
+    }
+
+    /// The workflow a label names (see `workflow_label`).
+    pub fn parse_workflow(&self, label: &str) -> Result<glaze_key::Workflow, String> {
+        let found = match label.strip_prefix("encoded:") {
+            None if label == "linear" => Some(glaze_key::Workflow::Linear),
+            None => None,
+            Some(e) => self.workflow(Some(e)),
+        };
+        found.ok_or_else(|| {
+            format!(
+                "`{label}` is no workflow of this library; expected `linear` or `encoded:<encoding>` with one of {}",
+                self.encodings
+                    .keys()
+                    .map(|k| format!("`{k}`"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+    }
+
     pub fn item(&self, name: &str) -> Option<&Item> {
         self.items.get(name)
     }

@@ -2,6 +2,24 @@
 //! keeps for itself: what a template, a material or library.toml may not
 //! use, checked where the user wrote the name.
 
+/// A generated variant's vertex entry point (and every full-screen
+/// pass's).
+pub const VERTEX_ENTRY: &str = "vs_main";
+/// A generated variant's fragment entry point.
+pub const FRAGMENT_ENTRY: &str = "fs_main";
+/// The fragment entry point the runtime adds on GL, bit-casting the
+/// colour into an `Rgba32Uint` target.
+pub const BITS_ENTRY: &str = "fs_main_bits";
+/// The float entry point added beside it (a half-float target).
+pub const FLOAT_ENTRY: &str = "fs_main_float";
+/// A hoist compute shader's entry point.
+pub const HOIST_ENTRY: &str = "hoist_main";
+/// The uniform struct of a material's parameters (group 1, binding 0).
+pub const PARAMS_STRUCT: &str = "MaterialParams";
+/// The struct of a variant's hoisted material-rate values (group 1,
+/// binding 1).
+pub const HOISTED_STRUCT: &str = "Hoisted";
+
 /// Declarations and locals of glaze's skeleton: a template declaring one
 /// of these would collide with, or be shadowed by, generated code.
 pub const GENERATED: &[&str] = &[
@@ -10,16 +28,17 @@ pub const GENERATED: &[&str] = &[
     "Object",
     "VertexInput",
     "VertexOutput",
-    "MaterialParams",
-    "Hoisted",
+    PARAMS_STRUCT,
+    HOISTED_STRUCT,
     "frame",
     "object",
     "material",
     "hoisted",
-    "vs_main",
-    "fs_main",
-    "fs_main_bits",
-    "hoist_main",
+    VERTEX_ENTRY,
+    FRAGMENT_ENTRY,
+    BITS_ENTRY,
+    FLOAT_ENTRY,
+    HOIST_ENTRY,
     // Locals of the entry points and light loops.
     "in",
     "out",

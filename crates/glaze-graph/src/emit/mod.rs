@@ -27,8 +27,7 @@ pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING};
 pub use skeleton::Stage;
 use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
 
-pub const VERTEX_ENTRY: &str = "vs_main";
-pub const FRAGMENT_ENTRY: &str = "fs_main";
+pub use glaze_template::names::{FRAGMENT_ENTRY, HOISTED_STRUCT, PARAMS_STRUCT, VERTEX_ENTRY};
 
 /// The first line of every variant's fragment entry point, exactly.
 pub const FRAGMENT_SIGNATURE: &str =
@@ -82,11 +81,10 @@ pub struct VariantCode {
 pub struct GenerateOptions {
     /// Hoist material-rate nodes into a compute shader.
     pub hoist: bool,
-    /// The encoded workflow with this encoding (a name of library.toml's
-    /// `[encodings]`): every light term encoded before it is summed, the
-    /// mistake the seed warns of, made so it can be measured. `None`: the
-    /// linear workflow.
-    pub encoded: Option<String>,
+    /// The workflow: linear, or encoded with one of library.toml's
+    /// `[encodings]` — every light term encoded before it is summed, the
+    /// mistake the seed warns of, made so it can be measured.
+    pub workflow: glaze_key::Workflow,
     /// What the fragment stage writes (opaque, blended alpha, a
     /// transparency method's form).
     pub output: FragmentOutput,
@@ -203,7 +201,7 @@ impl MaterialGraph<'_> {
             lights,
             &GenerateOptions {
                 hoist,
-                encoded: None,
+                workflow: glaze_key::Workflow::Linear,
                 output: FragmentOutput::Opaque,
             },
         )
@@ -371,10 +369,14 @@ impl Prepared<'_> {
             b.push_str(&binding.declaration(lib));
         }
         if !params.is_empty() {
-            b.push_str("@group(1) @binding(0) var<uniform> material: MaterialParams;\n");
+            b.push_str(&format!(
+                "@group(1) @binding(0) var<uniform> material: {PARAMS_STRUCT};\n"
+            ));
         }
         if !plan.passed.is_empty() {
-            b.push_str("@group(1) @binding(1) var<uniform> hoisted: Hoisted;\n");
+            b.push_str(&format!(
+                "@group(1) @binding(1) var<uniform> hoisted: {HOISTED_STRUCT};\n"
+            ));
         }
         b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n");
         b.push_str(&form.declarations());

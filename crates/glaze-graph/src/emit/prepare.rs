@@ -8,6 +8,7 @@ use std::collections::BTreeSet;
 use std::fmt::Write;
 
 use glaze_template::Encoding;
+use glaze_template::names::{HOISTED_STRUCT, PARAMS_STRUCT};
 
 use super::{FragmentOutput, GenerateOptions, Stage};
 use crate::build::{Arg, Builtin, MaterialGraph, Op};
@@ -63,10 +64,7 @@ impl MaterialGraph<'_> {
         let hoist = options.hoist;
         // The encoded workflow: each light term encoded before it is
         // summed, the encoding's parameters from `frame.encode`.
-        let encoded = options
-            .encoded
-            .as_ref()
-            .and_then(|e| self.library.encodings.get(e));
+        let encoded = self.library.workflow_encoding(options.workflow);
         let form = options.output;
         let sel = self.select_for(features, form.reads_alpha());
         // Constant folding happens in both modes: it moves no work between
@@ -138,7 +136,7 @@ impl MaterialGraph<'_> {
         let params = &self.material.params;
         let mut params_struct = String::new();
         if !params.is_empty() {
-            params_struct.push_str("\nstruct MaterialParams {\n");
+            let _ = writeln!(params_struct, "\nstruct {PARAMS_STRUCT} {{");
             for p in params.values() {
                 let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
             }
@@ -146,7 +144,10 @@ impl MaterialGraph<'_> {
         }
         let mut hoisted_struct = String::new();
         if !plan.passed.is_empty() {
-            hoisted_struct.push_str("\n// Material-rate values, evaluated once per parameter change.\nstruct Hoisted {\n");
+            let _ = writeln!(
+                hoisted_struct,
+                "\n// Material-rate values, evaluated once per parameter change.\nstruct {HOISTED_STRUCT} {{"
+            );
             for n in &plan.passed {
                 let _ = writeln!(hoisted_struct, "    {n}: {},", self.nodes[n].ty.wgsl());
             }

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use glaze_compile::{Count, LightKey, VariantKey};
+use glaze_compile::{LightKey, VariantKey, VariantSpec, Workflow};
 use glaze_graph::FragmentOutput;
 
 use super::layouts::Shape;
@@ -12,14 +12,15 @@ use super::{GpuVariant, Made, Materials, RuntimeBinding, VariantSource, pipeline
 use crate::{MissRecord, RuntimeError};
 
 /// One variant asked for: a material (by index), a value index per
-/// feature, the lights part of its key, the encoding of the encoded
-/// workflow (if any) and the fragment output form.
+/// feature, the lights part of its key, the workflow and the fragment
+/// output form. Its key is computed once (`full_key`); a miss compiles
+/// the `VariantSpec` of that key.
 #[derive(Clone, Copy)]
 pub(super) struct Request<'a> {
     pub material: u32,
     pub features: &'a [usize],
     pub lights: LightKey,
-    pub encoded: Option<&'a str>,
+    pub workflow: Workflow,
     pub output: FragmentOutput,
 }
 
@@ -33,19 +34,19 @@ impl Materials<'_> {
         features: &[usize],
         lights: LightKey,
     ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_in(material, features, lights, None)
+        self.variant_in(material, features, lights, Workflow::Linear)
     }
 
-    /// As `variant`, in the encoded workflow with `encoded`'s encoding
-    /// when it is given.
+    /// As `variant`, in `workflow` (the encoded one: light terms encoded
+    /// with one of the library's encodings, `Library::workflow`).
     pub fn variant_in(
         &mut self,
         material: u32,
         features: &[usize],
         lights: LightKey,
-        encoded: Option<&str>,
+        workflow: Workflow,
     ) -> Result<(VariantKey, bool), RuntimeError> {
-        self.variant_for(material, features, lights, encoded, FragmentOutput::Opaque)
+        self.variant_for(material, features, lights, workflow, FragmentOutput::Opaque)
     }
 
     /// As `variant_in`, its fragment writing `output` (blended alpha, a
@@ -55,14 +56,14 @@ impl Materials<'_> {
         material: u32,
         features: &[usize],
         lights: LightKey,
-        encoded: Option<&str>,
+        workflow: Workflow,
         output: FragmentOutput,
     ) -> Result<(VariantKey, bool), RuntimeError> {
         let r = Request {
             material,
             features,
             lights,
-            encoded,
+            workflow,
             output,
         };
         let (key, hit) = self.look_up(r)?;
@@ -81,18 +82,12 @@ impl Materials<'_> {
     ) -> Result<(), RuntimeError> {
         let job = self.job(key, r)?;
         let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(
-            self.project,
-            &job.material,
-            &job.features,
-            &job.lights,
-            &job.options,
-        )
-        .map_err(|d| RuntimeError::Compile {
-            material: job.material.clone(),
-            variant: job.describe.clone(),
-            message: self.project.sources.render(&d),
-        })?;
+        let compiled = glaze_compile::compile_variant(self.project, &job.spec, self.options.hoist)
+            .map_err(|d| RuntimeError::Compile {
+                material: job.material.clone(),
+                variant: job.describe.clone(),
+                message: self.project.sources.render(&d),
+            })?;
         let made = Made {
             key,
             name: job.material,
@@ -112,55 +107,39 @@ impl Materials<'_> {
     }
 
     /// The cache key of a variant: the material's key space, the workflow
-    /// and the fragment output form.
+    /// and the fragment output form. A workflow this project's library
+    /// does not have is refused here, before any lookup.
     pub(super) fn full_key(&self, r: Request<'_>) -> Result<VariantKey, RuntimeError> {
-        let workflow = match r.encoded {
-            None => 0,
-            Some(e) => {
-                // library.toml holds fewer than MAX_WORKFLOWS encodings.
-                self.project
-                    .library
-                    .encoding(e)
-                    .ok_or_else(|| RuntimeError::Scene(format!("unknown encoding `{e}`")))?
-                    .0 as u16
-                    + 1
-            }
-        };
+        if let Some(e) = r.workflow.encoding()
+            && self.project.library.workflow_encoding(r.workflow).is_none()
+        {
+            return Err(RuntimeError::UnknownWorkflow {
+                encoding: e,
+                encodings: self.project.library.encodings.len(),
+            });
+        }
         Ok(self
             .keys
             .key(r.material, r.features, r.lights)
-            .with_workflow(workflow)
+            .with_workflow(r.workflow)
             .with_output(r.output.index()))
     }
 
-    /// What compiling one variant takes.
+    /// What compiling one variant takes: the spec of the key computed
+    /// for the request, and its description.
     pub(super) fn job(&self, key: VariantKey, r: Request<'_>) -> Result<worker::Job, RuntimeError> {
-        let Request {
-            material,
-            features,
-            lights,
-            encoded,
-            output,
-        } = r;
         let name = self
             .keys
-            .name(material)
-            .ok_or_else(|| RuntimeError::Scene(format!("no material has index {material}")))?
+            .name(r.material)
+            .ok_or(RuntimeError::UnknownMaterialIndex(r.material))?
             .to_string();
-        let light_list: Vec<(usize, Count)> = lights.iter().collect();
-        let describe = self.describe(&name, features, &light_list, output);
+        let spec = VariantSpec::new(key, r.features.to_vec(), r.output);
+        let describe = self.describe(&name, r.features, &spec.lights, r.output);
         Ok(worker::Job {
             speculative: false,
-            key,
             material: name,
             describe,
-            features: features.to_vec(),
-            lights: light_list,
-            options: glaze_compile::VariantOptions {
-                hoist: self.options.hoist,
-                encoded: encoded.map(str::to_string),
-                output,
-            },
+            spec,
         })
     }
 
@@ -233,10 +212,13 @@ impl Materials<'_> {
                 .map(|c| lib.config(c).map(|(s, _)| s))
                 .collect();
             let (Some(kind), Some(slots)) = (kind, slots) else {
-                return Err(RuntimeError::Scene(format!(
-                    "variant `{}` binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
-                    s.describe, b.kind, b.configs
-                )));
+                return Err(RuntimeError::ForeignVariant {
+                    variant: s.describe.clone(),
+                    problem: format!(
+                        "binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
+                        b.kind, b.configs
+                    ),
+                });
             };
             bindings.push(RuntimeBinding {
                 kind,

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use glaze_compile::{Count, LightKey, VariantKey};
+use glaze_compile::{Count, LightKey, VariantKey, Workflow};
 use glaze_graph::FragmentOutput;
 
 use super::compile::Request;
@@ -26,14 +26,14 @@ impl Materials<'_> {
         material: u32,
         features: &[usize],
         lights: LightKey,
-        encoded: Option<&str>,
+        workflow: Workflow,
         output: FragmentOutput,
     ) -> Result<(VariantKey, Served), RuntimeError> {
         let r = Request {
             material,
             features,
             lights,
-            encoded,
+            workflow,
             output,
         };
         let (key, hit) = self.look_up(r)?;
@@ -75,9 +75,9 @@ impl Materials<'_> {
     }
 
     fn submit(&mut self, job: worker::Job) {
-        let project = self.project;
+        let (project, hoist) = (self.project, self.options.hoist);
         self.worker
-            .get_or_insert_with(|| Worker::start(project))
+            .get_or_insert_with(|| Worker::start(project, hoist))
             .submit(job);
     }
 

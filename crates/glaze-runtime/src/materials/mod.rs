@@ -252,7 +252,7 @@ impl<'p> Materials<'p> {
     ) -> Result<LightKey, RuntimeError> {
         self.keys
             .lights(&self.project.library, material, counts)
-            .map_err(|e| RuntimeError::Scene(e.to_string()))
+            .map_err(RuntimeError::Lights)
     }
 
     /// The key of a material's variant by name, for feature value indices
@@ -269,9 +269,7 @@ impl<'p> Materials<'p> {
     }
 
     pub(crate) fn material_index(&self, material: &str) -> Result<u32, RuntimeError> {
-        self.keys
-            .index(material)
-            .ok_or_else(|| RuntimeError::Scene(format!("unknown material `{material}`")))
+        Ok(self.material(material)?.0)
     }
 
     pub(crate) fn describe(

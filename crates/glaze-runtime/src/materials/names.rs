@@ -141,7 +141,13 @@ impl Materials<'_> {
         output: FragmentOutput,
     ) -> Result<VariantHandle, RuntimeError> {
         let (values, light_key) = self.resolve_names(material, features, lights)?;
-        let (key, _) = self.variant_for(material.0, &values, light_key, None, output)?;
+        let (key, _) = self.variant_for(
+            material.0,
+            &values,
+            light_key,
+            glaze_compile::Workflow::Linear,
+            output,
+        )?;
         let index = match self.handle_of.get(&key) {
             Some(&i) => i,
             None => {

@@ -43,8 +43,9 @@ impl Materials<'_> {
     /// feature values or light configurations it does not know, are left
     /// out; a manifest that is not glaze's is an error.
     pub fn prewarm(&mut self, dir: &Path) -> Result<usize, RuntimeError> {
-        let bad = |e: String| {
-            RuntimeError::Scene(format!("cannot prewarm from `{}`: {e}", dir.display()))
+        let bad = |message: String| RuntimeError::Prewarm {
+            dir: dir.to_path_buf(),
+            message,
         };
         let text = glaze_compile::read_source(&dir.join("manifest.json"))
             .map_err(|e| bad(format!("manifest.json: {e}")))?;
@@ -67,7 +68,7 @@ impl Materials<'_> {
             let key = self
                 .keys
                 .key(index, &features, light_key)
-                .with_workflow(v.key.workflow)
+                .with_workflow(glaze_compile::Workflow::from_index(v.key.workflow))
                 .with_output(v.key.output);
             if self.cache.peek(&key).is_some() {
                 continue;

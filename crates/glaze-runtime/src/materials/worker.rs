@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use glaze_compile::{CompiledVariant, Count, Project, VariantKey, VariantOptions};
+use glaze_compile::{CompiledVariant, Project, VariantKey, VariantSpec};
 use rustc_hash::FxHashSet;
 
 /// One variant to compile.
@@ -18,12 +18,10 @@ pub(crate) struct Job {
     /// A dynamic variant compiled ahead of need (for the next light
     /// count), not one a frame asked for.
     pub speculative: bool,
-    pub key: VariantKey,
     pub material: String,
     pub describe: String,
-    pub features: Vec<usize>,
-    pub lights: Vec<(usize, Count)>,
-    pub options: VariantOptions,
+    /// The variant, with the key its request computed.
+    pub spec: VariantSpec,
 }
 
 /// A compiled job, or its rendered diagnostics.
@@ -45,8 +43,9 @@ pub(crate) struct Worker {
 }
 
 impl Worker {
-    /// A worker thread with its own copy of `project`.
-    pub fn start(project: &Project) -> Self {
+    /// A worker thread with its own copy of `project`, hoisting
+    /// material-rate nodes or not.
+    pub fn start(project: &Project, hoist: bool) -> Self {
         let project = Arc::new(project.clone());
         let (jobs, rx) = mpsc::channel::<Job>();
         let (tx, done) = mpsc::channel();
@@ -56,19 +55,13 @@ impl Worker {
                 // Ends when the renderer (and its sender) is dropped.
                 for job in rx {
                     let start = Instant::now();
-                    let result = glaze_compile::compile_variant(
-                        &project,
-                        &job.material,
-                        &job.features,
-                        &job.lights,
-                        &job.options,
-                    )
-                    .map_err(|d| project.sources.render(&d));
+                    let result = glaze_compile::compile_variant(&project, &job.spec, hoist)
+                        .map_err(|d| project.sources.render(&d));
                     let out = Done {
-                        key: job.key,
+                        key: job.spec.key,
                         material: job.material,
                         describe: job.describe,
-                        output: job.options.output,
+                        output: job.spec.output,
                         speculative: job.speculative,
                         result,
                         time: start.elapsed(),
@@ -91,7 +84,7 @@ impl Worker {
     }
 
     pub fn submit(&mut self, job: Job) {
-        if self.pending.insert(job.key) {
+        if self.pending.insert(job.spec.key) {
             // The thread lives as long as the receiver: a send cannot fail
             // while `self` does.
             let _ = self.jobs.send(job);

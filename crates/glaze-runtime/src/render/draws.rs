@@ -346,11 +346,9 @@ impl Draws {
                         .light_layouts
                         .iter()
                         .find(|l| &l.kind == kind)
-                        .ok_or_else(|| {
-                            RuntimeError::Scene(format!(
-                                "variant `{}` has no layout for its {kind} lights",
-                                v.description
-                            ))
+                        .ok_or_else(|| RuntimeError::ForeignVariant {
+                            variant: v.description.clone(),
+                            problem: format!("has no layout for its {kind} lights"),
                         })?;
                     let buf = lights.buffer(device, limits, b, light_layout)?.clone();
                     light_bufs.push((b.binding, buf));

@@ -22,7 +22,6 @@ use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex};
 
 use glaze_compile::{Project, VariantKey};
-use glaze_graph::FragmentOutput;
 use glaze_scene::Scene;
 
 use crate::materials::{GpuVariant, Materials, RendererOptions, layouts};
@@ -87,15 +86,6 @@ impl<'p> std::ops::DerefMut for Renderer<'p> {
     fn deref_mut(&mut self) -> &mut Materials<'p> {
         &mut self.materials
     }
-}
-
-/// The form each object of a scene draws its variant in (`glaze build
-/// --scene` compiles those): opaque, or its transparency method's.
-pub fn fragment_outputs(scene: &Scene) -> Vec<FragmentOutput> {
-    let comp = transparency::Compositing::of(scene);
-    (0..scene.objects.len())
-        .map(|i| comp.form(scene, i))
-        .collect()
 }
 
 /// What a frame ends in.

@@ -41,12 +41,15 @@ impl Renderer<'_> {
         // part of a key is the same for every object of a material.
         let mut light_keys: BTreeMap<u32, LightKey> = BTreeMap::new();
         let mut keys = Vec::with_capacity(scene.objects.len());
+        let workflow = scene
+            .workflow(&self.project.library)
+            .ok_or_else(|| RuntimeError::UnknownEncoding(scene.output.encoding.clone()))?;
         for (i, o) in scene.objects.iter().enumerate() {
             if self.keys.name(o.material_index) != Some(o.material.as_str()) {
-                return Err(RuntimeError::Scene(format!(
-                    "the scene was checked against another project: material `{}` is not this project's material {}",
-                    o.material, o.material_index
-                )));
+                return Err(RuntimeError::ForeignScene {
+                    material: o.material.clone(),
+                    index: o.material_index,
+                });
             }
             let lights = match light_keys.get(&o.material_index) {
                 Some(l) => *l,
@@ -56,15 +59,11 @@ impl Renderer<'_> {
                     l
                 }
             };
-            let encoded = match scene.output.workflow {
-                glaze_scene::Workflow::Linear => None,
-                glaze_scene::Workflow::Encoded => Some(scene.output.encoding.as_str()),
-            };
             let (key, served) = self.variant_served(
                 o.material_index,
                 &o.features,
                 lights,
-                encoded,
+                workflow,
                 comp.form(scene, i),
             )?;
             let compiled = served == Served::Compiled;

@@ -3,7 +3,7 @@
 //! uses, and the passes of each method. A scene without a blended object
 //! draws exactly what it always did: one opaque pass.
 
-use glaze_graph::{FragmentOutput, Weight};
+use glaze_graph::FragmentOutput;
 use glaze_pass::{CompositePass, WeightedComposite};
 use glaze_sampling::coverage;
 use glaze_scene::{AccumFormat, AlphaMode, Blend, Scene, TransparencyMethod, WeightFn};
@@ -46,14 +46,6 @@ pub(crate) enum Method {
     List {
         capacity: u32,
     },
-}
-
-fn weight(w: WeightFn) -> Weight {
-    match w {
-        WeightFn::McGuireBavoil => Weight::McGuireBavoil,
-        WeightFn::Meshkin => Weight::Meshkin,
-        WeightFn::Average => Weight::Average,
-    }
 }
 
 impl Compositing {
@@ -124,25 +116,10 @@ impl Compositing {
         }
     }
 
-    /// The form object `i`'s variant writes.
+    /// The form object `i`'s variant writes (the scene's: one
+    /// definition for the renderer and `glaze build --scene`).
     pub fn form(&self, scene: &Scene, i: usize) -> FragmentOutput {
-        let o = &scene.objects[i];
-        if o.blend == Blend::Opaque {
-            return FragmentOutput::Opaque;
-        }
-        match self.method {
-            Method::None => FragmentOutput::Opaque,
-            Method::Blended => match o.alpha_mode {
-                AlphaMode::Premultiplied => FragmentOutput::Premultiplied,
-                AlphaMode::Straight => FragmentOutput::Straight,
-            },
-            Method::Under => FragmentOutput::Premultiplied,
-            Method::Coverage(f) => f,
-            Method::AlphaToCoverage => FragmentOutput::Straight,
-            Method::Peel { .. } => FragmentOutput::Peel,
-            Method::Weighted { weight: w, .. } => FragmentOutput::Weighted(weight(w)),
-            Method::List { .. } => FragmentOutput::List,
-        }
+        scene.fragment_output(i)
     }
 
     /// Whether the passes after the opaque one read its depth as a texture
