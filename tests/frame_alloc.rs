@@ -11,7 +11,8 @@ use counting_alloc::ALLOCATIONS;
 
 mod gpu_support;
 
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use gpu_support::*;
 
 fn objects(n: usize) -> String {

@@ -5,7 +5,8 @@
 mod gpu_support;
 
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::{SceneContext, parse_scene};
 use gpu_support::*;
 
@@ -53,10 +54,10 @@ fn a_warm_cache_hit_compiles_nothing() {
     let (_, first) = r.render(&s).unwrap();
     // lambert and gooch, each at one directional + one point light.
     assert_eq!(first.compiled.len(), 2, "{:?}", first.compiled);
-    let before = r.cache().stats().clone();
+    let before = r.materials().cache().stats().clone();
     let (_, second) = r.render(&s).unwrap();
     assert!(second.compiled.is_empty());
-    let after = r.cache().stats();
+    let after = r.materials().cache().stats();
     assert_eq!(after.compiled, before.compiled);
     assert_eq!(after.misses, before.misses);
     assert_eq!(
@@ -64,7 +65,7 @@ fn a_warm_cache_hit_compiles_nothing() {
         3,
         "all three objects hit on the second frame"
     );
-    assert_eq!(r.cache().miss_log().variants.len(), 2);
+    assert_eq!(r.materials().cache().miss_log().variants.len(), 2);
 }
 
 #[test]
@@ -512,8 +513,8 @@ fn hoisted_and_per_pixel_gooch_render_the_same_and_match_reference() {
         let mut per_pixel = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), &p, false);
         let (a, _) = hoisted.render(&s).unwrap();
         let (b, _) = per_pixel.render(&s).unwrap();
-        assert_eq!(hoisted.cache().stats().hoist_evaluations, 1);
-        assert_eq!(per_pixel.cache().stats().hoist_evaluations, 0);
+        assert_eq!(hoisted.materials().cache().stats().hoist_evaluations, 1);
+        assert_eq!(per_pixel.materials().cache().stats().hoist_evaluations, 0);
         for (x, y) in a.pixels.iter().zip(&b.pixels) {
             for c in 0..3 {
                 assert!(
@@ -536,7 +537,7 @@ fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
     let (_, again) = r.render(&s).unwrap();
     assert!(again.compiled.is_empty());
     assert_eq!(
-        r.cache().stats().hoist_evaluations,
+        r.materials().cache().stats().hoist_evaluations,
         1,
         "unchanged parameters reuse the hoisted values"
     );
@@ -545,8 +546,8 @@ fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
         .insert("surface".into(), vec![0.1, 0.7, 0.9]);
     let (changed, report) = r.render(&s).unwrap();
     assert!(report.compiled.is_empty(), "nothing is recompiled");
-    assert_eq!(r.cache().stats().compiled, 1);
-    assert_eq!(r.cache().stats().hoist_evaluations, 2);
+    assert_eq!(r.materials().cache().stats().compiled, 1);
+    assert_eq!(r.materials().cache().stats().hoist_evaluations, 2);
     assert_ne!(
         first.pixels, changed.pixels,
         "the next frame shows the new surface colour"
@@ -658,7 +659,7 @@ fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
     let mut r = Renderer::with_options(
         Gpu::new(None).unwrap(),
         &p,
-        glaze_runtime::RendererOptions {
+        glaze_runtime::MaterialsOptions {
             hoisted_capacity: 4,
             ..Default::default()
         },
@@ -670,15 +671,15 @@ fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
         assert!(r.resources().hoisted_sets <= 4);
     }
     assert_eq!(r.resources().hoisted_sets, 4);
-    assert_eq!(r.cache().stats().hoist_evaluations, 10);
+    assert_eq!(r.materials().cache().stats().hoist_evaluations, 10);
     // The last four are kept: no evaluation.
     s.objects[0].params.insert("surface".into(), colour(9));
     r.render(&s).unwrap();
-    assert_eq!(r.cache().stats().hoist_evaluations, 10);
+    assert_eq!(r.materials().cache().stats().hoist_evaluations, 10);
     // The first was evicted: evaluated again, and right.
     s.objects[0].params.insert("surface".into(), colour(0));
     let (img, _) = r.render(&s).unwrap();
-    assert_eq!(r.cache().stats().hoist_evaluations, 11);
+    assert_eq!(r.materials().cache().stats().hoist_evaluations, 11);
     let reference = glaze_reference::render(&s, &p.materials).unwrap();
     let centre = (24 * 64 + 32) as usize;
     let (got, want) = (img.pixels[centre], reference.pixels[centre]);

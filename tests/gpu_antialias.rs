@@ -7,7 +7,8 @@
 mod gpu_support;
 
 use glaze_compile::Project;
-use glaze_runtime::{Backend, Gpu, LinearImage, Renderer};
+use glaze_render::{LinearImage, Renderer};
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 
@@ -18,7 +19,7 @@ const HALF_REL: f64 = 2e-3;
 const HALF_ABS: f64 = 1e-4;
 
 /// The tolerance of a frame: half floats where its passes say so.
-fn tolerance(report: &glaze_runtime::FrameReport) -> (f64, f64) {
+fn tolerance(report: &glaze_render::FrameReport) -> (f64, f64) {
     if report.passes.iter().any(|x| x.contains("Rgba16Float")) {
         (HALF_ABS, HALF_REL)
     } else {
@@ -47,7 +48,7 @@ fn with_aa(p: &mut Project, scene: &Scene, fields: &str) -> Scene {
     s
 }
 
-fn render(p: &Project, s: &Scene, backend: Backend) -> (LinearImage, glaze_runtime::FrameReport) {
+fn render(p: &Project, s: &Scene, backend: Backend) -> (LinearImage, glaze_render::FrameReport) {
     let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p);
     r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"))
 }
@@ -375,7 +376,7 @@ fn a_scene_without_antialiasing_creates_exactly_what_it_did_before() {
     for backend in [Backend::Vulkan, Backend::Gl] {
         let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
         let (img, report) = r.render(&s).unwrap();
-        let target = if r.gpu.float_target {
+        let target = if r.gpu().float_target {
             "Rgba32Float"
         } else {
             "Rgba32Uint (f32 bits)"
@@ -401,7 +402,7 @@ fn a_scene_without_antialiasing_creates_exactly_what_it_did_before() {
         // still draws what it did.
         let (_, report) = r.render(&aa).unwrap();
         // Resolved by glaze's pass, or by the hardware and widened (GL).
-        let pass = if r.gpu.msaa_hardware_resolve {
+        let pass = if r.gpu().msaa_hardware_resolve {
             "widen"
         } else {
             "msaa-resolve"
@@ -623,5 +624,5 @@ fn an_msaa_count_the_device_lacks_is_an_error_at_the_scene_line() {
     }
     assert!(text.contains("samples = 16"), "points at the field: {text}");
     // Nothing was compiled for a frame that could not be drawn.
-    assert!(r.cache().is_empty());
+    assert!(r.materials().cache().is_empty());
 }

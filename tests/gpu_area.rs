@@ -7,7 +7,8 @@
 mod gpu_support;
 
 use glam::DVec3;
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 

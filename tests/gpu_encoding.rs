@@ -6,7 +6,8 @@
 mod gpu_support;
 
 use glaze_reference::encoding;
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 
@@ -136,7 +137,7 @@ fn the_encoded_workflow_sums_encoded_light_terms_and_shows_it() {
             }
         }
         // Two variants: the encoded workflow is its own key.
-        assert_eq!(r.cache().len(), 2);
+        assert_eq!(r.materials().cache().len(), 2);
     }
 }
 

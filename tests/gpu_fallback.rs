@@ -5,7 +5,8 @@
 
 mod gpu_support;
 
-use glaze_runtime::{Backend, Gpu, LinearImage, Renderer, RendererOptions};
+use glaze_render::{LinearImage, Renderer};
+use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use gpu_support::*;
 
 fn within(a: &LinearImage, b: &LinearImage) -> usize {
@@ -28,7 +29,7 @@ fn renderer(p: &glaze_compile::Project, backend: Backend, fallback: bool) -> Ren
     Renderer::with_options(
         Gpu::new(Some(backend)).unwrap(),
         p,
-        RendererOptions {
+        MaterialsOptions {
             fallback,
             ..Default::default()
         },
@@ -54,7 +55,7 @@ fn warmed<'p>(r: &mut Renderer<'p>, first: &glaze_scene::Scene) {
     let (_, report) = r.render(first).unwrap();
     assert_eq!(report.compiled.len(), 2, "{report:?}");
     assert!(report.fallbacks.is_empty());
-    let dynamic = r.wait_compiled().unwrap();
+    let dynamic = r.materials_mut().wait_compiled().unwrap();
     assert_eq!(dynamic.len(), 2, "{dynamic:?}");
     assert!(dynamic.iter().all(|d| d.contains("dynamic")), "{dynamic:?}");
 }
@@ -100,7 +101,7 @@ fn the_fallback_draws_what_the_exact_variant_draws() {
 
         // The exact variants arrive; the next frame draws them, bit for
         // bit what the synchronous renderer drew.
-        let swapped = r.wait_compiled().unwrap();
+        let swapped = r.materials_mut().wait_compiled().unwrap();
         assert_eq!(swapped.len(), 2);
         let (second, report) = r.render(&s2).unwrap();
         assert!(
@@ -134,7 +135,7 @@ fn frames_swap_the_exact_variants_in_when_they_are_ready() {
         let (_, report) = r.render(&s2).unwrap();
         swapped.extend(report.swapped);
     }
-    assert_eq!(r.compiling(), 0);
+    assert_eq!(r.materials().compiling(), 0);
     let (_, last) = r.render(&s2).unwrap();
     assert!(last.fallbacks.is_empty());
     assert!(
@@ -154,6 +155,7 @@ fn the_miss_log_names_only_what_frames_drew() {
     warmed(&mut r, &s1);
     let logged = |r: &Renderer<'_>| {
         let mut v: Vec<String> = r
+            .materials()
             .cache()
             .miss_log()
             .variants
@@ -166,7 +168,7 @@ fn the_miss_log_names_only_what_frames_drew() {
     // Two exact variants drawn; the two dynamic ones compiled on the side.
     assert_eq!(logged(&r).len(), 2, "{:?}", logged(&r));
     r.render(&s2).unwrap();
-    r.wait_compiled().unwrap();
+    r.materials_mut().wait_compiled().unwrap();
     // The dynamic ones drew the second scene, and its exact ones came.
     assert_eq!(logged(&r).len(), 6, "{:?}", logged(&r));
 }
@@ -183,6 +185,6 @@ fn without_the_fallback_every_miss_compiles_first() {
         assert_eq!(report.compiled.len(), 2);
         assert!(report.fallbacks.is_empty());
     }
-    assert_eq!(r.compiling(), 0);
-    assert!(r.wait_compiled().unwrap().is_empty());
+    assert_eq!(r.materials().compiling(), 0);
+    assert!(r.materials_mut().wait_compiled().unwrap().is_empty());
 }

@@ -4,7 +4,8 @@
 
 mod gpu_support;
 
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use gpu_support::*;
 
 fn render_with(dir: &std::path::Path, backend: Backend) -> (Vec<String>, Vec<[f32; 3]>, Gpu) {

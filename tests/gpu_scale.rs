@@ -7,7 +7,8 @@ mod gpu_support;
 
 use glaze_compile::{Count, LoadOptions, Project, Specialization};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use glaze_scene::{Scene, SceneContext, parse_scene};
 use gpu_support::*;
 
@@ -128,7 +129,7 @@ fn exact_and_dynamic_variants_draw_the_same_image() {
             let mut r = Renderer::with_options(
                 gpu,
                 &p,
-                RendererOptions {
+                MaterialsOptions {
                     hoist: true,
                     specialize: Specialization::up_to(up_to),
                     ..Default::default()
@@ -161,12 +162,15 @@ fn the_threshold_makes_n_lights_exact_and_one_more_dynamic() {
     let gpu = Gpu::new(None).unwrap();
     let r = Renderer::new(gpu, &p);
     let point = p.library.config("point").unwrap().0;
-    let lambert = r.keys().index("lambert").unwrap();
-    let t = r.keys().threshold(lambert).unwrap();
+    let lambert = r.materials().keys().index("lambert").unwrap();
+    let t = r.materials().keys().threshold(lambert).unwrap();
     assert_eq!(t, glaze_compile::DEFAULT_SPECIALIZE_UP_TO);
-    let at = r.light_key(lambert, &[(point, t)]).unwrap();
-    let past = r.light_key(lambert, &[(point, t + 1)]).unwrap();
-    let far = r.light_key(lambert, &[(point, 65_536)]).unwrap();
+    let at = r.materials().light_key(lambert, &[(point, t)]).unwrap();
+    let past = r.materials().light_key(lambert, &[(point, t + 1)]).unwrap();
+    let far = r
+        .materials()
+        .light_key(lambert, &[(point, 65_536)])
+        .unwrap();
     assert_eq!(at.get(point), Count::Exact(t));
     assert_eq!(past.get(point), Count::Dynamic);
     assert_eq!(
@@ -188,7 +192,7 @@ fn temp_project(name: &str, files: &[(&str, String)]) -> (Project, std::path::Pa
     (p, dir)
 }
 
-fn centre_colour(img: &glaze_runtime::LinearImage, x: u32, y: u32) -> [f32; 3] {
+fn centre_colour(img: &glaze_render::LinearImage, x: u32, y: u32) -> [f32; 3] {
     img.pixels[(y * img.width + x) as usize]
 }
 
@@ -249,7 +253,7 @@ fn a_material_without_parameters_hoists_its_unfoldable_constant_and_draws() {
         let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
         let (img, _) = r.render(&s).unwrap_or_else(|e| panic!("{backend}: {e}"));
         assert_eq!(
-            r.cache().stats().hoist_evaluations,
+            r.materials().cache().stats().hoist_evaluations,
             1,
             "the constant is hoisted"
         );

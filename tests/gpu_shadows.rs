@@ -12,7 +12,8 @@
 
 mod gpu_support;
 
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 
@@ -115,7 +116,7 @@ fn render(
     p: &glaze_compile::Project,
     s: &Scene,
     backend: Backend,
-) -> (Vec<[f32; 3]>, glaze_runtime::FrameReport) {
+) -> (Vec<[f32; 3]>, glaze_render::FrameReport) {
     let gpu = Gpu::new(Some(backend)).unwrap();
     let mut r = Renderer::new(gpu, p);
     let (img, report) = r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"));
@@ -155,11 +156,11 @@ fn only_shadowed_lights_get_maps_passes_and_code() {
     relabel(&p, &mut one);
     relabel(&p, &mut none);
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let shadow_passes = |r: &glaze_runtime::FrameReport| {
+        let shadow_passes = |r: &glaze_render::FrameReport| {
             r.passes.iter().filter(|x| x.starts_with("shadow:")).count()
         };
         let has_maps =
-            |r: &glaze_runtime::FrameReport| r.targets.iter().any(|t| t.name == "shadow maps");
+            |r: &glaze_render::FrameReport| r.targets.iter().any(|t| t.name == "shadow maps");
         let (_, both) = render(&p, &s, backend);
         assert_eq!(shadow_passes(&both), 2, "{:?}", both.passes);
         let (_, single) = render(&p, &one, backend);

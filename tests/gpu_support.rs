@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use glaze_compile::{LoadOptions, Project};
 use glaze_diag::ToDiagnostic;
 use glaze_reference::ReferenceImage;
-use glaze_runtime::{Backend, Gpu, LinearImage, Renderer};
+use glaze_render::{LinearImage, Renderer};
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::{Scene, SceneContext, parse_scene};
 
 /// f32 against f64, per channel: |gpu − ref| ≤ ABS + REL·|ref|. The

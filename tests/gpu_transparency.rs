@@ -7,7 +7,8 @@ mod gpu_support;
 
 use glaze_compile::Project;
 use glaze_reference::TransparencyImage;
-use glaze_runtime::{Backend, FrameReport, Gpu, LinearImage, Renderer};
+use glaze_render::{FrameReport, LinearImage, Renderer};
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use glaze_compile::{LoadOptions, Project};
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")

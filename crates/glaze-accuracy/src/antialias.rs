@@ -8,7 +8,8 @@ use std::collections::BTreeMap;
 
 use glaze_compile::Project;
 use glaze_reference::Truth;
-use glaze_runtime::{LinearImage, RendererOptions};
+use glaze_render::LinearImage;
+use glaze_runtime::MaterialsOptions;
 use glaze_scene::{Antialias, Scene};
 
 use crate::{Crop, Entry, Options, Progress, Run};
@@ -191,7 +192,7 @@ pub(crate) fn antialiasing(
     let zone_truth =
         glaze_reference::truth(&scenes.zone, materials, n_truth).map_err(|e| e.to_string())?;
     progress.step("the truth of the zone plate");
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     let mut crops = Vec::new();
     let with = |s: &Scene, aa: &Option<Antialias>| {
@@ -204,7 +205,7 @@ pub(crate) fn antialiasing(
         // said so.
         if let Some(glaze_scene::AaMethod::Msaa { samples }) = aa.as_ref().map(|a| &a.method)
             && *samples > 1
-            && !r.gpu.msaa_counts.contains(samples)
+            && !r.gpu().msaa_counts.contains(samples)
         {
             progress.step(&format!("{choice}: not offered"));
             continue;

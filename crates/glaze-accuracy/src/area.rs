@@ -7,7 +7,7 @@
 //! the light cut by its horizon — so each error belongs to one kind.
 
 use glaze_compile::Project;
-use glaze_runtime::RendererOptions;
+use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
 use crate::families::{entry, finish, header, image_error, parse, reference};
@@ -87,7 +87,7 @@ pub(crate) fn area(
 ) -> Result<Vec<Entry>, String> {
     let steps: usize = scenes.kinds.iter().map(|(_, s)| s.len() + 2).sum();
     progress.start("area", steps);
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     for (kind, list) in &scenes.kinds {
         let family = format!("area-{kind}");

@@ -4,7 +4,8 @@ use std::collections::BTreeMap;
 
 use glaze_compile::{Project, Specialization};
 use glaze_reference::{ReferenceImage, encoding as enc};
-use glaze_runtime::{LinearImage, RendererOptions};
+use glaze_render::LinearImage;
+use glaze_runtime::MaterialsOptions;
 use glaze_scene::{Scene, SceneContext, parse_scene};
 
 use crate::{Entry, Options, Progress, Run};
@@ -208,7 +209,7 @@ pub(crate) fn capsule(
     progress.start("capsule", scenes.capsule.len() + 2);
     let truth = reference(&scenes.capsule_truth, run)?;
     progress.step("the 1024-sample truth");
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     for (choice, s) in &scenes.capsule {
         let (img, _) = r.render(s).map_err(|e| e.to_string())?;
@@ -244,7 +245,7 @@ pub(crate) fn stage(
     // The truth: per pixel, renormalised, in f64.
     let truth = reference(&scenes.stages[0].1, run)?;
     progress.step("the per-pixel truth");
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     for (choice, s) in &scenes.stages {
         let (img, _) = r.render(s).map_err(|e| e.to_string())?;
@@ -272,11 +273,11 @@ pub(crate) fn hoisting(
     let s = &scenes.hoisting;
     let truth = reference(s, run)?;
     progress.step("reference");
-    let mut per_pixel = run.renderer(RendererOptions {
+    let mut per_pixel = run.renderer(MaterialsOptions {
         hoist: false,
         ..Default::default()
     })?;
-    let mut hoisted = run.renderer(RendererOptions::default())?;
+    let mut hoisted = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     for (choice, r) in [("per_pixel", &mut per_pixel), ("hoisted", &mut hoisted)] {
         let (img, _) = r.render(s).map_err(|e| e.to_string())?;
@@ -304,11 +305,11 @@ pub(crate) fn light_count(
     let s = &scenes.lights;
     let truth = reference(s, run)?;
     progress.step("reference");
-    let mut exact = run.renderer(RendererOptions {
+    let mut exact = run.renderer(MaterialsOptions {
         specialize: Specialization::up_to(glaze_compile::MAX_SPECIALIZE_UP_TO),
         ..Default::default()
     })?;
-    let mut dynamic = run.renderer(RendererOptions {
+    let mut dynamic = run.renderer(MaterialsOptions {
         specialize: Specialization::up_to(0),
         ..Default::default()
     })?;
@@ -343,7 +344,7 @@ pub(crate) fn encoding(
     progress.start("encoding", order.len() + 1);
     let inputs = enc::exhaustive_inputs(if run.opts.quick { 4096 } else { 65_536 });
     let exact: Vec<u8> = inputs.iter().map(|x| enc::srgb_code(*x as f64)).collect();
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     let pixels = (scenes.encode_pass.output.width * scenes.encode_pass.output.height) as f64;
     for name in &order {

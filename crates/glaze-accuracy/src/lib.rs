@@ -48,7 +48,8 @@ mod write;
 use std::collections::BTreeMap;
 
 use glaze_compile::Project;
-use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use glaze_scene::Scene;
 use serde::{Deserialize, Serialize};
 
@@ -200,7 +201,7 @@ pub(crate) struct Run<'p> {
 }
 
 impl Run<'_> {
-    pub fn renderer(&self, options: RendererOptions) -> Result<Renderer<'_>, String> {
+    pub fn renderer(&self, options: MaterialsOptions) -> Result<Renderer<'_>, String> {
         let gpu = Gpu::new(Some(self.backend)).map_err(|e| e.to_string())?;
         Ok(Renderer::with_options(gpu, self.project, options))
     }

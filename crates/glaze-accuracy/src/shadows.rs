@@ -15,7 +15,8 @@ use std::collections::BTreeMap;
 
 use glaze_compile::Project;
 use glaze_reference::ReferenceImage;
-use glaze_runtime::{LinearImage, Renderer, RendererOptions};
+use glaze_render::{LinearImage, Renderer};
+use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
 use crate::families::{entry, finish, header, parse};
@@ -245,7 +246,7 @@ fn family(
     penumbra: &[bool],
     progress: &mut dyn Progress,
 ) -> Result<Vec<Entry>, String> {
-    let mut r = run.renderer(RendererOptions::default())?;
+    let mut r = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     for c in choices {
         let (img, report) = r.render(&c.scene).map_err(|e| e.to_string())?;

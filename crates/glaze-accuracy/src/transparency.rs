@@ -10,7 +10,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 
 use glaze_compile::Project;
-use glaze_runtime::{Renderer, RendererOptions};
+use glaze_render::Renderer;
+use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
 use crate::{Crop, Entry, Options, Progress, Run};
@@ -210,7 +211,7 @@ pub(crate) fn transparency(
         .sum::<usize>()
         + 1;
     progress.start("transparency", steps);
-    let mut r: Renderer<'_> = run.renderer(RendererOptions::default())?;
+    let mut r: Renderer<'_> = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     let mut crops = Vec::new();
     for (n, choices) in &scenes.stacks {
@@ -226,7 +227,7 @@ pub(crate) fn transparency(
         progress.step(&format!("the exact composite of {n} layers"));
         let mut family_entries = Vec::new();
         for ((choice, fields, aa), s) in CHOICES.iter().zip(choices) {
-            if !aa.is_empty() && !r.gpu.msaa_counts.contains(&4) {
+            if !aa.is_empty() && !r.gpu().msaa_counts.contains(&4) {
                 progress.step(&format!("{choice}: no 4x MSAA here"));
                 continue;
             }

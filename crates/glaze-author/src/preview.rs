@@ -9,7 +9,7 @@
 use glaze_compile::Project;
 use glaze_diag::ToDiagnostic;
 use glaze_material::Material;
-use glaze_runtime::{DisplayImage, Renderer};
+use glaze_render::{DisplayImage, Renderer};
 use glaze_scene::{Scene, SceneContext, parse_scene};
 use plotters::prelude::*;
 

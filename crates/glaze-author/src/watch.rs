@@ -13,7 +13,8 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use glaze_compile::{LoadOptions, Project};
-use glaze_runtime::{Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::Gpu;
 use notify::{RecursiveMode, Watcher};
 
 /// What the preview shows.

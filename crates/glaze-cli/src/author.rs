@@ -7,7 +7,8 @@ use std::time::Duration;
 
 use glaze_author::{gallery, preview, watch};
 use glaze_compile::{LoadOptions, Project};
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 
 use crate::Dirs;
 
@@ -41,7 +42,7 @@ pub fn sheet(
     fixed: &[(String, String)],
     size: u32,
     renderer_gpu: Gpu,
-) -> Result<(glaze_runtime::DisplayImage, Gpu), String> {
+) -> Result<(glaze_render::DisplayImage, Gpu), String> {
     let m = project.materials.get(material).cloned().ok_or_else(|| {
         let names: Vec<&str> = project
             .materials

@@ -318,7 +318,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                     prewarm: prewarm.as_deref(),
                     miss_log: miss_log.as_deref(),
                     verbose,
-                    options: glaze_runtime::RendererOptions {
+                    options: glaze_runtime::MaterialsOptions {
                         hoist: !no_hoist,
                         specialize: specialize.policy(),
                         fallback: !no_fallback,

@@ -6,7 +6,8 @@ use std::process::ExitCode;
 
 use glaze_compile::{BuildOutput, KeySpace, MissLog, Project, Specialization, VariantSpec};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions, write_pfm};
+use glaze_render::{Renderer, write_pfm};
+use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use glaze_scene::{Scene, SceneContext, parse_scene};
 
 fn fail(message: impl std::fmt::Display) -> ExitCode {
@@ -177,7 +178,7 @@ pub struct RenderArgs<'a> {
     pub prewarm: Option<&'a Path>,
     pub miss_log: Option<&'a Path>,
     pub verbose: bool,
-    pub options: RendererOptions,
+    pub options: MaterialsOptions,
     /// Keep the driver's compiled pipelines here between runs.
     pub pipeline_cache: Option<&'a Path>,
 }
@@ -211,7 +212,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         }
     }
     // Errors with a place in the user's files are shown there.
-    let gpu_fail = |e: glaze_runtime::RuntimeError| match e.diagnostic() {
+    let gpu_fail = |e: glaze_render::RenderError| match e.diagnostic() {
         Some(d) => {
             project.sources.emit_stderr(&[d]);
             ExitCode::FAILURE
@@ -223,7 +224,10 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     }
     let mut renderer = Renderer::with_options(gpu, project, options);
     if let Some(dir) = prewarm {
-        let n = renderer.prewarm(dir).map_err(&gpu_fail)?;
+        let n = renderer
+            .materials_mut()
+            .prewarm(dir)
+            .map_err(|e| gpu_fail(e.into()))?;
         if verbose {
             eprintln!("prewarmed {n} variant(s) from {}", dir.display());
         }
@@ -260,7 +264,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
         if let Some(ns) = report.frame_ns {
             eprintln!("gpu time: {:.3} ms (timestamps)", ns / 1e6);
         }
-        let s = renderer.cache().stats();
+        let s = renderer.materials().cache().stats();
         eprintln!(
             "cache: {} hit(s), {} miss(es), {} compiled in {:.1} ms; hoisted values evaluated {} time(s)",
             s.hits,
@@ -273,14 +277,20 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     glaze_compile::write_atomic(out, &bytes)
         .map_err(|e| fail(format!("cannot write `{}`: {e}", out.display())))?;
     // A cache that cannot be saved costs the next run its compiles only.
-    if let Err(e) = renderer.gpu.save_pipeline_cache() {
+    if let Err(e) = renderer.gpu().save_pipeline_cache() {
         eprintln!("note: the pipeline cache was not saved: {e}");
     }
     if let Some(log) = miss_log {
         // The log names what the scene needs: the exact variants too.
-        renderer.wait_compiled().map_err(&gpu_fail)?;
-        glaze_compile::write_atomic(log, renderer.cache().miss_log().to_json().as_bytes())
-            .map_err(|e| fail(format!("cannot write `{}`: {e}", log.display())))?;
+        renderer
+            .materials_mut()
+            .wait_compiled()
+            .map_err(|e| gpu_fail(e.into()))?;
+        glaze_compile::write_atomic(
+            log,
+            renderer.materials().cache().miss_log().to_json().as_bytes(),
+        )
+        .map_err(|e| fail(format!("cannot write `{}`: {e}", log.display())))?;
     }
     Ok(())
 }

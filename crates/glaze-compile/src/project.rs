@@ -28,7 +28,7 @@ impl std::fmt::Debug for Report {
 }
 
 /// A loaded, checked project. Cloned once by a renderer that compiles
-/// on a worker thread (`RendererOptions::fallback`).
+/// on a worker thread (`MaterialsOptions::fallback`).
 #[derive(Clone)]
 pub struct Project {
     pub sources: Sources,

@@ -1,31 +1,32 @@
-//! The wgpu runtime: a headless device, the variant cache (one pipeline
-//! per material, feature values and light count per kind, looked up by
-//! [`VariantKey`]), and rendering of scenes.
+//! The embedding runtime: what an engine links to draw glaze's variants
+//! on its own wgpu device. [`Materials`] caches one variant per material,
+//! feature values, light counts per kind, workflow and fragment output
+//! (looked up by [`VariantKey`]), with its shader module, bind group
+//! layouts, hoisted material values and a pipeline per target; typed
+//! handles resolve names once, and writers fill the uniform buffers with
+//! the layouts naga gave.
 //!
 //! On a miss a variant is compiled in-process through glaze-compile, or
-//! loaded from an offline build's manifest ([`Renderer::prewarm`]). Every
-//! miss is logged; `glaze build --variants LOG` builds exactly what a run
-//! needed.
+//! loaded from an offline build's manifest ([`Materials::prewarm`]).
+//! Every miss is logged; `glaze build --variants LOG` builds exactly what
+//! a run needed. glaze's own scene renderer (glaze-render) is one more
+//! user of this crate's public API.
 
 mod cache;
 mod device;
 mod error;
-mod image;
 mod materials;
 mod pipeline_cache;
-mod render;
 
 pub use cache::{Stats, VariantCache};
 pub use device::{Backend, Gpu};
-pub use error::RuntimeError;
+pub use error::{Limit, RuntimeError};
 pub use glaze_compile::VariantKey;
 pub use glaze_compile::{MissLog, MissRecord};
-pub use image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
 pub use materials::hoisted::HOISTED_CAPACITY;
 pub use materials::{
-    BindGroupLayouts, Depth, EmbedError, FRAME_SIZE, FrameUniform, GpuVariant, INSTANCE_ATTRIBUTES,
-    INSTANCE_STRIDE, LightBlock, MaterialHandle, Materials, OBJECT_SIZE, ObjectUniform,
-    ParamsWriter, RendererOptions, RuntimeBinding, Served, Shape, TargetDesc, TargetHandle,
-    VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle,
+    BindGroupLayouts, Depth, EmbedError, Entries, FRAME_SIZE, FragmentTarget, FrameUniform,
+    GpuVariant, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, Layouts, LightBlock, MaterialHandle,
+    Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter, RuntimeBinding, Served,
+    Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle, param_bytes,
 };
-pub use render::{FrameReport, Renderer, Resources, TargetRecord};

@@ -113,8 +113,9 @@ impl Gpu {
         notes
     }
 
-    /// The cache pipelines are created through, if any.
-    pub(crate) fn pipeline_cache(&self) -> Option<&wgpu::PipelineCache> {
+    /// The cache pipelines are created through, if any (glaze's and an
+    /// engine's alike).
+    pub fn pipeline_cache(&self) -> Option<&wgpu::PipelineCache> {
         self.pipeline_cache.as_ref().map(|c| &c.cache)
     }
 

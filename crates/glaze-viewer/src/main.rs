@@ -340,7 +340,7 @@ fn write_png(
     height: u32,
     codes: &[[u8; 4]],
 ) -> Result<(), String> {
-    let image = glaze_runtime::DisplayImage {
+    let image = glaze_image::DisplayImage {
         width,
         height,
         codes: codes.iter().map(|c| [c[0], c[1], c[2]]).collect(),

@@ -238,7 +238,7 @@ impl Materials<'_> {
         if bindings.iter().any(|b| b.dynamic) {
             let l = &self.gpu.limits;
             if l.max_storage_buffers_per_shader_stage == 0 {
-                return Err(RuntimeError::Limit {
+                return Err(RuntimeError::Limit(crate::Limit {
                     what: format!(
                         "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
                         s.describe
@@ -246,20 +246,20 @@ impl Materials<'_> {
                     needed: 1,
                     name: "max_storage_buffers_per_shader_stage",
                     limit: 0,
-                });
+                }));
             }
         }
         let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let module = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
+        let (module, entries) = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
         // The one pipeline every opaque variant needs is made now (a
         // prewarm compiles it); the rest as frames ask for them.
-        let pipeline = match (&self.frame_target, s.output) {
-            (Some((target, entry)), FragmentOutput::Opaque) => Some(pipeline::create(
+        let pipeline = match (&self.eager_target, s.output) {
+            (Some(target), FragmentOutput::Opaque) => Some(pipeline::create(
                 &self.gpu,
                 layouts,
                 &module,
+                entries,
                 target,
-                entry,
                 s.material,
                 &s.describe,
             )?),
@@ -277,6 +277,7 @@ impl Materials<'_> {
             description: s.describe,
             pipeline,
             module,
+            entries,
             params: s.params,
             params_size: s.params_size,
             light_layouts: s.light_layouts,

@@ -74,6 +74,20 @@ pub struct TargetDesc {
     pub alpha_to_coverage: bool,
     /// Faces culled (glaze's meshes wind counter-clockwise).
     pub cull: Option<wgpu::Face>,
+    /// What the fragment hands the colour target.
+    pub fragment: FragmentTarget,
+}
+
+/// What a variant's fragment stage hands its colour target.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FragmentTarget {
+    /// The colour as the variant computes it (float and 8-bit targets).
+    #[default]
+    Float,
+    /// Its f32 bits as `vec4<u32>`, for an `Rgba32Uint` target that holds
+    /// exact linear values where float targets cannot be rendered to
+    /// (wgpu's GL): the entry point the runtime adds on such a device.
+    Bits,
 }
 
 impl TargetDesc {
@@ -90,6 +104,7 @@ impl TargetDesc {
             samples: 1,
             alpha_to_coverage: false,
             cull: Some(wgpu::Face::Back),
+            fragment: FragmentTarget::Float,
         }
     }
 
@@ -203,21 +218,29 @@ impl Materials<'_> {
             .targets
             .get(target.index as usize)
             .ok_or_else(foreign)?;
-        let v = self.cache.peek(&key).ok_or_else(foreign)?;
+        self.create_pipeline(&key, desc)
+    }
+
+    /// A new render pipeline of the cached variant `key` for `target`,
+    /// cached by nobody: for a caller that keeps its own (glaze's
+    /// renderer keeps its pipelines by variant and pipeline state).
+    /// [`Materials::pipeline`] is the cached path by handle.
+    pub fn create_pipeline(
+        &self,
+        key: &VariantKey,
+        target: &TargetDesc,
+    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+        let v = self
+            .cache
+            .peek(key)
+            .ok_or(RuntimeError::Embed(EmbedError::ForeignHandle))?;
         let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
-        // A module adapted for GL's bit-cast frame keeps the variant's
-        // colour in its float entry point.
-        let entry = if self.gpu.float_target {
-            glaze_graph::FRAGMENT_ENTRY
-        } else {
-            pipeline::FLOAT_ENTRY
-        };
         pipeline::create(
             &self.gpu,
             layouts,
             &v.module,
-            desc,
-            entry,
+            v.entries,
+            target,
             &v.material,
             &v.description,
         )

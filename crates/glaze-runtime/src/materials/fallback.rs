@@ -1,4 +1,4 @@
-//! The dynamic fallback (`RendererOptions::fallback`): a missing exact
+//! The dynamic fallback (`MaterialsOptions::fallback`): a missing exact
 //! variant's objects drawn by the cached dynamic variant while the worker
 //! compiles the exact one; polling and waiting for what it finished.
 
@@ -13,7 +13,7 @@ use super::{Made, Materials, Served};
 use crate::RuntimeError;
 
 impl Materials<'_> {
-    /// As `variant_for`; with `RendererOptions::fallback`, a miss of a
+    /// As `variant_for`; with `MaterialsOptions::fallback`, a miss of a
     /// variant with exact light counts is served at once by the dynamic
     /// variant of the same material, features and configurations when
     /// that is cached, while the exact one compiles on the worker (a later

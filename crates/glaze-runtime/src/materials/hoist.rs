@@ -40,7 +40,7 @@ impl Materials<'_> {
     /// The hoisted values of a variant for these parameter bytes: a
     /// uniform buffer, evaluated by the variant's compute shader on first
     /// use and reused until the parameters change.
-    pub(crate) fn hoisted_buffer(
+    pub fn hoisted_buffer(
         &mut self,
         key: VariantKey,
         params: &[u8],
@@ -105,8 +105,10 @@ impl Materials<'_> {
             self.gpu.queue.submit([encoder.finish()]);
             uniform
         });
-        let uniform = result.map_err(|message| RuntimeError::Frame {
+        let uniform = result.map_err(|message| RuntimeError::Wgpu {
             during: "evaluating hoisted material values",
+            material: variant.material.clone(),
+            variant: variant.description.clone(),
             message,
         })?;
         self.cache.stats_mut().hoist_evaluations += 1;

@@ -27,26 +27,30 @@ use glaze_graph::FragmentOutput;
 use crate::{Gpu, MissRecord, RuntimeError, VariantCache};
 
 mod compile;
-pub(crate) mod embed;
+mod embed;
 mod fallback;
 mod hoist;
 pub(crate) mod hoisted;
-pub(crate) mod layouts;
+mod layouts;
 mod names;
-pub(crate) mod pipeline;
+mod pipeline;
 mod prewarm;
 mod worker;
-pub(crate) mod writers;
+mod writers;
 
 use worker::Worker;
 
-pub use embed::{BindGroupLayouts, Depth, MaterialHandle, TargetDesc, TargetHandle, VariantHandle};
+pub use embed::{
+    BindGroupLayouts, Depth, FragmentTarget, MaterialHandle, TargetDesc, TargetHandle,
+    VariantHandle,
+};
 use layouts::LayoutCache;
-pub use layouts::Shape;
+pub use layouts::{Layouts, Shape};
 pub use names::EmbedError;
+pub use pipeline::Entries;
 pub use writers::{
     FRAME_SIZE, FrameUniform, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, LightBlock, OBJECT_SIZE,
-    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE, param_bytes,
 };
 
 /// How a variant binds one light kind (a manifest's `light_bindings`,
@@ -65,12 +69,13 @@ pub struct RuntimeBinding {
 pub struct GpuVariant {
     pub material: String,
     pub description: String,
-    /// The renderer's opaque one-sample pipeline of an opaque variant
-    /// (`None` for an embedder, whose targets are its own); every other
-    /// (sample count, target, blending) is made from `module` when a
-    /// frame first needs it.
+    /// An opaque variant's pipeline for the eager target
+    /// (`Materials::with_eager_target`; `None` without one); every other
+    /// target's is made from `module` when it is first asked for.
     pub pipeline: Option<wgpu::RenderPipeline>,
     pub module: wgpu::ShaderModule,
+    /// The module's fragment entry points for each `FragmentTarget`.
+    pub entries: pipeline::Entries,
     /// `(name, offset, size)` per `MaterialParams` member, and its size.
     pub params: Vec<(String, u32, u32)>,
     pub params_size: u32,
@@ -89,7 +94,7 @@ pub struct GpuVariant {
 
 /// How the variants a lookup misses are built.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct RendererOptions {
+pub struct MaterialsOptions {
     /// Hoist material-rate nodes (`false`: `--no-hoist`).
     pub hoist: bool,
     /// Which light counts are compile-time constants.
@@ -101,7 +106,7 @@ pub struct RendererOptions {
     pub fallback: bool,
 }
 
-impl Default for RendererOptions {
+impl Default for MaterialsOptions {
     fn default() -> Self {
         Self {
             hoist: true,
@@ -135,13 +140,13 @@ pub struct Materials<'p> {
     pub(crate) keys: KeySpace,
     pub(crate) cache: VariantCache<GpuVariant>,
     pub(crate) layouts: LayoutCache,
-    pub(crate) options: RendererOptions,
+    pub(crate) options: MaterialsOptions,
     /// Hoisted values by variant and parameter bytes: evaluated when the
     /// parameters change, reused on every other frame.
     pub(crate) hoisted: hoisted::HoistedValues,
-    /// The target (and fragment entry) of the pipeline made with each
-    /// opaque variant: the renderer's own frame; `None` for an embedder.
-    frame_target: Option<(TargetDesc, &'static str)>,
+    /// The target of the pipeline made with each opaque variant
+    /// (`with_eager_target`): a renderer's own frame.
+    eager_target: Option<TargetDesc>,
     /// This instance's number: handles carry it, so a handle of other
     /// materials is an error, never another variant.
     pub(crate) id: u32,
@@ -193,10 +198,10 @@ impl<'p> Materials<'p> {
     /// The variants of `project` on `gpu` (the engine's device, through
     /// [`Gpu::from_device`], or glaze's own headless one).
     pub fn new(gpu: Gpu, project: &'p Project) -> Self {
-        Self::with_options(gpu, project, RendererOptions::default())
+        Self::with_options(gpu, project, MaterialsOptions::default())
     }
 
-    pub fn with_options(gpu: Gpu, project: &'p Project, options: RendererOptions) -> Self {
+    pub fn with_options(gpu: Gpu, project: &'p Project, options: MaterialsOptions) -> Self {
         Self {
             gpu,
             project,
@@ -205,7 +210,7 @@ impl<'p> Materials<'p> {
             layouts: LayoutCache::default(),
             options,
             hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
-            frame_target: None,
+            eager_target: None,
             id: NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             targets: Vec::new(),
             handles: Vec::new(),
@@ -217,11 +222,29 @@ impl<'p> Materials<'p> {
         }
     }
 
-    /// The renderer's: each opaque variant gets its pipeline for this
-    /// target when it is compiled (a prewarm makes them all).
-    pub(crate) fn with_frame_target(mut self, target: TargetDesc, entry: &'static str) -> Self {
-        self.frame_target = Some((target, entry));
+    /// Each opaque variant gets its pipeline for `target` as soon as it
+    /// is compiled or loaded (so a prewarm makes them all, and a frame's
+    /// first draw waits for none): the one pipeline every opaque object of
+    /// a renderer's frame needs. Read it from [`GpuVariant::pipeline`].
+    pub fn with_eager_target(mut self, target: TargetDesc) -> Self {
+        self.eager_target = Some(target);
         self
+    }
+
+    /// The variant `key` names, if it is cached (no hit or miss counted).
+    pub fn variant_by_key(&self, key: &VariantKey) -> Option<&GpuVariant> {
+        self.cache.peek(key)
+    }
+
+    /// The layouts a cached variant was made with.
+    pub fn layouts_of(&self, key: &VariantKey) -> Option<&Layouts> {
+        self.layouts.peek(&self.cache.peek(key)?.shape)
+    }
+
+    /// Sets of hoisted values kept (one per variant and distinct
+    /// parameter bytes).
+    pub fn hoisted_sets(&self) -> usize {
+        self.hoisted.len()
     }
 
     /// The project the variants are of.

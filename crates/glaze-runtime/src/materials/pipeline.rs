@@ -2,14 +2,30 @@
 //! one constructor both the renderer's states and an embedder's targets
 //! go through.
 
-use super::TargetDesc;
+use glaze_template::names::{BITS_ENTRY, FLOAT_ENTRY, FRAGMENT_ENTRY, VERTEX_ENTRY};
+
 use super::layouts::Layouts;
+use super::{FragmentTarget, TargetDesc};
 use crate::{Gpu, RuntimeError};
 
-pub(crate) const BITS_ENTRY: &str = "fs_main_bits";
-/// The float entry point kept beside the bits one, for the half-float
-/// multisampled target of hardware-resolved MSAA.
-pub(crate) const FLOAT_ENTRY: &str = "fs_main_float";
+/// A variant module's fragment entry points: the colour as it is, and
+/// (on a device that cannot render float targets, for a variant writing
+/// one `vec4<f32>` colour) its f32 bits for an `Rgba32Uint` target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Entries {
+    pub float: &'static str,
+    pub bits: Option<&'static str>,
+}
+
+impl Entries {
+    /// The entry point for a target, if the module has one.
+    pub fn of(self, target: FragmentTarget) -> Option<&'static str> {
+        match target {
+            FragmentTarget::Float => Some(self.float),
+            FragmentTarget::Bits => self.bits,
+        }
+    }
+}
 
 /// Turns a variant's fragment entry point into a plain function
 /// (`glaze_fragment`) and adds, in naga's IR, an entry point that
@@ -18,7 +34,7 @@ pub(crate) const FLOAT_ENTRY: &str = "fs_main_float";
 /// written back by naga's WGSL backend. A variant whose fragment writes no
 /// single `vec4<f32>` colour at location 0 (weighted accumulation,
 /// fragment lists) is left as it is.
-fn with_bits_entry(wgsl: &str) -> Result<String, String> {
+fn with_bits_entry(wgsl: &str) -> Result<Option<String>, String> {
     use naga::{
         Binding, EntryPoint, Expression, Function, FunctionResult, Scalar, ScalarKind, ShaderStage,
         Span, Statement, Type, TypeInner, VectorSize,
@@ -27,9 +43,9 @@ fn with_bits_entry(wgsl: &str) -> Result<String, String> {
     let Some(at) = module
         .entry_points
         .iter()
-        .position(|e| e.stage == ShaderStage::Fragment && e.name == glaze_graph::FRAGMENT_ENTRY)
+        .position(|e| e.stage == ShaderStage::Fragment && e.name == FRAGMENT_ENTRY)
     else {
-        return Ok(wgsl.to_string());
+        return Ok(None);
     };
     let colour = module.entry_points[at]
         .function
@@ -44,7 +60,7 @@ fn with_bits_entry(wgsl: &str) -> Result<String, String> {
                     })
         });
     if !colour {
-        return Ok(wgsl.to_string());
+        return Ok(None);
     }
     let entry = module.entry_points.remove(at);
     let arguments = entry.function.arguments.clone();
@@ -136,19 +152,21 @@ fn with_bits_entry(wgsl: &str) -> Result<String, String> {
     .validate(&module)
     .map_err(|e| e.emit_to_string(wgsl))?;
     naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
+        .map(Some)
         .map_err(|e| e.to_string())
 }
 
 /// A variant's shader module, adapted to the device's target (a bits
-/// entry point where float targets cannot be rendered to).
+/// entry point where float targets cannot be rendered to), and its
+/// fragment entry points.
 pub(crate) fn module(
     gpu: &Gpu,
     material: &str,
     wgsl: &str,
     describe: &str,
-) -> Result<wgpu::ShaderModule, RuntimeError> {
-    let source = if gpu.float_target {
-        wgsl.to_string()
+) -> Result<(wgpu::ShaderModule, Entries), RuntimeError> {
+    let adapted = if gpu.float_target {
+        None
     } else {
         with_bits_entry(wgsl).map_err(|message| RuntimeError::Wgpu {
             during: "adapting the fragment entry point",
@@ -157,32 +175,53 @@ pub(crate) fn module(
             message,
         })?
     };
-    gpu.scoped(|| {
-        gpu.device
-            .create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(describe),
-                source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-            })
-    })
-    .map_err(|message| RuntimeError::Wgpu {
-        during: "creating the shader module",
-        material: material.into(),
-        variant: describe.into(),
-        message,
-    })
+    let entries = match adapted {
+        Some(_) => Entries {
+            float: FLOAT_ENTRY,
+            bits: Some(BITS_ENTRY),
+        },
+        None => Entries {
+            float: FRAGMENT_ENTRY,
+            bits: None,
+        },
+    };
+    let source = adapted.as_deref().unwrap_or(wgsl);
+    let module = gpu
+        .scoped(|| {
+            gpu.device
+                .create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some(describe),
+                    source: wgpu::ShaderSource::Wgsl(source.into()),
+                })
+        })
+        .map_err(|message| RuntimeError::Wgpu {
+            during: "creating the shader module",
+            material: material.into(),
+            variant: describe.into(),
+            message,
+        })?;
+    Ok((module, entries))
 }
 
 /// The render pipeline of a variant's module for `target`, its fragment
-/// stage entering at `entry`.
+/// stage entering where the target's `fragment` says.
 pub(crate) fn create(
     gpu: &Gpu,
     layouts: &Layouts,
     module: &wgpu::ShaderModule,
+    entries: Entries,
     target: &TargetDesc,
-    entry: &str,
     material: &str,
     describe: &str,
 ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+    let entry = entries
+        .of(target.fragment)
+        .ok_or_else(|| RuntimeError::Wgpu {
+            during: "choosing the fragment entry point",
+            material: material.into(),
+            variant: describe.into(),
+            message: "the target takes the colour's f32 bits, and this variant's module has no bit-cast entry point (it does on a device without float render targets, for a variant writing one colour)".into(),
+        })?;
     let device = &gpu.device;
     let targets: Vec<Option<wgpu::ColorTargetState>> =
         target.colors.iter().cloned().map(Some).collect();
@@ -192,7 +231,7 @@ pub(crate) fn create(
             layout: Some(&layouts.pipeline),
             vertex: wgpu::VertexState {
                 module,
-                entry_point: Some(glaze_graph::VERTEX_ENTRY),
+                entry_point: Some(VERTEX_ENTRY),
                 compilation_options: Default::default(),
                 buffers: &[
                     Some(wgpu::VertexBufferLayout {

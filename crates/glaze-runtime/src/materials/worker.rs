@@ -1,6 +1,6 @@
 //! Compiling exact variants off the render thread while a frame draws
 //! the dynamic variant of the same material and features in their place
-//! (`RendererOptions::fallback`). The worker owns a copy of the project
+//! (`MaterialsOptions::fallback`). The worker owns a copy of the project
 //! (made once, when the first fallback is served), so it never borrows the
 //! renderer's; it generates and validates WGSL — naga, the slow part —
 //! and hands the result back; the render thread makes the module and

@@ -28,7 +28,7 @@ pub const INSTANCE_ATTRIBUTES: [wgpu::VertexAttribute; 8] = wgpu::vertex_attr_ar
 ];
 
 /// Writes f64 values as the f32 components a shader reads.
-pub(crate) fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
+fn put(buf: &mut [u8], offset: u32, values: &[f64]) {
     for (i, v) in values.iter().enumerate() {
         let at = offset as usize + 4 * i;
         buf[at..at + 4].copy_from_slice(&(*v as f32).to_le_bytes());
@@ -87,7 +87,9 @@ impl ObjectUniform {
         Self::from_dmat4(m, 0, 0)
     }
 
-    pub(crate) fn from_dmat4(m: glam::DMat4, seed: u32, draw: u32) -> Self {
+    /// An object at `m`, with the stochastic form's seed and its draw
+    /// index (read by fragments of the stochastic and list forms).
+    pub fn from_dmat4(m: glam::DMat4, seed: u32, draw: u32) -> Self {
         Self {
             model: m.as_mat4().to_cols_array(),
             normal_matrix: m.inverse().transpose().as_mat4().to_cols_array(),
@@ -127,9 +129,10 @@ pub struct ParamsWriter {
 }
 
 /// A variant's `MaterialParams` bytes: each member's value from
-/// `value(name)` where it gives one, else the material's default. One
-/// allocation (the renderer calls it per object per frame).
-pub(crate) fn param_bytes<'a>(
+/// `value(name)` where it gives one (unchecked: values a scene already
+/// checked), else the material's default. One allocation (the renderer
+/// calls it per object per frame); [`ParamsWriter`] checks each value.
+pub fn param_bytes<'a>(
     v: &GpuVariant,
     m: &'a Material,
     value: impl Fn(&str) -> Option<&'a [f64]>,
@@ -221,12 +224,10 @@ pub struct LightBlock {
 
 impl LightBlock {
     /// The buffer of binding `b` with `count(slot)` lights per
-    /// configuration, every field zero.
-    pub(crate) fn new(
-        b: &RuntimeBinding,
-        layout: &LightLayout,
-        count: impl Fn(usize) -> u32,
-    ) -> Self {
+    /// configuration, every field zero: for a dynamic binding, as many
+    /// lights as the frame has (`Materials::lights` sizes a handle's
+    /// blocks by its key's exact counts).
+    pub fn new(b: &RuntimeBinding, layout: &LightLayout, count: impl Fn(usize) -> u32) -> Self {
         let counts: Vec<u32> = b.slots.iter().map(|&s| count(s)).collect();
         let lights: u64 = counts.iter().map(|&c| u64::from(c)).sum();
         let start = if b.dynamic { b.lights_offset } else { 0 };
@@ -270,8 +271,10 @@ impl LightBlock {
     }
 
     /// Writes field `field` of the light at array index `index` (f64 in,
-    /// as the scene's values are); a field the struct lacks is ignored.
-    pub(crate) fn put(&mut self, index: u32, field: &str, values: &[f64]) {
+    /// as a scene's checked values are); a field the struct lacks is
+    /// ignored — a scene sets every field of its light kind, and a variant
+    /// keeps only those it reads. [`LightBlock::set`] checks instead.
+    pub fn put(&mut self, index: u32, field: &str, values: &[f64]) {
         if let Some((_, offset, _)) = self.layout.fields.iter().find(|(f, _, _)| f == field) {
             let at = self.lights_offset + self.layout.stride * index + offset;
             put(&mut self.bytes, at, values);

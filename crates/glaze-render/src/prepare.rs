@@ -11,10 +11,10 @@ use glaze_scene::Scene;
 
 use super::antialias::Sampling;
 use super::transparency::{Compositing, Method};
-use super::{FrameReport, GpuVariant, Renderer};
-use crate::RuntimeError;
-use crate::materials::Served;
-use crate::materials::writers::param_bytes;
+use super::{FrameReport, Renderer};
+use crate::RenderError;
+use glaze_runtime::GpuVariant;
+use glaze_runtime::{Served, param_bytes};
 
 /// The variants of a scene's objects and their material values.
 pub(super) struct Prepared {
@@ -32,21 +32,21 @@ impl Renderer<'_> {
         scene: &Scene,
         comp: &Compositing,
         report: &mut FrameReport,
-    ) -> Result<Prepared, RuntimeError> {
+    ) -> Result<Prepared, RenderError> {
         // Exact variants finished on the worker replace their fallbacks
         // from this frame on.
-        report.swapped = self.poll_compiled()?;
+        report.swapped = self.materials.poll_compiled()?;
         let counts = scene.light_counts();
         // The variants this scene calls for, and only those. The lights
         // part of a key is the same for every object of a material.
         let mut light_keys: BTreeMap<u32, LightKey> = BTreeMap::new();
         let mut keys = Vec::with_capacity(scene.objects.len());
         let workflow = scene
-            .workflow(&self.project.library)
-            .ok_or_else(|| RuntimeError::UnknownEncoding(scene.output.encoding.clone()))?;
+            .workflow(&self.project().library)
+            .ok_or_else(|| RenderError::UnknownEncoding(scene.output.encoding.clone()))?;
         for (i, o) in scene.objects.iter().enumerate() {
-            if self.keys.name(o.material_index) != Some(o.material.as_str()) {
-                return Err(RuntimeError::ForeignScene {
+            if self.materials.keys().name(o.material_index) != Some(o.material.as_str()) {
+                return Err(RenderError::ForeignScene {
                     material: o.material.clone(),
                     index: o.material_index,
                 });
@@ -54,12 +54,12 @@ impl Renderer<'_> {
             let lights = match light_keys.get(&o.material_index) {
                 Some(l) => *l,
                 None => {
-                    let l = self.light_key(o.material_index, &counts)?;
+                    let l = self.materials.light_key(o.material_index, &counts)?;
                     light_keys.insert(o.material_index, l);
                     l
                 }
             };
-            let (key, served) = self.variant_served(
+            let (key, served) = self.materials.variant_served(
                 o.material_index,
                 &o.features,
                 lights,
@@ -73,8 +73,8 @@ impl Renderer<'_> {
                 report.fallbacks.push(exact);
             }
             let desc = self
-                .cache
-                .peek(&key)
+                .materials
+                .variant_by_key(&key)
                 .expect("just ensured")
                 .description
                 .clone();
@@ -86,20 +86,21 @@ impl Renderer<'_> {
             }
             keys.push(key);
         }
-        if let Some(limit) = self.gpu.loop_limit() {
+        if let Some(limit) = self.gpu().loop_limit() {
             for key in &keys {
-                let v = self.cache.peek(key).expect("ensured above");
-                let needed = loop_iterations(&self.project.library, v, &counts);
+                let v = self.materials.cache().peek(key).expect("ensured above");
+                let needed = loop_iterations(&self.project().library, v, &counts);
                 if needed > limit {
-                    return Err(RuntimeError::Limit {
+                    return Err(RenderError::Limit(glaze_runtime::Limit {
                         what: format!(
                             "`{}` on {}, whose shaders stop after {limit} loop iterations, loops over the scene's lights",
-                            v.description, self.gpu.adapter.name
+                            v.description,
+                            self.gpu().adapter.name
                         ),
                         needed,
                         name: "loop limiter (Mesa gallivm)",
                         limit,
-                    });
+                    }));
                 }
             }
         }
@@ -108,12 +109,12 @@ impl Renderer<'_> {
         let mut material_bytes = Vec::with_capacity(scene.objects.len());
         let mut hoisted = Vec::with_capacity(scene.objects.len());
         for (o, key) in scene.objects.iter().zip(&keys) {
-            let v = self.cache.peek(key).expect("ensured above");
-            let m = self.project.materials.get(&o.material).expect("known");
+            let v = self.materials.cache().peek(key).expect("ensured above");
+            let m = self.project().materials.get(&o.material).expect("known");
             // The object's values (checked when the scene was), else the
             // material's defaults.
             let bytes = param_bytes(v, m, |name| o.params.get(name).map(Vec::as_slice));
-            hoisted.push(self.hoisted_buffer(*key, &bytes)?);
+            hoisted.push(self.materials.hoisted_buffer(*key, &bytes)?);
             material_bytes.push(bytes);
         }
         Ok(Prepared {
@@ -130,23 +131,23 @@ impl Renderer<'_> {
         &self,
         scene: &Scene,
         sampling: &Sampling,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let loc = scene.output.antialias.as_ref().map(|a| a.loc.clone());
         match sampling {
             Sampling::Msaa { samples } if *samples > 1 => {
-                let offered = &self.gpu.msaa_counts;
+                let offered = &self.gpu().msaa_counts;
                 if !offered.contains(samples) {
                     let list: Vec<String> = std::iter::once(1)
                         .chain(offered.iter().copied())
                         .map(|n| n.to_string())
                         .collect();
-                    return Err(RuntimeError::Unsupported {
+                    return Err(RenderError::Unsupported {
                         loc: loc.expect("MSAA comes from [output.antialias]"),
                         message: format!(
                             "{} ({}) cannot multisample glaze's {} target with {samples} samples",
-                            self.gpu.adapter.name,
-                            self.gpu.backend,
-                            if self.gpu.msaa_hardware_resolve {
+                            self.gpu().adapter.name,
+                            self.gpu().backend,
+                            if self.gpu().msaa_hardware_resolve {
                                 "Rgba16Float"
                             } else {
                                 self.target_name()
@@ -157,23 +158,23 @@ impl Renderer<'_> {
                 }
             }
             Sampling::Frames { plan, held, .. } => {
-                let l = &self.gpu.limits;
+                let l = &self.gpu().limits;
                 if l.max_storage_buffers_per_shader_stage == 0 {
-                    return Err(RuntimeError::Limit {
+                    return Err(RenderError::Limit(glaze_runtime::Limit {
                         what: "the resolve of supersampled frames reads its taps from a storage buffer".into(),
                         needed: 1,
                         name: "max_storage_buffers_per_shader_stage",
                         limit: 0,
-                    });
+                    }));
                 }
                 let layers = plan.frames.len() as u64;
                 if *held && layers > l.max_texture_array_layers as u64 {
-                    return Err(RuntimeError::Limit {
+                    return Err(RenderError::Limit(glaze_runtime::Limit {
                         what: format!("holding {layers} sample frames in one texture array"),
                         needed: layers,
                         name: "max_texture_array_layers",
                         limit: l.max_texture_array_layers as u64,
-                    });
+                    }));
                 }
             }
             _ => {}
@@ -182,7 +183,7 @@ impl Renderer<'_> {
     }
 
     pub(super) fn target_name(&self) -> &'static str {
-        if self.gpu.float_target {
+        if self.gpu().float_target {
             "Rgba32Float"
         } else {
             "Rgba32Uint (f32 bits)"
@@ -192,7 +193,7 @@ impl Renderer<'_> {
     /// The antialiasing pass of a frame on this device.
     pub(super) fn aa_pass(&self, sampling: &Sampling) -> Option<AaPass> {
         match sampling.pass() {
-            Some(AaPass::MsaaResolve) if self.gpu.msaa_hardware_resolve => Some(AaPass::Widen),
+            Some(AaPass::MsaaResolve) if self.gpu().msaa_hardware_resolve => Some(AaPass::Widen),
             p => p,
         }
     }
@@ -203,42 +204,44 @@ impl Renderer<'_> {
         &self,
         scene: &Scene,
         comp: &Compositing,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let loc = scene.output.transparency.loc.clone();
         match comp.method {
             Method::List { capacity } => {
-                if !self.gpu.fragment_storage {
-                    return Err(RuntimeError::Unsupported {
+                if !self.gpu().fragment_storage {
+                    return Err(RenderError::Unsupported {
                         loc,
                         message: format!(
                             "{} ({}) cannot write storage buffers from fragment shaders after an early depth test, which per-pixel lists need",
-                            self.gpu.adapter.name, self.gpu.backend
+                            self.gpu().adapter.name,
+                            self.gpu().backend
                         ),
                         help: "use `weighted` or `depth_peeling`, which need none".into(),
                     });
                 }
                 let (w, h) = (scene.output.width as u64, scene.output.height as u64);
                 let bytes = 32 * capacity as u64 * w * h;
-                let limit = self.gpu.limits.max_storage_buffer_binding_size;
+                let limit = self.gpu().limits.max_storage_buffer_binding_size;
                 if bytes > limit {
-                    return Err(RuntimeError::Limit {
+                    return Err(RenderError::Limit(glaze_runtime::Limit {
                         what: format!(
                             "{capacity} fragments of 32 bytes for each of {w}x{h} pixels"
                         ),
                         needed: bytes,
                         name: "max_storage_buffer_binding_size",
                         limit,
-                    });
+                    }));
                 }
             }
             Method::Weighted { format, .. } => {
-                let ok = self.gpu.adapter_format_renderable(format);
+                let ok = self.gpu().adapter_format_renderable(format);
                 if !ok {
-                    return Err(RuntimeError::Unsupported {
+                    return Err(RenderError::Unsupported {
                         loc,
                         message: format!(
                             "{} ({}) cannot render to {format:?}, the accumulation format asked for",
-                            self.gpu.adapter.name, self.gpu.backend
+                            self.gpu().adapter.name,
+                            self.gpu().backend
                         ),
                         help: "use `format = \"rgba16float\"`".into(),
                     });

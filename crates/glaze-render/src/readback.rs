@@ -1,7 +1,7 @@
 //! Reading a frame back: the colour target copied to a buffer and mapped,
 //! and the render pass's timestamps where the device offers them.
 
-use crate::{Gpu, RuntimeError};
+use crate::{Gpu, RenderError};
 
 /// A query set of timestamps around the frame's passes (two per pass),
 /// and where they land.
@@ -117,9 +117,9 @@ impl Readback {
         self,
         gpu: &Gpu,
         stamps: Option<(&Timestamps, u32)>,
-    ) -> Result<(Vec<u8>, Vec<f64>), RuntimeError> {
+    ) -> Result<(Vec<u8>, Vec<f64>), RenderError> {
         let fail =
-            |during: &'static str| move |e: String| RuntimeError::Frame { during, message: e };
+            |during: &'static str| move |e: String| RenderError::Frame { during, message: e };
         let slice = self.buffer.slice(..);
         let (tx, rx) = std::sync::mpsc::channel();
         slice.map_async(wgpu::MapMode::Read, move |r| {
@@ -167,8 +167,8 @@ impl Readback {
 }
 
 /// Reads the first u32 of a mappable buffer (after the frame's submit).
-pub(super) fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<u32, RuntimeError> {
-    let fail = |e: String| RuntimeError::Frame {
+pub(super) fn read_u32(gpu: &Gpu, buffer: &wgpu::Buffer) -> Result<u32, RenderError> {
+    let fail = |e: String| RenderError::Frame {
         during: "reading back a counter",
         message: e,
     };

@@ -1,4 +1,6 @@
-//! Image output: PFM (linear floats) and 8-bit PNG (display-encoded).
+//! Images of a frame: linear RGB read back from the GPU (written and
+//! read as PFM) and 8-bit display codes after the encode pass (PNG).
+//! Used by the renderer, the viewer and the tools; no GPU.
 
 use std::io::Write;
 

@@ -8,8 +8,8 @@ use glaze_compile::LightLayout;
 use glaze_scene::{Light, Scene};
 use wgpu::util::DeviceExt;
 
-use crate::RuntimeError;
-use crate::materials::{LightBlock, RuntimeBinding};
+use crate::RenderError;
+use glaze_runtime::{LightBlock, RuntimeBinding};
 
 /// What one light buffer holds: the kind, how it is bound, its layout.
 #[derive(Clone, Debug, PartialEq)]
@@ -96,20 +96,22 @@ impl<'s> LightBuffers<'s> {
         limits: &wgpu::Limits,
         binding: &RuntimeBinding,
         layout: &LightLayout,
-    ) -> Result<&wgpu::Buffer, RuntimeError> {
+    ) -> Result<&wgpu::Buffer, RenderError> {
         let Some(lights) = self.by_kind.get(&binding.kind) else {
             return Ok(&self.placeholder);
         };
-        let too_big = |size: u64, limit: u64, what: &str, name| RuntimeError::Limit {
-            what: format!(
-                "{} {} lights ({} bytes each) in a {what}",
-                lights.len(),
-                layout.kind,
-                layout.stride
-            ),
-            needed: size,
-            name,
-            limit,
+        let too_big = |size: u64, limit: u64, what: &str, name| {
+            RenderError::Limit(glaze_runtime::Limit {
+                what: format!(
+                    "{} {} lights ({} bytes each) in a {what}",
+                    lights.len(),
+                    layout.kind,
+                    layout.stride
+                ),
+                needed: size,
+                name,
+                limit,
+            })
         };
         use std::collections::hash_map::Entry;
         if !binding.dynamic {

@@ -1,6 +1,7 @@
-//! Rendering a scene: the variants its objects need (and nothing else),
-//! their uniforms filled from the layouts naga gave, render passes into
-//! an `Rgba32Float` target (f32 bits in `Rgba32Uint` on GL), read back as
+//! glaze's scene renderer: a scene's variants (and nothing else), got
+//! through the embedding runtime's public API like any engine's, their
+//! uniforms filled from the layouts naga gave, the frame's passes into an
+//! `Rgba32Float` target (f32 bits in `Rgba32Uint` on GL), read back as
 //! linear RGB or encoded for display.
 //!
 //! - `draw`: one frame, from the scene to the texels read back;
@@ -16,7 +17,8 @@
 //! - `readback`: the copy to the CPU and the passes' timestamps;
 //! - `encode`: the display encoding pass.
 //!
-//! Variants, layouts, hoisting and prewarming are `crate::materials`'.
+//! Variants, layouts, hoisting and prewarming are the runtime's
+//! (`glaze_runtime::Materials`, which a renderer has).
 
 use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex};
@@ -24,13 +26,15 @@ use std::sync::{Arc, Mutex};
 use glaze_compile::{Project, VariantKey};
 use glaze_scene::Scene;
 
-use crate::materials::{GpuVariant, Materials, RendererOptions, layouts};
-use crate::{DisplayImage, Gpu, LinearImage, RuntimeError};
+pub use error::RenderError;
+pub use glaze_image::{DisplayImage, LinearImage, encode_png, read_pfm, write_pfm};
+use glaze_runtime::{Gpu, Materials, MaterialsOptions};
 
 mod antialias;
 mod draw;
 mod draws;
 mod encode;
+mod error;
 mod frame;
 mod fullscreen;
 mod pipeline;
@@ -50,10 +54,10 @@ use report::DrawCounts;
 pub use report::{FrameReport, Resources};
 pub use targets::TargetRecord;
 
-/// Draws scenes of one project: one user of [`Materials`] (which it
-/// dereferences to), whose variants, layouts, hoisted values and
-/// pipeline constructor it shares with an embedding engine; it adds
-/// glaze's own targets, passes and per-scene buffers.
+/// Draws scenes of one project. It has a [`Materials`] — the embedding
+/// runtime an engine uses, through its public API only — for variants,
+/// layouts, hoisted values and pipelines, and adds glaze's own targets,
+/// passes and per-scene buffers.
 pub struct Renderer<'p> {
     materials: Materials<'p>,
     /// Built-in meshes, uploaded once.
@@ -75,19 +79,6 @@ pub struct Renderer<'p> {
     shadow_maps: Mutex<Option<shadow::ShadowMaps>>,
 }
 
-impl<'p> std::ops::Deref for Renderer<'p> {
-    type Target = Materials<'p>;
-    fn deref(&self) -> &Materials<'p> {
-        &self.materials
-    }
-}
-
-impl<'p> std::ops::DerefMut for Renderer<'p> {
-    fn deref_mut(&mut self) -> &mut Materials<'p> {
-        &mut self.materials
-    }
-}
-
 /// What a frame ends in.
 enum Output {
     /// The linear colours, read back exactly.
@@ -103,8 +94,27 @@ impl<'p> Renderer<'p> {
         self.materials.into_gpu()
     }
 
+    /// The variants, layouts and pipelines the renderer draws with.
+    pub fn materials(&self) -> &Materials<'p> {
+        &self.materials
+    }
+
+    /// The same, to prewarm from a build or resolve handles.
+    pub fn materials_mut(&mut self) -> &mut Materials<'p> {
+        &mut self.materials
+    }
+
+    /// The device it draws on.
+    pub fn gpu(&self) -> &Gpu {
+        &self.materials.gpu
+    }
+
+    pub(crate) fn project(&self) -> &'p glaze_compile::Project {
+        self.materials.project()
+    }
+
     pub fn new(gpu: Gpu, project: &'p Project) -> Self {
-        Self::with_options(gpu, project, RendererOptions::default())
+        Self::with_options(gpu, project, MaterialsOptions::default())
     }
 
     /// A renderer whose variants hoist material-rate nodes or not.
@@ -112,18 +122,17 @@ impl<'p> Renderer<'p> {
         Self::with_options(
             gpu,
             project,
-            RendererOptions {
+            MaterialsOptions {
                 hoist,
                 ..Default::default()
             },
         )
     }
 
-    pub fn with_options(gpu: Gpu, project: &'p Project, options: RendererOptions) -> Self {
-        let (target, entry) = PipelineState::opaque(1).target(&gpu);
+    pub fn with_options(gpu: Gpu, project: &'p Project, options: MaterialsOptions) -> Self {
+        let target = PipelineState::opaque(1).target(&gpu);
         Self {
-            materials: Materials::with_options(gpu, project, options)
-                .with_frame_target(target, entry),
+            materials: Materials::with_options(gpu, project, options).with_eager_target(target),
             meshes: draws::Meshes::default(),
             drawn: Mutex::new(None),
             draw_counts: DrawCounts::default(),
@@ -140,7 +149,8 @@ impl<'p> Renderer<'p> {
     pub fn resources(&self) -> Resources {
         let mut by_samples = BTreeMap::new();
         let opaque = self
-            .cache
+            .materials
+            .cache()
             .iter()
             .filter(|(_, v)| v.pipeline.is_some())
             .count();
@@ -178,7 +188,7 @@ impl<'p> Renderer<'p> {
             antialias_passes: aa,
             composite_passes: composite,
             encode_passes: self.encoders.keys().cloned().collect(),
-            hoisted_sets: self.hoisted.len(),
+            hoisted_sets: self.materials.hoisted_sets(),
             meshes: self.meshes.len(),
             draws_built: self
                 .draw_counts
@@ -192,12 +202,15 @@ impl<'p> Renderer<'p> {
     }
 
     /// The pipeline of variant `key` in `state`, made on first use.
-    pub(super) fn pipeline_for(
+    pub(crate) fn pipeline_for(
         &self,
         key: VariantKey,
         state: PipelineState,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
-        let v = self.cache.peek(&key).expect("compiled before it is drawn");
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
+        let v = self
+            .materials
+            .variant_by_key(&key)
+            .expect("compiled before it is drawn");
         if state == PipelineState::opaque(1)
             && let Some(p) = &v.pipeline
         {
@@ -211,17 +224,9 @@ impl<'p> Renderer<'p> {
         {
             return Ok(p.clone());
         }
-        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
-        let (target, entry) = state.target(&self.gpu);
-        let p = crate::materials::pipeline::create(
-            &self.gpu,
-            layouts,
-            &v.module,
-            &target,
-            entry,
-            &v.material,
-            &v.description,
-        )?;
+        let p = self
+            .materials
+            .create_pipeline(&key, &state.target(self.gpu()))?;
         self.pipelines
             .lock()
             .expect("not poisoned")
@@ -230,11 +235,11 @@ impl<'p> Renderer<'p> {
     }
 
     /// A full-screen pass, made on first use.
-    pub(super) fn fullscreen(&self, key: FullScreenKey) -> Result<Arc<FullScreen>, RuntimeError> {
+    pub(crate) fn fullscreen(&self, key: FullScreenKey) -> Result<Arc<FullScreen>, RenderError> {
         if let Some(p) = self.passes.lock().expect("not poisoned").get(&key) {
             return Ok(p.clone());
         }
-        let p = Arc::new(FullScreen::new(&self.gpu, key)?);
+        let p = Arc::new(FullScreen::new(self.gpu(), key)?);
         self.passes
             .lock()
             .expect("not poisoned")
@@ -243,7 +248,7 @@ impl<'p> Renderer<'p> {
     }
 
     /// Renders a scene and reads it back as linear RGB.
-    pub fn render(&mut self, scene: &Scene) -> Result<(LinearImage, FrameReport), RuntimeError> {
+    pub fn render(&mut self, scene: &Scene) -> Result<(LinearImage, FrameReport), RenderError> {
         let (w, h) = (scene.output.width, scene.output.height);
         let (texels, report) = self.draw(scene, Output::Linear)?;
         let pixels: Vec<[f32; 3]> = texels
@@ -262,7 +267,7 @@ impl<'p> Renderer<'p> {
             .map(|(i, _)| i)
             .collect();
         if let Some(&first) = bad.first() {
-            return Err(RuntimeError::NonFinite {
+            return Err(RenderError::NonFinite {
                 count: bad.len(),
                 x: first as u32 % w,
                 y: first as u32 / w,
@@ -286,7 +291,7 @@ impl<'p> Renderer<'p> {
     pub fn render_display(
         &mut self,
         scene: &Scene,
-    ) -> Result<(DisplayImage, FrameReport), RuntimeError> {
+    ) -> Result<(DisplayImage, FrameReport), RenderError> {
         let (w, h) = (scene.output.width, scene.output.height);
         let encoding = match scene.output.workflow {
             glaze_scene::Workflow::Linear => scene.output.encoding.clone(),

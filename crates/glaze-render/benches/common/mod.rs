@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use glaze_compile::{LoadOptions, Project};
-use glaze_runtime::Renderer;
+use glaze_render::Renderer;
 use glaze_scene::{Scene, SceneContext, parse_scene};
 
 pub fn root() -> PathBuf {

@@ -10,7 +10,8 @@ mod common;
 
 use common::{project, scene_file};
 use criterion::{Criterion, criterion_group, criterion_main};
-use glaze_runtime::{Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::Gpu;
 
 fn capsule(c: &mut Criterion) {
     let mut project = project();

@@ -17,7 +17,8 @@ use std::time::{Duration, Instant};
 use common::project;
 use criterion::{Criterion, criterion_group, criterion_main};
 use glaze_compile::{BuildOptions, DEFAULT_LIGHTS, LightSpec, build};
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 
 fn prewarm(p: &glaze_compile::Project, out: &Path, cache: Option<&Path>) -> (Duration, Gpu) {
     let mut gpu = Gpu::new(Some(Backend::Vulkan)).unwrap();
@@ -27,7 +28,7 @@ fn prewarm(p: &glaze_compile::Project, out: &Path, cache: Option<&Path>) -> (Dur
     }
     let mut r = Renderer::new(gpu, p);
     let start = Instant::now();
-    let n = r.prewarm(out).unwrap();
+    let n = r.materials_mut().prewarm(out).unwrap();
     let t = start.elapsed();
     assert!(n > 100, "{n} variants");
     (t, r.into_gpu())

@@ -1,11 +1,9 @@
 //! How the renderer draws a variant into its own targets (its readback
 //! frame, blend and accumulation targets): each state is a
-//! [`TargetDesc`] and a fragment entry point for the one pipeline
-//! constructor, `materials::pipeline::create`.
+//! [`TargetDesc`] for the runtime's one pipeline constructor
+//! (`Materials::create_pipeline`), as an engine's targets are.
 
-use crate::Gpu;
-use crate::materials::pipeline::{BITS_ENTRY, FLOAT_ENTRY};
-use crate::materials::{Depth, TargetDesc};
+use glaze_runtime::{Depth, FragmentTarget, Gpu, TargetDesc};
 
 pub(super) const FLOAT_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba32Float;
 /// Where float targets cannot be rendered to, the f32 bits are written
@@ -129,30 +127,22 @@ impl BlendMode {
 }
 
 impl PipelineState {
-    /// The target this state draws into on `gpu`, and the fragment entry
-    /// point for it: the variant's own on float targets, its float copy
-    /// on GL's half-float ones, the bit cast on GL's frame.
-    pub fn target(&self, gpu: &Gpu) -> (TargetDesc, &'static str) {
+    /// The target this state draws into on `gpu`: the frame's f32
+    /// target (its bits on GL), the half-float target the hardware
+    /// resolves, a blend or accumulation target, or none (lists).
+    pub fn target(&self, gpu: &Gpu) -> TargetDesc {
         let samples = self.samples;
-        let float_entry = if gpu.float_target {
-            glaze_graph::FRAGMENT_ENTRY
-        } else {
-            FLOAT_ENTRY
-        };
-        let (formats, entry): (Vec<wgpu::TextureFormat>, &'static str) = match self.target {
+        let (formats, fragment) = match self.target {
             ColorTarget::Frame if samples > 1 && gpu.msaa_hardware_resolve => {
-                (vec![HALF_FORMAT], FLOAT_ENTRY)
+                (vec![HALF_FORMAT], FragmentTarget::Float)
             }
-            ColorTarget::Frame if gpu.float_target => {
-                (vec![FLOAT_FORMAT], glaze_graph::FRAGMENT_ENTRY)
+            ColorTarget::Frame if gpu.float_target => (vec![FLOAT_FORMAT], FragmentTarget::Float),
+            ColorTarget::Frame => (vec![BITS_FORMAT], FragmentTarget::Bits),
+            ColorTarget::Blend(f) => (vec![f], FragmentTarget::Float),
+            ColorTarget::Weighted(a, r) => {
+                (std::iter::once(a).chain(r).collect(), FragmentTarget::Float)
             }
-            ColorTarget::Frame => (vec![BITS_FORMAT], BITS_ENTRY),
-            ColorTarget::Blend(f) => (vec![f], float_entry),
-            ColorTarget::Weighted(a, r) => (
-                std::iter::once(a).chain(r).collect(),
-                glaze_graph::FRAGMENT_ENTRY,
-            ),
-            ColorTarget::None => (Vec::new(), glaze_graph::FRAGMENT_ENTRY),
+            ColorTarget::None => (Vec::new(), FragmentTarget::Float),
         };
         let colors = formats
             .iter()
@@ -163,19 +153,17 @@ impl PipelineState {
                 write_mask: wgpu::ColorWrites::ALL,
             })
             .collect();
-        (
-            TargetDesc {
-                colors,
-                depth: Some(Depth {
-                    format: DEPTH_FORMAT,
-                    compare: wgpu::CompareFunction::Less,
-                    write: self.depth_write,
-                }),
-                samples,
-                alpha_to_coverage: self.alpha_to_coverage,
-                cull: Some(wgpu::Face::Back),
-            },
-            entry,
-        )
+        TargetDesc {
+            colors,
+            depth: Some(Depth {
+                format: DEPTH_FORMAT,
+                compare: wgpu::CompareFunction::Less,
+                write: self.depth_write,
+            }),
+            samples,
+            alpha_to_coverage: self.alpha_to_coverage,
+            cull: Some(wgpu::Face::Back),
+            fragment,
+        }
     }
 }

@@ -6,7 +6,7 @@
 use glaze_pass::{Source, encode_pass};
 
 use super::fullscreen::{FullScreen, UNIFORM, buffer_entry, pipeline, texture_entry};
-use crate::{Gpu, RuntimeError};
+use crate::{Gpu, RenderError};
 
 /// A compiled encode pass.
 pub struct EncodePass {
@@ -19,16 +19,15 @@ impl EncodePass {
         gpu: &Gpu,
         library: &glaze_template::Library,
         encoding: &str,
-    ) -> Result<Self, RuntimeError> {
+    ) -> Result<Self, RenderError> {
         let source = if gpu.float_target {
             Source::Float
         } else {
             Source::Bits
         };
-        let fail = |during, message: String| RuntimeError::Wgpu {
+        let fail = |during, message: String| RenderError::Pass {
             during,
-            material: "(encode pass)".into(),
-            variant: encoding.into(),
+            pass: format!("the {encoding} encode pass"),
             message,
         };
         let code = encode_pass(library, encoding, source)
@@ -100,10 +99,10 @@ impl super::Renderer<'_> {
         encoding: &str,
         params: &[f64],
         values: &[f32],
-    ) -> Result<Vec<u8>, RuntimeError> {
+    ) -> Result<Vec<u8>, RenderError> {
         use wgpu::util::DeviceExt;
         if !self.encoders.contains_key(encoding) {
-            let pass = EncodePass::new(&self.gpu, &self.project.library, encoding)?;
+            let pass = EncodePass::new(self.gpu(), &self.project().library, encoding)?;
             self.encoders.insert(encoding.to_string(), pass);
         }
         let pass = &self.encoders[encoding];
@@ -113,22 +112,22 @@ impl super::Renderer<'_> {
         for (i, v) in values.iter().enumerate() {
             texels[16 * i..16 * i + 4].copy_from_slice(&v.to_bits().to_le_bytes());
         }
-        let device = &self.gpu.device;
+        let device = &self.gpu().device;
         let size = wgpu::Extent3d {
             width: w,
             height: h,
             depth_or_array_layers: 1,
         };
-        let result = self.gpu.scoped(|| {
+        let result = self.gpu().scoped(|| {
             let source = device.create_texture_with_data(
-                &self.gpu.queue,
+                &self.gpu().queue,
                 &wgpu::TextureDescriptor {
                     label: Some("values"),
                     size,
                     mip_level_count: 1,
                     sample_count: 1,
                     dimension: wgpu::TextureDimension::D2,
-                    format: if self.gpu.float_target {
+                    format: if self.gpu().float_target {
                         super::FLOAT_FORMAT
                     } else {
                         super::BITS_FORMAT
@@ -159,14 +158,14 @@ impl super::Renderer<'_> {
                 None,
             );
             let readback = super::Readback::record(device, &mut encoder, &target, w, h, 4);
-            self.gpu.queue.submit([encoder.finish()]);
+            self.gpu().queue.submit([encoder.finish()]);
             readback
         });
-        let readback = result.map_err(|message| RuntimeError::Frame {
+        let readback = result.map_err(|message| RenderError::Frame {
             during: "encoding values",
             message,
         })?;
-        let (codes, _) = readback.finish(&self.gpu, None)?;
+        let (codes, _) = readback.finish(self.gpu(), None)?;
         Ok(codes
             .chunks_exact(4)
             .take(values.len())

@@ -14,7 +14,8 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, criterion_group, criterion_main};
 use glaze_compile::{BuildOptions, LightSpec, LoadOptions, Project, Specialization};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, Renderer, RendererOptions};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use glaze_scene::{SceneContext, parse_scene};
 
 fn bench(c: &mut Criterion) {
@@ -83,19 +84,19 @@ fn bench(c: &mut Criterion) {
             b.iter_custom(|iters| {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {
-                    let options = RendererOptions {
+                    let options = MaterialsOptions {
                         fallback,
                         ..Default::default()
                     };
                     let mut r = Renderer::with_options(gpu.take().unwrap(), &p, options);
                     if prewarm {
-                        r.prewarm(&dir).unwrap();
+                        r.materials_mut().prewarm(&dir).unwrap();
                     }
                     let start = Instant::now();
                     let (_, report) = r.render(&scene).unwrap();
                     total += start.elapsed();
                     assert_eq!(report.fallbacks.len(), fallbacks, "{name}: {report:?}");
-                    r.wait_compiled().unwrap();
+                    r.materials_mut().wait_compiled().unwrap();
                     gpu = Some(r.into_gpu());
                 }
                 total

@@ -17,7 +17,8 @@ mod common;
 use common::{pass_median_ms, project, scene_from};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{Count, Specialization};
-use glaze_runtime::{Gpu, Renderer, RendererOptions};
+use glaze_render::Renderer;
+use glaze_runtime::{Gpu, MaterialsOptions};
 
 const COUNTS: [usize; 5] = [1, 4, 16, 64, 256];
 
@@ -42,7 +43,7 @@ fn renderer(p: &glaze_compile::Project, up_to: u32) -> Renderer<'_> {
     Renderer::with_options(
         Gpu::new(None).unwrap(),
         p,
-        RendererOptions {
+        MaterialsOptions {
             hoist: true,
             specialize: Specialization::up_to(up_to),
             ..Default::default()
@@ -75,7 +76,7 @@ fn fragment_expressions(wgsl: &str) -> usize {
     let ep = module
         .entry_points
         .iter()
-        .find(|e| e.name == "fs_main")
+        .find(|e| e.name == glaze_graph::FRAGMENT_ENTRY)
         .unwrap();
     let mut total = ep.function.expressions.len();
     let mut stack = Vec::new();

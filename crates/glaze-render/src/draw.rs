@@ -17,7 +17,7 @@ use super::record::{Recorder, Timer, passes};
 use super::shadow;
 use super::transparency::Compositing;
 use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, Output, Renderer, encode};
-use crate::RuntimeError;
+use crate::RenderError;
 
 impl Renderer<'_> {
     /// Draws a scene and reads back its final target: 16-byte linear
@@ -26,11 +26,11 @@ impl Renderer<'_> {
         &mut self,
         scene: &Scene,
         output: Output,
-    ) -> Result<(Vec<u8>, FrameReport), RuntimeError> {
+    ) -> Result<(Vec<u8>, FrameReport), RenderError> {
         let (w, h) = (scene.output.width, scene.output.height);
-        let max = self.gpu.limits.max_texture_dimension_2d;
+        let max = self.gpu().limits.max_texture_dimension_2d;
         if w > max || h > max {
-            return Err(RuntimeError::ImageTooLarge {
+            return Err(RenderError::ImageTooLarge {
                 width: w,
                 height: h,
                 max,
@@ -38,13 +38,13 @@ impl Renderer<'_> {
         }
         // The readback buffer holds 16 bytes a texel, rows padded to 256.
         let readback = (w as u64 * 16).div_ceil(256) * 256 * h as u64;
-        if readback > self.gpu.limits.max_buffer_size {
-            return Err(RuntimeError::Limit {
+        if readback > self.gpu().limits.max_buffer_size {
+            return Err(RenderError::Limit(glaze_runtime::Limit {
                 what: format!("reading back a {w}x{h} image of 16-byte texels"),
                 needed: readback,
                 name: "max_buffer_size",
-                limit: self.gpu.limits.max_buffer_size,
-            });
+                limit: self.gpu().limits.max_buffer_size,
+            }));
         }
         let sampling = Sampling::of(scene);
         let comp = Compositing::of(scene);
@@ -55,7 +55,7 @@ impl Renderer<'_> {
         if let Output::Display(e) = &output
             && !self.encoders.contains_key(e)
         {
-            let pass = encode::EncodePass::new(&self.gpu, &self.project.library, e)?;
+            let pass = encode::EncodePass::new(self.gpu(), &self.project().library, e)?;
             self.encoders.insert(e.clone(), pass);
         }
         let this: &Self = self;
@@ -64,9 +64,9 @@ impl Renderer<'_> {
             Output::Linear => None,
         };
         let frames = sampling.frames(scene);
-        let limits = this.gpu.limits.clone();
-        let device = &this.gpu.device;
-        let default_format = if this.gpu.float_target {
+        let limits = this.gpu().limits.clone();
+        let device = &this.gpu().device;
+        let default_format = if this.gpu().float_target {
             FLOAT_FORMAT
         } else {
             BITS_FORMAT
@@ -74,8 +74,8 @@ impl Renderer<'_> {
         // A frame that blends in its own target needs a blendable one: on
         // GL the frame is then composited in half floats and widened into
         // glaze's f32 bits at the end.
-        let format = if comp.blends_in_frame() && this.gpu.blend_format != default_format {
-            this.gpu.blend_format
+        let format = if comp.blends_in_frame() && this.gpu().blend_format != default_format {
+            this.gpu().blend_format
         } else {
             default_format
         };
@@ -87,21 +87,21 @@ impl Renderer<'_> {
         let mut maps = this.shadow_maps.lock().unwrap_or_else(|e| e.into_inner());
         let shadow_pipe = (!views.is_empty()).then(|| {
             this.shadow_pipeline
-                .get_or_init(|| shadow::ShadowPipeline::new(&this.gpu))
+                .get_or_init(|| shadow::ShadowPipeline::new(this.gpu()))
         });
         if let Some(pipe) = shadow_pipe {
             if !maps.as_ref().is_some_and(|m| m.fits(&views)) {
                 let made = this
-                    .gpu
-                    .scoped(|| shadow::ShadowMaps::new(&this.gpu, pipe, scene, &views))
-                    .map_err(|message| RuntimeError::Frame {
+                    .gpu()
+                    .scoped(|| shadow::ShadowMaps::new(this.gpu(), pipe, scene, &views))
+                    .map_err(|message| RenderError::Frame {
                         during: "making the shadow maps",
                         message,
                     })??;
                 *maps = Some(made);
             }
             if let Some(m) = maps.as_mut() {
-                m.write(device, &this.gpu.queue, pipe, scene, &views);
+                m.write(device, &this.gpu().queue, pipe, scene, &views);
             }
         }
         let shadow_maps = if views.is_empty() {
@@ -111,11 +111,10 @@ impl Renderer<'_> {
         };
         let timed =
             passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some()) + views.len();
-        let result = this.gpu.scoped(|| -> Result<_, RuntimeError> {
+        let result = this.gpu().scoped(|| -> Result<_, RenderError> {
             let inputs = DrawInputs {
-                project: this.project,
-                cache: &this.cache,
-                layouts: &this.layouts,
+                project: this.project(),
+                materials: &this.materials,
                 scene,
                 keys: &prepared.keys,
                 material_bytes: &prepared.material_bytes,
@@ -131,7 +130,7 @@ impl Renderer<'_> {
             let kept = this.drawn.lock().ok().and_then(|mut d| d.take());
             let draws = match kept {
                 Some((s, mut d)) if s == shape => {
-                    d.update(&this.gpu.queue, &inputs);
+                    d.update(&this.gpu().queue, &inputs);
                     this.draw_counts.reused.fetch_add(1, Ordering::Relaxed);
                     d
                 }
@@ -224,7 +223,7 @@ impl Renderer<'_> {
             if let Some(t) = &rec.timer.stamps {
                 t.resolve(&mut rec.encoder, timed as u32);
             }
-            this.gpu.queue.submit([rec.encoder.finish()]);
+            this.gpu().queue.submit([rec.encoder.finish()]);
             let (timer, targets) = (rec.timer, rec.targets);
             let calls = draws.take_calls();
             if let Ok(mut d) = this.drawn.lock() {
@@ -233,16 +232,16 @@ impl Renderer<'_> {
             Ok((readback, timer, targets, (overflow, calls)))
         });
         let (readback, timer, targets, (overflow, calls)) =
-            result.map_err(|message| RuntimeError::Frame {
+            result.map_err(|message| RenderError::Frame {
                 during: "recording the frame",
                 message,
             })??;
         // The maps stay for the next frame; the lock goes.
         drop(maps);
         let (texels, pass_ns) =
-            readback.finish(&self.gpu, timer.stamps.as_ref().map(|t| (t, timed as u32)))?;
+            readback.finish(self.gpu(), timer.stamps.as_ref().map(|t| (t, timed as u32)))?;
         if let Some(b) = overflow {
-            report.list_overflow = Some(super::readback::read_u32(&self.gpu, &b)?);
+            report.list_overflow = Some(super::readback::read_u32(self.gpu(), &b)?);
         }
         self.describe_frame(scene, &sampling, &comp, &output, &mut report);
         report.targets = targets.records;
@@ -320,7 +319,7 @@ impl Renderer<'_> {
                     ));
                 }
             }
-            Sampling::Msaa { samples } if self.gpu.msaa_hardware_resolve => {
+            Sampling::Msaa { samples } if self.gpu().msaa_hardware_resolve => {
                 passes.push(format!(
                     "opaque: {draws} draw(s) into {w}x{h} Rgba16Float {samples}x MSAA, shaded at pixel centres, resolved by the hardware"
                 ));

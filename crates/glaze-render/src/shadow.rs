@@ -13,7 +13,7 @@ use glam::DMat4;
 use glaze_scene::{Scene, ShadowView};
 
 use super::draws::Meshes;
-use crate::RuntimeError;
+use crate::RenderError;
 
 /// Bytes of one `GlazeShadow`: view, proj, params, extra, texels.
 const ENTRY: usize = 176;
@@ -165,12 +165,12 @@ impl ShadowMaps {
         pipe: &ShadowPipeline,
         scene: &Scene,
         views: &[ShadowView],
-    ) -> Result<Self, RuntimeError> {
+    ) -> Result<Self, RenderError> {
         let device = &gpu.device;
         let max = gpu.limits.max_texture_dimension_2d;
         for v in views {
             if v.size > max {
-                return Err(RuntimeError::Unsupported {
+                return Err(RenderError::Unsupported {
                     loc: scene.lights[v.light].loc.clone(),
                     message: format!(
                         "this light's shadow map of {0}×{0} texels is larger than the device's largest texture ({max})",

@@ -9,7 +9,8 @@ mod common;
 
 use common::{pass_median_ms, project, scene_file};
 use criterion::{Criterion, criterion_group, criterion_main};
-use glaze_runtime::{Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::Gpu;
 
 fn stages(c: &mut Criterion) {
     let mut project = project();

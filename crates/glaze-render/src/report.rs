@@ -14,7 +14,7 @@ pub struct FrameReport {
     pub compiled: Vec<String>,
     /// Exact variants missing from the cache whose objects this frame
     /// drew with the dynamic variant instead, while they compile on the
-    /// worker (`RendererOptions::fallback`).
+    /// worker (`MaterialsOptions::fallback`).
     pub fallbacks: Vec<String>,
     /// Exact variants the worker finished before this frame: from now on
     /// drawn in place of their fallbacks.

@@ -13,7 +13,7 @@ use super::fullscreen::PassKind;
 use super::pipeline::BlendMode;
 use super::record::{COLOR, Recorder, entry, texture, view};
 use super::transparency::Method;
-use crate::RuntimeError;
+use crate::RenderError;
 
 use wgpu::TextureUsages as U;
 
@@ -63,7 +63,7 @@ impl Recorder<'_, '_> {
         color: &wgpu::TextureView,
         depth: &wgpu::Texture,
         frame: usize,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let depth_view = view(depth);
         match self.comp.method {
             Method::None | Method::Blended | Method::Coverage(_) | Method::AlphaToCoverage => {
@@ -71,7 +71,7 @@ impl Recorder<'_, '_> {
             }
             Method::Under => {
                 let opaque = self.opaque_into_scratch(&depth_view, frame)?;
-                let format = self.r.gpu.blend_format;
+                let format = self.r.gpu().blend_format;
                 let layer = self.scratch_target(|s| &mut s.layer, "transparency layer", format);
                 let layer_view = view(&layer);
                 let draws = self.blended_draws(1)?;
@@ -111,7 +111,7 @@ impl Recorder<'_, '_> {
         depth: &wgpu::TextureView,
         frame: usize,
         samples: u32,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let mut draws = self.opaque_draws(samples)?;
         if matches!(
             self.comp.method,
@@ -120,7 +120,7 @@ impl Recorder<'_, '_> {
             draws.extend(self.blended_draws(samples)?);
         }
         let float =
-            self.float || resolve.is_some() || samples > 1 && self.r.gpu.msaa_hardware_resolve;
+            self.float || resolve.is_some() || samples > 1 && self.r.gpu().msaa_hardware_resolve;
         let stamps = self.timer.next("opaque");
         self.draws.record(
             &mut self.encoder,
@@ -147,9 +147,9 @@ impl Recorder<'_, '_> {
     fn opaque_draws(
         &self,
         samples: u32,
-    ) -> Result<Vec<(usize, wgpu::RenderPipeline)>, RuntimeError> {
+    ) -> Result<Vec<(usize, wgpu::RenderPipeline)>, RenderError> {
         let target = self.frame_target();
-        let blend_format = self.r.gpu.blend_format;
+        let blend_format = self.r.gpu().blend_format;
         (0..self.scene.objects.len())
             .filter(|&i| self.scene.objects[i].blend == Blend::Opaque)
             .map(|i| {
@@ -164,9 +164,9 @@ impl Recorder<'_, '_> {
     fn blended_draws(
         &self,
         samples: u32,
-    ) -> Result<Vec<(usize, wgpu::RenderPipeline)>, RuntimeError> {
+    ) -> Result<Vec<(usize, wgpu::RenderPipeline)>, RenderError> {
         let target = self.frame_target();
-        let blend_format = self.r.gpu.blend_format;
+        let blend_format = self.r.gpu().blend_format;
         self.comp
             .order
             .iter()
@@ -185,7 +185,7 @@ impl Recorder<'_, '_> {
         &mut self,
         depth: &wgpu::TextureView,
         frame: usize,
-    ) -> Result<wgpu::Texture, RuntimeError> {
+    ) -> Result<wgpu::Texture, RenderError> {
         let format = self.format;
         let opaque = self.scratch_target(|s| &mut s.opaque, "opaque", format);
         let opaque_view = view(&opaque);
@@ -223,10 +223,10 @@ impl Recorder<'_, '_> {
         depth: &wgpu::Texture,
         frame: usize,
         layers: u32,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let depth_view = view(depth);
         let opaque = self.opaque_into_scratch(&depth_view, frame)?;
-        let format = self.r.gpu.blend_format;
+        let format = self.r.gpu().blend_format;
         let layer = self.scratch_target(|s| &mut s.layer, "peel", format);
         let accum = self.scratch_target(|s| &mut s.accum, "peeled layers", format);
         if self.scratch.peel_depth.is_none() {
@@ -302,7 +302,7 @@ impl Recorder<'_, '_> {
             );
             let stamps = self.timer.next("peel under");
             copy.record(
-                &self.r.gpu.device,
+                &self.r.gpu().device,
                 &mut self.encoder,
                 &[texture(1, &layer_view)],
                 &accum_view,
@@ -319,7 +319,7 @@ impl Recorder<'_, '_> {
         opaque: &wgpu::Texture,
         layer: &wgpu::TextureView,
         color: &wgpu::TextureView,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let o = view(opaque);
         self.run(
             PassKind::Composite(CompositePass::Layer),
@@ -336,7 +336,7 @@ impl Recorder<'_, '_> {
         color: &wgpu::TextureView,
         depth: &wgpu::TextureView,
         frame: usize,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let Method::Weighted {
             weight,
             format,
@@ -415,7 +415,7 @@ impl Recorder<'_, '_> {
         depth: &wgpu::TextureView,
         frame: usize,
         capacity: u32,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let opaque = self.opaque_into_scratch(depth, frame)?;
         let (w, h) = self.size;
         if self.scratch.lists.is_none() {
@@ -500,10 +500,9 @@ impl Recorder<'_, '_> {
     /// The group-3 layout the blended objects' variants were made with.
     fn pass_group_layout(&self) -> wgpu::BindGroupLayout {
         let i = self.comp.order[0];
-        let v = self.r.cache.peek(&self.keys[i]).expect("compiled");
         self.r
-            .layouts
-            .peek(&v.shape)
+            .materials
+            .layouts_of(&self.keys[i])
             .and_then(|l| l.pass.clone())
             .expect("a transparency pass's variant binds group 3")
     }

@@ -7,11 +7,11 @@ use glaze_compile::{Project, VariantKey};
 use glaze_scene::{Mesh, MeshKind, Scene};
 use wgpu::util::DeviceExt;
 
-use super::GpuVariant;
 use super::frame::LightBuffers;
-use super::layouts::LayoutCache;
-use crate::materials::{FRAME_SIZE, FrameUniform, OBJECT_SIZE, ObjectUniform};
-use crate::{RuntimeError, VariantCache};
+use crate::RenderError;
+use glaze_runtime::{
+    FRAME_SIZE, FrameUniform, Materials, OBJECT_SIZE, ObjectUniform, RuntimeError,
+};
 use std::collections::HashMap;
 
 /// The projection that makes pixel `k` of a frame hold the shade at image
@@ -233,8 +233,7 @@ fn draw_index(oi: usize) -> u32 {
 /// What `Draws::new` reads.
 pub(super) struct DrawInputs<'a> {
     pub project: &'a Project,
-    pub cache: &'a VariantCache<GpuVariant>,
-    pub layouts: &'a LayoutCache,
+    pub materials: &'a Materials<'a>,
     pub scene: &'a Scene,
     pub keys: &'a [VariantKey],
     pub material_bytes: &'a [Vec<u8>],
@@ -284,7 +283,7 @@ impl Draws {
         limits: &wgpu::Limits,
         i: DrawInputs<'_>,
         shape: &DrawsShape,
-    ) -> Result<Self, RuntimeError> {
+    ) -> Result<Self, RenderError> {
         let scene = i.scene;
         let mut uploads = Vec::new();
         let frame_bufs: Vec<wgpu::Buffer> = i
@@ -301,8 +300,8 @@ impl Draws {
         let groups = &shape.material_groups;
         let mut frames_of: HashMap<VariantKey, Vec<wgpu::BindGroup>> = HashMap::new();
         for (oi, (o, key)) in scene.objects.iter().zip(i.keys).enumerate() {
-            let v = i.cache.peek(key).expect("ensured");
-            let layout = i.layouts.peek(&v.shape).expect("made with the variant");
+            let v = i.materials.variant_by_key(key).expect("ensured");
+            let layout = i.materials.layouts_of(key).expect("made with the variant");
             let instanceable = v.shape.pass_group.is_none() && !v.shape.object_in_fragment;
             let obuf = uniform_upload(
                 device,

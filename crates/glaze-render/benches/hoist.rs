@@ -10,7 +10,8 @@ mod common;
 
 use common::{pass_median_ms, project, scene_from};
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use glaze_runtime::{Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::Gpu;
 
 fn scene_text(lights: usize) -> String {
     let mut s = String::from(

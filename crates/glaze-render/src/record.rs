@@ -19,7 +19,7 @@ use super::readback::Timestamps;
 use super::targets::{TargetDesc, Targets, layer_view};
 use super::transparency::Compositing;
 use super::{DEPTH_FORMAT, Renderer};
-use crate::RuntimeError;
+use crate::RenderError;
 
 use wgpu::TextureUsages as U;
 
@@ -126,7 +126,7 @@ pub(super) struct Recorder<'a, 'p> {
 
 impl Recorder<'_, '_> {
     pub fn device(&self) -> &wgpu::Device {
-        &self.r.gpu.device
+        &self.r.gpu().device
     }
 
     pub fn target(
@@ -138,7 +138,7 @@ impl Recorder<'_, '_> {
         usage: U,
     ) -> wgpu::Texture {
         let (width, height) = self.size;
-        let device = &self.r.gpu.device;
+        let device = &self.r.gpu().device;
         self.targets.create(
             device,
             TargetDesc {
@@ -176,7 +176,7 @@ impl Recorder<'_, '_> {
         &self,
         i: usize,
         state: PipelineState,
-    ) -> Result<wgpu::RenderPipeline, RuntimeError> {
+    ) -> Result<wgpu::RenderPipeline, RenderError> {
         self.r.pipeline_for(self.keys[i], state)
     }
 
@@ -186,7 +186,7 @@ impl Recorder<'_, '_> {
         source: Source,
         format: wgpu::TextureFormat,
         blend: BlendMode,
-    ) -> Result<Arc<FullScreen>, RuntimeError> {
+    ) -> Result<Arc<FullScreen>, RenderError> {
         self.r.fullscreen(FullScreenKey {
             kind,
             source,
@@ -202,11 +202,11 @@ impl Recorder<'_, '_> {
         name: &'static str,
         entries: &[wgpu::BindGroupEntry<'_>],
         out: &wgpu::TextureView,
-    ) -> Result<(), RuntimeError> {
+    ) -> Result<(), RenderError> {
         let p = self.fullscreen(kind, self.source(), self.format, BlendMode::Replace)?;
         let stamps = self.timer.next(name);
         p.record(
-            &self.r.gpu.device,
+            &self.r.gpu().device,
             &mut self.encoder,
             entries,
             out,
@@ -217,8 +217,8 @@ impl Recorder<'_, '_> {
     }
 
     /// Records the frame's passes; returns its one-sample colour target.
-    pub fn record(&mut self, sampling: &Sampling) -> Result<wgpu::Texture, RuntimeError> {
-        let hardware = self.r.gpu.msaa_hardware_resolve;
+    pub fn record(&mut self, sampling: &Sampling) -> Result<wgpu::Texture, RenderError> {
+        let hardware = self.r.gpu().msaa_hardware_resolve;
         match sampling {
             Sampling::Single | Sampling::Msaa { samples: 1 } => self.single(),
             Sampling::Morphological(m) => self.morphological(m),
@@ -244,14 +244,14 @@ impl Recorder<'_, '_> {
     }
 
     /// One sample at each pixel centre: the frame as it always was.
-    fn single(&mut self) -> Result<wgpu::Texture, RuntimeError> {
+    fn single(&mut self) -> Result<wgpu::Texture, RenderError> {
         let color = self.target("color", 1, 1, self.format, COLOR);
         let depth = self.depth_target();
         self.scene_frame(&view(&color), &depth, 0)?;
         Ok(color)
     }
 
-    fn morphological(&mut self, m: &Morphological) -> Result<wgpu::Texture, RuntimeError> {
+    fn morphological(&mut self, m: &Morphological) -> Result<wgpu::Texture, RenderError> {
         let color = self.single()?;
         let out = self.target("antialiased", 1, 1, self.format, COLOR);
         let params = uniform(
@@ -273,7 +273,7 @@ impl Recorder<'_, '_> {
     }
 
     /// SSAA: every frame into a layer of one array, resolved at once.
-    fn held(&mut self, plan: &Plan) -> Result<wgpu::Texture, RuntimeError> {
+    fn held(&mut self, plan: &Plan) -> Result<wgpu::Texture, RenderError> {
         let n = plan.frames.len() as u32;
         let frames = self.target(
             "sample frames",
@@ -308,7 +308,7 @@ impl Recorder<'_, '_> {
     /// The accumulation buffer: each frame drawn, then added through its
     /// taps into an f32 sum, ping-ponged (the first reads wgpu's
     /// zero-initialised texture).
-    fn accumulated(&mut self, plan: &Plan) -> Result<wgpu::Texture, RuntimeError> {
+    fn accumulated(&mut self, plan: &Plan) -> Result<wgpu::Texture, RenderError> {
         let n = plan.frames.len();
         let frame = self.target(
             "sample frame",
@@ -344,7 +344,7 @@ impl Recorder<'_, '_> {
     }
 
     /// MSAA into glaze's f32 target, resolved by glaze's box pass.
-    fn msaa(&mut self, samples: u32) -> Result<wgpu::Texture, RuntimeError> {
+    fn msaa(&mut self, samples: u32) -> Result<wgpu::Texture, RenderError> {
         let color = self.target(
             "color (multisampled)",
             1,
@@ -375,7 +375,7 @@ impl Recorder<'_, '_> {
     /// MSAA where a multisampled texture cannot be bound (wgpu's GL,
     /// gfx-rs/wgpu#6084): a half-float renderbuffer resolved by the
     /// hardware, widened into the frame's texels.
-    fn msaa_hardware(&mut self, samples: u32) -> Result<wgpu::Texture, RuntimeError> {
+    fn msaa_hardware(&mut self, samples: u32) -> Result<wgpu::Texture, RenderError> {
         let color = self.target(
             "color (multisampled)",
             1,

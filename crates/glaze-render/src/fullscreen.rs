@@ -5,7 +5,7 @@
 use glaze_pass::{AaPass, CompositePass, Source, WeightedComposite, aa_pass, composite_pass};
 
 use super::pipeline::BlendMode;
-use crate::{Gpu, RuntimeError};
+use crate::{Gpu, RenderError};
 
 /// Which full-screen pass.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -136,7 +136,7 @@ pub(super) fn pipeline(
 }
 
 impl FullScreen {
-    pub fn new(gpu: &Gpu, key: FullScreenKey) -> Result<Self, RuntimeError> {
+    pub fn new(gpu: &Gpu, key: FullScreenKey) -> Result<Self, RenderError> {
         let source = key.source;
         let d2 = wgpu::TextureViewDimension::D2;
         let float = |b| texture_entry(b, Source::Float, d2, false);
@@ -203,10 +203,9 @@ impl FullScreen {
             key.blend.state(0),
         )
         .map(|(pipeline, layout)| Self { pipeline, layout })
-        .map_err(|message| RuntimeError::Wgpu {
+        .map_err(|message| RenderError::Pass {
             during: "creating a full-screen pipeline",
-            material: format!("({name} pass)"),
-            variant: name.into(),
+            pass: format!("the {name} pass"),
             message,
         })
     }

@@ -11,7 +11,8 @@ use std::time::Duration;
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use glaze_compile::{LoadOptions, Project};
 use glaze_diag::ToDiagnostic;
-use glaze_runtime::{Backend, Gpu, Renderer};
+use glaze_render::Renderer;
+use glaze_runtime::{Backend, Gpu};
 use glaze_scene::{SceneContext, parse_scene};
 
 fn scene_text(n: usize) -> String {
