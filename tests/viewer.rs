@@ -64,7 +64,7 @@ fn matches_glaze_render(dir: &Path, scene_path: &Path, shot: &Path) -> usize {
         dir.join("templates"),
     ))
     .unwrap();
-    let scene = glaze_author::watch::load_scene(&mut project, scene_path).unwrap();
+    let scene = glaze_compile::load_scene(&mut project, scene_path).unwrap();
     assert_eq!(
         (w, h),
         (scene.output.width, scene.output.height),
@@ -197,7 +197,7 @@ fn the_viewer_reloads_what_is_saved() {
         dir.join("templates"),
     ))
     .unwrap();
-    let before = glaze_author::watch::load_scene(&mut project, &scene_path).unwrap();
+    let before = glaze_compile::load_scene(&mut project, &scene_path).unwrap();
     let mut renderer = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &project);
     let (old, _) = renderer.render_display(&before).unwrap();
     let (_, _, shown) = read_png(&shot);

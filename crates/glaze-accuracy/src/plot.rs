@@ -2,38 +2,15 @@
 //! the Pareto front drawn as a line through the choices on it.
 
 use std::path::Path;
-use std::sync::OnceLock;
 
 use plotters::prelude::*;
 
 use crate::write::pareto;
 use crate::{Crop, Entry, Report};
 
-/// Fonts plotters can draw text with, looked up once on the system. With
-/// none, plots are drawn without text.
-fn font() -> bool {
-    static FONT: OnceLock<bool> = OnceLock::new();
-    *FONT.get_or_init(|| {
-        const PATHS: &[&str] = &[
-            "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/TTF/DejaVuSans.ttf",
-            "/usr/share/fonts/dejavu/DejaVuSans.ttf",
-            "/usr/share/fonts/truetype/liberation/LiberationSans-Regular.ttf",
-            "/System/Library/Fonts/Supplemental/Arial.ttf",
-            "C:\\Windows\\Fonts\\arial.ttf",
-        ];
-        PATHS.iter().any(|p| {
-            std::fs::read(p).ok().is_some_and(|bytes| {
-                let bytes: &'static [u8] = Box::leak(bytes.into_boxed_slice());
-                plotters::style::register_font("sans-serif", FontStyle::Normal, bytes).is_ok()
-            })
-        })
-    })
-}
-
 /// Whether plots carry text (a system font was found).
 pub fn plots_have_text() -> bool {
-    font()
+    glaze_fonts::system_font()
 }
 
 fn draw<DB: DrawingBackend>(
@@ -75,7 +52,7 @@ where
     let pad = ((t1 - t0) * 0.15).max(t1 * 0.05).max(1e-6);
     let x_range = (t0 - pad).max(0.0)..(t1 + pad);
     let y_range = (e0 / 3.0)..(e1 * 3.0);
-    let text = font();
+    let text = glaze_fonts::system_font();
     let mut chart = ChartBuilder::on(&root)
         .margin(20)
         .x_label_area_size(if text { 45 } else { 0 })
@@ -139,7 +116,7 @@ where
 {
     let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     root.fill(&WHITE).map_err(err)?;
-    let text = font();
+    let text = glaze_fonts::system_font();
     for (i, c) in crops.iter().enumerate() {
         let (w, h) = (c.width as i32 * scale, c.height as i32 * scale);
         let (cx, cy) = ((i % columns) as i32, (i / columns) as i32);

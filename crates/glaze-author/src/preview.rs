@@ -208,7 +208,7 @@ pub fn compose(tiles: &[(String, DisplayImage)]) -> DisplayImage {
         }
     }
     // Captions, where the system has a font (else the strips stay blank).
-    if glaze_accuracy::plots_have_text() {
+    if glaze_fonts::system_font() {
         let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
         let style = ("sans-serif", 12)
             .into_font()

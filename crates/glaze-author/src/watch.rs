@@ -9,13 +9,12 @@
 //! scene draws — one material's, for a one-material edit.
 
 use std::path::{Path, PathBuf};
-use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use glaze_compile::{LoadOptions, Project};
 use glaze_render::Renderer;
 use glaze_runtime::Gpu;
-use notify::{RecursiveMode, Watcher};
+use glaze_watch::Changes;
 
 /// What the preview shows.
 #[derive(Clone, Debug)]
@@ -140,23 +139,9 @@ fn material_preview(
     }
 }
 
+/// A scene read and checked, or its diagnostics rendered.
 pub fn load_scene(project: &mut Project, path: &Path) -> Result<glaze_scene::Scene, String> {
-    let text = glaze_compile::read_source(path)
-        .map_err(|e| format!("error: cannot read `{}`: {e}", path.display()))?;
-    let file = project
-        .sources
-        .add(path.to_string_lossy().replace('\\', "/"), text);
-    let cx = glaze_scene::SceneContext {
-        materials: &project.materials,
-        library: &project.library,
-    };
-    glaze_scene::parse_scene(file, project.sources.text(file), &cx).map_err(|e| {
-        let d: Vec<_> = e
-            .iter()
-            .map(glaze_diag::ToDiagnostic::to_diagnostic)
-            .collect();
-        project.sources.render(&d)
-    })
+    glaze_compile::load_scene(project, path).map_err(|e| project.sources.render(&e.0))
 }
 
 /// Runs rounds until `opts.rounds` or forever: one now, then one per
@@ -210,58 +195,5 @@ pub fn watch(
             }
         }
         changes.settle(opts.debounce, &mut changed);
-    }
-}
-
-/// Changes to files under some paths (recursively), from `notify`:
-/// `glaze watch` blocks on them, the viewer polls them between frames.
-pub struct Changes {
-    rx: mpsc::Receiver<Vec<PathBuf>>,
-    _watcher: notify::RecommendedWatcher,
-}
-
-impl Changes {
-    pub fn new(paths: &[PathBuf]) -> Result<Self, String> {
-        let (tx, rx) = mpsc::channel();
-        let mut watcher = notify::recommended_watcher(move |e: notify::Result<notify::Event>| {
-            if let Ok(e) = e
-                && !matches!(e.kind, notify::EventKind::Access(_))
-            {
-                let _ = tx.send(e.paths);
-            }
-        })
-        .map_err(|e| format!("cannot watch: {e}"))?;
-        for p in paths {
-            watcher
-                .watch(p, RecursiveMode::Recursive)
-                .map_err(|e| format!("cannot watch `{}`: {e}", p.display()))?;
-        }
-        Ok(Self {
-            rx,
-            _watcher: watcher,
-        })
-    }
-
-    /// The paths of the next change, waiting for it.
-    pub fn recv(&self) -> Result<Vec<PathBuf>, String> {
-        self.rx
-            .recv()
-            .map_err(|_| "the watcher stopped".to_string())
-    }
-
-    /// Adds to `changed` what else changes until nothing has for
-    /// `debounce`: an editor's save is several events.
-    pub fn settle(&self, debounce: Duration, changed: &mut Vec<PathBuf>) {
-        while let Ok(paths) = self.rx.recv_timeout(debounce) {
-            changed.extend(paths);
-        }
-    }
-
-    /// What changed since the last call, settled; `None` if nothing did.
-    /// Never waits when nothing changed.
-    pub fn poll(&self, debounce: Duration) -> Option<Vec<PathBuf>> {
-        let mut changed = self.rx.try_recv().ok()?;
-        self.settle(debounce, &mut changed);
-        Some(changed)
     }
 }

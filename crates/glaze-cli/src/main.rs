@@ -1,7 +1,7 @@
-//! `glaze`: the command-line front of the variant compiler.
-
-mod accuracy;
-mod scene;
+//! `glaze`: the command-line front of the variant compiler. Without the
+//! default `render` feature (`cargo build -p glaze-cli
+//! --no-default-features`) it is the offline build step alone — `build`,
+//! `merge`, `check`, `variants` — with no GPU stack linked.
 
 /// `println!` that ends the program quietly when stdout is closed
 /// (`glaze variants -v x | head`) instead of panicking on the broken pipe.
@@ -14,8 +14,15 @@ macro_rules! out {
     }};
 }
 
+#[cfg(feature = "render")]
+mod accuracy;
+#[cfg(feature = "render")]
 mod author;
 mod build;
+#[cfg(feature = "render")]
+mod render;
+mod scene;
+mod variants;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,7 +30,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use glaze_compile::{
     BuildOptions, DEFAULT_LIGHTS, LightSpec, LoadOptions, MAX_SPECIALIZE_UP_TO, Project,
-    Specialization, plan,
+    Specialization,
 };
 
 /// `--specialize-up-to N`: overrides every material's `specialize_up_to`.
@@ -94,6 +101,7 @@ enum Command {
         parts: Vec<PathBuf>,
     },
     /// Render a scene headlessly to PNG (sRGB) or PFM (linear floats).
+    #[cfg(feature = "render")]
     Render {
         #[command(flatten)]
         dirs: Dirs,
@@ -154,6 +162,7 @@ enum Command {
     },
     /// Price every accuracy choice: error against the f64 reference beside
     /// GPU time; writes DIR/accuracy.json, accuracy.md and plots/.
+    #[cfg(feature = "render")]
     Accuracy {
         #[command(flatten)]
         dirs: Dirs,
@@ -178,6 +187,7 @@ enum Command {
     /// A contact sheet of a material: one labelled tile per feature
     /// combination on the standard preview scene (a ball before a
     /// backdrop, a key and a fill light).
+    #[cfg(feature = "render")]
     Preview {
         #[command(flatten)]
         dirs: Dirs,
@@ -196,6 +206,7 @@ enum Command {
     },
     /// A static web page of the project: every material, its parameters,
     /// features, previews and generated WGSL (DIR/index.html).
+    #[cfg(feature = "render")]
     Gallery {
         #[command(flatten)]
         dirs: Dirs,
@@ -209,6 +220,7 @@ enum Command {
     },
     /// Re-render a preview on every save: the materials, the templates
     /// and the scene are watched; mistakes are printed and the watch goes on.
+    #[cfg(feature = "render")]
     Watch {
         #[command(flatten)]
         dirs: Dirs,
@@ -288,6 +300,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             );
             Ok(())
         }
+        #[cfg(feature = "render")]
         Command::Render {
             dirs,
             scene,
@@ -307,12 +320,12 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let mut project = load(&dirs, Vec::new())?;
             let mut parsed = scene::load(&mut project, &scene, width, height)?;
             if let Some(spec) = &antialias {
-                parsed.output.antialias = scene::antialias_override(&mut project, spec)?;
+                parsed.output.antialias = render::antialias_override(&mut project, spec)?;
             }
-            scene::render(
+            render::render(
                 &project,
                 &parsed,
-                scene::RenderArgs {
+                render::RenderArgs {
                     out: &out,
                     backend: backend.as_deref(),
                     prewarm: prewarm.as_deref(),
@@ -328,6 +341,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 },
             )
         }
+        #[cfg(feature = "render")]
         Command::Preview {
             dirs,
             material,
@@ -343,12 +357,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             size,
             backend.as_deref(),
         ),
+        #[cfg(feature = "render")]
         Command::Gallery {
             dirs,
             out,
             size,
             backend,
         } => author::run_gallery(&dirs, &out, size, backend.as_deref()),
+        #[cfg(feature = "render")]
         Command::Watch {
             dirs,
             scene,
@@ -370,6 +386,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 backend,
             },
         ),
+        #[cfg(feature = "render")]
         Command::Accuracy {
             dirs,
             out,
@@ -436,83 +453,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 max_variants: budget.max_variants,
                 ..BuildOptions::new(lights(&spec, &project)?)
             };
-            let planned = plan(&project, &opts).map_err(|d| {
-                project.sources.emit_stderr(&d);
-                ExitCode::FAILURE
-            })?;
-            for (g, specs) in &planned {
-                let m = g.material;
-                out!("material {}: {}", m.name, m.description);
-                if m.chain.len() > 1 {
-                    out!("  extends: {}", m.chain[1..].join(" -> "));
-                }
-                let mut total_axes = 1usize;
-                for (i, f) in m.features.iter().enumerate() {
-                    let vals = m.axis_values(i);
-                    total_axes *= vals.len();
-                    let shown: Vec<&str> = vals.iter().map(|v| f.values[*v].as_str()).collect();
-                    let pinned = if m.pins.contains_key(&f.name) {
-                        " (pinned)"
-                    } else {
-                        ""
-                    };
-                    out!(
-                        "  feature {}: {} [default {}]{pinned}",
-                        f.name,
-                        shown.join(" | "),
-                        f.values[f.default]
-                    );
-                }
-                if g.uses_lights() {
-                    // Configurations of accepted kinds that --lights asks for.
-                    let kinds: Vec<String> = project
-                        .library
-                        .configs
-                        .iter()
-                        .enumerate()
-                        .filter(|(slot, c)| {
-                            g.light_kinds.contains(&c.kind) && opts.lights.ranges[*slot].1 > 0
-                        })
-                        .map(|(slot, c)| {
-                            let (lo, hi) = opts.lights.ranges[slot];
-                            format!("{}={lo}..{hi}", c.label)
-                        })
-                        .collect();
-                    let max = m.lights.max.map_or("any".to_string(), |x| x.to_string());
-                    out!(
-                        "  lights: {} (total {}..{max}); exact up to {} per kind, dynamic above",
-                        kinds.join(", "),
-                        m.lights.min,
-                        opts.specialize.threshold(m)
-                    );
-                } else {
-                    out!("  lights: none (no light sum)");
-                }
-                out!(
-                    "  {} variants ({} feature combinations x {} light combinations)",
-                    specs.len(),
-                    total_axes,
-                    specs.len().checked_div(total_axes).unwrap_or(0)
-                );
-                if verbose {
-                    let rates = g.rates();
-                    out!("  nodes (rate):");
-                    for (name, node) in &g.nodes {
-                        let per = if node.per_light { ", per light" } else { "" };
-                        let when = node
-                            .when
-                            .as_ref()
-                            .map_or(String::new(), |c| format!(", when {}", c.text));
-                        out!("    {name}: {}{per}{when}", rates[name]);
-                    }
-                    out!("  variants:");
-                    for s in specs {
-                        let d = glaze_compile::Describe::spec(m, &project.library, s);
-                        out!("    {d}");
-                    }
-                }
-            }
-            Ok(())
+            variants::print(&project, &opts, verbose)
         }
     }
 }

@@ -32,6 +32,7 @@ mod merge;
 mod misses;
 mod output;
 mod project;
+mod scene;
 mod shape;
 mod space;
 mod targets;
@@ -65,6 +66,7 @@ pub use output::up_to_date;
 pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_source,
 };
+pub use scene::{SceneLoadError, load_scene, out_of_view_warnings};
 pub use shape::Shapes;
 pub use space::{
     DEFAULT_LIGHTS, DEFAULT_MAX_VARIANTS, Describe, LightSpec, LightSpecError, LightsError,

@@ -63,7 +63,8 @@ struct Loaded {
 fn load(args: &Args) -> Result<Loaded, String> {
     let mut project = Project::load(&LoadOptions::new(&args.materials, &args.templates))
         .map_err(|e| e.render())?;
-    let scene = glaze_author::watch::load_scene(&mut project, &args.scene)?;
+    let scene = glaze_compile::load_scene(&mut project, &args.scene)
+        .map_err(|e| project.sources.render(&e.0))?;
     Ok(Loaded { project, scene })
 }
 
@@ -167,7 +168,7 @@ fn run(args: &Args) -> Result<(), String> {
         args.scene.clone(),
     ];
     watched.dedup();
-    let changes = glaze_author::watch::Changes::new(&watched)?;
+    let changes = glaze_watch::Changes::new(&watched)?;
     let mut camera = loaded.scene.camera.clone();
     let mut frames = 0u64;
     let mut reloads = 0u64;
@@ -277,7 +278,7 @@ fn wait_for_fix(
     args: &Args,
     event_loop: &mut EventLoop<()>,
     input: &mut Input,
-    changes: &glaze_author::watch::Changes,
+    changes: &glaze_watch::Changes,
 ) -> Option<Loaded> {
     loop {
         let status = event_loop.pump_app_events(Some(Duration::from_millis(50)), input);

@@ -1,0 +1,51 @@
+//! Reading a scene file as the project's sources are read (a regular
+//! file, bounded) and checking it against the project: its text joins the
+//! project's sources, so its diagnostics quote it. One loader for
+//! `glaze render`, `glaze build --scene`, `glaze watch` and the viewer.
+
+use std::path::Path;
+
+use glaze_diag::{Diagnostic, ToDiagnostic};
+use glaze_scene::{Scene, SceneContext, parse_scene};
+
+use crate::project::{Project, read_source};
+
+/// A scene that cannot be read, or does not check: its diagnostics
+/// (rendered against the project's sources).
+#[derive(Debug)]
+pub struct SceneLoadError(pub Vec<Diagnostic>);
+
+/// Reads and checks the scene at `path` against `project`.
+pub fn load_scene(project: &mut Project, path: &Path) -> Result<Scene, SceneLoadError> {
+    let text = read_source(path).map_err(|e| {
+        SceneLoadError(vec![
+            Diagnostic::error().with_message(format!("cannot read `{}`: {e}", path.display())),
+        ])
+    })?;
+    let file = project
+        .sources
+        .add(path.to_string_lossy().replace('\\', "/"), text);
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    parse_scene(file, project.sources.text(file), &cx)
+        .map_err(|errors| SceneLoadError(errors.iter().map(ToDiagnostic::to_diagnostic).collect()))
+}
+
+/// Warnings for a scene's objects that lie entirely outside the camera's
+/// view: said, rather than drawn silently away.
+pub fn out_of_view_warnings(scene: &Scene) -> Vec<Diagnostic> {
+    scene
+        .out_of_view()
+        .into_iter()
+        .map(|i| {
+            Diagnostic::warning()
+                .with_message("this object lies entirely outside the camera's view")
+                .with_labels(vec![scene.objects[i].loc.primary("not visible")])
+                .with_notes(vec![
+                    "check its translate and scale against the camera's position, target, near and far".into(),
+                ])
+        })
+        .collect()
+}
