@@ -3,11 +3,11 @@
 //! turns them into the frame's one colour per pixel. Without
 //! `[output.antialias]` nothing here runs or is allocated.
 
-use glaze_pass::AaPass;
 use glaze_sampling::Plan;
 use glaze_scene::{AaMethod, Morphological, Scene};
 
 use super::draws::FrameParams;
+use super::graph::SamplingShape;
 use wgpu::util::DeviceExt;
 
 /// How a frame samples.
@@ -108,15 +108,36 @@ impl Sampling {
             .collect()
     }
 
-    /// The antialiasing pass the frame runs, if any.
-    pub fn pass(&self) -> Option<AaPass> {
+    /// The sampling as the frame's pass graph sees it: `hardware`, the
+    /// device resolves MSAA itself (GL).
+    pub fn shape(&self, hardware: bool) -> SamplingShape {
         match self {
-            Self::Single => None,
-            Self::Frames { held: true, .. } => Some(AaPass::Resolve),
-            Self::Frames { held: false, .. } => Some(AaPass::Accumulate),
-            Self::Msaa { samples: 1 } => None,
-            Self::Msaa { .. } => Some(AaPass::MsaaResolve),
-            Self::Morphological(_) => Some(AaPass::Morphological),
+            Self::Single | Self::Msaa { samples: 1 } => SamplingShape::Single,
+            Self::Morphological(m) => SamplingShape::Morphological([
+                m.threshold as f32,
+                m.relative as f32,
+                m.subpixel as f32,
+            ]),
+            Self::Frames {
+                plan, held: true, ..
+            } => SamplingShape::Held {
+                frames: plan.frames.len(),
+            },
+            Self::Frames {
+                plan, held: false, ..
+            } => SamplingShape::Accumulated {
+                frames: plan.frames.len(),
+            },
+            Self::Msaa { samples } if hardware => SamplingShape::MsaaHardware { samples: *samples },
+            Self::Msaa { samples } => SamplingShape::Msaa { samples: *samples },
+        }
+    }
+
+    /// The plan whose taps the resolve reads, for frame sampling.
+    pub fn plan(&self) -> Option<&Plan> {
+        match self {
+            Self::Frames { plan, .. } => Some(plan),
+            _ => None,
         }
     }
 }

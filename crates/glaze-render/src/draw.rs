@@ -1,19 +1,18 @@
-//! One frame: prepared (`prepare`), its passes recorded as its sampling
-//! and output ask (`record`), read back, reported. A scene without
-//! `[output.antialias]` draws one opaque pass into one colour target, as
-//! it always did.
+//! One frame: prepared (`prepare`), its pass graph (`graph`, one per
+//! frame shape) recorded (`execute`), read back, reported. A scene
+//! without `[output.antialias]` draws one opaque pass into one colour
+//! target, as it always did.
 
-use glaze_pass::AaPass;
+use std::sync::Arc;
+use std::sync::atomic::Ordering;
+
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
-use std::sync::atomic::Ordering;
-
 use super::draws::{DrawInputs, Draws, DrawsShape};
-use super::fullscreen::PassKind;
-use super::pipeline::BlendMode;
+use super::execute::Recorder;
+use super::graph::{FrameGraph, FrameShape};
 use super::readback::Readback;
-use super::record::{Recorder, Timer, passes};
 use super::shadow;
 use super::transparency::Compositing;
 use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, Output, Renderer, encode};
@@ -28,24 +27,7 @@ impl Renderer<'_> {
         output: Output,
     ) -> Result<(Vec<u8>, FrameReport), RenderError> {
         let (w, h) = (scene.output.width, scene.output.height);
-        let max = self.gpu().limits.max_texture_dimension_2d;
-        if w > max || h > max {
-            return Err(RenderError::ImageTooLarge {
-                width: w,
-                height: h,
-                max,
-            });
-        }
-        // The readback buffer holds 16 bytes a texel, rows padded to 256.
-        let readback = (w as u64 * 16).div_ceil(256) * 256 * h as u64;
-        if readback > self.gpu().limits.max_buffer_size {
-            return Err(RenderError::Limit(glaze_runtime::Limit {
-                what: format!("reading back a {w}x{h} image of 16-byte texels"),
-                needed: readback,
-                name: "max_buffer_size",
-                limit: self.gpu().limits.max_buffer_size,
-            }));
-        }
+        self.check_size(w, h)?;
         let sampling = Sampling::of(scene);
         let comp = Compositing::of(scene);
         self.check_sampling(scene, &sampling)?;
@@ -63,27 +45,13 @@ impl Renderer<'_> {
             Output::Display(e) => Some(&this.encoders[e]),
             Output::Linear => None,
         };
+        let views = scene.shadow_views();
+        let shape = this.frame_shape(scene, &sampling, &comp, views.len(), encoder_pass);
+        let graph = this.frame_graph(&shape);
         let frames = sampling.frames(scene);
-        let limits = this.gpu().limits.clone();
         let device = &this.gpu().device;
-        let default_format = if this.gpu().float_target {
-            FLOAT_FORMAT
-        } else {
-            BITS_FORMAT
-        };
-        // A frame that blends in its own target needs a blendable one: on
-        // GL the frame is then composited in half floats and widened into
-        // glaze's f32 bits at the end.
-        let format = if comp.blends_in_frame() && this.gpu().blend_format != default_format {
-            this.gpu().blend_format
-        } else {
-            default_format
-        };
-        let widen = format != default_format;
-        let aa = this.aa_pass(&sampling).is_some();
         // Shadow maps only for a scene with shadowed lights: kept while
         // their size and layers stay, their data written every frame.
-        let views = scene.shadow_views();
         let mut maps = this.shadow_maps.lock().unwrap_or_else(|e| e.into_inner());
         let shadow_pipe = (!views.is_empty()).then(|| {
             this.shadow_pipeline
@@ -104,13 +72,11 @@ impl Renderer<'_> {
                 m.write(device, &this.gpu().queue, pipe, scene, &views);
             }
         }
-        let shadow_maps = if views.is_empty() {
-            None
-        } else {
-            maps.as_ref()
+        let shadows = match (maps.as_ref(), shadow_pipe) {
+            (Some(m), Some(p)) => Some((m, p)),
+            _ => None,
         };
-        let timed =
-            passes(&sampling, &comp, aa, widen) + usize::from(encoder_pass.is_some()) + views.len();
+        let timed = graph.timed().count() as u32;
         let result = this.gpu().scoped(|| -> Result<_, RenderError> {
             let inputs = DrawInputs {
                 project: this.project(),
@@ -122,112 +88,57 @@ impl Renderer<'_> {
                 frames: &frames,
                 seeds: &comp.seeds,
                 meshes: &this.meshes,
-                shadows: shadow_maps,
+                shadows: shadows.map(|(m, _)| m),
             };
             // A frame of the scene drawn last, in the same shape, rewrites
             // what changed in its buffers and makes nothing.
-            let shape = DrawsShape::of(&inputs);
+            let draws_shape = DrawsShape::of(&inputs);
             let kept = this.drawn.lock().ok().and_then(|mut d| d.take());
             let draws = match kept {
-                Some((s, mut d)) if s == shape => {
+                Some((s, mut d)) if s == draws_shape => {
                     d.update(&this.gpu().queue, &inputs);
                     this.draw_counts.reused.fetch_add(1, Ordering::Relaxed);
                     d
                 }
                 _ => {
                     this.draw_counts.built.fetch_add(1, Ordering::Relaxed);
-                    Draws::new(device, &limits, inputs, &shape)?
+                    Draws::new(device, &this.gpu().limits, inputs, &draws_shape)?
                 }
             };
-            let mut rec = Recorder {
-                r: this,
+            let mut rec = Recorder::new(
+                this,
                 scene,
-                encoder: device.create_command_encoder(&Default::default()),
-                targets: Default::default(),
-                timer: Timer::new(device, timed),
-                draws: &draws,
-                keys: &prepared.keys,
-                comp: &comp,
-                size: (w, h),
-                format,
-                float: format != BITS_FORMAT,
-                background: scene.output.background,
-                scratch: Default::default(),
-            };
-            if let (Some(m), Some(pipe)) = (shadow_maps, shadow_pipe) {
-                m.record(
-                    device,
-                    &mut rec.encoder,
-                    pipe,
-                    scene,
-                    &this.meshes,
-                    &mut rec.timer,
-                );
-            }
-            let mut out = rec.record(&sampling)?;
-            if widen {
-                let wide = rec.target("color", 1, 1, default_format, super::record::COLOR);
-                let p = rec.fullscreen(
-                    PassKind::Aa(AaPass::Widen),
-                    glaze_pass::Source::Bits,
-                    default_format,
-                    BlendMode::Replace,
-                )?;
-                let stamps = rec.timer.next("widen");
-                p.record(
-                    device,
-                    &mut rec.encoder,
-                    &[super::record::texture(
-                        0,
-                        &out.create_view(&Default::default()),
-                    )],
-                    &wide.create_view(&Default::default()),
-                    false,
-                    stamps,
-                );
-                out = wide;
-            }
-            let readback = match encoder_pass {
-                None => Readback::record(device, &mut rec.encoder, &out, w, h, 16),
-                Some(pass) => {
-                    let display = rec.target(
-                        "display",
-                        1,
-                        1,
-                        pass.format,
-                        wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                    );
-                    let stamps = rec.timer.next("encode");
-                    pass.record(
-                        device,
-                        &mut rec.encoder,
-                        &out.create_view(&Default::default()),
-                        &display.create_view(&Default::default()),
-                        &scene.output.encoding_params,
-                        stamps,
-                    );
-                    Readback::record(device, &mut rec.encoder, &display, w, h, 4)
-                }
-            };
-            let overflow = rec.list_overflow().map(|b| {
+                &graph,
+                &draws,
+                &prepared.keys,
+                &comp,
+                &shape,
+                shadows,
+                encoder_pass,
+            );
+            let out = rec.record(&graph, sampling.plan())?;
+            let readback =
+                Readback::record(device, &mut rec.encoder, &out, w, h, graph.output_texel);
+            let overflow = graph.overflow.map(|r| {
                 let staging = device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("list overflow readback"),
                     size: 16,
                     usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
                     mapped_at_creation: false,
                 });
-                rec.encoder.copy_buffer_to_buffer(&b, 0, &staging, 0, 16);
+                let counter = rec.buffer(r).clone();
+                rec.encoder
+                    .copy_buffer_to_buffer(&counter, 0, &staging, 0, 16);
                 staging
             });
-            debug_assert_eq!(rec.timer.names.len(), timed);
             if let Some(t) = &rec.timer.stamps {
-                t.resolve(&mut rec.encoder, timed as u32);
+                t.resolve(&mut rec.encoder, timed);
             }
             this.gpu().queue.submit([rec.encoder.finish()]);
             let (timer, targets) = (rec.timer, rec.targets);
             let calls = draws.take_calls();
             if let Ok(mut d) = this.drawn.lock() {
-                *d = Some((shape, draws));
+                *d = Some((draws_shape, draws));
             }
             Ok((readback, timer, targets, (overflow, calls)))
         });
@@ -239,7 +150,7 @@ impl Renderer<'_> {
         // The maps stay for the next frame; the lock goes.
         drop(maps);
         let (texels, pass_ns) =
-            readback.finish(self.gpu(), timer.stamps.as_ref().map(|t| (t, timed as u32)))?;
+            readback.finish(self.gpu(), timer.stamps.as_ref().map(|t| (t, timed)))?;
         if let Some(b) = overflow {
             report.list_overflow = Some(super::readback::read_u32(self.gpu(), &b)?);
         }
@@ -260,26 +171,82 @@ impl Renderer<'_> {
             report.targets.extend(m.records());
         }
         if !pass_ns.is_empty() {
-            let transparency = |n: &str| {
-                matches!(
-                    n,
-                    "transparency"
-                        | "composite"
-                        | "peel"
-                        | "peel under"
-                        | "peel clear"
-                        | "list resolve"
-                )
-            };
-            report.pass_ns = timer.sum(&pass_ns, &|n| n == "opaque");
-            report.encode_ns = timer.sum(&pass_ns, &|n| n == "encode");
-            report.transparency_ns = timer.sum(&pass_ns, &transparency);
-            report.antialias_ns = timer.sum(&pass_ns, &|n| {
-                n != "opaque" && n != "encode" && n != "widen" && !transparency(n)
-            });
-            report.frame_ns = timer.sum(&pass_ns, &|_| true);
+            report.times(&timer, &pass_ns);
         }
         Ok((texels, report))
+    }
+
+    /// The image fits the device's textures and its readback buffer.
+    fn check_size(&self, w: u32, h: u32) -> Result<(), RenderError> {
+        let max = self.gpu().limits.max_texture_dimension_2d;
+        if w > max || h > max {
+            return Err(RenderError::ImageTooLarge {
+                width: w,
+                height: h,
+                max,
+            });
+        }
+        // The readback buffer holds 16 bytes a texel, rows padded to 256.
+        let readback = (w as u64 * 16).div_ceil(256) * 256 * h as u64;
+        if readback > self.gpu().limits.max_buffer_size {
+            return Err(RenderError::Limit(glaze_runtime::Limit {
+                what: format!("reading back a {w}x{h} image of 16-byte texels"),
+                needed: readback,
+                name: "max_buffer_size",
+                limit: self.gpu().limits.max_buffer_size,
+            }));
+        }
+        Ok(())
+    }
+
+    /// What decides the frame's pass graph.
+    fn frame_shape(
+        &self,
+        scene: &Scene,
+        sampling: &Sampling,
+        comp: &Compositing,
+        shadow_views: usize,
+        encode: Option<&encode::EncodePass>,
+    ) -> FrameShape {
+        let gpu = self.gpu();
+        let default_format = if gpu.float_target {
+            FLOAT_FORMAT
+        } else {
+            BITS_FORMAT
+        };
+        // A frame that blends in its own target needs a blendable one: on
+        // GL the frame is then composited in half floats and widened into
+        // glaze's f32 bits at the end.
+        let format = if comp.blends_in_frame() && gpu.blend_format != default_format {
+            gpu.blend_format
+        } else {
+            default_format
+        };
+        FrameShape {
+            width: scene.output.width,
+            height: scene.output.height,
+            sampling: sampling.shape(gpu.msaa_hardware_resolve),
+            method: comp.method,
+            format,
+            default_format,
+            blend_format: gpu.blend_format,
+            shadow_views,
+            encode: encode.map(|p| p.format),
+        }
+    }
+
+    /// The pass graph of a frame of `shape`: the last frame's when the
+    /// shape is the same, else built anew.
+    fn frame_graph(&self, shape: &FrameShape) -> Arc<FrameGraph> {
+        let mut kept = self.graph.lock().unwrap_or_else(|e| e.into_inner());
+        match kept.as_ref() {
+            Some((s, g)) if s == shape => g.clone(),
+            _ => {
+                let g = Arc::new(FrameGraph::build(shape));
+                *kept = Some((shape.clone(), g.clone()));
+                g
+            }
+        }
     }
 
     /// The frame's passes, for `glaze render -v` and tests.

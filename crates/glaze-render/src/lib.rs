@@ -35,20 +35,20 @@ mod draw;
 mod draws;
 mod encode;
 mod error;
+mod execute;
 mod frame;
 mod fullscreen;
+mod graph;
 mod pipeline;
 mod prepare;
 mod readback;
-mod record;
 mod report;
-mod scene;
 mod shadow;
 mod targets;
 mod transparency;
 
 use fullscreen::{FullScreen, FullScreenKey};
-use pipeline::{BITS_FORMAT, DEPTH_FORMAT, FLOAT_FORMAT, PipelineState};
+use pipeline::{BITS_FORMAT, FLOAT_FORMAT, PipelineState};
 use readback::Readback;
 use report::DrawCounts;
 pub use report::{FrameReport, Resources};
@@ -77,6 +77,8 @@ pub struct Renderer<'p> {
     /// and the last frame's maps.
     shadow_pipeline: std::sync::OnceLock<shadow::ShadowPipeline>,
     shadow_maps: Mutex<Option<shadow::ShadowMaps>>,
+    /// The last frame's pass graph, kept for frames of the same shape.
+    graph: Mutex<Option<(graph::FrameShape, Arc<graph::FrameGraph>)>>,
 }
 
 /// What a frame ends in.
@@ -141,6 +143,7 @@ impl<'p> Renderer<'p> {
             passes: Mutex::new(HashMap::new()),
             shadow_pipeline: std::sync::OnceLock::new(),
             shadow_maps: Mutex::new(None),
+            graph: Mutex::new(None),
         }
     }
 

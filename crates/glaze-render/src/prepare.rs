@@ -6,7 +6,6 @@
 use std::collections::BTreeMap;
 
 use glaze_compile::{LightKey, VariantKey};
-use glaze_pass::AaPass;
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
@@ -187,14 +186,6 @@ impl Renderer<'_> {
             "Rgba32Float"
         } else {
             "Rgba32Uint (f32 bits)"
-        }
-    }
-
-    /// The antialiasing pass of a frame on this device.
-    pub(super) fn aa_pass(&self, sampling: &Sampling) -> Option<AaPass> {
-        match sampling.pass() {
-            Some(AaPass::MsaaResolve) if self.gpu().msaa_hardware_resolve => Some(AaPass::Widen),
-            p => p,
         }
     }
 

@@ -45,6 +45,29 @@ pub struct FrameReport {
 }
 
 impl FrameReport {
+    /// The frame's GPU times from its passes' timestamps, summed by the
+    /// passes' labels.
+    pub(super) fn times(&mut self, timer: &super::execute::Timer, pass_ns: &[f64]) {
+        let transparency = |n: &str| {
+            matches!(
+                n,
+                "transparency"
+                    | "composite"
+                    | "peel"
+                    | "peel under"
+                    | "peel clear"
+                    | "list resolve"
+            )
+        };
+        self.pass_ns = timer.sum(pass_ns, &|n| n == "opaque");
+        self.encode_ns = timer.sum(pass_ns, &|n| n == "encode");
+        self.transparency_ns = timer.sum(pass_ns, &transparency);
+        self.antialias_ns = timer.sum(pass_ns, &|n| {
+            n != "opaque" && n != "encode" && n != "widen" && n != "shadow" && !transparency(n)
+        });
+        self.frame_ns = timer.sum(pass_ns, &|_| true);
+    }
+
     /// Bytes of every texture the frame allocated.
     pub fn target_bytes(&self) -> u64 {
         self.targets.iter().map(|t| t.bytes).sum()

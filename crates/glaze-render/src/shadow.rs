@@ -365,63 +365,68 @@ impl ShadowMaps {
             .collect()
     }
 
-    /// One depth pass per shadowed light, of every opaque object.
-    pub fn record(
+    /// Shadow view `i`'s depth pass, of every object that casts shadows.
+    #[allow(clippy::too_many_arguments)]
+    pub fn record_view(
         &self,
-        device: &wgpu::Device,
+        i: usize,
         encoder: &mut wgpu::CommandEncoder,
         pipe: &ShadowPipeline,
         scene: &Scene,
         meshes: &Meshes,
-        timer: &mut super::record::Timer,
+        device: &wgpu::Device,
+        timestamps: Option<wgpu::RenderPassTimestampWrites<'_>>,
     ) {
-        for v in &self.views {
-            let l = v.layer as usize;
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.layer_views[l],
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        // Nothing in the way: the far end, 1.0f32's bits.
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: f32::to_bits(1.0) as f64,
-                            g: 0.0,
-                            b: 0.0,
-                            a: 0.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
+        let v = &self.views[i];
+        let l = v.layer as usize;
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &self.layer_views[l],
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    // Nothing in the way: the far end, 1.0f32's bits.
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: f32::to_bits(1.0) as f64,
+                        g: 0.0,
+                        b: 0.0,
+                        a: 0.0,
                     }),
-                    stencil_ops: None,
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
                 }),
-                timestamp_writes: timer.next("shadow"),
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(&pipe.pipeline);
-            pass.set_viewport(0.0, 0.0, v.size as f32, v.size as f32, 0.0, 1.0);
-            pass.set_scissor_rect(0, 0, v.size, v.size);
-            pass.set_bind_group(0, &self.passes[l].1, &[]);
-            for (oi, o) in scene.objects.iter().enumerate() {
-                if !o.casts_shadows() {
-                    continue;
-                }
-                let mesh = meshes.get(device, o.mesh);
-                pass.set_bind_group(1, &self.objects[oi].1, &[]);
-                pass.set_vertex_buffer(0, mesh.vertices.slice(..));
-                pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
-                pass.draw_indexed(0..mesh.count, 0, 0..1);
+                stencil_ops: None,
+            }),
+            timestamp_writes: timestamps,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_pipeline(&pipe.pipeline);
+        pass.set_viewport(0.0, 0.0, v.size as f32, v.size as f32, 0.0, 1.0);
+        pass.set_scissor_rect(0, 0, v.size, v.size);
+        pass.set_bind_group(0, &self.passes[l].1, &[]);
+        for (oi, o) in scene.objects.iter().enumerate() {
+            if !o.casts_shadows() {
+                continue;
             }
+            let mesh = meshes.get(device, o.mesh);
+            pass.set_bind_group(1, &self.objects[oi].1, &[]);
+            pass.set_vertex_buffer(0, mesh.vertices.slice(..));
+            pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..mesh.count, 0, 0..1);
         }
-        // Every layer into the buffer the variants read.
+    }
+
+    /// Every layer into the buffer the variants read, after the views'
+    /// passes.
+    pub fn copy_to_buffer(&self, encoder: &mut wgpu::CommandEncoder) {
         for layer in 0..self.layers {
             encoder.copy_texture_to_buffer(
                 wgpu::TexelCopyTextureInfo {

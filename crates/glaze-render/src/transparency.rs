@@ -122,12 +122,6 @@ impl Compositing {
         scene.fragment_output(i)
     }
 
-    /// Whether the passes after the opaque one read its depth as a texture
-    /// (depth peeling).
-    pub fn reads_opaque_depth(&self) -> bool {
-        matches!(self.method, Method::Peel { .. })
-    }
-
     /// Whether blended objects blend in the frame's own target (which
     /// then must be blendable).
     pub fn blends_in_frame(&self) -> bool {
@@ -200,31 +194,6 @@ impl Compositing {
         }
     }
 
-    /// Passes each frame records.
-    pub fn passes_per_frame(&self) -> usize {
-        match self.method {
-            Method::None | Method::Blended | Method::Coverage(_) | Method::AlphaToCoverage => 1,
-            Method::Under | Method::Weighted { .. } | Method::List { .. } => 3,
-            // The opaque pass, clearing the first peel's depth, each peel
-            // and its blend, the composite.
-            Method::Peel { layers } => 3 + 2 * layers as usize,
-        }
-    }
-
-    /// The composite pass of the method, if it has one.
-    pub fn composite(&self) -> Option<CompositePass> {
-        match self.method {
-            Method::Under | Method::Peel { .. } => Some(CompositePass::Layer),
-            Method::Weighted { weight, .. } => Some(CompositePass::Weighted(match weight {
-                WeightFn::McGuireBavoil => WeightedComposite::McGuireBavoil,
-                WeightFn::Meshkin => WeightedComposite::Meshkin,
-                WeightFn::Average => WeightedComposite::Average,
-            })),
-            Method::List { .. } => Some(CompositePass::List),
-            _ => None,
-        }
-    }
-
     /// For `glaze render -v`.
     pub fn describe(&self, scene: &Scene) -> Option<String> {
         let n = self.order.len();
@@ -259,4 +228,13 @@ impl Compositing {
             }
         })
     }
+}
+
+/// The weighted blended composite of a weight function.
+pub(crate) fn weighted_composite(w: WeightFn) -> CompositePass {
+    CompositePass::Weighted(match w {
+        WeightFn::McGuireBavoil => WeightedComposite::McGuireBavoil,
+        WeightFn::Meshkin => WeightedComposite::Meshkin,
+        WeightFn::Average => WeightedComposite::Average,
+    })
 }
