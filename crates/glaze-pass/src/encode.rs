@@ -1,11 +1,10 @@
 //! The encode pass: a frame's linear colours through a display encoding
 //! of the template library into 8-bit output.
 
-use std::fmt::Write;
-
 use glaze_template::Library;
 
-use crate::{FULL_SCREEN, PassCode, Source};
+use crate::Source;
+use crate::compose::{PassCode, part, texel};
 
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum PassError {
@@ -15,7 +14,10 @@ pub enum PassError {
 
 /// The encode pass for `encoding` reading `source`. Bindings: group 0,
 /// binding 0 the source texture, binding 1 `glaze_encode` (`params:
-/// vec4<f32>`).
+/// vec4<f32>`). Its module: the encoding's template function and what it
+/// needs (the library's closure), `glaze_encoding` — the one call glaze
+/// writes from the library's structure, the function and as many of the
+/// parameters as it takes — and `encode.wgsl`.
 pub fn encode_pass(
     library: &Library,
     encoding: &str,
@@ -25,44 +27,28 @@ pub fn encode_pass(
         .encodings
         .get(encoding)
         .ok_or_else(|| PassError::UnknownEncoding(encoding.into()))?;
-    let mut wgsl = String::new();
+    let mut templates = String::new();
     for item in library.closure([e.function.as_str()]) {
-        wgsl.push_str(&item.text);
-        wgsl.push_str("\n\n");
+        templates.push_str(&item.text);
+        templates.push_str("\n\n");
     }
-    let (texture, load) = match source {
-        Source::Float => ("texture_2d<f32>", "textureLoad(glaze_source, at, 0)"),
-        Source::Bits => (
-            "texture_2d<u32>",
-            "bitcast<vec4<f32>>(textureLoad(glaze_source, at, 0))",
-        ),
-    };
     let args: String = ["x", "y", "z", "w"]
         .iter()
         .take(e.params.len())
         .map(|c| format!(", glaze_encode.params.{c}"))
         .collect();
-    let _ = write!(
-        wgsl,
-        "struct GlazeEncode {{
-    params: vec4<f32>,
-}}
-
-@group(0) @binding(0) var glaze_source: {texture};
-@group(0) @binding(1) var<uniform> glaze_encode: GlazeEncode;
-{FULL_SCREEN}
-@fragment
-fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<f32> {{
-    let at = vec2<i32>(pos.xy);
-    let linear = {load};
-    return vec4<f32>({}(linear.rgb{args}), 1.0);
-}}
-",
+    let call = format!(
+        "fn glaze_encoding(c: vec3<f32>) -> vec3<f32> {{\n    return {}(c{args});\n}}\n",
         e.function
     );
-    Ok(PassCode {
-        wgsl,
-        params: e.params.clone(),
-        srgb_target: e.srgb_target,
-    })
+    let mut code = PassCode::compose(
+        &[texel(source), part!("full_screen"), part!("encode")],
+        &[
+            ("the library's encoding functions", templates),
+            ("glaze_encoding (written from library.toml)", call),
+        ],
+    );
+    code.params = e.params.clone();
+    code.srgb_target = e.srgb_target;
+    Ok(code)
 }

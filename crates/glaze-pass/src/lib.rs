@@ -26,11 +26,13 @@
 //! ```
 
 mod antialias;
+mod compose;
 mod composite;
 mod encode;
 mod shadow;
 
-pub use antialias::{AaPass, aa_pass};
+pub use antialias::{AaPass, MORPHOLOGICAL_SEARCH, aa_pass};
+pub use compose::{Part, PassCode};
 pub use composite::{CompositePass, LIST_CAPACITY, WeightedComposite, composite_pass};
 pub use encode::{PassError, encode_pass};
 pub use shadow::SHADOW_PASS;
@@ -47,35 +49,51 @@ pub enum Source {
     Bits,
 }
 
-/// A generated pass.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct PassCode {
-    pub wgsl: String,
-    /// The `[output]` fields the pass reads, in the order of
-    /// `glaze_encode.params` (x, y, z, w).
-    pub params: Vec<String>,
-    /// Write into an sRGB target (the hardware encodes).
-    pub srgb_target: bool,
+/// A pass that does not parse or validate: a glaze bug, located in the
+/// file of glaze-pass it is in.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}:{column}: {message} (a bug in glaze's passes, please report it)")]
+pub struct InvalidPass {
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub message: String,
 }
-
-/// One triangle covering the target.
-pub(crate) const FULL_SCREEN: &str = "
-@vertex
-fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
-    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
-    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
-}
-";
 
 /// Parses and validates a pass's WGSL with naga.
-pub fn validate(code: &PassCode) -> Result<naga::Module, String> {
-    let module =
-        naga::front::wgsl::parse_str(&code.wgsl).map_err(|e| e.emit_to_string(&code.wgsl))?;
+pub fn validate(code: &PassCode) -> Result<naga::Module, InvalidPass> {
+    let fail = |offset: Option<usize>, message: String| {
+        let (file, line, column) = offset
+            .and_then(|o| code.locate(o))
+            .map_or(("(pass)".to_string(), 0, 0), |(f, l, c)| {
+                (f.to_string(), l, c)
+            });
+        InvalidPass {
+            file,
+            line,
+            column,
+            message,
+        }
+    };
+    let module = naga::front::wgsl::parse_str(&code.wgsl).map_err(|e| {
+        let offset = e
+            .labels()
+            .next()
+            .map(|(span, _)| span.to_range().map_or(0, |r| r.start));
+        fail(offset, e.message().to_string())
+    })?;
     naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::default(),
     )
     .validate(&module)
-    .map_err(|e| e.emit_to_string(&code.wgsl))?;
+    .map_err(|e| {
+        let offset = e
+            .spans()
+            .next()
+            .and_then(|(span, _)| span.to_range())
+            .map(|r| r.start);
+        fail(offset, e.as_inner().to_string())
+    })?;
     Ok(module)
 }

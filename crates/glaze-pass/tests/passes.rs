@@ -54,6 +54,7 @@ fn every_antialiasing_pass_validates_for_both_sources() {
         AaPass::Accumulate,
         AaPass::MsaaResolve,
         AaPass::Morphological,
+        AaPass::Widen,
     ] {
         for source in [Source::Float, Source::Bits] {
             let code = aa_pass(pass, source);
@@ -78,4 +79,57 @@ fn every_compositing_pass_validates_for_both_sources() {
             validate(&code).unwrap_or_else(|e| panic!("{pass:?} {source:?}: {e}\n{}", code.wgsl));
         }
     }
+}
+
+/// The constant a pass's file declares, from naga's IR.
+fn constant(m: &naga::Module, name: &str) -> naga::Literal {
+    let (_, c) = m
+        .constants
+        .iter()
+        .find(|(_, c)| c.name.as_deref() == Some(name))
+        .unwrap_or_else(|| panic!("no constant {name}"));
+    match m.global_expressions[c.init] {
+        naga::Expression::Literal(l) => l,
+        ref e => panic!("{name} = {e:?}"),
+    }
+}
+
+#[test]
+fn the_limits_the_files_declare_are_the_ones_the_renderer_sizes_for() {
+    use glaze_pass::{AaPass, CompositePass, LIST_CAPACITY, MORPHOLOGICAL_SEARCH};
+    let m = validate(&glaze_pass::aa_pass(AaPass::Morphological, Source::Float)).unwrap();
+    assert_eq!(
+        constant(&m, "GLAZE_SEARCH"),
+        naga::Literal::I32(MORPHOLOGICAL_SEARCH)
+    );
+    let m = validate(&glaze_pass::composite_pass(
+        CompositePass::List,
+        Source::Bits,
+    ))
+    .unwrap();
+    assert_eq!(
+        constant(&m, "GLAZE_LIST_CAPACITY"),
+        naga::Literal::U32(LIST_CAPACITY)
+    );
+}
+
+#[test]
+fn every_pass_has_the_named_entry_points() {
+    use glaze_pass::{AaPass, CompositePass, FRAGMENT_ENTRY, VERTEX_ENTRY};
+    let codes = [
+        glaze_pass::aa_pass(AaPass::Resolve, Source::Float),
+        glaze_pass::composite_pass(CompositePass::Layer, Source::Bits),
+    ];
+    for c in &codes {
+        let m = validate(c).unwrap();
+        let names: Vec<&str> = m.entry_points.iter().map(|e| e.name.as_str()).collect();
+        assert_eq!(names, [VERTEX_ENTRY, FRAGMENT_ENTRY]);
+    }
+    let shadow = naga::front::wgsl::parse_str(glaze_pass::SHADOW_PASS).unwrap();
+    let names: Vec<&str> = shadow
+        .entry_points
+        .iter()
+        .map(|e| e.name.as_str())
+        .collect();
+    assert_eq!(names, [VERTEX_ENTRY, FRAGMENT_ENTRY]);
 }

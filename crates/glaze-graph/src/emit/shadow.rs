@@ -34,135 +34,18 @@ pub const SHADOW_DATA_BINDING: u32 = 14;
 pub const SHADOW_MAP_BINDING: u32 = 15;
 
 /// The struct, the bindings and the helpers every filter uses.
-const COMMON: &str = "
-// One shadowed light: its view and projection, and
-// params = (bias in world units, kernel k, light size, map size),
-// extra = (layer, far, lateral extent per unit depth (perspective) or 0,
-//          the orthographic extent or 0),
-// texels = (first texel of its map in glaze_shadow_map, row pitch, map
-//           size, 0).
-struct GlazeShadow {
-    view: mat4x4<f32>,
-    proj: mat4x4<f32>,
-    params: vec4<f32>,
-    extra: vec4<f32>,
-    texels: vec4<u32>,
-}
+const COMMON: &str = concat!("\n", include_str!("../wgsl/shadow_common.wgsl"));
 
-// Where p falls in the map: its texel (x, y), its depth along the light's
-// axis in world units, and w = 1 inside the map (0 outside: lit).
-fn glaze_shadow_at(s: GlazeShadow, p: vec3<f32>) -> vec4<f32> {
-    let v = s.view * vec4<f32>(p, 1.0);
-    let c = s.proj * v;
-    let w = select(1e-30, c.w, abs(c.w) > 1e-30);
-    let uv = vec2<f32>(c.x / w * 0.5 + 0.5, 0.5 - c.y / w * 0.5);
-    let inside = c.w > 0.0 && -v.z > 0.0 && all(uv >= vec2<f32>(0.0)) && all(uv < vec2<f32>(1.0));
-    return vec4<f32>(floor(uv * s.params.w), -v.z, select(0.0, 1.0, inside));
-}
+const NEAREST: &str = concat!("\n", include_str!("../wgsl/shadow_nearest.wgsl"));
 
-// The face of a cube of maps a direction from its centre falls in (+x,
-// -x, +y, -y, +z, -z): the largest component's axis, x before y before z
-// on a tie, and its sign (glaze_scene::cube_face, in f64, for the
-// reference).
-fn glaze_cube_face(d: vec3<f32>) -> u32 {
-    let a = abs(d);
-    if (a.x >= a.y && a.x >= a.z) {
-        return select(0u, 1u, d.x < 0.0);
-    }
-    if (a.y >= a.z) {
-        return select(2u, 3u, d.y < 0.0);
-    }
-    return select(4u, 5u, d.z < 0.0);
-}
-
-// The map's depth at texel t (clamped to the map), in world units.
-// The texel is clamped into the map and the index into the buffer,
-// whatever the data says.
-fn glaze_shadow_depth(s: GlazeShadow, t: vec2<i32>) -> f32 {
-    let last = i32(max(s.texels.z, 1u)) - 1;
-    let c = vec2<u32>(clamp(t, vec2<i32>(0), vec2<i32>(last)));
-    let k = min(s.texels.x + c.y * s.texels.y + c.x, arrayLength(&glaze_shadow_map) - 1u);
-    return bitcast<f32>(glaze_shadow_map[k]) * s.extra.y;
-}
-
-// One texel's test: 1 where the receiver at depth d is not behind the
-// map's surface by more than the bias.
-fn glaze_shadow_test(s: GlazeShadow, t: vec2<i32>, d: f32) -> f32 {
-    return select(0.0, 1.0, d - s.params.x <= glaze_shadow_depth(s, t));
-}
-
-// The mean test over the (2k + 1)² texels around t.
-fn glaze_shadow_box_at(s: GlazeShadow, t: vec2<i32>, d: f32, k: i32) -> f32 {
-    var sum = 0.0;
-    for (var y = -k; y <= k; y += 1) {
-        for (var x = -k; x <= k; x += 1) {
-            sum += glaze_shadow_test(s, t + vec2<i32>(x, y), d);
-        }
-    }
-    let n = f32(2 * k + 1);
-    return sum / (n * n);
-}
-";
-
-const NEAREST: &str = "
-fn glaze_shadow_nearest(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[i];
-    let a = glaze_shadow_at(s, p);
-    if (a.w == 0.0) {
-        return 1.0;
-    }
-    return glaze_shadow_test(s, vec2<i32>(a.xy), a.z);
-}
-";
-
-const BOX: &str = "
-fn glaze_shadow_box(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[i];
-    let a = glaze_shadow_at(s, p);
-    if (a.w == 0.0) {
-        return 1.0;
-    }
-    return glaze_shadow_box_at(s, vec2<i32>(a.xy), a.z, i32(s.params.y));
-}
-";
+const BOX: &str = concat!("\n", include_str!("../wgsl/shadow_box.wgsl"));
 
 /// Fernando 2005: the blockers' mean depth z_b over the (2k + 1)² texels
 /// around p, the penumbra's width at the receiver w = size · (d − z_b) /
 /// z_b (a spot light of diameter `size`; a directional light's size is
 /// 2 tan(θ/2) and w = size · (d − z_b)), then the box of that radius in
 /// texels (at most k).
-const PCSS: &str = "
-fn glaze_shadow_pcss(i: u32, p: vec3<f32>) -> f32 {
-    let s = glaze_shadows[i];
-    let a = glaze_shadow_at(s, p);
-    if (a.w == 0.0) {
-        return 1.0;
-    }
-    let k = i32(s.params.y);
-    let t = vec2<i32>(a.xy);
-    let d = a.z;
-    var blockers = 0.0;
-    var depth = 0.0;
-    for (var y = -k; y <= k; y += 1) {
-        for (var x = -k; x <= k; x += 1) {
-            let m = glaze_shadow_depth(s, t + vec2<i32>(x, y));
-            if (d - s.params.x > m) {
-                blockers += 1.0;
-                depth += m;
-            }
-        }
-    }
-    if (blockers == 0.0) {
-        return 1.0;
-    }
-    let zb = depth / blockers;
-    let perspective = s.extra.z > 0.0;
-    let width = s.params.z * (d - zb) / select(1.0, max(zb, 1e-6), perspective);
-    let texel = (s.extra.z * d + s.extra.w) / s.params.w;
-    let r = clamp(round(0.5 * width / max(texel, 1e-30)), 0.0, f32(k));
-    return glaze_shadow_box_at(s, t, d, i32(r));
-}
-";
+const PCSS: &str = concat!("\n", include_str!("../wgsl/shadow_pcss.wgsl"));
 
 /// The WGSL a variant needs for these filters: the common part once,
 /// then each filter's function.
@@ -236,4 +119,37 @@ fn join(constant: u32, mut terms: Vec<String>) -> String {
         terms.insert(0, format!("{constant}u"));
     }
     terms.join(" + ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The filter files (`src/wgsl/shadow_*.wgsl`) with the bindings the
+    /// emitter declares: a module naga validates, whatever filters a
+    /// variant has.
+    #[test]
+    fn the_shadow_filter_files_validate_with_their_bindings() {
+        let all = [ShadowFilter::Nearest, ShadowFilter::Box, ShadowFilter::Pcss];
+        for n in 0..=all.len() {
+            let filters: BTreeSet<ShadowFilter> = all[..n].iter().copied().collect();
+            let wgsl = declarations(&filters);
+            let m = naga::front::wgsl::parse_str(&wgsl)
+                .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&wgsl)));
+            naga::valid::Validator::new(
+                naga::valid::ValidationFlags::all(),
+                naga::valid::Capabilities::all(),
+            )
+            .validate(&m)
+            .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&wgsl)));
+            for f in &filters {
+                assert!(
+                    m.functions
+                        .iter()
+                        .any(|(_, g)| g.name.as_deref() == Some(function(*f))),
+                    "{f:?}"
+                );
+            }
+        }
+    }
 }

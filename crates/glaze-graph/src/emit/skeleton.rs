@@ -133,53 +133,17 @@ pub(crate) fn types(shape: &Shape) -> String {
 /// `normal_matrix`, column by column — the first 128 bytes of its
 /// `Object`. The vertex stage reads the transform from here, so identical
 /// objects draw as one instanced draw.
-const INSTANCE: &str = "\
-// One instance's transform and normal matrix, column by column (vertex
-// buffer slot 1, stepped per instance).
-struct Instance {
-    @location(2) model_0: vec4<f32>,
-    @location(3) model_1: vec4<f32>,
-    @location(4) model_2: vec4<f32>,
-    @location(5) model_3: vec4<f32>,
-    @location(6) normal_0: vec4<f32>,
-    @location(7) normal_1: vec4<f32>,
-    @location(8) normal_2: vec4<f32>,
-    @location(9) normal_3: vec4<f32>,
-}
-";
+const INSTANCE: &str = include_str!("../wgsl/instance.wgsl");
 
-const UNIT: &str = "\
-// x / |x|, or zero for a zero x. Scaled by its largest component first, so
-// huge, tiny and denormal vectors (a normal from a scale of 1e10 or
-// 1e-30) keep their direction instead of overflowing or flushing to zero
-// (docs/numerics.md).
-fn glaze_unit(x: vec3<f32>) -> vec3<f32> {
-    let a = abs(x);
-    let m = max(a.x, max(a.y, a.z));
-    let y = x / select(1.0, m, m > 0.0);
-    let d = dot(y, y);
-    return select(vec3<f32>(0.0), y * inverseSqrt(d), d > 0.0);
-}
-";
+const UNIT: &str = include_str!("../wgsl/unit.wgsl");
 
 /// For sampled light evaluations: the unit vector from p to a sample
 /// point q, zero when p is on it.
-pub(crate) const TOWARDS: &str = "
-fn glaze_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
-    let d = q - p;
-    let r2 = dot(d, d);
-    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
-}
-";
+pub(crate) const TOWARDS: &str = concat!("\n", include_str!("../wgsl/towards.wgsl"));
 
 /// Flat shading: the triangle's own normal from screen-space derivatives
 /// of the position, turned to the side of the interpolated normal.
-pub(crate) const FACE_NORMAL: &str = "
-fn glaze_face_normal(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let f = glaze_unit(cross(dpdx(p), dpdy(p)));
-    return select(f, -f, dot(f, n) < 0.0);
-}
-";
+pub(crate) const FACE_NORMAL: &str = concat!("\n", include_str!("../wgsl/face_normal.wgsl"));
 
 /// `vs_main`: the transform from the instance buffer, then `$tail` (the
 /// lines before `return out;`). Both vertex stages share it.
