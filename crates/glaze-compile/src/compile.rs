@@ -56,6 +56,9 @@ pub struct CompiledVariant {
     /// the first variant of a build to record it (the output stores each
     /// shader once; `compile_variant` always carries it).
     pub hoist_wgsl: Option<String>,
+    /// naga's IR of `wgsl`, as validated (`CompileContext::keep_modules`:
+    /// a runtime's miss hands it to wgpu instead of text to parse again).
+    pub module: Option<Arc<naga::Module>>,
     /// What naga's IR says of the shader, shared with every variant of
     /// equal facts (`CompileContext::facts`).
     pub(crate) facts: Arc<Facts>,
@@ -112,6 +115,9 @@ pub struct CompileContext<'a> {
     pub shapes: crate::Shapes,
     /// Languages to write besides WGSL.
     pub targets: &'a [Target],
+    /// Keep each compiled variant's validated IR (`CompiledVariant::module`):
+    /// one variant's for a runtime, never a whole build's.
+    pub keep_modules: bool,
     pub validated: AtomicUsize,
     pub reused: AtomicUsize,
 }
@@ -185,12 +191,12 @@ pub fn compile_prepared(
     let validate =
         || validate_shaped(shapes, &code, &described, locate).map_err(|e| e.to_diagnostic());
     let id = xxhash_rust::xxh3::xxh3_128(code.wgsl.as_bytes());
-    let (facts, module) = variant_facts(project, ctx, id, &code.wgsl, validate)?;
+    let (facts, mut module) = variant_facts(project, ctx, id, &code.wgsl, validate)?;
     let fresh = module.is_some();
     let hash = hex(id);
     let mut files = BTreeMap::new();
     let variant_targets =
-        target_files(ctx, id, &code.wgsl, module, validate).map_err(|e| bug(&described, e))?;
+        target_files(ctx, id, &code.wgsl, &mut module, validate).map_err(|e| bug(&described, e))?;
     let variant_paths = file_paths(&hash, &variant_targets, &mut files);
     if let Ok(mut m) = ctx.seen.lock() {
         m.entry(id).or_insert_with(|| facts.clone());
@@ -258,6 +264,9 @@ pub fn compile_prepared(
             .filter(|_| carry_hoist)
             .map(|h| h.wgsl.clone()),
         wgsl: code.wgsl,
+        module: module
+            .filter(|_| ctx.keep_modules)
+            .map(|(m, _)| Arc::new(m)),
         facts,
         files,
         validated: fresh,
@@ -344,7 +353,7 @@ fn hoist_record(
         .lock()
         .map_or(true, |mut m| m.insert(hash.clone(), size).is_none());
     let targets =
-        target_files(ctx, hoist_id, &h.wgsl, None, validate).map_err(|e| bug(&name, e))?;
+        target_files(ctx, hoist_id, &h.wgsl, &mut None, validate).map_err(|e| bug(&name, e))?;
     Ok((
         HoistRecord {
             size,
@@ -464,7 +473,7 @@ fn target_files(
     ctx: &CompileContext<'_>,
     id: u128,
     wgsl: &str,
-    mut module: Option<Validated>,
+    module: &mut Option<Validated>,
     validate: impl FnOnce() -> Result<Validated, Diagnostic>,
 ) -> Result<BTreeMap<String, TargetFiles>, String> {
     let mut out = BTreeMap::new();
@@ -483,7 +492,7 @@ fn target_files(
         }
         if module.is_none() {
             let v = validate.take().expect("validated once");
-            module = Some(v().map_err(|d| d.message)?);
+            *module = Some(v().map_err(|d| d.message)?);
         }
         let (m, info) = module.as_ref().expect("validated above");
         let f = translate(m, info, t).map_err(|e| format!("naga's {} backend: {e}", t.name()))?;
@@ -604,6 +613,7 @@ pub fn compile_variant(
     })?;
     let ctx = CompileContext {
         shapes: crate::Shapes::alone(),
+        keep_modules: true,
         ..Default::default()
     };
     compile_one(project, &graph, spec, hoist, &ctx).map_err(|d| vec![d])

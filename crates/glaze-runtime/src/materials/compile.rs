@@ -95,7 +95,7 @@ impl Materials<'_> {
             output: r.output,
             log: true,
         };
-        self.insert_compiled(made, &compiled, start)
+        self.insert_compiled(made, compiled, start)
     }
 
     /// A variant's key, and whether the cache has it (counted as a hit or
@@ -148,9 +148,11 @@ impl Materials<'_> {
     pub(super) fn insert_compiled(
         &mut self,
         made: Made,
-        compiled: &glaze_compile::CompiledVariant,
+        mut compiled: glaze_compile::CompiledVariant,
         start: Instant,
     ) -> Result<(), RuntimeError> {
+        // The IR moves to wgpu: never cloned.
+        let ir = compiled.module.take();
         let Made {
             key,
             name,
@@ -164,6 +166,7 @@ impl Materials<'_> {
             material: name,
             describe,
             wgsl: &compiled.wgsl,
+            ir,
             hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
                 (Some(w), Some(r)) => Some((w.as_str(), r.size)),
                 _ => None,
@@ -250,7 +253,8 @@ impl Materials<'_> {
             }
         }
         let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let (module, entries) = pipeline::module(&self.gpu, s.material, s.wgsl, &s.describe)?;
+        let (module, entries) =
+            pipeline::module(&self.gpu, s.material, s.wgsl, s.ir, &s.describe)?;
         // The one pipeline every opaque variant needs is made now (a
         // prewarm compiles it); the rest as frames ask for them.
         let pipeline = match (&self.eager_target, s.output) {

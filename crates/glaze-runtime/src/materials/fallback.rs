@@ -123,7 +123,7 @@ impl Materials<'_> {
                 output: d.output,
                 log: !d.speculative,
             };
-            self.insert_compiled(made, &compiled, start).ok()
+            self.insert_compiled(made, compiled, start).ok()
         });
         if made.is_none() {
             self.worker_failed.insert(key);

@@ -122,6 +122,8 @@ pub(crate) struct VariantSource<'a> {
     material: &'a str,
     describe: String,
     wgsl: &'a str,
+    /// naga's IR of `wgsl`, where the compiler kept it.
+    ir: Option<std::sync::Arc<naga::Module>>,
     hoist: Option<(&'a str, u32)>,
     params: Vec<(String, u32, u32)>,
     params_size: u32,

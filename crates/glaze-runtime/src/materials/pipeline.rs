@@ -18,6 +18,14 @@ pub struct Entries {
 }
 
 impl Entries {
+    /// The variant's own fragment entry point, no bit-cast one.
+    fn plain() -> Self {
+        Self {
+            float: FRAGMENT_ENTRY,
+            bits: None,
+        }
+    }
+
     /// The entry point for a target, if the module has one.
     pub fn of(self, target: FragmentTarget) -> Option<&'static str> {
         match target {
@@ -30,22 +38,21 @@ impl Entries {
 /// Turns a variant's fragment entry point into a plain function
 /// (`glaze_fragment`) and adds, in naga's IR, an entry point that
 /// bit-casts its colour for an `Rgba32Uint` target and one that returns it
-/// as it is (for a half-float target); the module is validated and
-/// written back by naga's WGSL backend. A variant whose fragment writes no
-/// single `vec4<f32>` colour at location 0 (weighted accumulation,
-/// fragment lists) is left as it is.
-fn with_bits_entry(wgsl: &str) -> Result<Option<String>, String> {
+/// as it is (for a half-float target); wgpu takes the edited IR as it is.
+/// A variant whose fragment writes no single `vec4<f32>` colour at
+/// location 0 (weighted accumulation, fragment lists) is left as it is
+/// (`false`).
+fn add_bits_entry(module: &mut naga::Module) -> bool {
     use naga::{
         Binding, EntryPoint, Expression, Function, FunctionResult, Scalar, ScalarKind, ShaderStage,
         Span, Statement, Type, TypeInner, VectorSize,
     };
-    let mut module = naga::front::wgsl::parse_str(wgsl).map_err(|e| e.emit_to_string(wgsl))?;
     let Some(at) = module
         .entry_points
         .iter()
         .position(|e| e.stage == ShaderStage::Fragment && e.name == FRAGMENT_ENTRY)
     else {
-        return Ok(None);
+        return false;
     };
     let colour = module.entry_points[at]
         .function
@@ -60,7 +67,7 @@ fn with_bits_entry(wgsl: &str) -> Result<Option<String>, String> {
                     })
         });
     if !colour {
-        return Ok(None);
+        return false;
     }
     let entry = module.entry_points.remove(at);
     let arguments = entry.function.arguments.clone();
@@ -143,63 +150,65 @@ fn with_bits_entry(wgsl: &str) -> Result<Option<String>, String> {
             incoming_ray_payload: None,
         });
     }
-    // The module info the writer needs; wgpu validates the result fully
-    // when it makes the module.
-    let info = naga::valid::Validator::new(
-        naga::valid::ValidationFlags::empty(),
-        naga::valid::Capabilities::all(),
-    )
-    .validate(&module)
-    .map_err(|e| e.emit_to_string(wgsl))?;
-    naga::back::wgsl::write_string(&module, &info, naga::back::wgsl::WriterFlags::empty())
-        .map(Some)
-        .map_err(|e| e.to_string())
+    // wgpu validates the module fully when it makes the shader module.
+    true
 }
 
 /// A variant's shader module, adapted to the device's target (a bits
 /// entry point where float targets cannot be rendered to), and its
-/// fragment entry points.
+/// fragment entry points. With the IR the compiler validated (a miss),
+/// wgpu gets the IR; a variant loaded from a build has only its text,
+/// which naga parses here once where it must be adapted, and wgpu
+/// otherwise.
 pub(crate) fn module(
     gpu: &Gpu,
     material: &str,
     wgsl: &str,
+    ir: Option<std::sync::Arc<naga::Module>>,
     describe: &str,
 ) -> Result<(wgpu::ShaderModule, Entries), RuntimeError> {
-    let adapted = if gpu.float_target {
-        None
+    let fail = |during, message| RuntimeError::Wgpu {
+        during,
+        material: material.into(),
+        variant: describe.into(),
+        message,
+    };
+    let (source, entries) = if gpu.float_target {
+        let source = match ir {
+            Some(m) => wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(
+                std::sync::Arc::unwrap_or_clone(m),
+            )),
+            None => wgpu::ShaderSource::Wgsl(wgsl.into()),
+        };
+        (source, Entries::plain())
     } else {
-        with_bits_entry(wgsl).map_err(|message| RuntimeError::Wgpu {
-            during: "adapting the fragment entry point",
-            material: material.into(),
-            variant: describe.into(),
-            message,
-        })?
+        let mut module = match ir {
+            Some(m) => std::sync::Arc::unwrap_or_clone(m),
+            None => naga::front::wgsl::parse_str(wgsl)
+                .map_err(|e| fail("parsing the variant", e.emit_to_string(wgsl)))?,
+        };
+        let entries = if add_bits_entry(&mut module) {
+            Entries {
+                float: FLOAT_ENTRY,
+                bits: Some(BITS_ENTRY),
+            }
+        } else {
+            Entries::plain()
+        };
+        (
+            wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)),
+            entries,
+        )
     };
-    let entries = match adapted {
-        Some(_) => Entries {
-            float: FLOAT_ENTRY,
-            bits: Some(BITS_ENTRY),
-        },
-        None => Entries {
-            float: FRAGMENT_ENTRY,
-            bits: None,
-        },
-    };
-    let source = adapted.as_deref().unwrap_or(wgsl);
     let module = gpu
         .scoped(|| {
             gpu.device
                 .create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some(describe),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
+                    source,
                 })
         })
-        .map_err(|message| RuntimeError::Wgpu {
-            during: "creating the shader module",
-            material: material.into(),
-            variant: describe.into(),
-            message,
-        })?;
+        .map_err(|message| fail("creating the shader module", message))?;
     Ok((module, entries))
 }
 

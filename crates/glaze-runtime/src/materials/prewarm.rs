@@ -103,6 +103,8 @@ impl Materials<'_> {
                 material: &v.material,
                 describe: self.describe(&v.material, &features, &lights, output),
                 wgsl: &wgsl,
+                // A build keeps text only: naga parses it (once, on GL).
+                ir: None,
                 hoist: hoist_wgsl.as_ref().map(|(w, s)| (w.as_str(), *s)),
                 params,
                 params_size: m.map_or(0, |m| m.params_size),
