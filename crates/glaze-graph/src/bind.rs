@@ -9,7 +9,7 @@ use glaze_material::{Input, Material, Source};
 use glaze_template::{Library, TypeRef};
 
 use crate::GraphError;
-use crate::build::{Arg, Builtin, literal_wgsl};
+use crate::model::{Arg, Builtin, literal_wgsl};
 
 pub(crate) struct Resolver<'m> {
     pub material: &'m Material,

@@ -12,104 +12,7 @@ use petgraph::graph::{DiGraph, NodeIndex};
 
 use crate::GraphError;
 use crate::bind::{Resolver, check_interface};
-
-/// Values every shader has; `l` and `c_light` exist only per light.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Builtin {
-    /// Unit surface normal, world space.
-    N,
-    /// Unit vector from the shaded point towards the eye.
-    V,
-    /// World-space position of the shaded point.
-    P,
-    /// Unit vector towards the current light.
-    L,
-    /// The current light's colour after its falloff.
-    CLight,
-}
-
-impl Builtin {
-    pub const ALL: [Builtin; 5] = [Self::N, Self::V, Self::P, Self::L, Self::CLight];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::N => "n",
-            Self::V => "v",
-            Self::P => "p",
-            Self::L => "l",
-            Self::CLight => "c_light",
-        }
-    }
-
-    pub fn parse(s: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|b| b.name() == s)
-    }
-
-    pub fn per_light(self) -> bool {
-        matches!(self, Self::L | Self::CLight)
-    }
-}
-
-/// The value a port receives.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Arg {
-    Builtin(Builtin),
-    Param(String),
-    Node(String),
-    /// A literal already spelled as WGSL of the port's type.
-    Literal(String),
-}
-
-/// What a node computes.
-#[derive(Clone, Debug)]
-pub enum Op {
-    /// A call of a template function (for interface slots: the chosen
-    /// implementation, or the interface's default body).
-    Call { func: String },
-    /// The sum over the variant's lights of node `term`.
-    SumLights { term: String },
-}
-
-/// One material node after binding and type checking.
-#[derive(Clone, Debug)]
-pub struct GraphNode {
-    pub name: String,
-    pub loc: Loc,
-    pub op: Op,
-    /// In the function's parameter order.
-    pub args: Vec<(String, Arg)>,
-    pub ty: TypeRef,
-    /// Depends on `l` or `c_light`: evaluated once per light, inside a sum.
-    pub per_light: bool,
-    pub when: Option<glaze_material::Condition>,
-    pub otherwise: Option<Arg>,
-    pub index: NodeIndex,
-}
-
-/// A vertex of the petgraph graph. Edges run from a source to the node
-/// that consumes it.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Vertex {
-    Builtin(Builtin),
-    Param(String),
-    Node(String),
-}
-
-/// A material's checked node graph, shared by all its variants.
-#[derive(Debug)]
-pub struct MaterialGraph<'a> {
-    pub material: &'a Material,
-    pub library: &'a Library,
-    pub graph: DiGraph<Vertex, ()>,
-    pub nodes: BTreeMap<String, GraphNode>,
-    pub output: String,
-    /// The material's alpha (an f32 parameter or node), if it has one.
-    pub alpha: Option<Arg>,
-    /// Light kinds (indices into `library.lights`) the material accepts.
-    pub light_kinds: Vec<usize>,
-    /// Every node's frequency of evaluation (`rates()`).
-    pub(crate) rates: BTreeMap<String, crate::Rate>,
-}
+use crate::model::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex};
 
 /// The material's `alpha`: an f32 node that is not per-light, or an f32
 /// parameter.
@@ -176,131 +79,18 @@ fn alpha_source(
     None
 }
 
-/// Spells literal numbers as WGSL of type `ty`.
-pub fn literal_wgsl(values: &[f64], ty: &TypeRef) -> Option<String> {
-    let f = |x: f64| {
-        let s = format!("{:?}", x as f32);
-        if s.contains('.') || s.contains('e') {
-            s
-        } else {
-            format!("{s}.0")
-        }
-    };
-    match (ty, values) {
-        (TypeRef::F32, [x]) => Some(f(*x)),
-        (TypeRef::VecF(n), vs) if vs.len() == *n as usize => {
-            let parts: Vec<String> = vs.iter().map(|x| f(*x)).collect();
-            Some(format!("{ty}({})", parts.join(", ")))
-        }
-        _ => None,
-    }
-}
-
 impl<'a> MaterialGraph<'a> {
+    /// The material's checked graph: features the generator reads, light
+    /// kinds, each node's function and type, every port bound, cycles
+    /// rejected, per-light nodes inferred, output and alpha checked.
     pub fn build(library: &'a Library, material: &'a Material) -> Result<Self, Vec<GraphError>> {
         let mut errors = Vec::new();
         check_names(material, &mut errors);
-        // Stage features are read by the generator: their values must be
-        // ones it knows.
-        if let Some((_, f)) = material.feature("stage") {
-            for v in &f.values {
-                if crate::Stage::parse(v).is_none() {
-                    errors.push(GraphError::Invalid {
-                        message: format!(
-                            "feature `stage` has value `{v}`, which is not a shading stage"
-                        ),
-                        loc: f.loc.clone(),
-                        label: "declared here".into(),
-                        help: Some(format!("`stage` takes {}", crate::Stage::NAMES.join(", "))),
-                        related: None,
-                    });
-                }
-            }
-        }
-        if let Some((_, f)) = material.feature("renormalize")
-            && !f.is_bool
-        {
-            errors.push(GraphError::Invalid {
-                message: "feature `renormalize` must be a boolean".into(),
-                loc: f.loc.clone(),
-                label: "declared here".into(),
-                help: None,
-                related: None,
-            });
-        }
+        check_stage_features(material, &mut errors);
         let light_kinds = light_kinds(material, library, &mut errors);
         check_vertex_stage(material, library, &mut errors);
-
-        // First pass: each node's function (hence result type).
-        let mut funcs: BTreeMap<String, Option<String>> = BTreeMap::new();
-        for node in material.nodes.values() {
-            let f = match &node.op {
-                NodeOp::Call { func } => match library.function(&func.name) {
-                    Some(_) => Some(func.name.clone()),
-                    None => {
-                        errors.push(GraphError::Unknown {
-                            what: "template function",
-                            name: func.name.clone(),
-                            loc: func.loc.clone(),
-                            help: suggestion(&func.name, library.function_names()),
-                        });
-                        None
-                    }
-                },
-                NodeOp::Interface {
-                    interface,
-                    implementation,
-                } => check_interface(library, interface, implementation.as_ref(), &mut errors),
-                NodeOp::SumLights { .. } => None,
-            };
-            funcs.insert(node.name.clone(), f);
-        }
-        let mut types: BTreeMap<String, TypeRef> = BTreeMap::new();
-        for (name, f) in &funcs {
-            if let Some(f) = f
-                && let Some((_, sig)) = library.function(f)
-            {
-                match &sig.result {
-                    Some(r) if r.is_value() => {
-                        types.insert(name.clone(), r.clone());
-                    }
-                    _ => errors.push(GraphError::Invalid {
-                        message: format!("`{f}` does not return a value a node can carry"),
-                        loc: material.nodes[name].loc.clone(),
-                        label: "this node".into(),
-                        help: Some(
-                            "node functions return f32 or vecN<f32> (or i32, u32, bool)".into(),
-                        ),
-                        related: None,
-                    }),
-                }
-            }
-        }
-        // Sum types follow their terms (a sum of a sum is allowed).
-        for node in material.nodes.values() {
-            if let NodeOp::SumLights { term } = &node.op {
-                match types.get(&term.name) {
-                    Some(t) if t.float_components().is_some() => {
-                        types.insert(node.name.clone(), t.clone());
-                    }
-                    Some(t) => errors.push(GraphError::Invalid {
-                        message: format!("`sum_lights` cannot add values of type {t}"),
-                        loc: term.loc.clone(),
-                        label: "summed here".into(),
-                        help: Some("sum a node of type f32 or vecN<f32>".into()),
-                        related: None,
-                    }),
-                    None if material.nodes.contains_key(&term.name) => {}
-                    None => errors.push(GraphError::Unknown {
-                        what: "node",
-                        name: term.name.clone(),
-                        loc: term.loc.clone(),
-                        help: suggestion(&term.name, material.nodes.keys().map(String::as_str)),
-                    }),
-                }
-            }
-        }
-
+        let funcs = node_functions(material, library, &mut errors);
+        let types = node_types(material, library, &funcs, &mut errors);
         let mut graph = DiGraph::new();
         let mut index: BTreeMap<String, NodeIndex> = BTreeMap::new();
         for b in Builtin::ALL {
@@ -312,107 +102,11 @@ impl<'a> MaterialGraph<'a> {
         for n in material.nodes.keys() {
             index.insert(n.clone(), graph.add_node(Vertex::Node(n.clone())));
         }
-
-        let resolver = Resolver {
-            material,
-            types: &types,
-        };
-        let mut nodes = BTreeMap::new();
-        for node in material.nodes.values() {
-            let Some(ty) = types.get(&node.name).cloned() else {
-                continue;
-            };
-            let (op, args) = match (&node.op, funcs.get(&node.name).cloned().flatten()) {
-                (NodeOp::SumLights { term }, _) => (
-                    Op::SumLights {
-                        term: term.name.clone(),
-                    },
-                    Vec::new(),
-                ),
-                (_, Some(func)) => {
-                    let args = resolver.bind(node, &func, library, &mut errors);
-                    (Op::Call { func }, args)
-                }
-                _ => continue,
-            };
-            let otherwise = node.otherwise.as_ref().and_then(|o| {
-                let desc = format!("the `else` of `{}`", node.name);
-                resolver.source(o, &ty, "else", &desc, None, &mut errors)
-            });
-            nodes.insert(
-                node.name.clone(),
-                GraphNode {
-                    name: node.name.clone(),
-                    loc: node.loc.clone(),
-                    op,
-                    args,
-                    ty,
-                    per_light: false,
-                    when: node.when.clone(),
-                    otherwise,
-                    index: index[&node.name],
-                },
-            );
-        }
+        let mut nodes = bind_nodes(material, library, &funcs, &types, &index, &mut errors);
         if !errors.is_empty() {
             return Err(errors);
         }
-
-        for n in nodes.values() {
-            let mut deps: Vec<&str> = n
-                .args
-                .iter()
-                .filter_map(|(_, a)| match a {
-                    Arg::Builtin(b) => Some(b.name()),
-                    Arg::Param(p) | Arg::Node(p) => Some(p.as_str()),
-                    Arg::Literal(_) => None,
-                })
-                .collect();
-            if let Op::SumLights { term } = &n.op {
-                deps.push(term);
-            }
-            if let Some(Arg::Node(o) | Arg::Param(o)) = &n.otherwise {
-                deps.push(o);
-            }
-            for d in deps {
-                graph.add_edge(index[d], n.index, ());
-            }
-        }
-        let order = match petgraph::algo::toposort(&graph, None) {
-            Ok(order) => order,
-            Err(cycle) => {
-                let name = match &graph[cycle.node_id()] {
-                    Vertex::Node(n) => n.clone(),
-                    _ => String::new(),
-                };
-                let loc = material.nodes.get(&name).map(|n| n.loc.clone());
-                return Err(vec![GraphError::Cycle {
-                    node: name,
-                    loc: loc.unwrap_or(Loc::new(material.file, 0..0)),
-                }]);
-            }
-        };
-        // Per-light inference in topological order: a node is per-light if
-        // any port reads `l`, `c_light` or a per-light node. A sum is not.
-        for ix in order {
-            let Vertex::Node(name) = &graph[ix] else {
-                continue;
-            };
-            // A node is per-light through its `else` too: switched off, its
-            // readers read that instead.
-            let per = {
-                let n = &nodes[name];
-                let reads = |a: &Arg| match a {
-                    Arg::Builtin(b) => b.per_light(),
-                    Arg::Node(m) => nodes[m].per_light,
-                    _ => false,
-                };
-                matches!(n.op, Op::Call { .. })
-                    && (n.args.iter().any(|(_, a)| reads(a))
-                        || n.otherwise.as_ref().is_some_and(reads))
-            };
-            nodes.get_mut(name).expect("node exists").per_light = per;
-        }
+        link(material, &mut graph, &index, &mut nodes)?;
         check_per_light(material, &nodes, &mut errors);
         check_sums(material, &nodes, &mut errors);
         let output = material.output.name.clone();
@@ -433,30 +127,250 @@ impl<'a> MaterialGraph<'a> {
             .alpha
             .as_ref()
             .and_then(|a| alpha_source(material, &nodes, a, &mut errors));
-        if errors.is_empty() {
-            let rates = crate::rate::infer(&nodes, library);
-            Ok(Self {
-                material,
-                library,
-                graph,
-                nodes,
-                output,
-                alpha,
-                light_kinds,
-                rates,
-            })
-        } else {
-            Err(errors)
+        if !errors.is_empty() {
+            return Err(errors);
+        }
+        let rates = crate::rate::infer(&nodes, library);
+        Ok(Self {
+            material,
+            library,
+            graph,
+            nodes,
+            output,
+            alpha,
+            light_kinds,
+            rates,
+        })
+    }
+}
+
+/// Stage features are read by the generator: their values must be ones
+/// it knows.
+fn check_stage_features(material: &Material, errors: &mut Vec<GraphError>) {
+    if let Some((_, f)) = material.feature("stage") {
+        for v in &f.values {
+            if crate::Stage::parse(v).is_none() {
+                errors.push(GraphError::Invalid {
+                    message: format!(
+                        "feature `stage` has value `{v}`, which is not a shading stage"
+                    ),
+                    loc: f.loc.clone(),
+                    label: "declared here".into(),
+                    help: Some(format!("`stage` takes {}", crate::Stage::NAMES.join(", "))),
+                    related: None,
+                });
+            }
         }
     }
-
-    /// Whether any node sums over lights: a material without one has no
-    /// light bindings, and light counts do not change its code.
-    pub fn uses_lights(&self) -> bool {
-        self.nodes
-            .values()
-            .any(|n| matches!(n.op, Op::SumLights { .. }))
+    if let Some((_, f)) = material.feature("renormalize")
+        && !f.is_bool
+    {
+        errors.push(GraphError::Invalid {
+            message: "feature `renormalize` must be a boolean".into(),
+            loc: f.loc.clone(),
+            label: "declared here".into(),
+            help: None,
+            related: None,
+        });
     }
+}
+
+/// Each node's function: its template function, or for an interface slot
+/// the chosen implementation or the default (`None` for sums, and where
+/// the function is unknown — reported).
+fn node_functions(
+    material: &Material,
+    library: &Library,
+    errors: &mut Vec<GraphError>,
+) -> BTreeMap<String, Option<String>> {
+    let mut funcs = BTreeMap::new();
+    for node in material.nodes.values() {
+        let f = match &node.op {
+            NodeOp::Call { func } => match library.function(&func.name) {
+                Some(_) => Some(func.name.clone()),
+                None => {
+                    errors.push(GraphError::Unknown {
+                        what: "template function",
+                        name: func.name.clone(),
+                        loc: func.loc.clone(),
+                        help: suggestion(&func.name, library.function_names()),
+                    });
+                    None
+                }
+            },
+            NodeOp::Interface {
+                interface,
+                implementation,
+            } => check_interface(library, interface, implementation.as_ref(), errors),
+            NodeOp::SumLights { .. } => None,
+        };
+        funcs.insert(node.name.clone(), f);
+    }
+    funcs
+}
+
+/// Each node's type: its function's result (a value a node can carry);
+/// a sum's is its term's (a sum of a sum is allowed).
+fn node_types(
+    material: &Material,
+    library: &Library,
+    funcs: &BTreeMap<String, Option<String>>,
+    errors: &mut Vec<GraphError>,
+) -> BTreeMap<String, TypeRef> {
+    let mut types: BTreeMap<String, TypeRef> = BTreeMap::new();
+    for (name, f) in funcs {
+        if let Some(f) = f
+            && let Some((_, sig)) = library.function(f)
+        {
+            match &sig.result {
+                Some(r) if r.is_value() => {
+                    types.insert(name.clone(), r.clone());
+                }
+                _ => errors.push(GraphError::Invalid {
+                    message: format!("`{f}` does not return a value a node can carry"),
+                    loc: material.nodes[name].loc.clone(),
+                    label: "this node".into(),
+                    help: Some("node functions return f32 or vecN<f32> (or i32, u32, bool)".into()),
+                    related: None,
+                }),
+            }
+        }
+    }
+    for node in material.nodes.values() {
+        if let NodeOp::SumLights { term } = &node.op {
+            match types.get(&term.name) {
+                Some(t) if t.float_components().is_some() => {
+                    types.insert(node.name.clone(), t.clone());
+                }
+                Some(t) => errors.push(GraphError::Invalid {
+                    message: format!("`sum_lights` cannot add values of type {t}"),
+                    loc: term.loc.clone(),
+                    label: "summed here".into(),
+                    help: Some("sum a node of type f32 or vecN<f32>".into()),
+                    related: None,
+                }),
+                None if material.nodes.contains_key(&term.name) => {}
+                None => errors.push(GraphError::Unknown {
+                    what: "node",
+                    name: term.name.clone(),
+                    loc: term.loc.clone(),
+                    help: suggestion(&term.name, material.nodes.keys().map(String::as_str)),
+                }),
+            }
+        }
+    }
+    types
+}
+
+/// Every typed node with its ports bound (explicit `in` first, else by
+/// name) and its `else` resolved.
+fn bind_nodes(
+    material: &Material,
+    library: &Library,
+    funcs: &BTreeMap<String, Option<String>>,
+    types: &BTreeMap<String, TypeRef>,
+    index: &BTreeMap<String, NodeIndex>,
+    errors: &mut Vec<GraphError>,
+) -> BTreeMap<String, GraphNode> {
+    let resolver = Resolver { material, types };
+    let mut nodes = BTreeMap::new();
+    for node in material.nodes.values() {
+        let Some(ty) = types.get(&node.name).cloned() else {
+            continue;
+        };
+        let (op, args) = match (&node.op, funcs.get(&node.name).cloned().flatten()) {
+            (NodeOp::SumLights { term }, _) => (
+                Op::SumLights {
+                    term: term.name.clone(),
+                },
+                Vec::new(),
+            ),
+            (_, Some(func)) => {
+                let args = resolver.bind(node, &func, library, errors);
+                (Op::Call { func }, args)
+            }
+            _ => continue,
+        };
+        let otherwise = node.otherwise.as_ref().and_then(|o| {
+            let desc = format!("the `else` of `{}`", node.name);
+            resolver.source(o, &ty, "else", &desc, None, errors)
+        });
+        nodes.insert(
+            node.name.clone(),
+            GraphNode {
+                name: node.name.clone(),
+                loc: node.loc.clone(),
+                op,
+                args,
+                ty,
+                per_light: false,
+                when: node.when.clone(),
+                otherwise,
+                index: index[&node.name],
+            },
+        );
+    }
+    nodes
+}
+
+/// The graph's edges (source to consumer), a cycle rejected, and each
+/// node's per-light flag inferred in topological order: a node is
+/// per-light if any port — or its `else`, which its readers read when it
+/// is off — reads `l`, `c_light` or a per-light node. A sum is not.
+fn link(
+    material: &Material,
+    graph: &mut DiGraph<Vertex, ()>,
+    index: &BTreeMap<String, NodeIndex>,
+    nodes: &mut BTreeMap<String, GraphNode>,
+) -> Result<(), Vec<GraphError>> {
+    for n in nodes.values() {
+        let mut deps: Vec<&str> = n
+            .args
+            .iter()
+            .filter_map(|(_, a)| match a {
+                Arg::Builtin(b) => Some(b.name()),
+                Arg::Param(p) | Arg::Node(p) => Some(p.as_str()),
+                Arg::Literal(_) => None,
+            })
+            .collect();
+        if let Op::SumLights { term } = &n.op {
+            deps.push(term);
+        }
+        if let Some(Arg::Node(o) | Arg::Param(o)) = &n.otherwise {
+            deps.push(o);
+        }
+        for d in deps {
+            graph.add_edge(index[d], n.index, ());
+        }
+    }
+    let order = petgraph::algo::toposort(&*graph, None).map_err(|cycle| {
+        let name = match &graph[cycle.node_id()] {
+            Vertex::Node(n) => n.clone(),
+            _ => String::new(),
+        };
+        let loc = material.nodes.get(&name).map(|n| n.loc.clone());
+        vec![GraphError::Cycle {
+            node: name,
+            loc: loc.unwrap_or(Loc::new(material.file, 0..0)),
+        }]
+    })?;
+    for ix in order {
+        let Vertex::Node(name) = &graph[ix] else {
+            continue;
+        };
+        let per = {
+            let n = &nodes[name];
+            let reads = |a: &Arg| match a {
+                Arg::Builtin(b) => b.per_light(),
+                Arg::Node(m) => nodes[m].per_light,
+                _ => false,
+            };
+            matches!(n.op, Op::Call { .. })
+                && (n.args.iter().any(|(_, a)| reads(a)) || n.otherwise.as_ref().is_some_and(reads))
+        };
+        nodes.get_mut(name).expect("node exists").per_light = per;
+    }
+    Ok(())
 }
 
 fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
@@ -668,25 +582,5 @@ fn check_per_light(
             ),
             related: Some((o.loc.clone(), "this node reads a per-light value".into())),
         });
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn literals_are_spelled_as_f32_wgsl_of_the_port_type() {
-        assert_eq!(literal_wgsl(&[2.0], &TypeRef::F32).as_deref(), Some("2.0"));
-        assert_eq!(
-            literal_wgsl(&[1e-10], &TypeRef::F32).as_deref(),
-            Some("1e-10")
-        );
-        assert_eq!(
-            literal_wgsl(&[0.5, -1.0, 3.0], &TypeRef::VecF(3)).as_deref(),
-            Some("vec3<f32>(0.5, -1.0, 3.0)")
-        );
-        assert_eq!(literal_wgsl(&[0.5, 1.0], &TypeRef::VecF(3)), None);
-        assert_eq!(literal_wgsl(&[1.0], &TypeRef::Bool), None);
     }
 }

@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 
 use glaze_template::{TypeRef, Value};
 
-use crate::build::{Arg, MaterialGraph, Op, literal_wgsl};
+use crate::model::{Arg, MaterialGraph, Op, literal_wgsl};
 use crate::rate::Rate;
 use crate::select::Selection;
 

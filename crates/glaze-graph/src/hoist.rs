@@ -10,7 +10,7 @@
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-use crate::build::{Arg, MaterialGraph, Op};
+use crate::model::{Arg, MaterialGraph, Op};
 use crate::rate::Rate;
 use crate::select::Selection;
 

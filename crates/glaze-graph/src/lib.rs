@@ -26,10 +26,10 @@ mod emit;
 mod error;
 mod fold;
 mod hoist;
+mod model;
 mod rate;
 mod select;
 
-pub use build::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use emit::{
     CountConstant, DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
     GROUP_MATERIAL, GROUP_OBJECT, GenerateOptions, Interface, LightBinding, MAX_SHADOWED, Origin,
@@ -39,5 +39,6 @@ pub use emit::{
 pub use error::GraphError;
 pub use glaze_key::Count;
 pub use hoist::{HOIST_ENTRY, HoistCode, HoistPlan};
+pub use model::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use rate::Rate;
 pub use select::Selection;

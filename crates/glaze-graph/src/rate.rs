@@ -11,7 +11,7 @@ use std::collections::BTreeMap;
 
 use glaze_template::Library;
 
-use crate::build::{Arg, Builtin, GraphNode, MaterialGraph, Op};
+use crate::model::{Arg, Builtin, GraphNode, MaterialGraph, Op};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Rate {

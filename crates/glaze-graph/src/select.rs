@@ -3,7 +3,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use crate::build::{Arg, Builtin, GraphNode, MaterialGraph, Op};
+use crate::model::{Arg, Builtin, GraphNode, MaterialGraph, Op};
 
 /// What one variant evaluates, in order.
 #[derive(Clone, Debug, Default, PartialEq)]

@@ -4,10 +4,11 @@
 
 use glam::{DMat4, DVec3};
 use glaze_compile::{Project, VariantKey};
-use glaze_scene::{Mesh, MeshKind, Scene};
+use glaze_scene::{MeshKind, Scene};
 use wgpu::util::DeviceExt;
 
 use super::frame::LightBuffers;
+use super::meshes::{MeshBuffers, Meshes};
 use crate::RenderError;
 use glaze_runtime::{
     FRAME_SIZE, FrameUniform, Materials, OBJECT_SIZE, ObjectUniform, RuntimeError,
@@ -36,52 +37,6 @@ struct Draw {
     /// then a run of such draws with the same pipeline, mesh and groups is
     /// one instanced draw.
     instanceable: bool,
-}
-
-/// A built-in mesh on the GPU: built and uploaded once per renderer, then
-/// shared by every object and frame that draws it.
-#[derive(Clone)]
-pub(super) struct MeshBuffers {
-    pub vertices: wgpu::Buffer,
-    pub indices: wgpu::Buffer,
-    pub count: u32,
-}
-
-/// The renderer's meshes, by kind.
-#[derive(Default)]
-pub(super) struct Meshes(std::sync::Mutex<std::collections::HashMap<MeshKind, MeshBuffers>>);
-
-impl Meshes {
-    pub fn get(&self, device: &wgpu::Device, kind: MeshKind) -> MeshBuffers {
-        let mut map = self.0.lock().unwrap_or_else(|e| e.into_inner());
-        map.entry(kind)
-            .or_insert_with(|| {
-                let mesh = Mesh::build(kind);
-                let mut verts: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
-                for (p, n) in mesh.positions.iter().zip(&mesh.normals) {
-                    verts.extend_from_slice(p);
-                    verts.extend_from_slice(n);
-                }
-                MeshBuffers {
-                    vertices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("vertices"),
-                        contents: bytemuck::cast_slice(&verts),
-                        usage: wgpu::BufferUsages::VERTEX,
-                    }),
-                    indices: device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                        label: Some("indices"),
-                        contents: bytemuck::cast_slice(&mesh.indices),
-                        usage: wgpu::BufferUsages::INDEX,
-                    }),
-                    count: mesh.indices.len() as u32,
-                }
-            })
-            .clone()
-    }
-
-    pub fn len(&self) -> usize {
-        self.0.lock().map_or(0, |m| m.len())
-    }
 }
 
 /// What every frame of a scene draws.

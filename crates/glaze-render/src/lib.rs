@@ -39,6 +39,7 @@ mod execute;
 mod frame;
 mod fullscreen;
 mod graph;
+mod meshes;
 mod pipeline;
 mod prepare;
 mod readback;
@@ -61,7 +62,7 @@ pub use targets::TargetRecord;
 pub struct Renderer<'p> {
     materials: Materials<'p>,
     /// Built-in meshes, uploaded once.
-    meshes: draws::Meshes,
+    meshes: meshes::Meshes,
     /// The last frame's draws, kept for a next frame of the same shape.
     drawn: Mutex<Option<(draws::DrawsShape, draws::Draws)>>,
     draw_counts: DrawCounts,
@@ -135,7 +136,7 @@ impl<'p> Renderer<'p> {
         let target = PipelineState::opaque(1).target(&gpu);
         Self {
             materials: Materials::with_options(gpu, project, options).with_eager_target(target),
-            meshes: draws::Meshes::default(),
+            meshes: meshes::Meshes::default(),
             drawn: Mutex::new(None),
             draw_counts: DrawCounts::default(),
             encoders: BTreeMap::new(),

@@ -12,7 +12,7 @@
 use glam::DMat4;
 use glaze_scene::{Scene, ShadowView};
 
-use super::draws::Meshes;
+use super::meshes::Meshes;
 use crate::RenderError;
 
 /// Bytes of one `GlazeShadow`: view, proj, params, extra, texels.

@@ -8,7 +8,7 @@ use glaze_diag::{FileId, Loc, suggestion};
 use serde::Deserialize;
 use toml::{Spanned, Value};
 
-use crate::parse::{Ctx, num};
+use crate::ctx::{Ctx, num};
 use crate::{AaMethod, Antialias, Morphological, SceneError, Supersampling};
 
 /// `[output.antialias]`, field by field with spans.

@@ -10,7 +10,9 @@
 #![allow(clippy::result_large_err)]
 
 mod antialias;
+mod ctx;
 mod error;
+mod light;
 mod mesh;
 mod parse;
 mod shadow;
@@ -23,10 +25,12 @@ use glam::{DMat4, DVec3};
 use glaze_diag::Loc;
 
 pub use antialias::parse_antialias;
+pub use ctx::{MAX_COORDINATE, SceneContext};
 pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
+pub use light::LIGHT_LIMITS;
 pub use mesh::{Mesh, MeshKind};
-pub use parse::{LIGHT_LIMITS, MAX_COORDINATE, MAX_IMAGE_SIDE, SceneContext, parse_scene};
+pub use parse::{MAX_IMAGE_SIDE, parse_scene};
 pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds, cube_axis, cube_face};
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,

@@ -6,7 +6,7 @@ use glaze_diag::{Loc, suggestion};
 use toml::{Spanned, Value};
 
 use crate::antialias::AaTable;
-use crate::parse::Ctx;
+use crate::ctx::Ctx;
 use crate::{AaMethod, AlphaMode, Blend, Object, Output, SceneError};
 
 /// A scene's transparency method (docs/transparency.md).

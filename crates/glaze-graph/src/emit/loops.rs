@@ -14,7 +14,7 @@ use std::fmt::Write;
 use glaze_template::{LightConfig, LightKind, Method, TypeRef};
 
 use super::{LightBinding, Origin, Out};
-use crate::build::{Builtin, MaterialGraph, literal_wgsl};
+use crate::model::{Builtin, MaterialGraph, literal_wgsl};
 
 /// Lights a dynamic loop handles per iteration.
 pub const DYNAMIC_UNROLL: u32 = 4;

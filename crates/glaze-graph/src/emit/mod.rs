@@ -18,7 +18,7 @@ use std::ops::Range;
 use glaze_key::Count;
 use glaze_template::Method;
 
-use crate::build::{Arg, Builtin, MaterialGraph, Op};
+use crate::model::{Arg, Builtin, MaterialGraph, Op};
 pub use lights::{CountConstant, LightBinding, count_declarations};
 pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};

@@ -11,8 +11,8 @@ use glaze_template::Encoding;
 use glaze_template::names::{HOISTED_STRUCT, PARAMS_STRUCT};
 
 use super::{FragmentOutput, GenerateOptions, Stage};
-use crate::build::{Arg, Builtin, MaterialGraph, Op};
 use crate::hoist::{HoistCode, HoistPlan};
+use crate::model::{Arg, Builtin, MaterialGraph, Op};
 use crate::select::Selection;
 
 /// A material's code at fixed feature values and options, before lights.

@@ -253,8 +253,7 @@ impl Materials<'_> {
             }
         }
         let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let (module, entries) =
-            pipeline::module(&self.gpu, s.material, s.wgsl, s.ir, &s.describe)?;
+        let (module, entries) = pipeline::module(&self.gpu, s.material, s.wgsl, s.ir, &s.describe)?;
         // The one pipeline every opaque variant needs is made now (a
         // prewarm compiles it); the rest as frames ask for them.
         let pipeline = match (&self.eager_target, s.output) {
