@@ -17,21 +17,25 @@
 // add noise at every construction site.
 #![allow(clippy::result_large_err)]
 
+mod builder;
 mod depth;
 mod error;
 mod eval;
 mod library;
+mod lights;
 pub mod names;
 mod parse;
+mod raw;
 mod stages;
 mod types;
 
+pub use builder::LibraryBuilder;
 pub use depth::MAX_EXPRESSION_DEPTH;
 pub use error::TemplateError;
 pub use eval::{Value, evaluate};
 pub use library::{
-    Axis, Encoding, Evaluation, Falloff, Interface, Library, LibraryBuilder, LightConfig,
-    LightKind, LightOption, MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
+    Axis, Encoding, Evaluation, Falloff, Interface, Library, LightConfig, LightKind, LightOption,
+    MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
 };
 pub use parse::{Item, ItemKind, Port, Signature, identifiers, parse_template};
 pub use types::TypeRef;
