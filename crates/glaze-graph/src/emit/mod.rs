@@ -224,33 +224,10 @@ impl Prepared<'_> {
     /// lights, exact or dynamic.
     pub fn generate(&self, lights: &[(usize, Count)]) -> VariantCode {
         let g = self.graph;
-        let Prepared {
-            features,
-            encoded,
-            form,
-            sel,
-            folded,
-            plan,
-            render_reads,
-            loop_builtins,
-            needs_c_light,
-            all_builtins,
-            node_roots,
-            stage,
-            renormalize,
-            params_struct,
-            hoisted_struct,
-            nodes,
-            hoist,
-            ..
-        } = self;
-        let (encoded, form, stage, renormalize, needs_c_light) =
-            (*encoded, *form, *stage, *renormalize, *needs_c_light);
-        let is_hoisted = |n: &String| plan.hoisted.contains(n);
         let lib = g.library;
         // Light configurations that get a loop: of a kind the material
         // accepts, with lights, and some light sum survives pruning.
-        let any_sum = !sel.loops.is_empty();
+        let any_sum = !self.sel.loops.is_empty();
         let used: Vec<(usize, Count)> = lights
             .iter()
             .copied()
@@ -263,60 +240,8 @@ impl Prepared<'_> {
             .iter()
             .flat_map(|b| b.configs.iter().map(|(s, _)| *s))
             .collect();
-
-        // Template declarations: what the nodes call, and the light kinds.
-        let mut roots = node_roots.clone();
-        let mut any_sampled = false;
-        for &slot in &slots {
-            let config = &lib.configs[slot];
-            let kind = &lib.lights[config.kind];
-            roots.insert(kind.struct_name.clone());
-            match config
-                .evaluation
-                .as_ref()
-                .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
-            {
-                Some(e) => {
-                    match &e.method {
-                        Method::Sampled { sample, weight, .. } => {
-                            roots.insert(sample.clone());
-                            if needs_c_light && let Some(w) = weight {
-                                roots.insert(w.clone());
-                            }
-                        }
-                        Method::Vector { vector, .. } => {
-                            roots.insert(vector.clone());
-                        }
-                    }
-                    any_sampled = true;
-                }
-                None => {
-                    if loop_builtins.contains(&Builtin::L) {
-                        roots.insert(kind.direction.clone());
-                    }
-                    if needs_c_light && let Some(sc) = &kind.scale {
-                        roots.insert(sc.clone());
-                    }
-                }
-            }
-        }
-        if needs_c_light {
-            for &slot in &slots {
-                let config = &lib.configs[slot];
-                let kind = &lib.lights[config.kind];
-                if let (Some(d), Some(f)) = (&kind.distance, &config.falloff) {
-                    if config.evaluation.is_none() {
-                        roots.insert(d.clone());
-                    }
-                    roots.insert(lib.falloffs[f].function.clone());
-                }
-                for f in loops::option_functions(kind, config) {
-                    roots.insert(f.to_string());
-                }
-            }
-        }
+        let (roots, any_sampled) = self.roots(&slots);
         let items = lib.closure(roots.iter().map(String::as_str));
-
         let mut out = Out {
             text: String::new(),
             origins: Vec::new(),
@@ -335,45 +260,150 @@ impl Prepared<'_> {
             out.push(Origin::Template(item.name.clone()), &item.text);
             out.push(Origin::Skeleton, "\n\n");
         }
+        let filters = self.declarations(&mut out, &bindings, &slots, any_sampled);
+        self.entry_point(&mut out, &bindings);
+        let per_light = self.nodes_and_sums(&mut out, &bindings);
+        self.epilogue(&mut out);
+        let light_sums = if bindings.is_empty() {
+            0
+        } else {
+            self.sel.loops.len() as u32
+        };
+        VariantCode {
+            wgsl: out.text,
+            origins: out.origins,
+            nodes: self.nodes.clone(),
+            per_light,
+            items: items.iter().map(|i| i.name.clone()).collect(),
+            counts,
+            counts_at,
+            lights: used,
+            interface: Interface {
+                lights: bindings,
+                params: !g.material.params.is_empty(),
+                hoisted: !self.plan.passed.is_empty(),
+                light_sums,
+                output: self.form,
+                shadows: !filters.is_empty(),
+            },
+            hoist: self.hoist.clone(),
+        }
+    }
+
+    /// The template declarations a variant needs: what its nodes call,
+    /// and per light configuration with a loop its struct and the
+    /// functions its evaluation, falloff and options call. Also whether
+    /// any configuration is sampled (it needs `glaze_towards`).
+    fn roots(&self, slots: &[usize]) -> (BTreeSet<String>, bool) {
+        let lib = self.graph.library;
+        let mut roots = self.node_roots.clone();
+        let mut any_sampled = false;
+        for &slot in slots {
+            let config = &lib.configs[slot];
+            let kind = &lib.lights[config.kind];
+            roots.insert(kind.struct_name.clone());
+            match config
+                .evaluation
+                .as_ref()
+                .and_then(|e| kind.evaluations.iter().find(|x| &x.name == e))
+            {
+                Some(e) => {
+                    match &e.method {
+                        Method::Sampled { sample, weight, .. } => {
+                            roots.insert(sample.clone());
+                            if self.needs_c_light
+                                && let Some(w) = weight
+                            {
+                                roots.insert(w.clone());
+                            }
+                        }
+                        Method::Vector { vector, .. } => {
+                            roots.insert(vector.clone());
+                        }
+                    }
+                    any_sampled = true;
+                }
+                None => {
+                    if self.loop_builtins.contains(&Builtin::L) {
+                        roots.insert(kind.direction.clone());
+                    }
+                    if self.needs_c_light
+                        && let Some(sc) = &kind.scale
+                    {
+                        roots.insert(sc.clone());
+                    }
+                }
+            }
+        }
+        if self.needs_c_light {
+            for &slot in slots {
+                let config = &lib.configs[slot];
+                let kind = &lib.lights[config.kind];
+                if let (Some(d), Some(f)) = (&kind.distance, &config.falloff) {
+                    if config.evaluation.is_none() {
+                        roots.insert(d.clone());
+                    }
+                    roots.insert(lib.falloffs[f].function.clone());
+                }
+                for f in loops::option_functions(kind, config) {
+                    roots.insert(f.to_string());
+                }
+            }
+        }
+        (roots, any_sampled)
+    }
+
+    /// glaze's structs and helpers, the material's structs, the lights'
+    /// storage types, every binding, and the shadow lookups of the
+    /// shadowed configurations whose light sums read `c_light`. Returns
+    /// the shadow filters declared.
+    fn declarations(
+        &self,
+        out: &mut Out,
+        bindings: &[LightBinding],
+        slots: &[usize],
+        any_sampled: bool,
+    ) -> BTreeSet<glaze_template::ShadowFilter> {
+        let lib = self.graph.library;
+        let form = self.form;
         out.push(
             Origin::Skeleton,
             &skeleton::types(&skeleton::Shape {
-                vertex_color: stage == Stage::Vertex,
-                encode: encoded.is_some(),
+                vertex_color: self.stage == Stage::Vertex,
+                encode: self.encoded.is_some(),
                 pass: form.reads_frame_pass(),
                 seed: form.reads_object_seed(),
             }),
         );
-        if stage == Stage::Flat {
+        if self.stage == Stage::Flat {
             out.push(Origin::Skeleton, FACE_NORMAL);
         }
         if any_sampled {
             out.push(Origin::Skeleton, TOWARDS);
         }
-        let params = &g.material.params;
-        if !params_struct.is_empty() {
-            out.push(Origin::Skeleton, params_struct);
+        if !self.params_struct.is_empty() {
+            out.push(Origin::Skeleton, &self.params_struct);
         }
-        if !hoisted_struct.is_empty() {
-            out.push(Origin::Skeleton, hoisted_struct);
+        if !self.hoisted_struct.is_empty() {
+            out.push(Origin::Skeleton, &self.hoisted_struct);
         }
         let mut storage_types = String::new();
-        for binding in &bindings {
+        for binding in bindings {
             binding.write_types(lib, &mut storage_types);
         }
         if !storage_types.is_empty() {
             out.push(Origin::Skeleton, &storage_types);
         }
         let mut b = String::from("\n@group(0) @binding(0) var<uniform> frame: Frame;\n");
-        for binding in &bindings {
+        for binding in bindings {
             b.push_str(&binding.declaration(lib));
         }
-        if !params.is_empty() {
+        if !self.graph.material.params.is_empty() {
             b.push_str(&format!(
                 "@group(1) @binding(0) var<uniform> material: {PARAMS_STRUCT};\n"
             ));
         }
-        if !plan.passed.is_empty() {
+        if !self.plan.passed.is_empty() {
             b.push_str(&format!(
                 "@group(1) @binding(1) var<uniform> hoisted: {HOISTED_STRUCT};\n"
             ));
@@ -382,9 +412,7 @@ impl Prepared<'_> {
         b.push_str(&form.declarations());
         b.push('\n');
         out.push(Origin::Skeleton, &b);
-        // Shadow lookups, for the shadowed configurations whose light
-        // sums read c_light.
-        let filters: BTreeSet<glaze_template::ShadowFilter> = if needs_c_light {
+        let filters: BTreeSet<glaze_template::ShadowFilter> = if self.needs_c_light {
             slots
                 .iter()
                 .filter_map(|&slot| shadow::filter_of(lib, slot))
@@ -395,10 +423,17 @@ impl Prepared<'_> {
         if !filters.is_empty() {
             out.push(Origin::Skeleton, &shadow::declarations(&filters));
         }
-        let mut f = match stage {
+        filters
+    }
+
+    /// The vertex entry point, and the head of the function that shades —
+    /// the fragment entry point, or `glaze_shade` where the vertex stage
+    /// shades (its fragment stage then writes the interpolated shade in
+    /// the variant's form) — with the builtins the nodes read.
+    fn entry_point(&self, out: &mut Out, bindings: &[LightBinding]) {
+        let form = self.form;
+        let mut f = match self.stage {
             Stage::Vertex => {
-                // The vertex stage shades; the fragment stage writes the
-                // interpolated shade in the variant's form.
                 out.push(Origin::Skeleton, VERTEX_LIT_MAIN);
                 out.push(
                     Origin::Skeleton,
@@ -415,8 +450,9 @@ impl Prepared<'_> {
                 format!("\n{}", form.signature())
             }
         };
-        if all_builtins.contains(&Builtin::N) {
-            match (stage, renormalize) {
+        let builtins = &self.all_builtins;
+        if builtins.contains(&Builtin::N) {
+            match (self.stage, self.renormalize) {
                 (Stage::Flat, _) => {
                     f.push_str("    let n = glaze_face_normal(in.world_pos, in.normal);\n")
                 }
@@ -425,27 +461,33 @@ impl Prepared<'_> {
                 (_, false) => f.push_str("    let n = in.normal;\n"),
             }
         }
-        if all_builtins.contains(&Builtin::P)
-            || all_builtins.contains(&Builtin::V)
-            || !bindings.is_empty()
+        if builtins.contains(&Builtin::P) || builtins.contains(&Builtin::V) || !bindings.is_empty()
         {
             f.push_str("    let p = in.world_pos;\n");
         }
-        if all_builtins.contains(&Builtin::V) {
+        if builtins.contains(&Builtin::V) {
             f.push_str("    let v = normalize(frame.eye - p);\n");
         }
         out.push(Origin::Skeleton, &f);
+    }
+
+    /// One `let node_<name>` per node outside the light sums (folded,
+    /// hoisted or computed), and each light sum's loops. Returns the nodes
+    /// evaluated per light.
+    fn nodes_and_sums(&self, out: &mut Out, bindings: &[LightBinding]) -> Vec<String> {
+        let g = self.graph;
+        let (sel, folded, plan, features) = (&self.sel, &self.folded, &self.plan, &self.features);
         let mut per_light = Vec::new();
         for name in &sel.outer {
             let node = &g.nodes[name];
             match &node.op {
                 Op::Call { .. } if folded.contains_key(name) => {
-                    if render_reads.contains(name) {
+                    if self.render_reads.contains(name) {
                         let line = format!("    let node_{name} = {};\n", folded[name]);
                         out.push(Origin::Node(name.clone()), &line);
                     }
                 }
-                Op::Call { .. } if is_hoisted(name) => {
+                Op::Call { .. } if plan.hoisted.contains(name) => {
                     if plan.passed.contains(name) {
                         let line = format!("    let node_{name} = hoisted.{name};\n");
                         out.push(Origin::Node(name.clone()), &line);
@@ -456,46 +498,12 @@ impl Prepared<'_> {
                     out.push(Origin::Node(name.clone()), &line);
                 }
                 Op::SumLights { term } => {
-                    let body = &sel.loops[name];
-                    let zero = node.ty.zero();
+                    self.light_sum(out, bindings, name, term);
+                    // Without lights a sum is a zero: nothing runs per light.
                     if bindings.is_empty() {
-                        out.push(
-                            Origin::Node(name.clone()),
-                            &format!("    let node_{name} = {zero};\n"),
-                        );
                         continue;
                     }
-                    out.push(
-                        Origin::Node(name.clone()),
-                        &format!("    var node_{name} = {zero};\n"),
-                    );
-                    let mut term_wgsl = g.arg_wgsl(&Arg::Node(term.clone()), features);
-                    if let Some(e) = encoded {
-                        let args: String = ["x", "y", "z", "w"]
-                            .iter()
-                            .take(e.params.len())
-                            .map(|c| format!(", frame.encode.{c}"))
-                            .collect();
-                        term_wgsl = format!("{}({term_wgsl}{args})", e.function);
-                    }
-                    let uses = g.builtins_of(body, features);
-                    let configs = bindings
-                        .iter()
-                        .enumerate()
-                        .flat_map(|(bi, b)| (0..b.configs.len()).map(move |j| (bi, b, j)));
-                    for (bi, binding, j) in configs {
-                        let sum = loops::Sum {
-                            name,
-                            term: &term_wgsl,
-                            body,
-                            uses: &uses,
-                        };
-                        let base = (uses.contains(&Builtin::CLight)
-                            && shadow::filter_of(lib, binding.configs[j].0).is_some())
-                        .then(|| shadow::base(lib, &bindings, bi, j));
-                        g.light_loop(&mut out, binding, j, &sum, features, base.as_deref());
-                    }
-                    for n in body {
+                    for n in &sel.loops[name] {
                         if !per_light.contains(n) {
                             per_light.push(n.clone());
                         }
@@ -503,51 +511,79 @@ impl Prepared<'_> {
                 }
             }
         }
+        per_light
+    }
+
+    /// Light sum `name` of `term`: zero without lights, else one loop per
+    /// configuration; in the encoded workflow each term encoded first.
+    fn light_sum(&self, out: &mut Out, bindings: &[LightBinding], name: &str, term: &str) {
+        let g = self.graph;
+        let lib = g.library;
+        let features = &self.features;
+        let body = &self.sel.loops[name];
+        let zero = g.nodes[name].ty.zero();
+        if bindings.is_empty() {
+            out.push(
+                Origin::Node(name.to_string()),
+                &format!("    let node_{name} = {zero};\n"),
+            );
+            return;
+        }
+        out.push(
+            Origin::Node(name.to_string()),
+            &format!("    var node_{name} = {zero};\n"),
+        );
+        let mut term_wgsl = g.arg_wgsl(&Arg::Node(term.to_string()), features);
+        if let Some(e) = self.encoded {
+            let args: String = ["x", "y", "z", "w"]
+                .iter()
+                .take(e.params.len())
+                .map(|c| format!(", frame.encode.{c}"))
+                .collect();
+            term_wgsl = format!("{}({term_wgsl}{args})", e.function);
+        }
+        let uses = g.builtins_of(body, features);
+        let configs = bindings
+            .iter()
+            .enumerate()
+            .flat_map(|(bi, b)| (0..b.configs.len()).map(move |j| (bi, b, j)));
+        for (bi, binding, j) in configs {
+            let sum = loops::Sum {
+                name,
+                term: &term_wgsl,
+                body,
+                uses: &uses,
+            };
+            let base = (uses.contains(&Builtin::CLight)
+                && shadow::filter_of(lib, binding.configs[j].0).is_some())
+            .then(|| shadow::base(lib, bindings, bi, j));
+            g.light_loop(out, binding, j, &sum, features, base.as_deref());
+        }
+    }
+
+    /// The return: the straight colour and the alpha — the declared
+    /// alpha, else an RGBA output's own, else 1 — clamped to [0, 1], so
+    /// that no blend sees a negative weight or a coverage above one,
+    /// written in the variant's form (an opaque RGBA output as it is).
+    fn epilogue(&self, out: &mut Out) {
+        let g = self.graph;
+        let features = &self.features;
         let output = g.arg_wgsl(&Arg::Node(g.output.clone()), features);
         let rgba = matches!(g.nodes[&g.output].ty, glaze_template::TypeRef::VecF(4));
-        // The straight colour and the alpha: the declared alpha, else an
-        // RGBA output's own, else 1 — clamped to [0, 1], so that no blend
-        // sees a negative weight or a coverage above one.
         let unit = |a: String| format!("clamp({a}, 0.0, 1.0)");
-        let (rgb, alpha) = match (&sel.alpha, rgba) {
+        let (rgb, alpha) = match (&self.sel.alpha, rgba) {
             (Some(a), true) => (format!("{output}.rgb"), unit(g.arg_wgsl(a, features))),
             (Some(a), false) => (output.clone(), unit(g.arg_wgsl(a, features))),
             (None, true) => (format!("{output}.rgb"), unit(format!("{output}.a"))),
             (None, false) => (output.clone(), "1.0".to_string()),
         };
-        let ret = match (stage, form) {
-            // Opaque RGBA outputs are written as they are, as always.
+        let ret = match (self.stage, self.form) {
             (Stage::Vertex, FragmentOutput::Opaque) | (_, FragmentOutput::Opaque) if rgba => {
                 format!("    return {output};\n}}\n")
             }
             (Stage::Vertex, _) => format!("    return vec4<f32>({rgb}, {alpha});\n}}\n"),
-            _ => form.epilogue(&rgb, &alpha),
+            _ => self.form.epilogue(&rgb, &alpha),
         };
         out.push(Origin::Skeleton, &ret);
-
-        let light_sums = if bindings.is_empty() {
-            0
-        } else {
-            sel.loops.len() as u32
-        };
-        VariantCode {
-            wgsl: out.text,
-            origins: out.origins,
-            nodes: nodes.clone(),
-            per_light,
-            items: items.iter().map(|i| i.name.clone()).collect(),
-            counts,
-            counts_at,
-            lights: used,
-            interface: Interface {
-                lights: bindings,
-                params: !params.is_empty(),
-                hoisted: !plan.passed.is_empty(),
-                light_sums,
-                output: form,
-                shadows: !filters.is_empty(),
-            },
-            hoist: hoist.clone(),
-        }
     }
 }
