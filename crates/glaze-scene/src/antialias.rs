@@ -57,35 +57,21 @@ pub fn parse_antialias(file: FileId, text: &str) -> Result<Option<Antialias>, Ve
     }
 }
 
-/// `[output.antialias]`: `Some(None)` for `method = "none"`, `None` after
-/// an error. Errors point at the field in question.
-pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Option<Antialias>> {
-    let t = table.get_ref();
-    let methods = ["none", "ssaa", "msaa", "accumulation", "morphological"];
-    let fields: &[&str] = &[
-        "method",
-        "pattern",
-        "samples",
-        "filter",
-        "radius",
-        "seed",
-        "threshold",
-        "relative_threshold",
-        "subpixel",
-    ];
-    let get = |k: &str| t.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
-    if let Some(k) = t.keys().find(|k| !fields.contains(&k.get_ref().as_str())) {
-        let loc = c.loc(k);
-        c.errors.push(SceneError::Unknown {
-            what: "antialias field",
-            name: k.get_ref().clone(),
-            loc,
-            help: suggestion(k.get_ref(), fields.iter().copied()),
-        });
-        return None;
+/// The fields of an `[output.antialias]` table, read by name; a value of
+/// the wrong type is reported at it.
+struct Fields<'t>(&'t AaTable);
+
+impl<'t> Fields<'t> {
+    fn get(&self, k: &str) -> Option<&'t Spanned<Value>> {
+        self.0
+            .iter()
+            .find(|(n, _)| n.get_ref() == k)
+            .map(|(_, v)| v)
     }
-    let text = |c: &mut Ctx<'_>, k: &str| -> Option<Option<Spanned<String>>> {
-        match get(k) {
+
+    /// A string field: `Some(None)` when absent, `None` after an error.
+    fn text(&self, c: &mut Ctx<'_>, k: &str) -> Option<Option<Spanned<String>>> {
+        match self.get(k) {
             None => Some(None),
             Some(v) => match v.get_ref() {
                 Value::String(s) => Some(Some(Spanned::new(v.span(), s.clone()))),
@@ -99,9 +85,12 @@ pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Opt
                 }
             },
         }
-    };
-    let number = |c: &mut Ctx<'_>, k: &str| -> Option<Option<(f64, &Spanned<Value>)>> {
-        match get(k) {
+    }
+
+    /// A finite number field: `Some(None)` when absent, `None` after an
+    /// error.
+    fn number(&self, c: &mut Ctx<'_>, k: &str) -> Option<Option<(f64, &'t Spanned<Value>)>> {
+        match self.get(k) {
             None => Some(None),
             Some(v) => match v.get_ref() {
                 Value::Integer(i) => Some(Some((*i as f64, v))),
@@ -119,8 +108,46 @@ pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Opt
                 }
             },
         }
-    };
-    let method_field = text(c, "method")?;
+    }
+}
+
+const AA_FIELDS: &[&str] = &[
+    "method",
+    "pattern",
+    "samples",
+    "filter",
+    "radius",
+    "seed",
+    "threshold",
+    "relative_threshold",
+    "subpixel",
+];
+
+/// A whole number of samples, at least 1.
+fn whole(x: f64) -> Option<u32> {
+    (x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64).then_some(x as u32)
+}
+
+/// `[output.antialias]`: `Some(None)` for `method = "none"`, `None` after
+/// an error. Errors point at the field in question.
+pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Option<Antialias>> {
+    let t = table.get_ref();
+    let methods = ["none", "ssaa", "msaa", "accumulation", "morphological"];
+    if let Some(k) = t
+        .keys()
+        .find(|k| !AA_FIELDS.contains(&k.get_ref().as_str()))
+    {
+        let loc = c.loc(k);
+        c.errors.push(SceneError::Unknown {
+            what: "antialias field",
+            name: k.get_ref().clone(),
+            loc,
+            help: suggestion(k.get_ref(), AA_FIELDS.iter().copied()),
+        });
+        return None;
+    }
+    let fields = Fields(t);
+    let method_field = fields.text(c, "method")?;
     let method = method_field
         .as_ref()
         .map_or("none", |m| m.get_ref().as_str())
@@ -134,175 +161,203 @@ pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Opt
         );
         return None;
     }
-    let samples = number(c, "samples")?;
+    let samples = fields.number(c, "samples")?;
     // Where an error about the samples, or the method as a whole, points.
-    let samples_at = |c: &Ctx<'_>| match (samples, &method_field) {
+    let samples_at = match (samples, &method_field) {
         (Some((_, v)), _) => c.loc(v),
         (None, Some(m)) => c.loc(m),
         (None, None) => c.loc(table),
     };
-    let whole = |x: f64| (x >= 1.0 && x.fract() == 0.0 && x <= u32::MAX as f64).then_some(x as u32);
     let method = match method.as_str() {
         "none" => return Some(None),
-        "msaa" => {
-            let n = samples.map_or(4.0, |s| s.0);
-            match whole(n).filter(|n| [1, 2, 4, 8, 16].contains(n)) {
-                Some(n) => AaMethod::Msaa { samples: n },
-                None => {
-                    let loc = samples_at(c);
-                    c.errors.push(SceneError::Invalid {
-                        loc,
-                        message: format!("MSAA takes 1, 2, 4, 8 or 16 samples, not {n}"),
-                        help: Some("the device may offer fewer; lavapipe offers 4".into()),
-                    });
-                    return None;
-                }
-            }
-        }
-        "morphological" => {
-            // FXAA 3.11's quality defaults (edgeThresholdMin,
-            // edgeThreshold, subpix).
-            let mut values = [0.0833, 0.166, 0.75];
-            for (k, value) in ["threshold", "relative_threshold", "subpixel"]
-                .iter()
-                .zip(values.iter_mut())
-            {
-                if let Some((x, v)) = number(c, k)? {
-                    if !(0.0..=1.0).contains(&x) {
-                        c.invalid(
-                            v,
-                            format!("antialias `{k}` lies in [0, 1], not {}", num(x)),
-                            None,
-                        );
-                        return None;
-                    }
-                    *value = x;
-                }
-            }
-            AaMethod::Morphological(Morphological {
-                threshold: values[0],
-                relative: values[1],
-                subpixel: values[2],
-            })
-        }
-        _ => {
-            let pattern_field = text(c, "pattern")?;
-            let pattern_name = pattern_field
-                .as_ref()
-                .map_or("grid", |p| p.get_ref().as_str())
-                .to_string();
-            let Some(pattern) = glaze_sampling::Pattern::parse(&pattern_name) else {
-                let p = pattern_field.as_ref().expect("a pattern was given");
-                c.invalid(
-                    p,
-                    format!("unknown sampling pattern `{pattern_name}`"),
-                    Some(&suggestion(&pattern_name, glaze_sampling::Pattern::NAMES)),
-                );
-                return None;
-            };
-            let default_samples = match pattern {
-                glaze_sampling::Pattern::Quincunx => 5,
-                _ => 4,
-            };
-            let n = samples.map_or(default_samples as f64, |s| s.0);
-            let Some(n) = whole(n) else {
-                let loc = samples_at(c);
-                c.errors.push(SceneError::Invalid {
-                    loc,
-                    message: format!("`samples` is a whole number of at least 1, not {n}"),
-                    help: None,
-                });
-                return None;
-            };
-            if let Err(e) = glaze_sampling::samples(pattern, n, 0) {
-                let loc = samples_at(c);
-                c.errors.push(SceneError::Invalid {
-                    loc,
-                    message: e.to_string(),
-                    help: (n > glaze_sampling::MAX_SAMPLES).then(|| {
-                        format!(
-                            "at most {} samples: each is a frame of the image, held at once for ssaa",
-                            glaze_sampling::MAX_SAMPLES
-                        )
-                    }),
-                });
-                return None;
-            }
-            let filter = match (text(c, "filter")?, pattern.weighted()) {
-                (None, true) => None,
-                (Some(f), true) => {
-                    c.invalid(
-                        &f,
-                        "pattern `quincunx` weighs its own samples; it takes no `filter`",
-                        Some("remove `filter` (and `radius`)"),
-                    );
-                    return None;
-                }
-                (f, false) => {
-                    let name = f
-                        .as_ref()
-                        .map_or("box", |f| f.get_ref().as_str())
-                        .to_string();
-                    let Some(fil) = glaze_sampling::Filter::parse(&name) else {
-                        let f = f.as_ref().expect("a filter was given");
-                        c.invalid(
-                            f,
-                            format!("unknown filter `{name}`"),
-                            Some(&suggestion(&name, glaze_sampling::Filter::NAMES)),
-                        );
-                        return None;
-                    };
-                    let r = match number(c, "radius")? {
-                        None => fil.default_radius(),
-                        Some((r, v)) => {
-                            if !(r > 0.0 && r <= 4.0) {
-                                c.invalid(
-                                    v,
-                                    format!("a filter radius must be positive and at most 4 pixels, not {}", num(r)),
-                                    Some("the support is radius pixels either side of the pixel centre; box takes 0.5 for the pixel itself"),
-                                );
-                                return None;
-                            }
-                            r
-                        }
-                    };
-                    Some((fil, r))
-                }
-            };
-            let seed = match number(c, "seed")? {
-                None => 1,
-                Some((x, v)) => {
-                    if !(x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53)) {
-                        c.invalid(
-                            v,
-                            format!("`seed` is a whole number of at least 0, not {}", num(x)),
-                            None,
-                        );
-                        return None;
-                    }
-                    x as u64
-                }
-            };
-            let ss = Supersampling {
-                pattern,
-                samples: n,
-                filter,
-                seed,
-            };
-            // The pattern and the filter must make a resolve.
-            if let Err(e) = glaze_sampling::samples(pattern, n, ss.seed)
-                .and_then(|set| glaze_sampling::plan(&set, filter))
-            {
-                c.invalid(table, e.to_string(), None);
-                return None;
-            }
-            if method == "ssaa" {
+        "msaa" => msaa(c, samples.map(|s| s.0), &samples_at)?,
+        "morphological" => morphological(c, &fields)?,
+        held => {
+            let ss = supersampling(c, &fields, table, samples.map(|s| s.0), &samples_at)?;
+            if held == "ssaa" {
                 AaMethod::Ssaa(ss)
             } else {
                 AaMethod::Accumulation(ss)
             }
         }
     };
-    let loc = samples_at(c);
-    Some(Some(Antialias { method, loc }))
+    Some(Some(Antialias {
+        method,
+        loc: samples_at,
+    }))
+}
+
+/// MSAA: 1, 2, 4 (the default), 8 or 16 samples.
+fn msaa(c: &mut Ctx<'_>, samples: Option<f64>, at: &glaze_diag::Loc) -> Option<AaMethod> {
+    let n = samples.unwrap_or(4.0);
+    match whole(n).filter(|n| [1, 2, 4, 8, 16].contains(n)) {
+        Some(n) => Some(AaMethod::Msaa { samples: n }),
+        None => {
+            c.errors.push(SceneError::Invalid {
+                loc: at.clone(),
+                message: format!("MSAA takes 1, 2, 4, 8 or 16 samples, not {n}"),
+                help: Some("the device may offer fewer; lavapipe offers 4".into()),
+            });
+            None
+        }
+    }
+}
+
+/// The morphological pass's thresholds, FXAA 3.11's quality defaults
+/// (edgeThresholdMin, edgeThreshold, subpix) where not given.
+fn morphological(c: &mut Ctx<'_>, fields: &Fields<'_>) -> Option<AaMethod> {
+    let mut values = [0.0833, 0.166, 0.75];
+    for (k, value) in ["threshold", "relative_threshold", "subpixel"]
+        .iter()
+        .zip(values.iter_mut())
+    {
+        if let Some((x, v)) = fields.number(c, k)? {
+            if !(0.0..=1.0).contains(&x) {
+                c.invalid(
+                    v,
+                    format!("antialias `{k}` lies in [0, 1], not {}", num(x)),
+                    None,
+                );
+                return None;
+            }
+            *value = x;
+        }
+    }
+    Some(AaMethod::Morphological(Morphological {
+        threshold: values[0],
+        relative: values[1],
+        subpixel: values[2],
+    }))
+}
+
+/// SSAA or the accumulation buffer: the pattern, its samples, the filter
+/// and the seed, which together must make a resolve.
+fn supersampling(
+    c: &mut Ctx<'_>,
+    fields: &Fields<'_>,
+    table: &Spanned<AaTable>,
+    samples: Option<f64>,
+    samples_at: &glaze_diag::Loc,
+) -> Option<Supersampling> {
+    let pattern_field = fields.text(c, "pattern")?;
+    let pattern_name = pattern_field
+        .as_ref()
+        .map_or("grid", |p| p.get_ref().as_str())
+        .to_string();
+    let Some(pattern) = glaze_sampling::Pattern::parse(&pattern_name) else {
+        let p = pattern_field.as_ref().expect("a pattern was given");
+        c.invalid(
+            p,
+            format!("unknown sampling pattern `{pattern_name}`"),
+            Some(&suggestion(&pattern_name, glaze_sampling::Pattern::NAMES)),
+        );
+        return None;
+    };
+    let default_samples = match pattern {
+        glaze_sampling::Pattern::Quincunx => 5,
+        _ => 4,
+    };
+    let n = samples.unwrap_or(default_samples as f64);
+    let Some(n) = whole(n) else {
+        c.errors.push(SceneError::Invalid {
+            loc: samples_at.clone(),
+            message: format!("`samples` is a whole number of at least 1, not {n}"),
+            help: None,
+        });
+        return None;
+    };
+    if let Err(e) = glaze_sampling::samples(pattern, n, 0) {
+        c.errors.push(SceneError::Invalid {
+            loc: samples_at.clone(),
+            message: e.to_string(),
+            help: (n > glaze_sampling::MAX_SAMPLES).then(|| {
+                format!(
+                    "at most {} samples: each is a frame of the image, held at once for ssaa",
+                    glaze_sampling::MAX_SAMPLES
+                )
+            }),
+        });
+        return None;
+    }
+    let filter = filter(c, fields, pattern)?;
+    let seed = match fields.number(c, "seed")? {
+        None => 1,
+        Some((x, v)) => {
+            if !(x >= 0.0 && x.fract() == 0.0 && x < 2f64.powi(53)) {
+                c.invalid(
+                    v,
+                    format!("`seed` is a whole number of at least 0, not {}", num(x)),
+                    None,
+                );
+                return None;
+            }
+            x as u64
+        }
+    };
+    let ss = Supersampling {
+        pattern,
+        samples: n,
+        filter,
+        seed,
+    };
+    if let Err(e) = glaze_sampling::samples(pattern, n, ss.seed)
+        .and_then(|set| glaze_sampling::plan(&set, filter))
+    {
+        c.invalid(table, e.to_string(), None);
+        return None;
+    }
+    Some(ss)
+}
+
+/// The resolve filter and its radius (`Some(None)`: a pattern that
+/// weighs its own samples takes none).
+fn filter(
+    c: &mut Ctx<'_>,
+    fields: &Fields<'_>,
+    pattern: glaze_sampling::Pattern,
+) -> Option<Option<(glaze_sampling::Filter, f64)>> {
+    match (fields.text(c, "filter")?, pattern.weighted()) {
+        (None, true) => Some(None),
+        (Some(f), true) => {
+            c.invalid(
+                &f,
+                "pattern `quincunx` weighs its own samples; it takes no `filter`",
+                Some("remove `filter` (and `radius`)"),
+            );
+            None
+        }
+        (f, false) => {
+            let name = f
+                .as_ref()
+                .map_or("box", |f| f.get_ref().as_str())
+                .to_string();
+            let Some(fil) = glaze_sampling::Filter::parse(&name) else {
+                let f = f.as_ref().expect("a filter was given");
+                c.invalid(
+                    f,
+                    format!("unknown filter `{name}`"),
+                    Some(&suggestion(&name, glaze_sampling::Filter::NAMES)),
+                );
+                return None;
+            };
+            let r = match fields.number(c, "radius")? {
+                None => fil.default_radius(),
+                Some((r, v)) => {
+                    if !(r > 0.0 && r <= 4.0) {
+                        c.invalid(
+                            v,
+                            format!(
+                                "a filter radius must be positive and at most 4 pixels, not {}",
+                                num(r)
+                            ),
+                            Some("the support is radius pixels either side of the pixel centre; box takes 0.5 for the pixel itself"),
+                        );
+                        return None;
+                    }
+                    r
+                }
+            };
+            Some(Some((fil, r)))
+        }
+    }
 }

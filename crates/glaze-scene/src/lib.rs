@@ -14,6 +14,7 @@ mod ctx;
 mod error;
 mod light;
 mod mesh;
+mod object;
 mod parse;
 mod shadow;
 mod transparency;

@@ -4,18 +4,19 @@
 
 use std::collections::BTreeMap;
 
-use glam::{DMat4, DVec3};
+use glam::DVec3;
 use glaze_diag::{FileId, Loc, suggestion};
 use glaze_template::Library;
 use serde::Deserialize;
 use toml::{Spanned, Value};
 
 use crate::antialias::{AaDoc, AaTable, antialias};
-use crate::ctx::{Ctx, MAX_COORDINATE, SceneContext};
+use crate::ctx::{Ctx, SceneContext};
 use crate::light::light;
+use crate::object::{RawObject, object};
 use crate::{
-    AlphaMode, Blend, Camera, Light, MAX_SHADOWED_LIGHTS, MeshKind, Object, Output, Scene,
-    SceneError, Transparency, TransparencyMethod, Workflow,
+    Camera, Light, MAX_SHADOWED_LIGHTS, Object, Output, Scene, SceneError, Transparency,
+    TransparencyMethod, Workflow,
 };
 
 /// Largest image side a scene may ask for; the device may allow less,
@@ -43,22 +44,6 @@ struct RawCamera {
     fov_y_degrees: Spanned<Value>,
     near: Option<Spanned<Value>>,
     far: Option<Spanned<Value>>,
-}
-
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct RawObject {
-    mesh: Spanned<String>,
-    material: Spanned<String>,
-    translate: Option<Spanned<Value>>,
-    rotate_degrees: Option<Spanned<Value>>,
-    scale: Option<Spanned<Value>>,
-    #[serde(default)]
-    params: BTreeMap<Spanned<String>, Spanned<Value>>,
-    #[serde(default)]
-    features: BTreeMap<Spanned<String>, Spanned<Value>>,
-    blend: Option<Spanned<String>>,
-    alpha_mode: Option<Spanned<String>>,
 }
 
 /// Parses and checks a scene file. All problems are reported together.
@@ -436,229 +421,4 @@ fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {
 
 fn cam_span_value(cam: &Spanned<RawCamera>) -> &Spanned<Value> {
     &cam.get_ref().position
-}
-
-fn object(c: &mut Ctx<'_>, o: &Spanned<RawObject>, cx: &SceneContext<'_>) -> Option<Object> {
-    let r = o.get_ref();
-    let mesh = match MeshKind::parse(r.mesh.get_ref()) {
-        Some(m) => Some(m),
-        None => {
-            let loc = c.loc(&r.mesh);
-            c.errors.push(SceneError::Unknown {
-                what: "mesh",
-                name: r.mesh.get_ref().clone(),
-                loc,
-                help: suggestion(r.mesh.get_ref(), MeshKind::NAMES),
-            });
-            None
-        }
-    };
-    let material = match cx.materials.get(r.material.get_ref()) {
-        Some(m) if !m.is_abstract => Some(m),
-        Some(_) => {
-            c.invalid(
-                &r.material,
-                format!("material `{}` is abstract", r.material.get_ref()),
-                Some("use a material that extends it"),
-            );
-            None
-        }
-        None => {
-            let loc = c.loc(&r.material);
-            c.errors.push(SceneError::Unknown {
-                what: "material",
-                name: r.material.get_ref().clone(),
-                loc,
-                help: suggestion(
-                    r.material.get_ref(),
-                    cx.materials.concrete().map(|m| m.name.as_str()),
-                ),
-            });
-            None
-        }
-    };
-    let translate = r
-        .translate
-        .as_ref()
-        .map_or(Some(DVec3::ZERO), |v| c.point(v, "translate"));
-    let rotate = r
-        .rotate_degrees
-        .as_ref()
-        .map_or(Some(DVec3::ZERO), |v| c.vec3(v, "rotate_degrees"));
-    let scale = r
-        .scale
-        .as_ref()
-        .map_or(Some(DVec3::ONE), |v| c.vec3(v, "scale"));
-    if let (Some(s), Some(at)) = (scale, &r.scale)
-        && s.abs().min_element() < 1e-12
-    {
-        c.invalid(
-            at,
-            "a scale component is zero",
-            Some("a flattened object has no defined normal"),
-        );
-        return None;
-    }
-
-    let material = material?;
-    let mut params = BTreeMap::new();
-    for (k, v) in &r.params {
-        match material.params.get(k.get_ref()) {
-            None => {
-                let loc = c.loc(k);
-                c.errors.push(SceneError::Unknown {
-                    what: "parameter",
-                    name: k.get_ref().clone(),
-                    loc,
-                    help: format!(
-                        "{} (parameters of `{}`)",
-                        suggestion(k.get_ref(), material.params.keys().map(String::as_str)),
-                        material.name
-                    ),
-                });
-            }
-            Some(p) => {
-                if let Some(vals) =
-                    c.numbers(v, p.ty.components(), &format!("parameter `{}`", p.name))
-                {
-                    let bound = vals.iter().find_map(|x| match (p.min, p.max) {
-                        (Some(lo), _) if *x < lo => Some(format!("{x} is below its min {lo}")),
-                        (_, Some(hi)) if *x > hi => Some(format!("{x} is above its max {hi}")),
-                        _ => None,
-                    });
-                    if let Some(bound) = bound {
-                        c.invalid(v, format!("parameter `{}`: {bound}", p.name), None);
-                    } else {
-                        params.insert(p.name.clone(), vals);
-                    }
-                }
-            }
-        }
-    }
-    let mut features: Vec<usize> = material.features.iter().map(|f| f.default).collect();
-    for (i, f) in material.features.iter().enumerate() {
-        if let Some((v, _)) = material.pins.get(&f.name) {
-            features[i] = *v;
-        }
-    }
-    for (k, v) in &r.features {
-        let Some((i, f)) = material.feature(k.get_ref()) else {
-            let loc = c.loc(k);
-            c.errors.push(SceneError::Unknown {
-                what: "feature",
-                name: k.get_ref().clone(),
-                loc,
-                help: suggestion(
-                    k.get_ref(),
-                    material.features.iter().map(|f| f.name.as_str()),
-                ),
-            });
-            continue;
-        };
-        let value = match (v.get_ref(), f.is_bool) {
-            (Value::Boolean(b), true) => Some(*b as usize),
-            (Value::String(s), false) => f.values.iter().position(|x| x == s),
-            _ => None,
-        };
-        match value {
-            Some(x) if material.axis_values(i).contains(&x) => features[i] = x,
-            Some(_) => c.invalid(
-                v,
-                format!(
-                    "feature `{}` is pinned by material `{}`",
-                    f.name, material.name
-                ),
-                None,
-            ),
-            None => c.invalid(
-                v,
-                format!(
-                    "feature `{}` takes {}",
-                    f.name,
-                    if f.is_bool {
-                        "true or false".to_string()
-                    } else {
-                        f.values.join(", ")
-                    }
-                ),
-                None,
-            ),
-        }
-    }
-    let choice =
-        |c: &mut Ctx<'_>, field: &Option<Spanned<String>>, names: &[&str], what: &'static str| {
-            match field {
-                None => Some(0),
-                Some(f) => match names.iter().position(|n| n == f.get_ref()) {
-                    Some(i) => Some(i),
-                    None => {
-                        let loc = c.loc(f);
-                        c.errors.push(SceneError::Unknown {
-                            what,
-                            name: f.get_ref().clone(),
-                            loc,
-                            help: suggestion(f.get_ref(), names.iter().copied()),
-                        });
-                        None
-                    }
-                },
-            }
-        };
-    let blend = choice(c, &r.blend, &Blend::NAMES, "blend operator").map(|i| Blend::ALL[i]);
-    let alpha_mode =
-        choice(c, &r.alpha_mode, &AlphaMode::NAMES, "alpha mode").map(|i| AlphaMode::ALL[i]);
-    let (mesh, translate, rotate, scale) = (mesh?, translate?, rotate?, scale?);
-    let (blend, alpha_mode) = (blend?, alpha_mode?);
-    let r = rotate * (std::f64::consts::PI / 180.0);
-    // world = translate · Rz · Ry · Rx · scale
-    let transform = DMat4::from_translation(translate)
-        * DMat4::from_rotation_z(r.z)
-        * DMat4::from_rotation_y(r.y)
-        * DMat4::from_rotation_x(r.x)
-        * DMat4::from_scale(scale);
-    // The object's geometry, not its scale alone, must stay where f32 can
-    // place it: a flat plane may be scaled by 1e30 across its thickness.
-    let far = crate::Mesh::build(mesh)
-        .positions
-        .iter()
-        .map(|p| {
-            transform
-                .transform_point3(DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64))
-                .abs()
-                .max_element()
-        })
-        .fold(0.0f64, f64::max);
-    if far.is_nan() || far > MAX_COORDINATE {
-        let raw = o.get_ref();
-        let at = raw.scale.as_ref().or(raw.translate.as_ref());
-        let loc = at.map_or(c.loc(o), |a| c.loc(a));
-        c.errors.push(SceneError::Invalid {
-            loc,
-            message: format!(
-                "this object reaches {far:e} from the origin, farther than {MAX_COORDINATE:e}"
-            ),
-            help: Some(
-                "f32 cannot place geometry that far out; scale it down or move it closer".into(),
-            ),
-        });
-        return None;
-    }
-    Some(Object {
-        mesh,
-        material: material.name.clone(),
-        material_index: cx
-            .materials
-            .concrete_index(&material.name)
-            .and_then(|i| u32::try_from(i).ok())
-            .unwrap_or(u32::MAX),
-        material_loc: c.loc(&o.get_ref().material),
-        transform,
-        params,
-        features,
-        blend,
-        blend_loc: o.get_ref().blend.as_ref().map(|b| c.loc(b)),
-        alpha_mode,
-        alpha_mode_loc: o.get_ref().alpha_mode.as_ref().map(|b| c.loc(b)),
-        loc: c.loc(o),
-    })
 }
