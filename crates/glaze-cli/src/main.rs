@@ -282,24 +282,7 @@ fn lights(spec: &str, project: &Project) -> Result<LightSpec, ExitCode> {
 fn run(cli: Cli) -> Result<(), ExitCode> {
     match cli.command {
         Command::Build(args) => build::run(args),
-        Command::Merge { out, parts } => {
-            let merged = glaze_compile::merge(&parts).map_err(|e| {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
-            })?;
-            merged.write(&out).map_err(|e| {
-                eprintln!("error: cannot write `{}`: {e}", out.display());
-                ExitCode::FAILURE
-            })?;
-            out!(
-                "{} variants of {} parts, {} distinct shaders, in {}",
-                merged.manifest.variants.len(),
-                parts.len(),
-                merged.shaders.len(),
-                out.display()
-            );
-            Ok(())
-        }
+        Command::Merge { out, parts } => merge(&out, &parts),
         #[cfg(feature = "render")]
         Command::Render {
             dirs,
@@ -394,31 +377,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             quick,
             backend,
             only,
-        } => {
-            let mut project = load(&dirs, Vec::new())?;
-            let command = std::iter::once("glaze".to_string())
-                .chain(std::env::args().skip(1))
-                .collect::<Vec<_>>()
-                .join(" ");
-            accuracy::run(
-                &mut project,
-                &out,
-                markdown.as_deref(),
-                glaze_accuracy::Options {
-                    quick,
-                    backend: backend
-                        .as_deref()
-                        .map(glaze_runtime::Backend::parse)
-                        .transpose()
-                        .map_err(|e| {
-                            eprintln!("error: {e}");
-                            ExitCode::FAILURE
-                        })?,
-                    only: only.as_deref(),
-                },
-                &command,
-            )
-        }
+        } => accuracy_command(
+            &dirs,
+            &out,
+            markdown.as_deref(),
+            quick,
+            backend.as_deref(),
+            only,
+        ),
         Command::Check {
             dirs,
             lights: spec,
@@ -456,6 +422,60 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             variants::print(&project, &opts, verbose)
         }
     }
+}
+
+/// `glaze merge`: the parts of a sharded build joined.
+fn merge(out: &std::path::Path, parts: &[PathBuf]) -> Result<(), ExitCode> {
+    let merged = glaze_compile::merge(parts).map_err(|e| {
+        eprintln!("error: {e}");
+        ExitCode::FAILURE
+    })?;
+    merged.write(out).map_err(|e| {
+        eprintln!("error: cannot write `{}`: {e}", out.display());
+        ExitCode::FAILURE
+    })?;
+    out!(
+        "{} variants of {} parts, {} distinct shaders, in {}",
+        merged.manifest.variants.len(),
+        parts.len(),
+        merged.shaders.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// `glaze accuracy`: every accuracy choice priced, written out.
+#[cfg(feature = "render")]
+fn accuracy_command(
+    dirs: &Dirs,
+    out: &std::path::Path,
+    markdown: Option<&std::path::Path>,
+    quick: bool,
+    backend: Option<&str>,
+    only: Option<Vec<String>>,
+) -> Result<(), ExitCode> {
+    let mut project = load(dirs, Vec::new())?;
+    let command = std::iter::once("glaze".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    accuracy::run(
+        &mut project,
+        out,
+        markdown,
+        glaze_accuracy::Options {
+            quick,
+            backend: backend
+                .map(glaze_runtime::Backend::parse)
+                .transpose()
+                .map_err(|e| {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                })?,
+            only: only.as_deref(),
+        },
+        &command,
+    )
 }
 
 fn main() -> ExitCode {

@@ -157,23 +157,26 @@ impl Renderer<'_> {
         self.describe_frame(scene, &sampling, &comp, &output, &mut report);
         report.targets = targets.records;
         report.draw_calls = calls;
-        if !scene.shadowed().is_empty()
-            && let Some(m) = self
-                .shadow_maps
-                .lock()
-                .ok()
-                .as_ref()
-                .and_then(|m| m.as_ref())
-        {
+        self.report_shadows(scene, &mut report);
+        if !pass_ns.is_empty() {
+            report.times(&timer, &pass_ns);
+        }
+        Ok((texels, report))
+    }
+
+    /// The shadow passes first among the frame's, and the maps among its
+    /// targets.
+    fn report_shadows(&self, scene: &Scene, report: &mut FrameReport) {
+        if scene.shadowed().is_empty() {
+            return;
+        }
+        let maps = self.shadow_maps.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(m) = maps.as_ref() {
             let mut passes = m.describe(scene);
             passes.append(&mut report.passes);
             report.passes = passes;
             report.targets.extend(m.records());
         }
-        if !pass_ns.is_empty() {
-            report.times(&timer, &pass_ns);
-        }
-        Ok((texels, report))
     }
 
     /// The image fits the device's textures and its readback buffer.

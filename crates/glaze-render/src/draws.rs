@@ -39,6 +39,94 @@ struct Draw {
     instanceable: bool,
 }
 
+/// A variant's frame groups (group 0), one per sample frame: the frame
+/// uniform, its light buffers, and the shadow data where it reads them.
+fn frame_groups(
+    device: &wgpu::Device,
+    limits: &wgpu::Limits,
+    i: &DrawInputs<'_>,
+    v: &glaze_runtime::GpuVariant,
+    layout: &glaze_runtime::Layouts,
+    frame_bufs: &[wgpu::Buffer],
+    lights: &mut LightBuffers,
+) -> Result<Vec<wgpu::BindGroup>, RenderError> {
+    let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
+    for b in &v.bindings {
+        let kind = &i.project.library.lights[b.kind].name;
+        let light_layout = v
+            .light_layouts
+            .iter()
+            .find(|l| &l.kind == kind)
+            .ok_or_else(|| RuntimeError::ForeignVariant {
+                variant: v.description.clone(),
+                problem: format!("has no layout for its {kind} lights"),
+            })?;
+        let buf = lights.buffer(device, limits, b, light_layout)?.clone();
+        light_bufs.push((b.binding, buf));
+    }
+    Ok(frame_bufs
+        .iter()
+        .map(|frame_buf| {
+            let mut entries = vec![wgpu::BindGroupEntry {
+                binding: 0,
+                resource: frame_buf.as_entire_binding(),
+            }];
+            entries.extend(
+                light_bufs
+                    .iter()
+                    .map(|(binding, buf)| wgpu::BindGroupEntry {
+                        binding: *binding,
+                        resource: buf.as_entire_binding(),
+                    }),
+            );
+            if let (true, Some(sh)) = (v.shape.shadows, i.shadows) {
+                entries.push(wgpu::BindGroupEntry {
+                    binding: glaze_graph::SHADOW_DATA_BINDING,
+                    resource: sh.data.as_entire_binding(),
+                });
+                entries.push(wgpu::BindGroupEntry {
+                    binding: glaze_graph::SHADOW_MAP_BINDING,
+                    resource: sh.texels.as_entire_binding(),
+                });
+            }
+            device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("frame"),
+                layout: &layout.frame,
+                entries: &entries,
+            })
+        })
+        .collect())
+}
+
+/// An object's material group (group 1): its parameters and the
+/// hoisted values they give, as its variant binds them.
+fn material_group(
+    device: &wgpu::Device,
+    v: &glaze_runtime::GpuVariant,
+    layout: &wgpu::BindGroupLayout,
+    params: &wgpu::Buffer,
+    hoisted: Option<&wgpu::Buffer>,
+) -> wgpu::BindGroup {
+    let mut entries = Vec::new();
+    if v.shape.params {
+        entries.push(wgpu::BindGroupEntry {
+            binding: 0,
+            resource: params.as_entire_binding(),
+        });
+    }
+    if let (true, Some(hb)) = (v.shape.hoisted, hoisted) {
+        entries.push(wgpu::BindGroupEntry {
+            binding: 1,
+            resource: hb.as_entire_binding(),
+        });
+    }
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("material"),
+        layout,
+        entries: &entries,
+    })
+}
+
 /// What every frame of a scene draws.
 pub(super) struct Draws {
     draws: Vec<Draw>,
@@ -290,82 +378,16 @@ impl Draws {
                 });
                 continue;
             }
-            let frames = if let Some(f) = frames_of.get(key) {
-                f.clone()
-            } else {
-                let mut light_bufs: Vec<(u32, wgpu::Buffer)> = Vec::new();
-                for b in &v.bindings {
-                    let kind = &i.project.library.lights[b.kind].name;
-                    let light_layout = v
-                        .light_layouts
-                        .iter()
-                        .find(|l| &l.kind == kind)
-                        .ok_or_else(|| RuntimeError::ForeignVariant {
-                            variant: v.description.clone(),
-                            problem: format!("has no layout for its {kind} lights"),
-                        })?;
-                    let buf = lights.buffer(device, limits, b, light_layout)?.clone();
-                    light_bufs.push((b.binding, buf));
-                }
-                frame_bufs
-                    .iter()
-                    .map(|frame_buf| {
-                        let mut entries = vec![wgpu::BindGroupEntry {
-                            binding: 0,
-                            resource: frame_buf.as_entire_binding(),
-                        }];
-                        entries.extend(light_bufs.iter().map(|(binding, buf)| {
-                            wgpu::BindGroupEntry {
-                                binding: *binding,
-                                resource: buf.as_entire_binding(),
-                            }
-                        }));
-                        if let (true, Some(sh)) = (v.shape.shadows, i.shadows) {
-                            entries.push(wgpu::BindGroupEntry {
-                                binding: glaze_graph::SHADOW_DATA_BINDING,
-                                resource: sh.data.as_entire_binding(),
-                            });
-                            entries.push(wgpu::BindGroupEntry {
-                                binding: glaze_graph::SHADOW_MAP_BINDING,
-                                resource: sh.texels.as_entire_binding(),
-                            });
-                        }
-
-                        device.create_bind_group(&wgpu::BindGroupDescriptor {
-                            label: Some("frame"),
-                            layout: &layout.frame,
-                            entries: &entries,
-                        })
-                    })
-                    .collect::<Vec<_>>()
+            let frames = match frames_of.get(key) {
+                Some(f) => f.clone(),
+                None => frame_groups(device, limits, &i, v, layout, &frame_bufs, &mut lights)?,
             };
             frames_of.entry(*key).or_insert_with(|| frames.clone());
             let material = layout.material.as_ref().map(|ml| {
-                let params = uniform_upload(
-                    device,
-                    "material",
-                    i.material_bytes[oi].clone(),
-                    Holds::Material(oi),
-                    &mut uploads,
-                );
-                let mut entries = Vec::new();
-                if v.shape.params {
-                    entries.push(wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params.as_entire_binding(),
-                    });
-                }
-                if let (true, Some(hb)) = (v.shape.hoisted, &i.hoisted[oi]) {
-                    entries.push(wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: hb.as_entire_binding(),
-                    });
-                }
-                device.create_bind_group(&wgpu::BindGroupDescriptor {
-                    label: Some("material"),
-                    layout: ml,
-                    entries: &entries,
-                })
+                let bytes = i.material_bytes[oi].clone();
+                let params =
+                    uniform_upload(device, "material", bytes, Holds::Material(oi), &mut uploads);
+                material_group(device, v, ml, &params, i.hoisted[oi].as_ref())
             });
             draws.push(Draw {
                 frames,

@@ -200,75 +200,9 @@ fn output(
     let table = o.get_ref();
     let get = |k: &str| table.iter().find(|(n, _)| n.get_ref() == k).map(|(_, v)| v);
     let mut ok = true;
-    let side = |c: &mut Ctx<'_>, what: &str| -> Option<u32> {
-        let Some(v) = get(what) else {
-            c.invalid(o, format!("`[output]` needs `{what}`"), None);
-            return None;
-        };
-        match v.get_ref() {
-            Value::Integer(x) if (1..=MAX_IMAGE_SIDE as i64).contains(x) => Some(*x as u32),
-            Value::Integer(x) => {
-                c.invalid(
-                    v,
-                    format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"),
-                    None,
-                );
-                None
-            }
-            other => {
-                c.invalid(
-                    v,
-                    format!("{what}: expected an integer, found {}", other.type_str()),
-                    None,
-                );
-                None
-            }
-        }
-    };
-    let width = side(c, "width");
-    let height = side(c, "height");
-    let names: Vec<&str> = lib.encodings.keys().map(String::as_str).collect();
-    let encoding = match get("encoding") {
-        None if lib.encodings.contains_key("srgb") => Some("srgb".to_string()),
-        None => {
-            c.invalid(
-                o,
-                "`[output]` needs an `encoding`: library.toml declares no `srgb` to default to",
-                None,
-            );
-            None
-        }
-        Some(e) => c.choice(e, "encoding", &names, Some("library.toml's [encodings]")),
-    };
-    let params_of: Vec<String> = encoding
-        .as_ref()
-        .and_then(|e| lib.encodings.get(e))
-        .map(|e| e.params.clone())
-        .unwrap_or_default();
-    let mut encoding_params = Vec::new();
-    for p in &params_of {
-        match get(p) {
-            Some(v) => match c.scalar(v, &format!("`{p}`")) {
-                Some(x) if x > 0.0 && x.is_finite() => encoding_params.push(x),
-                Some(x) => {
-                    c.invalid(v, format!("`{p}` = {x} must be positive"), None);
-                    ok = false;
-                }
-                None => ok = false,
-            },
-            None => {
-                c.invalid(
-                    o,
-                    format!(
-                        "encoding `{}` reads `{p}` from `[output]`",
-                        encoding.as_deref().unwrap_or("")
-                    ),
-                    Some(&format!("add `{p} = ...` (e.g. `gamma = 2.2`)")),
-                );
-                ok = false;
-            }
-        }
-    }
+    let width = side(c, o, get("width"), "width");
+    let height = side(c, o, get("height"), "height");
+    let (encoding, encoding_params, params_of) = encoding(c, o, lib, &get, &mut ok);
     let workflow = match get("workflow") {
         None => Some(Workflow::Linear),
         Some(w) => match c
@@ -345,6 +279,94 @@ fn output(
         antialias: antialias?,
         transparency: transparency?,
     })
+}
+
+type OutputTable = BTreeMap<Spanned<String>, Spanned<Value>>;
+
+/// An image side: a whole number of pixels in 1..=MAX_IMAGE_SIDE.
+fn side(
+    c: &mut Ctx<'_>,
+    o: &Spanned<OutputTable>,
+    v: Option<&Spanned<Value>>,
+    what: &str,
+) -> Option<u32> {
+    let Some(v) = v else {
+        c.invalid(o, format!("`[output]` needs `{what}`"), None);
+        return None;
+    };
+    match v.get_ref() {
+        Value::Integer(x) if (1..=MAX_IMAGE_SIDE as i64).contains(x) => Some(*x as u32),
+        Value::Integer(x) => {
+            c.invalid(
+                v,
+                format!("{what} {x} is outside 1..={MAX_IMAGE_SIDE}"),
+                None,
+            );
+            None
+        }
+        other => {
+            c.invalid(
+                v,
+                format!("{what}: expected an integer, found {}", other.type_str()),
+                None,
+            );
+            None
+        }
+    }
+}
+
+/// The display encoding (`srgb` by default) and the `[output]` fields it
+/// reads, each positive; also the names of those fields.
+fn encoding<'t>(
+    c: &mut Ctx<'_>,
+    o: &Spanned<OutputTable>,
+    lib: &Library,
+    get: &impl Fn(&str) -> Option<&'t Spanned<Value>>,
+    ok: &mut bool,
+) -> (Option<String>, Vec<f64>, Vec<String>) {
+    let names: Vec<&str> = lib.encodings.keys().map(String::as_str).collect();
+    let encoding = match get("encoding") {
+        None if lib.encodings.contains_key("srgb") => Some("srgb".to_string()),
+        None => {
+            c.invalid(
+                o,
+                "`[output]` needs an `encoding`: library.toml declares no `srgb` to default to",
+                None,
+            );
+            None
+        }
+        Some(e) => c.choice(e, "encoding", &names, Some("library.toml's [encodings]")),
+    };
+    let params_of: Vec<String> = encoding
+        .as_ref()
+        .and_then(|e| lib.encodings.get(e))
+        .map(|e| e.params.clone())
+        .unwrap_or_default();
+    let mut encoding_params = Vec::new();
+    for p in &params_of {
+        match get(p) {
+            Some(v) => match c.scalar(v, &format!("`{p}`")) {
+                Some(x) if x > 0.0 && x.is_finite() => encoding_params.push(x),
+                Some(x) => {
+                    c.invalid(v, format!("`{p}` = {x} must be positive"), None);
+                    *ok = false;
+                }
+                None => *ok = false,
+            },
+            None => {
+                c.invalid(
+                    o,
+                    format!(
+                        "encoding `{}` reads `{p}` from `[output]`",
+                        encoding.as_deref().unwrap_or("")
+                    ),
+                    Some(&format!("add `{p} = ...` (e.g. `gamma = 2.2`)")),
+                );
+                *ok = false;
+            }
+        }
+    }
+    (encoding, encoding_params, params_of)
 }
 
 fn camera(c: &mut Ctx<'_>, cam: &Spanned<RawCamera>) -> Option<Camera> {

@@ -193,40 +193,7 @@ pub(crate) fn transparency(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<
     };
     let (m, method_loc) =
         name(c, "method", &TransparencyMethod::NAMES)?.unwrap_or((0, c.loc(table)));
-    // Fields the method does not read are an error, not ignored.
-    let reads: &[&str] = match m {
-        5 => &["samples", "seed"],
-        6 => &["layers"],
-        7 => &["weight", "format"],
-        8 => &["max_fragments"],
-        _ => &[],
-    };
-    if let Some(k) = t
-        .keys()
-        .find(|k| k.get_ref() != "method" && !reads.contains(&k.get_ref().as_str()))
-    {
-        let help = if reads.is_empty() {
-            format!("`{}` has no parameters", TransparencyMethod::NAMES[m])
-        } else {
-            format!(
-                "`{}` reads {}",
-                TransparencyMethod::NAMES[m],
-                reads
-                    .iter()
-                    .map(|r| format!("`{r}`"))
-                    .collect::<Vec<_>>()
-                    .join(" and ")
-            )
-        };
-        c.invalid(
-            k,
-            format!(
-                "`{}` does not apply to transparency method `{}`",
-                k.get_ref(),
-                TransparencyMethod::NAMES[m]
-            ),
-            Some(&help),
-        );
+    if !only_fields_read(c, t, m) {
         return None;
     }
     let max = MAX_TRANSPARENCY_LAYERS;
@@ -274,6 +241,47 @@ pub(crate) fn transparency(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<
         method,
         loc: method_loc,
     })
+}
+
+/// Fields the method (by index in `TransparencyMethod::NAMES`) does not
+/// read are an error, not ignored.
+fn only_fields_read(c: &mut Ctx<'_>, t: &AaTable, m: usize) -> bool {
+    let reads: &[&str] = match m {
+        5 => &["samples", "seed"],
+        6 => &["layers"],
+        7 => &["weight", "format"],
+        8 => &["max_fragments"],
+        _ => &[],
+    };
+    if let Some(k) = t
+        .keys()
+        .find(|k| k.get_ref() != "method" && !reads.contains(&k.get_ref().as_str()))
+    {
+        let help = if reads.is_empty() {
+            format!("`{}` has no parameters", TransparencyMethod::NAMES[m])
+        } else {
+            format!(
+                "`{}` reads {}",
+                TransparencyMethod::NAMES[m],
+                reads
+                    .iter()
+                    .map(|r| format!("`{r}`"))
+                    .collect::<Vec<_>>()
+                    .join(" and ")
+            )
+        };
+        c.invalid(
+            k,
+            format!(
+                "`{}` does not apply to transparency method `{}`",
+                k.get_ref(),
+                TransparencyMethod::NAMES[m]
+            ),
+            Some(&help),
+        );
+        return false;
+    }
+    true
 }
 
 /// What the method needs of the rest of the scene.

@@ -77,7 +77,40 @@ pub struct Item {
 /// Parses one template file. Any WGSL error is reported at the template's
 /// own file, line and column.
 pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateError> {
-    // naga lowers expressions recursively: bound the depth first.
+    let module = parse(file, text)?;
+    forbid(file, text, &module)?;
+    validate(file, &module)?;
+    let mut items = declarations(file, text, &module);
+    items.extend(functions(file, text, &module)?);
+    // Names glaze generates, and WGSL built-ins that generated code calls.
+    for item in &items {
+        if let Some(why) = crate::names::template_name_problem(&item.name) {
+            return Err(TemplateError::Reserved {
+                name: item.name.clone(),
+                loc: name_loc(file, text, &item.loc, &item.name),
+                why,
+            });
+        }
+    }
+    // Types and constants are referred to by name; scan identifiers for them.
+    let type_and_const: BTreeSet<String> = items
+        .iter()
+        .filter(|i| i.kind != ItemKind::Function)
+        .map(|i| i.name.clone())
+        .collect();
+    for item in &mut items {
+        for ident in identifiers(&item.text) {
+            if ident != item.name && type_and_const.contains(ident) {
+                item.deps.insert(ident.to_string());
+            }
+        }
+    }
+    Ok(items)
+}
+
+/// naga's parse of the file, its nesting bounded first (naga lowers
+/// expressions recursively).
+fn parse(file: FileId, text: &str) -> Result<naga::Module, TemplateError> {
     if let Err(e) = crate::depth::check_depth(text, crate::depth::MAX_EXPRESSION_DEPTH) {
         return Err(TemplateError::TooDeep {
             loc: Loc::new(file, e.at),
@@ -86,7 +119,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             limit: e.limit,
         });
     }
-    let module = naga::front::wgsl::parse_str(text).map_err(|e| {
+    naga::front::wgsl::parse_str(text).map_err(|e| {
         let labels: Vec<(Loc, String)> = e
             .labels()
             .filter_map(|(span, msg)| {
@@ -103,8 +136,12 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             labels,
             notes: e.notes().map(str::to_string).collect(),
         }
-    })?;
+    })
+}
 
+/// What glaze generates itself and a template may not declare: bindings
+/// and global variables, entry points, pipeline overrides, type aliases.
+fn forbid(file: FileId, text: &str, module: &naga::Module) -> Result<(), TemplateError> {
     if let Some((h, _)) = module.global_variables.iter().next() {
         return Err(TemplateError::Forbidden {
             what: "global variables or bindings",
@@ -138,14 +175,17 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             help: "spell the type out; aliases are not carried into variants",
         });
     }
+    Ok(())
+}
 
-    // Parsing alone does not type-check bodies; validate the file on its
-    // own so that a template's mistake is reported at the template.
+/// Parsing alone does not type-check bodies; validate the file on its
+/// own so that a template's mistake is reported at the template.
+fn validate(file: FileId, module: &naga::Module) -> Result<(), TemplateError> {
     if let Err(e) = naga::valid::Validator::new(
         naga::valid::ValidationFlags::all(),
         naga::valid::Capabilities::default(),
     )
-    .validate(&module)
+    .validate(module)
     {
         let labels: Vec<(Loc, String)> = e
             .spans()
@@ -176,14 +216,12 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             notes: Vec::new(),
         });
     }
+    Ok(())
+}
 
-    let shared = std::sync::Arc::new(module.clone());
+/// The file's structs (with their fields) and constants.
+fn declarations(file: FileId, text: &str, module: &naga::Module) -> Vec<Item> {
     let mut items = Vec::new();
-    let mut fn_names = Vec::with_capacity(module.functions.len());
-    for (h, f) in module.functions.iter() {
-        let name = f.name.clone().unwrap_or_default();
-        fn_names.push((h, name));
-    }
     for (h, t) in module.types.iter() {
         if let (Some(name), naga::TypeInner::Struct { members, .. }) = (&t.name, &t.inner) {
             let loc = span_loc(file, module.types.get_span(h), text);
@@ -199,7 +237,7 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                     .map(|m| {
                         (
                             m.name.clone().unwrap_or_default(),
-                            TypeRef::from_naga(&module, m.ty),
+                            TypeRef::from_naga(module, m.ty),
                         )
                     })
                     .collect(),
@@ -224,7 +262,21 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             });
         }
     }
-    let needs = crate::stages::stage_needs(&module);
+    items
+}
+
+/// The file's functions: each one's text, its ports as naga parsed them
+/// (and whether its body reads each), what it calls, and what it needs
+/// of its stage (compute-only built-ins are refused).
+fn functions(file: FileId, text: &str, module: &naga::Module) -> Result<Vec<Item>, TemplateError> {
+    let shared = std::sync::Arc::new(module.clone());
+    let mut items = Vec::new();
+    let fn_names: Vec<_> = module
+        .functions
+        .iter()
+        .map(|(h, f)| (h, f.name.clone().unwrap_or_default()))
+        .collect();
+    let needs = crate::stages::stage_needs(module);
     for (h, f) in module.functions.iter() {
         let loc = span_loc(file, module.functions.get_span(h), text);
         let need = needs
@@ -251,14 +303,14 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
                 let at =
                     find_param(fn_text, &name).map_or(loc.range.start, |o| loc.range.start + o);
                 Port {
-                    ty: TypeRef::from_naga(&module, a.ty),
+                    ty: TypeRef::from_naga(module, a.ty),
                     loc: Loc::new(file, at..at + name.len()),
                     used: identifiers(body).any(|i| i == name),
                     name,
                 }
             })
             .collect();
-        let result = f.result.as_ref().map(|r| TypeRef::from_naga(&module, r.ty));
+        let result = f.result.as_ref().map(|r| TypeRef::from_naga(module, r.ty));
         let mut deps = BTreeSet::new();
         collect_calls(&f.body, &mut |callee| {
             if let Some((_, n)) = fn_names.iter().find(|(fh, _)| *fh == callee) {
@@ -276,29 +328,6 @@ pub fn parse_template(file: FileId, text: &str) -> Result<Vec<Item>, TemplateErr
             ir: Some((shared.clone(), h)),
             fragment_only: need.fragment_only,
         });
-    }
-    // Names glaze generates, and WGSL built-ins that generated code calls.
-    for item in &items {
-        if let Some(why) = crate::names::template_name_problem(&item.name) {
-            return Err(TemplateError::Reserved {
-                name: item.name.clone(),
-                loc: name_loc(file, text, &item.loc, &item.name),
-                why,
-            });
-        }
-    }
-    // Types and constants are referred to by name; scan identifiers for them.
-    let type_and_const: BTreeSet<String> = items
-        .iter()
-        .filter(|i| i.kind != ItemKind::Function)
-        .map(|i| i.name.clone())
-        .collect();
-    for item in &mut items {
-        for ident in identifiers(&item.text) {
-            if ident != item.name && type_and_const.contains(ident) {
-                item.deps.insert(ident.to_string());
-            }
-        }
     }
     Ok(items)
 }

@@ -103,64 +103,8 @@ fn run(args: &Args) -> Result<(), String> {
     let Some(window) = input.window.clone() else {
         return Err("no window was opened".into());
     };
-    let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
-        event_loop.owned_display_handle(),
-    ));
-    desc.backends = wgpu::Backends::VULKAN;
-    let instance = wgpu::Instance::new(desc);
-    let surface = instance
-        .create_surface(window.clone())
-        .map_err(|e| format!("cannot make a surface: {e}"))?;
-    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
-        compatible_surface: Some(&surface),
-        ..Default::default()
-    }))
-    .map_err(|e| format!("no Vulkan adapter for the window: {e}"))?;
-    let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))
-        .map_err(|e| format!("cannot open the device: {e}"))?;
-    let engine = Device {
-        adapter,
-        device,
-        queue,
-    };
-    let caps = surface.get_capabilities(&engine.adapter);
-    let format = [
-        wgpu::TextureFormat::Bgra8UnormSrgb,
-        wgpu::TextureFormat::Rgba8UnormSrgb,
-    ]
-    .into_iter()
-    .find(|f| caps.formats.contains(f))
-    .ok_or_else(|| {
-        format!(
-            "the surface offers no 8-bit sRGB format: {:?}",
-            caps.formats
-        )
-    })?;
-    let copyable = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
-    if args.screenshot.is_some() && !copyable {
-        return Err("this surface's textures cannot be copied from, so --screenshot cannot read what was presented".into());
-    }
+    let (engine, mut surface, format) = open(args, &event_loop, &window)?;
     let size = window.inner_size();
-    let mut surface = Surface {
-        surface,
-        config: wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | if copyable {
-                    wgpu::TextureUsages::COPY_SRC
-                } else {
-                    wgpu::TextureUsages::empty()
-                },
-            format,
-            color_space: wgpu::SurfaceColorSpace::Auto,
-            width: size.width,
-            height: size.height,
-            present_mode: wgpu::PresentMode::AutoVsync,
-            desired_maximum_frame_latency: 2,
-            alpha_mode: caps.alpha_modes[0],
-            view_formats: vec![],
-        },
-        depth: depth(&engine.device, size),
-    };
     surface.configure(&engine.device, size);
     let mut watched = vec![
         args.materials.clone(),
@@ -270,6 +214,74 @@ fn run(args: &Args) -> Result<(), String> {
             }
         }
     }
+}
+
+/// The window's device (Vulkan) and its surface in an 8-bit sRGB format,
+/// copyable where `--screenshot` needs it.
+fn open(
+    args: &Args,
+    event_loop: &EventLoop<()>,
+    window: &std::sync::Arc<winit::window::Window>,
+) -> Result<(Device, Surface, wgpu::TextureFormat), String> {
+    let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+        event_loop.owned_display_handle(),
+    ));
+    desc.backends = wgpu::Backends::VULKAN;
+    let instance = wgpu::Instance::new(desc);
+    let surface = instance
+        .create_surface(window.clone())
+        .map_err(|e| format!("cannot make a surface: {e}"))?;
+    let adapter = pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions {
+        compatible_surface: Some(&surface),
+        ..Default::default()
+    }))
+    .map_err(|e| format!("no Vulkan adapter for the window: {e}"))?;
+    let (device, queue) = pollster::block_on(adapter.request_device(&Default::default()))
+        .map_err(|e| format!("cannot open the device: {e}"))?;
+    let engine = Device {
+        adapter,
+        device,
+        queue,
+    };
+    let caps = surface.get_capabilities(&engine.adapter);
+    let format = [
+        wgpu::TextureFormat::Bgra8UnormSrgb,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+    ]
+    .into_iter()
+    .find(|f| caps.formats.contains(f))
+    .ok_or_else(|| {
+        format!(
+            "the surface offers no 8-bit sRGB format: {:?}",
+            caps.formats
+        )
+    })?;
+    let copyable = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
+    if args.screenshot.is_some() && !copyable {
+        return Err("this surface's textures cannot be copied from, so --screenshot cannot read what was presented".into());
+    }
+    let size = window.inner_size();
+    let surface = Surface {
+        surface,
+        config: wgpu::SurfaceConfiguration {
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | if copyable {
+                    wgpu::TextureUsages::COPY_SRC
+                } else {
+                    wgpu::TextureUsages::empty()
+                },
+            format,
+            color_space: wgpu::SurfaceColorSpace::Auto,
+            width: size.width,
+            height: size.height,
+            present_mode: wgpu::PresentMode::AutoVsync,
+            desired_maximum_frame_latency: 2,
+            alpha_mode: caps.alpha_modes[0],
+            view_formats: vec![],
+        },
+        depth: depth(&engine.device, size),
+    };
+    Ok((engine, surface, format))
 }
 
 /// Keeps the window responsive until a save gives a project and scene
