@@ -557,7 +557,7 @@ fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
     let (got, want) = (changed.pixels[centre], reference.pixels[centre]);
     for c in 0..3 {
         assert!(
-            (got[c] as f64 - want[c]).abs() < ABS + REL * want[c].abs(),
+            Tolerance::F32.allows(got[c] as f64, want[c]),
             "{got:?} vs {want}"
         );
     }
@@ -685,7 +685,7 @@ fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
     let (got, want) = (img.pixels[centre], reference.pixels[centre]);
     for c in 0..3 {
         assert!(
-            (got[c] as f64 - want[c]).abs() < ABS + REL * want[c].abs(),
+            Tolerance::F32.allows(got[c] as f64, want[c]),
             "{got:?} vs {want}"
         );
     }
@@ -736,8 +736,7 @@ fn a_frame_of_the_same_shape_reuses_the_last_frames_buffers() {
             &want,
             &format!("moved {backend}"),
             &|_, _| false,
-            ABS,
-            REL,
+            Tolerance::F32,
         );
         assert!(c.compared > 1000, "{backend}: {}", c.compared);
         // Another light: another shape, made anew.

@@ -12,21 +12,6 @@ use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 
-/// Half floats (11 significant bits), as GL's hardware-resolved MSAA
-/// stores its samples: four half ulps (2⁻¹¹ relative each) for the
-/// samples' rounding and the resolve's.
-const HALF_REL: f64 = 2e-3;
-const HALF_ABS: f64 = 1e-4;
-
-/// The tolerance of a frame: half floats where its passes say so.
-fn tolerance(report: &glaze_render::FrameReport) -> (f64, f64) {
-    if report.passes.iter().any(|x| x.contains("Rgba16Float")) {
-        (HALF_ABS, HALF_REL)
-    } else {
-        (ABS, REL)
-    }
-}
-
 /// `scene` with `[output.antialias]` replaced by `fields` (as a scene
 /// writes them; `""` for none).
 fn with_aa(p: &mut Project, scene: &Scene, fields: &str) -> Scene {
@@ -84,14 +69,13 @@ fn check(p: &mut Project, scene: &str, fields: &str) -> usize {
     let mut compared = 0;
     for backend in [Backend::Vulkan, Backend::Gl] {
         let (img, report) = render(p, &s, backend);
-        let (abs, rel) = tolerance(&report);
+        let tol = Tolerance::of(&report);
         let c = compare_images(
             &img,
             &reference,
             &format!("{scene} [{fields}] {backend}"),
             &|_, _| false,
-            abs,
-            rel,
+            tol,
         );
         let partial_compared = (0..n)
             .filter(|&i| partial[i] && reference.comparable[i])
@@ -181,14 +165,13 @@ fn msaa_matches_the_reference_at_the_standard_positions() {
                 continue;
             }
             let (img, report) = Renderer::new(gpu, &p).render(&s).unwrap();
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             let c = compare_images(
                 &img,
                 &reference,
                 &format!("msaa {n} {backend}"),
                 &|_, _| false,
-                abs,
-                rel,
+                tol,
             );
             assert!(c.compared > 64 * 64 / 2);
             eprintln!("msaa {n} {backend}: {} pixels within tolerance", c.compared);
@@ -447,7 +430,7 @@ fn samples_on_a_shared_edge_are_counted_once() {
         let s = with_aa(&mut p, &base, fields);
         for backend in [Backend::Vulkan, Backend::Gl] {
             let (img, report) = render(&p, &s, backend);
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             // Every pixel, the diagonal's included, shows the one colour:
             // a sample lost on the edge would darken it, one counted twice
             // brighten it.
@@ -455,7 +438,7 @@ fn samples_on_a_shared_edge_are_counted_once() {
             for (i, c) in img.pixels.iter().enumerate() {
                 for k in 0..3 {
                     assert!(
-                        (c[k] as f64 - flat[k]).abs() <= abs + rel * flat[k],
+                        tol.allows(c[k] as f64, flat[k]),
                         "[{fields}] {backend}: pixel ({}, {}) = {c:?}, not {flat:?}",
                         i % 16,
                         i / 16
@@ -486,14 +469,13 @@ fn hard_cases_stay_defined() {
         let reference = glaze_reference::render_antialiased(&s, &p.materials).unwrap();
         for backend in [Backend::Vulkan, Backend::Gl] {
             let (img, report) = render(&p, &s, backend);
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             compare_images(
                 &img,
                 &reference,
                 &format!("1x1 [{fields}] {backend}"),
                 &|_, _| false,
-                abs,
-                rel,
+                tol,
             );
         }
     }
@@ -525,8 +507,7 @@ fn hard_cases_stay_defined() {
             &reference,
             &format!("[{fields}]"),
             &|_, _| false,
-            ABS,
-            REL,
+            Tolerance::F32,
         );
         assert!(c.compared > 24 * 24 / 2);
         assert!(
@@ -563,8 +544,7 @@ fn lanczos_negative_lobes_are_clamped_to_zero() {
                 &reference,
                 &format!("[{fields}] {backend}"),
                 &|_, _| false,
-                ABS,
-                REL,
+                Tolerance::F32,
             );
             let clamped = img
                 .pixels

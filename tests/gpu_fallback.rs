@@ -13,9 +13,8 @@ fn within(a: &LinearImage, b: &LinearImage) -> usize {
     assert_eq!((a.width, a.height), (b.width, b.height));
     for (i, (x, y)) in a.pixels.iter().zip(&b.pixels).enumerate() {
         for ch in 0..3 {
-            let err = (x[ch] as f64 - y[ch] as f64).abs();
             assert!(
-                err <= ABS + REL * (y[ch] as f64).abs(),
+                Tolerance::F32.allows(x[ch] as f64, y[ch] as f64),
                 "pixel {i} channel {ch}: fallback {} vs exact {}",
                 x[ch],
                 y[ch]

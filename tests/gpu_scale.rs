@@ -92,8 +92,7 @@ fn check_lights(n: usize) {
             &reference,
             &format!("{n} lights {backend}"),
             &|_, _| false,
-            ABS,
-            rel,
+            Tolerance { abs: ABS, rel },
         );
         assert!(c.compared >= lit.len(), "compared {} pixels", c.compared);
         eprintln!(

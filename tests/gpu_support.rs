@@ -19,6 +19,54 @@ use glaze_scene::{Scene, SceneContext, parse_scene};
 pub const REL: f64 = 1e-4;
 pub const ABS: f64 = 2e-5;
 
+/// How far a GPU channel may lie from the f64 reference: |gpu − ref| ≤
+/// abs + rel·|ref|. The one definition every GPU test compares with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Tolerance {
+    pub abs: f64,
+    pub rel: f64,
+}
+
+impl Tolerance {
+    /// f32 against f64 (`ABS`, `REL`).
+    pub const F32: Self = Self { abs: ABS, rel: REL };
+    /// Half floats hold 11 significant bits: where a frame blends,
+    /// accumulates or resolves its MSAA samples in them (GL's blend target
+    /// and hardware resolve, rgba16float accumulation), four half ulps
+    /// (2⁻¹¹ relative each) for the samples' rounding and the pass after;
+    /// the absolute part is what layers blended in half floats need (the
+    /// MSAA resolve alone stays within 1e-4).
+    pub const HALF: Self = Self {
+        abs: 2e-4,
+        rel: 2e-3,
+    };
+
+    /// A frame's tolerance: half floats where any of its targets holds
+    /// them (the report lists every texture the frame allocated).
+    pub fn of(report: &glaze_render::FrameReport) -> Self {
+        let half = report
+            .targets
+            .iter()
+            .any(|t| t.format == Some(wgpu::TextureFormat::Rgba16Float))
+            || report.passes.iter().any(|p| p.contains("Rgba16Float"));
+        if half { Self::HALF } else { Self::F32 }
+    }
+
+    /// The same with another absolute part (the caller says why).
+    pub fn with_abs(self, abs: f64) -> Self {
+        Self { abs, ..self }
+    }
+
+    /// The error allowed against `want`.
+    pub fn allowed(&self, want: f64) -> f64 {
+        self.abs + self.rel * want.abs()
+    }
+
+    pub fn allows(&self, got: f64, want: f64) -> bool {
+        (got - want).abs() <= self.allowed(want)
+    }
+}
+
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
@@ -81,18 +129,23 @@ pub fn compare_with(
         .render(scene)
         .unwrap_or_else(|e| panic!("{backend}: {e}"));
     let reference = glaze_reference::render(scene, &project.materials).unwrap();
-    compare_images(&img, &reference, &backend.to_string(), skip, abs, REL)
+    compare_images(
+        &img,
+        &reference,
+        &backend.to_string(),
+        skip,
+        Tolerance::F32.with_abs(abs),
+    )
 }
 
-/// Every pixel finite, and every comparable pixel within `abs + rel·|ref|`
-/// per channel.
+/// Every pixel finite, and every comparable pixel within `tol` per
+/// channel.
 pub fn compare_images(
     img: &LinearImage,
     reference: &ReferenceImage,
     what: &str,
     skip: &dyn Fn(u32, u32) -> bool,
-    abs: f64,
-    rel: f64,
+    tol: Tolerance,
 ) -> Comparison {
     let mut c = Comparison {
         compared: 0,
@@ -113,7 +166,7 @@ pub fn compare_images(
             let want = reference.pixels[i].to_array();
             for ch in 0..3 {
                 let err = (got[ch] as f64 - want[ch]).abs();
-                let allowed = abs + rel * want[ch].abs();
+                let allowed = tol.allowed(want[ch]);
                 assert!(
                     err <= allowed,
                     "{what}: pixel ({x}, {y}) channel {ch}: gpu {} vs reference {} (error {err:.3e} > {allowed:.3e})",

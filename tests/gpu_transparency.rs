@@ -12,24 +12,6 @@ use glaze_runtime::{Backend, Gpu};
 use glaze_scene::Scene;
 use gpu_support::*;
 
-/// Half floats hold 11 significant bits: where a frame blends or
-/// accumulates in them (GL's blend target, rgba16float accumulation), four
-/// half ulps.
-const HALF_REL: f64 = 2e-3;
-const HALF_ABS: f64 = 2e-4;
-
-fn tolerance(report: &FrameReport) -> (f64, f64) {
-    let half = report
-        .targets
-        .iter()
-        .any(|t| t.format == Some(wgpu::TextureFormat::Rgba16Float));
-    if half {
-        (HALF_ABS, HALF_REL)
-    } else {
-        (ABS, REL)
-    }
-}
-
 /// `base` with `[output.transparency]` replaced by `fields` (TOML).
 fn with_method(p: &mut Project, base: &str, fields: &str) -> Scene {
     let path = root().join("tests/scenes").join(base);
@@ -89,14 +71,13 @@ fn every_method_matches_its_reference_definition_on_both_backends() {
                 continue;
             }
             let (img, report) = render(&p, &s, backend);
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             let c = compare_images(
                 &img,
                 &want.method,
                 &format!("[{fields}] {backend}"),
                 &|_, _| false,
-                abs,
-                rel,
+                tol,
             );
             let n = want.method.pixels.len();
             assert!(
@@ -168,9 +149,9 @@ fn red_over_green_over_blue_is_the_known_answer_on_the_gpu() {
         let s = with_method(&mut p, "transparency/known-answer.toml", fields);
         for backend in [Backend::Vulkan, Backend::Gl] {
             let (img, report) = render(&p, &s, backend);
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             let c = img.get(16, 16);
-            let close = (0..3).all(|k| (c[k] as f64 - want[k]).abs() <= abs + rel * want[k]);
+            let close = (0..3).all(|k| tol.allows(c[k] as f64, want[k]));
             assert_eq!(close, exact, "[{fields}] {backend}: {c:?} against {want:?}");
         }
     }
@@ -211,12 +192,9 @@ fn four_quarter_layers_over_grey_on_the_gpu() {
         );
         for backend in [Backend::Vulkan, Backend::Gl] {
             let (img, report) = render(&p, &s, backend);
-            let (abs, rel) = tolerance(&report);
+            let tol = Tolerance::of(&report);
             let c = img.get(8, 8)[0] as f64;
-            assert!(
-                (c - want).abs() <= abs + rel * want,
-                "{m} {backend}: {c} against {want}"
-            );
+            assert!(tol.allows(c, want), "{m} {backend}: {c} against {want}");
         }
     }
 }
@@ -313,14 +291,13 @@ fn zero_and_full_alpha_are_defined_by_every_method() {
                     continue;
                 }
                 let (img, report) = render(&p, &s, backend);
-                let (abs, rel) = tolerance(&report);
+                let tol = Tolerance::of(&report);
                 compare_images(
                     &img,
                     &want.method,
                     &format!("α={alpha} [{fields}] {backend}"),
                     &|_, _| false,
-                    abs,
-                    rel,
+                    tol,
                 );
                 if alpha == 0.0 {
                     // Nothing is added: the background shows.
@@ -355,14 +332,13 @@ fn coplanar_surfaces_composite_in_a_defined_order() {
         );
         let want = reference(&p, &s);
         let (img, report) = render(&p, &s, Backend::Vulkan);
-        let (abs, rel) = tolerance(&report);
+        let tol = Tolerance::of(&report);
         compare_images(
             &img,
             &want.method,
             &format!("coplanar {m}"),
             &|_, _| false,
-            abs,
-            rel,
+            tol,
         );
         if m != "weighted" {
             // Red (the later) in front: more red than blue.
@@ -405,15 +381,8 @@ fn many_layers_and_extreme_depths_stay_finite() {
             }
             if n == 8 && fields == "method = \"sorted\"" {
                 let want = reference(&p, &s);
-                let (abs, rel) = tolerance(&report);
-                compare_images(
-                    &img,
-                    &want.method,
-                    "extreme depths",
-                    &|_, _| false,
-                    abs,
-                    rel,
-                );
+                let tol = Tolerance::of(&report);
+                compare_images(&img, &want.method, "extreme depths", &|_, _| false, tol);
             }
         }
     }
@@ -472,12 +441,12 @@ fn straight_alpha_fringes_once_a_layer_is_filtered_and_glaze_never_filters_one()
     for backend in [Backend::Vulkan, Backend::Gl] {
         let (a, report) = render(&p, &straight, backend);
         let (b, _) = render(&p, &premultiplied, backend);
-        let (abs, rel) = tolerance(&report);
+        let tol = Tolerance::of(&report);
         let mut compared = 0;
         for (i, (x, y)) in a.pixels.iter().zip(&b.pixels).enumerate() {
             for k in 0..3 {
                 assert!(
-                    (x[k] - y[k]).abs() as f64 <= abs + rel * y[k].abs() as f64,
+                    tol.allows(x[k] as f64, y[k] as f64),
                     "{backend}: pixel {i}: {x:?} against {y:?}"
                 );
             }
@@ -551,11 +520,11 @@ fn alpha_is_clamped_to_the_unit_interval() {
             );
             for backend in [Backend::Vulkan, Backend::Gl] {
                 let (img, report) = render(&p, &s, backend);
-                let (abs, rel) = tolerance(&report);
+                let tol = Tolerance::of(&report);
                 let c = img.get(4, 4);
                 for k in 0..3 {
                     assert!(
-                        (c[k] as f64 - want[k]).abs() <= abs + rel * want[k],
+                        tol.allows(c[k] as f64, want[k]),
                         "α = {alpha} [{m}] {backend}: {c:?} against {want:?}"
                     );
                 }
