@@ -1,0 +1,52 @@
+// The frame's texels as floats (`Rgba32Float`).
+alias GlazeTexel = f32;
+
+fn glaze_texel_in(t: vec4<f32>) -> vec4<f32> {
+    return t;
+}
+
+fn glaze_texel_out(c: vec4<f32>) -> vec4<f32> {
+    return c;
+}
+
+// One triangle covering the target.
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// The opaque image a composite reads, as the frame's texels.
+@group(0) @binding(0) var glaze_opaque: texture_2d<GlazeTexel>;
+
+fn glaze_opaque_at(p: vec2<i32>) -> vec3<f32> {
+    return glaze_texel_in(textureLoad(glaze_opaque, p, 0)).rgb;
+}
+
+// What every weighted blended composite reads: the accumulation, clamped
+// to its format's largest finite value.
+@group(0) @binding(1) var glaze_accum: texture_2d<f32>;
+
+struct GlazeLimit {
+    max: f32,
+}
+@group(0) @binding(3) var<uniform> glaze_limit: GlazeLimit;
+
+// An accumulation past the format's range saturates (half floats
+// overflow to infinity): clamped, the composite stays finite.
+fn glaze_accum_at(at: vec2<i32>) -> vec4<f32> {
+    return min(textureLoad(glaze_accum, at, 0), vec4<f32>(glaze_limit.max));
+}
+
+// McGuire and Bavoil 2013: accum / max(accum.a, 1e-5) (1 - reveal) +
+// opaque reveal.
+@group(0) @binding(2) var glaze_second: texture_2d<f32>;
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<GlazeTexel> {
+    let at = vec2<i32>(pos.xy);
+    let o = glaze_opaque_at(at);
+    let acc = glaze_accum_at(at);
+    let r = textureLoad(glaze_second, at, 0).r;
+    return glaze_texel_out(vec4<f32>(acc.rgb / max(acc.a, 1e-5) * (1.0 - r) + o * r, 1.0));
+}

@@ -1,0 +1,66 @@
+// The frame's texels as floats (`Rgba32Float`).
+alias GlazeTexel = f32;
+
+fn glaze_texel_in(t: vec4<f32>) -> vec4<f32> {
+    return t;
+}
+
+fn glaze_texel_out(c: vec4<f32>) -> vec4<f32> {
+    return c;
+}
+
+// One triangle covering the target.
+@vertex
+fn vs_main(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let uv = vec2<f32>(f32((i << 1u) & 2u), f32(i & 2u));
+    return vec4<f32>(uv * 2.0 - 1.0, 0.0, 1.0);
+}
+
+// What the antialiasing passes share, laid out as the renderer writes it.
+
+struct GlazeTap {
+    layer: u32,
+    dx: i32,
+    dy: i32,
+    weight: f32,
+}
+
+struct GlazeRanges {
+    // Per parity class (x % 2 + 2 (y % 2)): first tap (x) and one past the
+    // last (y).
+    ranges: array<vec4<u32>, 4>,
+}
+
+struct GlazeSamples {
+    count: u32,
+}
+
+struct GlazeEdges {
+    threshold: f32,
+    relative: f32,
+    subpixel: f32,
+}
+
+fn glaze_clamp_at(p: vec2<i32>, size: vec2<u32>) -> vec2<i32> {
+    return clamp(p, vec2<i32>(0), vec2<i32>(size) - 1);
+}
+
+// SSAA: every sample frame (a layer each) through the plan's taps.
+@group(0) @binding(0) var glaze_frames: texture_2d_array<GlazeTexel>;
+@group(0) @binding(1) var<storage, read> glaze_taps: array<GlazeTap>;
+@group(0) @binding(2) var<uniform> glaze_ranges: GlazeRanges;
+
+@fragment
+fn fs_main(@builtin(position) pos: vec4<f32>) -> @location(0) vec4<GlazeTexel> {
+    let at = vec2<i32>(pos.xy);
+    let size = textureDimensions(glaze_frames);
+    let parity = u32(at.x & 1) + 2u * u32(at.y & 1);
+    let range = glaze_ranges.ranges[parity];
+    var c = vec3<f32>(0.0);
+    for (var i = range.x; i < range.y; i += 1u) {
+        let tap = glaze_taps[i];
+        let p = glaze_clamp_at(at + vec2<i32>(tap.dx, tap.dy), size);
+        c += tap.weight * glaze_texel_in(textureLoad(glaze_frames, p, tap.layer, 0)).rgb;
+    }
+    return glaze_texel_out(vec4<f32>(max(c, vec3<f32>(0.0)), 1.0));
+}
