@@ -85,7 +85,10 @@ fn expect(out: &Path, text: &str) -> Option<String> {
                 line + 1
             ))
         }
-        Err(_) => Some(format!("{} is missing (GLAZE_BLESS=1 writes it)", out.display())),
+        Err(_) => Some(format!(
+            "{} is missing (GLAZE_BLESS=1 writes it)",
+            out.display()
+        )),
     }
 }
 
@@ -101,11 +104,15 @@ fn takes_its_path(name: &str, wgsl: &str, hoist: Option<&str>) -> bool {
         "stage-flat" => wgsl.contains("glaze_face_normal(in.world_pos"),
         "encoded-workflow" => wgsl.contains("encode_gamma(") && wgsl.contains("frame.encode.x"),
         "feature-off-else" => !wgsl.contains("node_rim "),
-        "shadow-hard-cube" => wgsl.contains("glaze_shadow_nearest") && wgsl.contains("glaze_cube_face"),
+        "shadow-hard-cube" => {
+            wgsl.contains("glaze_shadow_nearest") && wgsl.contains("glaze_cube_face")
+        }
         "shadow-pcf-dynamic" => {
             wgsl.contains("glaze_shadow_box") && wgsl.contains("var<storage, read> lights_spot")
         }
-        "shadow-pcss" => wgsl.contains("glaze_shadow_pcss") && wgsl.contains("LIGHT_COUNT_DIRECTIONAL"),
+        "shadow-pcss" => {
+            wgsl.contains("glaze_shadow_pcss") && wgsl.contains("LIGHT_COUNT_DIRECTIONAL")
+        }
         "area-sampled" => wgsl.contains("glaze_towards"),
         "area-polygon" => wgsl.contains("rect_polygon"),
         "capsule-integrated" => wgsl.contains("capsule"),
@@ -157,12 +164,17 @@ fn every_emitter_path_generates_its_expected_wgsl() {
         let hoist_out = out.join(format!("{name}.hoist.wgsl"));
         match &compiled.hoist_wgsl {
             Some(h) => failures.extend(expect(&hoist_out, h)),
-            None => assert!(!hoist_out.exists(), "{name}: no hoist shader, yet {hoist_out:?}"),
+            None => assert!(
+                !hoist_out.exists(),
+                "{name}: no hoist shader, yet {hoist_out:?}"
+            ),
         }
         // A fragment output form reaches the variant: its WGSL differs
         // from the opaque one's.
         let form_reached = spec.output == glaze_compile::FragmentOutput::Opaque || {
-            let opaque = spec.clone().with_output(glaze_compile::FragmentOutput::Opaque);
+            let opaque = spec
+                .clone()
+                .with_output(glaze_compile::FragmentOutput::Opaque);
             compile_variant(&project, &opaque, case.hoist).unwrap().wgsl != compiled.wgsl
         };
         let path_taken = if name.starts_with("output-") {
@@ -171,7 +183,9 @@ fn every_emitter_path_generates_its_expected_wgsl() {
             takes_its_path(&name, &compiled.wgsl, compiled.hoist_wgsl.as_deref())
         };
         if !path_taken {
-            failures.push(format!("{name}: the variant does not take the path it is there for"));
+            failures.push(format!(
+                "{name}: the variant does not take the path it is there for"
+            ));
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
@@ -193,7 +207,10 @@ fn every_pass_generates_its_expected_wgsl() {
         ] {
             let code = glaze_pass::aa_pass(pass, source);
             glaze_pass::validate(&code).unwrap();
-            failures.extend(expect(&out.join(format!("{}-{s}.wgsl", pass.name())), &code.wgsl));
+            failures.extend(expect(
+                &out.join(format!("{}-{s}.wgsl", pass.name())),
+                &code.wgsl,
+            ));
         }
         for (pass, file) in [
             (CompositePass::Layer, "composite-layer"),
@@ -219,9 +236,15 @@ fn every_pass_generates_its_expected_wgsl() {
         for encoding in project.library.encodings.keys() {
             let code = glaze_pass::encode_pass(&project.library, encoding, source).unwrap();
             glaze_pass::validate(&code).unwrap();
-            failures.extend(expect(&out.join(format!("encode-{encoding}-{s}.wgsl")), &code.wgsl));
+            failures.extend(expect(
+                &out.join(format!("encode-{encoding}-{s}.wgsl")),
+                &code.wgsl,
+            ));
         }
     }
-    failures.extend(expect(&out.join("shadow-map.wgsl"), glaze_pass::SHADOW_PASS));
+    failures.extend(expect(
+        &out.join("shadow-map.wgsl"),
+        glaze_pass::SHADOW_PASS,
+    ));
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -29,6 +29,8 @@ mod hoist;
 mod model;
 mod rate;
 mod select;
+#[cfg(test)]
+mod tests;
 
 pub use emit::{
     CountConstant, DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
