@@ -7,6 +7,8 @@ mod alpha_mode;
 mod antialias;
 pub mod area;
 pub mod encoding;
+mod error;
+mod formulas;
 pub mod morphological;
 mod render;
 pub mod shading;

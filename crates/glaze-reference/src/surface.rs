@@ -6,45 +6,20 @@ use glaze_material::MaterialSet;
 use glaze_scene::Scene;
 
 use crate::area;
+pub use crate::error::ReferenceError;
 use crate::shading::{self, LightSample};
 use crate::trace::{Hit, Tracer, unit};
 
-#[derive(Debug, thiserror::Error)]
-pub enum ReferenceError {
-    #[error("glaze-reference has no formula for material `{0}`")]
-    NoFormula(String),
-}
-
-/// The materials the reference knows, by name.
-pub const KNOWN: [&str; 9] = [
-    "chroma-key",
-    "gooch",
-    "gooch-alpha",
-    "gooch-classic",
-    "gooch-rim",
-    "gooch-stages",
-    "lambert",
-    "lambert-alpha",
-    "zone-plate",
-];
-
-fn param(scene_obj: &glaze_scene::Object, materials: &MaterialSet, name: &str) -> Vec<f64> {
-    scene_obj
-        .params
-        .get(name)
-        .cloned()
-        .or_else(|| {
-            materials
-                .get(&scene_obj.material)
-                .and_then(|m| m.params.get(name))
-                .map(|p| p.default.clone())
-        })
-        .unwrap_or_default()
-}
-
-fn v3(v: &[f64]) -> DVec3 {
-    DVec3::new(v[0], v[1], v[2])
-}
+/// The materials the reference has a formula for (`formulas.rs`).
+pub const KNOWN: [&str; 9] = {
+    let mut names = [""; 9];
+    let mut i = 0;
+    while i < 9 {
+        names[i] = crate::formulas::FORMULAS[i].material;
+        i += 1;
+    }
+    names
+};
 
 /// Samples the shipped capsule's `integrated` evaluation uses (the
 /// library's other evaluations give theirs in `Light::samples`).
@@ -230,43 +205,16 @@ pub(crate) fn shade_in(
             }
         }
     }
-    let surface = || v3(&param(o, materials, "surface"));
-    let model = |samples: &[LightSample]| -> Result<DVec3, ReferenceError> {
-        Ok(match o.material.as_str() {
-            "gooch" | "gooch-stages" | "gooch-alpha" => shading::gooch(n, v, surface(), samples),
-            "lambert" | "lambert-alpha" => shading::lambert(n, surface(), samples),
-            "chroma-key" => chroma_film(o, materials, p),
-            "gooch-classic" => match samples.first() {
-                Some(s) => shading::gooch_classic(n, v, surface(), s.l),
-                None => {
-                    return Err(ReferenceError::NoFormula(
-                        "gooch-classic without its light".into(),
-                    ));
-                }
-            },
-            // Unlit: c = surface (1/2 + 1/2 cos(k |p - centre|^2)).
-            "zone-plate" => {
-                let d = p - v3(&param(o, materials, "centre"));
-                let k = param(o, materials, "frequency")[0];
-                surface() * (0.5 + 0.5 * (k * d.length_squared()).cos())
-            }
-            "gooch-rim" => {
-                let m = materials.get("gooch-rim").expect("gooch-rim exists");
-                let rim_on = m.feature("rim").is_some_and(|(i, _)| o.features[i] == 1);
-                let mut c = shading::gooch(n, v, surface(), samples);
-                if rim_on {
-                    c += shading::rim(
-                        n,
-                        v,
-                        v3(&param(o, materials, "rim_color")),
-                        param(o, materials, "rim_power")[0],
-                    );
-                }
-                c
-            }
-            other => return Err(ReferenceError::NoFormula(other.to_string())),
-        })
+    let f = crate::formulas::formula(&o.material)
+        .ok_or_else(|| ReferenceError::NoFormula(o.material.clone()))?;
+    let point = crate::formulas::Point {
+        object: o,
+        materials,
+        p,
+        n,
+        v,
     };
+    let model = |samples: &[LightSample]| (f.shade)(&point, samples);
     match scene.output.workflow {
         glaze_scene::Workflow::Linear => model(&samples),
         // The encoded workflow: each light's term (what it adds to the
@@ -288,40 +236,19 @@ pub(crate) fn shade_in(
     }
 }
 
-fn scalar(o: &glaze_scene::Object, materials: &MaterialSet, name: &str) -> f64 {
-    param(o, materials, name)[0]
-}
-
-fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
-    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
-}
-
-/// The chroma-key material's filmed colour: stripes across x.
-fn chroma_film(o: &glaze_scene::Object, materials: &MaterialSet, p: DVec3) -> DVec3 {
-    let s = (scalar(o, materials, "stripes") * p.x).sin();
-    let e = scalar(o, materials, "edge").max(1e-6);
-    let t = smoothstep(-e, e, s);
-    let (fg, bd) = (
-        v3(&param(o, materials, "foreground")),
-        v3(&param(o, materials, "backdrop")),
-    );
-    bd + (fg - bd) * t
-}
-
 /// The alpha of object `oi` at p: its material's `alpha` (1 for a
 /// material without one), clamped to [0, 1] as the generated shader does.
 pub fn alpha(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3) -> f64 {
     let o = &scene.objects[oi];
-    let a = match o.material.as_str() {
-        "lambert-alpha" | "gooch-alpha" => scalar(o, materials, "alpha"),
-        // alpha = smoothstep(threshold, threshold + softness, |c − key|)
-        "chroma-key" => {
-            let d = (chroma_film(o, materials, p) - v3(&param(o, materials, "key"))).length();
-            let t0 = scalar(o, materials, "threshold");
-            smoothstep(t0, t0 + scalar(o, materials, "softness").max(1e-6), d)
-        }
-        _ => 1.0,
+    let a = match crate::formulas::formula(&o.material).and_then(|f| f.alpha) {
+        Some(alpha) => alpha(&crate::formulas::Point {
+            object: o,
+            materials,
+            p,
+            n: DVec3::ZERO,
+            v: DVec3::ZERO,
+        }),
+        None => 1.0,
     };
     a.clamp(0.0, 1.0)
 }

@@ -1,0 +1,7 @@
+//! What the reference cannot evaluate, said by name.
+
+#[derive(Debug, thiserror::Error)]
+pub enum ReferenceError {
+    #[error("glaze-reference has no formula for material `{0}`")]
+    NoFormula(String),
+}

@@ -1,0 +1,180 @@
+//! The f64 formula of each shipped material, in one table: its shade from
+//! the light samples a point sees, and its alpha. The one place the
+//! reference knows a material by name — a new material needs a row here
+//! (or the evaluator of any material's graph, a later issue); nothing
+//! else in the reference matches names.
+
+use glam::DVec3;
+use glaze_material::MaterialSet;
+
+use crate::error::ReferenceError;
+use crate::shading::{self, LightSample};
+
+/// What a formula sees of a shaded point.
+pub(crate) struct Point<'a> {
+    pub object: &'a glaze_scene::Object,
+    pub materials: &'a MaterialSet,
+    pub p: DVec3,
+    pub n: DVec3,
+    pub v: DVec3,
+}
+
+impl Point<'_> {
+    /// A parameter's value: the object's, else the material's default.
+    pub fn param(&self, name: &str) -> Vec<f64> {
+        param(self.object, self.materials, name)
+    }
+
+    pub fn vec3(&self, name: &str) -> DVec3 {
+        let v = self.param(name);
+        DVec3::new(v[0], v[1], v[2])
+    }
+
+    pub fn scalar(&self, name: &str) -> f64 {
+        self.param(name)[0]
+    }
+
+    /// Whether a boolean feature of the object's material is on.
+    fn feature_on(&self, name: &str) -> bool {
+        self.materials
+            .get(&self.object.material)
+            .and_then(|m| m.feature(name))
+            .is_some_and(|(i, _)| self.object.features[i] == 1)
+    }
+}
+
+pub(crate) fn param(o: &glaze_scene::Object, materials: &MaterialSet, name: &str) -> Vec<f64> {
+    o.params
+        .get(name)
+        .cloned()
+        .or_else(|| {
+            materials
+                .get(&o.material)
+                .and_then(|m| m.params.get(name))
+                .map(|p| p.default.clone())
+        })
+        .unwrap_or_default()
+}
+
+/// A material's formula.
+pub(crate) struct Formula {
+    pub material: &'static str,
+    pub shade: fn(&Point<'_>, &[LightSample]) -> Result<DVec3, ReferenceError>,
+    /// `None`: opaque (alpha 1).
+    pub alpha: Option<fn(&Point<'_>) -> f64>,
+}
+
+fn gooch(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    Ok(shading::gooch(x.n, x.v, x.vec3("surface"), s))
+}
+
+fn lambert(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    Ok(shading::lambert(x.n, x.vec3("surface"), s))
+}
+
+fn gooch_classic(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    match s.first() {
+        Some(l) => Ok(shading::gooch_classic(x.n, x.v, x.vec3("surface"), l.l)),
+        None => Err(ReferenceError::NoFormula(
+            "gooch-classic without its light".into(),
+        )),
+    }
+}
+
+fn gooch_rim(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    let mut c = shading::gooch(x.n, x.v, x.vec3("surface"), s);
+    if x.feature_on("rim") {
+        c += shading::rim(x.n, x.v, x.vec3("rim_color"), x.scalar("rim_power"));
+    }
+    Ok(c)
+}
+
+/// Unlit: c = surface (1/2 + 1/2 cos(k |p - centre|²)).
+fn zone_plate(x: &Point<'_>, _: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    let d = x.p - x.vec3("centre");
+    let k = x.scalar("frequency");
+    Ok(x.vec3("surface") * (0.5 + 0.5 * (k * d.length_squared()).cos()))
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// The chroma-key material's filmed colour: stripes across x.
+fn chroma_film(x: &Point<'_>) -> DVec3 {
+    let s = (x.scalar("stripes") * x.p.x).sin();
+    let e = x.scalar("edge").max(1e-6);
+    let t = smoothstep(-e, e, s);
+    let (fg, bd) = (x.vec3("foreground"), x.vec3("backdrop"));
+    bd + (fg - bd) * t
+}
+
+fn chroma_key(x: &Point<'_>, _: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    Ok(chroma_film(x))
+}
+
+/// alpha = smoothstep(threshold, threshold + softness, |c − key|).
+fn chroma_alpha(x: &Point<'_>) -> f64 {
+    let d = (chroma_film(x) - x.vec3("key")).length();
+    let t0 = x.scalar("threshold");
+    smoothstep(t0, t0 + x.scalar("softness").max(1e-6), d)
+}
+
+fn alpha_param(x: &Point<'_>) -> f64 {
+    x.scalar("alpha")
+}
+
+/// Every shipped material with a formula.
+pub(crate) const FORMULAS: [Formula; 9] = [
+    Formula {
+        material: "chroma-key",
+        shade: chroma_key,
+        alpha: Some(chroma_alpha),
+    },
+    Formula {
+        material: "gooch",
+        shade: gooch,
+        alpha: None,
+    },
+    Formula {
+        material: "gooch-alpha",
+        shade: gooch,
+        alpha: Some(alpha_param),
+    },
+    Formula {
+        material: "gooch-classic",
+        shade: gooch_classic,
+        alpha: None,
+    },
+    Formula {
+        material: "gooch-rim",
+        shade: gooch_rim,
+        alpha: None,
+    },
+    Formula {
+        material: "gooch-stages",
+        shade: gooch,
+        alpha: None,
+    },
+    Formula {
+        material: "lambert",
+        shade: lambert,
+        alpha: None,
+    },
+    Formula {
+        material: "lambert-alpha",
+        shade: lambert,
+        alpha: Some(alpha_param),
+    },
+    Formula {
+        material: "zone-plate",
+        shade: zone_plate,
+        alpha: None,
+    },
+];
+
+/// The formula of a material, by name.
+pub(crate) fn formula(material: &str) -> Option<&'static Formula> {
+    FORMULAS.iter().find(|f| f.material == material)
+}
