@@ -17,6 +17,7 @@
 //! assert!(text.contains("materials/x.toml:1:11"));
 //! ```
 
+mod mistake;
 mod view;
 
 use std::ops::Range;
@@ -24,6 +25,7 @@ use std::ops::Range;
 pub use codespan_reporting::diagnostic::{Diagnostic as CsDiagnostic, Label, Severity};
 use codespan_reporting::files::SimpleFiles;
 use codespan_reporting::term::{self, Config};
+pub use mistake::Mistake;
 pub use view::MAX_SHOWN_LINE;
 
 /// Index of a file in [`Sources`].

@@ -78,12 +78,12 @@ impl Resolver<'_> {
                     if self.material.nodes.contains_key(name) {
                         return None; // already reported at that node
                     }
-                    errors.push(GraphError::Unknown {
+                    errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
                         what: "source",
                         name: name.clone(),
                         loc: input.loc.clone(),
                         help: suggestion(name, self.candidates()),
-                    });
+                    }));
                     return None;
                 };
                 if &found != ty {
@@ -117,7 +117,7 @@ impl Resolver<'_> {
         };
         for (k, input) in &node.inputs {
             if !sig.params.iter().any(|p| &p.name == k) {
-                errors.push(GraphError::Unknown {
+                errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
                     what: "port",
                     name: k.clone(),
                     loc: input.loc.clone(),
@@ -126,7 +126,7 @@ impl Resolver<'_> {
                         suggestion(k, sig.params.iter().map(|p| p.name.as_str())),
                         sig.describe(func)
                     ),
-                });
+                }));
             }
         }
         let mut args = Vec::new();
@@ -202,7 +202,7 @@ pub(crate) fn check_interface(
     errors: &mut Vec<GraphError>,
 ) -> Option<String> {
     if !library.interfaces.contains_key(&interface.name) {
-        errors.push(GraphError::Unknown {
+        errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
             what: "interface",
             name: interface.name.clone(),
             loc: interface.loc.clone(),
@@ -210,7 +210,7 @@ pub(crate) fn check_interface(
                 &interface.name,
                 library.interfaces.keys().map(String::as_str),
             ),
-        });
+        }));
         return None;
     }
     let (_, proto) = library.function(&interface.name)?;
@@ -218,12 +218,12 @@ pub(crate) fn check_interface(
         return Some(interface.name.clone());
     };
     let Some((item, sig)) = library.function(&imp.name) else {
-        errors.push(GraphError::Unknown {
+        errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
             what: "template function",
             name: imp.name.clone(),
             loc: imp.loc.clone(),
             help: suggestion(&imp.name, library.function_names()),
-        });
+        }));
         return None;
     };
     let fits = sig.params.len() >= proto.params.len()

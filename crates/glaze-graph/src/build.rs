@@ -64,7 +64,7 @@ fn alpha_source(
         }
         return Some(Arg::Param(a.name.clone()));
     }
-    errors.push(GraphError::Unknown {
+    errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
         what: "alpha (node or parameter)",
         name: a.name.clone(),
         loc: a.loc.clone(),
@@ -75,7 +75,7 @@ fn alpha_source(
                 .chain(material.params.keys())
                 .map(String::as_str),
         ),
-    });
+    }));
     None
 }
 
@@ -189,12 +189,12 @@ fn node_functions(
             NodeOp::Call { func } => match library.function(&func.name) {
                 Some(_) => Some(func.name.clone()),
                 None => {
-                    errors.push(GraphError::Unknown {
+                    errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
                         what: "template function",
                         name: func.name.clone(),
                         loc: func.loc.clone(),
                         help: suggestion(&func.name, library.function_names()),
-                    });
+                    }));
                     None
                 }
             },
@@ -250,12 +250,12 @@ fn node_types(
                     related: None,
                 }),
                 None if material.nodes.contains_key(&term.name) => {}
-                None => errors.push(GraphError::Unknown {
+                None => errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
                     what: "node",
                     name: term.name.clone(),
                     loc: term.loc.clone(),
                     help: suggestion(&term.name, material.nodes.keys().map(String::as_str)),
-                }),
+                })),
             }
         }
     }
@@ -423,12 +423,12 @@ fn light_kinds(material: &Material, library: &Library, errors: &mut Vec<GraphErr
             for k in kinds {
                 match library.light(&k.name) {
                     Some((i, _)) => out.push(i),
-                    None => errors.push(GraphError::Unknown {
+                    None => errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
                         what: "light kind",
                         name: k.name.clone(),
                         loc: k.loc.clone(),
                         help: suggestion(&k.name, library.lights.iter().map(|l| l.name.as_str())),
-                    }),
+                    })),
                 }
             }
             out.sort_unstable();

@@ -4,13 +4,9 @@ use glaze_diag::{Diagnostic, Loc, ToDiagnostic};
 /// or sources, ports left unwired, types that do not match, cycles.
 #[derive(Debug, thiserror::Error)]
 pub enum GraphError {
-    #[error("unknown {what} `{name}`")]
-    Unknown {
-        what: &'static str,
-        name: String,
-        loc: Loc,
-        help: String,
-    },
+    /// An unknown name (with the nearest): as every stage reports it.
+    #[error(transparent)]
+    Common(#[from] glaze_diag::Mistake),
     #[error("port `{port}` of `{func}` is not wired")]
     Unwired {
         port: String,
@@ -57,9 +53,7 @@ impl ToDiagnostic for GraphError {
     fn to_diagnostic(&self) -> Diagnostic {
         let d = Diagnostic::error().with_message(self.to_string());
         match self {
-            Self::Unknown { loc, help, .. } => d
-                .with_labels(vec![loc.primary("not found")])
-                .with_notes(vec![help.clone()]),
+            Self::Common(m) => m.to_diagnostic(),
             Self::Unwired {
                 loc,
                 port_loc,

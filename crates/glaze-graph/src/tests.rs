@@ -180,7 +180,7 @@ fn = "normal_color"
     let f = fixture(&[("typo", text)]);
     let errors = graph(&f, "typo").unwrap_err();
     match &errors[..] {
-        [GraphError::Unknown { name, help, .. }] => {
+        [GraphError::Common(glaze_diag::Mistake::Unknown { name, help, .. })] => {
             assert_eq!(name, "normal_color");
             assert!(help.contains("normal_colour"), "{help}");
         }

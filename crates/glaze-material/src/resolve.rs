@@ -2,7 +2,7 @@
 
 use std::collections::{BTreeMap, BTreeSet};
 
-use glaze_diag::{FileId, Loc, Sources, suggestion};
+use glaze_diag::{FileId, Loc, Mistake, Sources, suggestion};
 use toml::{Spanned, Value};
 
 use crate::MaterialError;
@@ -89,32 +89,32 @@ pub fn load_materials(sources: &Sources, files: &[FileId]) -> (MaterialSet, Vec<
     for &file in files {
         let name = material_name(sources.name(file));
         if let Some(why) = name_problem(&name) {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: Loc::new(file, 0..0),
                 message: format!("`{}` does not name a material: {why}", name.escape_debug()),
                 help: Some(
                     "a material is named by its file: use letters, digits, `-` and `_`".into(),
                 ),
-            });
+            }));
             continue;
         }
         match toml::from_str::<RawMaterial>(sources.text(file)) {
             Ok(raw) => {
                 if let Some((prev, _)) = raws.get(&name) {
-                    errors.push(MaterialError::Duplicate {
+                    errors.push(MaterialError::Common(Mistake::Duplicate {
                         what: "material",
                         name,
                         loc: Loc::new(file, 0..0),
                         previous: Loc::new(*prev, 0..0),
-                    });
+                    }));
                 } else {
                     raws.insert(name, (file, raw));
                 }
             }
-            Err(e) => errors.push(MaterialError::Toml {
+            Err(e) => errors.push(MaterialError::Common(Mistake::Toml {
                 loc: Loc::new(file, e.span().unwrap_or(0..0)),
                 message: format!("invalid material file: {}", e.message().trim_end()),
-            }),
+            })),
         }
     }
     let mut r = Resolver {
@@ -170,12 +170,12 @@ impl Resolver<'_> {
                     return None;
                 }
                 if !self.raws.contains_key(pname) {
-                    self.errors.push(MaterialError::Unknown {
+                    self.errors.push(MaterialError::Common(Mistake::Unknown {
                         what: "material",
                         name: pname.clone(),
                         loc: loc(file, parent),
                         help: suggestion(pname, self.raws.keys().map(String::as_str)),
-                    });
+                    }));
                     stack.pop();
                     self.done.insert(name.to_string(), None);
                     return None;
@@ -200,7 +200,7 @@ impl Resolver<'_> {
                 .extends
                 .as_ref()
                 .map_or(Loc::new(file, 0..0), |e| loc(file, e));
-            self.errors.push(MaterialError::Invalid {
+            self.errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: at,
                 message: format!("`extends` chains more than {MAX_EXTENDS_DEPTH} materials deep"),
                 help: Some(format!(
@@ -213,7 +213,7 @@ impl Resolver<'_> {
                         .join(" -> "),
                     b.chain.len() + 1
                 )),
-            });
+            }));
             self.done.insert(name.to_string(), None);
             return None;
         }
@@ -276,11 +276,11 @@ fn apply(
     if let Some(b) = &raw.max_variants {
         match u64::try_from(*b.get_ref()) {
             Ok(v) if v >= 1 => m.max_variants = Some((v, loc(file, b))),
-            _ => errors.push(MaterialError::Invalid {
+            _ => errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: loc(file, b),
                 message: format!("`max_variants` = {} is not a positive count", b.get_ref()),
                 help: Some("the most variants this material may span, at least 1".into()),
-            }),
+            })),
         }
     }
     for w in &raw.wgsl {
@@ -323,7 +323,7 @@ fn apply(
             let max = glaze_key::MAX_SPECIALIZE_UP_TO;
             match u32::try_from(*t.get_ref()) {
                 Ok(v) if v <= max => m.lights.specialize_up_to = Some((v, loc(file, t))),
-                _ => errors.push(MaterialError::Invalid {
+                _ => errors.push(MaterialError::Common(Mistake::Invalid {
                     loc: loc(file, t),
                     message: format!(
                         "`specialize_up_to` = {} is outside 0..={max}",
@@ -332,18 +332,18 @@ fn apply(
                     help: Some(format!(
                         "exact lights live in a uniform array; above {max} use the dynamic variant (0 makes every count dynamic)"
                     )),
-                }),
+                })),
             }
         }
         m.lights.loc = Some(loc(file, l));
         if let Some(max) = m.lights.max
             && m.lights.min > max
         {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: loc(file, l),
                 message: format!("`[lights]` min = {} is above max = {max}", m.lights.min),
                 help: None,
-            });
+            }));
         }
     }
     (errors.len() == before).then_some(m)
@@ -365,28 +365,30 @@ fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> 
         x if crate::srgb::srgb_value(x).is_some() => crate::srgb::parse(
             crate::srgb::srgb_value(x).expect("just matched"),
         )
-        .map_err(|message| MaterialError::Invalid {
-            loc: loc(file, v),
-            message,
-            help: None,
+        .map_err(|message| {
+            MaterialError::Common(Mistake::Invalid {
+                loc: loc(file, v),
+                message,
+                help: None,
+            })
         })?,
         Value::Array(items) => items.iter().map(one).collect::<Result<Vec<_>, _>>()?,
         other => vec![one(other)?],
     };
     if out.iter().any(|x| !x.is_finite()) {
-        return Err(MaterialError::Invalid {
+        return Err(MaterialError::Common(Mistake::Invalid {
             loc: loc(file, v),
             message: "numbers must be finite".into(),
             help: Some("NaN and infinities have no defined shading".into()),
-        });
+        }));
     }
     // The shader holds f32: a number finite in f64 may not be.
     if let Some(x) = out.iter().find(|x| !(**x as f32).is_finite()) {
-        return Err(MaterialError::Invalid {
+        return Err(MaterialError::Common(Mistake::Invalid {
             loc: loc(file, v),
             message: format!("{x:e} is outside f32's range (±{:e})", f32::MAX),
             help: Some("the shader sees f32 values: this would be an infinity there".into()),
-        });
+        }));
     }
     Ok(out)
 }
@@ -405,25 +407,25 @@ fn apply_param(
         (Some(t), _) => match ParamType::parse(t.get_ref()) {
             Some(ty) => ty,
             None => {
-                errors.push(MaterialError::Unknown {
+                errors.push(MaterialError::Common(Mistake::Unknown {
                     what: "parameter type",
                     name: t.get_ref().clone(),
                     loc: loc(file, t),
                     help: suggestion(t.get_ref(), ParamType::NAMES),
-                });
+                }));
                 return;
             }
         },
         (None, Some(prev)) => prev.ty,
         (None, None) => {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: loc(file, key),
                 message: format!("parameter `{name}` has no `type`"),
                 help: Some(format!(
                     "add `type = \"vec3\"` (one of {})",
                     ParamType::NAMES.join(", ")
                 )),
-            });
+            }));
             return;
         }
     };
@@ -434,11 +436,11 @@ fn apply_param(
         },
         (None, Some(prev)) if prev.ty == ty => (prev.default.clone(), prev.loc.clone()),
         _ => {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: loc(file, key),
                 message: format!("parameter `{name}` has no `default`"),
                 help: Some("every parameter needs a default value".into()),
-            });
+            }));
             return;
         }
     };
@@ -469,11 +471,11 @@ fn apply_param(
     if let (Some(lo), Some(hi)) = (min, max)
         && lo > hi
     {
-        errors.push(MaterialError::Invalid {
+        errors.push(MaterialError::Common(Mistake::Invalid {
             loc: loc(file, p),
             message: format!("parameter `{name}`: min {lo} is above max {hi}"),
             help: None,
-        });
+        }));
         return;
     }
     for x in &default.0 {
@@ -483,11 +485,11 @@ fn apply_param(
             _ => None,
         };
         if let Some(bound) = bound {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: default.1.clone(),
                 message: format!("default of `{name}` has {x}, {bound}"),
                 help: None,
-            });
+            }));
             return;
         }
     }
@@ -525,20 +527,20 @@ fn apply_feature(
             let mut seen = BTreeSet::new();
             for v in vals.get_ref() {
                 if !seen.insert(v.get_ref().as_str()) {
-                    errors.push(MaterialError::Invalid {
+                    errors.push(MaterialError::Common(Mistake::Invalid {
                         loc: loc(file, v),
                         message: format!("value `{}` is listed twice", v.get_ref()),
                         help: None,
-                    });
+                    }));
                     return;
                 }
             }
             if vals.get_ref().len() < 2 {
-                errors.push(MaterialError::Invalid {
+                errors.push(MaterialError::Common(Mistake::Invalid {
                     loc: loc(file, vals),
                     message: format!("feature `{name}` needs at least two values"),
                     help: Some("an axis with one value is a constant; drop the feature".into()),
-                });
+                }));
                 return;
             }
             let v: Vec<String> = vals.get_ref().iter().map(|v| v.get_ref().clone()).collect();
@@ -555,12 +557,12 @@ fn apply_feature(
                 values.iter().position(|v| v == s).unwrap_or(0)
             }
             (Value::String(s), false) => {
-                errors.push(MaterialError::Unknown {
+                errors.push(MaterialError::Common(Mistake::Unknown {
                     what: "feature value",
                     name: s.clone(),
                     loc: loc(file, d),
                     help: suggestion(s, values.iter().map(String::as_str)),
-                });
+                }));
                 return;
             }
             (other, _) => {
@@ -626,11 +628,11 @@ fn node_from_raw(
         },
         (None, None, Some(t)) => {
             if let Some((k, _)) = rn.inputs.iter().next() {
-                errors.push(MaterialError::Invalid {
+                errors.push(MaterialError::Common(Mistake::Invalid {
                     loc: loc(file, k),
                     message: format!("`sum_lights` node `{name}` takes no inputs"),
                     help: Some("wire the per-light node it sums instead".into()),
-                });
+                }));
                 return None;
             }
             NodeOp::SumLights {
@@ -638,13 +640,13 @@ fn node_from_raw(
             }
         }
         _ => {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: loc(file, key),
                 message: format!(
                     "node `{name}` needs exactly one of `fn`, `interface` or `sum_lights`"
                 ),
                 help: Some("`fn` calls a template function, `interface` declares a slot, `sum_lights` sums a per-light node".into()),
-            });
+            }));
             return None;
         }
     };
@@ -671,7 +673,7 @@ fn node_from_raw(
         },
     };
     if otherwise.is_some() && rn.when.is_none() {
-        errors.push(MaterialError::Invalid {
+        errors.push(MaterialError::Common(Mistake::Invalid {
             loc: otherwise
                 .as_ref()
                 .map(|o| o.loc.clone())
@@ -680,7 +682,7 @@ fn node_from_raw(
             help: Some(
                 "`else` says what replaces the node when its `when` condition is false".into(),
             ),
-        });
+        }));
         return None;
     }
     let when = rn.when.as_ref().map(|w| Condition {
@@ -715,12 +717,12 @@ fn apply_slot(
     let help = suggestion(key.get_ref(), slots.iter().copied());
     match nodes.get_mut(key.get_ref()).map(|n| &mut n.op) {
         Some(NodeOp::Interface { implementation, .. }) => *implementation = Some(named(file, v)),
-        _ => errors.push(MaterialError::Unknown {
+        _ => errors.push(MaterialError::Common(Mistake::Unknown {
             what: "slot",
             name: key.get_ref().clone(),
             loc: loc(file, key),
             help,
-        }),
+        })),
     }
 }
 
@@ -733,12 +735,12 @@ fn apply_pin(
     errors: &mut Vec<MaterialError>,
 ) {
     let Some(f) = features.iter().find(|f| &f.name == key.get_ref()) else {
-        errors.push(MaterialError::Unknown {
+        errors.push(MaterialError::Common(Mistake::Unknown {
             what: "feature",
             name: key.get_ref().clone(),
             loc: loc(file, key),
             help: suggestion(key.get_ref(), features.iter().map(|f| f.name.as_str())),
-        });
+        }));
         return;
     };
     let value = match (v.get_ref(), f.is_bool) {
@@ -766,28 +768,28 @@ fn apply_pin(
 fn validate(m: &mut Material, errors: &mut Vec<MaterialError>) {
     if m.output.name.is_empty() {
         if !m.is_abstract {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: Loc::new(m.file, 0..0),
                 message: format!("material `{}` has no `output`", m.name),
                 help: Some(
                     "name the node whose value is the shaded colour: `output = \"shaded\"`".into(),
                 ),
-            });
+            }));
         }
     } else if !m.nodes.contains_key(&m.output.name) {
-        errors.push(MaterialError::Unknown {
+        errors.push(MaterialError::Common(Mistake::Unknown {
             what: "output node",
             name: m.output.name.clone(),
             loc: m.output.loc.clone(),
             help: suggestion(&m.output.name, m.nodes.keys().map(String::as_str)),
-        });
+        }));
     }
     // Every combination of feature values needs its own number in a key.
     let mut radices = Vec::with_capacity(m.features.len());
     for f in &m.features {
         radices.push(f.values.len() as u64);
         if glaze_key::FeatureRadices::space(&radices).is_none() {
-            errors.push(MaterialError::Invalid {
+            errors.push(MaterialError::Common(Mistake::Invalid {
                 loc: f.loc.clone(),
                 message: format!(
                     "material `{}`'s feature axes span {} combinations, past a variant key's 2^64 - 1",
@@ -800,7 +802,7 @@ fn validate(m: &mut Material, errors: &mut Vec<MaterialError>) {
                     "{} axes fit; pin some with `[pin]` or split the material",
                     radices.len() - 1
                 )),
-            });
+            }));
             break;
         }
     }
@@ -831,24 +833,24 @@ fn parse_condition(c: &mut Condition, features: &[Feature]) -> Result<(), Materi
             (text.as_str(), false, None)
         };
     let Some(f) = features.iter().find(|f| f.name == axis) else {
-        return Err(MaterialError::Unknown {
+        return Err(MaterialError::Common(Mistake::Unknown {
             what: "feature",
             name: axis.to_string(),
             loc: c.loc.clone(),
             help: suggestion(axis, features.iter().map(|f| f.name.as_str())),
-        });
+        }));
     };
     let mut set: Vec<usize> = match values {
         None if f.is_bool => vec![1],
         None => {
-            return Err(MaterialError::Invalid {
+            return Err(MaterialError::Common(Mistake::Invalid {
                 loc: c.loc.clone(),
                 message: format!("feature `{axis}` is not a boolean"),
                 help: Some(format!(
                     "compare it with a value: `{axis} = {}`",
                     f.values.join("|")
                 )),
-            });
+            }));
         }
         Some(vs) => {
             let mut set = Vec::new();
@@ -856,12 +858,12 @@ fn parse_condition(c: &mut Condition, features: &[Feature]) -> Result<(), Materi
                 match f.values.iter().position(|x| x == v) {
                     Some(i) => set.push(i),
                     None => {
-                        return Err(MaterialError::Unknown {
+                        return Err(MaterialError::Common(Mistake::Unknown {
                             what: "feature value",
                             name: v.to_string(),
                             loc: c.loc.clone(),
                             help: suggestion(v, f.values.iter().map(String::as_str)),
-                        });
+                        }));
                     }
                 }
             }
