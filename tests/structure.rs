@@ -226,3 +226,41 @@ fn no_function_runs_past_150_lines_without_saying_why() {
         long.join("\n")
     );
 }
+
+/// docs/ARCHITECTURE.md names the test of each invariant and a section
+/// per crate: every named test exists, and every crate has its section.
+#[test]
+fn the_architecture_names_tests_and_crates_that_exist() {
+    let doc = std::fs::read_to_string(root().join("docs/ARCHITECTURE.md")).unwrap();
+    let mut sources = String::new();
+    let mut files = Vec::new();
+    rust_files(&root().join("tests"), &mut files);
+    rust_files(&root().join("crates"), &mut files);
+    for f in files {
+        sources.push_str(&std::fs::read_to_string(f).unwrap());
+    }
+    let invariants = &doc[doc.find("## Invariants").expect("an invariants section")..];
+    let mut named = 0;
+    for (i, part) in invariants.split('`').enumerate() {
+        let is_test = i % 2 == 1
+            && part.matches('_').count() >= 3
+            && part
+                .chars()
+                .all(|c| c.is_ascii_lowercase() || c == '_' || c.is_ascii_digit());
+        if is_test {
+            named += 1;
+            assert!(
+                sources.contains(&format!("fn {part}(")),
+                "docs/ARCHITECTURE.md names a test `{part}` that does not exist"
+            );
+        }
+    }
+    assert!(named >= 10, "{named} tests named");
+    for e in std::fs::read_dir(root().join("crates")).unwrap() {
+        let name = e.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(
+            doc.contains(&name),
+            "docs/ARCHITECTURE.md has no word of crate {name}"
+        );
+    }
+}
