@@ -119,17 +119,16 @@ impl Renderer<'_> {
             let out = rec.record(&graph, sampling.plan())?;
             let readback =
                 Readback::record(device, &mut rec.encoder, &out, w, h, graph.output_texel);
+            // A display frame's linear colours are read back too: NaN and
+            // infinity are refused for every output, and 8-bit codes
+            // cannot show them.
+            let linear = (graph.linear != graph.output).then(|| {
+                let t = rec.texture(graph.linear).clone();
+                Readback::record(device, &mut rec.encoder, &t, w, h, 16)
+            });
             let overflow = graph.overflow.map(|r| {
-                let staging = device.create_buffer(&wgpu::BufferDescriptor {
-                    label: Some("list overflow readback"),
-                    size: 16,
-                    usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                    mapped_at_creation: false,
-                });
                 let counter = rec.buffer(r).clone();
-                rec.encoder
-                    .copy_buffer_to_buffer(&counter, 0, &staging, 0, 16);
-                staging
+                read_back_counter(device, &mut rec.encoder, &counter)
             });
             if let Some(t) = &rec.timer.stamps {
                 t.resolve(&mut rec.encoder, timed);
@@ -140,9 +139,9 @@ impl Renderer<'_> {
             if let Ok(mut d) = this.drawn.lock() {
                 *d = Some((draws_shape, draws));
             }
-            Ok((readback, timer, targets, (overflow, calls)))
+            Ok((readback, timer, targets, (overflow, calls, linear)))
         });
-        let (readback, timer, targets, (overflow, calls)) =
+        let (readback, timer, targets, (overflow, calls, linear)) =
             result.map_err(|message| RenderError::Frame {
                 during: "recording the frame",
                 message,
@@ -151,6 +150,12 @@ impl Renderer<'_> {
         drop(maps);
         let (texels, pass_ns) =
             readback.finish(self.gpu(), timer.stamps.as_ref().map(|t| (t, timed)))?;
+        if let Some(l) = linear {
+            let (linear, _) = l.finish(self.gpu(), None)?;
+            if let Some(e) = super::non_finite(&linear, w) {
+                return Err(e);
+            }
+        }
         if let Some(b) = overflow {
             report.list_overflow = Some(super::readback::read_u32(self.gpu(), &b)?);
         }
@@ -318,4 +323,21 @@ impl Renderer<'_> {
             passes.push(format!("encode: {e} into {w}x{h} 8-bit"));
         }
     }
+}
+
+/// A 16-byte staging copy of a counter buffer (the lists' overflow),
+/// recorded into the frame's encoder.
+fn read_back_counter(
+    device: &wgpu::Device,
+    encoder: &mut wgpu::CommandEncoder,
+    counter: &wgpu::Buffer,
+) -> wgpu::Buffer {
+    let staging = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("list overflow readback"),
+        size: 16,
+        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+        mapped_at_creation: false,
+    });
+    encoder.copy_buffer_to_buffer(counter, 0, &staging, 0, 16);
+    staging
 }

@@ -120,7 +120,7 @@ impl<'a, 'p> Recorder<'a, 'p> {
         &self.r.gpu().device
     }
 
-    fn texture(&self, r: Res) -> &wgpu::Texture {
+    pub fn texture(&self, r: Res) -> &wgpu::Texture {
         match &self.made[r.0] {
             Made::Texture(t) => t,
             Made::Buffer(_) => unreachable!("the graph names a texture"),

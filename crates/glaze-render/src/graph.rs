@@ -333,6 +333,10 @@ pub(crate) struct FrameGraph {
     pub passes: Vec<Pass>,
     /// What is read back: the linear frame, or the encoded one.
     pub output: Res,
+    /// The linear frame (the encode pass's input, where there is one): a
+    /// display frame is checked for NaN and infinity in it, as 8-bit codes
+    /// cannot tell.
+    pub linear: Res,
     /// Bytes a texel of `output`.
     pub output_texel: u32,
     /// The lists' overflow counter, read back with the frame.
@@ -357,6 +361,7 @@ impl FrameGraph {
                 resources: Vec::new(),
                 passes: Vec::new(),
                 output: Res(0),
+                linear: Res(0),
                 output_texel: 16,
                 overflow: None,
                 taps: None,
@@ -396,6 +401,7 @@ impl FrameGraph {
             );
             out = wide;
         }
+        b.g.linear = out;
         if let Some(format) = shape.encode {
             let display = b.texture("display", 1, 1, format, U::RENDER_ATTACHMENT | U::COPY_SRC);
             b.pass(

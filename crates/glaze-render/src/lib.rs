@@ -82,6 +82,26 @@ pub struct Renderer<'p> {
     graph: Mutex<Option<(graph::FrameShape, Arc<graph::FrameGraph>)>>,
 }
 
+/// The error for a frame of 16-byte linear texels (rows of `width`)
+/// holding NaN or infinity, if it does: how many pixels, and the first.
+fn non_finite(texels: &[u8], width: u32) -> Option<RenderError> {
+    let rgb = |px: &[u8]| {
+        let f: &[f32] = bytemuck::cast_slice(px);
+        [f[0], f[1], f[2]]
+    };
+    let mut bad = texels
+        .chunks_exact(16)
+        .enumerate()
+        .filter(|(_, px)| rgb(px).iter().any(|c| !c.is_finite()));
+    let (first, px) = bad.next()?;
+    Some(RenderError::NonFinite {
+        count: 1 + bad.count(),
+        x: first as u32 % width,
+        y: first as u32 / width,
+        value: rgb(px),
+    })
+}
+
 /// What a frame ends in.
 enum Output {
     /// The linear colours, read back exactly.
@@ -264,19 +284,8 @@ impl<'p> Renderer<'p> {
             })
             .collect();
         // Never hand back NaN or infinity as if it were an image.
-        let bad: Vec<usize> = pixels
-            .iter()
-            .enumerate()
-            .filter(|(_, p)| p.iter().any(|c| !c.is_finite()))
-            .map(|(i, _)| i)
-            .collect();
-        if let Some(&first) = bad.first() {
-            return Err(RenderError::NonFinite {
-                count: bad.len(),
-                x: first as u32 % w,
-                y: first as u32 / w,
-                value: pixels[first],
-            });
+        if let Some(e) = non_finite(&texels, w) {
+            return Err(e);
         }
         Ok((
             LinearImage {
