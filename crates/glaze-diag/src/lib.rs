@@ -133,6 +133,12 @@ where
 {
     let mut best: Option<(f64, &'a str)> = None;
     for c in candidates {
+        // Jaro–Winkler is O(|name| · |c|): a name far longer than the
+        // candidate is no typo of it, and a fuzzer's megabyte-long name
+        // must not cost seconds per candidate.
+        if name.len() > 2 * c.len() + MAX_TYPO_EXTRA {
+            continue;
+        }
         let score = strsim::jaro_winkler(name, c);
         if score > 0.8 && best.is_none_or(|(s, _)| score > s) {
             best = Some((score, c));
@@ -140,6 +146,10 @@ where
     }
     best.map(|(_, c)| c)
 }
+
+/// How many bytes longer than twice a candidate a name may be and still
+/// be compared with it as a possible typo.
+pub const MAX_TYPO_EXTRA: usize = 16;
 
 /// "did you mean `x`?" help for a diagnostic, or the list of valid names.
 pub fn suggestion<'a, I>(name: &str, candidates: I) -> String
@@ -167,6 +177,21 @@ pub trait ToDiagnostic {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_name_far_longer_than_every_candidate_is_no_typo_of_one() {
+        // Regression: a fuzzed `--lights` of a 100,000-byte name took
+        // seconds in did-you-mean against the library's 163
+        // configurations.
+        let long = format!("point{}", "x".repeat(100_000));
+        assert_eq!(did_you_mean(&long, ["point", "spot"]), None);
+        assert_eq!(
+            suggestion(&long, ["point", "spot"]),
+            "expected one of `point`, `spot`"
+        );
+        // Near the bound a longer name is still compared.
+        assert_eq!(did_you_mean("points", ["point"]), Some("point"));
+    }
 
     #[test]
     fn did_you_mean_finds_typo_and_rejects_strangers() {
