@@ -23,6 +23,10 @@ pub const CACHE_VERSION: &str = concat!(
     "; entries 1"
 );
 
+/// The largest cache entry read: a variant's facts are a few KiB, its
+/// cross-compiled files at most a few MiB.
+pub const MAX_ENTRY_BYTES: u64 = 64 << 20;
+
 /// A cache directory (`glaze build --cache DIR`).
 #[derive(Clone, Debug)]
 pub struct Cache {
@@ -51,7 +55,9 @@ impl Cache {
     }
 
     pub fn get<T: for<'de> Deserialize<'de>>(&self, kind: &str, wgsl: &str) -> Option<T> {
-        let bytes = std::fs::read(self.path(kind, wgsl)).ok()?;
+        // Bounded, regular files only: a FIFO or a link to /dev/zero in a
+        // shared cache is a miss, never a hang.
+        let bytes = crate::project::read_bounded(&self.path(kind, wgsl), MAX_ENTRY_BYTES).ok()?;
         serde_json::from_slice(&bytes).ok()
     }
 

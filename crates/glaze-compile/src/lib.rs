@@ -64,7 +64,8 @@ pub use merge::{MergeError, merge};
 pub use misses::{MissError, MissLog, MissRecord};
 pub use output::up_to_date;
 pub use project::{
-    LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_source,
+    LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_bounded,
+    read_source,
 };
 pub use scene::{SceneLoadError, load_scene, out_of_view_warnings};
 pub use shape::Shapes;

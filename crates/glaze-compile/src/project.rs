@@ -58,31 +58,40 @@ pub const MAX_WALK_DEPTH: usize = 32;
 /// anything that is not a regular file (a FIFO or a device would block or
 /// never end).
 pub fn read_source(path: &Path) -> Result<String, String> {
+    let bytes = read_bounded(path, MAX_SOURCE_BYTES)?;
+    String::from_utf8(bytes).map_err(|e| format!("it is not UTF-8 text ({e})"))
+}
+
+/// Reads a regular file of at most `max` bytes (a link is followed to
+/// what it names, which must be a regular file too): a FIFO, a device, a
+/// directory or a file past `max` is an error, never a read that blocks
+/// or does not end. What glaze reads that it did not write itself — a
+/// build's cache entries, a pipeline cache, a merge's parts — comes
+/// through here.
+pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, String> {
     use std::io::Read;
     let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
     if !meta.is_file() {
         return Err("it is not a regular file".into());
     }
-    if meta.len() > MAX_SOURCE_BYTES {
+    let mib = |b: u64| format!("{} MiB", b >> 20);
+    if meta.len() > max {
         return Err(format!(
-            "it is {} bytes; glaze reads sources of at most {} MiB",
+            "it is {} bytes; glaze reads such files of at most {}",
             meta.len(),
-            MAX_SOURCE_BYTES >> 20
+            mib(max)
         ));
     }
     let mut bytes = Vec::new();
     std::fs::File::open(path)
         .map_err(|e| e.to_string())?
-        .take(MAX_SOURCE_BYTES + 1)
+        .take(max + 1)
         .read_to_end(&mut bytes)
         .map_err(|e| e.to_string())?;
-    if bytes.len() as u64 > MAX_SOURCE_BYTES {
-        return Err(format!(
-            "it grew past {} MiB while being read",
-            MAX_SOURCE_BYTES >> 20
-        ));
+    if bytes.len() as u64 > max {
+        return Err(format!("it grew past {} while being read", mib(max)));
     }
-    String::from_utf8(bytes).map_err(|e| format!("it is not UTF-8 text ({e})"))
+    Ok(bytes)
 }
 
 /// Files under `dir` with extension `ext`, recursively, sorted by path so

@@ -55,6 +55,10 @@ fn unwrap<'a>(key: &str, bytes: &'a [u8]) -> Result<&'a [u8], &'static str> {
     Ok(data)
 }
 
+/// The largest pipeline cache glaze reads back (drivers' caches of a
+/// project's pipelines are a few MiB).
+pub const MAX_PIPELINE_CACHE_BYTES: u64 = 256 << 20;
+
 /// A pipeline cache in use, and the file it is saved to.
 pub(crate) struct DiskCache {
     pub cache: wgpu::PipelineCache,
@@ -82,7 +86,19 @@ impl Gpu {
             return notes;
         };
         let path = dir.join(format!("{key}.glaze-pipelines"));
-        let bytes = std::fs::read(&path).ok();
+        // Bounded and regular files only: a FIFO there would block, a link
+        // to /dev/zero never end.
+        let bytes = match glaze_compile::read_bounded(&path, MAX_PIPELINE_CACHE_BYTES) {
+            Ok(b) => Some(b),
+            Err(why) if path.exists() => {
+                notes.push(format!(
+                    "pipeline cache `{}` ignored: {why}; starting an empty one",
+                    path.display()
+                ));
+                None
+            }
+            Err(_) => None,
+        };
         let data = match bytes.as_deref().map(|b| unwrap(&key, b)) {
             None => None,
             Some(Ok(d)) => Some(d),
