@@ -201,7 +201,11 @@ fn write_depfile(a: &BuildArgs, project: &Project) -> Result<(), ExitCode> {
     let text = glaze_compile::depfile(
         &a.out.join("manifest.json"),
         &glaze_compile::inputs(project, &opts),
-    );
+    )
+    .map_err(|e| {
+        eprintln!("error: --depfile {}: {e}", path.display());
+        ExitCode::FAILURE
+    })?;
     glaze_compile::write_atomic(path, text.as_bytes()).map_err(|e| {
         eprintln!("error: cannot write `{}`: {e}", path.display());
         ExitCode::FAILURE

@@ -29,19 +29,104 @@ pub fn rerun_if_changed(project: &Project, opts: &LoadOptions) -> String {
         .collect()
 }
 
-/// A Makefile-syntax depfile (ninja reads it): `target` depends on every
-/// input, spaces escaped.
-pub fn depfile(target: &std::path::Path, inputs: &[String]) -> String {
-    let esc = |s: &str| {
-        s.replace('\\', "\\\\")
-            .replace(' ', "\\ ")
-            .replace('$', "$$")
+/// A path a depfile cannot spell: make reads a newline as the end of
+/// the rule, whatever escapes it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("`{path}` holds a newline, which a depfile cannot spell")]
+pub struct DepfileError {
+    pub path: String,
+}
+
+/// A Makefile-syntax depfile (ninja and GNU make read it): `target`
+/// depends on every input. Each path is escaped as make reads
+/// prerequisites: `\` before a space, `#`, `:` and a backslash, and `$$`
+/// for `$`; a path with a newline is an error.
+pub fn depfile(target: &std::path::Path, inputs: &[String]) -> Result<String, DepfileError> {
+    let esc = |s: &str| -> Result<String, DepfileError> {
+        if s.contains('\n') || s.contains('\r') {
+            return Err(DepfileError {
+                path: s.to_string(),
+            });
+        }
+        let mut out = String::with_capacity(s.len());
+        for c in s.chars() {
+            match c {
+                '\\' | ' ' | '#' | ':' => {
+                    out.push('\\');
+                    out.push(c);
+                }
+                '$' => out.push_str("$$"),
+                c => out.push(c),
+            }
+        }
+        Ok(out)
     };
-    let mut s = format!("{}:", esc(&target.display().to_string()));
+    let mut s = format!("{}:", esc(&target.display().to_string())?);
     for i in inputs {
         s.push_str(" \\\n  ");
-        s.push_str(&esc(i));
+        s.push_str(&esc(i)?);
     }
     s.push('\n');
-    s
+    Ok(s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// GNU make reads the depfile back as the paths it names: the files'
+    /// names with a space, `#`, `:` and `$` are the prerequisites make
+    /// sees (`$^`), and make does not stop at them.
+    #[test]
+    fn make_reads_back_every_path_of_the_depfile() {
+        if std::process::Command::new("make")
+            .arg("--version")
+            .output()
+            .is_err()
+        {
+            eprintln!("no make: skipped");
+            return;
+        }
+        let dir = std::env::temp_dir().join(format!("glaze-depfile-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let names = [
+            "plain.toml",
+            "with space.toml",
+            "hash#tag.wgsl",
+            "c:olon.wgsl",
+            "do$llar.toml",
+        ];
+        for n in names {
+            std::fs::write(dir.join(n), "").unwrap();
+        }
+        let inputs: Vec<String> = names.iter().map(|n| n.to_string()).collect();
+        let deps = depfile(std::path::Path::new("out.json"), &inputs).unwrap();
+        std::fs::write(dir.join("deps.d"), &deps).unwrap();
+        std::fs::write(
+            dir.join("Makefile"),
+            "include deps.d\nout.json:\n\t$(info $^)\n\t@:\n",
+        )
+        .unwrap();
+        let out = std::process::Command::new("make")
+            .arg("-s")
+            .arg("out.json")
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{deps}\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let seen = String::from_utf8_lossy(&out.stdout).replace('\n', " ");
+        assert_eq!(seen.trim(), names.join(" "), "{deps}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn a_newline_in_a_path_is_refused() {
+        let e = depfile(std::path::Path::new("o"), &["a\nb".into()]).unwrap_err();
+        assert_eq!(e.path, "a\nb");
+    }
 }

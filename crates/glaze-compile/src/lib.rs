@@ -54,7 +54,7 @@ pub use glaze_key::{
     Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
     VariantKey, Workflow,
 };
-pub use inputs::{depfile, inputs, rerun_if_changed};
+pub use inputs::{DepfileError, depfile, inputs, rerun_if_changed};
 pub use keys::{KeyLightsError, KeySpace};
 pub use manifest::{
     EntryPoints, FeatureRecord, HoistRecord, KeyLightRecord, KeyRecord, LightBindingRecord,
