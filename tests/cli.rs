@@ -1269,3 +1269,139 @@ fn json_messages_and_a_depfile_for_build_systems() {
     assert_eq!(msgs.last().unwrap()["success"], false);
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `glaze` with arguments that need not be UTF-8.
+fn glaze_os(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("glaze runs")
+}
+
+/// Regression (reliability class 8): `--message-format json` panicked on
+/// a non-UTF-8 `--out` after writing the output, with no build-finished
+/// message.
+#[cfg(unix)]
+#[test]
+fn json_messages_spell_a_non_utf8_path_instead_of_panicking() {
+    use std::os::unix::ffi::OsStrExt;
+    let d = temp("json-bytes");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join(std::ffi::OsStr::from_bytes(b"out-\xff"));
+    let o = glaze_os(&[
+        "build".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+        "--material".as_ref(),
+        "lambert".as_ref(),
+        "--message-format".as_ref(),
+        "json".as_ref(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let last = text(&o.stdout).lines().last().unwrap_or("").to_string();
+    let v: serde_json::Value = serde_json::from_str(&last).unwrap();
+    assert_eq!(v["reason"], "build-finished");
+    assert!(v["out"].as_str().unwrap().contains("out-\u{fffd}"), "{v}");
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// Regression (class 11): `build --scene` ignored `--target`.
+#[test]
+fn a_scene_build_writes_the_targets_it_is_asked_for() {
+    let d = temp("scene-targets");
+    let out = glaze(&[
+        "build",
+        "--out",
+        d.to_str().unwrap(),
+        "--scene",
+        "tests/scenes/gpu/lambert-several-objects.toml",
+        "--target",
+        "wgsl,spirv",
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let manifest: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
+    let variants = manifest["variants"].as_array().unwrap();
+    assert_eq!(variants.len(), 2);
+    for v in variants {
+        let spv = v["targets"]["spirv"][0].as_str().expect("a spirv file");
+        assert!(d.join(spv).is_file(), "{spv}");
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}
+
+/// Options a scene's (or a miss log's) build has no use for are refused,
+/// not ignored.
+#[test]
+fn a_scene_build_refuses_the_options_the_scene_decides() {
+    for extra in [
+        &["--lights", "point=1"][..],
+        &["--material", "gooch"],
+        &["--shard", "1/2"],
+        &["--max-variants", "10"],
+        &["--variants", "x.json"],
+    ] {
+        let mut args = vec![
+            "build",
+            "--out",
+            "target/never",
+            "--scene",
+            "tests/scenes/gpu/lambert-several-objects.toml",
+        ];
+        args.extend_from_slice(extra);
+        let o = glaze(&args);
+        assert_eq!(o.status.code(), Some(2), "{extra:?}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("cannot be used with"),
+            "{}",
+            text(&o.stderr)
+        );
+    }
+}
+
+/// Regression (class 7): a material computing NaN was refused for
+/// `-o out.pfm` but written as black pixels to `-o out.png`.
+#[test]
+fn a_frame_of_nan_is_refused_for_every_output() {
+    let d = temp("nan");
+    std::fs::create_dir_all(d.join("materials")).unwrap();
+    std::fs::write(
+        d.join("materials/nan.wgsl"),
+        "fn not_a_number(n: vec3<f32>) -> vec3<f32> {\n    return vec3<f32>(sqrt(dot(n, n) - 2.0));\n}\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("materials/nan.toml"),
+        "description = \"computes sqrt(-1)\"\nwgsl = [\"nan.wgsl\"]\noutput = \"c\"\n[nodes.c]\nfn = \"not_a_number\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("scene.toml"),
+        "[output]\nwidth = 16\nheight = 16\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 45.0\n[[object]]\nmesh = \"plane\"\nmaterial = \"nan\"\n",
+    )
+    .unwrap();
+    let materials = d.join("materials");
+    let scene = d.join("scene.toml");
+    let templates = root().join("templates");
+    for out in ["out.pfm", "out.png"] {
+        let o = glaze(&[
+            "render",
+            "--materials",
+            materials.to_str().unwrap(),
+            "--templates",
+            templates.to_str().unwrap(),
+            scene.to_str().unwrap(),
+            "-o",
+            d.join(out).to_str().unwrap(),
+        ]);
+        assert_eq!(o.status.code(), Some(1), "{out}: {}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("NaN or infinite"),
+            "{out}: {}",
+            text(&o.stderr)
+        );
+        assert!(!d.join(out).exists(), "{out} was written");
+    }
+    std::fs::remove_dir_all(d).unwrap();
+}

@@ -25,12 +25,16 @@ pub struct BuildArgs {
     /// Build only this material (repeatable).
     #[arg(long = "material")]
     only: Vec<String>,
-    /// Build exactly the variants this scene needs (overrides --lights).
-    #[arg(long)]
+    /// Build exactly the variants this scene needs: its lights, materials
+    /// and forms decide them (so --lights, --material, --max-variants and
+    /// --shard are refused beside it; --target, --cache and --no-hoist
+    /// apply).
+    #[arg(long, conflicts_with_all = ["variants_log", "lights", "only", "max_variants", "shard"])]
     scene: Option<PathBuf>,
     /// Build exactly the variants listed in a miss log written by
-    /// `glaze render --miss-log` (record, then prewarm).
-    #[arg(long = "variants")]
+    /// `glaze render --miss-log` (record, then prewarm); as with --scene,
+    /// the log decides them.
+    #[arg(long = "variants", conflicts_with_all = ["lights", "only", "max_variants", "shard"])]
     variants_log: Option<PathBuf>,
     /// Evaluate every node per pixel: no material-rate hoisting (for
     /// comparison).
@@ -125,11 +129,17 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
         ExitCode::FAILURE
     };
     let mut stamp = None;
+    let set = scene::SetOptions {
+        hoist: !a.no_hoist,
+        policy,
+        targets: &targets,
+        cache: cache.as_deref(),
+    };
     let output = if let Some(scene_path) = &a.scene {
         let scene = scene::load(&mut project, scene_path, None, None)?;
-        scene::build_for(&project, &scene, !a.no_hoist, policy)?
+        scene::build_for(&project, &scene, &set)?
     } else if let Some(log) = &a.variants_log {
-        scene::build_from_log(&project, log, !a.no_hoist, policy)?
+        scene::build_from_log(&project, log, &set)?
     } else {
         let opts = BuildOptions {
             only: (!a.only.is_empty()).then_some(a.only.clone()),
@@ -236,7 +246,9 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             "validated": output.stats.validated,
             "parsed": output.stats.parsed,
             "reused": output.stats.reused,
-            "out": a.out,
+            // A path that is not UTF-8 is spelled lossily: serde_json
+            // refuses such a PathBuf, and a message must never panic.
+            "out": a.out.to_string_lossy(),
         }));
         return;
     }

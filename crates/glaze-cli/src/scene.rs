@@ -43,15 +43,24 @@ pub fn load(
     Ok(scene)
 }
 
+/// How a set of variants (a scene's, a miss log's) is built: as a build
+/// would, hoisting or not, in its targets, with its cache.
+#[derive(Clone, Copy)]
+pub struct SetOptions<'a> {
+    pub hoist: bool,
+    pub policy: Specialization,
+    pub targets: &'a [glaze_compile::Target],
+    pub cache: Option<&'a Path>,
+}
+
 /// Compiles exactly the variants the scene's objects need, keyed as a
 /// renderer with the same policy keys them.
 pub fn build_for(
     project: &Project,
     scene: &Scene,
-    hoist: bool,
-    policy: Specialization,
+    b: &SetOptions<'_>,
 ) -> Result<BuildOutput, ExitCode> {
-    let keys = KeySpace::new(project, policy);
+    let keys = KeySpace::new(project, b.policy);
     let counts = scene.light_counts();
     let workflow = scene.workflow(&project.library).ok_or_else(|| {
         fail(format!(
@@ -70,7 +79,7 @@ pub fn build_for(
                 .with_workflow(workflow),
         );
     }
-    compile_set(project, hoist, policy, &specs)
+    compile_set(project, b, &specs)
 }
 
 /// Compiles exactly the variants a miss log lists: each as the run that
@@ -79,8 +88,7 @@ pub fn build_for(
 pub fn build_from_log(
     project: &Project,
     path: &Path,
-    hoist: bool,
-    policy: Specialization,
+    b: &SetOptions<'_>,
 ) -> Result<BuildOutput, ExitCode> {
     let text = glaze_compile::read_source(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
@@ -92,16 +100,21 @@ pub fn build_from_log(
         .map(|v| v.spec(project))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| fail(format!("`{}` {e}", path.display())))?;
-    compile_set(project, hoist, policy, &specs)
+    compile_set(project, b, &specs)
 }
 
 fn compile_set(
     project: &Project,
-    hoist: bool,
-    policy: Specialization,
+    b: &SetOptions<'_>,
     specs: &[VariantSpec],
 ) -> Result<BuildOutput, ExitCode> {
-    glaze_compile::build_variants(project, specs, hoist, policy).map_err(|d| {
+    let SetOptions {
+        hoist,
+        policy,
+        targets,
+        cache,
+    } = *b;
+    glaze_compile::build_variants(project, specs, hoist, policy, targets, cache).map_err(|d| {
         project.sources.emit_stderr(&d);
         ExitCode::FAILURE
     })

@@ -321,12 +321,15 @@ impl Drop for RunShapes<'_> {
 
 /// Builds exactly the variants given (a scene's, a miss log's), each as
 /// its spec says — exact counts or dynamic, workflow, output — and once
-/// however often it is listed, in key order.
+/// however often it is listed, in key order; in `targets` besides WGSL,
+/// with `cache` as a build's.
 pub fn build_variants(
     project: &Project,
     specs: &[VariantSpec],
     hoist: bool,
     specialize: Specialization,
+    targets: &[Target],
+    cache: Option<&std::path::Path>,
 ) -> Result<BuildOutput, Vec<Diagnostic>> {
     let mut unique: Vec<&VariantSpec> = Vec::with_capacity(specs.len());
     for s in specs {
@@ -335,9 +338,16 @@ pub fn build_variants(
         }
     }
     unique.sort_by_key(|s| s.key);
+    let cache = cache.map(Cache::new);
+    let ctx = CompileContext {
+        shapes: crate::Shapes::alone(),
+        cache: cache.as_ref(),
+        targets,
+        ..Default::default()
+    };
     let results: Vec<Result<CompiledVariant, Vec<Diagnostic>>> = unique
         .par_iter()
-        .map(|s| crate::compile::compile_variant(project, s, hoist))
+        .map(|s| crate::compile::compile_spec(project, s, hoist, &ctx))
         .collect();
     let mut compiled = Vec::with_capacity(results.len());
     let mut diags = Vec::new();
@@ -350,7 +360,10 @@ pub fn build_variants(
     if !diags.is_empty() {
         return Err(diags);
     }
-    Ok(assemble(project, compiled, specialize))
+    let mut out = assemble(project, compiled, specialize);
+    out.stats.validated = ctx.validated.into_inner();
+    out.stats.reused = ctx.reused.into_inner();
+    Ok(out)
 }
 
 /// The build output of a given set of compiled variants (as

@@ -567,6 +567,22 @@ pub fn compile_variant(
     spec: &VariantSpec,
     hoist: bool,
 ) -> Result<CompiledVariant, Vec<Diagnostic>> {
+    let ctx = CompileContext {
+        shapes: crate::Shapes::alone(),
+        keep_modules: true,
+        ..Default::default()
+    };
+    compile_spec(project, spec, hoist, &ctx)
+}
+
+/// As `compile_variant`, in a context of the caller's (its targets, its
+/// cache, what it keeps).
+pub(crate) fn compile_spec(
+    project: &Project,
+    spec: &VariantSpec,
+    hoist: bool,
+    ctx: &CompileContext<'_>,
+) -> Result<CompiledVariant, Vec<Diagnostic>> {
     let error = |message: String| vec![Diagnostic::error().with_message(message)];
     let index = spec.key.material;
     let m = project
@@ -611,10 +627,5 @@ pub fn compile_variant(
             .map(ToDiagnostic::to_diagnostic)
             .collect::<Vec<_>>()
     })?;
-    let ctx = CompileContext {
-        shapes: crate::Shapes::alone(),
-        keep_modules: true,
-        ..Default::default()
-    };
-    compile_one(project, &graph, spec, hoist, &ctx).map_err(|d| vec![d])
+    compile_one(project, &graph, spec, hoist, ctx).map_err(|d| vec![d])
 }
