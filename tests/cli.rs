@@ -529,7 +529,7 @@ fn a_manifest_naming_files_outside_its_build_is_refused_and_never_quoted() {
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(1), "{err}");
         assert!(
-            err.contains("not a path inside the build directory"),
+            err.contains("`wgsl` is `") && err.contains("not `shaders/"),
             "{err}"
         );
         assert!(!err.contains("root:"), "{err}");

@@ -31,6 +31,7 @@ mod manifest;
 mod merge;
 mod misses;
 mod output;
+pub mod paths;
 mod project;
 mod scene;
 mod shape;

@@ -66,32 +66,11 @@ fn listed(out: &Path) -> Vec<PathBuf> {
     files
 }
 
-/// The suffixes of the files a build writes for a shader.
-const SUFFIXES: [&str; 7] = [
-    ".wgsl",
-    ".spv",
-    ".vert.glsl",
-    ".frag.glsl",
-    ".comp.glsl",
-    ".metal",
-    ".hlsl",
-];
-
 /// A file a manifest may name: `shaders/<32 hex digits><suffix>`, nothing
 /// else.
 fn is_shader_path(p: &Path) -> bool {
-    let mut c = p.components();
-    let (Some(std::path::Component::Normal(d)), Some(std::path::Component::Normal(f)), None) =
-        (c.next(), c.next(), c.next())
-    else {
-        return false;
-    };
-    let f = f.to_string_lossy();
-    d == "shaders"
-        && SUFFIXES.iter().any(|s| {
-            f.strip_suffix(s)
-                .is_some_and(|h| h.len() == 32 && h.bytes().all(|b| b.is_ascii_hexdigit()))
-        })
+    p.to_str()
+        .is_some_and(|s| crate::paths::shader_file(s).is_ok())
 }
 
 /// `OUT/.glaze-build`: the fingerprint of the inputs that made the
@@ -217,7 +196,7 @@ impl BuildOutput {
                     .and_then(|s| s.to_str())
                     .and_then(|f| f.strip_suffix(".wgsl"))
                     .is_some_and(|h| self.shaders.contains_key(h));
-            if !kept && is_shader_path(&rel) {
+            if !kept && is_shader_path(Path::new(&name)) {
                 match std::fs::remove_file(out.join(&rel)) {
                     Ok(()) => {}
                     Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}

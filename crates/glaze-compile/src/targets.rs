@@ -25,6 +25,17 @@ impl Target {
         Self::NAMES[self as usize]
     }
 
+    /// The suffixes of the files this target writes (what a cache entry
+    /// or a manifest may name for it, nothing else).
+    pub fn suffixes(self) -> &'static [&'static str] {
+        match self {
+            Self::Spirv => &[".spv"],
+            Self::Glsl => &[".vert.glsl", ".frag.glsl", ".comp.glsl"],
+            Self::Msl => &[".metal"],
+            Self::Hlsl => &[".hlsl"],
+        }
+    }
+
     /// `wgsl,spirv,glsl`: the targets besides WGSL (always written), in
     /// order, each once.
     pub fn parse_list(list: &str) -> Result<Vec<Self>, String> {

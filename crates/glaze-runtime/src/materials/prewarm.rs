@@ -1,6 +1,6 @@
 //! Loading an offline build's variants into the cache.
 
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glaze_compile::{Count, Manifest, VariantRecord};
@@ -10,27 +10,10 @@ use glaze_graph::FragmentOutput;
 use super::{Materials, VariantSource};
 use crate::RuntimeError;
 
-/// A file a manifest names: relative, inside the build directory, never
-/// through `..` or a link out of it.
+/// A file a manifest names, inside the build directory (the check
+/// `glaze merge` makes of a part's files too).
 fn inside(dir: &Path, relative: &str) -> Result<PathBuf, String> {
-    let rel = Path::new(relative);
-    if rel.as_os_str().is_empty() || !rel.components().all(|c| matches!(c, Component::Normal(_))) {
-        return Err(format!(
-            "the manifest names `{relative}`, which is not a path inside the build directory"
-        ));
-    }
-    let path = dir.join(rel);
-    let (Ok(real), Ok(root)) = (path.canonicalize(), dir.canonicalize()) else {
-        return Err(format!(
-            "the manifest names `{relative}`, which does not exist"
-        ));
-    };
-    if !real.starts_with(&root) {
-        return Err(format!(
-            "the manifest names `{relative}`, which leads out of the build directory"
-        ));
-    }
-    Ok(real)
+    glaze_compile::paths::inside(dir, relative).map_err(|e| format!("the manifest names {e}"))
 }
 
 /// Feature value indices and `(slot, count)` lights.
@@ -53,6 +36,10 @@ impl Materials<'_> {
             .map_err(|e| bad(format!("manifest.json is not a glaze manifest: {e}")))?;
         let mut loaded = 0;
         for v in &manifest.variants {
+            // Every record is checked, also those this run skips: a
+            // manifest that names a file outside its build is refused whole.
+            glaze_compile::paths::check_variant_record(v)
+                .map_err(|e| bad(format!("manifest.json: variant of `{}`: {e}", v.material)))?;
             let Some((features, lights)) = self.resolve(v) else {
                 continue;
             };
