@@ -224,6 +224,20 @@ fn write_depfile(a: &BuildArgs, project: &Project) -> Result<(), ExitCode> {
 
 fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
     let m = &output.manifest;
+    // On stderr in either format: a damaged entry costs time, never output.
+    let damaged = &output.stats.damaged;
+    for p in damaged.iter().take(5) {
+        eprintln!(
+            "note: cache entry `{}` did not check (damaged, or another shader's) and was rebuilt",
+            p.display()
+        );
+    }
+    if damaged.len() > 5 {
+        eprintln!(
+            "note: {} more damaged cache entries were rebuilt",
+            damaged.len() - 5
+        );
+    }
     if json {
         for (i, v) in m.variants.iter().enumerate() {
             let fresh = output.stats.fresh.get(i).copied().unwrap_or(true);
@@ -246,6 +260,7 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             "validated": output.stats.validated,
             "parsed": output.stats.parsed,
             "reused": output.stats.reused,
+            "damaged_cache_entries": damaged.len(),
             // A path that is not UTF-8 is spelled lossily: serde_json
             // refuses such a PathBuf, and a message must never panic.
             "out": a.out.to_string_lossy(),

@@ -97,6 +97,9 @@ pub struct BuildStats {
     pub reused: usize,
     /// Per variant of the manifest, whether this build validated it.
     pub fresh: Vec<bool>,
+    /// Cache entries that were there but did not check (damaged, or
+    /// another key's): each was a miss, and was rebuilt.
+    pub damaged: Vec<std::path::PathBuf>,
 }
 
 /// Every variant the options call for, as `(material index, graph, spec)`.
@@ -202,6 +205,43 @@ pub fn fingerprint(project: &Project, opts: &BuildOptions) -> String {
     format!("{:032x}", h.digest128())
 }
 
+/// What this build is asked, as a part records it (`Manifest::build`).
+pub fn build_record(project: &Project, opts: &BuildOptions) -> crate::BuildRecord {
+    let mut h = xxhash_rust::xxh3::Xxh3::new();
+    for f in 0..project.sources.len() {
+        let name = project.sources.name(f);
+        let name = name.rsplit('/').next().unwrap_or(name);
+        for part in [name, project.sources.text(f)] {
+            h.update(&(part.len() as u64).to_le_bytes());
+            h.update(part.as_bytes());
+        }
+    }
+    let lights = opts
+        .lights
+        .ranges
+        .iter()
+        .zip(&project.library.configs)
+        .filter(|((lo, hi), _)| *hi > 0 || *lo > 0)
+        .map(|((lo, hi), c)| {
+            if lo == hi {
+                format!("{}={lo}", c.label)
+            } else {
+                format!("{}={lo}..{hi}", c.label)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(",");
+    crate::BuildRecord {
+        sources: format!("{:032x}", h.digest128()),
+        lights,
+        materials: opts.only.clone(),
+        hoist: opts.hoist,
+        specialize_up_to: opts.specialize.override_up_to,
+        max_variants: opts.max_variants,
+        targets: opts.targets.iter().map(|t| t.name().to_string()).collect(),
+    }
+}
+
 /// A space error as a diagnostic: over budget, at the material's
 /// `max_variants` where it set one, with what to do.
 fn space_diagnostic(e: &SpaceError) -> Diagnostic {
@@ -295,8 +335,10 @@ pub fn build(project: &Project, opts: &BuildOptions) -> Result<BuildOutput, Vec<
     let materials: Vec<&Material> = planned.iter().map(|(g, _)| g.material).collect();
     let mut out = assemble_with(project, &materials, compiled, opts.specialize);
     out.manifest.shard = opts.shard;
+    out.manifest.build = opts.shard.map(|_| build_record(project, opts));
     out.stats.validated = ctx.validated.into_inner();
     out.stats.reused = ctx.reused.into_inner();
+    out.stats.damaged = cache.as_ref().map(Cache::damaged).unwrap_or_default();
     out.stats.parsed = parsed.into_inner();
     Ok(out)
 }
@@ -363,6 +405,7 @@ pub fn build_variants(
     let mut out = assemble(project, compiled, specialize);
     out.stats.validated = ctx.validated.into_inner();
     out.stats.reused = ctx.reused.into_inner();
+    out.stats.damaged = cache.as_ref().map(Cache::damaged).unwrap_or_default();
     Ok(out)
 }
 
@@ -482,6 +525,7 @@ fn assemble_with(
             materials,
             variants,
             shard: None,
+            build: None,
         },
         shaders,
         files,

@@ -485,7 +485,16 @@ fn target_files(
             .lock()
             .ok()
             .and_then(|m| m.get(&(id, t)).cloned())
-            .or_else(|| ctx.cache.and_then(|c| c.get::<TargetFiles>(&kind, wgsl)));
+            .or_else(|| {
+                // Only files of this target's suffixes: an entry never
+                // names what is written (a `.wgsl` would overwrite the
+                // validated shader).
+                ctx.cache
+                    .and_then(|c| c.get::<TargetFiles>(&kind, wgsl))
+                    .filter(|f| {
+                        !f.is_empty() && f.iter().all(|(s, _)| t.suffixes().contains(&s.as_str()))
+                    })
+            });
         if let Some(f) = known {
             out.insert(t.name().to_string(), f);
             continue;

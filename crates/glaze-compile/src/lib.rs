@@ -41,8 +41,8 @@ mod validate;
 
 pub use atomic::write_atomic;
 pub use build::{
-    BuildOptions, BuildOutput, BuildStats, Progress, assemble, build, build_variants, fingerprint,
-    plan,
+    BuildOptions, BuildOutput, BuildStats, Progress, assemble, build, build_record, build_variants,
+    fingerprint, plan,
 };
 pub use cache::{CACHE_VERSION, Cache};
 pub use check::check;
@@ -58,8 +58,9 @@ pub use glaze_key::{
 pub use inputs::{DepfileError, depfile, inputs, rerun_if_changed};
 pub use keys::{KeyLightsError, KeySpace};
 pub use manifest::{
-    EntryPoints, FeatureRecord, HoistRecord, KeyLightRecord, KeyRecord, LightBindingRecord,
-    LightLayout, Manifest, MaterialRecord, ParamRecord, Shard, VariantRecord, hash_wgsl,
+    BuildRecord, EntryPoints, FeatureRecord, HoistRecord, KeyLightRecord, KeyRecord,
+    LightBindingRecord, LightLayout, Manifest, MaterialRecord, ParamRecord, Shard, VariantRecord,
+    hash_wgsl,
 };
 pub use merge::{MergeError, merge};
 pub use misses::{MissError, MissLog, MissRecord};

@@ -221,6 +221,71 @@ pub struct Manifest {
     /// and in the merge of all parts).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub shard: Option<Shard>,
+    /// What the build a part belongs to was asked (a part only): `glaze
+    /// merge` joins parts of one build, and names what differs.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub build: Option<BuildRecord>,
+}
+
+/// What one build was asked, field by field: the same in every part of
+/// one sharded build, and different where two builds would write
+/// different output.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct BuildRecord {
+    /// xxh3-128 of every source the project loaded, in load order: its
+    /// file name and its text (the directories they were read from, which
+    /// differ between machines, are left out).
+    pub sources: String,
+    /// `--lights`, as configuration ranges (`point=0..4`).
+    pub lights: String,
+    /// `--material` (all concrete materials when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub materials: Option<Vec<String>>,
+    /// `false` for `--no-hoist`.
+    pub hoist: bool,
+    /// `--specialize-up-to` (each material's own when absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub specialize_up_to: Option<u32>,
+    /// `--max-variants`.
+    pub max_variants: u64,
+    /// `--target`, besides WGSL.
+    pub targets: Vec<String>,
+}
+
+fn hoisting(on: bool) -> String {
+    if on { "on" } else { "off (--no-hoist)" }.into()
+}
+
+impl BuildRecord {
+    /// The first field in which two records differ, with both values.
+    pub fn difference(&self, other: &Self) -> Option<(&'static str, String, String)> {
+        let fields: [(&'static str, String, String); 7] = [
+            (
+                "the hash of its sources",
+                self.sources.clone(),
+                other.sources.clone(),
+            ),
+            ("--lights", self.lights.clone(), other.lights.clone()),
+            (
+                "--material",
+                format!("{:?}", self.materials),
+                format!("{:?}", other.materials),
+            ),
+            ("hoisting", hoisting(self.hoist), hoisting(other.hoist)),
+            (
+                "--specialize-up-to",
+                format!("{:?}", self.specialize_up_to),
+                format!("{:?}", other.specialize_up_to),
+            ),
+            (
+                "--max-variants",
+                self.max_variants.to_string(),
+                other.max_variants.to_string(),
+            ),
+            ("--target", self.targets.join(","), other.targets.join(",")),
+        ];
+        fields.into_iter().find(|(_, a, b)| a != b)
+    }
 }
 
 /// Where the fields of one light kind's struct lie in its array.

@@ -19,13 +19,50 @@ pub enum MergeError {
     Mismatch(String),
     #[error("part {missing} of {count} is missing")]
     Missing { missing: u32, count: u32 },
+    /// A part's manifest names a shader or a file glaze would not have
+    /// written there (a path out of the part, a name that is no hash).
+    #[error("`{part}`: its manifest's variant of `{material}`: {message}")]
+    Field {
+        part: PathBuf,
+        material: String,
+        message: String,
+    },
+    /// Two parts of different builds: other sources or options.
+    #[error(
+        "`{part}` is a part of another build than `{first}`: {field} `{theirs}` there, `{ours}` in the first part"
+    )]
+    OtherBuild {
+        part: PathBuf,
+        first: PathBuf,
+        field: &'static str,
+        ours: String,
+        theirs: String,
+    },
+    #[error("`{0}` records no build (a part written by an older glaze): build it again")]
+    NoBuildRecord(PathBuf),
 }
 
-fn read(path: &Path) -> Result<Vec<u8>, MergeError> {
-    std::fs::read(path).map_err(|e| MergeError::Read {
+/// The largest shader file of a part read: as the build cache's entries.
+const MAX_PART_FILE_BYTES: u64 = 64 << 20;
+
+/// The largest part manifest read (12,800 variants are ~36 MB).
+const MAX_PART_MANIFEST_BYTES: u64 = 1 << 30;
+
+fn read(path: &Path, max: u64) -> Result<Vec<u8>, MergeError> {
+    crate::project::read_bounded(path, max, "a part's files").map_err(|message| MergeError::Read {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        message,
     })
+}
+
+/// A file `rel` of a part, confined to it.
+fn part_file(dir: &Path, material: &str, rel: &str) -> Result<Vec<u8>, MergeError> {
+    let path = crate::paths::inside(dir, rel).map_err(|message| MergeError::Field {
+        part: dir.to_path_buf(),
+        material: material.to_string(),
+        message,
+    })?;
+    read(&path, MAX_PART_FILE_BYTES)
 }
 
 /// The output of the whole build from the outputs of all its parts, in
@@ -34,10 +71,13 @@ pub fn merge(parts: &[PathBuf]) -> Result<BuildOutput, MergeError> {
     let mut read_parts = Vec::new();
     for dir in parts {
         let path = dir.join("manifest.json");
-        let m: Manifest = serde_json::from_slice(&read(&path)?).map_err(|e| MergeError::Read {
-            path: path.clone(),
-            message: e.to_string(),
-        })?;
+        let m: Manifest =
+            serde_json::from_slice(&read(&path, MAX_PART_MANIFEST_BYTES)?).map_err(|e| {
+                MergeError::Read {
+                    path: path.clone(),
+                    message: e.to_string(),
+                }
+            })?;
         let shard = m.shard.ok_or_else(|| MergeError::NotAShard(dir.clone()))?;
         read_parts.push((shard, dir, m));
     }
@@ -63,7 +103,25 @@ pub fn merge(parts: &[PathBuf]) -> Result<BuildOutput, MergeError> {
             count,
         });
     }
-    let (_, _, first) = &read_parts[0];
+    let (_, first_dir, first) = &read_parts[0];
+    let Some(build) = &first.build else {
+        return Err(MergeError::NoBuildRecord((*first_dir).clone()));
+    };
+    for (_, dir, m) in &read_parts {
+        let theirs = m
+            .build
+            .as_ref()
+            .ok_or_else(|| MergeError::NoBuildRecord((*dir).clone()))?;
+        if let Some((field, ours, theirs)) = build.difference(theirs) {
+            return Err(MergeError::OtherBuild {
+                part: (*dir).clone(),
+                first: (*first_dir).clone(),
+                field,
+                ours,
+                theirs,
+            });
+        }
+    }
     let mut merged = Manifest {
         generator: first.generator.clone(),
         light_kinds: first.light_kinds.clone(),
@@ -72,6 +130,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<BuildOutput, MergeError> {
         materials: first.materials.clone(),
         variants: Vec::new(),
         shard: None,
+        build: None,
     };
     for m in &mut merged.materials {
         m.variant_count = 0;
@@ -108,15 +167,23 @@ pub fn merge(parts: &[PathBuf]) -> Result<BuildOutput, MergeError> {
             }
         }
         for v in &m.variants {
+            let field = |message: String| MergeError::Field {
+                part: (*dir).clone(),
+                material: v.material.clone(),
+                message,
+            };
+            crate::paths::check_variant_record(v).map_err(field)?;
             for (hash, rel) in std::iter::once((&v.hash, &v.wgsl))
                 .chain(v.hoist.as_ref().map(|h| (&h.hash, &h.wgsl)))
             {
                 if !shaders.contains_key(hash) {
-                    let text =
-                        String::from_utf8(read(&dir.join(rel))?).map_err(|e| MergeError::Read {
-                            path: dir.join(rel),
-                            message: e.to_string(),
-                        })?;
+                    let text = String::from_utf8(part_file(dir, &v.material, rel)?)
+                        .map_err(|e| field(format!("`{rel}` is not UTF-8 ({e})")))?;
+                    // The name is the hash of the text: a part whose file
+                    // was changed after its build is not merged.
+                    if crate::hash_wgsl(&text) != *hash {
+                        return Err(field(format!("`{rel}` does not hash to `{hash}`")));
+                    }
                     shaders.insert(hash.clone(), text);
                 }
             }
@@ -126,7 +193,7 @@ pub fn merge(parts: &[PathBuf]) -> Result<BuildOutput, MergeError> {
                 .chain(v.hoist.iter().flat_map(|h| h.targets.values()));
             for rel in targets.flatten() {
                 if !files.contains_key(rel) {
-                    files.insert(rel.clone(), read(&dir.join(rel))?);
+                    files.insert(rel.clone(), part_file(dir, &v.material, rel)?);
                 }
             }
         }

@@ -58,17 +58,17 @@ pub const MAX_WALK_DEPTH: usize = 32;
 /// anything that is not a regular file (a FIFO or a device would block or
 /// never end).
 pub fn read_source(path: &Path) -> Result<String, String> {
-    let bytes = read_bounded(path, MAX_SOURCE_BYTES)?;
+    let bytes = read_bounded(path, MAX_SOURCE_BYTES, "sources")?;
     String::from_utf8(bytes).map_err(|e| format!("it is not UTF-8 text ({e})"))
 }
 
 /// Reads a regular file of at most `max` bytes (a link is followed to
 /// what it names, which must be a regular file too): a FIFO, a device, a
 /// directory or a file past `max` is an error, never a read that blocks
-/// or does not end. What glaze reads that it did not write itself — a
+/// or does not end; `what` names such files in the error. What glaze reads that it did not write itself — a
 /// build's cache entries, a pipeline cache, a merge's parts — comes
 /// through here.
-pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, String> {
+pub fn read_bounded(path: &Path, max: u64, what: &str) -> Result<Vec<u8>, String> {
     use std::io::Read;
     let meta = std::fs::metadata(path).map_err(|e| e.to_string())?;
     if !meta.is_file() {
@@ -77,7 +77,7 @@ pub fn read_bounded(path: &Path, max: u64) -> Result<Vec<u8>, String> {
     let mib = |b: u64| format!("{} MiB", b >> 20);
     if meta.len() > max {
         return Err(format!(
-            "it is {} bytes; glaze reads such files of at most {}",
+            "it is {} bytes; glaze reads {what} of at most {}",
             meta.len(),
             mib(max)
         ));

@@ -88,17 +88,18 @@ impl Gpu {
         let path = dir.join(format!("{key}.glaze-pipelines"));
         // Bounded and regular files only: a FIFO there would block, a link
         // to /dev/zero never end.
-        let bytes = match glaze_compile::read_bounded(&path, MAX_PIPELINE_CACHE_BYTES) {
-            Ok(b) => Some(b),
-            Err(why) if path.exists() => {
-                notes.push(format!(
-                    "pipeline cache `{}` ignored: {why}; starting an empty one",
-                    path.display()
-                ));
-                None
-            }
-            Err(_) => None,
-        };
+        let bytes =
+            match glaze_compile::read_bounded(&path, MAX_PIPELINE_CACHE_BYTES, "pipeline caches") {
+                Ok(b) => Some(b),
+                Err(why) if path.exists() => {
+                    notes.push(format!(
+                        "pipeline cache `{}` ignored: {why}; starting an empty one",
+                        path.display()
+                    ));
+                    None
+                }
+                Err(_) => None,
+            };
         let data = match bytes.as_deref().map(|b| unwrap(&key, b)) {
             None => None,
             Some(Ok(d)) => Some(d),
