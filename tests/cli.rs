@@ -1405,3 +1405,79 @@ fn a_frame_of_nan_is_refused_for_every_output() {
     }
     std::fs::remove_dir_all(d).unwrap();
 }
+
+/// `--antialias` goes through the scene's own check of antialiasing
+/// against transparency: a method that cannot run with the override is an
+/// error at the flag, before anything is drawn (it used to draw with
+/// every blended layer missing, or skip the supersampling asked for).
+#[test]
+fn an_antialias_override_is_checked_against_the_scenes_transparency() {
+    let d = temp("aa-override");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("x.png");
+    for (name, scene, spec, says) in [
+        (
+            "weighted-msaa",
+            "tests/scenes/forms/weighted-average.toml",
+            "msaa:4",
+            "does not run on a multisampled target",
+        ),
+        (
+            "a2c-none",
+            "tests/scenes/forms/alpha-to-coverage.toml",
+            "none",
+            "alpha to coverage needs a multisampled target",
+        ),
+        (
+            "a2c-ssaa",
+            "tests/scenes/forms/alpha-to-coverage.toml",
+            "ssaa:grid:4",
+            "alpha to coverage needs a multisampled target",
+        ),
+        (
+            "stochastic-ssaa",
+            "tests/scenes/forms/stochastic.toml",
+            "ssaa:rgss",
+            "does not combine with supersampling",
+        ),
+        (
+            "stochastic-msaa",
+            "tests/scenes/forms/stochastic.toml",
+            "msaa:4",
+            "does not run on a multisampled target",
+        ),
+    ] {
+        let o = glaze(&[
+            "render",
+            scene,
+            "--antialias",
+            spec,
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        let err = text(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(err.contains(says), "{name}: {err}");
+        assert!(
+            err.contains(&format!("--antialias {spec}")),
+            "{name}: {err}"
+        );
+        assert!(!out.exists(), "{name}");
+        insta::with_settings!({ snapshot_suffix => name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("antialias-override", err);
+        });
+    }
+    // What the scene allows still runs: alpha to coverage with MSAA.
+    let o = glaze(&[
+        "render",
+        "tests/scenes/forms/alpha-to-coverage.toml",
+        "--backend",
+        "vulkan",
+        "--antialias",
+        "msaa:4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    std::fs::remove_dir_all(d).unwrap();
+}

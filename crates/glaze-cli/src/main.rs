@@ -303,7 +303,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             let mut project = load(&dirs, Vec::new())?;
             let mut parsed = scene::load(&mut project, &scene, width, height)?;
             if let Some(spec) = &antialias {
-                parsed.output.antialias = render::antialias_override(&mut project, spec)?;
+                render::override_antialias(&mut project, &mut parsed, spec)?;
             }
             render::render(
                 &project,

@@ -14,13 +14,15 @@ fn fail(message: impl std::fmt::Display) -> ExitCode {
     ExitCode::FAILURE
 }
 
-/// `--antialias METHOD[:PATTERN[:SAMPLES]]` as the `[output.antialias]`
-/// fields it stands for, checked as a scene's are. For `msaa` the second
-/// part is the sample count (`msaa:4`).
-pub fn antialias_override(
+/// `--antialias METHOD[:PATTERN[:SAMPLES]]` in place of the scene's
+/// `[output.antialias]`: the fields it stands for, checked as a scene's
+/// are, and against the scene's transparency (errors at `--antialias`).
+/// For `msaa` the second part is the sample count (`msaa:4`).
+pub fn override_antialias(
     project: &mut Project,
+    scene: &mut Scene,
     spec: &str,
-) -> Result<Option<glaze_scene::Antialias>, ExitCode> {
+) -> Result<(), ExitCode> {
     let parts: Vec<&str> = spec.split(':').collect();
     let quote = |s: &str| format!("{s:?}");
     let mut fields = vec![format!("method = {}", quote(parts[0]))];
@@ -45,12 +47,17 @@ pub fn antialias_override(
         }
     }
     let text = fields.join("\n") + "\n";
+    let len = text.len();
     let file = project.sources.add(format!("--antialias {spec}"), text);
-    glaze_scene::parse_antialias(file, project.sources.text(file)).map_err(|errors| {
+    let emit = |project: &Project, errors: Vec<glaze_scene::SceneError>| {
         let d: Vec<_> = errors.iter().map(ToDiagnostic::to_diagnostic).collect();
         project.sources.emit_stderr(&d);
         ExitCode::FAILURE
-    })
+    };
+    let aa = glaze_scene::parse_antialias(file, project.sources.text(file))
+        .map_err(|e| emit(project, e))?;
+    let at = glaze_diag::Loc::new(file, 0..len.saturating_sub(1));
+    glaze_scene::override_antialias(scene, aa, at).map_err(|e| emit(project, e))
 }
 
 /// How `glaze render` was asked to run.

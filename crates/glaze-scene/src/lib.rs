@@ -35,6 +35,7 @@ pub use parse::{MAX_IMAGE_SIDE, parse_scene};
 pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds, cube_axis, cube_face};
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
+    override_antialias,
 };
 
 /// Where a scene does its colour arithmetic.

@@ -7,7 +7,7 @@ use toml::{Spanned, Value};
 
 use crate::antialias::AaTable;
 use crate::ctx::Ctx;
-use crate::{AaMethod, AlphaMode, Blend, Object, Output, SceneError};
+use crate::{AaMethod, AlphaMode, Antialias, Blend, Object, Output, Scene, SceneError};
 
 /// A scene's transparency method (docs/transparency.md).
 #[derive(Clone, Debug, PartialEq)]
@@ -284,13 +284,12 @@ fn only_fields_read(c: &mut Ctx<'_>, t: &AaTable, m: usize) -> bool {
     true
 }
 
-/// What the method needs of the rest of the scene.
-pub(crate) fn check(c: &mut Ctx<'_>, output: &Output, objects: &[Object]) {
-    let t = &output.transparency;
-    let aa = output.antialias.as_ref().map(|a| &a.method);
+/// Why a transparency method and an antialiasing method cannot run
+/// together, with what to do; `None` where they can.
+fn conflict(t: &TransparencyMethod, aa: Option<&AaMethod>) -> Option<(String, &'static str)> {
     let msaa = matches!(aa, Some(AaMethod::Msaa { samples }) if *samples > 1);
     let frames = matches!(aa, Some(AaMethod::Ssaa(_) | AaMethod::Accumulation(_)));
-    let problem = match t.method {
+    match t {
         TransparencyMethod::AlphaToCoverage if !msaa => Some((
             "alpha to coverage needs a multisampled target".to_string(),
             "add `[output.antialias]` with `method = \"msaa\"` and `samples = 4`",
@@ -303,7 +302,7 @@ pub(crate) fn check(c: &mut Ctx<'_>, output: &Output, objects: &[Object]) {
             if msaa =>
         {
             Some((
-                format!("transparency method `{}` does not run on a multisampled target", t.method.name()),
+                format!("transparency method `{}` does not run on a multisampled target", t.name()),
                 "antialias it with `ssaa`, `accumulation` or `morphological`, or use a method that runs multisampled: sorted, unsorted, screen_door, alpha_to_coverage",
             ))
         }
@@ -312,8 +311,41 @@ pub(crate) fn check(c: &mut Ctx<'_>, output: &Output, objects: &[Object]) {
             "raise its `samples` instead, or use another method",
         )),
         _ => None,
-    };
-    if let Some((message, help)) = problem {
+    }
+}
+
+/// Replaces a scene's antialiasing (`glaze render --antialias`), checked
+/// against its transparency as the scene's own is; a conflict is reported
+/// at `at`, where the override was written, and the scene is unchanged.
+pub fn override_antialias(
+    scene: &mut Scene,
+    aa: Option<Antialias>,
+    at: Loc,
+) -> Result<(), Vec<SceneError>> {
+    let t = &scene.output.transparency;
+    if let Some((message, help)) = conflict(&t.method, aa.as_ref().map(|a| &a.method)) {
+        return Err(vec![SceneError::Invalid {
+            loc: aa.map_or(at, |a| a.loc),
+            message: format!(
+                "{message} (the scene's transparency is `{}`)",
+                t.method.name()
+            ),
+            // The scene's help names its fields; here the flag is the fix.
+            help: Some(match t.method {
+                TransparencyMethod::AlphaToCoverage => "use `--antialias msaa:4`".into(),
+                _ => help.into(),
+            }),
+        }]);
+    }
+    scene.output.antialias = aa;
+    Ok(())
+}
+
+/// What the method needs of the rest of the scene.
+pub(crate) fn check(c: &mut Ctx<'_>, output: &Output, objects: &[Object]) {
+    let t = &output.transparency;
+    let aa = output.antialias.as_ref().map(|a| &a.method);
+    if let Some((message, help)) = conflict(&t.method, aa) {
         c.errors.push(SceneError::Invalid {
             loc: t.loc.clone(),
             message,
