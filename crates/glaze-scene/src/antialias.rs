@@ -161,6 +161,34 @@ pub(crate) fn antialias(c: &mut Ctx<'_>, table: &Spanned<AaTable>) -> Option<Opt
         );
         return None;
     }
+    // Fields the method does not read are an error, not ignored (as in
+    // `[output.transparency]`).
+    let reads: &[&str] = match method.as_str() {
+        "none" => &[],
+        "msaa" => &["samples"],
+        "morphological" => &["threshold", "relative_threshold", "subpixel"],
+        _ => &["pattern", "samples", "filter", "radius", "seed"],
+    };
+    if let Some(k) = t
+        .keys()
+        .find(|k| k.get_ref() != "method" && !reads.contains(&k.get_ref().as_str()))
+    {
+        let list: Vec<String> = reads.iter().map(|r| format!("`{r}`")).collect();
+        let help = if reads.is_empty() {
+            format!("`{method}` has no parameters")
+        } else {
+            format!("`{method}` reads {}", list.join(", "))
+        };
+        c.invalid(
+            k,
+            format!(
+                "`{}` does not apply to antialias method `{method}`",
+                k.get_ref()
+            ),
+            Some(&help),
+        );
+        return None;
+    }
     let samples = fields.number(c, "samples")?;
     // Where an error about the samples, or the method as a whole, points.
     let samples_at = match (samples, &method_field) {
