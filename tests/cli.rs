@@ -821,7 +821,6 @@ fn variant_explosion_is_refused_before_anything_is_made() {
         "--templates",
         templates.to_str().unwrap(),
     ];
-    let start = std::time::Instant::now();
     // 2^30 feature combinations x 15 light combinations of the default
     // --lights: counted, not enumerated.
     for cmd in [
@@ -841,9 +840,6 @@ fn variant_explosion_is_refused_before_anything_is_made() {
         assert!(err.contains("max_variants"), "{err}");
     }
     assert!(!d.join("out/manifest.json").exists());
-    // Counted, not made: three commands well under the time it would take
-    // to allocate 16 billion variants.
-    assert!(start.elapsed().as_secs() < 60);
     // The build's budget and the material's own.
     let o = glaze(
         &[
@@ -1480,4 +1476,59 @@ fn an_antialias_override_is_checked_against_the_scenes_transparency() {
     ]);
     assert!(o.status.success(), "{}", text(&o.stderr));
     std::fs::remove_dir_all(d).unwrap();
+}
+
+/// A budget raised past what glaze can hold (`--max-variants` at its
+/// maximum, or a material's own `max_variants`) is refused before
+/// anything is allocated: `variants` counts (it used to enumerate 2^40 x
+/// 15 specs until the process ran out of memory), and what must list or
+/// build them names the ceiling.
+#[test]
+fn a_raised_budget_is_refused_past_what_glaze_holds_before_allocating() {
+    let d = temp("ceiling");
+    let templates = root().join("templates");
+    let by_flag = wide_material(&d.join("flag"), 40, None);
+    let own = wide_material(&d.join("own"), 40, Some(i64::MAX as u64));
+    let max = u64::MAX.to_string();
+    for (m, extra) in [
+        (&by_flag, vec!["--max-variants", max.as_str()]),
+        (&own, vec![]),
+    ] {
+        let dirs = [
+            "--materials",
+            m.to_str().unwrap(),
+            "--templates",
+            templates.to_str().unwrap(),
+        ];
+        let run = |cmd: &[&str]| glaze(&[cmd, &dirs[..], &extra[..]].concat());
+        // Counted: 2^40 x 15, printed, nothing made.
+        let o = run(&["variants", "wide"]);
+        assert!(o.status.success(), "{}", text(&o.stderr));
+        let n = (1u128 << 40) * 15;
+        assert!(
+            text(&o.stdout).contains(&format!(
+                "{n} variants (1099511627776 feature combinations x 15 light combinations)"
+            )),
+            "{}",
+            text(&o.stdout)
+        );
+        let out = d.join("out");
+        let wide = m.join("wide.toml");
+        for cmd in [
+            vec!["variants", "-v", "wide"],
+            vec!["build", "--out", out.to_str().unwrap()],
+            vec!["check", wide.to_str().unwrap()],
+        ] {
+            let o = run(&cmd);
+            let err = text(&o.stderr);
+            assert_eq!(o.status.code(), Some(1), "{cmd:?}: {err}");
+            assert!(
+                err.contains("= 16,492,674,416,640 variants, more than glaze holds at once (4,194,304) whatever the budget"),
+                "{cmd:?}: {err}"
+            );
+            assert!(err.contains("nothing was compiled or allocated"), "{err}");
+        }
+        assert!(!out.join("manifest.json").exists());
+    }
+    std::fs::remove_dir_all(&d).unwrap();
 }

@@ -4,24 +4,29 @@
 
 use std::process::ExitCode;
 
-use glaze_compile::{BuildOptions, Project, plan};
+use glaze_compile::{BuildOptions, Project, plan, plan_counts};
 
-/// Prints what `opts` (one material) spans.
+/// Prints what `opts` (one material) spans: counted, never enumerated,
+/// unless `verbose` lists every variant.
 pub fn print(project: &Project, opts: &BuildOptions, verbose: bool) -> Result<(), ExitCode> {
-    let planned = plan(project, opts).map_err(|d| {
+    let emit = |d: Vec<_>| {
         project.sources.emit_stderr(&d);
         ExitCode::FAILURE
-    })?;
-    for (g, specs) in &planned {
+    };
+    let counted = plan_counts(project, opts).map_err(emit)?;
+    let listed = if verbose {
+        plan(project, opts).map_err(emit)?
+    } else {
+        Vec::new()
+    };
+    for (i, (_, g, count)) in counted.iter().enumerate() {
         let m = g.material;
         out!("material {}: {}", m.name, m.description);
         if m.chain.len() > 1 {
             out!("  extends: {}", m.chain[1..].join(" -> "));
         }
-        let mut total_axes = 1usize;
         for (i, f) in m.features.iter().enumerate() {
             let vals = m.axis_values(i);
-            total_axes *= vals.len();
             let shown: Vec<&str> = vals.iter().map(|v| f.values[*v].as_str()).collect();
             let pinned = if m.pins.contains_key(&f.name) {
                 " (pinned)"
@@ -62,11 +67,11 @@ pub fn print(project: &Project, opts: &BuildOptions, verbose: bool) -> Result<()
         }
         out!(
             "  {} variants ({} feature combinations x {} light combinations)",
-            specs.len(),
-            total_axes,
-            specs.len().checked_div(total_axes).unwrap_or(0)
+            count.total,
+            count.features,
+            count.lights
         );
-        if verbose {
+        if let Some((_, specs)) = listed.get(i) {
             let rates = g.rates();
             out!("  nodes (rate):");
             for (name, node) in &g.nodes {

@@ -13,9 +13,10 @@ use std::collections::BTreeMap;
 
 use crate::cache::Cache;
 use crate::compile::{CompileContext, CompiledVariant, compile_prepared, prepare};
+use crate::enumerate::{MAX_HELD_VARIANTS, SpaceCount, SpaceError, count, enumerate};
 use crate::manifest::{FeatureRecord, LightLayout, Manifest, MaterialRecord, ParamRecord, Shard};
 use crate::project::Project;
-use crate::space::{LightSpec, SpaceError, Specialization, VariantSpec, enumerate};
+use crate::space::{LightSpec, Specialization, VariantSpec};
 use crate::targets::Target;
 
 /// What to build.
@@ -64,7 +65,7 @@ impl BuildOptions {
             only: None,
             hoist: true,
             specialize: Specialization::default(),
-            max_variants: crate::space::DEFAULT_MAX_VARIANTS,
+            max_variants: crate::enumerate::DEFAULT_MAX_VARIANTS,
             cache: None,
             targets: Vec::new(),
             shard: None,
@@ -102,40 +103,73 @@ pub struct BuildStats {
     pub damaged: Vec<std::path::PathBuf>,
 }
 
-/// Every variant the options call for, as `(material index, graph, spec)`.
+/// Every variant the options call for, per material: its graph and its
+/// specs in key order. Counted first (`plan_counts`): past a budget, or
+/// past what glaze holds at once in all, nothing is enumerated.
 pub fn plan<'p>(
     project: &'p Project,
     opts: &BuildOptions,
 ) -> Result<Vec<(MaterialGraph<'p>, Vec<VariantSpec>)>, Vec<Diagnostic>> {
+    let counted = plan_counts(project, opts)?;
+    // One material past the ceiling is named; then the build's sum.
+    let one: Vec<Diagnostic> = counted
+        .iter()
+        .filter(|(_, _, c)| c.total > MAX_HELD_VARIANTS as u128)
+        .map(|(_, g, c)| {
+            space_diagnostic(&SpaceError::Unholdable {
+                material: g.material.name.clone(),
+                product: c.product.clone(),
+                total: c.total,
+            })
+        })
+        .collect();
+    if !one.is_empty() {
+        return Err(one);
+    }
+    let total = counted
+        .iter()
+        .fold(0u128, |n, (_, _, c)| n.saturating_add(c.total));
+    if total > MAX_HELD_VARIANTS as u128 {
+        return Err(vec![space_diagnostic(&SpaceError::BuildUnholdable {
+            total,
+        })]);
+    }
+    let mut out = Vec::with_capacity(counted.len());
+    let mut diags = Vec::new();
+    for (index, g, _) in counted {
+        match enumerate(
+            index,
+            g.material,
+            &g,
+            &project.library,
+            &opts.lights,
+            opts.specialize,
+            opts.max_variants,
+        ) {
+            Ok(specs) => out.push((g, specs)),
+            Err(e) => diags.push(space_diagnostic(&e)),
+        }
+    }
+    if diags.is_empty() {
+        Ok(out)
+    } else {
+        Err(diags)
+    }
+}
+
+/// What the options call for, counted and checked against the budgets
+/// but not enumerated (`glaze variants`): per material, its key index,
+/// its graph and its count.
+pub fn plan_counts<'p>(
+    project: &'p Project,
+    opts: &BuildOptions,
+) -> Result<Vec<(u32, MaterialGraph<'p>, SpaceCount)>, Vec<Diagnostic>> {
     let mut diags = Vec::new();
     let concrete: Vec<&Material> = project.materials.concrete().collect();
     if let Some(only) = &opts.only {
         for name in only {
-            if project.materials.get(name).is_some_and(|m| m.is_abstract) {
-                let users: Vec<&str> = concrete
-                    .iter()
-                    .filter(|m| m.chain.iter().any(|c| c == name))
-                    .map(|m| m.name.as_str())
-                    .collect();
-                diags.push(
-                    Diagnostic::error()
-                        .with_message(format!(
-                            "material `{name}` is abstract: it has no variants of its own"
-                        ))
-                        .with_notes(vec![format!(
-                            "it is built through the materials that extend it: {}",
-                            if users.is_empty() {
-                                "none".to_string()
-                            } else {
-                                users.join(", ")
-                            }
-                        )]),
-                );
-            } else if !concrete.iter().any(|m| &m.name == name) {
-                diags.push(Diagnostic::error().with_message(format!(
-                    "unknown material `{name}`; {}",
-                    glaze_diag::suggestion(name, concrete.iter().map(|m| m.name.as_str()))
-                )));
+            if let Some(d) = unbuildable(&concrete, project, name) {
+                diags.push(d);
             }
         }
     }
@@ -152,20 +186,17 @@ pub fn plan<'p>(
             }
         };
         match project.graph(m) {
-            Ok(g) => {
-                match enumerate(
-                    index,
-                    m,
-                    &g,
-                    &project.library,
-                    &opts.lights,
-                    opts.specialize,
-                    opts.max_variants,
-                ) {
-                    Ok(specs) => out.push((g, specs)),
-                    Err(e) => diags.push(space_diagnostic(&e)),
-                }
-            }
+            Ok(g) => match count(
+                m,
+                &g,
+                &project.library,
+                &opts.lights,
+                opts.specialize,
+                opts.max_variants,
+            ) {
+                Ok(c) => out.push((index, g, c)),
+                Err(e) => diags.push(space_diagnostic(&e)),
+            },
             Err(errors) => diags.extend(errors.iter().map(ToDiagnostic::to_diagnostic)),
         }
     }
@@ -173,6 +204,39 @@ pub fn plan<'p>(
         Ok(out)
     } else {
         Err(diags)
+    }
+}
+
+/// Why `--material NAME` names nothing a build can make: an abstract
+/// material (with the materials that build it), or an unknown one.
+fn unbuildable(concrete: &[&Material], project: &Project, name: &str) -> Option<Diagnostic> {
+    if project.materials.get(name).is_some_and(|m| m.is_abstract) {
+        let users: Vec<&str> = concrete
+            .iter()
+            .filter(|m| m.chain.iter().any(|c| c == name))
+            .map(|m| m.name.as_str())
+            .collect();
+        Some(
+            Diagnostic::error()
+                .with_message(format!(
+                    "material `{name}` is abstract: it has no variants of its own"
+                ))
+                .with_notes(vec![format!(
+                    "it is built through the materials that extend it: {}",
+                    if users.is_empty() {
+                        "none".to_string()
+                    } else {
+                        users.join(", ")
+                    }
+                )]),
+        )
+    } else if !concrete.iter().any(|m| m.name == name) {
+        Some(Diagnostic::error().with_message(format!(
+            "unknown material `{name}`; {}",
+            glaze_diag::suggestion(name, concrete.iter().map(|m| m.name.as_str()))
+        )))
+    } else {
+        None
     }
 }
 
@@ -246,6 +310,7 @@ pub fn build_record(project: &Project, opts: &BuildOptions) -> crate::BuildRecor
 /// `max_variants` where it set one, with what to do.
 fn space_diagnostic(e: &SpaceError) -> Diagnostic {
     let d = Diagnostic::error().with_message(e.to_string());
+    let narrow = "pin axes (`[pin]`), narrow `--lights`, or build fewer materials (`--material`)";
     match e {
         SpaceError::OverBudget { loc, .. } => {
             let d = match loc {
@@ -257,6 +322,10 @@ fn space_diagnostic(e: &SpaceError) -> Diagnostic {
                 "pin axes (`[pin]`), narrow `--lights`, or raise the budget (`max_variants` in the material, `--max-variants` for the build)".into(),
             ])
         }
+        SpaceError::Unholdable { .. } | SpaceError::BuildUnholdable { .. } => d.with_notes(vec![
+            "nothing was compiled or allocated: the count comes before any variant is made".into(),
+            narrow.into(),
+        ]),
         SpaceError::Key { .. } => d,
     }
 }

@@ -24,6 +24,7 @@ mod build;
 mod cache;
 mod check;
 mod compile;
+mod enumerate;
 mod facts;
 mod inputs;
 mod keys;
@@ -42,13 +43,16 @@ mod validate;
 pub use atomic::write_atomic;
 pub use build::{
     BuildOptions, BuildOutput, BuildStats, Progress, assemble, build, build_record, build_variants,
-    fingerprint, plan,
+    fingerprint, plan, plan_counts,
 };
 pub use cache::{CACHE_VERSION, Cache};
 pub use check::check;
 pub use compile::{
     CompileContext, CompiledVariant, HoistShaders, MAX_UNIFORM_LIGHT_BYTES, compile_one,
     compile_prepared, compile_variant, prepare,
+};
+pub use enumerate::{
+    DEFAULT_MAX_VARIANTS, MAX_HELD_VARIANTS, SpaceCount, SpaceError, count, enumerate, thousands,
 };
 pub use glaze_graph::{FragmentOutput, Weight};
 pub use glaze_key::{
@@ -72,8 +76,8 @@ pub use project::{
 pub use scene::{SceneLoadError, load_scene, out_of_view_warnings};
 pub use shape::Shapes;
 pub use space::{
-    DEFAULT_LIGHTS, DEFAULT_MAX_VARIANTS, Describe, LightSpec, LightSpecError, LightsError,
-    SpaceError, Specialization, VariantSpec, enumerate, specialize, thousands,
+    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, Specialization, VariantSpec,
+    specialize,
 };
 pub use targets::{Target, TargetFiles, translate};
 pub use validate::{ValidationError, validate, validate_shaped, validate_source};
