@@ -251,3 +251,84 @@ fn prewarm_and_miss_log_work_through_handles() {
     assert_eq!(log.variants[0].material, "lambert");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// What an engine gets wrong is said in the engine's words, at what the
+/// project wrote: a material-wide mistake points at the material's
+/// declaration (never the comment on line 1), a configuration given twice
+/// is named (not its key slot), counts agree in number, a NaN is called
+/// what it is. Each rendered diagnostic is snapshotted.
+#[test]
+fn embedding_mistakes_are_named_and_located_as_written() {
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let embed = |e: RuntimeError| match e {
+        RuntimeError::Embed(e) => e,
+        other => panic!("not an embedding error: {other}"),
+    };
+    let rim = m.material("gooch-rim").unwrap();
+    let classic = m.material("gooch-classic").unwrap();
+    let gooch = m.material("gooch").unwrap();
+    let cases: Vec<(&str, EmbedError)> = vec![
+        (
+            "unknown-feature",
+            embed(m.variant_handle(rim, &[("rimm", "true")], &[]).unwrap_err()),
+        ),
+        (
+            "shadowed",
+            embed(
+                m.variant_handle(gooch, &[], &[("directional:hard", 1)])
+                    .unwrap_err(),
+            ),
+        ),
+        (
+            "light-given-twice",
+            embed(
+                m.variant_handle(gooch, &[], &[("point", 1), ("point", 2)])
+                    .unwrap_err(),
+            ),
+        ),
+        (
+            "exactly-one-light",
+            embed(
+                m.variant_handle(classic, &[], &[("directional", 2)])
+                    .unwrap_err(),
+            ),
+        ),
+    ];
+    // Paths as the repository names them, wherever it is checked out.
+    let root = format!("{}/../../", env!("CARGO_MANIFEST_DIR"));
+    for (name, e) in &cases {
+        let shown = p.sources.render(&[e.to_diagnostic()]).replace(&root, "");
+        // A located diagnostic points past the file's leading comment.
+        if shown.contains("┌─") {
+            assert!(!shown.contains(".toml:1:"), "{name}: {shown}");
+        }
+        insta::with_settings!({ snapshot_suffix => *name, prepend_module_to_snapshot => false }, {
+            insta::assert_snapshot!("embed", shown);
+        });
+    }
+    let twice = cases[2].1.to_string();
+    assert!(
+        twice.contains("`point`") && !twice.contains("slot"),
+        "{twice}"
+    );
+    let one = cases[3].1.to_string();
+    assert!(one.contains("takes exactly 1 light in total"), "{one}");
+    // A parameter that is NaN, past a bound.
+    let v = m
+        .variant_handle(rim, &[("rim", "true")], &[("point", 1)])
+        .unwrap();
+    let mut params = m.params(v).unwrap();
+    let e = params
+        .set("rim_power", &[f32::NAN])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("NaN is not a finite number"), "{e}");
+    assert!(!e.contains("..="), "{e}");
+    let e = params
+        .set("rim_power", &[f32::INFINITY])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("inf is not a finite number"), "{e}");
+}

@@ -38,7 +38,7 @@ pub enum KeyLightsError {
         material: String,
         error: LightsError,
     },
-    #[error("material `{material}` takes {range} lights in total, and there are {total}")]
+    #[error("material `{material}` takes {range} in total, and there are {total}")]
     Total {
         material: String,
         range: String,
@@ -122,10 +122,11 @@ impl KeySpace {
         }
         let total: u64 = counts.iter().map(|(_, c)| *c as u64).sum();
         if total < m.min as u64 || m.max.is_some_and(|x| total > x as u64) {
+            let lights = |n: u32| if n == 1 { "light" } else { "lights" };
             let range = match m.max {
-                Some(x) if x == m.min => format!("exactly {x}"),
-                Some(x) => format!("{}..={x}", m.min),
-                None => format!("at least {}", m.min),
+                Some(x) if x == m.min => format!("exactly {x} {}", lights(x)),
+                Some(x) => format!("{}..={x} lights", m.min),
+                None => format!("at least {} {}", m.min, lights(m.min)),
             };
             return Err(KeyLightsError::Total {
                 material: m.name.clone(),

@@ -165,6 +165,10 @@ pub struct WgslRef {
 pub struct Material {
     pub name: String,
     pub file: FileId,
+    /// Where its own file declares it: its `description`, else its
+    /// `extends`, else its `output` (what a message about the material as
+    /// a whole points at, never a comment at the file's top).
+    pub loc: Loc,
     pub description: String,
     pub is_abstract: bool,
     /// This material first, then what it extends, transitively.

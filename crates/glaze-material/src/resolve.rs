@@ -235,6 +235,7 @@ fn apply(
     let mut m = base.unwrap_or_else(|| Material {
         name: String::new(),
         file,
+        loc: Loc::new(file, 0..0),
         description: String::new(),
         is_abstract: false,
         chain: Vec::new(),
@@ -260,6 +261,11 @@ fn apply(
     });
     m.name = name.to_string();
     m.file = file;
+    m.loc = [&raw.description, &raw.extends, &raw.output]
+        .into_iter()
+        .flatten()
+        .next()
+        .map_or(Loc::new(file, 0..0), |s| loc(file, s));
     m.chain.insert(0, name.to_string());
     // Abstractness is not inherited: extending an abstract material is how
     // a concrete one is made.

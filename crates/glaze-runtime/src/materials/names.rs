@@ -43,6 +43,15 @@ pub enum EmbedError {
     },
     #[error("the project's library has no light configuration `{name}`; {help}")]
     UnknownLight { name: String, help: String },
+    #[error(
+        "light configuration `{config}` is given twice{}",
+        spelled(first, again)
+    )]
+    RepeatedLight {
+        config: String,
+        first: String,
+        again: String,
+    },
     #[error("{message}")]
     Lights { message: String, loc: Loc },
     #[error(
@@ -81,6 +90,16 @@ pub enum EmbedError {
     ForeignHandle,
 }
 
+/// How a configuration given twice was spelled, where the two differ
+/// (`point` and `point:inverse_square`).
+fn spelled(first: &str, again: &str) -> String {
+    if first == again {
+        String::new()
+    } else {
+        format!(": as `{first}` and as `{again}`")
+    }
+}
+
 impl ToDiagnostic for EmbedError {
     fn to_diagnostic(&self) -> Diagnostic {
         let d = Diagnostic::error().with_message(self.to_string());
@@ -93,9 +112,8 @@ impl ToDiagnostic for EmbedError {
             Self::UnknownValue { loc, .. } | Self::RepeatedFeature { loc, .. } => {
                 d.with_labels(label(loc, "the feature declared here"))
             }
-            Self::Lights { loc, .. } | Self::Shadowed { loc, .. } => {
-                d.with_labels(label(loc, "the material declared here"))
-            }
+            Self::Lights { loc, .. } => d.with_labels(label(loc, "the lights it takes")),
+            Self::Shadowed { loc, .. } => d.with_labels(label(loc, "the material declared here")),
             _ => d,
         }
     }
@@ -188,7 +206,7 @@ impl Materials<'_> {
                     material: name.to_string(),
                     feature: feature.to_string(),
                     help: suggestion(feature, m.features.iter().map(|f| f.name.as_str())),
-                    loc: Loc::new(m.file, 0..0),
+                    loc: m.loc.clone(),
                 });
             };
             let f = &m.features[i];
@@ -222,6 +240,7 @@ impl Materials<'_> {
             .collect();
         let lib = &self.project.library;
         let mut counts = Vec::with_capacity(lights.len());
+        let mut named: Vec<(usize, &str)> = Vec::with_capacity(lights.len());
         for &(config, n) in lights {
             let Some((slot, _)) = lib.config(config) else {
                 return Err(EmbedError::UnknownLight {
@@ -234,6 +253,14 @@ impl Materials<'_> {
                     ),
                 });
             };
+            if let Some(&(_, first)) = named.iter().find(|(s, _)| *s == slot) {
+                return Err(EmbedError::RepeatedLight {
+                    config: lib.configs[slot].label.clone(),
+                    first: first.to_string(),
+                    again: config.to_string(),
+                });
+            }
+            named.push((slot, config));
             counts.push((slot, n));
         }
         let key = self
@@ -241,7 +268,7 @@ impl Materials<'_> {
             .lights(lib, material.0, &counts)
             .map_err(|e| EmbedError::Lights {
                 message: e.to_string(),
-                loc: m.lights.loc.clone().unwrap_or(Loc::new(m.file, 0..0)),
+                loc: m.lights.loc.clone().unwrap_or(m.loc.clone()),
             })?;
         let shadowed: Vec<&str> = key
             .iter()
@@ -252,7 +279,7 @@ impl Materials<'_> {
             return Err(EmbedError::Shadowed {
                 material: name.to_string(),
                 lights: shadowed.join(", "),
-                loc: Loc::new(m.file, 0..0),
+                loc: m.loc.clone(),
             });
         }
         Ok((values, key))

@@ -184,11 +184,13 @@ impl ParamsWriter {
                     _ if values.len() != *n => {
                         format!("it has {n} components, {} given", values.len())
                     }
-                    Some(v) => format!(
-                        "{v} is outside its range {}..={}",
-                        min.map_or("".into(), |m| m.to_string()),
-                        max.map_or("".into(), |m| m.to_string())
-                    ),
+                    Some(v) if !v.is_finite() => format!("{v} is not a finite number"),
+                    Some(v) => match (min, max) {
+                        (Some(lo), Some(hi)) => format!("{v} is outside its range {lo}..={hi}"),
+                        (Some(lo), None) => format!("{v} is below its minimum {lo}"),
+                        (None, Some(hi)) => format!("{v} is above its maximum {hi}"),
+                        (None, None) => unreachable!("a finite value without bounds passes"),
+                    },
                     None => unreachable!("checked above"),
                 },
             });
