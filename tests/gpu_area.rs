@@ -81,10 +81,15 @@ fn render(p: &glaze_compile::Project, s: &Scene, backend: Backend) -> Vec<[f32; 
 
 /// One light of `kind` over the Lambert plane, with `fields`.
 fn one_light(p: &mut glaze_compile::Project, kind: &str, fields: &str) -> Scene {
+    light_at_r0(p, kind, fields, 0.5)
+}
+
+/// As `one_light`, its colour given at distance `r0`.
+fn light_at_r0(p: &mut glaze_compile::Project, kind: &str, fields: &str, r0: f64) -> Scene {
     let text = format!(
         "[output]\nwidth = 48\nheight = 32\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n\
          [[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\nscale = [1.5, 1.0, 1.0]\n\n\
-         [[light]]\ntype = \"{kind}\"\ncolor = [0.9, 0.7, 0.5]\nr0 = 0.5\n{fields}"
+         [[light]]\ntype = \"{kind}\"\ncolor = [0.9, 0.7, 0.5]\nr0 = {r0:e}\n{fields}"
     );
     scene_text(p, &format!("{kind}.toml"), text)
 }
@@ -166,15 +171,12 @@ fn a_disk_of_zero_radius_is_a_point_light_times_its_cosine() {
             .map(|x| x.c_light * x.l.z.max(0.0))
             .sum();
         let want = pt.c_light * cos * pt.l.z;
-        // The polygon of a zero disk has no area: dark, not NaN.
-        if ev == Some("polygon") {
-            assert_eq!(got, DVec3::ZERO);
-        } else {
-            assert!(
-                (got - want).length() < 1e-9 * want.length(),
-                "{ev:?}: {got} vs {want}"
-            );
-        }
+        // The polygon of a zero disk is its point limit too (it used to
+        // be dark: a zero disk and one of radius 1e-30 disagreed).
+        assert!(
+            (got - want).length() < 1e-9 * want.length(),
+            "{ev:?}: {got} vs {want}"
+        );
     }
     check_gpu_finite_and_matching(&p, &s, 500);
 }
@@ -292,4 +294,59 @@ fn extreme_area_lights_are_finite() {
             );
         }
     }
+}
+
+/// The closed forms keep a tiny or far light's size (docs/numerics.md): a
+/// disk or a rectangle of radius (half-side) `size` at `distance` above
+/// the plane, facing it, with r0 = distance so that it lights the plane
+/// by about its colour, against the f64 truth — the definition
+/// integrated — on Vulkan and GL, every lit pixel compared. Guards the
+/// f32 cancellation that made a disk of radius 1e-6 at 1000 about 3,000×
+/// too bright, and one of 1e-4 at 1000 18% too bright.
+#[test]
+fn tiny_and_far_polygon_lights_keep_their_size_against_the_truth() {
+    let mut p = project();
+    let mut worst = Vec::new();
+    for kind in ["disk", "rect"] {
+        for size in [1e-6, 1e-4, 1e-2, 0.25] {
+            for distance in [1.0, 30.0, 1000.0] {
+                let shape = match kind {
+                    "disk" => format!("normal = [0.0, 0.0, -1.0]\nradius = {size:e}\n"),
+                    _ => format!("half_u = [{size:e}, 0.0, 0.0]\nhalf_v = [0.0, -{size:e}, 0.0]\n"),
+                };
+                let fields = format!(
+                    "position = [0.1, 0.05, {distance:e}]\n{shape}evaluation = \"polygon\"\n"
+                );
+                let s = light_at_r0(&mut p, kind, &fields, distance);
+                let truth =
+                    glaze_reference::render(&glaze_reference::truth_of(&s, 48), &p.materials)
+                        .unwrap();
+                for backend in [Backend::Vulkan, Backend::Gl] {
+                    let img = render(&p, &s, backend);
+                    let (mut compared, mut max_rel) = (0usize, 0.0f64);
+                    for (i, want) in truth.pixels.iter().enumerate() {
+                        if !truth.comparable[i] || want.max_element() < 0.05 {
+                            continue;
+                        }
+                        for (g, w) in img[i].iter().zip(want.to_array()) {
+                            max_rel = max_rel.max((f64::from(*g) - w).abs() / w.max(1e-3));
+                        }
+                        compared += 1;
+                    }
+                    assert!(
+                        compared > 500,
+                        "{kind} {size} at {distance} {backend}: compared {compared}"
+                    );
+                    eprintln!(
+                        "{kind} size {size:e} at {distance:e} {backend}: {compared} px, worst relative error {max_rel:.2e}"
+                    );
+                    worst.push((kind, size, distance, backend, max_rel));
+                }
+            }
+        }
+    }
+    // Measured worst: 6.2e-5 (a 1e-2 rectangle at 1, on the polygon path
+    // just above the switch); 3.6e-7 where the point stands in.
+    let bad: Vec<_> = worst.iter().filter(|w| w.4 > 2.0 * REL).collect();
+    assert!(bad.is_empty(), "past {}: {bad:?}", 2.0 * REL);
 }

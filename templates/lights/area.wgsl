@@ -84,16 +84,49 @@ fn area_bitangent(a: vec3<f32>) -> vec3<f32> {
     return vec3<f32>(a.x * a.y * k, s + a.y * a.y * k, -a.y);
 }
 
+// The largest |component| of a.
+fn area_max_abs(a: vec3<f32>) -> f32 {
+    return max(abs(a.x), max(abs(a.y), abs(a.z)));
+}
+
 // One edge's share of a polygon's vector irradiance (Lambert 1760; Baum,
-// Rushmeier and Winget 1989): ½ θ û, θ the angle the edge a→b subtends at
-// the origin, û the unit normal of the plane through the origin and the
-// edge. atan2 keeps small angles exact in f32, where acos does not.
-fn area_edge(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    let ua = area_unit(a);
-    let ub = area_unit(b);
-    let c = cross(ua, ub);
+// Rushmeier and Winget 1989): ½ θ û, θ the angle the edge o+va → o+vb
+// subtends at the origin (the receiver), û the unit normal of the plane
+// through the origin and the edge; o is the polygon's centre from the
+// receiver, va and vb corners about it. The products are expanded —
+// (o + va) × (o + vb) = o × (vb − va) + va × vb — so that a polygon far
+// smaller than its distance keeps its shape: forming o + va first rounds
+// the corners to o's f32 spacing, and the cross product of two nearly
+// equal unit vectors cancels (a disk of radius 1e-6 at 1 came out 75,000×
+// too bright). Everything is scaled by its largest component first, so
+// nothing overflows; atan2 is scale-free and keeps small angles exact.
+fn area_edge(o: vec3<f32>, va: vec3<f32>, vb: vec3<f32>) -> vec3<f32> {
+    let k = 1.0 / max(max(area_max_abs(o), max(area_max_abs(va), area_max_abs(vb))), 1e-30);
+    let os = o * k;
+    let a = va * k;
+    let b = vb * k;
+    let c = cross(os, b - a) + cross(a, b);
+    let d = dot(os, os) + dot(os, a + b) + dot(a, b);
     let s = length(c);
-    return select(vec3<f32>(0.0), 0.5 * atan2(s, dot(ua, ub)) / s * c, s > 1e-20);
+    return select(vec3<f32>(0.0), 0.5 * atan2(s, d) / s * c, s > 1e-30);
+}
+
+// Below this size-to-distance ratio a disk or a rectangle is evaluated as
+// its representative point: the point's error there, about (size /
+// distance)², is below 2e-5, while the f32 error of the polygon sum —
+// its edges' terms, each about size / distance, cancel to a total about
+// (size / distance)² — grows as 6e-8 · distance / size. The two meet
+// near 4e-3.
+const AREA_POINT_RATIO: f32 = 4e-3;
+
+// As glaze's inverse-square falloff: (r0 / r)², r at least 1e-4.
+const AREA_R_FLOOR: f32 = 1e-4;
+
+// The vector irradiance of a point light at distance d in direction l,
+// times the emitter's cos θ⁺: the limit of a small polygon's.
+fn area_point_vector(l: vec3<f32>, d: f32, r0: f32, cos_e: f32) -> vec3<f32> {
+    let q = r0 / max(d, AREA_R_FLOOR);
+    return l * (q * q * cos_e);
 }
 
 // --- sphere ---------------------------------------------------------------
@@ -165,7 +198,8 @@ fn disk_distance(light: DiskLight, p: vec3<f32>) -> f32 {
 }
 
 // Representative point: the centre, as a point light with the emitter's
-// cos θ⁺ (exact far away, too bright near a large disk).
+// cos θ⁺: exact far away; near a large disk too dark off its axis and
+// too bright beneath it (docs/lights.md).
 fn disk_scale(light: DiskLight, p: vec3<f32>) -> f32 {
     return area_facing(area_unit(light.normal), light.position, p);
 }
@@ -190,25 +224,36 @@ fn disk_weight(light: DiskLight, p: vec3<f32>, q: vec3<f32>) -> f32 {
 // polygon. Like every vector form factor it ignores the receiver's
 // horizon: a disk the horizon cuts is too dark.
 fn disk_polygon(light: DiskLight, p: vec3<f32>) -> vec3<f32> {
+    let o = light.position - p;
+    let dist = length(o);
+    // Both paths computed and one selected: lavapipe (Mesa 25) crashed
+    // compiling an early return from these functions.
+    let point = light.radius < AREA_POINT_RATIO * dist;
     let nl = area_unit(light.normal);
     let axis = select(vec3<f32>(0.0, 0.0, 1.0), nl, dot(nl, nl) > 0.5);
     let t = area_tangent(axis);
     let b = area_bitangent(axis);
     let rp = light.radius * 1.0130015;
-    let o = light.position - p;
     var f = vec3<f32>(0.0);
-    var a = o + rp * t;
-    for (var i = 1u; i <= 16u; i += 1u) {
-        let phi = 2.0 * AREA_PI * f32(i) / 16.0;
-        let c = o + rp * (cos(phi) * t + sin(phi) * b);
-        f += area_edge(a, c);
-        a = c;
+    if !point {
+        var a = rp * t;
+        for (var i = 1u; i <= 16u; i += 1u) {
+            let phi = 2.0 * AREA_PI * f32(i) / 16.0;
+            let c = rp * (cos(phi) * t + sin(phi) * b);
+            f += area_edge(o, a, c);
+            a = c;
+        }
     }
     let front = dot(-o, nl) > 0.0;
     let scale = light.r0 * light.r0 / max(AREA_PI * light.radius * light.radius, 1e-30);
     // Counter-clockwise about the normal, seen from the front: the sum
     // points away from the polygon.
-    return select(vec3<f32>(0.0), -scale * f, front);
+    let polygon = select(vec3<f32>(0.0), -scale * f, front);
+    return select(
+        polygon,
+        area_point_vector(disk_l(light, p), dist, light.r0, disk_scale(light, p)),
+        point
+    );
 }
 
 // --- rectangle ------------------------------------------------------------
@@ -245,13 +290,20 @@ fn rect_weight(light: RectLight, p: vec3<f32>, q: vec3<f32>) -> f32 {
 // polygon formula) when the rectangle lies above the receiver's horizon.
 fn rect_polygon(light: RectLight, p: vec3<f32>) -> vec3<f32> {
     let o = light.position - p;
-    let c0 = o - light.half_u - light.half_v;
-    let c1 = o + light.half_u - light.half_v;
-    let c2 = o + light.half_u + light.half_v;
-    let c3 = o - light.half_u + light.half_v;
-    let f = area_edge(c0, c1) + area_edge(c1, c2) + area_edge(c2, c3) + area_edge(c3, c0);
+    let dist = length(o);
+    let half_diagonal = sqrt(dot(light.half_u, light.half_u) + dot(light.half_v, light.half_v));
+    let c0 = -light.half_u - light.half_v;
+    let c1 = light.half_u - light.half_v;
+    let c2 = light.half_u + light.half_v;
+    let c3 = -light.half_u + light.half_v;
+    let f = area_edge(o, c0, c1) + area_edge(o, c1, c2) + area_edge(o, c2, c3) + area_edge(o, c3, c0);
     let nl = rect_normal(light);
     let area = 4.0 * length(cross(light.half_u, light.half_v));
     let front = dot(-o, nl) > 0.0;
-    return select(vec3<f32>(0.0), -light.r0 * light.r0 / max(area, 1e-30) * f, front);
+    let polygon = select(vec3<f32>(0.0), -light.r0 * light.r0 / max(area, 1e-30) * f, front);
+    return select(
+        polygon,
+        area_point_vector(rect_l(light, p), dist, light.r0, rect_scale(light, p)),
+        half_diagonal < AREA_POINT_RATIO * dist
+    );
 }

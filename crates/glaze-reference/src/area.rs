@@ -317,17 +317,21 @@ pub fn sampled(
         .collect()
 }
 
-/// ∫ ω dω over the polygon's solid angle seen from p (Lambert's formula,
-/// via Stokes: ½ Σ θ_i û_i over its edges), oriented towards the polygon.
-pub fn polygon_vector(corners: &[DVec3], p: DVec3) -> DVec3 {
+/// ∫ ω dω over the solid angle of the polygon with corners `o + offsets`
+/// seen from the origin (Lambert's formula, via Stokes: ½ Σ θ_i û_i over
+/// its edges), oriented towards the polygon; `o` is its centre from the
+/// receiver. Each edge's products are expanded —
+/// (o + a) × (o + b) = o × (b − a) + a × b — so a polygon far smaller
+/// than its distance keeps its size, as on the GPU (`area_edge`).
+pub fn polygon_vector(o: DVec3, offsets: &[DVec3]) -> DVec3 {
     let mut f = DVec3::ZERO;
-    for (i, a) in corners.iter().enumerate() {
-        let b = corners[(i + 1) % corners.len()];
-        let (ua, ub) = (unit(*a - p), unit(b - p));
-        let c = ua.cross(ub);
+    for (i, a) in offsets.iter().enumerate() {
+        let (a, b) = (*a, offsets[(i + 1) % offsets.len()]);
+        let c = o.cross(b - a) + a.cross(b);
+        let d = o.length_squared() + o.dot(a + b) + a.dot(b);
         let s = c.length();
         if s > 1e-300 {
-            f += 0.5 * s.atan2(ua.dot(ub)) / s * c;
+            f += 0.5 * s.atan2(d) / s * c;
         }
     }
     // Counter-clockwise about the normal seen from the front: the sum
@@ -335,47 +339,61 @@ pub fn polygon_vector(corners: &[DVec3], p: DVec3) -> DVec3 {
     -f
 }
 
+/// Below this size-to-distance ratio the closed form is the light's
+/// point limit: the point's error, about ratio², is 1e-10 there, while the
+/// f64 polygon sum's grows as 1e-16 / ratio (its terms cancel to a total
+/// about ratio²). The GPU switches at `AREA_POINT_RATIO` (4e-3, for f32).
+pub const POINT_RATIO: f64 = 1e-5;
+
 /// The closed-form evaluation: a vector irradiance per unit colour as a
 /// light sample (l its direction, the colour scaled by its length). The
 /// rectangle exactly, the disk as the 16-gon of its area, the back side
-/// dark. `None` for the sphere, which has none.
+/// dark; a light of zero size, or one far smaller than its distance, is
+/// its point limit (the disk's times its cos θ⁺). `None` for the sphere,
+/// which has none.
 pub fn polygon(shape: &Shape, color: DVec3, r0: f64, p: DVec3) -> Option<LightSample> {
-    let (corners, normal): (Vec<DVec3>, DVec3) = match *shape {
+    let size = match *shape {
         Shape::Sphere { .. } => return None,
-        Shape::Disk {
-            centre,
-            normal,
-            radius,
-        } => {
+        Shape::Disk { radius, .. } => radius,
+        Shape::Rect { half_u, half_v, .. } => {
+            (half_u.length_squared() + half_v.length_squared()).sqrt()
+        }
+    };
+    if size < POINT_RATIO * (shape.centre() - p).length() || shape.head_on_area() == 0.0 {
+        let f = FalloffParams {
+            r0,
+            ..Default::default()
+        };
+        return Some(zero_size(shape, color, "inverse_square", &f, p));
+    }
+    let (offsets, normal): (Vec<DVec3>, DVec3) = match *shape {
+        Shape::Sphere { .. } => return None,
+        Shape::Disk { normal, radius, .. } => {
             let (t, b) = frame(disk_axis(normal));
             // The regular 16-gon of the disk's area.
             let k = (2.0 * PI / (16.0 * (2.0 * PI / 16.0).sin())).sqrt();
-            let corners = (0..16)
+            let offsets = (0..16)
                 .map(|i| {
                     let phi = 2.0 * PI * i as f64 / 16.0;
-                    centre + k * radius * (phi.cos() * t + phi.sin() * b)
+                    k * radius * (phi.cos() * t + phi.sin() * b)
                 })
                 .collect();
-            (corners, unit(normal))
+            (offsets, unit(normal))
         }
-        Shape::Rect {
-            centre,
-            half_u,
-            half_v,
-        } => (
+        Shape::Rect { half_u, half_v, .. } => (
             vec![
-                centre - half_u - half_v,
-                centre + half_u - half_v,
-                centre + half_u + half_v,
-                centre - half_u + half_v,
+                -half_u - half_v,
+                half_u - half_v,
+                half_u + half_v,
+                -half_u + half_v,
             ],
             rect_normal(half_u, half_v),
         ),
     };
-    let front = (p - shape.centre()).dot(normal) > 0.0;
-    let a = shape.head_on_area();
-    let e = if front && a > 0.0 {
-        r0 * r0 / a * polygon_vector(&corners, p)
+    let o = shape.centre() - p;
+    let front = (-o).dot(normal) > 0.0;
+    let e = if front {
+        r0 * r0 / shape.head_on_area() * polygon_vector(o, &offsets)
     } else {
         DVec3::ZERO
     };
@@ -610,5 +628,62 @@ mod tests {
         }
         let on = segment(DVec3::ZERO, DVec3::X, C, 1.0, DVec3::X * 0.5);
         assert!(on.c_light.is_finite() && on.l.is_finite());
+    }
+
+    /// What docs/lights.md says of the disk's representative point, as
+    /// measured: over a floor lit by a disk of radius 1 facing it at a
+    /// height of 1, 2 and 4 radii (41 × 41 points over ±3 heights), the
+    /// centre as a point light is too dark on most of the floor and too
+    /// bright only beneath the light. `cargo test -p glaze-reference
+    /// representative_disk -- --nocapture` prints the figures.
+    #[test]
+    fn the_representative_disk_is_too_dark_off_axis_and_too_bright_beneath() {
+        let f = FalloffParams {
+            r0: 1.0,
+            ..Default::default()
+        };
+        let e = |s: &[LightSample]| s.iter().map(|x| x.c_light.x * x.l.z.max(0.0)).sum::<f64>();
+        for (h, median_below) in [(1.0f64, 0.85), (2.0, 0.97), (4.0, 0.995)] {
+            let shape = Shape::Disk {
+                centre: DVec3::new(0.0, 0.0, h),
+                normal: DVec3::new(0.0, 0.0, -1.0),
+                radius: 1.0,
+            };
+            let mut ratios = Vec::new();
+            for i in -20..=20 {
+                for j in -20..=20 {
+                    let p = DVec3::new(i as f64 * 0.15 * h, j as f64 * 0.15 * h, 0.0);
+                    let t = e(&truth(&shape, DVec3::ONE, "inverse_square", &f, p, 96));
+                    let r = e(&[representative(&shape, DVec3::ONE, "inverse_square", &f, p)]);
+                    ratios.push(r / t);
+                }
+            }
+            ratios.sort_by(|a, b| a.total_cmp(b));
+            let n = ratios.len();
+            let dark = ratios.iter().filter(|q| **q < 0.99).count();
+            let beneath = e(&[representative(
+                &shape,
+                DVec3::ONE,
+                "inverse_square",
+                &f,
+                DVec3::ZERO,
+            )]) / e(&truth(
+                &shape,
+                DVec3::ONE,
+                "inverse_square",
+                &f,
+                DVec3::ZERO,
+                96,
+            ));
+            eprintln!(
+                "height {h} radii: {dark} of {n} points more than 1% too dark; median {:.3}, min {:.3}; beneath {beneath:.3}",
+                ratios[n / 2],
+                ratios[0]
+            );
+            assert!(dark * 10 > n * 7, "{dark} of {n}");
+            assert!(ratios[n / 2] < median_below, "{}", ratios[n / 2]);
+            // On the axis the disk is 1 / (1 + (R/h)²) of the point.
+            assert!((beneath - (1.0 + 1.0 / (h * h))).abs() < 1e-3, "{beneath}");
+        }
     }
 }

@@ -88,6 +88,9 @@ pub fn truth_of(scene: &Scene, grid: u32) -> Scene {
         if matches!(l.kind_name.as_str(), "sphere" | "disk" | "rect") {
             l.evaluation = Some(TRUTH.into());
             l.samples = Some(grid);
+            // A closed form has the inverse-square law built in and its
+            // light names no falloff: its definition still falls off.
+            l.falloff.get_or_insert_with(|| "inverse_square".into());
         }
     }
     s

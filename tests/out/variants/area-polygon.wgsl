@@ -1,5 +1,9 @@
 const LIGHT_COUNT_RECT: u32 = 1u;
 
+const AREA_POINT_RATIO: f32 = 4e-3;
+
+const AREA_R_FLOOR: f32 = 1e-4;
+
 struct RectLight {
     position: vec3<f32>,
     r0: f32,
@@ -8,12 +12,34 @@ struct RectLight {
     color: vec3<f32>,
 }
 
-fn area_edge(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> {
-    let ua = area_unit(a);
-    let ub = area_unit(b);
-    let c = cross(ua, ub);
+fn area_edge(o: vec3<f32>, va: vec3<f32>, vb: vec3<f32>) -> vec3<f32> {
+    let k = 1.0 / max(max(area_max_abs(o), max(area_max_abs(va), area_max_abs(vb))), 1e-30);
+    let os = o * k;
+    let a = va * k;
+    let b = vb * k;
+    let c = cross(os, b - a) + cross(a, b);
+    let d = dot(os, os) + dot(os, a + b) + dot(a, b);
     let s = length(c);
-    return select(vec3<f32>(0.0), 0.5 * atan2(s, dot(ua, ub)) / s * c, s > 1e-20);
+    return select(vec3<f32>(0.0), 0.5 * atan2(s, d) / s * c, s > 1e-30);
+}
+
+fn area_facing(nl: vec3<f32>, q: vec3<f32>, p: vec3<f32>) -> f32 {
+    return max(dot(nl, area_towards(p, q)), 0.0);
+}
+
+fn area_max_abs(a: vec3<f32>) -> f32 {
+    return max(abs(a.x), max(abs(a.y), abs(a.z)));
+}
+
+fn area_point_vector(l: vec3<f32>, d: f32, r0: f32, cos_e: f32) -> vec3<f32> {
+    let q = r0 / max(d, AREA_R_FLOOR);
+    return l * (q * q * cos_e);
+}
+
+fn area_towards(q: vec3<f32>, p: vec3<f32>) -> vec3<f32> {
+    let d = q - p;
+    let r2 = dot(d, d);
+    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);
 }
 
 fn area_unit(a: vec3<f32>) -> vec3<f32> {
@@ -29,21 +55,36 @@ fn light_term(l: vec3<f32>, n: vec3<f32>, c_light: vec3<f32>, f: vec3<f32>) -> v
     return max(dot(l, n), 0.0) * c_light * f;
 }
 
+fn rect_l(light: RectLight, p: vec3<f32>) -> vec3<f32> {
+    return area_towards(light.position, p);
+}
+
 fn rect_normal(light: RectLight) -> vec3<f32> {
     return area_unit(cross(light.half_u, light.half_v));
 }
 
 fn rect_polygon(light: RectLight, p: vec3<f32>) -> vec3<f32> {
     let o = light.position - p;
-    let c0 = o - light.half_u - light.half_v;
-    let c1 = o + light.half_u - light.half_v;
-    let c2 = o + light.half_u + light.half_v;
-    let c3 = o - light.half_u + light.half_v;
-    let f = area_edge(c0, c1) + area_edge(c1, c2) + area_edge(c2, c3) + area_edge(c3, c0);
+    let dist = length(o);
+    let half_diagonal = sqrt(dot(light.half_u, light.half_u) + dot(light.half_v, light.half_v));
+    let c0 = -light.half_u - light.half_v;
+    let c1 = light.half_u - light.half_v;
+    let c2 = light.half_u + light.half_v;
+    let c3 = -light.half_u + light.half_v;
+    let f = area_edge(o, c0, c1) + area_edge(o, c1, c2) + area_edge(o, c2, c3) + area_edge(o, c3, c0);
     let nl = rect_normal(light);
     let area = 4.0 * length(cross(light.half_u, light.half_v));
     let front = dot(-o, nl) > 0.0;
-    return select(vec3<f32>(0.0), -light.r0 * light.r0 / max(area, 1e-30) * f, front);
+    let polygon = select(vec3<f32>(0.0), -light.r0 * light.r0 / max(area, 1e-30) * f, front);
+    return select(
+        polygon,
+        area_point_vector(rect_l(light, p), dist, light.r0, rect_scale(light, p)),
+        half_diagonal < AREA_POINT_RATIO * dist
+    );
+}
+
+fn rect_scale(light: RectLight, p: vec3<f32>) -> f32 {
+    return area_facing(rect_normal(light), light.position, p);
 }
 
 struct Frame {
