@@ -169,3 +169,33 @@ fn table(text: &str, after: &str) -> String {
         .collect::<Vec<_>>()
         .join("\n")
 }
+
+/// docs/embedding.md's complete loop is the code `tests/engine.rs` runs
+/// (`the_documented_loop_lights_what_it_draws`): the text between the
+/// test's markers, unindented, is in the document's first code block of
+/// that section.
+#[test]
+fn the_embedding_loop_is_the_one_the_engine_test_runs() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/embedding.md").unwrap();
+    let test = std::fs::read_to_string("tests/engine.rs").unwrap();
+    let (begin, end) = ("    // embedding.md: begin\n", "    // embedding.md: end\n");
+    let a = test.find(begin).expect("the begin marker") + begin.len();
+    let b = test.find(end).expect("the end marker");
+    let region: String = test[a..b]
+        .lines()
+        .map(|l| l.strip_prefix("    ").unwrap_or(l))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let section = &doc[doc.find("## A complete loop").expect("the section")..];
+    let block = section
+        .split("```rust,ignore\n")
+        .nth(1)
+        .and_then(|s| s.split("\n```").next())
+        .expect("a code block");
+    assert!(
+        block.contains(region.trim_end()),
+        "copy the region between the markers of tests/engine.rs into docs/embedding.md"
+    );
+    assert!(region.lines().count() > 60, "the region is the whole setup");
+}

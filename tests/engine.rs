@@ -142,7 +142,11 @@ fn two_targets_share_the_variant() {
         m.pipeline(w, a),
         Err(RuntimeError::Embed(EmbedError::ForeignHandle))
     ));
-    assert!(m.cached_pipeline(v, t).is_none());
+    assert!(matches!(
+        m.cached_pipeline(v, t),
+        Err(EmbedError::ForeignHandle)
+    ));
+    assert!(matches!(m.cached_pipeline(v, a), Ok(Some(_))));
     assert!(other.pipeline(w, t).is_ok());
 }
 
@@ -331,4 +335,324 @@ fn embedding_mistakes_are_named_and_located_as_written() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("inf is not a finite number"), "{e}");
+}
+
+/// The picture's RGBA8 codes and how many pixels are not black.
+type Picture = (Vec<[u8; 4]>, usize);
+
+/// docs/embedding.md's complete loop, run: the block between the markers
+/// is the document's, word for word (`tests/docs.rs` checks), on a
+/// lavapipe device of the engine's own, into a target of its own. Every
+/// light it sets lights the sphere — the document's lights used to be
+/// black (their `r0` started at 0) — and each one changes the picture.
+fn documented_loop(dark: Option<usize>) -> Result<Picture, Box<dyn std::error::Error>> {
+    use glaze_compile::{LoadOptions, Project};
+    use glaze_runtime::{Depth, FrameUniform, Gpu, Materials, ObjectUniform, TargetDesc};
+    use wgpu::util::DeviceExt;
+    std::env::set_current_dir(gpu_support::root())?;
+    let engine = Device::open(wgpu::Backends::VULKAN).ok_or("no Vulkan adapter")?;
+    let (adapter, device, queue) = (&engine.adapter, &engine.device, &engine.queue);
+    let (view_proj, eye) = camera();
+    let model_matrix = glam::Mat4::from_scale(glam::Vec3::splat(0.8)).to_cols_array();
+    // embedding.md: begin
+    let project = Project::load(&LoadOptions::new("materials", "templates"))
+        .unwrap_or_else(|report| panic!("{}", report.render()));
+    let mut materials = Materials::new(
+        Gpu::from_device(adapter, device.clone(), queue.clone())?,
+        &project,
+    );
+
+    // Once, outside the frame loop: handles by name. A misspelt name is an
+    // `EmbedError` naming the nearest one; `e.render(&project)` shows it at
+    // the material's file, line and column.
+    let target = materials.target(
+        TargetDesc::new(wgpu::TextureFormat::Rgba8UnormSrgb)
+            .with_depth(Depth::less(wgpu::TextureFormat::Depth24Plus)),
+    );
+    let rim = materials.material("gooch-rim")?;
+    let variant =
+        materials.variant_handle(rim, &[("rim", "true")], &[("directional", 1), ("point", 2)])?;
+
+    // What the variant reads, written by name and checked against the
+    // material (components, range) and the light struct naga laid out.
+    // Lights start at the scene format's defaults (white, r0 = 1).
+    let mut params = materials.params(variant)?;
+    params.set("rim_power", &[4.0])?;
+    let material_group = materials.material_bind_group(variant, &params)?; // hoisted values evaluated here
+    let mut lights = materials.lights(variant)?; // one block per light kind
+    let library = &materials.project().library;
+    let (directional, point) = (
+        library.config("directional").unwrap().0,
+        library.config("point").unwrap().0,
+    );
+    for block in &mut lights {
+        if let Some(i) = block.index(directional, 0) {
+            block.set(i, "direction", &[-0.5, -0.5, -1.0])?;
+        }
+        for k in 0..2 {
+            if let Some(i) = block.index(point, k) {
+                block.set(i, "position", &[1.5 - 3.0 * k as f32, 1.5, 2.0])?;
+                block.set(i, "color", &[0.6, 0.6, 0.6])?;
+            }
+        }
+    }
+    let layouts = materials.bind_group_layouts(variant)?;
+    let frame_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("frame"),
+        contents: &FrameUniform::new(view_proj, eye).bytes(),
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+    });
+    let light_bufs: Vec<(u32, wgpu::Buffer)> = lights
+        .iter()
+        .map(|b| {
+            let usage = if b.storage {
+                wgpu::BufferUsages::STORAGE
+            } else {
+                wgpu::BufferUsages::UNIFORM
+            };
+            (
+                b.binding,
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some(&b.kind),
+                    contents: b.bytes(),
+                    usage: usage | wgpu::BufferUsages::COPY_DST,
+                }),
+            )
+        })
+        .collect();
+    let mut entries = vec![wgpu::BindGroupEntry {
+        binding: 0,
+        resource: frame_buf.as_entire_binding(),
+    }];
+    entries.extend(light_bufs.iter().map(|(binding, b)| wgpu::BindGroupEntry {
+        binding: *binding,
+        resource: b.as_entire_binding(),
+    }));
+    let frame_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("frame"),
+        layout: layouts.frame,
+        entries: &entries,
+    });
+    let object_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("object"),
+        contents: &ObjectUniform::new(model_matrix).bytes(),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let object_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("object"),
+        layout: layouts.object,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: object_buf.as_entire_binding(),
+        }],
+    });
+    // embedding.md: end
+
+    // The test's own: one light darkened, a sphere, one frame offscreen.
+    if let Some(k) = dark {
+        let order = [(directional, 0), (point, 0), (point, 1)];
+        let (slot, n) = order[k];
+        for (block, (_, buf)) in lights.iter_mut().zip(&light_bufs) {
+            if let Some(i) = block.index(slot, n) {
+                block.set(i, "color", &[0.0; 3])?;
+                queue.write_buffer(buf, 0, block.bytes());
+            }
+        }
+    }
+    let pipeline = materials.pipeline(variant, target)?.clone();
+    let groups = [
+        Some(&frame_group),
+        material_group.as_ref(),
+        Some(&object_group),
+    ];
+    let codes = draw_sphere(&engine, &pipeline, &groups, model_matrix);
+    let covered = codes.iter().filter(|c| c[..3] != [0, 0, 0]).count();
+    Ok((codes, covered))
+}
+
+/// One frame of a sphere at `model` into a 64 x 64 `Rgba8UnormSrgb`
+/// target of the engine's own, with these bind groups; its codes.
+fn draw_sphere(
+    engine: &Device,
+    pipeline: &wgpu::RenderPipeline,
+    groups: &[Option<&wgpu::BindGroup>; 3],
+    model_matrix: [f32; 16],
+) -> Vec<[u8; 4]> {
+    use glaze_runtime::ObjectUniform;
+    use wgpu::util::DeviceExt;
+    let (device, queue) = (&engine.device, &engine.queue);
+    let mesh = glaze_scene::Mesh::build(glaze_scene::MeshKind::Sphere);
+    let vertices: Vec<[f32; 6]> = mesh
+        .positions
+        .iter()
+        .zip(&mesh.normals)
+        .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
+        .collect();
+    let vertex_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("vertices"),
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let instance_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("instances"),
+        contents: &ObjectUniform::new(model_matrix).instance_bytes(),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let index_buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("indices"),
+        contents: bytemuck::cast_slice(&mesh.indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    let targets =
+        glaze_viewer::engine::Targets::new(device, wgpu::TextureFormat::Rgba8UnormSrgb, 64, 64);
+    let color = targets.color.create_view(&Default::default());
+    let depth = targets.depth.create_view(&Default::default());
+    let mut encoder = device.create_command_encoder(&Default::default());
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("documented loop"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &color,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            ..Default::default()
+        });
+        pass.set_pipeline(pipeline);
+        for (i, g) in groups.iter().enumerate() {
+            if let Some(g) = g {
+                pass.set_bind_group(i as u32, *g, &[]);
+            }
+        }
+        pass.set_vertex_buffer(0, vertex_buf.slice(..));
+        pass.set_vertex_buffer(1, instance_buf.slice(..));
+        pass.set_index_buffer(index_buf.slice(..), wgpu::IndexFormat::Uint32);
+        pass.draw_indexed(0..mesh.indices.len() as u32, 0, 0..1);
+    }
+    queue.submit([encoder.finish()]);
+    targets.read(device, queue)
+}
+
+/// A camera at (0, 0, 3) looking at the origin, WebGPU's clip space.
+fn camera() -> ([f32; 16], [f32; 3]) {
+    let eye = glam::Vec3::new(0.0, 0.0, 3.0);
+    let view = glam::Mat4::look_at_rh(eye, glam::Vec3::ZERO, glam::Vec3::Y);
+    let proj = glam::Mat4::perspective_rh(50f32.to_radians(), 1.0, 0.1, 100.0);
+    ((proj * view).to_cols_array(), eye.to_array())
+}
+
+#[test]
+fn the_documented_loop_lights_what_it_draws() {
+    let (all, covered) = documented_loop(None).unwrap();
+    // The sphere covers about a third of the 64 x 64 target.
+    assert!(covered > 800, "only {covered} pixels lit");
+    for k in 0..3 {
+        let (dark, _) = documented_loop(Some(k)).unwrap();
+        let changed = all
+            .iter()
+            .zip(&dark)
+            .filter(|(a, b)| a[..3].iter().zip(&b[..3]).any(|(x, y)| x.abs_diff(*y) > 2))
+            .count();
+        assert!(
+            changed >= 100,
+            "light {k} changes only {changed} of {covered} pixels"
+        );
+    }
+}
+
+/// Each misuse the embedding API can see is a typed error before wgpu
+/// sees it: another `Materials`' material handle, parameter bytes of one
+/// material bound as another's, the light blocks of a variant whose
+/// counts are dynamic, blocks sized for other counts than a variant's.
+#[test]
+fn misuse_is_a_typed_error_before_the_gpu_sees_it() {
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let other = Materials::new(d.gpu().unwrap(), &p);
+    let embed = |e: RuntimeError| match e {
+        RuntimeError::Embed(e) => e,
+        other => panic!("not an embedding error: {other}"),
+    };
+    // A material handle of another instance is refused, not taken for
+    // whichever material has its index here.
+    let theirs = other.material("lambert").unwrap();
+    let e = embed(
+        m.variant_handle(theirs, &[], &[("directional", 1)])
+            .unwrap_err(),
+    );
+    assert!(matches!(e, EmbedError::ForeignHandle), "{e}");
+    // Parameter bytes are bound only to a variant that reads their layout.
+    let gooch = m.material("gooch").unwrap();
+    let lambert = m.material("lambert").unwrap();
+    let g = m.variant_handle(gooch, &[], &[("directional", 1)]).unwrap();
+    let l = m
+        .variant_handle(lambert, &[], &[("directional", 1)])
+        .unwrap();
+    let lambert_params = m.params(l).unwrap();
+    let e = embed(m.material_bind_group(g, &lambert_params).unwrap_err());
+    assert!(matches!(e, EmbedError::ParamsOfAnother { .. }), "{e}");
+    assert!(m.material_bind_group(l, &lambert_params).is_ok());
+    let g2 = m.variant_handle(gooch, &[], &[("directional", 2)]).unwrap();
+    assert!(
+        m.material_bind_group(g2, &m.params(g).unwrap()).is_ok(),
+        "two variants of one material read the same parameters"
+    );
+    // Nine point lights: past gooch's exact threshold, counted at run time.
+    let dynamic = m.variant_handle(gooch, &[], &[("point", 9)]).unwrap();
+    let e = m.lights(dynamic).unwrap_err();
+    assert!(matches!(e, EmbedError::DynamicLights { .. }), "{e}");
+    assert!(e.to_string().contains("lights_for"), "{e}");
+    let blocks = m.lights_for(dynamic, &[("point", 9)]).unwrap();
+    assert_eq!(blocks.len(), 1);
+    assert!(blocks[0].storage);
+    assert_eq!(blocks[0].len(), 9);
+    let blocks = m.lights_for(dynamic, &[("point", 12)]).unwrap();
+    assert_eq!(
+        blocks[0].len(),
+        12,
+        "a dynamic block holds the frame's lights"
+    );
+    // An exact variant's blocks hold exactly its counts.
+    let e = m.lights_for(g, &[("directional", 3)]).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            EmbedError::LightCount {
+                exact: 1,
+                given: 3,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    // A block starts at the scene format's defaults: white, r0 = 1.
+    let blocks = m.lights(g).unwrap();
+    let info = m.info(g).unwrap();
+    let layout = &info.light_layouts[0];
+    let color = layout.fields.iter().find(|f| f.0 == "color").unwrap().1 as usize;
+    let bytes = blocks[0].bytes();
+    let read = |at: usize| f32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    assert_eq!([read(color), read(color + 4), read(color + 8)], [1.0; 3]);
+    // A rendered mistake names the material's file without glaze-diag.
+    let e = m
+        .variant_handle(gooch, &[("rimm", "true")], &[])
+        .unwrap_err();
+    let shown = e.render(&p);
+    assert!(
+        shown.contains("gooch.toml:") && shown.contains("no feature `rimm`"),
+        "{shown}"
+    );
 }

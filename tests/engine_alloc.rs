@@ -38,7 +38,7 @@ fn warm_pipeline_lookups_allocate_nothing() {
     for _ in 0..1000 {
         for v in variants {
             found += usize::from(m.pipeline(v, t).is_ok());
-            found += usize::from(m.cached_pipeline(v, t).is_some());
+            found += usize::from(matches!(m.cached_pipeline(v, t), Ok(Some(_))));
         }
     }
     let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;

@@ -67,4 +67,15 @@ impl RuntimeError {
             _ => None,
         }
     }
+
+    /// The error as an engine prints it: rendered codespan-style at the
+    /// file, line and column of the project it points into where it has a
+    /// location, else `error: ` and its message. Needs nothing but the
+    /// project (no `glaze-diag` in the engine's dependencies).
+    pub fn render(&self, project: &glaze_compile::Project) -> String {
+        match self.diagnostic() {
+            Some(d) => project.sources.render(&[d]),
+            None => format!("error: {self}\n"),
+        }
+    }
 }

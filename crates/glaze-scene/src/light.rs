@@ -436,11 +436,16 @@ impl Reading<'_> {
             .and_then(|f| lib.function(&f.function))
             .map(|(_, sig)| sig.params.iter().skip(1).map(|p| p.name.clone()).collect())
             .unwrap_or_default();
-        self.values
-            .entry("color".into())
-            .or_insert(vec![1.0, 1.0, 1.0]);
-        if self.fields.iter().any(|(n, _)| n == "r0") {
-            self.values.entry("r0".into()).or_insert(vec![1.0]);
+        // Defaults of the fields every kind may have (the same an engine's
+        // light blocks start at); `color` even where a kind's struct has
+        // none, as the reference reads it.
+        for (field, value) in glaze_template::LIGHT_FIELD_DEFAULTS {
+            let declared = self.fields.iter().any(|(n, _)| n == field);
+            if *field == "color" || (declared && matches!(*field, "r0")) {
+                self.values
+                    .entry(field.to_string())
+                    .or_insert(value.to_vec());
+            }
         }
         for need in &needs {
             if self.ok && !self.values.contains_key(need) {
@@ -465,8 +470,11 @@ impl Reading<'_> {
         self.cone(c, l);
         for (f, _) in &self.fields {
             if self.ok && !self.values.contains_key(f) {
-                if matches!(f.as_str(), "epsilon" | "r_min" | "r_max") {
-                    self.values.insert(f.clone(), vec![0.0]);
+                if let Some((_, v)) = glaze_template::LIGHT_FIELD_DEFAULTS
+                    .iter()
+                    .find(|(d, _)| *d == f.as_str())
+                {
+                    self.values.insert(f.clone(), v.to_vec());
                 } else {
                     c.invalid(l, format!("a {name} light needs `{f}`"), None);
                     self.ok = false;

@@ -34,8 +34,8 @@ pub use depth::MAX_EXPRESSION_DEPTH;
 pub use error::TemplateError;
 pub use eval::{Value, evaluate};
 pub use library::{
-    Axis, Encoding, Evaluation, Falloff, Interface, Library, LightConfig, LightKind, LightOption,
-    MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
+    Axis, Encoding, Evaluation, Falloff, Interface, LIGHT_FIELD_DEFAULTS, Library, LightConfig,
+    LightKind, LightOption, MAX_ENCODING_PARAMS, Method, Projection, ShadowFilter, ShadowMethod,
 };
 pub use parse::{Item, ItemKind, Port, Signature, identifiers, parse_template};
 pub use types::TypeRef;

@@ -16,6 +16,20 @@ pub struct Interface {
     pub loc: Loc,
 }
 
+/// The value a light field takes when a scene leaves it out, for the
+/// fields every kind may have: `color` white, the falloffs' `r0` (the
+/// distance at which `color` is given) 1, their `epsilon`, `r_min` and
+/// `r_max` 0. A scene reads them so, and an engine's light blocks start
+/// at them. Angles are given as `*_degrees` in a scene and stored as
+/// cosines (`cos_umbra`, ...), which have no default.
+pub const LIGHT_FIELD_DEFAULTS: &[(&str, &[f64])] = &[
+    ("color", &[1.0, 1.0, 1.0]),
+    ("r0", &[1.0]),
+    ("epsilon", &[0.0]),
+    ("r_min", &[0.0]),
+    ("r_max", &[0.0]),
+];
+
 /// A kind of light source: a uniform struct and the functions that give
 /// the direction towards it and, for local lights, the distance to it.
 #[derive(Clone, Debug)]

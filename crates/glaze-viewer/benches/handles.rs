@@ -74,7 +74,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             i = i.wrapping_add(1);
             let (v, t) = pairs[i & 15];
-            black_box(m.cached_pipeline(black_box(v), black_box(t)));
+            black_box(m.cached_pipeline(black_box(v), black_box(t)).ok());
         })
     });
     g.bench_function("peer: foldhash map of (VariantKey, target)", |b| {

@@ -143,9 +143,7 @@ impl Frame {
                 })
                 .collect();
             let material = materials.material_bind_group(o.variant, &o.params)?;
-            let layouts = materials
-                .bind_group_layouts(o.variant)
-                .ok_or("the variant was resolved by these materials")?;
+            let layouts = materials.bind_group_layouts(o.variant)?;
             let mut entries = vec![wgpu::BindGroupEntry {
                 binding: 0,
                 resource: frame_buf.as_entire_binding(),
@@ -274,7 +272,16 @@ pub fn light_blocks(
     variant: VariantHandle,
     lights: &[Light],
 ) -> Result<Vec<LightBlock>, Box<dyn std::error::Error>> {
-    let mut blocks = materials.lights(variant)?;
+    // Sized for the frame's lights: as many of each configuration as it
+    // has (a dynamic variant holds any number; an exact one its own).
+    let mut counts: Vec<(&str, u32)> = Vec::new();
+    for l in lights {
+        match counts.iter_mut().find(|(c, _)| *c == l.config) {
+            Some((_, n)) => *n = (*n).max(l.index + 1),
+            None => counts.push((&l.config, l.index + 1)),
+        }
+    }
+    let mut blocks = materials.lights_for(variant, &counts)?;
     let library = &materials.project().library;
     for l in lights {
         let (slot, _) = library

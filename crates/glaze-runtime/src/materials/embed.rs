@@ -22,9 +22,14 @@ use super::{EmbedError, GpuVariant, Materials, ParamsWriter, pipeline};
 use crate::RuntimeError;
 use crate::materials::LightBlock;
 
-/// A material of the project, resolved by name.
+/// A material of the project, resolved by name: its index and the
+/// materials that resolved it, so another's handle is refused (as
+/// variant and target handles are), never taken for a different material.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct MaterialHandle(pub(super) u32);
+pub struct MaterialHandle {
+    pub(super) owner: u32,
+    pub(super) index: u32,
+}
 
 /// A variant — material, feature values, light counts — compiled when it
 /// was resolved: an index into the materials that resolved it (and their
@@ -188,20 +193,22 @@ impl Materials<'_> {
         self.table.iter().flatten().filter(|p| p.is_some()).count()
     }
 
-    /// The pipeline of `variant` for `target` if it was made, else `None`:
-    /// a lookup through `&self`.
+    /// The pipeline of `variant` for `target` if it was made, `None` if
+    /// not yet: a lookup through `&self`. Another's handle is an error, as
+    /// everywhere in this API.
     pub fn cached_pipeline(
         &self,
         variant: VariantHandle,
         target: TargetHandle,
-    ) -> Option<&wgpu::RenderPipeline> {
+    ) -> Result<Option<&wgpu::RenderPipeline>, EmbedError> {
         if variant.owner != self.id || target.owner != self.id {
-            return None;
+            return Err(EmbedError::ForeignHandle);
         }
-        self.table
-            .get(variant.index as usize)?
-            .get(target.index as usize)?
-            .as_ref()
+        Ok(self
+            .table
+            .get(variant.index as usize)
+            .and_then(|row| row.get(target.index as usize))
+            .and_then(Option::as_ref))
     }
 
     fn make_pipeline(
@@ -248,17 +255,25 @@ impl Materials<'_> {
 
     /// What a variant is: its description, module, parameter and light
     /// layouts, how it binds its lights.
-    pub fn info(&self, variant: VariantHandle) -> Option<&GpuVariant> {
-        self.cache.peek(&self.variant_key(variant).ok()?)
+    pub fn info(&self, variant: VariantHandle) -> Result<&GpuVariant, EmbedError> {
+        self.cache
+            .peek(&self.variant_key(variant)?)
+            .ok_or(EmbedError::ForeignHandle)
     }
 
     /// The bind group layouts of a variant: group 0 (frame and lights),
     /// group 1 (material, if it has parameters or hoisted values), group 2
     /// (object).
-    pub fn bind_group_layouts(&self, variant: VariantHandle) -> Option<BindGroupLayouts<'_>> {
+    pub fn bind_group_layouts(
+        &self,
+        variant: VariantHandle,
+    ) -> Result<BindGroupLayouts<'_>, EmbedError> {
         let v = self.info(variant)?;
-        let l = self.layouts.peek(&v.shape)?;
-        Some(BindGroupLayouts {
+        let l = self
+            .layouts
+            .peek(&v.shape)
+            .ok_or(EmbedError::ForeignHandle)?;
+        Ok(BindGroupLayouts {
             frame: &l.frame,
             material: l.material.as_ref(),
             object: &l.object,
@@ -267,7 +282,7 @@ impl Materials<'_> {
 
     /// The variant's `MaterialParams` bytes at the material's defaults.
     pub fn params(&self, variant: VariantHandle) -> Result<ParamsWriter, EmbedError> {
-        let v = self.info(variant).ok_or(EmbedError::ForeignHandle)?;
+        let v = self.info(variant)?;
         let m = self
             .project
             .materials
@@ -277,20 +292,88 @@ impl Materials<'_> {
     }
 
     /// The variant's light buffers, one per light kind it binds, sized for
-    /// the counts its handle was resolved with, every field zero.
+    /// the counts its handle was resolved with, every field at its scene
+    /// default (see [`LightBlock::new`]). A variant whose counts are read
+    /// at run time (more lights of a kind than its exact threshold) has no
+    /// counts of its own: that is an error naming [`Materials::lights_for`].
     pub fn lights(&self, variant: VariantHandle) -> Result<Vec<LightBlock>, EmbedError> {
-        let v = self.info(variant).ok_or(EmbedError::ForeignHandle)?;
+        let v = self.info(variant)?;
         let key = self.variant_key(variant)?.lights;
-        Ok(v.bindings
+        let dynamic: Vec<&str> = v
+            .bindings
             .iter()
             .zip(&v.light_layouts)
-            .map(|(b, layout)| {
-                LightBlock::new(b, layout, |slot| match key.get(slot) {
-                    Count::Exact(n) => n,
-                    _ => 0,
-                })
-            })
-            .collect())
+            .filter(|(b, _)| b.dynamic)
+            .map(|(_, l)| l.kind.as_str())
+            .collect();
+        if !dynamic.is_empty() {
+            return Err(EmbedError::DynamicLights {
+                material: v.material.clone(),
+                kinds: dynamic.join(", "),
+            });
+        }
+        Ok(self.blocks(v, |slot| match key.get(slot) {
+            Count::Exact(n) => n,
+            _ => 0,
+        }))
+    }
+
+    /// The variant's light buffers sized for these light counts by
+    /// configuration (`point`, `spot:windowed`, ...; as the handle was
+    /// resolved): exact bindings must hold exactly their key's counts, a
+    /// dynamic binding holds as many lights as given (and its counts).
+    pub fn lights_for(
+        &self,
+        variant: VariantHandle,
+        lights: &[(&str, u32)],
+    ) -> Result<Vec<LightBlock>, EmbedError> {
+        let v = self.info(variant)?;
+        let key = self.variant_key(variant)?.lights;
+        let lib = &self.project.library;
+        let mut counts: Vec<(usize, u32)> = Vec::with_capacity(lights.len());
+        for &(config, n) in lights {
+            let Some((slot, _)) = lib.config(config) else {
+                return Err(EmbedError::UnknownLight {
+                    name: config.to_string(),
+                    help: glaze_diag::suggestion(
+                        config,
+                        lib.configs
+                            .iter()
+                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
+                    ),
+                });
+            };
+            counts.push((slot, n));
+        }
+        let given = |slot: usize| {
+            counts
+                .iter()
+                .filter(|(s, _)| *s == slot)
+                .map(|(_, n)| *n)
+                .sum::<u32>()
+        };
+        for b in &v.bindings {
+            for &slot in &b.slots {
+                if let Count::Exact(n) = key.get(slot)
+                    && given(slot) != n
+                {
+                    return Err(EmbedError::LightCount {
+                        config: lib.configs[slot].label.clone(),
+                        exact: n,
+                        given: given(slot),
+                    });
+                }
+            }
+        }
+        Ok(self.blocks(v, given))
+    }
+
+    fn blocks(&self, v: &GpuVariant, count: impl Fn(usize) -> u32) -> Vec<LightBlock> {
+        v.bindings
+            .iter()
+            .zip(&v.light_layouts)
+            .map(|(b, layout)| LightBlock::new(b, layout, &count))
+            .collect()
     }
 
     /// The material bind group (group 1) for these parameter bytes: the
@@ -302,6 +385,13 @@ impl Materials<'_> {
         params: &ParamsWriter,
     ) -> Result<Option<wgpu::BindGroup>, RuntimeError> {
         let key = self.variant_key(variant)?;
+        let v = self.info(variant)?;
+        if !params.fits(v) {
+            return Err(RuntimeError::Embed(EmbedError::ParamsOfAnother {
+                writer: params.material().to_string(),
+                variant: v.material.clone(),
+            }));
+        }
         let hoisted = self.hoisted_buffer(key, params.bytes())?;
         let v = self
             .cache

@@ -294,7 +294,7 @@ impl<'p> Materials<'p> {
     }
 
     pub(crate) fn material_index(&self, material: &str) -> Result<u32, RuntimeError> {
-        Ok(self.material(material)?.0)
+        Ok(self.material(material)?.index)
     }
 
     pub(crate) fn describe(

@@ -88,6 +88,22 @@ pub enum EmbedError {
     },
     #[error("this handle was not made by these materials")]
     ForeignHandle,
+    #[error(
+        "these parameter bytes are laid out for material `{writer}`, not as the variant of `{variant}` reads them: make them with `params(variant)`"
+    )]
+    ParamsOfAnother { writer: String, variant: String },
+    #[error(
+        "the variant of `{material}` reads its {kinds} light counts at run time: size its light blocks with `lights_for(variant, counts)`"
+    )]
+    DynamicLights { material: String, kinds: String },
+    #[error(
+        "the variant is compiled for exactly {exact} `{config}` light(s), and {given} are given"
+    )]
+    LightCount {
+        config: String,
+        exact: u32,
+        given: u32,
+    },
 }
 
 /// How a configuration given twice was spelled, where the two differ
@@ -97,6 +113,14 @@ fn spelled(first: &str, again: &str) -> String {
         String::new()
     } else {
         format!(": as `{first}` and as `{again}`")
+    }
+}
+
+impl EmbedError {
+    /// The mistake rendered codespan-style, at the material's declaration
+    /// where there is one (as [`crate::RuntimeError::render`]).
+    pub fn render(&self, project: &glaze_compile::Project) -> String {
+        project.sources.render(&[self.to_diagnostic()])
     }
 }
 
@@ -124,7 +148,10 @@ impl Materials<'_> {
     pub fn material(&self, name: &str) -> Result<MaterialHandle, EmbedError> {
         self.keys
             .index(name)
-            .map(MaterialHandle)
+            .map(|index| MaterialHandle {
+                owner: self.id,
+                index,
+            })
             .ok_or_else(|| EmbedError::UnknownMaterial {
                 name: name.to_string(),
                 help: suggestion(
@@ -160,7 +187,7 @@ impl Materials<'_> {
     ) -> Result<VariantHandle, RuntimeError> {
         let (values, light_key) = self.resolve_names(material, features, lights)?;
         let (key, _) = self.variant_for(
-            material.0,
+            material.index,
             &values,
             light_key,
             glaze_compile::Workflow::Linear,
@@ -190,9 +217,12 @@ impl Materials<'_> {
         features: &[(&str, &str)],
         lights: &[(&str, u32)],
     ) -> Result<(Vec<usize>, LightKey), EmbedError> {
+        if material.owner != self.id {
+            return Err(EmbedError::ForeignHandle);
+        }
         let name = self
             .keys
-            .name(material.0)
+            .name(material.index)
             .ok_or(EmbedError::ForeignHandle)?;
         let m = self
             .project
@@ -265,7 +295,7 @@ impl Materials<'_> {
         }
         let key = self
             .keys
-            .lights(lib, material.0, &counts)
+            .lights(lib, material.index, &counts)
             .map_err(|e| EmbedError::Lights {
                 message: e.to_string(),
                 loc: m.lights.loc.clone().unwrap_or(m.loc.clone()),

@@ -204,6 +204,18 @@ impl ParamsWriter {
     pub fn bytes(&self) -> &[u8] {
         &self.bytes
     }
+
+    /// Whether these bytes are laid out as `v` reads them: the same
+    /// material, the same members at the same offsets (any variant of the
+    /// material that reads the same parameters).
+    pub fn fits(&self, v: &GpuVariant) -> bool {
+        self.material == v.material && self.layout == v.params
+    }
+
+    /// The material these bytes are for.
+    pub fn material(&self) -> &str {
+        &self.material
+    }
 }
 
 /// One light kind's buffer of a variant (group 0, at `binding`): the
@@ -226,9 +238,11 @@ pub struct LightBlock {
 
 impl LightBlock {
     /// The buffer of binding `b` with `count(slot)` lights per
-    /// configuration, every field zero: for a dynamic binding, as many
-    /// lights as the frame has (`Materials::lights` sizes a handle's
-    /// blocks by its key's exact counts).
+    /// configuration: for a dynamic binding, as many lights as the frame
+    /// has (`Materials::lights` sizes a handle's blocks by its key's exact
+    /// counts). Every light starts at the scene format's defaults
+    /// (`glaze_template::LIGHT_FIELD_DEFAULTS`: white, r0 = 1), every
+    /// other field zero — set the position, direction, ... it needs.
     pub fn new(b: &RuntimeBinding, layout: &LightLayout, count: impl Fn(usize) -> u32) -> Self {
         let counts: Vec<u32> = b.slots.iter().map(|&s| count(s)).collect();
         let lights: u64 = counts.iter().map(|&c| u64::from(c)).sum();
@@ -240,7 +254,7 @@ impl LightBlock {
                 bytes[4 * j..4 * j + 4].copy_from_slice(&n.to_le_bytes());
             }
         }
-        Self {
+        let mut block = Self {
             binding: b.binding,
             storage: b.dynamic,
             kind: layout.kind.clone(),
@@ -249,7 +263,13 @@ impl LightBlock {
             counts,
             lights_offset: start,
             bytes,
+        };
+        for i in 0..block.len() {
+            for (field, value) in glaze_template::LIGHT_FIELD_DEFAULTS {
+                block.put(i, field, value);
+            }
         }
+        block
     }
 
     /// The configuration slots this buffer holds lights of.
