@@ -56,6 +56,42 @@ fn a_pipeline_cache_is_saved_reused_and_ignored_when_broken() {
         );
         assert_eq!(img, first, "{why}");
     }
+    // What would hang or never end is ignored unread, with a note: a FIFO,
+    // a link to /dev/zero, a file past the bound.
+    #[cfg(unix)]
+    for (make, why) in [
+        (
+            (|f: &std::path::Path| {
+                assert!(
+                    std::process::Command::new("mkfifo")
+                        .arg(f)
+                        .status()
+                        .unwrap()
+                        .success()
+                )
+            }) as fn(&std::path::Path),
+            "not a regular file",
+        ),
+        (
+            |f: &std::path::Path| std::os::unix::fs::symlink("/dev/zero", f).unwrap(),
+            "not a regular file",
+        ),
+        (
+            |f: &std::path::Path| {
+                let h = std::fs::File::create(f).unwrap();
+                h.set_len(glaze_runtime::MAX_PIPELINE_CACHE_BYTES + 1)
+                    .unwrap();
+            },
+            "glaze reads pipeline caches of at most",
+        ),
+    ] {
+        std::fs::remove_file(&file).unwrap();
+        make(&file);
+        let (notes, img, _) = render_with(&dir, Backend::Vulkan);
+        assert_eq!(notes.len(), 1, "{notes:?}");
+        assert!(notes[0].contains(why), "{why}: {notes:?}");
+        assert_eq!(img, first, "{why}");
+    }
     // GL offers none, and says so.
     let (notes, _, gpu) = render_with(&dir, Backend::Gl);
     assert!(notes[0].contains("offers no pipeline cache"), "{notes:?}");

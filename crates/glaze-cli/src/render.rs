@@ -23,30 +23,7 @@ pub fn override_antialias(
     scene: &mut Scene,
     spec: &str,
 ) -> Result<(), ExitCode> {
-    let parts: Vec<&str> = spec.split(':').collect();
-    let quote = |s: &str| format!("{s:?}");
-    let mut fields = vec![format!("method = {}", quote(parts[0]))];
-    let count = |s: &str| match s.parse::<u32>() {
-        Ok(n) => Ok(n.to_string()),
-        Err(_) => Err(fail(format!(
-            "--antialias {spec}: `{s}` is not a sample count"
-        ))),
-    };
-    match (parts[0], &parts[1..]) {
-        (_, []) => {}
-        ("msaa", [n]) => fields.push(format!("samples = {}", count(n)?)),
-        ("ssaa" | "accumulation", [p]) => fields.push(format!("pattern = {}", quote(p))),
-        ("ssaa" | "accumulation", [p, n]) => {
-            fields.push(format!("pattern = {}", quote(p)));
-            fields.push(format!("samples = {}", count(n)?));
-        }
-        _ => {
-            return Err(fail(format!(
-                "--antialias {spec}: expected METHOD[:PATTERN[:SAMPLES]] (ssaa and accumulation take a pattern, msaa a sample count)"
-            )));
-        }
-    }
-    let text = fields.join("\n") + "\n";
+    let text = glaze_scene::antialias_flag_fields(spec).map_err(fail)?;
     let len = text.len();
     let file = project.sources.add(format!("--antialias {spec}"), text);
     let emit = |project: &Project, errors: Vec<glaze_scene::SceneError>| {

@@ -184,6 +184,38 @@ mod tests {
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
+    /// What would block or never end at an entry's name is a miss, read
+    /// no further: a FIFO, a link to /dev/zero, a file past the bound.
+    #[cfg(unix)]
+    #[test]
+    fn a_fifo_or_an_endless_file_at_an_entry_is_a_miss_not_a_hang() {
+        let dir = std::env::temp_dir().join(format!("glaze-cache-fifo-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let c = Cache::new(&dir);
+        c.put("hoist", "fn y() {}", &HoistFacts { size: 16 });
+        let path = c.path("hoist", "fn y() {}");
+        let fifo = |p: &Path| {
+            let ok = std::process::Command::new("mkfifo")
+                .arg(p)
+                .status()
+                .unwrap();
+            assert!(ok.success());
+        };
+        let zero = |p: &Path| std::os::unix::fs::symlink("/dev/zero", p).unwrap();
+        let huge = |p: &Path| {
+            std::fs::File::create(p)
+                .unwrap()
+                .set_len(MAX_ENTRY_BYTES + 1)
+                .unwrap()
+        };
+        for make in [&fifo as &dyn Fn(&Path), &zero, &huge] {
+            std::fs::remove_file(&path).unwrap();
+            make(&path);
+            assert_eq!(c.get::<HoistFacts>("hoist", "fn y() {}"), None);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     /// An entry that still parses but was changed, or that is another
     /// key's entry under this key's name, is a miss the cache notes.
     #[test]

@@ -29,29 +29,60 @@ pub fn rerun_if_changed(project: &Project, opts: &LoadOptions) -> String {
         .collect()
 }
 
-/// A path a depfile cannot spell: make reads a newline as the end of
-/// the rule, whatever escapes it.
+/// A path a depfile cannot spell for both of its readers, GNU make and
+/// ninja, and why.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("`{path}` holds a newline, which a depfile cannot spell")]
+#[error("`{path}` holds {why}: a depfile cannot spell it")]
 pub struct DepfileError {
     pub path: String,
+    pub why: &'static str,
+}
+
+/// Why a depfile cannot spell `path` (`None`: it can). Measured against
+/// GNU make 4: an escape does not help a newline (the rule ends), `;`
+/// (a recipe starts) or `(` (an archive member); make expands `*`, `?`,
+/// `[` (escaped, ninja keeps the backslash) and a leading `~`; a
+/// backslash is literal except before a space, `#`, `:` or a line's
+/// end, where it would read as an escape; tabs split paths.
+fn unspellable(path: &str) -> Option<&'static str> {
+    let chars: Vec<char> = path.chars().collect();
+    if path.starts_with('~') {
+        return Some("a leading `~`, which make expands to a home directory");
+    }
+    for (i, &c) in chars.iter().enumerate() {
+        let why = match c {
+            '\n' | '\r' => "a newline, which ends make's rule whatever escapes it",
+            ';' => "`;`, which make reads as the start of a recipe",
+            '(' => "`(`, which make reads as an archive member",
+            '*' | '?' | '[' => "a wildcard, which make expands (and ninja keeps escaped)",
+            '\t' => "a tab, which make and ninja split paths at",
+            '\\' if matches!(chars.get(i + 1), None | Some(' ' | '#' | ':' | '\\')) => {
+                "a backslash before a space, `#`, `:`, a backslash or the end, which make reads as an escape"
+            }
+            _ => continue,
+        };
+        return Some(why);
+    }
+    None
 }
 
 /// A Makefile-syntax depfile (ninja and GNU make read it): `target`
-/// depends on every input. Each path is escaped as make reads
-/// prerequisites: `\` before a space, `#`, `:` and a backslash, and `$$`
-/// for `$`; a path with a newline is an error.
+/// depends on every input. Each path is escaped as both read
+/// prerequisites — `\` before a space, `#` and `:`, `$$` for `$`, a
+/// backslash left as it is — and a path they cannot both read back
+/// (`unspellable`) is an error naming why.
 pub fn depfile(target: &std::path::Path, inputs: &[String]) -> Result<String, DepfileError> {
     let esc = |s: &str| -> Result<String, DepfileError> {
-        if s.contains('\n') || s.contains('\r') {
+        if let Some(why) = unspellable(s) {
             return Err(DepfileError {
                 path: s.to_string(),
+                why,
             });
         }
         let mut out = String::with_capacity(s.len());
         for c in s.chars() {
             match c {
-                '\\' | ' ' | '#' | ':' => {
+                ' ' | '#' | ':' => {
                     out.push('\\');
                     out.push(c);
                 }
@@ -96,6 +127,8 @@ mod tests {
             "hash#tag.wgsl",
             "c:olon.wgsl",
             "do$llar.toml",
+            "back\\slash.wgsl",
+            "per%cent=equals.toml",
         ];
         for n in names {
             std::fs::write(dir.join(n), "").unwrap();
@@ -125,8 +158,22 @@ mod tests {
     }
 
     #[test]
-    fn a_newline_in_a_path_is_refused() {
-        let e = depfile(std::path::Path::new("o"), &["a\nb".into()]).unwrap_err();
-        assert_eq!(e.path, "a\nb");
+    fn a_path_make_cannot_read_back_is_refused_naming_why() {
+        for (path, why) in [
+            ("a\nb", "newline"),
+            ("a;b", "recipe"),
+            ("lib(member)", "archive"),
+            ("*.wgsl", "wildcard"),
+            ("a?b", "wildcard"),
+            ("[ab]", "wildcard"),
+            ("~user/x", "home directory"),
+            ("a\tb", "tab"),
+            ("a\\ b", "backslash"),
+            ("end\\", "backslash"),
+        ] {
+            let e = depfile(std::path::Path::new("o"), &[path.into()]).unwrap_err();
+            assert_eq!(e.path, path);
+            assert!(e.to_string().contains(why), "{path}: {e}");
+        }
     }
 }

@@ -9,13 +9,20 @@
 //! - [`library`]: a `library.toml` over the shipped templates.
 //! - [`light_spec`]: a `--lights` argument.
 //! - [`template`]: a WGSL template file.
+//! - [`merge`], [`cache`], [`depfile`], [`antialias`]: what glaze reads
+//!   back from other runs, and the flags that stand for scene tables
+//!   (`readback.rs`).
 //!
 //! `cargo fuzz` drives them with libFuzzer (`crates/glaze-fuzz/fuzz`,
 //! docs/reliability.md); the `glaze-fuzz` binary drives them from a seed
 //! corpus with deterministic mutations, which the tests run briefly.
 
+mod readback;
+
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+
+pub use readback::{antialias, cache, depfile, merge};
 
 use glaze_compile::{KeySpace, LightSpec, LoadOptions, Project, Specialization};
 use glaze_diag::{Sources, ToDiagnostic};
@@ -204,11 +211,18 @@ pub const TARGETS: &[(&str, Target)] = &[
     ("library", library),
     ("lights", light_spec),
     ("template", template),
+    ("merge", merge),
+    ("cache", cache),
+    ("depfile", depfile),
+    ("antialias", antialias),
 ];
 
 /// Seed inputs for a target: the shipped files and the diagnostics
 /// corpus of its kind.
 pub fn seeds(target: &str) -> Vec<Vec<u8>> {
+    if let Some(s) = readback::seeds(target) {
+        return s;
+    }
     let r = root();
     let dirs: Vec<PathBuf> = match target {
         "material" => vec![

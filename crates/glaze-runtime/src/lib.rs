@@ -30,3 +30,4 @@ pub use materials::{
     Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter, RuntimeBinding, Served,
     Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle, param_bytes,
 };
+pub use pipeline_cache::MAX_PIPELINE_CACHE_BYTES;

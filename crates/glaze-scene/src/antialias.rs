@@ -57,6 +57,35 @@ pub fn parse_antialias(file: FileId, text: &str) -> Result<Option<Antialias>, Ve
     }
 }
 
+/// `--antialias METHOD[:PATTERN[:SAMPLES]]` as the `[output.antialias]`
+/// fields it stands for, as TOML text for [`parse_antialias`] (so the
+/// flag is checked, and located, as a scene's table is). For `msaa` the
+/// second part is the sample count (`msaa:4`).
+pub fn antialias_flag_fields(spec: &str) -> Result<String, String> {
+    let parts: Vec<&str> = spec.split(':').collect();
+    let quote = |s: &str| format!("{s:?}");
+    let mut fields = vec![format!("method = {}", quote(parts[0]))];
+    let count = |s: &str| match s.parse::<u32>() {
+        Ok(n) => Ok(n.to_string()),
+        Err(_) => Err(format!("--antialias {spec}: `{s}` is not a sample count")),
+    };
+    match (parts[0], &parts[1..]) {
+        (_, []) => {}
+        ("msaa", [n]) => fields.push(format!("samples = {}", count(n)?)),
+        ("ssaa" | "accumulation", [p]) => fields.push(format!("pattern = {}", quote(p))),
+        ("ssaa" | "accumulation", [p, n]) => {
+            fields.push(format!("pattern = {}", quote(p)));
+            fields.push(format!("samples = {}", count(n)?));
+        }
+        _ => {
+            return Err(format!(
+                "--antialias {spec}: expected METHOD[:PATTERN[:SAMPLES]] (ssaa and accumulation take a pattern, msaa a sample count)"
+            ));
+        }
+    }
+    Ok(fields.join("\n") + "\n")
+}
+
 /// The fields of an `[output.antialias]` table, read by name; a value of
 /// the wrong type is reported at it.
 struct Fields<'t>(&'t AaTable);

@@ -25,7 +25,7 @@ use std::collections::BTreeMap;
 use glam::{DMat4, DVec3};
 use glaze_diag::Loc;
 
-pub use antialias::parse_antialias;
+pub use antialias::{antialias_flag_fields, parse_antialias};
 pub use ctx::{MAX_COORDINATE, SceneContext};
 pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
