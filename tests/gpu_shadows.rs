@@ -368,3 +368,40 @@ fn pcss_of_a_disk_is_nearer_its_traced_truth_than_the_hard_shadow() {
     eprintln!("disk against its traced truth: hard {ea:.2e}, pcss {eb:.2e}");
     assert!(eb < ea, "pcss {eb} is not nearer the truth than hard {ea}");
 }
+
+/// The price of PCSS's blocker search on curved casters, as
+/// docs/shadows.md gives it: against the traced truth, pixels of the
+/// ball and the cube (the casters) more than 0.05 too dark under PCSS
+/// and under the hard shadow. The search averages depths over up to
+/// `shadow_kernel` texels, where a caster's own curved surface nearer
+/// the light counts as a blocker of itself.
+#[test]
+fn pcss_darkening_of_its_own_casters_is_priced() {
+    let mut p = project();
+    let hard = scene(&mut p, "shadows/disk-hard.toml");
+    let pcss = scene(&mut p, "shadows/disk-pcss.toml");
+    let truth = glaze_reference::render_shadow_truth(&hard, &p.materials, 4).unwrap();
+    let too_dark = |img: &[[f32; 3]]| {
+        let (mut n, mut dark) = (0usize, 0usize);
+        for (i, px) in img.iter().enumerate() {
+            if truth.comparable[i] && matches!(truth.object[i], Some(1 | 2)) {
+                n += 1;
+                let d = (0..3)
+                    .map(|c| truth.pixels[i][c] - px[c] as f64)
+                    .fold(f64::MIN, f64::max);
+                dark += usize::from(d > 0.05);
+            }
+        }
+        (n, dark)
+    };
+    let (a, _) = render(&p, &hard, Backend::Vulkan);
+    let (b, _) = render(&p, &pcss, Backend::Vulkan);
+    let ((n, hard_dark), (_, pcss_dark)) = (too_dark(&a), too_dark(&b));
+    eprintln!("casters: {n} pixels; more than 0.05 too dark: hard {hard_dark}, pcss {pcss_dark}");
+    assert!(n > 200, "{n} caster pixels");
+    // Measured: 24 (hard) and 77 (PCSS) of 286. The hard shadow's are the
+    // point-sized light's own error against the disk's truth.
+    assert!(hard_dark <= n / 8, "hard {hard_dark} of {n}");
+    // The documented artefact, bounded so that it cannot grow unseen.
+    assert!(pcss_dark <= n / 2, "pcss {pcss_dark} of {n}");
+}
