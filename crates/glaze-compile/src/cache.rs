@@ -17,6 +17,7 @@
 //! each other. File names are never taken from an entry (a target's
 //! suffixes are glaze's own).
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -43,8 +44,9 @@ const MAGIC: &str = "glaze-cache-entry";
 #[derive(Clone, Debug)]
 pub struct Cache {
     dir: PathBuf,
-    /// Entries found damaged by this handle's reads (shared by clones).
-    damaged: Arc<Mutex<Vec<PathBuf>>>,
+    /// Entries found damaged by this handle's reads (shared by clones),
+    /// each once however often it is read.
+    damaged: Arc<Mutex<BTreeSet<PathBuf>>>,
 }
 
 impl Cache {
@@ -59,10 +61,10 @@ impl Cache {
     /// or body), sorted (builds read in parallel): each was a miss and
     /// was rebuilt.
     pub fn damaged(&self) -> Vec<PathBuf> {
-        let mut d = self.damaged.lock().map(|d| d.clone()).unwrap_or_default();
-        d.sort();
-        d.dedup();
-        d
+        self.damaged
+            .lock()
+            .map(|d| d.iter().cloned().collect())
+            .unwrap_or_default()
     }
 
     pub fn dir(&self) -> &Path {
@@ -124,7 +126,7 @@ impl Cache {
         if checked.is_none()
             && let Ok(mut d) = self.damaged.lock()
         {
-            d.push(path);
+            d.insert(path);
         }
         checked
     }
