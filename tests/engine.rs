@@ -18,7 +18,7 @@ fn draw(
     device: &Device,
     dark: Option<usize>,
 ) -> Result<Vec<[u8; 4]>, Box<dyn std::error::Error>> {
-    let mut materials = Materials::new(device.gpu()?, project);
+    let mut materials = Materials::new(device.gpu()?, project.clone());
     draw_offscreen(&mut materials, device, scene, dark)
 }
 
@@ -114,7 +114,7 @@ fn vertex_stage_matches_the_reference() {
 fn two_targets_share_the_variant() {
     let p = project();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let gooch = m.material("gooch").unwrap();
     let v = m.variant_handle(gooch, &[], &[("directional", 1)]).unwrap();
     let a = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
@@ -132,7 +132,7 @@ fn two_targets_share_the_variant() {
     let again = m.variant_handle(gooch, &[], &[("directional", 1)]).unwrap();
     assert_eq!(again, v);
     // Another instance's handle is refused, never taken for its own.
-    let mut other = Materials::new(d.gpu().unwrap(), &p);
+    let mut other = Materials::new(d.gpu().unwrap(), p.clone());
     let lambert = other.material("lambert").unwrap();
     let w = other
         .variant_handle(lambert, &[], &[("directional", 1)])
@@ -150,13 +150,49 @@ fn two_targets_share_the_variant() {
     assert!(other.pipeline(w, t).is_ok());
 }
 
+/// Regression (#31, item 17): `Materials` borrowed its `Project`, so an
+/// engine could not keep the two in one struct without a leak or
+/// self-reference. It shares the project now: an engine struct holding
+/// both is `'static + Send`, and the materials keep working after the
+/// engine lets go of its own share.
+#[test]
+fn an_engine_keeps_its_project_and_materials_in_one_struct() {
+    use std::sync::Arc;
+    struct Engine {
+        project: Arc<Project>,
+        materials: Materials,
+    }
+    fn owned<T: 'static + Send>(_: &T) {}
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let project = Arc::new(project());
+    let engine = Engine {
+        materials: Materials::new(d.gpu().unwrap(), Arc::clone(&project)),
+        project,
+    };
+    owned(&engine);
+    assert_eq!(Arc::strong_count(&engine.project), 2, "shared, not copied");
+    assert!(Arc::ptr_eq(&engine.project, engine.materials.project()));
+    let Engine {
+        project,
+        mut materials,
+    } = engine;
+    drop(project);
+    let gooch = materials.material("gooch").unwrap();
+    let v = materials
+        .variant_handle(gooch, &[], &[("directional", 1)])
+        .unwrap();
+    let t = materials.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    assert!(materials.pipeline(v, t).is_ok());
+    assert_eq!(Arc::strong_count(materials.project()), 1);
+}
+
 /// A name the material does not have is a typed error naming the nearest
 /// one, and its diagnostic points at the material's file.
 #[test]
 fn misspelled_names_are_located_errors() {
     let p = project();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let err = m.material("goch").unwrap_err();
     assert!(err.to_string().contains("did you mean `gooch`"), "{err}");
     let rim = m.material("gooch-rim").unwrap();
@@ -233,7 +269,7 @@ fn prewarm_and_miss_log_work_through_handles() {
     .unwrap_or_else(|d| panic!("{}", p.sources.render(&d)));
     out.write(&dir).unwrap();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let loaded = m.prewarm(&dir).unwrap();
     assert_eq!(loaded, 6, "2 feature values x 3 point counts");
     let rim = m.material("gooch-rim").unwrap();
@@ -265,7 +301,7 @@ fn prewarm_and_miss_log_work_through_handles() {
 fn embedding_mistakes_are_named_and_located_as_written() {
     let p = project();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let embed = |e: RuntimeError| match e {
         RuntimeError::Embed(e) => e,
         other => panic!("not an embedding error: {other}"),
@@ -348,6 +384,7 @@ type Picture = (Vec<[u8; 4]>, usize);
 fn documented_loop(dark: Option<usize>) -> Result<Picture, Box<dyn std::error::Error>> {
     use glaze_compile::{LoadOptions, Project};
     use glaze_runtime::{Depth, FrameUniform, Gpu, Materials, ObjectUniform, TargetDesc};
+    use std::sync::Arc;
     use wgpu::util::DeviceExt;
     std::env::set_current_dir(gpu_support::root())?;
     let engine = Device::open(wgpu::Backends::VULKAN).ok_or("no Vulkan adapter")?;
@@ -355,11 +392,14 @@ fn documented_loop(dark: Option<usize>) -> Result<Picture, Box<dyn std::error::E
     let (view_proj, eye) = camera();
     let model_matrix = glam::Mat4::from_scale(glam::Vec3::splat(0.8)).to_cols_array();
     // embedding.md: begin
-    let project = Project::load(&LoadOptions::new("materials", "templates"))
-        .unwrap_or_else(|report| panic!("{}", report.render()));
+    // The materials share the project: an engine may keep both in one struct.
+    let project = Arc::new(
+        Project::load(&LoadOptions::new("materials", "templates"))
+            .unwrap_or_else(|report| panic!("{}", report.render())),
+    );
     let mut materials = Materials::new(
         Gpu::from_device(adapter, device.clone(), queue.clone())?,
-        &project,
+        Arc::clone(&project),
     );
 
     // Once, outside the frame loop: handles by name. A misspelt name is an
@@ -580,8 +620,8 @@ fn the_documented_loop_lights_what_it_draws() {
 fn misuse_is_a_typed_error_before_the_gpu_sees_it() {
     let p = project();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
-    let other = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
+    let other = Materials::new(d.gpu().unwrap(), p.clone());
     let embed = |e: RuntimeError| match e {
         RuntimeError::Embed(e) => e,
         other => panic!("not an embedding error: {other}"),

@@ -21,7 +21,7 @@ fn warm_pipeline_lookups_allocate_nothing() {
     ))
     .unwrap();
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let rim = m.material("gooch-rim").unwrap();
     let variants = [
         m.variant_handle(rim, &[("rim", "true")], &[("directional", 1), ("point", 2)])

@@ -32,7 +32,7 @@ fn objects(n: usize) -> String {
 fn per_frame(n: usize) -> usize {
     let mut p = project();
     let s = scene_text(&mut p, &format!("{n} objects"), objects(n));
-    let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &p);
+    let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), p.clone());
     for _ in 0..3 {
         r.render(&s).unwrap();
     }

@@ -50,7 +50,7 @@ fn a_warm_cache_hit_compiles_nothing() {
     let mut p = project();
     let s = scene(&mut p, "gpu/lambert-several-objects.toml");
     let gpu = Gpu::new(None).unwrap();
-    let mut r = Renderer::new(gpu, &p);
+    let mut r = Renderer::new(gpu, p.clone());
     let (_, first) = r.render(&s).unwrap();
     // lambert and gooch, each at one directional + one point light.
     assert_eq!(first.compiled.len(), 2, "{:?}", first.compiled);
@@ -97,7 +97,7 @@ fn an_image_beyond_the_device_limit_is_an_error_not_a_panic() {
     let mut s = scene(&mut p, "gpu/gooch-plane.toml");
     let gpu = Gpu::new(None).unwrap();
     s.output.width = gpu.limits.max_texture_dimension_2d + 1;
-    let mut r = Renderer::new(gpu, &p);
+    let mut r = Renderer::new(gpu, p.clone());
     let Err(err) = r.render(&s) else {
         panic!("an image wider than the device allows rendered");
     };
@@ -509,8 +509,9 @@ fn hoisted_and_per_pixel_gooch_render_the_same_and_match_reference() {
     let mut p = project();
     let s = scene(&mut p, "gpu/gooch-tilted-many-lights.toml");
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut hoisted = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), &p, true);
-        let mut per_pixel = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), &p, false);
+        let mut hoisted = Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), p.clone(), true);
+        let mut per_pixel =
+            Renderer::with_hoist(Gpu::new(Some(backend)).unwrap(), p.clone(), false);
         let (a, _) = hoisted.render(&s).unwrap();
         let (b, _) = per_pixel.render(&s).unwrap();
         assert_eq!(hoisted.materials().cache().stats().hoist_evaluations, 1);
@@ -532,7 +533,7 @@ fn hoisted_and_per_pixel_gooch_render_the_same_and_match_reference() {
 fn a_parameter_change_re_evaluates_hoisted_values_without_recompiling() {
     let mut p = project();
     let mut s = scene(&mut p, "gpu/gooch-plane.toml");
-    let mut r = Renderer::new(Gpu::new(None).unwrap(), &p);
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), p.clone());
     let (first, _) = r.render(&s).unwrap();
     let (_, again) = r.render(&s).unwrap();
     assert!(again.compiled.is_empty());
@@ -593,7 +594,7 @@ fn stage_errors_against_per_pixel_truth() {
     let mut errors = Vec::new();
     for name in ["pixel-true", "pixel-false", "vertex-true", "flat-true"] {
         let s = scene(&mut p, &format!("gpu/stage-{name}.toml"));
-        let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), p.clone());
         let (img, _) = r.render(&s).unwrap();
         let (mut sum, mut max, mut n) = (0.0, 0.0f64, 0);
         for (i, px) in img.pixels.iter().enumerate() {
@@ -631,7 +632,7 @@ fn the_largest_image_a_scene_may_ask_for_is_a_named_limit_not_raw_wgpu_text() {
     for backend in [Backend::Vulkan, Backend::Gl] {
         let gpu = Gpu::new(Some(backend)).unwrap();
         let limits = gpu.limits.clone();
-        let mut r = Renderer::new(gpu, &p);
+        let mut r = Renderer::new(gpu, p.clone());
         match r.render(&s) {
             Ok((img, _)) => assert_eq!(img.pixels.len(), 16384 * 16384, "{backend}"),
             Err(e) => {
@@ -658,7 +659,7 @@ fn hoisted_values_are_bounded_and_evicted_least_recently_used() {
     let mut s = scene(&mut p, "gpu/gooch-plane.toml");
     let mut r = Renderer::with_options(
         Gpu::new(None).unwrap(),
-        &p,
+        p.clone(),
         glaze_runtime::MaterialsOptions {
             hoisted_capacity: 4,
             ..Default::default()
@@ -697,7 +698,7 @@ fn meshes_are_uploaded_once_per_renderer() {
     // again.
     let mut p = project();
     let s = scene(&mut p, "gpu/gooch-plane.toml");
-    let mut r = Renderer::new(Gpu::new(None).unwrap(), &p);
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), p.clone());
     let (first, _) = r.render(&s).unwrap();
     for _ in 0..3 {
         let (img, _) = r.render(&s).unwrap();
@@ -715,7 +716,7 @@ fn a_frame_of_the_same_shape_reuses_the_last_frames_buffers() {
     let mut p = project();
     let s = scene(&mut p, "gpu/gooch-plane.toml");
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         r.render(&s).unwrap();
         r.render(&s).unwrap();
         assert_eq!(
@@ -771,7 +772,7 @@ fn identical_objects_are_one_instanced_draw() {
     let mut p = project();
     let s = scene_text(&mut p, "64 planes", text);
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (_, report) = r.render(&s).unwrap();
         assert_eq!(report.draw_calls, 3, "{backend}: objects 0–39, 40, 41–63");
         let c = compare(&p, &s, backend);

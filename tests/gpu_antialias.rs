@@ -34,7 +34,7 @@ fn with_aa(p: &mut Project, scene: &Scene, fields: &str) -> Scene {
 }
 
 fn render(p: &Project, s: &Scene, backend: Backend) -> (LinearImage, glaze_render::FrameReport) {
-    let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p);
+    let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
     r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"))
 }
 
@@ -164,7 +164,7 @@ fn msaa_matches_the_reference_at_the_standard_positions() {
             if !gpu.msaa_counts.contains(&n) {
                 continue;
             }
-            let (img, report) = Renderer::new(gpu, &p).render(&s).unwrap();
+            let (img, report) = Renderer::new(gpu, p.clone()).render(&s).unwrap();
             let tol = Tolerance::of(&report);
             let c = compare_images(
                 &img,
@@ -357,7 +357,7 @@ fn a_scene_without_antialiasing_creates_exactly_what_it_did_before() {
     let none = with_aa(&mut p, &base, "method = \"none\"");
     let aa = with_aa(&mut p, &base, "method = \"msaa\"\nsamples = 4");
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (img, report) = r.render(&s).unwrap();
         let target = if r.gpu().float_target {
             "Rgba32Float"
@@ -594,7 +594,7 @@ fn an_msaa_count_the_device_lacks_is_an_error_at_the_scene_line() {
         return; // a device that has it
     }
     let offered = gpu.msaa_counts.clone();
-    let mut r = Renderer::new(gpu, &p);
+    let mut r = Renderer::new(gpu, p.clone());
     let e = r.render(&s).unwrap_err();
     let d = e.diagnostic().expect("located");
     let text = p.sources.render(&[d]);

@@ -75,7 +75,7 @@ fn capsule_segment_closed_form_matches_reference() {
 
 fn render(p: &glaze_compile::Project, s: &Scene, backend: Backend) -> Vec<[f32; 3]> {
     let gpu = Gpu::new(Some(backend)).unwrap();
-    let mut r = Renderer::new(gpu, p);
+    let mut r = Renderer::new(gpu, p.clone());
     r.render(s).unwrap().0.pixels
 }
 

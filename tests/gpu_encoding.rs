@@ -35,7 +35,7 @@ fn every_encoding_matches_the_f64_encoding_within_one_code() {
         let reference = glaze_reference::render(&s, &p.materials).unwrap();
         let want_ref = encoding::display(&reference, name, &params).unwrap();
         for backend in [Backend::Vulkan, Backend::Gl] {
-            let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+            let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
             let (linear, _) = r.render(&s).unwrap();
             let (shown, report) = r.render_display(&s).unwrap();
             assert!(
@@ -122,7 +122,7 @@ fn the_encoded_workflow_sums_encoded_light_terms_and_shows_it() {
     let ref_wrong = glaze_reference::render(&wrong, &p.materials).unwrap();
     let want_wrong = encoding::display(&ref_wrong, "linear", &[]).unwrap();
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (a, _) = r.render_display(&right).unwrap();
         let (b, report) = r.render_display(&wrong).unwrap();
         assert!(report.variants.iter().all(|v| v.contains("lambert")));
@@ -156,7 +156,7 @@ fn colours_written_in_srgb_are_decoded_exactly() {
     let surface = &s.objects[0].params["surface"];
     assert!((surface[0] - glaze_reference::shading::srgb_decode(0.8)).abs() < 1e-15);
     // Shown through the exact encoding, the background is code 128 again.
-    let mut r = Renderer::new(Gpu::new(None).unwrap(), &p);
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), p.clone());
     let (img, _) = r.render_display(&s).unwrap();
     assert_eq!(img.get(0, 0), [128; 3]);
 }
@@ -174,7 +174,7 @@ fn the_cost_of_ignoring_gamma_is_measured_on_the_documented_scene() {
     let wrong_ref = glaze_reference::render(&encoded, &p.materials).unwrap();
     let wrong_want = encoding::display(&wrong_ref, "linear", &[]).unwrap();
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (a, _) = r.render_display(&linear).unwrap();
         let (b, _) = r.render_display(&encoded).unwrap();
         let (mut sum, mut max, mut n) = (0.0, 0i32, 0usize);
@@ -218,7 +218,7 @@ fn the_exact_curve_misses_a_code_only_next_to_a_code_boundary() {
     let p = project();
     let inputs = encoding::exhaustive_inputs(65_536);
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let codes = r.encode_values("srgb", &[], &inputs).unwrap();
         let mut misses = 0usize;
         let mut worst_ulps = 0u32;

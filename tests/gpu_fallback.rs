@@ -24,10 +24,10 @@ fn within(a: &LinearImage, b: &LinearImage) -> usize {
     a.pixels.len()
 }
 
-fn renderer(p: &glaze_compile::Project, backend: Backend, fallback: bool) -> Renderer<'_> {
+fn renderer(p: &glaze_compile::Project, backend: Backend, fallback: bool) -> Renderer {
     Renderer::with_options(
         Gpu::new(Some(backend)).unwrap(),
-        p,
+        p.clone(),
         MaterialsOptions {
             fallback,
             ..Default::default()
@@ -50,7 +50,7 @@ fn scenes(p: &mut glaze_compile::Project, name: &str) -> (glaze_scene::Scene, gl
 /// The first frame of a cold cache compiles its exact variants (the
 /// dynamic ones go to the worker, for later); a new light count is then
 /// drawn by the dynamic variants at once.
-fn warmed<'p>(r: &mut Renderer<'p>, first: &glaze_scene::Scene) {
+fn warmed(r: &mut Renderer, first: &glaze_scene::Scene) {
     let (_, report) = r.render(first).unwrap();
     assert_eq!(report.compiled.len(), 2, "{report:?}");
     assert!(report.fallbacks.is_empty());
@@ -152,7 +152,7 @@ fn the_miss_log_names_only_what_frames_drew() {
     let (s1, s2) = scenes(&mut p, "gpu/gooch-rim-sphere.toml");
     let mut r = renderer(&p, Backend::Vulkan, true);
     warmed(&mut r, &s1);
-    let logged = |r: &Renderer<'_>| {
+    let logged = |r: &Renderer| {
         let mut v: Vec<String> = r
             .materials()
             .cache()

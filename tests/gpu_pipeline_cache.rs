@@ -13,7 +13,7 @@ fn render_with(dir: &std::path::Path, backend: Backend) -> (Vec<String>, Vec<[f3
     let s = scene(&mut p, "gpu/gooch-plane.toml");
     let mut gpu = Gpu::new(Some(backend)).unwrap();
     let notes = gpu.use_pipeline_cache(dir);
-    let mut r = Renderer::new(gpu, &p);
+    let mut r = Renderer::new(gpu, p.clone());
     let (img, _) = r.render(&s).unwrap();
     (notes, img.pixels, r.into_gpu())
 }

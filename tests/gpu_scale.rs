@@ -79,7 +79,7 @@ fn check_lights(n: usize) {
     }
     for backend in [Backend::Vulkan, Backend::Gl] {
         let gpu = Gpu::new(Some(backend)).unwrap();
-        let mut r = Renderer::new(gpu, &p);
+        let mut r = Renderer::new(gpu, p.clone());
         let (img, report) = r.render(&s).unwrap_or_else(|e| panic!("{backend}: {e}"));
         assert_eq!(report.variants.len(), 1);
         assert!(
@@ -127,7 +127,7 @@ fn exact_and_dynamic_variants_draw_the_same_image() {
             let gpu = Gpu::new(Some(backend)).unwrap();
             let mut r = Renderer::with_options(
                 gpu,
-                &p,
+                p.clone(),
                 MaterialsOptions {
                     hoist: true,
                     specialize: Specialization::up_to(up_to),
@@ -159,7 +159,7 @@ fn exact_and_dynamic_variants_draw_the_same_image() {
 fn the_threshold_makes_n_lights_exact_and_one_more_dynamic() {
     let p = project();
     let gpu = Gpu::new(None).unwrap();
-    let r = Renderer::new(gpu, &p);
+    let r = Renderer::new(gpu, p.clone());
     let point = p.library.config("point").unwrap().0;
     let lambert = r.materials().keys().index("lambert").unwrap();
     let t = r.materials().keys().threshold(lambert).unwrap();
@@ -212,7 +212,7 @@ fn thirty_three_boolean_features_draw_their_own_shaders() {
         [[object]]\nmesh = \"plane\"\nmaterial = \"many\"\ntranslate = [1.2, 0.0, 0.0]\n";
     let s = parse(&mut p, "two.toml", scene.into());
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (img, report) = r.render(&s).unwrap();
         assert_eq!(report.compiled.len(), 2, "{:?}", report.compiled);
         assert_eq!(
@@ -249,7 +249,7 @@ fn a_material_without_parameters_hoists_its_unfoldable_constant_and_draws() {
     let scene = "[output]\nwidth = 16\nheight = 16\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n[[object]]\nmesh = \"plane\"\nmaterial = \"fx\"\n";
     let s = parse(&mut p, "one.toml", scene.into());
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (img, _) = r.render(&s).unwrap_or_else(|e| panic!("{backend}: {e}"));
         assert_eq!(
             r.materials().cache().stats().hoist_evaluations,
@@ -277,7 +277,7 @@ fn more_lights_than_llvmpipe_loops_over_is_an_error_not_a_dimmer_image() {
         // Past 4 × 65,535 lights the unrolled loop would be cut short.
         let light = s.lights[0].clone();
         s.lights.resize(4 * limit as usize + 1, light);
-        let mut r = Renderer::new(gpu, &p);
+        let mut r = Renderer::new(gpu, p.clone());
         let err = r.render(&s).expect_err("rendered past the loop limit");
         let text = err.to_string();
         assert!(
@@ -299,7 +299,7 @@ fn a_constant_black_output_builds_on_every_backend() {
         "[output]\nwidth = 8\nheight = 8\n\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\n[[object]]\nmesh = \"plane\"\nmaterial = \"lambert\"\n".into(),
     );
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (img, _) = r.render(&s).unwrap_or_else(|e| panic!("{backend}: {e}"));
         assert_eq!(img.get(4, 4), [0.0; 3]);
         let (shown, _) = r

@@ -25,7 +25,7 @@ fn shadow_comparison(
     backend: Backend,
 ) -> (usize, usize, f64) {
     let gpu = Gpu::new(Some(backend)).unwrap();
-    let mut r = Renderer::new(gpu, p);
+    let mut r = Renderer::new(gpu, p.clone());
     let (img, _) = r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"));
     let reference = glaze_reference::render(s, &p.materials).unwrap();
     let (mut compared, mut off, mut worst) = (0, 0, 0.0f64);
@@ -118,7 +118,7 @@ fn render(
     backend: Backend,
 ) -> (Vec<[f32; 3]>, glaze_render::FrameReport) {
     let gpu = Gpu::new(Some(backend)).unwrap();
-    let mut r = Renderer::new(gpu, p);
+    let mut r = Renderer::new(gpu, p.clone());
     let (img, report) = r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"));
     (img.pixels, report)
 }
@@ -240,7 +240,7 @@ fn hard_cases_of_shadow_maps() {
         // that much: set on the parsed scene, so the device's check runs.
         let mut big = scene_text(&mut p, "big-map.toml", base.clone());
         big.lights[0].shadow.as_mut().unwrap().map_size = max + 1;
-        let mut r = Renderer::new(gpu, &p);
+        let mut r = Renderer::new(gpu, p.clone());
         let e = r.render(&big).unwrap_err();
         let d = e.diagnostic().expect("located");
         let shown = p.sources.render(&[d]);

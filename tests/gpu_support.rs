@@ -124,7 +124,7 @@ pub fn compare_with(
     abs: f64,
 ) -> Comparison {
     let gpu = Gpu::new(Some(backend)).unwrap_or_else(|e| panic!("{backend}: {e}"));
-    let mut renderer = Renderer::new(gpu, project);
+    let mut renderer = Renderer::new(gpu, project.clone());
     let (img, _) = renderer
         .render(scene)
         .unwrap_or_else(|e| panic!("{backend}: {e}"));

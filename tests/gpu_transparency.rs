@@ -29,7 +29,7 @@ fn with_method(p: &mut Project, base: &str, fields: &str) -> Scene {
 }
 
 fn render(p: &Project, s: &Scene, backend: Backend) -> (LinearImage, FrameReport) {
-    let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p);
+    let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
     r.render(s).unwrap_or_else(|e| panic!("{backend}: {e}"))
 }
 
@@ -211,7 +211,7 @@ fn an_opaque_scene_creates_exactly_what_it_did_before() {
         .replace("method = \"sorted\"", "method = \"per_pixel_list\"");
     let s = scene_text(&mut p, "opaque-only.toml", text);
     for backend in [Backend::Vulkan, Backend::Gl] {
-        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(backend)).unwrap(), p.clone());
         let (_, report) = r.render(&s).unwrap();
         assert_eq!(report.passes.len(), 1, "{:?}", report.passes);
         let names: Vec<_> = report.targets.iter().map(|t| t.name).collect();
@@ -240,7 +240,7 @@ fn each_method_builds_only_its_own_passes() {
         ("method = \"depth_peeling\"", vec!["composite", "peel"]),
     ] {
         let s = with_method(&mut p, "transparency/known-answer.toml", fields);
-        let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &p);
+        let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), p.clone());
         let (_, report) = r.render(&s).unwrap();
         assert_eq!(r.resources().composite_passes, composite, "[{fields}]");
         assert!(r.resources().antialias_passes.is_empty());

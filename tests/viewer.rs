@@ -70,7 +70,7 @@ fn matches_glaze_render(dir: &Path, scene_path: &Path, shot: &Path) -> usize {
         (scene.output.width, scene.output.height),
         "the window's size"
     );
-    let mut renderer = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &project);
+    let mut renderer = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), project.clone());
     let (want, _) = renderer.render_display(&scene).unwrap();
     let background = shown[..3].to_vec();
     let mut compared = 0;
@@ -198,7 +198,7 @@ fn the_viewer_reloads_what_is_saved() {
     ))
     .unwrap();
     let before = glaze_compile::load_scene(&mut project, &scene_path).unwrap();
-    let mut renderer = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &project);
+    let mut renderer = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), project.clone());
     let (old, _) = renderer.render_display(&before).unwrap();
     let (_, _, shown) = read_png(&shot);
     let differ = old

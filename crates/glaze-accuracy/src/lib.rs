@@ -195,15 +195,16 @@ impl Progress for Quiet {
 
 /// Context of a run: the project, a GPU and the options.
 pub(crate) struct Run<'p> {
-    pub project: &'p Project,
+    /// Shared with every renderer the run makes.
+    pub project: std::sync::Arc<Project>,
     pub opts: Options<'p>,
     pub backend: Backend,
 }
 
 impl Run<'_> {
-    pub fn renderer(&self, options: MaterialsOptions) -> Result<Renderer<'_>, String> {
+    pub fn renderer(&self, options: MaterialsOptions) -> Result<Renderer, String> {
         let gpu = Gpu::new(Some(self.backend)).map_err(|e| e.to_string())?;
-        Ok(Renderer::with_options(gpu, self.project, options))
+        Ok(Renderer::with_options(gpu, self.project.clone(), options))
     }
 
     /// The median time of the material pass (or the encode pass, for
@@ -211,11 +212,11 @@ impl Run<'_> {
     /// first draws include the JIT compile).
     pub fn median_ms(
         &self,
-        r: &mut Renderer<'_>,
+        r: &mut Renderer,
         s: &Scene,
         display: bool,
     ) -> Result<Option<f64>, String> {
-        let frame = |r: &mut Renderer<'_>| -> Result<Option<f64>, String> {
+        let frame = |r: &mut Renderer| -> Result<Option<f64>, String> {
             if display {
                 r.render_display(s)
                     .map(|(_, f)| f.encode_ns)
@@ -246,7 +247,7 @@ impl Run<'_> {
 impl Run<'_> {
     /// The median GPU time of a whole frame (every pass) over the run's
     /// frames, after its warm-up frames.
-    pub fn median_frame_ms(&self, r: &mut Renderer<'_>, s: &Scene) -> Result<Option<f64>, String> {
+    pub fn median_frame_ms(&self, r: &mut Renderer, s: &Scene) -> Result<Option<f64>, String> {
         for _ in 0..self.opts.warmup() {
             r.render(s).map_err(|e| e.to_string())?;
         }
@@ -266,7 +267,7 @@ impl Run<'_> {
 
 /// Runs the suite (every family, or `opts.only`).
 pub fn run(
-    project: &mut Project,
+    mut project: Project,
     opts: Options<'_>,
     date: &str,
     progress: &mut dyn Progress,
@@ -284,25 +285,25 @@ pub fn run(
             FAMILIES.join(", ")
         ));
     }
-    let mut scenes = families::Scenes::new(project, opts)?;
-    let mut aa_scenes = antialias::AaScenes::new(project, opts)?;
+    let mut scenes = families::Scenes::new(&mut project, opts)?;
+    let mut aa_scenes = antialias::AaScenes::new(&mut project, opts)?;
     let area_scenes = if opts.runs("area") {
-        Some(area::AreaScenes::new(project, opts)?)
+        Some(area::AreaScenes::new(&mut project, opts)?)
     } else {
         None
     };
     let shadow_scenes = if opts.runs("shadows") {
-        Some(shadows::ShadowScenes::new(project, opts)?)
+        Some(shadows::ShadowScenes::new(&mut project, opts)?)
     } else {
         None
     };
     let tr_scenes = if opts.runs("transparency") {
-        Some(transparency::TrScenes::new(project, opts)?)
+        Some(transparency::TrScenes::new(&mut project, opts)?)
     } else {
         None
     };
     let run = Run {
-        project,
+        project: project.into(),
         opts,
         backend,
     };

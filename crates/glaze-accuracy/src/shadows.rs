@@ -223,7 +223,7 @@ fn penumbra(hard: &ReferenceImage, soft: &ReferenceImage) -> Vec<bool> {
 }
 
 /// Median whole-frame time (shadow passes included) over the run's frames.
-fn frame_ms(run: &Run<'_>, r: &mut Renderer<'_>, s: &Scene) -> Result<Option<f64>, String> {
+fn frame_ms(run: &Run<'_>, r: &mut Renderer, s: &Scene) -> Result<Option<f64>, String> {
     let mut t = Vec::new();
     for k in 0..run.opts.warmup() + run.opts.frames() {
         let (_, f) = r.render(s).map_err(|e| e.to_string())?;

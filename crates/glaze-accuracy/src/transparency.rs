@@ -211,7 +211,7 @@ pub(crate) fn transparency(
         .sum::<usize>()
         + 1;
     progress.start("transparency", steps);
-    let mut r: Renderer<'_> = run.renderer(MaterialsOptions::default())?;
+    let mut r: Renderer = run.renderer(MaterialsOptions::default())?;
     let mut entries = Vec::new();
     let mut crops = Vec::new();
     for (n, choices) in &scenes.stacks {

@@ -156,10 +156,7 @@ const CAPTION: u32 = 22;
 
 /// Renders every tile with `renderer` and lays them out in a grid with
 /// their captions; an RGB image (sRGB codes, as the scene encodes).
-pub fn sheet(
-    renderer: &mut Renderer<'_>,
-    scenes: &[(String, Scene)],
-) -> Result<DisplayImage, String> {
+pub fn sheet(renderer: &mut Renderer, scenes: &[(String, Scene)]) -> Result<DisplayImage, String> {
     let mut tiles = Vec::new();
     for (label, s) in scenes {
         let (img, _) = renderer.render_display(s).map_err(|e| e.to_string())?;

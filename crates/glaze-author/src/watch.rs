@@ -108,7 +108,8 @@ pub fn round(
         Ok(s) => s,
         Err(d) => return (gpu, Round::Failed(d)),
     };
-    let mut renderer = Renderer::new(gpu, &project);
+    let project = std::sync::Arc::new(project);
+    let mut renderer = Renderer::new(gpu, std::sync::Arc::clone(&project));
     let result = renderer.render_display(&scene);
     let outcome = match result {
         Ok((img, report)) => match glaze_compile::write_atomic(&opts.out, &img.png()) {

@@ -66,7 +66,7 @@ fn relative(from: &Path, to: &Path) -> String {
 }
 
 pub fn run(
-    project: &mut Project,
+    project: Project,
     out: &Path,
     markdown: Option<&Path>,
     opts: Options<'_>,

@@ -3,6 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::Arc;
 use std::time::Duration;
 
 use glaze_author::{gallery, preview, watch};
@@ -35,9 +36,12 @@ pub fn parse_features(s: &str) -> Result<Vec<(String, String)>, ExitCode> {
         .collect()
 }
 
-/// The contact sheet of one material: one tile per combination.
+/// The contact sheet of one material: one tile per combination. The
+/// project gains the tiles' scene sources; it is shared with the renderer
+/// only while the sheet renders, so a caller's next sheet (the gallery's)
+/// adds to it again without a copy.
 pub fn sheet(
-    project: &mut Project,
+    project: &mut Arc<Project>,
     material: &str,
     fixed: &[(String, String)],
     size: u32,
@@ -61,10 +65,11 @@ pub fn sheet(
     }
     let combos = preview::combinations(&m, fixed)?;
     let mut scenes = Vec::new();
+    let p = Arc::make_mut(project);
     for c in &combos {
-        scenes.push((preview::label(c), preview::scene(project, &m, c, size)?));
+        scenes.push((preview::label(c), preview::scene(p, &m, c, size)?));
     }
-    let mut r = Renderer::new(renderer_gpu, project);
+    let mut r = Renderer::new(renderer_gpu, Arc::clone(project));
     let img = preview::sheet(&mut r, &scenes)?;
     Ok((img, r.into_gpu()))
 }
@@ -77,7 +82,7 @@ pub fn run_preview(
     size: u32,
     backend: Option<&str>,
 ) -> Result<(), ExitCode> {
-    let mut project = crate::load(dirs, Vec::new())?;
+    let mut project = Arc::new(crate::load(dirs, Vec::new())?);
     let fixed = features
         .map(parse_features)
         .transpose()?
@@ -111,7 +116,7 @@ pub fn run_gallery(
     };
     let opts = LoadOptions::new(&dirs.materials, &dirs.templates);
     let mut project = match Project::load(&opts) {
-        Ok(p) => p,
+        Ok(p) => Arc::new(p),
         Err(report) => {
             let text = report.render();
             write(

@@ -306,7 +306,7 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
                 render::override_antialias(&mut project, &mut parsed, spec)?;
             }
             render::render(
-                &project,
+                project,
                 &parsed,
                 render::RenderArgs {
                     out: &out,
@@ -454,13 +454,13 @@ fn accuracy_command(
     backend: Option<&str>,
     only: Option<Vec<String>>,
 ) -> Result<(), ExitCode> {
-    let mut project = load(dirs, Vec::new())?;
+    let project = load(dirs, Vec::new())?;
     let command = std::iter::once("glaze".to_string())
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
         .join(" ");
     accuracy::run(
-        &mut project,
+        project,
         out,
         markdown,
         glaze_accuracy::Options {

@@ -49,7 +49,8 @@ pub struct RenderArgs<'a> {
     pub pipeline_cache: Option<&'a Path>,
 }
 
-pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(), ExitCode> {
+pub fn render(project: Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(), ExitCode> {
+    let project = std::sync::Arc::new(project);
     let RenderArgs {
         out,
         backend,
@@ -88,7 +89,7 @@ pub fn render(project: &Project, scene: &Scene, args: RenderArgs<'_>) -> Result<
     if verbose {
         eprintln!("device: {} ({})", gpu.adapter.name, gpu.backend);
     }
-    let mut renderer = Renderer::with_options(gpu, project, options);
+    let mut renderer = Renderer::with_options(gpu, std::sync::Arc::clone(&project), options);
     if let Some(dir) = prewarm {
         let n = renderer
             .materials_mut()

@@ -27,8 +27,9 @@ impl std::fmt::Debug for Report {
     }
 }
 
-/// A loaded, checked project. Cloned once by a renderer that compiles
-/// on a worker thread (`MaterialsOptions::fallback`).
+/// A loaded, checked project. The runtime shares one (`Arc<Project>`)
+/// between an engine, its `Materials` and their fallback worker; a clone
+/// is a deep copy.
 #[derive(Clone)]
 pub struct Project {
     pub sources: Sources,

@@ -24,7 +24,7 @@ fn capsule(c: &mut Criterion) {
             )
         })
         .collect();
-    let mut renderer = Renderer::new(Gpu::new(None).unwrap(), &project);
+    let mut renderer = Renderer::new(Gpu::new(None).unwrap(), project.clone());
     let mut g = c.benchmark_group("capsule_frame_512x384");
     g.sample_size(20);
     for (ev, s) in &scenes {

@@ -39,10 +39,10 @@ fn scene_text(material: &str, lights: usize) -> String {
     s
 }
 
-fn renderer(p: &glaze_compile::Project, up_to: u32) -> Renderer<'_> {
+fn renderer(p: &glaze_compile::Project, up_to: u32) -> Renderer {
     Renderer::with_options(
         Gpu::new(None).unwrap(),
-        p,
+        p.clone(),
         MaterialsOptions {
             hoist: true,
             specialize: Specialization::up_to(up_to),

@@ -36,6 +36,8 @@ fn bench(c: &mut Criterion) {
         let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
         panic!("{}", p.sources.render(&d))
     });
+    // Shared by every renderer below: no copy per iteration.
+    let p = std::sync::Arc::new(p);
     // The dynamic variants of the scene's materials, built offline.
     let dir = std::env::temp_dir().join(format!("glaze-first-frame-{}", std::process::id()));
     let out = glaze_compile::build(
@@ -88,7 +90,7 @@ fn bench(c: &mut Criterion) {
                         fallback,
                         ..Default::default()
                     };
-                    let mut r = Renderer::with_options(gpu.take().unwrap(), &p, options);
+                    let mut r = Renderer::with_options(gpu.take().unwrap(), p.clone(), options);
                     if prewarm {
                         r.materials_mut().prewarm(&dir).unwrap();
                     }

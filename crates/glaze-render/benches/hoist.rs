@@ -42,8 +42,8 @@ fn hoist(c: &mut Criterion) {
         .collect();
     // GPU timestamps in one run: hoisted against per pixel.
     {
-        let mut a = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, true);
-        let mut b = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, false);
+        let mut a = Renderer::with_hoist(Gpu::new(None).unwrap(), project.clone(), true);
+        let mut b = Renderer::with_hoist(Gpu::new(None).unwrap(), project.clone(), false);
         for (n, s) in &scenes {
             if let (Some(h), Some(p)) = (pass_median_ms(&mut a, s), pass_median_ms(&mut b, s)) {
                 eprintln!(
@@ -56,7 +56,7 @@ fn hoist(c: &mut Criterion) {
     let mut g = c.benchmark_group("gooch_frame_512x384");
     g.sample_size(20);
     for hoisted in [true, false] {
-        let mut r = Renderer::with_hoist(Gpu::new(None).unwrap(), &project, hoisted);
+        let mut r = Renderer::with_hoist(Gpu::new(None).unwrap(), project.clone(), hoisted);
         for (n, s) in &scenes {
             r.render(s).unwrap(); // compile and JIT: not measured
             let name = if hoisted { "hoisted" } else { "per_pixel" };

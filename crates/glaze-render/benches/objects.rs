@@ -56,7 +56,7 @@ fn bench(c: &mut Criterion) {
             (n, s)
         })
         .collect();
-    let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), &p);
+    let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), p.clone());
     let mut g = c.benchmark_group("warm frame by objects");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
     for (n, s) in &scenes {

@@ -26,7 +26,7 @@ fn prewarm(p: &glaze_compile::Project, out: &Path, cache: Option<&Path>) -> (Dur
         let notes = gpu.use_pipeline_cache(dir);
         assert!(notes.is_empty(), "{notes:?}");
     }
-    let mut r = Renderer::new(gpu, p);
+    let mut r = Renderer::new(gpu, p.clone());
     let start = Instant::now();
     let n = r.materials_mut().prewarm(out).unwrap();
     let t = start.elapsed();

@@ -23,7 +23,7 @@ fn stages(c: &mut Criterion) {
             )
         })
         .collect();
-    let mut r = Renderer::new(Gpu::new(None).unwrap(), &project);
+    let mut r = Renderer::new(Gpu::new(None).unwrap(), project.clone());
     // GPU timestamps in one run, as ratios to per-pixel shading.
     let base = pass_median_ms(&mut r, &scenes[0].1);
     for (name, s) in &scenes {

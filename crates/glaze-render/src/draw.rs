@@ -18,7 +18,7 @@ use super::transparency::Compositing;
 use super::{BITS_FORMAT, FLOAT_FORMAT, FrameReport, Output, Renderer, encode};
 use crate::RenderError;
 
-impl Renderer<'_> {
+impl Renderer {
     /// Draws a scene and reads back its final target: 16-byte linear
     /// texels, or 4-byte codes after the encode pass.
     pub(super) fn draw(

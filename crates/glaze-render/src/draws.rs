@@ -276,7 +276,7 @@ fn draw_index(oi: usize) -> u32 {
 /// What `Draws::new` reads.
 pub(super) struct DrawInputs<'a> {
     pub project: &'a Project,
-    pub materials: &'a Materials<'a>,
+    pub materials: &'a Materials,
     pub scene: &'a Scene,
     pub keys: &'a [VariantKey],
     pub material_bytes: &'a [Vec<u8>],

@@ -90,7 +90,7 @@ impl EncodePass {
     }
 }
 
-impl super::Renderer<'_> {
+impl super::Renderer {
     /// The 8-bit codes the GPU's encode pass gives linear `values`
     /// (through the red channel of a source texture like the frame's): the
     /// exhaustive measurement of an encoding's code error.

@@ -66,8 +66,8 @@ enum Made {
 }
 
 /// What one frame records into.
-pub(super) struct Recorder<'a, 'p> {
-    pub r: &'a Renderer<'p>,
+pub(super) struct Recorder<'a> {
+    pub r: &'a Renderer,
     pub scene: &'a Scene,
     pub encoder: wgpu::CommandEncoder,
     pub targets: Targets,
@@ -84,10 +84,10 @@ pub(super) struct Recorder<'a, 'p> {
     taps: Option<TapBuffers>,
 }
 
-impl<'a, 'p> Recorder<'a, 'p> {
+impl<'a> Recorder<'a> {
     #[allow(clippy::too_many_arguments)]
     pub fn new(
-        r: &'a Renderer<'p>,
+        r: &'a Renderer,
         scene: &'a Scene,
         graph: &FrameGraph,
         draws: &'a Draws,

@@ -59,8 +59,8 @@ pub use targets::TargetRecord;
 /// runtime an engine uses, through its public API only — for variants,
 /// layouts, hoisted values and pipelines, and adds glaze's own targets,
 /// passes and per-scene buffers.
-pub struct Renderer<'p> {
-    materials: Materials<'p>,
+pub struct Renderer {
+    materials: Materials,
     /// Built-in meshes, uploaded once.
     meshes: meshes::Meshes,
     /// The last frame's draws, kept for a next frame of the same shape.
@@ -110,7 +110,7 @@ enum Output {
     Display(String),
 }
 
-impl<'p> Renderer<'p> {
+impl Renderer {
     /// The device back, for a renderer of another project (`glaze watch`
     /// renders each round's project on the same device).
     pub fn into_gpu(self) -> Gpu {
@@ -118,12 +118,12 @@ impl<'p> Renderer<'p> {
     }
 
     /// The variants, layouts and pipelines the renderer draws with.
-    pub fn materials(&self) -> &Materials<'p> {
+    pub fn materials(&self) -> &Materials {
         &self.materials
     }
 
     /// The same, to prewarm from a build or resolve handles.
-    pub fn materials_mut(&mut self) -> &mut Materials<'p> {
+    pub fn materials_mut(&mut self) -> &mut Materials {
         &mut self.materials
     }
 
@@ -132,16 +132,18 @@ impl<'p> Renderer<'p> {
         &self.materials.gpu
     }
 
-    pub(crate) fn project(&self) -> &'p glaze_compile::Project {
+    pub(crate) fn project(&self) -> &Arc<Project> {
         self.materials.project()
     }
 
-    pub fn new(gpu: Gpu, project: &'p Project) -> Self {
+    /// A renderer of `project` (by value, or an `Arc` shared with the
+    /// caller).
+    pub fn new(gpu: Gpu, project: impl Into<Arc<Project>>) -> Self {
         Self::with_options(gpu, project, MaterialsOptions::default())
     }
 
     /// A renderer whose variants hoist material-rate nodes or not.
-    pub fn with_hoist(gpu: Gpu, project: &'p Project, hoist: bool) -> Self {
+    pub fn with_hoist(gpu: Gpu, project: impl Into<Arc<Project>>, hoist: bool) -> Self {
         Self::with_options(
             gpu,
             project,
@@ -152,7 +154,11 @@ impl<'p> Renderer<'p> {
         )
     }
 
-    pub fn with_options(gpu: Gpu, project: &'p Project, options: MaterialsOptions) -> Self {
+    pub fn with_options(
+        gpu: Gpu,
+        project: impl Into<Arc<Project>>,
+        options: MaterialsOptions,
+    ) -> Self {
         let target = PipelineState::opaque(1).target(&gpu);
         Self {
             materials: Materials::with_options(gpu, project, options).with_eager_target(target),

@@ -22,7 +22,7 @@ pub(super) struct Prepared {
     pub hoisted: Vec<Option<wgpu::Buffer>>,
 }
 
-impl Renderer<'_> {
+impl Renderer {
     /// The variants of the scene's objects (compiled on a miss), the
     /// loop-limit check, and each object's parameter bytes and hoisted
     /// values.

@@ -22,7 +22,7 @@ fn bench(c: &mut Criterion) {
     ))
     .unwrap();
     let d = Device::open(wgpu::Backends::VULKAN).expect("a Vulkan adapter (lavapipe)");
-    let mut m = Materials::new(d.gpu().unwrap(), &p);
+    let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let rim = m.material("gooch-rim").unwrap();
     let lambert = m.material("lambert").unwrap();
     // A frame's worth of distinct variants: 2 materials x light counts.

@@ -112,7 +112,7 @@ impl Frame {
     /// material groups (glaze evaluates hoisted values here) and the
     /// object uniforms.
     pub fn new(
-        materials: &mut Materials<'_>,
+        materials: &mut Materials,
         objects: &[Object],
         frame: &FrameUniform,
         lights: &[Light],
@@ -214,7 +214,7 @@ impl Frame {
     /// looks up by handle for the engine's target.
     pub fn record(
         &self,
-        materials: &mut Materials<'_>,
+        materials: &mut Materials,
         target: TargetHandle,
         encoder: &mut wgpu::CommandEncoder,
         color: &wgpu::TextureView,
@@ -268,7 +268,7 @@ impl Frame {
 /// A variant's light buffers with the frame's lights written in: each
 /// light at its place among its configuration's (`LightBlock::index`).
 pub fn light_blocks(
-    materials: &Materials<'_>,
+    materials: &Materials,
     variant: VariantHandle,
     lights: &[Light],
 ) -> Result<Vec<LightBlock>, Box<dyn std::error::Error>> {

@@ -56,7 +56,8 @@ struct Args {
 
 /// One loaded project and scene: what a reload replaces.
 struct Loaded {
-    project: Project,
+    /// Shared with the `Materials` drawing it.
+    project: std::sync::Arc<Project>,
     scene: Scene,
 }
 
@@ -65,7 +66,10 @@ fn load(args: &Args) -> Result<Loaded, String> {
         .map_err(|e| e.render())?;
     let scene = glaze_compile::load_scene(&mut project, &args.scene)
         .map_err(|e| project.sources.render(&e.0))?;
-    Ok(Loaded { project, scene })
+    Ok(Loaded {
+        project: project.into(),
+        scene,
+    })
 }
 
 fn main() {
@@ -119,7 +123,10 @@ fn run(args: &Args) -> Result<(), String> {
     loop {
         // One project and scene until a file changes.
         let Loaded { project, scene } = &loaded;
-        let mut materials = Materials::new(engine.gpu().map_err(|e| e.to_string())?, project);
+        let mut materials = Materials::new(
+            engine.gpu().map_err(|e| e.to_string())?,
+            std::sync::Arc::clone(project),
+        );
         let target = materials.target(engine::target(format));
         let built = scene::objects(&mut materials, scene).and_then(|objects| {
             let lights = scene::lights(&materials, scene, None);
@@ -310,7 +317,7 @@ fn wait_for_fix(
 /// `screenshot`: writes what is presented to that PNG first.
 fn present(
     engine: &Device,
-    materials: &mut Materials<'_>,
+    materials: &mut Materials,
     surface: &mut Surface,
     frame: &Frame,
     target: TargetHandle,

@@ -16,7 +16,7 @@ fn cols(m: glam::DMat4) -> [f32; 16] {
 /// The scene's lights: configuration by name, the index among that
 /// configuration's lights (file order), fields by name. `dark`: that
 /// light's colour is zero.
-pub fn lights(materials: &Materials<'_>, scene: &Scene, dark: Option<usize>) -> Vec<Light> {
+pub fn lights(materials: &Materials, scene: &Scene, dark: Option<usize>) -> Vec<Light> {
     let library = &materials.project().library;
     let mut seen = HashMap::new();
     scene
@@ -51,10 +51,10 @@ pub fn lights(materials: &Materials<'_>, scene: &Scene, dark: Option<usize>) -> 
 /// The scene's objects, each variant resolved by name: its feature values
 /// and the scene's light counts per configuration.
 pub fn objects(
-    materials: &mut Materials<'_>,
+    materials: &mut Materials,
     scene: &Scene,
 ) -> Result<Vec<Object>, Box<dyn std::error::Error>> {
-    let project = materials.project();
+    let project = std::sync::Arc::clone(materials.project());
     let counts: Vec<(String, u32)> = scene
         .light_counts()
         .iter()
@@ -118,7 +118,7 @@ pub fn clear(scene: &Scene) -> wgpu::Color {
 /// Draws `scene` into the engine's own targets at the scene's size and
 /// reads the colour back as RGBA8 codes.
 pub fn draw_offscreen(
-    materials: &mut Materials<'_>,
+    materials: &mut Materials,
     device: &Device,
     scene: &Scene,
     dark: Option<usize>,

@@ -40,7 +40,7 @@ pub fn scene_file(project: &mut Project, rel: &str, width: u32, height: u32) -> 
 
 /// Median render-pass time from GPU timestamp queries over 15 frames,
 /// after 3 warm-up frames (the first draws include the JIT compile).
-pub fn pass_median_ms(r: &mut Renderer<'_>, s: &Scene) -> Option<f64> {
+pub fn pass_median_ms(r: &mut Renderer, s: &Scene) -> Option<f64> {
     for _ in 0..3 {
         r.render(s).ok()?;
     }

@@ -24,7 +24,7 @@ pub(super) struct Request<'a> {
     pub output: FragmentOutput,
 }
 
-impl Materials<'_> {
+impl Materials {
     /// The variant of a material (by index) for feature value indices and
     /// the lights part of its key; on a miss it is compiled in-process
     /// and the miss is logged. Returns whether it was compiled now.
@@ -82,7 +82,7 @@ impl Materials<'_> {
     ) -> Result<(), RuntimeError> {
         let job = self.job(key, r)?;
         let start = Instant::now();
-        let compiled = glaze_compile::compile_variant(self.project, &job.spec, self.options.hoist)
+        let compiled = glaze_compile::compile_variant(&self.project, &job.spec, self.options.hoist)
             .map_err(|d| RuntimeError::Compile {
                 material: job.material.clone(),
                 variant: job.describe.clone(),

@@ -4,7 +4,7 @@
 //!
 //! ```no_run
 //! # fn demo(adapter: &wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue,
-//! #         project: &glaze_compile::Project) -> Result<(), Box<dyn std::error::Error>> {
+//! #         project: std::sync::Arc<glaze_compile::Project>) -> Result<(), Box<dyn std::error::Error>> {
 //! use glaze_runtime::{Depth, Gpu, Materials, TargetDesc};
 //! let mut materials = Materials::new(Gpu::from_device(adapter, device, queue)?, project);
 //! let gooch = materials.material("gooch")?;
@@ -131,7 +131,7 @@ impl TargetDesc {
     }
 }
 
-impl Materials<'_> {
+impl Materials {
     /// The handle of a target (the same description, the same handle).
     pub fn target(&mut self, desc: TargetDesc) -> TargetHandle {
         let index = match self.targets.iter().position(|t| *t == desc) {

@@ -2,6 +2,7 @@
 //! variant's objects drawn by the cached dynamic variant while the worker
 //! compiles the exact one; polling and waiting for what it finished.
 
+use std::sync::Arc;
 use std::time::Instant;
 
 use glaze_compile::{Count, LightKey, VariantKey, Workflow};
@@ -12,7 +13,7 @@ use super::worker::{self, Worker};
 use super::{Made, Materials, Served};
 use crate::RuntimeError;
 
-impl Materials<'_> {
+impl Materials {
     /// As `variant_for`; with `MaterialsOptions::fallback`, a miss of a
     /// variant with exact light counts is served at once by the dynamic
     /// variant of the same material, features and configurations when
@@ -75,7 +76,7 @@ impl Materials<'_> {
     }
 
     fn submit(&mut self, job: worker::Job) {
-        let (project, hoist) = (self.project, self.options.hoist);
+        let (project, hoist) = (Arc::clone(&self.project), self.options.hoist);
         self.worker
             .get_or_insert_with(|| Worker::start(project, hoist))
             .submit(job);

@@ -6,7 +6,7 @@ use wgpu::util::DeviceExt;
 use super::Materials;
 use crate::{RuntimeError, VariantKey};
 
-impl Materials<'_> {
+impl Materials {
     pub(super) fn create_hoist_pipeline(
         &self,
         material: &str,

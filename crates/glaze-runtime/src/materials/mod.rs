@@ -16,6 +16,7 @@
 //! - `prewarm`: loading an offline build.
 
 use std::collections::HashMap;
+use std::sync::Arc;
 use std::time::Duration;
 
 use glaze_compile::{
@@ -123,7 +124,7 @@ pub(crate) struct VariantSource<'a> {
     describe: String,
     wgsl: &'a str,
     /// naga's IR of `wgsl`, where the compiler kept it.
-    ir: Option<std::sync::Arc<naga::Module>>,
+    ir: Option<Arc<naga::Module>>,
     hoist: Option<(&'a str, u32)>,
     params: Vec<(String, u32, u32)>,
     params_size: u32,
@@ -136,9 +137,11 @@ pub(crate) struct VariantSource<'a> {
 
 /// The variants of one project on one device, and everything made from
 /// them: modules, layouts, hoisted values, pipelines per target.
-pub struct Materials<'p> {
+pub struct Materials {
     pub gpu: Gpu,
-    pub(crate) project: &'p Project,
+    /// Shared, so an engine keeps the project and its materials side by
+    /// side in one struct, and the fallback worker needs no copy.
+    pub(crate) project: Arc<Project>,
     pub(crate) keys: KeySpace,
     pub(crate) cache: VariantCache<GpuVariant>,
     pub(crate) layouts: LayoutCache,
@@ -196,18 +199,24 @@ pub enum Served {
 /// Numbers for `Materials::id`.
 static NEXT_ID: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(1);
 
-impl<'p> Materials<'p> {
+impl Materials {
     /// The variants of `project` on `gpu` (the engine's device, through
-    /// [`Gpu::from_device`], or glaze's own headless one).
-    pub fn new(gpu: Gpu, project: &'p Project) -> Self {
+    /// [`Gpu::from_device`], or glaze's own headless one). The project is
+    /// shared: pass it by value, or an `Arc` the engine keeps a clone of.
+    pub fn new(gpu: Gpu, project: impl Into<Arc<Project>>) -> Self {
         Self::with_options(gpu, project, MaterialsOptions::default())
     }
 
-    pub fn with_options(gpu: Gpu, project: &'p Project, options: MaterialsOptions) -> Self {
+    pub fn with_options(
+        gpu: Gpu,
+        project: impl Into<Arc<Project>>,
+        options: MaterialsOptions,
+    ) -> Self {
+        let project = project.into();
         Self {
             gpu,
+            keys: KeySpace::new(&project, options.specialize),
             project,
-            keys: KeySpace::new(project, options.specialize),
             cache: VariantCache::default(),
             layouts: LayoutCache::default(),
             options,
@@ -249,9 +258,9 @@ impl<'p> Materials<'p> {
         self.hoisted.len()
     }
 
-    /// The project the variants are of.
-    pub fn project(&self) -> &'p Project {
-        self.project
+    /// The project the variants are of (clone the `Arc` to keep it).
+    pub fn project(&self) -> &Arc<Project> {
+        &self.project
     }
 
     /// The device back.

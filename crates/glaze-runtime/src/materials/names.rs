@@ -143,7 +143,7 @@ impl ToDiagnostic for EmbedError {
     }
 }
 
-impl Materials<'_> {
+impl Materials {
     /// A material by name.
     pub fn material(&self, name: &str) -> Result<MaterialHandle, EmbedError> {
         self.keys

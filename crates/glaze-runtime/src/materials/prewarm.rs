@@ -19,7 +19,7 @@ fn inside(dir: &Path, relative: &str) -> Result<PathBuf, String> {
 /// Feature value indices and `(slot, count)` lights.
 type Resolved = (Vec<usize>, Vec<(usize, Count)>);
 
-impl Materials<'_> {
+impl Materials {
     /// Loads every variant of an offline build (`manifest.json` and its
     /// WGSL files) into the cache, so that a run compiles nothing.
     /// Variants of materials this project does not have, or whose

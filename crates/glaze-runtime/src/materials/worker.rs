@@ -1,8 +1,7 @@
 //! Compiling exact variants off the render thread while a frame draws
 //! the dynamic variant of the same material and features in their place
-//! (`MaterialsOptions::fallback`). The worker owns a copy of the project
-//! (made once, when the first fallback is served), so it never borrows the
-//! renderer's; it generates and validates WGSL — naga, the slow part —
+//! (`MaterialsOptions::fallback`). The worker shares the project (an
+//! `Arc`, cloned when the first fallback is served); it generates and validates WGSL — naga, the slow part —
 //! and hands the result back; the render thread makes the module and
 //! pipeline when it next polls (`Materials::poll_compiled`).
 
@@ -43,10 +42,9 @@ pub(crate) struct Worker {
 }
 
 impl Worker {
-    /// A worker thread with its own copy of `project`, hoisting
-    /// material-rate nodes or not.
-    pub fn start(project: &Project, hoist: bool) -> Self {
-        let project = Arc::new(project.clone());
+    /// A worker thread sharing `project`, hoisting material-rate nodes or
+    /// not.
+    pub fn start(project: Arc<Project>, hoist: bool) -> Self {
         let (jobs, rx) = mpsc::channel::<Job>();
         let (tx, done) = mpsc::channel();
         std::thread::Builder::new()
