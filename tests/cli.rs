@@ -1266,6 +1266,95 @@ fn json_messages_and_a_depfile_for_build_systems() {
     std::fs::remove_dir_all(&d).unwrap();
 }
 
+/// Regression (#31, minor): in `--message-format json` only the project's
+/// own diagnostics were JSON; a bad `--target` or `--lights`, a scene's
+/// mistake, a depfile path make cannot read back and an unwritable output
+/// were printed as human text on stderr, and stdout ended with no
+/// `build-finished`. Each is an `error` message now (located where it has
+/// a file), followed by `build-finished` with `success: false`, and
+/// nothing on stderr.
+#[test]
+fn json_mode_reports_every_error_as_a_message() {
+    let d = temp("json-errors");
+    std::fs::create_dir_all(&d).unwrap();
+    let out = d.join("out");
+    let out = out.to_str().unwrap();
+    let bad_scene = d.join("bad.toml");
+    let scene = std::fs::read_to_string(root().join("tests/scenes/gpu/gooch-plane.toml")).unwrap();
+    std::fs::write(
+        &bad_scene,
+        scene.replace("fov_y_degrees = 50.0", "fov_y_degrees = 0.0"),
+    )
+    .unwrap();
+    let blocker = d.join("file");
+    std::fs::write(&blocker, "not a directory").unwrap();
+    let cases: Vec<(Vec<&str>, &str, Option<&str>)> = vec![
+        (vec!["--target", "wgsl,dxil"], "--target", None),
+        (vec!["--lights", "point=1..x"], "--lights", None),
+        (
+            vec!["--scene", bad_scene.to_str().unwrap()],
+            "fov_y_degrees",
+            Some("bad.toml"),
+        ),
+    ];
+    // A `;` in the manifest's path, which make cannot read back.
+    let odd_out = d.join("o;x");
+    let dep = d.join("x.d");
+    let depfile_case = vec!["--material", "lambert", "--depfile", dep.to_str().unwrap()];
+    let cases = cases
+        .into_iter()
+        .map(|(e, says, file)| (out, e, says, file))
+        .chain([(odd_out.to_str().unwrap(), depfile_case, "--depfile", None)]);
+    for (out, extra, says, file) in cases {
+        let mut args = vec!["build", "--out", out, "--message-format", "json"];
+        args.extend(&extra);
+        let o = glaze(&args);
+        assert_eq!(o.status.code(), Some(1), "{extra:?}");
+        assert_eq!(text(&o.stderr), "", "{extra:?}: nothing as human text");
+        let msgs: Vec<serde_json::Value> = text(&o.stdout)
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("{l}: {e}")))
+            .collect();
+        let e = msgs
+            .iter()
+            .find(|m| m["reason"] == "error")
+            .unwrap_or_else(|| panic!("{extra:?}: no error message in {msgs:?}"));
+        assert!(e["message"].as_str().unwrap().contains(says), "{e}");
+        assert!(e["rendered"].as_str().unwrap().starts_with("error"), "{e}");
+        match file {
+            Some(f) => {
+                assert!(e["file"].as_str().unwrap().ends_with(f), "{e}");
+                assert!(e["line"].as_u64().unwrap() >= 1, "{e}");
+            }
+            None => assert!(e["file"].is_null(), "{e}"),
+        }
+        let end = msgs.last().unwrap();
+        assert_eq!(end["reason"], "build-finished", "{extra:?}");
+        assert_eq!(end["success"], false, "{extra:?}");
+    }
+    // An output that cannot be written.
+    let o = glaze(&[
+        "build",
+        "--out",
+        blocker.join("out").to_str().unwrap(),
+        "--material",
+        "lambert",
+        "--message-format",
+        "json",
+    ]);
+    assert_eq!(o.status.code(), Some(1));
+    assert_eq!(text(&o.stderr), "");
+    let last: serde_json::Value =
+        serde_json::from_str(text(&o.stdout).lines().last().unwrap()).unwrap();
+    assert_eq!(last["success"], false);
+    assert!(
+        text(&o.stdout).contains("cannot write"),
+        "{}",
+        text(&o.stdout)
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
 /// `glaze` with arguments that need not be UTF-8.
 fn glaze_os(args: &[&std::ffi::OsStr]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_glaze"))

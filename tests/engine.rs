@@ -696,3 +696,82 @@ fn misuse_is_a_typed_error_before_the_gpu_sees_it() {
         "{shown}"
     );
 }
+
+/// Regression (#31, item 14): the layouts declared no
+/// `min_binding_size`, so a light buffer too small for its variant was
+/// accepted when its bind group was made and failed, uncaptured, at
+/// draw. Each buffer binding now declares the least size its variant's
+/// type needs: a short buffer is refused at `create_bind_group`, while
+/// blocks from the writers — a dynamic one included, even with no lights
+/// — are accepted.
+#[test]
+fn layouts_declare_each_buffer_s_least_size() {
+    use glaze_runtime::{FRAME_SIZE, LightBlock};
+    use wgpu::util::DeviceExt;
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), p);
+    let gooch = m.material("gooch").unwrap();
+    let buffer = |bytes: &[u8], usage| {
+        d.device
+            .create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: None,
+                contents: bytes,
+                usage,
+            })
+    };
+    let frame = buffer(&[0u8; FRAME_SIZE], wgpu::BufferUsages::UNIFORM);
+    // The frame group with these light blocks: the error wgpu gives when
+    // the group is made, if any.
+    let group = |m: &Materials, v, blocks: &[LightBlock], short: bool| {
+        let buffers: Vec<wgpu::Buffer> = blocks
+            .iter()
+            .map(|b| {
+                let usage = if b.storage {
+                    wgpu::BufferUsages::STORAGE
+                } else {
+                    wgpu::BufferUsages::UNIFORM
+                };
+                let bytes = b.bytes();
+                buffer(if short { &bytes[..16] } else { bytes }, usage)
+            })
+            .collect();
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: frame.as_entire_binding(),
+        }];
+        for (b, buf) in blocks.iter().zip(&buffers) {
+            entries.push(wgpu::BindGroupEntry {
+                binding: b.binding,
+                resource: buf.as_entire_binding(),
+            });
+        }
+        let layouts = m.bind_group_layouts(v).unwrap();
+        m.gpu
+            .scoped(|| {
+                d.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: None,
+                    layout: layouts.frame,
+                    entries: &entries,
+                })
+            })
+            .err()
+    };
+    // Two point lights: a 2-light uniform array, more than 16 bytes.
+    let exact = m.variant_handle(gooch, &[], &[("point", 2)]).unwrap();
+    let blocks = m.lights(exact).unwrap();
+    assert!(blocks[0].bytes().len() > 16);
+    assert_eq!(group(&m, exact, &blocks, false), None);
+    let e = group(&m, exact, &blocks, true).expect("a short light buffer refused");
+    assert!(e.contains("less than minimum"), "{e}");
+    // A dynamic variant's block for a frame with no lights of the kind
+    // still holds one light's room, so it binds.
+    let dynamic = m.variant_handle(gooch, &[], &[("point", 9)]).unwrap();
+    for n in [0, 1, 9] {
+        let blocks = m.lights_for(dynamic, &[("point", n)]).unwrap();
+        assert_eq!(blocks[0].len(), n);
+        assert_eq!(group(&m, dynamic, &blocks, false), None, "{n} lights");
+    }
+    let blocks = m.lights_for(dynamic, &[("point", 4)]).unwrap();
+    assert!(group(&m, dynamic, &blocks, true).is_some(), "short storage");
+}

@@ -6,10 +6,11 @@ use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use glaze_compile::{BuildOptions, BuildOutput, DEFAULT_LIGHTS, LoadOptions, Project};
+use glaze_compile::{BuildOptions, BuildOutput, DEFAULT_LIGHTS, LightSpec, LoadOptions, Project};
 use serde_json::json;
 
-use crate::{Budget, Dirs, Specialize, lights, load, scene};
+use crate::messages::{Messages, emit};
+use crate::{Budget, Dirs, Specialize, load, scene};
 
 #[derive(clap::Args)]
 pub struct BuildArgs {
@@ -74,42 +75,19 @@ pub struct BuildArgs {
     depfile: Option<PathBuf>,
 }
 
-/// One JSON message on its own line.
-fn emit(v: serde_json::Value) {
-    out!("{v}");
-}
-
-/// Diagnostics as JSON lines: message, and where the first label points.
-fn emit_errors(sources: &glaze_diag::Sources, diags: &[glaze_diag::Diagnostic]) {
-    for d in diags {
-        let at = d.labels.first().map(|l| {
-            let (line, column) = sources.line_col(l.file_id, l.range.start);
-            (sources.name(l.file_id).to_string(), line, column)
-        });
-        emit(json!({
-            "reason": "error",
-            "message": d.message,
-            "file": at.as_ref().map(|a| &a.0),
-            "line": at.as_ref().map(|a| a.1),
-            "column": at.as_ref().map(|a| a.2),
-            "rendered": sources.render(std::slice::from_ref(d)),
-        }));
-    }
-}
-
 pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
     let json = a.message_format == "json";
-    let targets = glaze_compile::Target::parse_list(&a.target).map_err(|e| {
-        eprintln!("error: --target: {e}");
-        ExitCode::FAILURE
-    })?;
+    // Every mistake goes through `msg`: in JSON mode it is a message too.
+    let msg = if json {
+        Messages::Json
+    } else {
+        Messages::Human
+    };
+    let targets = glaze_compile::Target::parse_list(&a.target)
+        .map_err(|e| msg.error(format_args!("--target: {e}")))?;
     let mut project = if json {
-        // Mistakes in the project are messages too.
-        Project::load(&LoadOptions::new(&a.dirs.materials, &a.dirs.templates)).map_err(|r| {
-            emit_errors(&r.sources, &r.diagnostics);
-            emit(json!({"reason": "build-finished", "success": false}));
-            ExitCode::FAILURE
-        })?
+        Project::load(&LoadOptions::new(&a.dirs.materials, &a.dirs.templates))
+            .map_err(|r| msg.diagnostics(&r.sources, &r.diagnostics))?
     } else {
         load(&a.dirs, Vec::new())?
     };
@@ -119,24 +97,16 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
             .clone()
             .unwrap_or_else(|| a.out.join(".glaze-cache"))
     });
-    let fail = |project: &Project, d: Vec<glaze_diag::Diagnostic>| {
-        if json {
-            emit_errors(&project.sources, &d);
-            emit(json!({"reason": "build-finished", "success": false}));
-        } else {
-            project.sources.emit_stderr(&d);
-        }
-        ExitCode::FAILURE
-    };
     let mut stamp = None;
     let set = scene::SetOptions {
         hoist: !a.no_hoist,
         policy,
         targets: &targets,
         cache: cache.as_deref(),
+        messages: msg,
     };
     let output = if let Some(scene_path) = &a.scene {
-        let scene = scene::load(&mut project, scene_path, None, None)?;
+        let scene = scene::load(&mut project, scene_path, None, None, msg)?;
         scene::build_for(&project, &scene, &set)?
     } else if let Some(log) = &a.variants_log {
         scene::build_from_log(&project, log, &set)?
@@ -149,11 +119,14 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
             cache,
             targets,
             shard: a.shard,
-            ..BuildOptions::new(lights(&a.lights, &project)?)
+            ..BuildOptions::new(
+                LightSpec::parse(&a.lights, &project.library)
+                    .map_err(|e| msg.error(format_args!("--lights {e}")))?,
+            )
         };
         let f = glaze_compile::fingerprint(&project, &opts);
         if glaze_compile::up_to_date(&a.out, &f) {
-            write_depfile(&a, &project)?;
+            write_depfile(&a, &project, msg)?;
             if json {
                 emit(json!({"reason": "build-finished", "success": true, "up_to_date": true}));
             } else {
@@ -186,15 +159,12 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        r.map_err(|d| fail(&project, d))?
+        r.map_err(|d| msg.diagnostics(&project.sources, &d))?
     };
     output
         .write_stamped(&a.out, stamp.as_deref())
-        .map_err(|e| {
-            eprintln!("error: cannot write `{}`: {e}", a.out.display());
-            ExitCode::FAILURE
-        })?;
-    write_depfile(&a, &project)?;
+        .map_err(|e| msg.error(format_args!("cannot write `{}`: {e}", a.out.display())))?;
+    write_depfile(&a, &project, msg)?;
     report(&a, &output, json);
     // The process ends after this: freeing a big build's output (each
     // variant record's names and maps; ~140 ms for 12,800 variants, on one
@@ -203,7 +173,7 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
     Ok(())
 }
 
-fn write_depfile(a: &BuildArgs, project: &Project) -> Result<(), ExitCode> {
+fn write_depfile(a: &BuildArgs, project: &Project, msg: Messages) -> Result<(), ExitCode> {
     let Some(path) = &a.depfile else {
         return Ok(());
     };
@@ -212,14 +182,9 @@ fn write_depfile(a: &BuildArgs, project: &Project) -> Result<(), ExitCode> {
         &a.out.join("manifest.json"),
         &glaze_compile::inputs(project, &opts),
     )
-    .map_err(|e| {
-        eprintln!("error: --depfile {}: {e}", path.display());
-        ExitCode::FAILURE
-    })?;
-    glaze_compile::write_atomic(path, text.as_bytes()).map_err(|e| {
-        eprintln!("error: cannot write `{}`: {e}", path.display());
-        ExitCode::FAILURE
-    })
+    .map_err(|e| msg.error(format_args!("--depfile {}: {e}", path.display())))?;
+    glaze_compile::write_atomic(path, text.as_bytes())
+        .map_err(|e| msg.error(format_args!("cannot write `{}`: {e}", path.display())))
 }
 
 fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
@@ -237,6 +202,20 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             "note: {} more damaged cache entries were rebuilt",
             damaged.len() - 5
         );
+    }
+    // A part of a sharded build holds some materials' variants only.
+    let msg = if json {
+        Messages::Json
+    } else {
+        Messages::Human
+    };
+    for mat in &m.materials {
+        if mat.variant_count == 0 && a.shard.is_none() {
+            msg.warning(format_args!(
+                "material `{}` has no variants within --lights {}",
+                mat.name, a.lights
+            ));
+        }
     }
     if json {
         for (i, v) in m.variants.iter().enumerate() {
@@ -266,15 +245,6 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             "out": a.out.to_string_lossy(),
         }));
         return;
-    }
-    // A part of a sharded build holds some materials' variants only.
-    for mat in &m.materials {
-        if mat.variant_count == 0 && a.shard.is_none() {
-            eprintln!(
-                "warning: material `{}` has no variants within --lights {}",
-                mat.name, a.lights
-            );
-        }
     }
     out!(
         "{} variants of {} materials, {} distinct shaders, in {} ({} shaders validated, {} of them parsed, {} variants reused a validated shader)",

@@ -19,6 +19,7 @@ mod accuracy;
 #[cfg(feature = "render")]
 mod author;
 mod build;
+mod messages;
 #[cfg(feature = "render")]
 mod render;
 mod scene;
@@ -301,7 +302,13 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             pipeline_cache,
         } => {
             let mut project = load(&dirs, Vec::new())?;
-            let mut parsed = scene::load(&mut project, &scene, width, height)?;
+            let mut parsed = scene::load(
+                &mut project,
+                &scene,
+                width,
+                height,
+                messages::Messages::Human,
+            )?;
             if let Some(spec) = &antialias {
                 render::override_antialias(&mut project, &mut parsed, spec)?;
             }

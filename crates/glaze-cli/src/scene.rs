@@ -8,22 +8,20 @@ use std::process::ExitCode;
 use glaze_compile::{BuildOutput, KeySpace, MissLog, Project, Specialization, VariantSpec};
 use glaze_scene::Scene;
 
-fn fail(message: impl std::fmt::Display) -> ExitCode {
-    eprintln!("error: {message}");
-    ExitCode::FAILURE
-}
+use crate::messages::Messages;
 
-/// Reads and checks a scene; `--width`/`--height` override its output size.
+/// Reads and checks a scene; `--width`/`--height` override its output
+/// size. Errors and warnings go to `msg`.
 pub fn load(
     project: &mut Project,
     path: &Path,
     width: Option<u32>,
     height: Option<u32>,
+    msg: Messages,
 ) -> Result<Scene, ExitCode> {
-    let mut scene = glaze_compile::load_scene(project, path).map_err(|e| {
-        project.sources.emit_stderr(&e.0);
-        ExitCode::FAILURE
-    })?;
+    let fail = |m: String| msg.error(m);
+    let mut scene = glaze_compile::load_scene(project, path)
+        .map_err(|e| msg.diagnostics(&project.sources, &e.0))?;
     for (v, what) in [(width, "--width"), (height, "--height")] {
         if let Some(v) = v
             && !(1..=glaze_scene::MAX_IMAGE_SIDE).contains(&v)
@@ -38,7 +36,7 @@ pub fn load(
     scene.output.height = height.unwrap_or(scene.output.height);
     let warnings = glaze_compile::out_of_view_warnings(&scene);
     if !warnings.is_empty() {
-        project.sources.emit_stderr(&warnings);
+        msg.warnings(&project.sources, &warnings);
     }
     Ok(scene)
 }
@@ -51,6 +49,8 @@ pub struct SetOptions<'a> {
     pub policy: Specialization,
     pub targets: &'a [glaze_compile::Target],
     pub cache: Option<&'a Path>,
+    /// Where its errors go.
+    pub messages: Messages,
 }
 
 /// Compiles exactly the variants the scene's objects need, keyed as a
@@ -60,6 +60,7 @@ pub fn build_for(
     scene: &Scene,
     b: &SetOptions<'_>,
 ) -> Result<BuildOutput, ExitCode> {
+    let fail = |m: String| b.messages.error(m);
     let keys = KeySpace::new(project, b.policy);
     let counts = scene.light_counts();
     let workflow = scene.workflow(&project.library).ok_or_else(|| {
@@ -72,7 +73,7 @@ pub fn build_for(
     for (i, o) in scene.objects.iter().enumerate() {
         let lights = keys
             .lights(&project.library, o.material_index, &counts)
-            .map_err(fail)?;
+            .map_err(|e| fail(e.to_string()))?;
         let key = keys.key(o.material_index, &o.features, lights);
         specs.push(
             VariantSpec::new(key, o.features.clone(), scene.fragment_output(i))
@@ -90,6 +91,7 @@ pub fn build_from_log(
     path: &Path,
     b: &SetOptions<'_>,
 ) -> Result<BuildOutput, ExitCode> {
+    let fail = |m: String| b.messages.error(m);
     let text = glaze_compile::read_source(path)
         .map_err(|e| fail(format!("cannot read `{}`: {e}", path.display())))?;
     let log = MissLog::from_json(&text)
@@ -113,9 +115,8 @@ fn compile_set(
         policy,
         targets,
         cache,
+        messages,
     } = *b;
-    glaze_compile::build_variants(project, specs, hoist, policy, targets, cache).map_err(|d| {
-        project.sources.emit_stderr(&d);
-        ExitCode::FAILURE
-    })
+    glaze_compile::build_variants(project, specs, hoist, policy, targets, cache)
+        .map_err(|d| messages.diagnostics(&project.sources, &d))
 }

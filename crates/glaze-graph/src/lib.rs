@@ -35,8 +35,8 @@ mod tests;
 pub use emit::{
     CountConstant, DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
     GROUP_MATERIAL, GROUP_OBJECT, GenerateOptions, Interface, LightBinding, MAX_SHADOWED, Origin,
-    PassGroup, Prepared, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING, Stage, VERTEX_ENTRY, VariantCode,
-    Weight, count_declarations,
+    PassGroup, Prepared, SHADOW_DATA_BINDING, SHADOW_ENTRY_SIZE, SHADOW_MAP_BINDING, Stage,
+    VERTEX_ENTRY, VariantCode, Weight, count_declarations,
 };
 pub use error::GraphError;
 pub use glaze_key::Count;

@@ -108,13 +108,13 @@ fn material_group(
     hoisted: Option<&wgpu::Buffer>,
 ) -> wgpu::BindGroup {
     let mut entries = Vec::new();
-    if v.shape.params {
+    if v.shape.params() {
         entries.push(wgpu::BindGroupEntry {
             binding: 0,
             resource: params.as_entire_binding(),
         });
     }
-    if let (true, Some(hb)) = (v.shape.hoisted, hoisted) {
+    if let (true, Some(hb)) = (v.shape.hoisted(), hoisted) {
         entries.push(wgpu::BindGroupEntry {
             binding: 1,
             resource: hb.as_entire_binding(),

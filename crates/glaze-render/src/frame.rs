@@ -143,8 +143,9 @@ impl<'s> LightBuffers<'s> {
         match self.storage.entry((binding.kind, binding.lights_offset)) {
             Entry::Occupied(e) => Ok(e.into_mut()),
             Entry::Vacant(e) => {
-                let size =
-                    binding.lights_offset as u64 + layout.stride as u64 * lights.len() as u64;
+                // Room for one light at least, as `LightBlock` makes it.
+                let size = binding.lights_offset as u64
+                    + layout.stride as u64 * lights.len().max(1) as u64;
                 let limit = limits.max_storage_buffer_binding_size;
                 if size > limit {
                     return Err(too_big(

@@ -16,7 +16,7 @@ use super::meshes::Meshes;
 use crate::RenderError;
 
 /// Bytes of one `GlazeShadow`: view, proj, params, extra, texels.
-const ENTRY: usize = 176;
+const ENTRY: usize = glaze_graph::SHADOW_ENTRY_SIZE as usize;
 /// Bytes of `ShadowPass { view, proj, far }`.
 const PASS: usize = 144;
 /// The maps' format: the f32 bits of the depth over `far`, as a colour.
@@ -146,6 +146,17 @@ pub(super) struct ShadowMaps {
     views: Vec<ShadowView>,
 }
 
+/// Texels per row of a map `side` texels wide in the texel buffer: rows
+/// are copied from the texture, padded to wgpu's copy alignment.
+fn row_pitch(side: u32) -> u32 {
+    (side * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT / 4
+}
+
+/// Bytes of the texel buffer of `layers` maps `side` texels wide.
+fn texel_bytes(side: u32, layers: u32) -> u64 {
+    u64::from(row_pitch(side)) * u64::from(side) * u64::from(allocated_layers(layers)) * 4
+}
+
 impl ShadowMaps {
     /// The side and layers a scene's views need.
     pub fn need(views: &[ShadowView]) -> (u32, u32) {
@@ -181,6 +192,37 @@ impl ShadowMaps {
             }
         }
         let (side, layers) = Self::need(views);
+        // Every map's texels are one storage buffer, bound whole: its size
+        // is checked against both limits, naming the light whose map sets
+        // the side and the largest side that fits.
+        let limit = gpu
+            .limits
+            .max_buffer_size
+            .min(u64::from(gpu.limits.max_storage_buffer_binding_size));
+        let needed = texel_bytes(side, layers);
+        if needed > limit {
+            let name = if gpu.limits.max_buffer_size
+                < u64::from(gpu.limits.max_storage_buffer_binding_size)
+            {
+                "max_buffer_size"
+            } else {
+                "max_storage_buffer_binding_size"
+            };
+            let fits = (1..side)
+                .rev()
+                .find(|&s| texel_bytes(s, layers) <= limit)
+                .unwrap_or(0);
+            let largest = views.iter().max_by_key(|v| v.size).expect("a view");
+            return Err(RenderError::Unsupported {
+                loc: scene.lights[largest.light].loc.clone(),
+                message: format!(
+                    "the scene's {layers} shadow map(s) of {side}×{side} texels need {needed} bytes of storage, more than the device's `{name}` ({limit})"
+                ),
+                help: format!(
+                    "set `shadow_map_size` to at most {fits} (every map of a frame is as large as its largest), or shadow fewer lights"
+                ),
+            });
+        }
         let texture = device.create_texture(&wgpu::TextureDescriptor {
             label: Some("shadow maps"),
             size: wgpu::Extent3d {
@@ -196,12 +238,10 @@ impl ShadowMaps {
             usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
             view_formats: &[],
         });
-        let pitch = (side * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT
-            / 4;
+        let pitch = row_pitch(side);
         let texels = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("shadow map texels"),
-            size: pitch as u64 * side as u64 * allocated_layers(layers) as u64 * 4,
+            size: texel_bytes(side, layers),
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });

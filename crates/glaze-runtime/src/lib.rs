@@ -26,8 +26,9 @@ pub use glaze_compile::{MissLog, MissRecord};
 pub use materials::hoisted::HOISTED_CAPACITY;
 pub use materials::{
     BindGroupLayouts, Depth, EmbedError, Entries, FRAME_SIZE, FragmentTarget, FrameUniform,
-    GpuVariant, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, Layouts, LightBlock, MaterialHandle,
-    Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter, RuntimeBinding, Served,
-    Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE, VariantHandle, param_bytes,
+    GpuVariant, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, Layouts, LightBlock, LightSlot,
+    MaterialHandle, Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter,
+    RuntimeBinding, Served, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
+    VariantHandle, param_bytes,
 };
 pub use pipeline_cache::MAX_PIPELINE_CACHE_BYTES;

@@ -23,7 +23,7 @@ pub use lights::{CountConstant, LightBinding, count_declarations};
 pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};
 pub use prepare::Prepared;
-pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_MAP_BINDING};
+pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_ENTRY_SIZE, SHADOW_MAP_BINDING};
 pub use skeleton::Stage;
 use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
 

@@ -29,6 +29,12 @@ use super::LightBinding;
 /// frame binds, each a cube.
 pub const MAX_SHADOWED: u32 = glaze_key::MAX_SHADOW_ENTRIES as u32;
 
+/// Bytes of one `GlazeShadow` (`wgsl/shadow_common.wgsl`) in a storage
+/// buffer, as naga lays it out (a test checks): what the renderer writes
+/// per shadowed light, and with [`MAX_SHADOWED`] the least size a
+/// variant's `glaze_shadows` binding declares.
+pub const SHADOW_ENTRY_SIZE: u32 = 176;
+
 /// Group 0 bindings of the shadow data and map, after the light kinds'.
 pub const SHADOW_DATA_BINDING: u32 = 14;
 pub const SHADOW_MAP_BINDING: u32 = 15;
@@ -142,6 +148,12 @@ mod tests {
             )
             .validate(&m)
             .unwrap_or_else(|e| panic!("{}", e.emit_to_string(&wgsl)));
+            let (_, entry) = m
+                .types
+                .iter()
+                .find(|(_, t)| t.name.as_deref() == Some("GlazeShadow"))
+                .expect("the struct");
+            assert_eq!(entry.inner.size(m.to_ctx()), SHADOW_ENTRY_SIZE);
             for f in &filters {
                 assert!(
                     m.functions

@@ -7,7 +7,7 @@ use std::time::Instant;
 use glaze_compile::{LightKey, VariantKey, VariantSpec, Workflow};
 use glaze_graph::FragmentOutput;
 
-use super::layouts::Shape;
+use super::layouts::{LightSlot, Shape};
 use super::{GpuVariant, Made, Materials, RuntimeBinding, VariantSource, pipeline, worker};
 use crate::{MissRecord, RuntimeError};
 
@@ -231,10 +231,20 @@ impl Materials {
                 lights_offset: b.lights_offset,
             });
         }
+        let mut slots = Vec::with_capacity(s.bindings.len());
+        for b in s.bindings {
+            let Some(layout) = s.light_layouts.iter().find(|l| l.kind == b.kind) else {
+                return Err(RuntimeError::ForeignVariant {
+                    variant: s.describe.clone(),
+                    problem: format!("binds light kind `{}` without its struct layout", b.kind),
+                });
+            };
+            slots.push(LightSlot::new(b, layout.stride));
+        }
         let shape = Shape::new(
-            s.bindings,
-            s.params_size > 0,
-            s.hoist.is_some(),
+            slots,
+            s.params_size,
+            s.hoist.map(|(_, size)| size),
             s.output,
             s.shadows,
         );

@@ -406,7 +406,7 @@ impl Materials {
         };
         use wgpu::util::DeviceExt;
         let device = &self.gpu.device;
-        let buffer = v.shape.params.then(|| {
+        let buffer = v.shape.params().then(|| {
             device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                 label: Some("material params"),
                 contents: params.bytes(),

@@ -52,7 +52,7 @@ impl Materials {
             return Ok(None);
         };
         // Without parameters the hoist shader binds only its output.
-        let has_params = variant.shape.params;
+        let has_params = variant.shape.params();
         if let Some(b) = self.hoisted.get(key, params) {
             return Ok(Some(b));
         }

@@ -6,15 +6,21 @@ use std::collections::HashMap;
 use glaze_compile::LightBindingRecord;
 use glaze_graph::PassGroup;
 
-/// The bindings a variant declares: enough to make its layouts.
+use super::{FRAME_SIZE, OBJECT_SIZE};
+
+/// The bindings a variant declares: enough to make its layouts. Each
+/// buffer's least size (what naga lays the shader's type out to, from the
+/// variant's records) is part of it and declared as the layout's
+/// `min_binding_size`, so a buffer too small for the variant is refused
+/// when its bind group is made — a typed error — not at draw.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct Shape {
-    /// `(binding, dynamic)` per light kind with lights, group 0.
-    pub lights: Vec<(u32, bool)>,
-    /// `MaterialParams` at group 1, binding 0.
-    pub params: bool,
-    /// `Hoisted` at group 1, binding 1.
-    pub hoisted: bool,
+    /// Per light kind with lights, group 0.
+    pub lights: Vec<LightSlot>,
+    /// Bytes of `MaterialParams` at group 1, binding 0 (0: none).
+    pub params_size: u32,
+    /// Bytes of `Hoisted` at group 1, binding 1 (0: none).
+    pub hoisted_size: u32,
     /// What a transparency pass binds at group 3.
     pub pass_group: Option<PassGroup>,
     /// The fragment stage reads `Object` (its seed and draw index).
@@ -23,26 +29,63 @@ pub struct Shape {
     pub shadows: bool,
 }
 
+/// One light kind's group-0 buffer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct LightSlot {
+    pub binding: u32,
+    /// A storage buffer (dynamic counts), else a uniform.
+    pub dynamic: bool,
+    /// Its least size: an exact binding's whole array; a dynamic one's
+    /// counts and one light (naga sizes a runtime array as one element).
+    pub min_size: u64,
+}
+
+impl LightSlot {
+    /// The slot of binding `b`, whose lights are `stride` bytes apart.
+    pub fn new(b: &LightBindingRecord, stride: u32) -> Self {
+        let min_size = if b.dynamic {
+            u64::from(b.lights_offset) + u64::from(stride)
+        } else {
+            u64::from(b.len) * u64::from(stride)
+        };
+        Self {
+            binding: b.binding,
+            dynamic: b.dynamic,
+            min_size,
+        }
+    }
+}
+
 impl Shape {
     pub fn new(
-        bindings: &[LightBindingRecord],
-        params: bool,
-        hoisted: bool,
+        lights: Vec<LightSlot>,
+        params_size: u32,
+        hoisted_size: Option<u32>,
         output: glaze_graph::FragmentOutput,
         shadows: bool,
     ) -> Self {
         Self {
-            lights: bindings.iter().map(|b| (b.binding, b.dynamic)).collect(),
-            params,
-            hoisted,
+            lights,
+            params_size,
+            hoisted_size: hoisted_size.unwrap_or(0),
             pass_group: output.pass_group(),
             object_in_fragment: output.reads_object_seed(),
             shadows,
         }
     }
 
+    /// The variant reads `MaterialParams`.
+    pub fn params(&self) -> bool {
+        self.params_size > 0
+    }
+
+    /// The variant reads hoisted values.
+    pub fn hoisted(&self) -> bool {
+        self.hoisted_size > 0
+    }
+
     pub fn has_material_group(&self) -> bool {
-        self.params || self.hoisted
+        self.params() || self.hoisted()
     }
 }
 
@@ -90,7 +133,8 @@ pub fn pass_layout(device: &wgpu::Device, group: PassGroup) -> wgpu::BindGroupLa
     })
 }
 
-fn entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
+/// A buffer of at least `min_size` bytes at `binding`.
+fn entry(binding: u32, ty: wgpu::BufferBindingType, min_size: u64) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         // Vertex lighting (stage = vertex) reads lights in the vertex stage.
@@ -98,7 +142,7 @@ fn entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntr
         ty: wgpu::BindingType::Buffer {
             ty,
             has_dynamic_offset: false,
-            min_binding_size: None,
+            min_binding_size: wgpu::BufferSize::new(min_size),
         },
         count: None,
     }
@@ -116,30 +160,34 @@ pub struct LayoutCache {
 impl LayoutCache {
     pub fn get(&mut self, device: &wgpu::Device, shape: &Shape) -> &Layouts {
         if !self.by_shape.contains_key(shape) {
-            let mut frame_entries = vec![entry(0, UNIFORM)];
-            frame_entries.extend(
-                shape
-                    .lights
-                    .iter()
-                    .map(|&(b, dynamic)| entry(b, if dynamic { STORAGE } else { UNIFORM })),
-            );
+            let mut frame_entries = vec![entry(0, UNIFORM, FRAME_SIZE as u64)];
+            frame_entries.extend(shape.lights.iter().map(|l| {
+                entry(
+                    l.binding,
+                    if l.dynamic { STORAGE } else { UNIFORM },
+                    l.min_size,
+                )
+            }));
             // The shadow data and the maps' texels (the f32 bits of each
             // depth, glaze-pass's shadow pass) are storage, not uniforms:
             // see glaze-graph's emit/shadow.rs.
             if shape.shadows {
-                frame_entries.push(entry(glaze_graph::SHADOW_DATA_BINDING, STORAGE));
-                frame_entries.push(entry(glaze_graph::SHADOW_MAP_BINDING, STORAGE));
+                let data = u64::from(glaze_graph::SHADOW_ENTRY_SIZE)
+                    * u64::from(glaze_graph::MAX_SHADOWED);
+                frame_entries.push(entry(glaze_graph::SHADOW_DATA_BINDING, STORAGE, data));
+                // `array<u32>`: one texel at least.
+                frame_entries.push(entry(glaze_graph::SHADOW_MAP_BINDING, STORAGE, 4));
             }
             let frame = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze frame"),
                 entries: &frame_entries,
             });
             let mut material_entries = Vec::new();
-            if shape.params {
-                material_entries.push(entry(0, UNIFORM));
+            if shape.params() {
+                material_entries.push(entry(0, UNIFORM, shape.params_size.into()));
             }
-            if shape.hoisted {
-                material_entries.push(entry(1, UNIFORM));
+            if shape.hoisted() {
+                material_entries.push(entry(1, UNIFORM, shape.hoisted_size.into()));
             }
             let material = shape.has_material_group().then(|| {
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -155,7 +203,7 @@ impl LayoutCache {
                 } else {
                     wgpu::ShaderStages::VERTEX
                 },
-                ..entry(0, UNIFORM)
+                ..entry(0, UNIFORM, OBJECT_SIZE as u64)
             }];
             let object = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("glaze object"),

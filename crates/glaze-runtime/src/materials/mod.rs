@@ -46,7 +46,7 @@ pub use embed::{
     VariantHandle,
 };
 use layouts::LayoutCache;
-pub use layouts::{Layouts, Shape};
+pub use layouts::{Layouts, LightSlot, Shape};
 pub use names::EmbedError;
 pub use pipeline::Entries;
 pub use writers::{

@@ -247,7 +247,11 @@ impl LightBlock {
         let counts: Vec<u32> = b.slots.iter().map(|&s| count(s)).collect();
         let lights: u64 = counts.iter().map(|&c| u64::from(c)).sum();
         let start = if b.dynamic { b.lights_offset } else { 0 };
-        let size = (u64::from(start) + u64::from(layout.stride) * lights).max(16);
+        // A dynamic block holds room for one light even with none: the
+        // shader's runtime array needs one element's bytes
+        // (`LightSlot::min_size`, the layout's `min_binding_size`).
+        let room = if b.dynamic { lights.max(1) } else { lights };
+        let size = (u64::from(start) + u64::from(layout.stride) * room).max(16);
         let mut bytes = vec![0u8; size as usize];
         if b.dynamic {
             for (j, n) in counts.iter().enumerate() {

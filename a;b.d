@@ -1,0 +1,28 @@
+/tmp/glaze-cli-json-errors-26131/out/manifest.json: \
+  materials \
+  templates \
+  templates/encoding.wgsl \
+  templates/falloffs/distance.wgsl \
+  templates/interfaces.wgsl \
+  templates/lights/area.wgsl \
+  templates/lights/capsule.wgsl \
+  templates/lights/directional.wgsl \
+  templates/lights/point.wgsl \
+  templates/lights/spot.wgsl \
+  templates/math.wgsl \
+  templates/shading/gooch.wgsl \
+  templates/shading/lambert.wgsl \
+  templates/library.toml \
+  materials/chroma-key.toml \
+  materials/gooch-alpha.toml \
+  materials/gooch-classic.toml \
+  materials/gooch-rim.toml \
+  materials/gooch-stages.toml \
+  materials/gooch.toml \
+  materials/lambert-alpha.toml \
+  materials/lambert.toml \
+  materials/surface.toml \
+  materials/zone-plate.toml \
+  materials/chroma-key.wgsl \
+  materials/rim.wgsl \
+  materials/zone-plate.wgsl
