@@ -763,7 +763,7 @@ fn layouts_declare_each_buffer_s_least_size() {
     assert!(blocks[0].bytes().len() > 16);
     assert_eq!(group(&m, exact, &blocks, false), None);
     let e = group(&m, exact, &blocks, true).expect("a short light buffer refused");
-    assert!(e.contains("less than minimum"), "{e}");
+    assert!(e.to_string().contains("less than minimum"), "{e}");
     // A dynamic variant's block for a frame with no lights of the kind
     // still holds one light's room, so it binds.
     let dynamic = m.variant_handle(gooch, &[], &[("point", 9)]).unwrap();

@@ -82,6 +82,8 @@ fn wgpu_validation_errors_come_back_as_results() {
             })
         });
         let err = r.err().unwrap_or_else(|| panic!("{backend}: no error"));
+        assert!(!err.is_out_of_memory(), "{backend}: {err}");
+        let err = err.to_string();
         assert!(
             err.contains("usage") || err.contains("Usage"),
             "{backend}: {err}"

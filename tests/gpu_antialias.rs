@@ -606,3 +606,51 @@ fn an_msaa_count_the_device_lacks_is_an_error_at_the_scene_line() {
     // Nothing was compiled for a frame that could not be drawn.
     assert!(r.materials().cache().is_empty());
 }
+
+/// Regression (#31, minor): a frame whose targets the device cannot
+/// allocate (8192² pixels × 64 SSAA sample frames of 16-byte texels, 64
+/// GiB) came back as wgpu's "Texture with 'sample frames' label is
+/// invalid" — the validation error that follows the allocation failure.
+/// It is `RenderError::OutOfMemory`, naming the largest target and what
+/// the frame needs in all. Run where the machine cannot back 64 GiB (the
+/// allocation then fails at once); skipped, saying so, where it could.
+#[test]
+fn a_frame_the_device_cannot_allocate_is_a_named_out_of_memory_error() {
+    let meminfo = std::fs::read_to_string("/proc/meminfo").unwrap_or_default();
+    let kib = |key: &str| -> u64 {
+        meminfo
+            .lines()
+            .find_map(|l| l.strip_prefix(key))
+            .and_then(|v| v.split_whitespace().next()?.parse().ok())
+            .unwrap_or(u64::MAX / 2048)
+    };
+    let backed = (kib("MemTotal:") + kib("SwapTotal:")) * 1024;
+    let frames = 8192u64 * 8192 * 64 * 16;
+    if backed >= frames / 2 {
+        eprintln!("skipped: this machine could back {backed} bytes");
+        return;
+    }
+    let mut p = project();
+    let s = scene(&mut p, "gpu/gooch-plane.toml");
+    let mut s = with_aa(
+        &mut p,
+        &s,
+        "method = \"ssaa\"\npattern = \"grid\"\nsamples = 64\n",
+    );
+    s.output.width = 8192;
+    s.output.height = 8192;
+    let mut r = Renderer::new(Gpu::new(Some(Backend::Vulkan)).unwrap(), p.clone());
+    match r.render(&s).map(|_| ()) {
+        Err(glaze_render::RenderError::OutOfMemory {
+            needed,
+            largest,
+            largest_bytes,
+            ..
+        }) => {
+            assert_eq!(largest, "sample frames");
+            assert_eq!(largest_bytes, frames);
+            assert!(needed > frames, "{needed}");
+        }
+        other => panic!("not a named out-of-memory error: {other:?}"),
+    }
+}

@@ -405,3 +405,43 @@ fn pcss_darkening_of_its_own_casters_is_priced() {
     // The documented artefact, bounded so that it cannot grow unseen.
     assert!(pcss_dark <= n / 2, "pcss {pcss_dark} of {n}");
 }
+
+/// Regression (#31, minor): shadow maps larger than the device's storage
+/// limits came back as wgpu's raw "Buffer size … is greater than the
+/// maximum buffer size" text. They are a located error at the light whose
+/// map sets the side, naming the limit, with the largest side that fits —
+/// and that side renders.
+#[test]
+fn shadow_maps_past_the_storage_limit_name_it_and_the_size_that_fits() {
+    let mut p = project();
+    let mut s = scene(&mut p, "shadows/point-hard.toml");
+    let light = s.lights.iter().position(|l| l.shadow.is_some()).unwrap();
+    s.lights[light].shadow.as_mut().unwrap().map_size = 16384;
+    let gpu = Gpu::new(Some(Backend::Vulkan)).unwrap();
+    let limit = gpu.limits.max_storage_buffer_binding_size;
+    let mut r = Renderer::new(gpu, p.clone());
+    let e = r.render(&s).map(|_| ()).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("max_storage_buffer_binding_size") || text.contains("max_buffer_size"),
+        "{text}"
+    );
+    let d = e.diagnostic().expect("a located error");
+    let shown = p.sources.render(std::slice::from_ref(&d));
+    assert!(shown.contains("shadows/point-hard.toml:"), "{shown}");
+    let fits: u32 = d
+        .notes
+        .iter()
+        .find_map(|n| n.strip_prefix("set `shadow_map_size` to at most "))
+        .and_then(|n| n.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no size in {:?}", d.notes));
+    // Six faces in 7 layers (see `allocated_layers`), rows padded to 256
+    // bytes: the side that fits is the largest within the limit.
+    let bytes = |side: u64| side.next_multiple_of(64) * side * 7 * 4;
+    assert!(bytes(fits as u64) <= limit, "{fits}");
+    assert!(bytes(fits as u64 + 1) > limit, "{fits} is not the largest");
+    s.lights[light].shadow.as_mut().unwrap().map_size = fits;
+    let (img, _) = r.render(&s).unwrap_or_else(|e| panic!("{fits}: {e}"));
+    assert!(img.pixels.iter().flatten().all(|v| v.is_finite()));
+}

@@ -6,6 +6,7 @@
 use std::sync::Arc;
 use std::sync::atomic::Ordering;
 
+use glaze_runtime::ScopeError;
 use glaze_scene::Scene;
 
 use super::antialias::Sampling;
@@ -64,7 +65,7 @@ impl Renderer {
                     .scoped(|| shadow::ShadowMaps::new(this.gpu(), pipe, scene, &views))
                     .map_err(|message| RenderError::Frame {
                         during: "making the shadow maps",
-                        message,
+                        message: message.to_string(),
                     })??;
                 *maps = Some(made);
             }
@@ -142,9 +143,25 @@ impl Renderer {
             Ok((readback, timer, targets, (overflow, calls, linear)))
         });
         let (readback, timer, targets, (overflow, calls, linear)) =
-            result.map_err(|message| RenderError::Frame {
-                during: "recording the frame",
-                message,
+            result.map_err(|e| match e {
+                ScopeError::OutOfMemory(message) => {
+                    let bytes = graph.bytes(w, h);
+                    let (largest, largest_bytes) = bytes
+                        .iter()
+                        .copied()
+                        .max_by_key(|&(_, b)| b)
+                        .unwrap_or(("", 0));
+                    RenderError::OutOfMemory {
+                        needed: bytes.iter().map(|&(_, b)| b).sum(),
+                        largest,
+                        largest_bytes,
+                        message,
+                    }
+                }
+                ScopeError::Validation(message) => RenderError::Frame {
+                    during: "recording the frame",
+                    message,
+                },
             })??;
         // The maps stay for the next frame; the lock goes.
         drop(maps);

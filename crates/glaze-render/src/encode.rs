@@ -163,7 +163,7 @@ impl super::Renderer {
         });
         let readback = result.map_err(|message| RenderError::Frame {
             during: "encoding values",
-            message,
+            message: message.to_string(),
         })?;
         let (codes, _) = readback.finish(self.gpu(), None)?;
         Ok(codes

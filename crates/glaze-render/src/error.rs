@@ -20,6 +20,17 @@ pub enum RenderError {
         during: &'static str,
         message: String,
     },
+    /// The device could not allocate a frame's targets: how much they
+    /// are, and the largest of them.
+    #[error(
+        "the device ran out of memory allocating the frame's targets: {needed} bytes in all, the largest `{largest}` of {largest_bytes} bytes; fewer antialiasing samples, a smaller transparency capacity or a smaller image need less (wgpu: {message})"
+    )]
+    OutOfMemory {
+        needed: u64,
+        largest: &'static str,
+        largest_bytes: u64,
+        message: String,
+    },
     #[error("the image is {width}x{height}, but this device allows at most {max} pixels a side")]
     ImageTooLarge { width: u32, height: u32, max: u32 },
     #[error(transparent)]

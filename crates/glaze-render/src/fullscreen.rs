@@ -133,6 +133,7 @@ pub(super) fn pipeline(
         });
         (pipeline, layout)
     })
+    .map_err(String::from)
 }
 
 impl FullScreen {

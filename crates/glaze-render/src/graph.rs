@@ -353,6 +353,32 @@ pub(crate) const COLOR: U = U::RENDER_ATTACHMENT
 pub(crate) const FRAGMENT_BYTES: u64 = 32;
 
 impl FrameGraph {
+    /// What a frame of `width` × `height` allocates, resource by
+    /// resource: `(name, bytes)` (texels × layers × samples, wgpu's
+    /// theoretical footprint; a driver may pad more).
+    pub fn bytes(&self, width: u32, height: u32) -> Vec<(&'static str, u64)> {
+        self.resources
+            .iter()
+            .map(|r| match r {
+                Resource::Texture {
+                    name,
+                    layers,
+                    samples,
+                    format,
+                    ..
+                } => {
+                    let layer = format.theoretical_memory_footprint(wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    });
+                    (*name, layer * u64::from(*layers) * u64::from(*samples))
+                }
+                Resource::Buffer { name, bytes, .. } => (*name, *bytes),
+            })
+            .collect()
+    }
+
     /// The graph of a frame of this shape.
     pub fn build(shape: &FrameShape) -> Self {
         let mut b = Builder {
@@ -1190,6 +1216,25 @@ mod tests {
             &g.passes[1].step,
             Step::FullScreen(f) if f.key.source == Source::Bits && f.key.format == BITS_FORMAT
         ));
+    }
+
+    /// What an out-of-memory error reports: each resource's texels ×
+    /// layers × samples at its format's size — the SSAA array of 64
+    /// sample frames of 16-byte texels is 64 × 8 × 4 × 16 bytes.
+    #[test]
+    fn a_frame_s_bytes_are_its_resources_texels_layers_and_samples() {
+        let g = FrameGraph::build(&shape(SamplingShape::Held { frames: 64 }, Method::None));
+        let bytes = g.bytes(8, 4);
+        assert_eq!(bytes.len(), g.resources.len());
+        let frames = bytes.iter().find(|(n, _)| *n == "sample frames").unwrap();
+        assert_eq!(frames.1, 64 * 8 * 4 * 16);
+        let largest = bytes.iter().max_by_key(|(_, b)| *b).unwrap();
+        assert_eq!(largest.0, "sample frames");
+        // A depth texture counts 4 bytes a texel; the 1000×1000 frame of
+        // the same graph is 1000²/32 times as large.
+        let big: u64 = g.bytes(1000, 1000).iter().map(|(_, b)| b).sum();
+        let small: u64 = bytes.iter().map(|(_, b)| b).sum();
+        assert_eq!(big * 32, small * 1_000_000);
     }
 
     #[test]

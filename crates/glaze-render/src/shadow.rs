@@ -198,12 +198,10 @@ impl ShadowMaps {
         let limit = gpu
             .limits
             .max_buffer_size
-            .min(u64::from(gpu.limits.max_storage_buffer_binding_size));
+            .min(gpu.limits.max_storage_buffer_binding_size);
         let needed = texel_bytes(side, layers);
         if needed > limit {
-            let name = if gpu.limits.max_buffer_size
-                < u64::from(gpu.limits.max_storage_buffer_binding_size)
-            {
+            let name = if gpu.limits.max_buffer_size < gpu.limits.max_storage_buffer_binding_size {
                 "max_buffer_size"
             } else {
                 "max_storage_buffer_binding_size"

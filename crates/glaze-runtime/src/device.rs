@@ -5,6 +5,29 @@ use std::sync::{Arc, Mutex};
 
 use crate::RuntimeError;
 
+/// What a [`Gpu::scoped`] call caught, in wgpu's words.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ScopeError {
+    /// The device could not allocate something `f` made.
+    #[error("{0}")]
+    OutOfMemory(String),
+    /// A validation error (or an uncaptured one reported meanwhile).
+    #[error("{0}")]
+    Validation(String),
+}
+
+impl ScopeError {
+    pub fn is_out_of_memory(&self) -> bool {
+        matches!(self, Self::OutOfMemory(_))
+    }
+}
+
+impl From<ScopeError> for String {
+    fn from(e: ScopeError) -> Self {
+        e.to_string()
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Backend {
     Vulkan,
@@ -270,21 +293,21 @@ impl Gpu {
     }
 
     /// Runs `f` inside a validation and an out-of-memory error scope and
-    /// returns the first error either caught.
-    pub fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, String> {
+    /// returns what either caught. Out of memory comes first: a resource
+    /// the device could not allocate is invalid, so every later use of it
+    /// is a validation error that only repeats the cause.
+    pub fn scoped<T>(&self, f: impl FnOnce() -> T) -> Result<T, ScopeError> {
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         let validation = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let value = f();
         let v = pollster::block_on(validation.pop());
         let o = pollster::block_on(oom.pop());
         let earlier = self.trouble.lock().ok().and_then(|mut t| t.take());
-        match v
-            .map(|e| e.to_string())
-            .or(o.map(|e| e.to_string()))
-            .or(earlier)
-        {
-            Some(e) => Err(e),
-            None => Ok(value),
+        match (o, v, earlier) {
+            (Some(e), _, _) => Err(ScopeError::OutOfMemory(e.to_string())),
+            (None, Some(e), _) => Err(ScopeError::Validation(e.to_string())),
+            (None, None, Some(e)) => Err(ScopeError::Validation(e)),
+            (None, None, None) => Ok(value),
         }
     }
 }

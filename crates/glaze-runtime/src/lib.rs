@@ -19,7 +19,7 @@ mod materials;
 mod pipeline_cache;
 
 pub use cache::{Stats, VariantCache};
-pub use device::{Backend, Gpu};
+pub use device::{Backend, Gpu, ScopeError};
 pub use error::{Limit, RuntimeError};
 pub use glaze_compile::VariantKey;
 pub use glaze_compile::{MissLog, MissRecord};

@@ -33,7 +33,7 @@ impl Materials {
                 during: "creating the hoist pipeline",
                 material: material.into(),
                 variant: describe.into(),
-                message,
+                message: message.to_string(),
             })
     }
 
@@ -109,7 +109,7 @@ impl Materials {
             during: "evaluating hoisted material values",
             material: variant.material.clone(),
             variant: variant.description.clone(),
-            message,
+            message: message.to_string(),
         })?;
         self.cache.stats_mut().hoist_evaluations += 1;
         self.hoisted.insert(key, params, uniform.clone());

@@ -208,7 +208,7 @@ pub(crate) fn module(
                     source,
                 })
         })
-        .map_err(|message| fail("creating the shader module", message))?;
+        .map_err(|message| fail("creating the shader module", message.to_string()))?;
     Ok((module, entries))
 }
 
@@ -287,6 +287,6 @@ pub(crate) fn create(
         during: "creating the pipeline",
         material: material.into(),
         variant: describe.into(),
-        message,
+        message: message.to_string(),
     })
 }
