@@ -775,3 +775,49 @@ fn layouts_declare_each_buffer_s_least_size() {
     let blocks = m.lights_for(dynamic, &[("point", 4)]).unwrap();
     assert!(group(&m, dynamic, &blocks, true).is_some(), "short storage");
 }
+
+/// Regression (#31, item 16): the fallback answered only a `VariantKey`,
+/// with no way to a handle or a pipeline, so an engine could not use it.
+/// `variant_handle_served` answers the dynamic variant's handle while the
+/// exact one compiles on the worker, and the exact handle once it is
+/// ready; both draw through the same pipeline lookup.
+#[test]
+fn an_engine_draws_with_the_fallback_while_the_exact_variant_compiles() {
+    use glaze_runtime::{MaterialsOptions, Served};
+    let p = project();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let options = MaterialsOptions {
+        fallback: true,
+        ..Default::default()
+    };
+    let mut m = Materials::with_options(d.gpu().unwrap(), p, options);
+    let gooch = m.material("gooch").unwrap();
+    let t = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    // Nine point lights: the dynamic variant, compiled before the loop.
+    let dynamic = m.variant_handle(gooch, &[], &[("point", 9)]).unwrap();
+    let (served, how) = m
+        .variant_handle_served(gooch, &[], &[("point", 2)])
+        .unwrap();
+    let Served::Fallback { exact } = how else {
+        panic!("not a fallback: {how:?}");
+    };
+    assert!(exact.contains("point"), "{exact}");
+    assert_eq!(served, dynamic, "the dynamic variant's own handle");
+    assert!(m.pipeline(served, t).is_ok());
+    assert_eq!(m.lights_for(served, &[("point", 2)]).unwrap()[0].len(), 2);
+    m.wait_compiled().unwrap();
+    let (ready, how) = m
+        .variant_handle_served(gooch, &[], &[("point", 2)])
+        .unwrap();
+    assert_eq!(how, Served::Cached);
+    assert_ne!(ready, dynamic);
+    assert_eq!(m.lights(ready).unwrap()[0].len(), 2, "exact counts");
+    assert!(m.pipeline(ready, t).is_ok());
+    // Without the fallback the same call compiles the exact variant now.
+    let mut plain = Materials::new(d.gpu().unwrap(), project());
+    let gooch = plain.material("gooch").unwrap();
+    let (_, how) = plain
+        .variant_handle_served(gooch, &[], &[("point", 2)])
+        .unwrap();
+    assert_eq!(how, Served::Compiled);
+}

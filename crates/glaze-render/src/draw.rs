@@ -143,26 +143,7 @@ impl Renderer {
             Ok((readback, timer, targets, (overflow, calls, linear)))
         });
         let (readback, timer, targets, (overflow, calls, linear)) =
-            result.map_err(|e| match e {
-                ScopeError::OutOfMemory(message) => {
-                    let bytes = graph.bytes(w, h);
-                    let (largest, largest_bytes) = bytes
-                        .iter()
-                        .copied()
-                        .max_by_key(|&(_, b)| b)
-                        .unwrap_or(("", 0));
-                    RenderError::OutOfMemory {
-                        needed: bytes.iter().map(|&(_, b)| b).sum(),
-                        largest,
-                        largest_bytes,
-                        message,
-                    }
-                }
-                ScopeError::Validation(message) => RenderError::Frame {
-                    during: "recording the frame",
-                    message,
-                },
-            })??;
+            result.map_err(|e| recording_error(e, &graph, w, h))??;
         // The maps stay for the next frame; the lock goes.
         drop(maps);
         let (texels, pass_ns) =
@@ -357,4 +338,29 @@ fn read_back_counter(
     });
     encoder.copy_buffer_to_buffer(counter, 0, &staging, 0, 16);
     staging
+}
+
+/// A wgpu error caught while recording a frame of `graph`: out of memory
+/// says what the frame needs and its largest target.
+fn recording_error(e: ScopeError, graph: &FrameGraph, w: u32, h: u32) -> RenderError {
+    match e {
+        ScopeError::OutOfMemory(message) => {
+            let bytes = graph.bytes(w, h);
+            let (largest, largest_bytes) = bytes
+                .iter()
+                .copied()
+                .max_by_key(|&(_, b)| b)
+                .unwrap_or(("", 0));
+            RenderError::OutOfMemory {
+                needed: bytes.iter().map(|&(_, b)| b).sum(),
+                largest,
+                largest_bytes,
+                message,
+            }
+        }
+        ScopeError::Validation(message) => RenderError::Frame {
+            during: "recording the frame",
+            message,
+        },
+    }
 }

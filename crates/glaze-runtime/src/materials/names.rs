@@ -2,12 +2,12 @@
 //! name, checked against the project, and the `EmbedError` a mistake in
 //! them is (located at the material's declaration where there is one).
 
-use glaze_compile::{Count, LightKey};
+use glaze_compile::{Count, LightKey, VariantKey};
 use glaze_diag::{Diagnostic, Label, Loc, ToDiagnostic, suggestion};
 use glaze_graph::FragmentOutput;
 
-use super::Materials;
 use super::embed::{MaterialHandle, VariantHandle};
+use super::{Materials, Served};
 use crate::RuntimeError;
 
 /// A mistake in what an engine asked for: a name the project does not
@@ -193,6 +193,40 @@ impl Materials {
             glaze_compile::Workflow::Linear,
             output,
         )?;
+        Ok(self.handle_of_key(key))
+    }
+
+    /// As [`Materials::variant_handle`], never compiling on the caller's
+    /// thread when it can be helped: with `MaterialsOptions::fallback`, a
+    /// miss of an exact variant whose dynamic variant (same material,
+    /// features and configurations) is cached answers that one's handle
+    /// with [`Served::Fallback`] — draw with it this frame, writing its
+    /// lights with [`Materials::lights_for`] — while the exact variant
+    /// compiles on the worker thread. Call [`Materials::poll_compiled`]
+    /// once a frame and ask again: the exact handle comes back as
+    /// [`Served::Cached`] once it is ready. Without the option, or when
+    /// the dynamic variant is not cached either, the exact variant is
+    /// compiled now ([`Served::Compiled`]) and the dynamic one goes to the
+    /// worker, ready for the next light count.
+    pub fn variant_handle_served(
+        &mut self,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+        lights: &[(&str, u32)],
+    ) -> Result<(VariantHandle, Served), RuntimeError> {
+        let (values, light_key) = self.resolve_names(material, features, lights)?;
+        let (key, served) = self.variant_served(
+            material.index,
+            &values,
+            light_key,
+            glaze_compile::Workflow::Linear,
+            FragmentOutput::Opaque,
+        )?;
+        Ok((self.handle_of_key(key), served))
+    }
+
+    /// The handle of a cached variant's key, made on first need.
+    fn handle_of_key(&mut self, key: VariantKey) -> VariantHandle {
         let index = match self.handle_of.get(&key) {
             Some(&i) => i,
             None => {
@@ -204,10 +238,10 @@ impl Materials {
                 i
             }
         };
-        Ok(VariantHandle {
+        VariantHandle {
             owner: self.id,
             index,
-        })
+        }
     }
 
     /// Feature value indices and the lights part of the key, checked.
