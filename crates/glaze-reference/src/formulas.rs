@@ -34,6 +34,12 @@ impl Point<'_> {
         self.param(name)[0]
     }
 
+    /// The value of a feature of the object's material, by name.
+    fn feature_value(&self, name: &str) -> Option<&str> {
+        let (i, f) = self.materials.get(&self.object.material)?.feature(name)?;
+        f.values.get(self.object.features[i]).map(String::as_str)
+    }
+
     /// Whether a boolean feature of the object's material is on.
     fn feature_on(&self, name: &str) -> bool {
         self.materials
@@ -121,12 +127,36 @@ fn chroma_alpha(x: &Point<'_>) -> f64 {
     smoothstep(t0, t0 + x.scalar("softness").max(1e-6), d)
 }
 
+/// glTF's metallic-roughness BRDF with the object's feature values.
+fn standard(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    let value = |axis| x.feature_value(axis).unwrap_or("");
+    let (f, v, d) = (value("fresnel"), value("visibility"), value("diffuse"));
+    let axes = crate::standard::Axes::from_names(f, v, d).ok_or_else(|| {
+        ReferenceError::NoFormula(format!(
+            "standard with fresnel = {f}, visibility = {v}, diffuse = {d}"
+        ))
+    })?;
+    let surface = crate::standard::Surface {
+        base_color: x.vec3("base_color"),
+        metallic: x.scalar("metallic"),
+        roughness: x.scalar("roughness"),
+    };
+    Ok(crate::standard::shade(
+        axes,
+        &surface,
+        x.vec3("emissive"),
+        x.n,
+        x.v,
+        s,
+    ))
+}
+
 fn alpha_param(x: &Point<'_>) -> f64 {
     x.scalar("alpha")
 }
 
 /// Every shipped material with a formula.
-pub(crate) const FORMULAS: [Formula; 9] = [
+pub(crate) const FORMULAS: [Formula; 10] = [
     Formula {
         material: "chroma-key",
         shade: chroma_key,
@@ -165,6 +195,11 @@ pub(crate) const FORMULAS: [Formula; 9] = [
     Formula {
         material: "lambert-alpha",
         shade: lambert,
+        alpha: Some(alpha_param),
+    },
+    Formula {
+        material: "standard",
+        shade: standard,
         alpha: Some(alpha_param),
     },
     Formula {

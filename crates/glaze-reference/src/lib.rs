@@ -13,6 +13,7 @@ pub mod morphological;
 mod render;
 pub mod shading;
 pub mod shadow;
+pub mod standard;
 mod surface;
 mod trace;
 pub mod transparency;

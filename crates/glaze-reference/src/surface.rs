@@ -11,10 +11,10 @@ use crate::shading::{self, LightSample};
 use crate::trace::{Hit, Tracer, unit};
 
 /// The materials the reference has a formula for (`formulas.rs`).
-pub const KNOWN: [&str; 9] = {
-    let mut names = [""; 9];
+pub const KNOWN: [&str; crate::formulas::FORMULAS.len()] = {
+    let mut names = [""; crate::formulas::FORMULAS.len()];
     let mut i = 0;
-    while i < 9 {
+    while i < names.len() {
         names[i] = crate::formulas::FORMULAS[i].material;
         i += 1;
     }

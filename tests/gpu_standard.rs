@@ -1,0 +1,194 @@
+//! `standard` (glTF's metallic-roughness BRDF) on the GPU against its f64
+//! formula (glaze-reference's `standard`), on Vulkan and GL, for every
+//! value of every feature axis; each light shown to contribute; and the
+//! hard cases of docs/pbr.md finite on both backends.
+
+mod gpu_support;
+
+use glaze_compile::Project;
+use glaze_runtime::Backend;
+use glaze_scene::Scene;
+use gpu_support::*;
+
+/// Every feature combination of `standard`, as (axis, value) pairs.
+fn combinations(p: &Project) -> Vec<Vec<(String, String)>> {
+    let m = p.materials.get("standard").expect("the shipped material");
+    let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for f in &m.features {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                f.values.iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push((f.name.clone(), v.clone()));
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// `s` with every `standard` object at these feature values.
+fn with_features(p: &Project, s: &Scene, values: &[(String, String)]) -> Scene {
+    let m = p.materials.get("standard").unwrap();
+    let mut s = s.clone();
+    for o in s.objects.iter_mut().filter(|o| o.material == "standard") {
+        for (axis, value) in values {
+            let (i, f) = m.feature(axis).unwrap();
+            o.features[i] = f.values.iter().position(|v| v == value).unwrap();
+        }
+    }
+    s
+}
+
+/// The four spheres (dielectric and metal, rough and glossy) match the
+/// f64 formula in every one of the 16 feature combinations, on both
+/// backends; the axes change the picture (no axis value is ignored).
+#[test]
+fn standard_matches_its_formula_for_every_feature_combination() {
+    let mut p = project();
+    let base = scene(&mut p, "gpu/standard-spheres.toml");
+    let mut pictures = Vec::new();
+    for values in combinations(&p) {
+        let s = with_features(&p, &base, &values);
+        let reference = glaze_reference::render(&s, &p.materials).unwrap();
+        let lit = reference.object.iter().filter(|o| o.is_some()).count();
+        assert!(lit > 2500, "{values:?}: {lit} pixels show a sphere");
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            let c = compare(&p, &s, backend);
+            assert!(
+                c.compared > lit * 9 / 10,
+                "{values:?} {backend}: compared {}",
+                c.compared
+            );
+            eprintln!(
+                "{values:?} {backend}: {} pixels, worst used {:.0}% of the tolerance",
+                c.compared,
+                c.worst * 100.0
+            );
+        }
+        pictures.push((values, reference.pixels));
+    }
+    // Each axis value changes the reference picture somewhere.
+    for (i, (a, pa)) in pictures.iter().enumerate() {
+        for (b, pb) in &pictures[i + 1..] {
+            let differ = pa
+                .iter()
+                .zip(pb)
+                .filter(|(x, y)| (**x - **y).abs().max_element() > 1e-3)
+                .count();
+            assert!(differ > 50, "{a:?} and {b:?} differ in {differ} pixels");
+        }
+    }
+}
+
+/// Each light of the scene lights the spheres: darkening either changes
+/// the GPU's picture by more than the tolerance at many pixels.
+#[test]
+fn each_light_contributes_to_standard() {
+    let mut p = project();
+    let s = scene(&mut p, "gpu/standard-spheres.toml");
+    let gpu = || glaze_runtime::Gpu::new(Some(Backend::Vulkan)).unwrap();
+    let render = |s: &Scene| {
+        glaze_render::Renderer::new(gpu(), p.clone())
+            .render(s)
+            .unwrap()
+            .0
+            .pixels
+    };
+    let all = render(&s);
+    for i in 0..s.lights.len() {
+        let mut dark = s.clone();
+        dark.lights[i].values.insert("color".into(), vec![0.0; 3]);
+        let without = render(&dark);
+        let changed = all
+            .iter()
+            .zip(&without)
+            .filter(|(a, b)| (0..3).any(|c| (a[c] - b[c]).abs() > 1e-3))
+            .count();
+        assert!(changed > 1000, "light {i} changes {changed} pixels");
+    }
+}
+
+/// The hard cases of docs/pbr.md, each on a sphere whose normals also
+/// turn away from the eye at its silhouette (n·v ≤ 0 after
+/// interpolation): roughness 0 (taken as 0.03), roughness 1, F0 = 0 (a
+/// black dielectric's specular is still 0.04) and F0 = 1 (a white metal),
+/// a black metal, a light at grazing incidence and lights of intensity
+/// 1e20. Every pixel is finite on both backends and, away from the
+/// glossiest highlight (where f32 rounding of the normal moves a 3.9e5
+/// peak), within tolerance of the reference.
+#[test]
+fn hard_cases_of_standard_are_finite_and_as_defined() {
+    let mut p = project();
+    let base = scene(&mut p, "gpu/standard-spheres.toml");
+    let cases: [(&str, [f64; 3], f64, f64); 6] = [
+        ("roughness 0", [0.9, 0.9, 0.9], 1.0, 0.0),
+        ("roughness 1", [0.5, 0.5, 0.5], 0.0, 1.0),
+        ("black dielectric", [0.0, 0.0, 0.0], 0.0, 0.4),
+        ("white metal", [1.0, 1.0, 1.0], 1.0, 0.4),
+        ("black metal", [0.0, 0.0, 0.0], 1.0, 0.4),
+        ("glossy dielectric", [0.5, 0.5, 0.5], 0.0, 0.0),
+    ];
+    for (what, color, metallic, roughness) in cases {
+        for intensity in [1.0, 1e20] {
+            for values in [combinations(&p)[0].clone(), combinations(&p)[15].clone()] {
+                let mut s = with_features(&p, &base, &values);
+                for o in &mut s.objects {
+                    o.params.insert("base_color".into(), color.to_vec());
+                    o.params.insert("metallic".into(), vec![metallic]);
+                    o.params.insert("roughness".into(), vec![roughness]);
+                }
+                // The directional light at grazing incidence on the
+                // spheres' rims: perpendicular to the view.
+                s.lights[0]
+                    .values
+                    .insert("direction".into(), vec![-1.0, 0.0, 0.0]);
+                for l in &mut s.lights {
+                    for c in l.values.get_mut("color").unwrap() {
+                        *c *= intensity;
+                    }
+                }
+                let reference = glaze_reference::render(&s, &p.materials).unwrap();
+                assert!(
+                    reference.pixels.iter().all(|c| c.is_finite()),
+                    "{what} ×{intensity}: reference not finite"
+                );
+                let tol = Tolerance::F32;
+                for backend in [Backend::Vulkan, Backend::Gl] {
+                    let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+                    let (img, _) = glaze_render::Renderer::new(gpu, p.clone())
+                        .render(&s)
+                        .unwrap_or_else(|e| panic!("{what} {backend}: {e}"));
+                    let mut off = 0;
+                    let mut compared = 0;
+                    for (i, px) in img.pixels.iter().enumerate() {
+                        assert!(
+                            px.iter().all(|v| v.is_finite()),
+                            "{what} ×{intensity} {values:?} {backend}: pixel {i} is {px:?}"
+                        );
+                        if !reference.comparable[i] {
+                            continue;
+                        }
+                        compared += 1;
+                        let want = reference.pixels[i].to_array();
+                        if (0..3)
+                            .any(|c| !tol.allows(px[c] as f64 / intensity, want[c] / intensity))
+                        {
+                            off += 1;
+                        }
+                    }
+                    eprintln!(
+                        "{what} ×{intensity} {values:?} {backend}: {compared} compared, {off} off"
+                    );
+                    let allowed = if roughness == 0.0 { compared / 20 } else { 0 };
+                    assert!(
+                        off <= allowed,
+                        "{what} ×{intensity} {values:?} {backend}: {off} of {compared} pixels off"
+                    );
+                }
+            }
+        }
+    }
+}
