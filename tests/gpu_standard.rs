@@ -43,7 +43,7 @@ fn with_features(p: &Project, s: &Scene, values: &[(String, String)]) -> Scene {
 }
 
 /// The four spheres (dielectric and metal, rough and glossy) match the
-/// f64 formula in every one of the 16 feature combinations, on both
+/// f64 formula in every one of the 32 feature combinations, on both
 /// backends; the axes change the picture (no axis value is ignored).
 #[test]
 fn standard_matches_its_formula_for_every_feature_combination() {
@@ -133,7 +133,8 @@ fn hard_cases_of_standard_are_finite_and_as_defined() {
     ];
     for (what, color, metallic, roughness) in cases {
         for intensity in [1.0, 1e20] {
-            for values in [combinations(&p)[0].clone(), combinations(&p)[15].clone()] {
+            let all = combinations(&p);
+            for values in [all[0].clone(), all[all.len() - 1].clone()] {
                 let mut s = with_features(&p, &base, &values);
                 for o in &mut s.objects {
                     o.params.insert("base_color".into(), color.to_vec());

@@ -130,10 +130,12 @@ fn diffuse_burley(l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, h: vec3<f32>, base_c
 //   dielectric = (1 − F) · diffuse + F · V D   (fresnel_mix, F the dielectric's)
 //   metal      = (c + (1 − c)(1 − v·h)⁵) · V D   (conductor_fresnel, F0 = c)
 // with `diffuse` already π times the diffuse BRDF.
-fn standard_lit(v: vec3<f32>, h: vec3<f32>, base_color: vec3<f32>, metallic: f32, d: f32, vis: f32, f_dielectric: f32, diffuse: vec3<f32>) -> vec3<f32> {
-    let spec = STANDARD_PI * vis * d;
+// `ms` scales the specular lobe: 1, or the multiscatter compensation.
+fn standard_lit(v: vec3<f32>, h: vec3<f32>, base_color: vec3<f32>, metallic: f32, d: f32, vis: f32, f_dielectric: f32, diffuse: vec3<f32>, ms: vec3<f32>) -> vec3<f32> {
+    let spec = STANDARD_PI * vis * d * ms;
     let f_metal = base_color + (vec3<f32>(1.0) - base_color) * schlick_weight(v, h);
-    let dielectric = (1.0 - f_dielectric) * diffuse + vec3<f32>(f_dielectric * spec);
+    let dielectric = (1.0 - f_dielectric) * diffuse + f_dielectric * spec;
     let metal = f_metal * spec;
     return mix(dielectric, metal, vec3<f32>(metallic));
 }
+

@@ -130,10 +130,15 @@ fn chroma_alpha(x: &Point<'_>) -> f64 {
 /// glTF's metallic-roughness BRDF with the object's feature values.
 fn standard(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
     let value = |axis| x.feature_value(axis).unwrap_or("");
-    let (f, v, d) = (value("fresnel"), value("visibility"), value("diffuse"));
-    let axes = crate::standard::Axes::from_names(f, v, d).ok_or_else(|| {
+    let (f, v, d, m) = (
+        value("fresnel"),
+        value("visibility"),
+        value("diffuse"),
+        value("multiscatter"),
+    );
+    let axes = crate::standard::Axes::from_names(f, v, d, m).ok_or_else(|| {
         ReferenceError::NoFormula(format!(
-            "standard with fresnel = {f}, visibility = {v}, diffuse = {d}"
+            "standard with fresnel = {f}, visibility = {v}, diffuse = {d}, multiscatter = {m}"
         ))
     })?;
     let surface = crate::standard::Surface {
