@@ -619,6 +619,26 @@ fn a_build_killed_at_any_moment_leaves_a_complete_output() {
     std::fs::remove_dir_all(d).unwrap();
 }
 
+/// The accuracy report's white furnace: single scattering loses energy
+/// with roughness, multiscatter returns it (within 3 %).
+fn furnace_returns_what_single_scattering_loses(report: &serde_json::Value) {
+    let furnace = report["curves"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "furnace")
+        .expect("the furnace curve");
+    for line in furnace["lines"].as_array().unwrap() {
+        let (label, points) = (line[0].as_str().unwrap(), line[1].as_array().unwrap());
+        let last = points.last().unwrap()[1].as_f64().unwrap();
+        if label.starts_with("multiscatter") {
+            assert!((last - 1.0).abs() < 0.03, "{label}: {last}");
+        } else if label.ends_with("n·v = 1") {
+            assert!(last < 0.4, "{label}: {last}");
+        }
+    }
+}
+
 #[test]
 fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     let d = temp("accuracy");
@@ -650,6 +670,24 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
         assert!(of(f, c)["max_error"].as_f64().unwrap() < 1e-4, "{f} {c}");
     }
     assert!(mean("stage", "vertex-true") > 1e-3);
+    // brdf: the exact form is exact to f32 rounding, every approximation
+    // is measurably off it, and each variant is timed.
+    assert!(of("brdf", "fresnel exact")["max_error"].as_f64().unwrap() < 1e-4);
+    assert!(mean("brdf", "gltf") > mean("brdf", "fresnel exact"));
+    for c in [
+        "visibility smith_separable",
+        "visibility hammon",
+        "visibility kelemen",
+    ] {
+        assert!(
+            mean("brdf", c) > 10.0 * mean("brdf", "fresnel exact"),
+            "{c}"
+        );
+        assert!(of("brdf", c)["time_ms"].as_f64().is_some(), "{c}");
+    }
+    assert!(mean("brdf-area", "sampled64") < mean("brdf-area", "representative"));
+    assert!(of("brdf-area", "polygon")["time_ms"].as_f64().is_some());
+    furnace_returns_what_single_scattering_loses(&report);
     // The exact curve misses only by one code, at boundaries; linear is no
     // sRGB at all.
     assert_eq!(of("encoding", "srgb")["max_error"], 1.0);
@@ -707,7 +745,7 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
             .unwrap()
             < 1e-12
     );
-    for f in ["transparency-4-crops", "alpha_mode-crops"] {
+    for f in ["transparency-4-crops", "alpha_mode-crops", "brdf-furnace"] {
         let p = d.join(format!("plots/{f}.png"));
         assert!(
             p.metadata().is_ok_and(|m| m.len() > 1000),
@@ -717,6 +755,7 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     }
     for f in [
         "capsule",
+        "brdf",
         "stage",
         "hoisting",
         "light_count",
@@ -733,6 +772,7 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     }
     let md = std::fs::read_to_string(d.join("accuracy.md")).unwrap();
     assert!(md.contains("## `capsule`") && md.contains("★") && md.contains("Quick run"));
+    assert!(md.contains("## `brdf`"));
     std::fs::remove_dir_all(d).unwrap();
 }
 

@@ -49,8 +49,11 @@ fn standard_single_scatter(nv: f32, rough: f32) -> f32 {
     let j = min(u32(y), 30u);
     let fx = x - f32(i);
     let fy = y - f32(j);
-    let top = mix(STANDARD_ENERGY[j * 32u + i], STANDARD_ENERGY[j * 32u + i + 1u], fx);
-    let bottom = mix(STANDARD_ENERGY[(j + 1u) * 32u + i], STANDARD_ENERGY[(j + 1u) * 32u + i + 1u], fx);
+    // One value of the table, indexed four times: a backend that copies
+    // a constant array into memory before indexing it copies it once.
+    let e = STANDARD_ENERGY;
+    let top = mix(e[j * 32u + i], e[j * 32u + i + 1u], fx);
+    let bottom = mix(e[(j + 1u) * 32u + i], e[(j + 1u) * 32u + i + 1u], fx);
     return mix(top, bottom, fy);
 }
 

@@ -15,6 +15,11 @@
 //! - `shadows` (`shadows-hard`, `-soft`, `-bias`): shadow maps by size,
 //!   filter (hard, PCF, PCSS) and bias against shadow rays traced in f64,
 //!   with the whole frame's time and the maps' memory;
+//! - `brdf`: `standard`'s approximations (Schlick's Fresnel, the
+//!   separable, Hammon and Kelemen visibilities) and options (Burley's
+//!   diffuse, multiscatter) on spheres at four roughnesses, dielectric
+//!   and metal, against the exact form in f64; `brdf-area`: a disk
+//!   light's evaluations shading `standard` against the disk's integral;
 //! - `stage`: per pixel (renormalised or not), per vertex, flat, against
 //!   the per-pixel f64 shade;
 //! - `hoisting`: material-rate nodes hoisted or per pixel — both exact;
@@ -39,6 +44,7 @@
 
 mod antialias;
 mod area;
+mod brdf;
 mod families;
 mod plot;
 mod shadows;
@@ -67,10 +73,11 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 10] = [
+pub const FAMILIES: [&str; 11] = [
     "capsule",
     "area",
     "shadows",
+    "brdf",
     "stage",
     "hoisting",
     "light_count",
@@ -140,6 +147,23 @@ pub struct Report {
     /// antialiasing choice, the same layers by every transparency method.
     #[serde(skip)]
     pub crops: Vec<Crop>,
+    /// Figures that are curves, not choices: `plots/<family>-<name>.png`
+    /// (the white furnace of `standard` against roughness).
+    #[serde(default)]
+    pub curves: Vec<Curve>,
+}
+
+/// Lines of y against x, drawn in one plot.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct Curve {
+    pub family: String,
+    /// The plot's name: `plots/<family>-<name>.svg|png`.
+    pub name: String,
+    pub title: String,
+    pub x: String,
+    pub y: String,
+    /// `(label, points)` per line.
+    pub lines: Vec<(String, Vec<(f64, f64)>)>,
 }
 
 /// A picture of 8-bit display codes, row by row: one choice's rendering
@@ -297,6 +321,11 @@ pub fn run(
     } else {
         None
     };
+    let brdf_scene = if opts.runs("brdf") {
+        Some(brdf::BrdfScene::new(&mut project, opts)?)
+    } else {
+        None
+    };
     let tr_scenes = if opts.runs("transparency") {
         Some(transparency::TrScenes::new(&mut project, opts)?)
     } else {
@@ -309,6 +338,7 @@ pub fn run(
     };
     let mut entries = Vec::new();
     let mut crops = Vec::new();
+    let mut curves = Vec::new();
     if opts.runs("capsule") {
         entries.extend(families::capsule(&run, &mut scenes, progress)?);
     }
@@ -317,6 +347,11 @@ pub fn run(
     }
     if let Some(scenes) = &shadow_scenes {
         entries.extend(shadows::shadows(&run, scenes, progress)?);
+    }
+    if let Some(scene) = &brdf_scene {
+        entries.extend(brdf::brdf(&run, scene, progress)?);
+        entries.extend(brdf::brdf_area(&run, scene, progress)?);
+        curves.push(brdf::furnace(opts));
     }
     if opts.runs("stage") {
         entries.extend(families::stage(&run, &mut scenes, progress)?);
@@ -352,5 +387,6 @@ pub fn run(
         warmup: opts.warmup(),
         entries,
         crops,
+        curves,
     })
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use crate::write::pareto;
-use crate::{Crop, Entry, Report};
+use crate::{Crop, Curve, Entry, Report};
 
 /// Whether plots carry text (a system font was found).
 pub fn plots_have_text() -> bool {
@@ -104,6 +104,68 @@ where
     root.present().map_err(err)
 }
 
+/// A curve plot: every line of `c`, y against x, with a legend.
+fn draw_curve<DB: DrawingBackend>(
+    root: DrawingArea<DB, plotters::coord::Shift>,
+    c: &Curve,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    root.fill(&WHITE).map_err(err)?;
+    let points = c.lines.iter().flat_map(|(_, p)| p.iter());
+    let (x0, x1, y0, y1) = points.fold(
+        (f64::MAX, f64::MIN, f64::MAX, f64::MIN),
+        |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
+    );
+    if x0 > x1 {
+        return Ok(());
+    }
+    let text = glaze_fonts::system_font();
+    let mut chart = ChartBuilder::on(&root)
+        .margin(20)
+        .x_label_area_size(if text { 45 } else { 0 })
+        .y_label_area_size(if text { 60 } else { 0 })
+        .caption(
+            if text { c.title.clone() } else { String::new() },
+            ("sans-serif", 22),
+        )
+        .build_cartesian_2d(x0..x1, (y0 - 0.05).min(0.0)..(y1 + 0.05))
+        .map_err(err)?;
+    if text {
+        chart
+            .configure_mesh()
+            .x_desc(c.x.as_str())
+            .y_desc(c.y.as_str())
+            .draw()
+            .map_err(err)?;
+    }
+    for (i, (label, pts)) in c.lines.iter().enumerate() {
+        let colour = Palette99::pick(i / 2);
+        // Each pair: single scattering dashed-thin, its compensation thick.
+        let style = colour.stroke_width(if i % 2 == 0 { 1 } else { 3 });
+        let series = chart
+            .draw_series(LineSeries::new(pts.iter().copied(), style))
+            .map_err(err)?;
+        if text {
+            series
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+        }
+    }
+    if text {
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerLeft)
+            .draw()
+            .map_err(err)?;
+    }
+    root.present().map_err(err)
+}
+
 /// The crops side by side, each enlarged `scale` times, labelled.
 fn draw_crops<DB: DrawingBackend>(
     root: DrawingArea<DB, plotters::coord::Shift>,
@@ -195,6 +257,21 @@ pub fn write_plots(report: &Report, dir: &Path) -> Result<Vec<String>, String> {
         )?;
         write_png(&plots.join(format!("{family}.png")), &buf, (w, h))?;
         written.push(family.to_string());
+    }
+    for c in &report.curves {
+        let name = format!("{}-{}", c.family, c.name);
+        draw_curve(
+            SVGBackend::new(&plots.join(format!("{name}.svg")), (720, 480)).into_drawing_area(),
+            c,
+        )?;
+        let (w, h) = (720u32, 480u32);
+        let mut buf = vec![0u8; (w * h * 3) as usize];
+        draw_curve(
+            BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area(),
+            c,
+        )?;
+        write_png(&plots.join(format!("{name}.png")), &buf, (w, h))?;
+        written.push(name);
     }
     let mut families: Vec<&str> = report.crops.iter().map(|c| c.family.as_str()).collect();
     families.dedup();

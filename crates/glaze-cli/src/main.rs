@@ -180,8 +180,9 @@ enum Command {
         /// `vulkan` or `gl` (default: $GLAZE_BACKEND, else Vulkan, then GL).
         #[arg(long)]
         backend: Option<String>,
-        /// Only these families (comma-separated: capsule, stage, hoisting,
-        /// light_count, encoding, decoding, antialiasing, transparency).
+        /// Only these families (comma-separated: capsule, area, shadows,
+        /// brdf, stage, hoisting, light_count, encoding, decoding,
+        /// antialiasing, transparency).
         #[arg(long, value_delimiter = ',')]
         only: Option<Vec<String>>,
     },
