@@ -101,21 +101,13 @@ pub(crate) fn area(
         let mut kind_entries = Vec::new();
         for (ev, s) in list {
             let (img, _) = r.render(s).map_err(|e| e.to_string())?;
-            let mut e = entry(
-                &family,
-                ev,
+            let mut e = evaluation_entry(
+                (&family, ev),
                 "relative error of the lit plane and ball against the light's definition integrated in f64",
-                image_error(&img, &truth, true),
+                (s, &img, &truth),
+                scenes.grid,
+                "closed form",
             );
-            e.params.insert(
-                "samples".into(),
-                match (s.lights[0].samples, ev.as_str()) {
-                    (Some(n), _) => n.to_string(),
-                    (None, "representative") => "1 (centre)".into(),
-                    _ => "closed form".into(),
-                },
-            );
-            e.extra.insert("truth_grid".into(), scenes.grid as f64);
             e.extra
                 .insert("truth_change_half_grid".into(), truth_change);
             e.time_ms = run.median_ms(&mut r, s, false)?;
@@ -127,4 +119,30 @@ pub(crate) fn area(
         entries.extend(finish(kind_entries, repeat));
     }
     Ok(entries)
+}
+
+/// An area light evaluation's entry: its error against `truth`, its
+/// sample count (`closed` names a closed form) and the truth's grid.
+pub(crate) fn evaluation_entry(
+    (family, ev): (&str, &str),
+    metric: &str,
+    (s, img, truth): (
+        &Scene,
+        &glaze_render::LinearImage,
+        &glaze_reference::ReferenceImage,
+    ),
+    grid: u32,
+    closed: &str,
+) -> Entry {
+    let mut e = entry(family, ev, metric, image_error(img, truth, true));
+    e.params.insert(
+        "samples".into(),
+        match (s.lights[0].samples, ev) {
+            (Some(n), _) => n.to_string(),
+            (None, "representative") => "1 (centre)".into(),
+            _ => closed.into(),
+        },
+    );
+    e.extra.insert("truth_grid".into(), grid as f64);
+    e
 }

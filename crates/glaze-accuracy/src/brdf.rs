@@ -165,21 +165,13 @@ pub(crate) fn brdf_area(
     let mut entries = Vec::new();
     for (ev, s) in &scene.area {
         let (img, _) = r.render(s).map_err(|e| e.to_string())?;
-        let mut e = entry(
-            "brdf-area",
-            ev,
+        let mut e = crate::area::evaluation_entry(
+            ("brdf-area", ev),
             "relative error of `standard` (a glossy floor, a metal ball) lit by a disk, against the light's definition integrated in f64",
-            image_error(&img, &truth, true),
+            (s, &img, &truth),
+            scene.grid,
+            "closed form (exact for Lambert only)",
         );
-        e.params.insert(
-            "samples".into(),
-            match (s.lights[0].samples, ev.as_str()) {
-                (Some(n), _) => n.to_string(),
-                (None, "representative") => "1 (centre)".into(),
-                _ => "closed form (exact for Lambert only)".into(),
-            },
-        );
-        e.extra.insert("truth_grid".into(), scene.grid as f64);
         e.time_ms = run.median_ms(&mut r, s, false)?;
         entries.push(e);
         progress.step(ev);

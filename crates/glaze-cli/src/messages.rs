@@ -30,15 +30,7 @@ impl Messages {
         match self {
             Self::Human => eprintln!("error: {message}"),
             Self::Json => {
-                let message = message.to_string();
-                emit(json!({
-                    "reason": "error",
-                    "message": message,
-                    "file": null,
-                    "line": null,
-                    "column": null,
-                    "rendered": format!("error: {message}\n"),
-                }));
+                unlocated("error", message);
                 Self::finished_failure();
             }
         }
@@ -61,17 +53,7 @@ impl Messages {
     pub fn warning(self, message: impl Display) {
         match self {
             Self::Human => eprintln!("warning: {message}"),
-            Self::Json => {
-                let message = message.to_string();
-                emit(json!({
-                    "reason": "warning",
-                    "message": message,
-                    "file": null,
-                    "line": null,
-                    "column": null,
-                    "rendered": format!("warning: {message}\n"),
-                }));
-            }
+            Self::Json => unlocated("warning", message),
         }
     }
 
@@ -86,6 +68,19 @@ impl Messages {
     fn finished_failure() {
         emit(json!({"reason": "build-finished", "success": false}));
     }
+}
+
+/// A message with no place in a file, as a JSON line.
+fn unlocated(reason: &str, message: impl Display) {
+    let message = message.to_string();
+    emit(json!({
+        "reason": reason,
+        "message": message,
+        "file": null,
+        "line": null,
+        "column": null,
+        "rendered": format!("{reason}: {message}\n"),
+    }));
 }
 
 /// Diagnostics as JSON lines: message, where the first label points, and
