@@ -630,6 +630,14 @@ fn a_frame_the_device_cannot_allocate_is_a_named_out_of_memory_error() {
         eprintln!("skipped: this machine could back {backed} bytes");
         return;
     }
+    // Only where the kernel refuses what it cannot back (heuristic or
+    // strict overcommit): with overcommit always on, the allocation would
+    // succeed and the frame be drawn.
+    let overcommit = std::fs::read_to_string("/proc/sys/vm/overcommit_memory").unwrap_or_default();
+    if overcommit.trim() == "1" {
+        eprintln!("skipped: vm.overcommit_memory = 1 lets any allocation succeed");
+        return;
+    }
     let mut p = project();
     let s = scene(&mut p, "gpu/gooch-plane.toml");
     let mut s = with_aa(
