@@ -1258,10 +1258,12 @@ fn json_messages_and_a_depfile_for_build_systems() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let msgs = lines(&o);
     let of = |r: &str| msgs.iter().filter(|m| m["reason"] == r).count();
-    // 120 variants; gooch-stages' flat ones without lights equal others
+    // 120 variants, 103 distinct shaders: the variants without lights of
+    // each material are one shader whatever their features (nothing but
+    // the sums reads them), and gooch-stages' flat ones equal others
     // (threads racing on one shader may both validate it).
     assert_eq!(of("compiled") + of("reused"), 120);
-    assert!((105..120).contains(&of("compiled")), "{}", of("compiled"));
+    assert!((103..120).contains(&of("compiled")), "{}", of("compiled"));
     let end = msgs.last().unwrap();
     assert_eq!(end["reason"], "build-finished");
     assert_eq!(end["success"], true);

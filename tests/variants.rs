@@ -257,6 +257,57 @@ fn switched_off_feature_leaves_no_code_behind() {
     assert_eq!(strip(off), gooch);
 }
 
+/// Regression: a variant without lights kept every node and function its
+/// light sums read — standard's 32 feature combinations without lights
+/// were 32 shaders, each evaluating the multiscatter table per pixel for
+/// an empty loop, and gooch's hoisted `warm` for nothing. The sums are
+/// zero there and read nothing: what only they read is pruned.
+#[test]
+fn a_variant_without_lights_prunes_what_only_its_sums_read() {
+    let p = shipped();
+    let out = build_with(&p, "directional=0..1", Some(&["gooch", "standard"]));
+    let gooch = wgsl_of(&out, "gooch", &[], &[]);
+    assert!(
+        !gooch.contains("gooch_warm") && !gooch.contains("gooch_lit"),
+        "{gooch}"
+    );
+    assert!(gooch.contains("let node_lights = vec3<f32>(0.0);"));
+    let unlit = out
+        .manifest
+        .variants
+        .iter()
+        .find(|v| v.material == "gooch" && v.light_configs.is_empty())
+        .unwrap();
+    let hoist = unlit.hoist.as_ref().expect("cool and unlit are hoisted");
+    assert!(
+        !hoist.nodes.contains(&"warm".to_string()),
+        "{:?}",
+        hoist.nodes
+    );
+    // With a light, warm is hoisted and the lit term called.
+    let lit = wgsl_of(&out, "gooch", &[("directional", 1)], &[]);
+    assert!(lit.contains("gooch_lit"));
+    // standard without lights: emissive alone, one shader for every
+    // feature combination.
+    let shaders: std::collections::BTreeSet<&str> = out
+        .manifest
+        .variants
+        .iter()
+        .filter(|v| v.material == "standard" && v.light_configs.is_empty())
+        .map(|v| v.hash.as_str())
+        .collect();
+    assert_eq!(shaders.len(), 1, "{shaders:?}");
+    let text = &out.shaders[*shaders.first().unwrap()];
+    assert!(
+        !text.contains("STANDARD_ENERGY") && !text.contains("ggx_d"),
+        "{text}"
+    );
+    assert!(
+        text.contains("add_vec3(node_lights, material.emissive)"),
+        "{text}"
+    );
+}
+
 #[test]
 fn lambert_prunes_the_unlit_term_and_the_final_addition() {
     let p = shipped();

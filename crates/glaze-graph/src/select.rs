@@ -72,6 +72,14 @@ impl MaterialGraph<'_> {
     /// As `select`; with `with_alpha` the material's alpha is an output
     /// too (a variant that blends or is tested by coverage).
     pub fn select_for(&self, features: &[usize], with_alpha: bool) -> Selection {
+        self.select_lit(features, with_alpha, true)
+    }
+
+    /// As `select_for`; with `lit = false` (a variant without lights)
+    /// every light sum is zero and reads nothing, so the nodes only the
+    /// sums read — per-light terms and what feeds them alone — are pruned
+    /// with their functions, as a switched-off feature's are.
+    pub fn select_lit(&self, features: &[usize], with_alpha: bool, lit: bool) -> Selection {
         let mut needed = BTreeSet::new();
         let alpha = if with_alpha {
             self.alpha.as_ref().map(|a| self.effective(a, features))
@@ -87,8 +95,10 @@ impl MaterialGraph<'_> {
             })
             .collect();
         while let Some(n) = stack.pop() {
-            if needed.insert(n.clone()) {
-                stack.extend(self.deps(&self.nodes[&n], features));
+            let node = &self.nodes[&n];
+            let unlit_sum = !lit && matches!(node.op, Op::SumLights { .. });
+            if needed.insert(n.clone()) && !unlit_sum {
+                stack.extend(self.deps(node, features));
             }
         }
         let outer: BTreeSet<String> = needed
@@ -103,7 +113,7 @@ impl MaterialGraph<'_> {
             };
             let mut body = BTreeSet::new();
             let mut stack: Vec<String> = match self.effective(&Arg::Node(term.clone()), features) {
-                Arg::Node(n) if self.nodes[&n].per_light => vec![n],
+                Arg::Node(n) if lit && self.nodes[&n].per_light => vec![n],
                 _ => vec![],
             };
             while let Some(n) = stack.pop() {

@@ -1,11 +1,3 @@
-fn lambert_lit(l: vec3<f32>, n: vec3<f32>, v: vec3<f32>, surface: vec3<f32>) -> vec3<f32> {
-    return surface;
-}
-
-fn light_term(l: vec3<f32>, n: vec3<f32>, c_light: vec3<f32>, f: vec3<f32>) -> vec3<f32> {
-    return max(dot(l, n), 0.0) * c_light * f;
-}
-
 struct Frame {
     view_proj: mat4x4<f32>,
     eye: vec3<f32>,
@@ -75,9 +67,6 @@ fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
 
 @fragment
 fn fs_main(in: VertexOutput) -> @location(0) vec4<f32> {
-    let n = glaze_unit(in.normal);
-    let p = in.world_pos;
-    let v = normalize(frame.eye - p);
     let node_lights = vec3<f32>(0.0);
     return vec4<f32>(node_lights, 1.0);
 }

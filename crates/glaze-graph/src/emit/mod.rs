@@ -235,6 +235,13 @@ impl Prepared<'_> {
                 any_sum && *c != Count::Exact(0) && g.light_kinds.contains(&lib.configs[*slot].kind)
             })
             .collect();
+        // No light reaches a sum: the variant is generated from the unlit
+        // selection, where the sums read nothing and what only they read is
+        // pruned (no per-pixel work feeding an empty loop, no hoisting of
+        // it, no functions).
+        if self.lit && any_sum && used.is_empty() {
+            return self.unlit().generate(lights);
+        }
         let bindings = LightBinding::plan(lib, &used);
         let slots: Vec<usize> = bindings
             .iter()

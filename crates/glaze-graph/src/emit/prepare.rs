@@ -38,6 +38,13 @@ pub struct Prepared<'g> {
     /// Material nodes in evaluation order.
     pub(super) nodes: Vec<String>,
     pub(super) hoist: Option<std::sync::Arc<HoistCode>>,
+    /// The options it was prepared with, for its unlit twin.
+    pub(super) options: GenerateOptions,
+    /// Prepared for variants with lights (its sums read their terms).
+    pub(super) lit: bool,
+    /// The same features prepared for a variant without lights — every
+    /// sum zero, what only the sums read pruned — made on first need.
+    pub(super) unlit: std::sync::OnceLock<Box<Prepared<'g>>>,
 }
 
 impl<'g> Prepared<'g> {
@@ -61,12 +68,22 @@ impl MaterialGraph<'_> {
     /// Everything of a variant that its lights do not change, for
     /// `Prepared::generate` to make each light combination from.
     pub fn prepare(&self, features: &[usize], options: &GenerateOptions) -> Prepared<'_> {
+        self.prepare_lit(features, options, true)
+    }
+
+    /// As `prepare`; `lit = false` for the variants without lights.
+    pub(super) fn prepare_lit(
+        &self,
+        features: &[usize],
+        options: &GenerateOptions,
+        lit: bool,
+    ) -> Prepared<'_> {
         let hoist = options.hoist;
         // The encoded workflow: each light term encoded before it is
         // summed, the encoding's parameters from `frame.encode`.
         let encoded = self.library.workflow_encoding(options.workflow);
         let form = options.output;
-        let sel = self.select_for(features, form.reads_alpha());
+        let sel = self.select_lit(features, form.reads_alpha(), lit);
         // Constant folding happens in both modes: it moves no work between
         // stages, it removes it.
         let folded = self.fold(&sel, features);
@@ -186,6 +203,17 @@ impl MaterialGraph<'_> {
             hoisted_struct,
             nodes,
             hoist,
+            options: options.clone(),
+            lit,
+            unlit: std::sync::OnceLock::new(),
         }
+    }
+}
+
+impl<'g> Prepared<'g> {
+    /// These features prepared for a variant without lights.
+    pub(super) fn unlit(&self) -> &Prepared<'g> {
+        self.unlit
+            .get_or_init(|| Box::new(self.graph.prepare_lit(&self.features, &self.options, false)))
     }
 }
