@@ -193,3 +193,35 @@ fn hard_cases_of_standard_are_finite_and_as_defined() {
         }
     }
 }
+
+/// `standard`'s material-rate nodes (the clamped roughness and α) are
+/// hoisted into a compute shader; evaluated per pixel instead
+/// (`--no-hoist`) the picture is the same, on both backends.
+#[test]
+fn standard_hoisted_and_per_pixel_render_the_same() {
+    let mut p = project();
+    let s = scene(&mut p, "gpu/standard-spheres.toml");
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let render = |hoist: bool| {
+            let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+            glaze_render::Renderer::with_hoist(gpu, p.clone(), hoist)
+                .render(&s)
+                .unwrap()
+                .0
+                .pixels
+        };
+        let (hoisted, per_pixel) = (render(true), render(false));
+        let lit = hoisted.iter().filter(|px| px[0] > 0.0).count();
+        assert!(lit > 2500, "{backend}: {lit} lit pixels");
+        for (i, (a, b)) in hoisted.iter().zip(&per_pixel).enumerate() {
+            for c in 0..3 {
+                assert!(
+                    Tolerance::F32.allows(a[c] as f64, b[c] as f64),
+                    "{backend}: pixel {i} channel {c}: {} vs {}",
+                    a[c],
+                    b[c]
+                );
+            }
+        }
+    }
+}
