@@ -159,6 +159,24 @@ fn the_shadow_tables_are_the_measured_ones() {
     }
 }
 
+/// docs/pbr.md shows the tables of the run that wrote
+/// docs/accuracy-brdf.md.
+#[test]
+fn the_brdf_tables_are_the_measured_ones() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/pbr.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy-brdf.md").unwrap();
+    for (family, rows) in [("brdf", 9), ("brdf-area", 7)] {
+        let shown = table(&doc, &format!("<!-- table: {family} -->"));
+        let measured = table(&acc, &format!("## `{family}`"));
+        assert_eq!(shown.lines().count(), rows, "{family}:\n{shown}");
+        assert_eq!(
+            shown, measured,
+            "{family}: copy the table from docs/accuracy-brdf.md"
+        );
+    }
+}
+
 /// The first table after `after` in a Markdown text.
 fn table(text: &str, after: &str) -> String {
     let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));
