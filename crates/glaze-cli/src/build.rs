@@ -66,9 +66,8 @@ pub struct BuildArgs {
     /// `human` (default) or `json`: one JSON object per line on stdout —
     /// each variant compiled or reused, each error with its file, line
     /// and column, and the build's end — as cargo does.
-    #[arg(long, value_name = "FORMAT", default_value = "human",
-          value_parser = ["human", "json"])]
-    message_format: String,
+    #[arg(long, value_name = "FORMAT", value_enum, default_value_t = Messages::Human)]
+    message_format: Messages,
     /// Write a Makefile-syntax depfile (ninja reads it): the manifest
     /// depends on every input.
     #[arg(long, value_name = "FILE")]
@@ -76,13 +75,9 @@ pub struct BuildArgs {
 }
 
 pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
-    let json = a.message_format == "json";
     // Every mistake goes through `msg`: in JSON mode it is a message too.
-    let msg = if json {
-        Messages::Json
-    } else {
-        Messages::Human
-    };
+    let msg = a.message_format;
+    let json = msg == Messages::Json;
     let targets = glaze_compile::Target::parse_list(&a.target)
         .map_err(|e| msg.error(format_args!("--target: {e}")))?;
     let mut project = if json {
@@ -165,7 +160,7 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
         .write_stamped(&a.out, stamp.as_deref())
         .map_err(|e| msg.error(format_args!("cannot write `{}`: {e}", a.out.display())))?;
     write_depfile(&a, &project, msg)?;
-    report(&a, &output, json);
+    report(&a, &output);
     // The process ends after this: freeing a big build's output (each
     // variant record's names and maps; ~140 ms for 12,800 variants, on one
     // thread) is work the operating system does at exit anyway.
@@ -187,7 +182,8 @@ fn write_depfile(a: &BuildArgs, project: &Project, msg: Messages) -> Result<(), 
         .map_err(|e| msg.error(format_args!("cannot write `{}`: {e}", path.display())))
 }
 
-fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
+fn report(a: &BuildArgs, output: &BuildOutput) {
+    let msg = a.message_format;
     let m = &output.manifest;
     // On stderr in either format: a damaged entry costs time, never output.
     let damaged = &output.stats.damaged;
@@ -204,11 +200,6 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
         );
     }
     // A part of a sharded build holds some materials' variants only.
-    let msg = if json {
-        Messages::Json
-    } else {
-        Messages::Human
-    };
     for mat in &m.materials {
         if mat.variant_count == 0 && a.shard.is_none() {
             msg.warning(format_args!(
@@ -217,7 +208,7 @@ fn report(a: &BuildArgs, output: &BuildOutput, json: bool) {
             ));
         }
     }
-    if json {
+    if msg == Messages::Json {
         for (i, v) in m.variants.iter().enumerate() {
             let fresh = output.stats.fresh.get(i).copied().unwrap_or(true);
             emit(json!({

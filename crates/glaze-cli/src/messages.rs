@@ -10,8 +10,8 @@ use std::process::ExitCode;
 use glaze_diag::{Diagnostic, Sources};
 use serde_json::json;
 
-/// How messages are written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// How messages are written (`--message-format human|json`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Messages {
     Human,
     Json,
