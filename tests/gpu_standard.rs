@@ -31,14 +31,13 @@ fn combinations(p: &Project) -> Vec<Vec<(String, String)>> {
 
 /// `s` with every `standard` object at these feature values.
 fn with_features(p: &Project, s: &Scene, values: &[(String, String)]) -> Scene {
-    let m = p.materials.get("standard").unwrap();
+    let values: Vec<(&str, &str)> = values
+        .iter()
+        .map(|(a, v)| (a.as_str(), v.as_str()))
+        .collect();
     let mut s = s.clone();
-    for o in s.objects.iter_mut().filter(|o| o.material == "standard") {
-        for (axis, value) in values {
-            let (i, f) = m.feature(axis).unwrap();
-            o.features[i] = f.values.iter().position(|v| v == value).unwrap();
-        }
-    }
+    s.set_features(p.materials.get("standard").unwrap(), &values)
+        .unwrap();
     s
 }
 

@@ -97,18 +97,7 @@ fn with(p: &Project, s: &Scene, values: &[(&str, &str)]) -> Result<Scene, String
         .get("standard")
         .ok_or("no material `standard`")?;
     let mut s = s.clone();
-    for o in &mut s.objects {
-        for &(axis, value) in values {
-            let (i, f) = m
-                .feature(axis)
-                .ok_or_else(|| format!("`standard` has no feature `{axis}`"))?;
-            o.features[i] = f
-                .values
-                .iter()
-                .position(|v| v == value)
-                .ok_or_else(|| format!("`{axis}` has no value `{value}`"))?;
-        }
-    }
+    s.set_features(m, values)?;
     Ok(s)
 }
 

@@ -297,6 +297,38 @@ impl Scene {
 }
 
 impl Scene {
+    /// Every object of `material` at these feature values, by name (the
+    /// other axes and objects as they are): one scene rendered at each of
+    /// a material's feature combinations. An axis or value the material
+    /// does not have is an error naming it.
+    pub fn set_features(
+        &mut self,
+        material: &glaze_material::Material,
+        values: &[(&str, &str)],
+    ) -> Result<(), String> {
+        let mut set = Vec::with_capacity(values.len());
+        for &(axis, value) in values {
+            let (i, f) = material
+                .feature(axis)
+                .ok_or_else(|| format!("`{}` has no feature `{axis}`", material.name))?;
+            let v =
+                f.values.iter().position(|x| x == value).ok_or_else(|| {
+                    format!("`{axis}` of `{}` has no value `{value}`", material.name)
+                })?;
+            set.push((i, v));
+        }
+        for o in self
+            .objects
+            .iter_mut()
+            .filter(|o| o.material == material.name)
+        {
+            for &(i, v) in &set {
+                o.features[i] = v;
+            }
+        }
+        Ok(())
+    }
+
     pub fn aspect(&self) -> f64 {
         self.output.width as f64 / self.output.height as f64
     }
