@@ -445,17 +445,12 @@ fn documented_loop(dark: Option<usize>) -> Result<Picture, Box<dyn std::error::E
     let light_bufs: Vec<(u32, wgpu::Buffer)> = lights
         .iter()
         .map(|b| {
-            let usage = if b.storage {
-                wgpu::BufferUsages::STORAGE
-            } else {
-                wgpu::BufferUsages::UNIFORM
-            };
             (
                 b.binding,
                 device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                     label: Some(&b.kind),
                     contents: b.bytes(),
-                    usage: usage | wgpu::BufferUsages::COPY_DST,
+                    usage: b.usage() | wgpu::BufferUsages::COPY_DST,
                 }),
             )
         })
@@ -727,13 +722,8 @@ fn layouts_declare_each_buffer_s_least_size() {
         let buffers: Vec<wgpu::Buffer> = blocks
             .iter()
             .map(|b| {
-                let usage = if b.storage {
-                    wgpu::BufferUsages::STORAGE
-                } else {
-                    wgpu::BufferUsages::UNIFORM
-                };
                 let bytes = b.bytes();
-                buffer(if short { &bytes[..16] } else { bytes }, usage)
+                buffer(if short { &bytes[..16] } else { bytes }, b.usage())
             })
             .collect();
         let mut entries = vec![wgpu::BindGroupEntry {

@@ -129,15 +129,10 @@ impl Frame {
             let light_bufs: Vec<(u32, wgpu::Buffer)> = blocks
                 .iter()
                 .map(|b| {
-                    let usage = if b.storage {
-                        wgpu::BufferUsages::STORAGE
-                    } else {
-                        wgpu::BufferUsages::UNIFORM
-                    };
                     let buf = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
                         label: Some(&b.kind),
                         contents: b.bytes(),
-                        usage,
+                        usage: b.usage(),
                     });
                     (b.binding, buf)
                 })

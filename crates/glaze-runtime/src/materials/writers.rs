@@ -276,6 +276,16 @@ impl LightBlock {
         block
     }
 
+    /// How its buffer is bound: `STORAGE` for a dynamic block, else
+    /// `UNIFORM` (add `COPY_DST` to rewrite it).
+    pub fn usage(&self) -> wgpu::BufferUsages {
+        if self.storage {
+            wgpu::BufferUsages::STORAGE
+        } else {
+            wgpu::BufferUsages::UNIFORM
+        }
+    }
+
     /// The configuration slots this buffer holds lights of.
     pub fn slots(&self) -> &[usize] {
         &self.slots
