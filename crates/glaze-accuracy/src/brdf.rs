@@ -1,13 +1,14 @@
 //! The `brdf` family: `standard`'s approximation axes (Schlick's
 //! Fresnel, the visibility fits) and its options (Burley's diffuse,
 //! multiscatter), each variant rendered on a grid of spheres at roughness
-//! 0.05, 0.25, 0.5 and 1, dielectric and metal, and priced against the
-//! exact form in f64 — the Fresnel equations and height-correlated Smith,
-//! with the choice's diffuse lobe and multiscatter — beside its GPU time;
-//! and `brdf-area`: a disk light's evaluations (representative point,
-//! 4/16/64 samples, the polygon closed form) shading `standard`'s
-//! specular lobe, against the light's definition integrated in f64 — the
-//! polygon form is exact for Lambert only, and here an approximation.
+//! 0.05, 0.25, 0.5 and 1, dielectric and metal, under a point and a
+//! sphere light, and priced against the exact form in f64 — the Fresnel
+//! equations and height-correlated Smith, with the choice's diffuse lobe
+//! and multiscatter — beside its GPU time; and `brdf-area`: a disk
+//! light's evaluations (representative point, 4/16/64 samples, the
+//! polygon closed form) shading `standard`'s specular lobe, against the
+//! light's definition integrated in f64 — the polygon form is exact for
+//! Lambert only, and here an approximation.
 
 use glaze_compile::Project;
 use glaze_runtime::MaterialsOptions;
@@ -65,7 +66,9 @@ impl BrdfScene {
                 );
             }
         }
-        text += "[[light]]\ntype = \"directional\"\ndirection = [-0.3, -0.4, -1.0]\ncolor = [1.5, 1.5, 1.5]\n\n\
+        // A point and an area light (#25): the sphere light sampled alike
+        // on the GPU and in the reference, so the error is the BRDF's.
+        text += "[[light]]\ntype = \"sphere\"\nposition = [-1.6, 1.4, 2.2]\nradius = 0.5\ncolor = [6.0, 6.0, 6.0]\nevaluation = \"sampled16\"\n\n\
                  [[light]]\ntype = \"point\"\nposition = [1.5, 1.5, 2.0]\ncolor = [4.0, 4.0, 4.0]\n";
         let mut area = Vec::new();
         for ev in AREA_EVALUATIONS {
