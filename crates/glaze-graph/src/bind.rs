@@ -19,10 +19,13 @@ pub(crate) struct Resolver<'m> {
 impl Resolver<'_> {
     fn type_of(&self, name: &str) -> Option<(Arg, TypeRef, String)> {
         if let Some(b) = Builtin::parse(name) {
+            return Some((Arg::Builtin(b), b.ty(), format!("builtin `{name}`")));
+        }
+        if self.material.textures.contains_key(name) {
             return Some((
-                Arg::Builtin(b),
-                TypeRef::VecF(3),
-                format!("builtin `{name}`"),
+                Arg::Texture(name.into()),
+                TypeRef::Texture2d,
+                format!("texture `{name}`"),
             ));
         }
         if let Some(p) = self.material.params.get(name) {
@@ -36,9 +39,20 @@ impl Resolver<'_> {
         Some((Arg::Node(name.into()), ty.clone(), format!("node `{name}`")))
     }
 
+    /// The sampler of texture `name`, or of the texture `name` is
+    /// `<texture>_sampler` of (the name a sampler port binds by).
+    fn sampler_of(&self, name: &str) -> Option<Arg> {
+        let t =
+            self.material.textures.keys().find(|t| {
+                t.as_str() == name || name.strip_suffix("_sampler") == Some(t.as_str())
+            })?;
+        Some(Arg::Sampler(t.clone()))
+    }
+
     fn candidates(&self) -> Vec<&str> {
         let mut c: Vec<&str> = Builtin::ALL.iter().map(|b| b.name()).collect();
         c.extend(self.material.params.keys().map(String::as_str));
+        c.extend(self.material.textures.keys().map(String::as_str));
         c.extend(self.material.nodes.keys().map(String::as_str));
         c
     }
@@ -67,6 +81,24 @@ impl Resolver<'_> {
                             format!("an array of {} numbers", values.len())
                         },
                         source_desc: "the literal".into(),
+                        loc: input.loc.clone(),
+                        port_loc: port_loc.cloned(),
+                    });
+                    None
+                }
+            },
+            Source::Name(name) if *ty == TypeRef::Sampler => match self.sampler_of(name) {
+                Some(arg) => Some(arg),
+                None => {
+                    errors.push(GraphError::Type {
+                        port: port.into(),
+                        func: func.into(),
+                        expected: "sampler (a texture parameter's name)".into(),
+                        found: self
+                            .type_of(name)
+                            .map(|(_, t, d)| format!("{t} ({d})"))
+                            .unwrap_or_else(|| "no texture".into()),
+                        source_desc: format!("`{name}`"),
                         loc: input.loc.clone(),
                         port_loc: port_loc.cloned(),
                     });
@@ -131,7 +163,7 @@ impl Resolver<'_> {
         }
         let mut args = Vec::new();
         for p in &sig.params {
-            if !p.ty.is_value() {
+            if !p.ty.is_value() && !p.ty.is_resource() {
                 errors.push(GraphError::Invalid {
                     message: format!(
                         "port `{}` of `{func}` has type {}, which no node carries",
@@ -146,6 +178,28 @@ impl Resolver<'_> {
             }
             let arg = match node.inputs.get(&p.name) {
                 Some(input) => self.source(input, &p.ty, &p.name, func, Some(&p.loc), errors),
+                None if p.ty == TypeRef::Sampler => match self.sampler_of(&p.name) {
+                    Some(arg) => Some(arg),
+                    None => {
+                        errors.push(GraphError::Unwired {
+                            port: p.name.clone(),
+                            func: func.into(),
+                            ty: p.ty.to_string(),
+                            loc: node.loc.clone(),
+                            port_loc: p.loc.clone(),
+                            help: format!(
+                                "name it `<texture>_sampler`, or wire it with `in = {{ {} = \"<texture>\" }}`; textures: {}",
+                                p.name,
+                                if self.material.textures.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    self.material.textures.keys().cloned().collect::<Vec<_>>().join(", ")
+                                }
+                            ),
+                        });
+                        None
+                    }
+                },
                 None => match self.type_of(&p.name) {
                     Some((arg, found, _)) if found == p.ty => Some(arg),
                     Some((_, found, desc_)) => {

@@ -96,7 +96,7 @@ impl<'a> MaterialGraph<'a> {
         for b in Builtin::ALL {
             index.insert(b.name().into(), graph.add_node(Vertex::Builtin(b)));
         }
-        for p in material.params.keys() {
+        for p in material.params.keys().chain(material.textures.keys()) {
             index.insert(p.clone(), graph.add_node(Vertex::Param(p.clone())));
         }
         for n in material.nodes.keys() {
@@ -329,7 +329,9 @@ fn link(
             .iter()
             .filter_map(|(_, a)| match a {
                 Arg::Builtin(b) => Some(b.name()),
-                Arg::Param(p) | Arg::Node(p) => Some(p.as_str()),
+                Arg::Param(p) | Arg::Node(p) | Arg::Texture(p) | Arg::Sampler(p) => {
+                    Some(p.as_str())
+                }
                 Arg::Literal(_) => None,
             })
             .collect();
@@ -374,10 +376,32 @@ fn link(
 }
 
 fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
+    if let Some(t) = material.textures.values().nth(crate::MAX_TEXTURES) {
+        errors.push(GraphError::Invalid {
+            message: format!(
+                "texture `{}` is the material's {}th; a material binds at most {}",
+                t.name,
+                crate::MAX_TEXTURES + 1,
+                crate::MAX_TEXTURES
+            ),
+            loc: t.loc.clone(),
+            label: "declared here".into(),
+            help: Some(
+                "WebGPU guarantees 16 sampled textures and 16 samplers per shader stage; pack data textures' channels together (glTF packs metallic and roughness in one)".into(),
+            ),
+            related: None,
+        });
+    }
     for (what, name, loc) in material
         .params
         .values()
         .map(|p| ("parameter", &p.name, &p.loc))
+        .chain(
+            material
+                .textures
+                .values()
+                .map(|t| ("texture", &t.name, &t.loc)),
+        )
         .chain(material.nodes.values().map(|n| ("node", &n.name, &n.loc)))
     {
         if Builtin::parse(name).is_some() {
@@ -386,7 +410,7 @@ fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
                 loc: loc.clone(),
                 label: "declared here".into(),
                 help: Some(
-                    "`n`, `v`, `p`, `l` and `c_light` are builtins; choose another name".into(),
+                    "`n`, `v`, `p`, `l`, `c_light`, `uv`, `tangent` and `bitangent` are builtins; choose another name".into(),
                 ),
                 related: None,
             });
@@ -402,14 +426,19 @@ fn check_names(material: &Material, errors: &mut Vec<GraphError>) {
             });
         }
     }
-    for p in material.params.values() {
-        if let Some(n) = material.nodes.get(&p.name) {
+    let declared = material
+        .params
+        .values()
+        .map(|p| (&p.name, &p.loc))
+        .chain(material.textures.values().map(|t| (&t.name, &t.loc)));
+    for (name, at) in declared {
+        if let Some(n) = material.nodes.get(name) {
             errors.push(GraphError::Invalid {
-                message: format!("`{}` is both a parameter and a node", p.name),
+                message: format!("`{name}` is both a parameter and a node"),
                 loc: n.loc.clone(),
                 label: "node declared here".into(),
                 help: Some("parameters and nodes share one namespace; rename one".into()),
-                related: Some((p.loc.clone(), "parameter declared here".into())),
+                related: Some((at.clone(), "parameter declared here".into())),
             });
         }
     }

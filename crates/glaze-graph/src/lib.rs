@@ -34,8 +34,9 @@ mod tests;
 
 pub use emit::{
     CountConstant, DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
-    GROUP_MATERIAL, GROUP_OBJECT, GenerateOptions, Interface, LightBinding, MAX_SHADOWED, Origin,
-    PassGroup, Prepared, SHADOW_DATA_BINDING, SHADOW_ENTRY_SIZE, SHADOW_MAP_BINDING, Stage,
+    GROUP_MATERIAL, GROUP_OBJECT, GenerateOptions, Interface, LightBinding, MAX_SHADOWED,
+    MAX_TEXTURES, Origin, PassGroup, Prepared, SHADOW_DATA_BINDING, SHADOW_ENTRY_SIZE,
+    SHADOW_MAP_BINDING, Stage, SurfaceAttributes, TEXTURE_BINDING_BASE, TextureBinding,
     VERTEX_ENTRY, VariantCode, Weight, count_declarations,
 };
 pub use error::GraphError;

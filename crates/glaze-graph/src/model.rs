@@ -22,10 +22,27 @@ pub enum Builtin {
     L,
     /// The current light's colour after its falloff.
     CLight,
+    /// Texture coordinates (TEXCOORD_0; glTF's convention: origin top-left,
+    /// v down).
+    Uv,
+    /// Unit tangent, world space, orthogonal to `n`; w is the handedness
+    /// sign (glTF's TANGENT).
+    Tangent,
+    /// `cross(n, tangent.xyz) * tangent.w`.
+    Bitangent,
 }
 
 impl Builtin {
-    pub const ALL: [Builtin; 5] = [Self::N, Self::V, Self::P, Self::L, Self::CLight];
+    pub const ALL: [Builtin; 8] = [
+        Self::N,
+        Self::V,
+        Self::P,
+        Self::L,
+        Self::CLight,
+        Self::Uv,
+        Self::Tangent,
+        Self::Bitangent,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -34,7 +51,25 @@ impl Builtin {
             Self::P => "p",
             Self::L => "l",
             Self::CLight => "c_light",
+            Self::Uv => "uv",
+            Self::Tangent => "tangent",
+            Self::Bitangent => "bitangent",
         }
+    }
+
+    /// The type a port bound to it has.
+    pub fn ty(self) -> TypeRef {
+        match self {
+            Self::Uv => TypeRef::VecF(2),
+            Self::Tangent => TypeRef::VecF(4),
+            _ => TypeRef::VecF(3),
+        }
+    }
+
+    /// Read from the mesh's surface attributes (vertex buffer slot 2),
+    /// which a variant reading none of these does not bind.
+    pub fn is_surface_attribute(self) -> bool {
+        matches!(self, Self::Uv | Self::Tangent | Self::Bitangent)
     }
 
     pub fn parse(s: &str) -> Option<Self> {
@@ -51,6 +86,10 @@ impl Builtin {
 pub enum Arg {
     Builtin(Builtin),
     Param(String),
+    /// A texture parameter's texture.
+    Texture(String),
+    /// A texture parameter's sampler.
+    Sampler(String),
     Node(String),
     /// A literal already spelled as WGSL of the port's type.
     Literal(String),

@@ -40,7 +40,14 @@ impl Rate {
     /// and colour depend on the position for every local light.
     pub fn of_builtin(b: Builtin) -> Self {
         match b {
-            Builtin::N | Builtin::V | Builtin::P | Builtin::L | Builtin::CLight => Self::Pixel,
+            Builtin::N
+            | Builtin::V
+            | Builtin::P
+            | Builtin::L
+            | Builtin::CLight
+            | Builtin::Uv
+            | Builtin::Tangent
+            | Builtin::Bitangent => Self::Pixel,
         }
     }
 }
@@ -105,6 +112,9 @@ fn rate_of(
                 let r = match arg {
                     Arg::Literal(_) => Rate::Constant,
                     Arg::Param(_) => Rate::Material,
+                    // Neither the fold nor the hoist shader binds textures:
+                    // a node reading one is evaluated where it is drawn.
+                    Arg::Texture(_) | Arg::Sampler(_) => Rate::Pixel,
                     Arg::Builtin(b) => Rate::of_builtin(*b),
                     Arg::Node(n) => rate_of(nodes, library, n, memo),
                 };

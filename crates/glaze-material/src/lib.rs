@@ -38,7 +38,9 @@ mod model;
 mod raw;
 mod resolve;
 pub mod srgb;
+mod texture;
 
 pub use error::MaterialError;
 pub use model::*;
 pub use resolve::{MAX_EXTENDS_DEPTH, MaterialSet, load_materials, material_name};
+pub use texture::*;

@@ -182,6 +182,9 @@ pub struct Material {
     /// budget, inherited along `extends`); `None`: the project's.
     pub max_variants: Option<(u64, Loc)>,
     pub params: BTreeMap<String, Param>,
+    /// `texture2d` parameters: bound as a texture and a sampler, never in
+    /// `MaterialParams`. One namespace with `params`.
+    pub textures: BTreeMap<String, crate::TextureParam>,
     /// Sorted by name: a feature's index is its digit in a variant key.
     pub features: Vec<Feature>,
     /// Axes fixed to one value (index into the axis's values).

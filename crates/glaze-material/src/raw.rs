@@ -44,6 +44,11 @@ pub(crate) struct RawParam {
     pub min: Option<Spanned<f64>>,
     pub max: Option<Spanned<f64>>,
     pub doc: Option<String>,
+    // `texture2d` only.
+    pub color_space: Option<Spanned<String>>,
+    pub filter: Option<Spanned<String>>,
+    pub anisotropy: Option<Spanned<i64>>,
+    pub address: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]

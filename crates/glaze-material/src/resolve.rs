@@ -69,7 +69,7 @@ const MAX_NAME: usize = 128;
 /// so an unbounded chain costs quadratic memory.
 pub const MAX_EXTENDS_DEPTH: usize = 64;
 
-fn loc<T>(file: FileId, s: &Spanned<T>) -> Loc {
+pub(crate) fn loc<T>(file: FileId, s: &Spanned<T>) -> Loc {
     Loc::new(file, s.span())
 }
 
@@ -247,6 +247,7 @@ fn apply(
         alpha: None,
         max_variants: None,
         params: BTreeMap::new(),
+        textures: BTreeMap::new(),
         features: Vec::new(),
         pins: BTreeMap::new(),
         nodes: BTreeMap::new(),
@@ -297,7 +298,32 @@ fn apply(
         });
     }
     for (k, p) in &raw.params {
-        apply_param(file, k, p, &mut m.params, errors);
+        let texture = match &p.get_ref().ty {
+            Some(t) => t.get_ref() == crate::TEXTURE2D,
+            None => m.textures.contains_key(k.get_ref()),
+        };
+        if texture && m.params.contains_key(k.get_ref()) {
+            errors.push(MaterialError::Common(Mistake::Invalid {
+                loc: loc(file, k),
+                message: format!(
+                    "`{}` is a value parameter where it was first declared",
+                    k.get_ref()
+                ),
+                help: Some("a parameter keeps its type along `extends`".into()),
+            }));
+        } else if texture {
+            crate::texture::apply_texture(file, k, p, &mut m.textures, errors);
+        } else {
+            if let Some(t) = m.textures.get(k.get_ref()) {
+                errors.push(MaterialError::Common(Mistake::Invalid {
+                    loc: loc(file, k),
+                    message: format!("`{}` is a texture2d where it was first declared", t.name),
+                    help: Some("a parameter keeps its type along `extends`".into()),
+                }));
+                continue;
+            }
+            apply_param(file, k, p, &mut m.params, errors);
+        }
     }
     for (k, f) in &raw.features {
         apply_feature(file, k, f, &mut m.features, errors);
@@ -355,7 +381,7 @@ fn apply(
     (errors.len() == before).then_some(m)
 }
 
-fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> {
+pub(crate) fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> {
     let bad = |found: &str| MaterialError::Type {
         loc: loc(file, v),
         expected: "a number or an array of numbers".into(),
@@ -408,6 +434,25 @@ fn apply_param(
 ) {
     let rp = p.get_ref();
     let name = key.get_ref().clone();
+    let texture_only = [
+        rp.color_space.as_ref().map(|v| loc(file, v)),
+        rp.filter.as_ref().map(|v| loc(file, v)),
+        rp.anisotropy.as_ref().map(|v| loc(file, v)),
+        rp.address.as_ref().map(|v| loc(file, v)),
+    ];
+    if let Some(at) = texture_only.into_iter().flatten().next() {
+        errors.push(MaterialError::Common(Mistake::Invalid {
+            loc: at,
+            message: format!(
+                "parameter `{name}` is not a texture: it has no colour space or sampler"
+            ),
+            help: Some(format!(
+                "`color_space`, `filter`, `anisotropy` and `address` belong to `type = \"{}\"`",
+                crate::TEXTURE2D
+            )),
+        }));
+        return;
+    }
     let inherited = params.get(&name).cloned();
     let ty = match (&rp.ty, &inherited) {
         (Some(t), _) => match ParamType::parse(t.get_ref()) {
@@ -417,7 +462,10 @@ fn apply_param(
                     what: "parameter type",
                     name: t.get_ref().clone(),
                     loc: loc(file, t),
-                    help: suggestion(t.get_ref(), ParamType::NAMES),
+                    help: suggestion(
+                        t.get_ref(),
+                        ParamType::NAMES.iter().copied().chain([crate::TEXTURE2D]),
+                    ),
                 }));
                 return;
             }

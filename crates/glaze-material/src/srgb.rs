@@ -15,6 +15,15 @@ pub fn decode(encoded: f64) -> f64 {
     }
 }
 
+/// The sRGB transfer function (IEC 61966-2-1): linear to encoded.
+pub fn encode(linear: f64) -> f64 {
+    if linear <= 0.0031308 {
+        linear * 12.92
+    } else {
+        1.055 * linear.powf(1.0 / 2.4) - 0.055
+    }
+}
+
 /// The linear components of an sRGB colour value: `"#rrggbb"` or
 /// `"#rrggbbaa"`, or an array of 3 or 4 integer codes 0..=255. Alpha, the
 /// fourth component, is a coverage and is not decoded.

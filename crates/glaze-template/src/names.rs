@@ -20,6 +20,11 @@ pub const PARAMS_STRUCT: &str = "MaterialParams";
 /// binding 1).
 pub const HOISTED_STRUCT: &str = "Hoisted";
 
+/// A texture parameter `t` is bound as `glaze_texture_t` and its sampler
+/// as `glaze_sampler_t` (the `glaze_` prefix is reserved).
+pub const TEXTURE_PREFIX: &str = "glaze_texture_";
+pub const SAMPLER_PREFIX: &str = "glaze_sampler_";
+
 /// Declarations and locals of glaze's skeleton: a template declaring one
 /// of these would collide with, or be shadowed by, generated code.
 pub const GENERATED: &[&str] = &[

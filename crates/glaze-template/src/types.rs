@@ -14,6 +14,10 @@ pub enum TypeRef {
     VecF(u8),
     /// A named struct declared in a template.
     Struct(String),
+    /// `texture_2d<f32>`: a port bound to a texture parameter.
+    Texture2d,
+    /// `sampler`: a port bound to a texture parameter's sampler.
+    Sampler,
     /// Anything else, kept as WGSL text for messages.
     Other(String),
 }
@@ -35,6 +39,16 @@ impl TypeRef {
             {
                 Self::VecF(*size as u8)
             }
+            TypeInner::Image {
+                dim: naga::ImageDimension::D2,
+                arrayed: false,
+                class:
+                    naga::ImageClass::Sampled {
+                        kind: ScalarKind::Float,
+                        multi: false,
+                    },
+            } => Self::Texture2d,
+            TypeInner::Sampler { comparison: false } => Self::Sampler,
             TypeInner::Struct { .. } => {
                 Self::Struct(t.name.clone().unwrap_or_else(|| "<anonymous>".into()))
             }
@@ -57,6 +71,12 @@ impl TypeRef {
             self,
             Self::F32 | Self::I32 | Self::U32 | Self::Bool | Self::VecF(_)
         )
+    }
+
+    /// A texture or a sampler: a port bound to a texture parameter, never
+    /// a value on an edge.
+    pub fn is_resource(&self) -> bool {
+        matches!(self, Self::Texture2d | Self::Sampler)
     }
 
     /// The WGSL spelling.
@@ -90,6 +110,8 @@ impl fmt::Display for TypeRef {
             Self::Bool => f.write_str("bool"),
             Self::VecF(n) => write!(f, "vec{n}<f32>"),
             Self::Struct(name) => f.write_str(name),
+            Self::Texture2d => f.write_str("texture_2d<f32>"),
+            Self::Sampler => f.write_str("sampler"),
             Self::Other(s) => f.write_str(s),
         }
     }

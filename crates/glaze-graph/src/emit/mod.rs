@@ -11,6 +11,7 @@ mod output;
 mod prepare;
 mod shadow;
 mod skeleton;
+mod textures;
 
 use std::collections::BTreeSet;
 use std::ops::Range;
@@ -24,10 +25,13 @@ pub use loops::DYNAMIC_UNROLL;
 pub use output::{FragmentOutput, PassGroup, Weight};
 pub use prepare::Prepared;
 pub use shadow::{MAX_SHADOWED, SHADOW_DATA_BINDING, SHADOW_ENTRY_SIZE, SHADOW_MAP_BINDING};
-pub use skeleton::Stage;
-use skeleton::{FACE_NORMAL, TOWARDS, VERTEX_LIT_MAIN, VERTEX_MAIN};
+use skeleton::{FACE_NORMAL, TANGENT, TOWARDS};
+pub use skeleton::{Stage, SurfaceAttributes};
+pub use textures::{MAX_TEXTURES, TEXTURE_BINDING_BASE, TextureBinding};
 
-pub use glaze_template::names::{FRAGMENT_ENTRY, HOISTED_STRUCT, PARAMS_STRUCT, VERTEX_ENTRY};
+pub use glaze_template::names::{
+    FRAGMENT_ENTRY, HOISTED_STRUCT, PARAMS_STRUCT, SAMPLER_PREFIX, TEXTURE_PREFIX, VERTEX_ENTRY,
+};
 
 /// The first line of every variant's fragment entry point, exactly.
 pub const FRAGMENT_SIGNATURE: &str =
@@ -108,6 +112,11 @@ pub struct Interface {
     pub output: FragmentOutput,
     /// The shadow data and the maps' texels at group 0, bindings 14 and 15 (storage).
     pub shadows: bool,
+    /// Texture parameters at group 1, from binding 2 (`TextureBinding`).
+    pub textures: Vec<TextureBinding>,
+    /// The mesh's surface attributes the vertex stage reads (vertex
+    /// buffer slot 2).
+    pub attributes: SurfaceAttributes,
 }
 
 impl VariantCode {
@@ -160,6 +169,8 @@ impl MaterialGraph<'_> {
         match self.effective(arg, features) {
             Arg::Builtin(b) => b.name().to_string(),
             Arg::Param(p) => format!("material.{p}"),
+            Arg::Texture(t) => format!("{TEXTURE_PREFIX}{t}"),
+            Arg::Sampler(t) => format!("{SAMPLER_PREFIX}{t}"),
             Arg::Node(n) => format!("node_{n}"),
             Arg::Literal(t) => t,
         }
@@ -219,6 +230,15 @@ impl MaterialGraph<'_> {
 }
 
 impl Prepared<'_> {
+    /// The surface attributes the variant's nodes read.
+    fn attributes(&self) -> SurfaceAttributes {
+        let b = &self.all_builtins;
+        SurfaceAttributes {
+            uv: b.contains(&Builtin::Uv),
+            tangent: b.contains(&Builtin::Tangent) || b.contains(&Builtin::Bitangent),
+        }
+    }
+
     /// The variant of these features and options with these lights: a
     /// `(slot, count)` per light configuration (`Library::configs`) with
     /// lights, exact or dynamic.
@@ -292,6 +312,8 @@ impl Prepared<'_> {
                 light_sums,
                 output: self.form,
                 shadows: !filters.is_empty(),
+                textures: self.textures.clone(),
+                attributes: self.attributes(),
             },
             hoist: self.hoist.clone(),
         }
@@ -380,6 +402,7 @@ impl Prepared<'_> {
                 encode: self.encoded.is_some(),
                 pass: form.reads_frame_pass(),
                 seed: form.reads_object_seed(),
+                attributes: self.attributes(),
             }),
         );
         if self.stage == Stage::Flat {
@@ -387,6 +410,9 @@ impl Prepared<'_> {
         }
         if any_sampled {
             out.push(Origin::Skeleton, TOWARDS);
+        }
+        if self.attributes().tangent {
+            out.push(Origin::Skeleton, TANGENT);
         }
         if !self.params_struct.is_empty() {
             out.push(Origin::Skeleton, &self.params_struct);
@@ -415,6 +441,9 @@ impl Prepared<'_> {
                 "@group(1) @binding(1) var<uniform> hoisted: {HOISTED_STRUCT};\n"
             ));
         }
+        for t in &self.textures {
+            b.push_str(&t.declaration());
+        }
         b.push_str("@group(2) @binding(0) var<uniform> object: Object;\n");
         b.push_str(&form.declarations());
         b.push('\n');
@@ -439,9 +468,10 @@ impl Prepared<'_> {
     /// the variant's form) — with the builtins the nodes read.
     fn entry_point(&self, out: &mut Out, bindings: &[LightBinding]) {
         let form = self.form;
+        let attributes = self.attributes();
         let mut f = match self.stage {
             Stage::Vertex => {
-                out.push(Origin::Skeleton, VERTEX_LIT_MAIN);
+                out.push(Origin::Skeleton, &skeleton::vertex_main(attributes, true));
                 out.push(
                     Origin::Skeleton,
                     &format!(
@@ -453,7 +483,7 @@ impl Prepared<'_> {
                 String::from("\nfn glaze_shade(in: VertexOutput) -> vec4<f32> {\n")
             }
             _ => {
-                out.push(Origin::Skeleton, VERTEX_MAIN);
+                out.push(Origin::Skeleton, &skeleton::vertex_main(attributes, false));
                 format!("\n{}", form.signature())
             }
         };
@@ -474,6 +504,24 @@ impl Prepared<'_> {
         }
         if builtins.contains(&Builtin::V) {
             f.push_str("    let v = normalize(frame.eye - p);\n");
+        }
+        if builtins.contains(&Builtin::Uv) {
+            f.push_str("    let uv = in.uv;\n");
+        }
+        if attributes.tangent {
+            // Orthonormal to the shading normal, with a defined fallback
+            // where the interpolated tangent is parallel to it or zero.
+            let n = if builtins.contains(&Builtin::N) {
+                "n"
+            } else {
+                "glaze_unit(in.normal)"
+            };
+            f.push_str(&format!(
+                "    let tangent = glaze_tangent({n}, in.tangent);\n"
+            ));
+        }
+        if builtins.contains(&Builtin::Bitangent) {
+            f.push_str("    let bitangent = cross(n, tangent.xyz) * tangent.w;\n");
         }
         out.push(Origin::Skeleton, &f);
     }

@@ -29,6 +29,8 @@ pub struct Prepared<'g> {
     pub(super) loop_builtins: BTreeSet<Builtin>,
     pub(super) needs_c_light: bool,
     pub(super) all_builtins: BTreeSet<Builtin>,
+    /// The textures the evaluated nodes read.
+    pub(super) textures: Vec<super::TextureBinding>,
     /// The template functions the nodes call (and the encoding's).
     pub(super) node_roots: BTreeSet<String>,
     pub(super) stage: Stage,
@@ -128,6 +130,13 @@ impl MaterialGraph<'_> {
         let all_builtins: BTreeSet<Builtin> =
             outer_builtins.union(&loop_builtins).copied().collect();
 
+        let textures = self.textures_of(
+            &evaluated
+                .iter()
+                .chain(sel.loops.values().flatten())
+                .collect::<Vec<_>>(),
+            features,
+        );
         let mut node_roots: BTreeSet<String> = BTreeSet::new();
         for n in evaluated.iter().chain(sel.loops.values().flatten()) {
             if let Op::Call { func } = &self.nodes[n].op {
@@ -196,6 +205,7 @@ impl MaterialGraph<'_> {
             loop_builtins,
             needs_c_light,
             all_builtins,
+            textures,
             node_roots,
             stage,
             renormalize,

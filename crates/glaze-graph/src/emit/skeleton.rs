@@ -50,8 +50,31 @@ pub(crate) fn write_struct(out: &mut String, name: &str, fields: &[Field]) {
     out.push_str("}\n");
 }
 
+/// The mesh attributes beyond position and normal that a variant reads:
+/// vertex buffer slot 2 holds them (`uv`, then `tangent`; 24 bytes a
+/// vertex), bound only by variants that read one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct SurfaceAttributes {
+    /// TEXCOORD_0, `vec2<f32>` at location 10.
+    pub uv: bool,
+    /// TANGENT (xyz and the handedness sign), `vec4<f32>` at location 11.
+    pub tangent: bool,
+}
+
+impl SurfaceAttributes {
+    /// Vertex buffer slot 2's locations and its stride.
+    pub const UV_LOCATION: u32 = 10;
+    pub const TANGENT_LOCATION: u32 = 11;
+    pub const STRIDE: u64 = 24;
+    pub const TANGENT_OFFSET: u64 = 8;
+
+    pub fn any(self) -> bool {
+        self.uv || self.tangent
+    }
+}
+
 /// The vertex-to-fragment varyings of a stage.
-pub(crate) fn vertex_output(vertex_color: bool) -> Vec<Field> {
+pub(crate) fn vertex_output(vertex_color: bool, attributes: SurfaceAttributes) -> Vec<Field> {
     let mut v = vec![
         located("@builtin(position)", "clip", "vec4<f32>"),
         located("@location(0)", "world_pos", "vec3<f32>"),
@@ -60,6 +83,12 @@ pub(crate) fn vertex_output(vertex_color: bool) -> Vec<Field> {
     if vertex_color {
         // Vertex lighting: the shaded colour is the varying.
         v.push(located("@location(2)", "color", "vec4<f32>"));
+    }
+    if attributes.uv {
+        v.push(located("@location(3)", "uv", "vec2<f32>"));
+    }
+    if attributes.tangent {
+        v.push(located("@location(4)", "tangent", "vec4<f32>"));
     }
     v
 }
@@ -74,6 +103,8 @@ pub(crate) struct Shape {
     pub pass: bool,
     /// `Object.seed`: the object's seed and draw index.
     pub seed: bool,
+    /// The surface attributes read.
+    pub attributes: SurfaceAttributes,
 }
 
 /// `Frame`, `Object`, `VertexInput`, `VertexOutput` and `glaze_unit`.
@@ -112,18 +143,25 @@ pub(crate) fn types(shape: &Shape) -> String {
     }
     write_struct(&mut s, "Object", &object);
     s.push('\n');
-    write_struct(
-        &mut s,
-        "VertexInput",
-        &[
-            located("@location(0)", "position", "vec3<f32>"),
-            located("@location(1)", "normal", "vec3<f32>"),
-        ],
-    );
+    let mut input = vec![
+        located("@location(0)", "position", "vec3<f32>"),
+        located("@location(1)", "normal", "vec3<f32>"),
+    ];
+    if shape.attributes.uv {
+        input.push(located("@location(10)", "uv", "vec2<f32>"));
+    }
+    if shape.attributes.tangent {
+        input.push(located("@location(11)", "tangent", "vec4<f32>"));
+    }
+    write_struct(&mut s, "VertexInput", &input);
     s.push('\n');
     s.push_str(INSTANCE);
     s.push('\n');
-    write_struct(&mut s, "VertexOutput", &vertex_output(shape.vertex_color));
+    write_struct(
+        &mut s,
+        "VertexOutput",
+        &vertex_output(shape.vertex_color, shape.attributes),
+    );
     s.push('\n');
     s.push_str(UNIT);
     s
@@ -145,12 +183,16 @@ pub(crate) const TOWARDS: &str = concat!("\n", include_str!("../wgsl/towards.wgs
 /// of the position, turned to the side of the interpolated normal.
 pub(crate) const FACE_NORMAL: &str = concat!("\n", include_str!("../wgsl/face_normal.wgsl"));
 
-/// `vs_main`: the transform from the instance buffer, then `$tail` (the
-/// lines before `return out;`). Both vertex stages share it.
-macro_rules! vertex_main {
-    ($tail:literal) => {
-        concat!(
-            "\
+/// The tangent frame's helper: the interpolated tangent made orthonormal
+/// to the shading normal, with a fallback where it is undefined.
+pub(crate) const TANGENT: &str = concat!("\n", include_str!("../wgsl/tangent.wgsl"));
+
+/// `vs_main`: the transform from the instance buffer, the surface
+/// attributes read, and where the vertex stage shades (`vertex_lit`)
+/// `glaze_shade` — the fragment stage then returns the interpolated colour.
+pub(crate) fn vertex_main(attributes: SurfaceAttributes, vertex_lit: bool) -> String {
+    let mut s = String::from(
+        "\
 @vertex
 fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
     let model = mat4x4<f32>(instance.model_0, instance.model_1, instance.model_2, instance.model_3);
@@ -161,19 +203,23 @@ fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
     out.world_pos = world.xyz;
     out.normal = glaze_unit((normal_matrix * vec4<f32>(in.normal, 0.0)).xyz);
 ",
-            $tail,
-            "    return out;
+    );
+    if attributes.uv {
+        s.push_str("    out.uv = in.uv;\n");
+    }
+    if attributes.tangent {
+        // A tangent lies in the surface: it transforms by `model` (normals
+        // by its inverse transpose). The sign is a handedness, kept.
+        s.push_str(
+            "    out.tangent = vec4<f32>(glaze_unit((model * vec4<f32>(in.tangent.xyz, 0.0)).xyz), in.tangent.w);\n",
+        );
+    }
+    if vertex_lit {
+        s.push_str("    out.color = glaze_shade(out);\n");
+    }
+    s.push_str("    return out;\n}\n");
+    s
 }
-"
-        )
-    };
-}
-
-/// Vertex lighting: the vertex stage shades (`glaze_shade`) and the
-/// fragment stage returns the interpolated colour.
-pub(crate) const VERTEX_LIT_MAIN: &str = vertex_main!("    out.color = glaze_shade(out);\n");
-
-pub(crate) const VERTEX_MAIN: &str = vertex_main!("");
 
 /// The shading stage a variant uses: the `stage` feature, when the
 /// material declares it.
