@@ -541,6 +541,11 @@ fn assemble_with(
                 .collect(),
             params,
             params_size,
+            textures: m
+                .textures
+                .values()
+                .map(|t| crate::textures::texture_record(&project.sources, t))
+                .collect(),
             variant_count: compiled
                 .iter()
                 .filter(|c| c.record.material == m.name)

@@ -18,7 +18,7 @@ use crate::cache::Cache;
 use crate::facts::{Facts, HoistFacts, facts_of, hoisted_size};
 use crate::manifest::{
     EntryPoints, HoistRecord, KeyLightRecord, KeyRecord, LightBindingRecord, LightLayout,
-    VariantRecord, hex,
+    TextureBindingRecord, VariantRecord, hex,
 };
 use crate::project::Project;
 use crate::space::{Describe, VariantSpec};
@@ -239,6 +239,24 @@ pub fn compile_prepared(
             light_bindings: light_bindings(lib, &code, &facts),
             light_sums: code.interface.light_sums,
             shadows: code.interface.shadows,
+            textures: code
+                .interface
+                .textures
+                .iter()
+                .map(|t| TextureBindingRecord {
+                    name: t.name.clone(),
+                    texture: t.texture,
+                    sampler: t.sampler,
+                })
+                .collect(),
+            attributes: {
+                let a = code.interface.attributes;
+                [(a.uv, "uv"), (a.tangent, "tangent")]
+                    .into_iter()
+                    .filter(|(on, _)| *on)
+                    .map(|(_, n)| n.to_string())
+                    .collect()
+            },
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {

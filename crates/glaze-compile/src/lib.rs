@@ -38,6 +38,7 @@ mod scene;
 mod shape;
 mod space;
 mod targets;
+pub mod textures;
 mod validate;
 
 pub use atomic::write_atomic;
@@ -63,8 +64,8 @@ pub use inputs::{DepfileError, depfile, inputs, rerun_if_changed};
 pub use keys::{KeyLightsError, KeySpace};
 pub use manifest::{
     BuildRecord, EntryPoints, FeatureRecord, HoistRecord, KeyLightRecord, KeyRecord,
-    LightBindingRecord, LightLayout, Manifest, MaterialRecord, ParamRecord, Shard, VariantRecord,
-    hash_wgsl,
+    LightBindingRecord, LightLayout, Manifest, MaterialRecord, ParamRecord, Shard,
+    TextureBindingRecord, TextureRecord, VariantRecord, hash_wgsl,
 };
 pub use merge::{MergeError, merge};
 pub use misses::{MissError, MissLog, MissRecord};

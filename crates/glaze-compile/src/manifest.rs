@@ -74,6 +74,13 @@ pub struct VariantRecord {
     /// It binds the shadow data and map (group 0, bindings 30 and 31).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub shadows: bool,
+    /// Texture parameters bound at group 1 (none: the field is absent).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub textures: Vec<TextureBindingRecord>,
+    /// Mesh attributes read from vertex buffer slot 2 (`uv` at location
+    /// 10, `tangent` at 11; 24 bytes a vertex), absent when none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub attributes: Vec<String>,
     /// xxh3-128 of the WGSL, 32 hex digits.
     pub hash: String,
     /// Path of the WGSL file, relative to the output directory.
@@ -169,6 +176,27 @@ pub struct EntryPoints {
     pub fragment: String,
 }
 
+/// Where a variant binds one texture parameter (group 1).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq, Eq)]
+pub struct TextureBindingRecord {
+    pub name: String,
+    pub texture: u32,
+    pub sampler: u32,
+}
+
+/// A material's `texture2d` parameter.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct TextureRecord {
+    pub name: String,
+    /// A constant linear RGBA, or `{ "file": PATH }` relative to the
+    /// project's root.
+    pub default: Value,
+    pub color_space: String,
+    pub filter: String,
+    pub anisotropy: u8,
+    pub address: String,
+}
+
 /// A material parameter's place in the `MaterialParams` uniform, read off
 /// naga's layout of the generated struct.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -202,6 +230,8 @@ pub struct MaterialRecord {
     pub params: Vec<ParamRecord>,
     /// Size in bytes of the `MaterialParams` uniform (0: none).
     pub params_size: u32,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub textures: Vec<TextureRecord>,
     pub variant_count: usize,
 }
 

@@ -86,6 +86,7 @@ impl Renderer {
                 keys: &prepared.keys,
                 material_bytes: &prepared.material_bytes,
                 hoisted: &prepared.hoisted,
+                textures: &prepared.textures,
                 frames: &frames,
                 seeds: &comp.seeds,
                 meshes: &this.meshes,

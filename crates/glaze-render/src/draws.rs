@@ -33,6 +33,8 @@ struct Draw {
     material: Option<wgpu::BindGroup>,
     object: wgpu::BindGroup,
     mesh: MeshBuffers,
+    /// Its mesh's uv and tangent (vertex slot 2), where its variant reads them.
+    surface: Option<wgpu::Buffer>,
     /// Whether its fragments read nothing of its own `Object` (its seed):
     /// then a run of such draws with the same pipeline, mesh and groups is
     /// one instanced draw.
@@ -106,6 +108,7 @@ fn material_group(
     layout: &wgpu::BindGroupLayout,
     params: &wgpu::Buffer,
     hoisted: Option<&wgpu::Buffer>,
+    textures: &[super::textures::Bound],
 ) -> wgpu::BindGroup {
     let mut entries = Vec::new();
     if v.shape.params() {
@@ -118,6 +121,16 @@ fn material_group(
         entries.push(wgpu::BindGroupEntry {
             binding: 1,
             resource: hb.as_entire_binding(),
+        });
+    }
+    for t in textures {
+        entries.push(wgpu::BindGroupEntry {
+            binding: t.texture_binding,
+            resource: wgpu::BindingResource::TextureView(&t.texture.view),
+        });
+        entries.push(wgpu::BindGroupEntry {
+            binding: t.sampler_binding,
+            resource: wgpu::BindingResource::Sampler(&t.sampler),
         });
     }
     device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -192,8 +205,16 @@ pub(super) struct DrawsShape {
     /// The shadow data the frame bind groups point at.
     shadows: Option<wgpu::Buffer>,
     /// Per object, the first object whose material group it shares (same
-    /// variant, parameter bytes and hoisted values).
+    /// variant, parameter bytes, hoisted values and textures).
     material_groups: Vec<usize>,
+    /// Per object, the images and samplers it binds.
+    textures: Vec<Vec<TextureKey>>,
+}
+
+type TextureKey = (glaze_compile::textures::TextureId, glaze_material::Sampling);
+
+fn texture_keys(i: &DrawInputs<'_>, oi: usize) -> Vec<TextureKey> {
+    i.textures[oi].iter().map(|t| t.id.clone()).collect()
 }
 
 /// Per object, the first object with the same variant, material bytes and
@@ -201,7 +222,13 @@ pub(super) struct DrawsShape {
 // wgpu::Buffer hashes and compares by its id, which never changes.
 #[allow(clippy::mutable_key_type)]
 fn material_groups(i: &DrawInputs<'_>) -> Vec<usize> {
-    let mut first: HashMap<(&VariantKey, &[u8], Option<&wgpu::Buffer>), usize> = HashMap::new();
+    type Key<'a> = (
+        &'a VariantKey,
+        &'a [u8],
+        Option<&'a wgpu::Buffer>,
+        Vec<TextureKey>,
+    );
+    let mut first: HashMap<Key<'_>, usize> = HashMap::new();
     (0..i.keys.len())
         .map(|oi| {
             *first
@@ -209,6 +236,7 @@ fn material_groups(i: &DrawInputs<'_>) -> Vec<usize> {
                     &i.keys[oi],
                     i.material_bytes[oi].as_slice(),
                     i.hoisted[oi].as_ref(),
+                    texture_keys(i, oi),
                 ))
                 .or_insert(oi)
         })
@@ -225,6 +253,7 @@ impl DrawsShape {
             lights: i.scene.light_counts(),
             shadows: i.shadows.map(|s| s.data.clone()),
             material_groups: material_groups(i),
+            textures: (0..i.keys.len()).map(|oi| texture_keys(i, oi)).collect(),
         }
     }
 }
@@ -281,6 +310,8 @@ pub(super) struct DrawInputs<'a> {
     pub keys: &'a [VariantKey],
     pub material_bytes: &'a [Vec<u8>],
     pub hoisted: &'a [Option<wgpu::Buffer>],
+    /// Per object, the textures its variant binds.
+    pub textures: &'a [Vec<super::textures::Bound>],
     /// Each sample frame's position and pass parameters.
     pub frames: &'a [FrameParams],
     /// Each object's random seed (`object.seed.x`).
@@ -363,6 +394,11 @@ impl Draws {
                 entries: &object_entries,
             });
             let mesh = i.meshes.get(device, o.mesh);
+            let surface = v
+                .shape
+                .attributes
+                .any()
+                .then(|| i.meshes.surface(device, o.mesh));
             // The objects of one variant share its frame groups, and those
             // with equal parameters its material group.
             if let Some(frames) = frames_of.get(key)
@@ -374,6 +410,7 @@ impl Draws {
                     material,
                     object,
                     mesh,
+                    surface,
                     instanceable,
                 });
                 continue;
@@ -387,13 +424,21 @@ impl Draws {
                 let bytes = i.material_bytes[oi].clone();
                 let params =
                     uniform_upload(device, "material", bytes, Holds::Material(oi), &mut uploads);
-                material_group(device, v, ml, &params, i.hoisted[oi].as_ref())
+                material_group(
+                    device,
+                    v,
+                    ml,
+                    &params,
+                    i.hoisted[oi].as_ref(),
+                    &i.textures[oi],
+                )
             });
             draws.push(Draw {
                 frames,
                 material,
                 object,
                 mesh,
+                surface,
                 instanceable,
             });
         }
@@ -559,6 +604,9 @@ impl Draws {
                 pass.set_bind_group(3, g, &[]);
             }
             pass.set_vertex_buffer(0, d.mesh.vertices.slice(..));
+            if let Some(s) = &d.surface {
+                pass.set_vertex_buffer(2, s.slice(..));
+            }
             pass.set_index_buffer(d.mesh.indices.slice(..), wgpu::IndexFormat::Uint32);
             let first = draw_index(*oi);
             pass.draw_indexed(0..d.mesh.count, 0, first..draw_index(*oi + n));

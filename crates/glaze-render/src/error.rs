@@ -52,6 +52,10 @@ pub enum RenderError {
         message: String,
         help: String,
     },
+    /// An image a texture parameter names could not be read or decoded:
+    /// each a diagnostic naming the file and where it was named.
+    #[error("{}", .0.first().map(|d| d.message.clone()).unwrap_or_default())]
+    Texture(Vec<glaze_diag::Diagnostic>),
     #[error("this project's library.toml has no encoding `{0}`")]
     UnknownEncoding(String),
     #[error(
@@ -72,6 +76,7 @@ impl RenderError {
                     .with_notes(vec![help.clone()]),
             ),
             Self::Runtime(e) => e.diagnostic(),
+            Self::Texture(d) => d.first().cloned(),
             _ => None,
         }
     }

@@ -46,6 +46,7 @@ mod readback;
 mod report;
 mod shadow;
 mod targets;
+mod textures;
 mod transparency;
 
 use fullscreen::{FullScreen, FullScreenKey};
@@ -63,6 +64,8 @@ pub struct Renderer {
     materials: Materials,
     /// Built-in meshes, uploaded once.
     meshes: meshes::Meshes,
+    /// The objects' texture images and samplers, uploaded once.
+    textures: textures::Textures,
     /// The last frame's draws, kept for a next frame of the same shape.
     drawn: Mutex<Option<(draws::DrawsShape, draws::Draws)>>,
     draw_counts: DrawCounts,
@@ -111,6 +114,12 @@ enum Output {
 }
 
 impl Renderer {
+    /// The texture images on the device: how many, and their bytes (every
+    /// mip level included).
+    pub fn texture_memory(&self) -> (usize, u64) {
+        self.textures.memory()
+    }
+
     /// The device back, for a renderer of another project (`glaze watch`
     /// renders each round's project on the same device).
     pub fn into_gpu(self) -> Gpu {
@@ -163,6 +172,7 @@ impl Renderer {
         Self {
             materials: Materials::with_options(gpu, project, options).with_eager_target(target),
             meshes: meshes::Meshes::default(),
+            textures: textures::Textures::default(),
             drawn: Mutex::new(None),
             draw_counts: DrawCounts::default(),
             encoders: BTreeMap::new(),

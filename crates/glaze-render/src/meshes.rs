@@ -14,9 +14,13 @@ pub(crate) struct MeshBuffers {
     pub count: u32,
 }
 
-/// The renderer's meshes, by kind.
+/// The renderer's meshes, by kind, and their surface attributes (uv and
+/// tangent, vertex slot 2) for the kinds a variant reading them draws.
 #[derive(Default)]
-pub(crate) struct Meshes(std::sync::Mutex<std::collections::HashMap<MeshKind, MeshBuffers>>);
+pub(crate) struct Meshes(
+    std::sync::Mutex<std::collections::HashMap<MeshKind, MeshBuffers>>,
+    std::sync::Mutex<std::collections::HashMap<MeshKind, wgpu::Buffer>>,
+);
 
 impl Meshes {
     pub fn get(&self, device: &wgpu::Device, kind: MeshKind) -> MeshBuffers {
@@ -42,6 +46,27 @@ impl Meshes {
                     }),
                     count: mesh.indices.len() as u32,
                 }
+            })
+            .clone()
+    }
+
+    /// The mesh's uv and tangent per vertex (24 bytes each), made on the
+    /// first draw of a variant that reads them.
+    pub fn surface(&self, device: &wgpu::Device, kind: MeshKind) -> wgpu::Buffer {
+        let mut map = self.1.lock().unwrap_or_else(|e| e.into_inner());
+        map.entry(kind)
+            .or_insert_with(|| {
+                let mesh = Mesh::build(kind);
+                let mut data: Vec<f32> = Vec::with_capacity(mesh.positions.len() * 6);
+                for (uv, t) in mesh.uvs.iter().zip(&mesh.tangents) {
+                    data.extend_from_slice(uv);
+                    data.extend_from_slice(t);
+                }
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label: Some("surface attributes"),
+                    contents: bytemuck::cast_slice(&data),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
             })
             .clone()
     }

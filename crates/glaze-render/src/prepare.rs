@@ -20,6 +20,8 @@ pub(super) struct Prepared {
     pub keys: Vec<VariantKey>,
     pub material_bytes: Vec<Vec<u8>>,
     pub hoisted: Vec<Option<wgpu::Buffer>>,
+    /// Per object, the textures its variant binds.
+    pub textures: Vec<Vec<super::textures::Bound>>,
 }
 
 impl Renderer {
@@ -116,10 +118,18 @@ impl Renderer {
             hoisted.push(self.materials.hoisted_buffer(*key, &bytes)?);
             material_bytes.push(bytes);
         }
+        let variants: Vec<&GpuVariant> = keys
+            .iter()
+            .map(|k| self.materials.cache().peek(k).expect("ensured above"))
+            .collect();
+        let textures = self
+            .textures
+            .bind(self.gpu(), &self.project().sources, scene, &variants)?;
         Ok(Prepared {
             keys,
             material_bytes,
             hoisted,
+            textures,
         })
     }
 

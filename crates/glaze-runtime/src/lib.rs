@@ -17,6 +17,7 @@ mod device;
 mod error;
 mod materials;
 mod pipeline_cache;
+mod textures;
 
 pub use cache::{Stats, VariantCache};
 pub use device::{Backend, Gpu, ScopeError};
@@ -29,6 +30,7 @@ pub use materials::{
     GpuVariant, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, Layouts, LightBlock, LightSlot,
     MaterialHandle, Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter,
     RuntimeBinding, Served, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
-    VariantHandle, param_bytes,
+    VariantHandle, param_bytes, surface_attributes,
 };
 pub use pipeline_cache::MAX_PIPELINE_CACHE_BYTES;
+pub use textures::{GpuTexture, create_sampler, texture_format, upload_texture};

@@ -17,6 +17,7 @@ mod mesh;
 mod object;
 mod parse;
 mod shadow;
+mod texture;
 mod transparency;
 mod variants;
 
@@ -33,6 +34,7 @@ pub use light::LIGHT_LIMITS;
 pub use mesh::{Mesh, MeshKind};
 pub use parse::{MAX_IMAGE_SIDE, parse_scene};
 pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds, cube_axis, cube_face};
+pub use texture::ObjectTexture;
 pub use transparency::{
     AccumFormat, MAX_TRANSPARENCY_LAYERS, Transparency, TransparencyMethod, WeightFn,
     override_antialias,
@@ -156,6 +158,9 @@ pub struct Object {
     pub transform: DMat4,
     /// Parameter overrides, checked against the material.
     pub params: BTreeMap<String, Vec<f64>>,
+    /// Every texture parameter of the material: its declaration with the
+    /// object's overrides.
+    pub textures: BTreeMap<String, ObjectTexture>,
     /// One value index per material feature (defaults, pins, overrides).
     pub features: Vec<usize>,
     /// How it is composited: opaque (default), `over` or `additive`.

@@ -35,10 +35,16 @@ impl MeshKind {
 }
 
 /// An indexed triangle list, counter-clockwise front faces.
+///
+/// `uvs` follow glTF (origin top-left, v down) and `tangents` glTF's
+/// TANGENT: xyz along increasing u, w the sign that makes
+/// `cross(normal, xyz) * w` point along decreasing v (the normal map's +y).
 #[derive(Clone, Debug, Default)]
 pub struct Mesh {
     pub positions: Vec<[f32; 3]>,
     pub normals: Vec<[f32; 3]>,
+    pub uvs: Vec<[f32; 2]>,
+    pub tangents: Vec<[f32; 4]>,
     pub indices: Vec<u32>,
 }
 
@@ -62,6 +68,15 @@ impl Mesh {
         DVec3::new(n[0] as f64, n[1] as f64, n[2] as f64)
     }
 
+    pub fn uv(&self, i: u32) -> [f64; 2] {
+        let t = self.uvs[i as usize];
+        [f64::from(t[0]), f64::from(t[1])]
+    }
+
+    pub fn tangent(&self, i: u32) -> [f64; 4] {
+        self.tangents[i as usize].map(f64::from)
+    }
+
     pub fn triangles(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
         self.indices.chunks_exact(3).map(|t| [t[0], t[1], t[2]])
     }
@@ -76,6 +91,9 @@ fn plane() -> Mesh {
             [-1.0, 1.0, 0.0],
         ],
         normals: vec![[0.0, 0.0, 1.0]; 4],
+        // u = (x + 1)/2, v = (1 - y)/2.
+        uvs: vec![[0.0, 1.0], [1.0, 1.0], [1.0, 0.0], [0.0, 0.0]],
+        tangents: vec![[1.0, 0.0, 0.0, 1.0]; 4],
         indices: vec![0, 1, 2, 0, 2, 3],
     }
 }
@@ -93,6 +111,13 @@ fn sphere(segments: u32, rings: u32) -> Mesh {
             ];
             m.positions.push(p);
             m.normals.push(p);
+            // Equirectangular: u = φ/2π around +y, v = θ/π from the top;
+            // the seam's column is duplicated (u = 0 and u = 1).
+            m.uvs
+                .push([s as f32 / segments as f32, r as f32 / rings as f32]);
+            // ∂p/∂φ, unit (defined at the poles too).
+            m.tangents
+                .push([(-phi.sin()) as f32, 0.0, (-phi.cos()) as f32, 1.0]);
         }
     }
     let row = segments + 1;
@@ -122,6 +147,10 @@ fn star(spokes: u32) -> Mesh {
         m.positions.push([a.cos() as f32, a.sin() as f32, 0.0]);
         m.positions.push([b.cos() as f32, b.sin() as f32, 0.0]);
         m.normals.extend([[0.0, 0.0, 1.0]; 3]);
+        for p in &m.positions[base as usize..] {
+            m.uvs.push([(p[0] + 1.0) / 2.0, (1.0 - p[1]) / 2.0]);
+        }
+        m.tangents.extend([[1.0, 0.0, 0.0, 1.0]; 3]);
         // Counter-clockwise seen from +z: the angle grows from a to b.
         m.indices.extend([base, base + 1, base + 2]);
     }
@@ -148,6 +177,9 @@ fn cube() -> Mesh {
                 n[2] + a * u[2] + b * v[2],
             ]);
             m.normals.push(n);
+            // Each face [0, 1]²: u along `u`, v down along `v`.
+            m.uvs.push([(a + 1.0) / 2.0, (1.0 - b) / 2.0]);
+            m.tangents.push([u[0], u[1], u[2], 1.0]);
         }
         m.indices
             .extend([base, base + 1, base + 2, base, base + 2, base + 3]);
@@ -158,6 +190,41 @@ fn cube() -> Mesh {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Per triangle, the tangent runs along ∂p/∂u and `cross(n, t) * w`
+    /// along −∂p/∂v (glTF's v runs down, the map's +y up): what a normal
+    /// map's texels mean on every built-in mesh.
+    #[test]
+    fn tangents_follow_increasing_u_and_bitangents_decreasing_v() {
+        for kind in [
+            MeshKind::Plane,
+            MeshKind::Sphere,
+            MeshKind::Cube,
+            MeshKind::Star,
+        ] {
+            let m = Mesh::build(kind);
+            assert_eq!(m.uvs.len(), m.positions.len());
+            assert_eq!(m.tangents.len(), m.positions.len());
+            for [a, b, c] in m.triangles() {
+                let (pa, pb, pc) = (m.position(a), m.position(b), m.position(c));
+                let (ta, tb, tc) = (m.uv(a), m.uv(b), m.uv(c));
+                let (e1, e2) = (pb - pa, pc - pa);
+                let (du1, dv1, du2, dv2) =
+                    (tb[0] - ta[0], tb[1] - ta[1], tc[0] - ta[0], tc[1] - ta[1]);
+                let det = du1 * dv2 - du2 * dv1;
+                if det.abs() < 1e-12 {
+                    continue; // the star's centre: no uv area
+                }
+                let dpdu = (e1 * dv2 - e2 * dv1) / det;
+                let dpdv = (e2 * du1 - e1 * du2) / det;
+                let t = m.tangent(a);
+                let t3 = DVec3::new(t[0], t[1], t[2]);
+                assert!(t3.dot(dpdu) > 0.0, "{kind:?} {a}: tangent against +u");
+                let bit = m.normal(a).cross(t3) * t[3];
+                assert!(bit.dot(-dpdv) > 0.0, "{kind:?} {a}: bitangent against -v");
+            }
+        }
+    }
 
     #[test]
     fn front_faces_wind_counter_clockwise_around_their_normals() {

@@ -74,7 +74,7 @@ pub(crate) fn object(
         return None;
     }
     let material = material?;
-    let params = params(c, r, material);
+    let (params, textures) = params(c, r, material);
     let features = features(c, r, material);
     let blend = choice(c, &r.blend, &Blend::NAMES, "blend operator").map(|i| Blend::ALL[i]);
     let alpha_mode =
@@ -93,6 +93,7 @@ pub(crate) fn object(
         material_loc: c.loc(&r.material),
         transform,
         params,
+        textures,
         features,
         blend,
         blend_loc: r.blend.as_ref().map(|b| c.loc(b)),
@@ -132,9 +133,27 @@ fn material<'m>(c: &mut Ctx<'_>, r: &RawObject, cx: &SceneContext<'m>) -> Option
 
 /// The parameters the object sets: each the material's, of its
 /// components, within its range.
-fn params(c: &mut Ctx<'_>, r: &RawObject, material: &Material) -> BTreeMap<String, Vec<f64>> {
+fn params(
+    c: &mut Ctx<'_>,
+    r: &RawObject,
+    material: &Material,
+) -> (
+    BTreeMap<String, Vec<f64>>,
+    BTreeMap<String, crate::ObjectTexture>,
+) {
     let mut params = BTreeMap::new();
+    let mut textures: BTreeMap<String, crate::ObjectTexture> = material
+        .textures
+        .values()
+        .map(|t| (t.name.clone(), crate::ObjectTexture::default_of(t)))
+        .collect();
     for (k, v) in &r.params {
+        if let Some(t) = material.textures.get(k.get_ref()) {
+            if let Some(set) = crate::texture::texture(c, v, t) {
+                textures.insert(t.name.clone(), set);
+            }
+            continue;
+        }
         let Some(p) = material.params.get(k.get_ref()) else {
             let loc = c.loc(k);
             c.errors.push(SceneError::Unknown {
@@ -143,7 +162,14 @@ fn params(c: &mut Ctx<'_>, r: &RawObject, material: &Material) -> BTreeMap<Strin
                 loc,
                 help: format!(
                     "{} (parameters of `{}`)",
-                    suggestion(k.get_ref(), material.params.keys().map(String::as_str)),
+                    suggestion(
+                        k.get_ref(),
+                        material
+                            .params
+                            .keys()
+                            .chain(material.textures.keys())
+                            .map(String::as_str)
+                    ),
                     material.name
                 ),
             });
@@ -163,7 +189,7 @@ fn params(c: &mut Ctx<'_>, r: &RawObject, material: &Material) -> BTreeMap<Strin
             params.insert(p.name.clone(), vals);
         }
     }
-    params
+    (params, textures)
 }
 
 /// A value index per feature of the material: its default or pin, or what

@@ -178,6 +178,8 @@ impl Materials {
             light_sums: compiled.record.light_sums,
             output,
             shadows: compiled.record.shadows,
+            textures: &compiled.record.textures,
+            attributes: &compiled.record.attributes,
         };
         let variant = self.make_variant(source, start)?;
         let miss = MissRecord {
@@ -241,13 +243,28 @@ impl Materials {
             };
             slots.push(LightSlot::new(b, layout.stride));
         }
-        let shape = Shape::new(
+        let mut shape = Shape::new(
             slots,
             s.params_size,
             s.hoist.map(|(_, size)| size),
             s.output,
             s.shadows,
         );
+        shape.textures = s.textures.iter().map(|t| (t.texture, t.sampler)).collect();
+        for a in s.attributes {
+            match a.as_str() {
+                "uv" => shape.attributes.uv = true,
+                "tangent" => shape.attributes.tangent = true,
+                other => {
+                    return Err(RuntimeError::ForeignVariant {
+                        variant: s.describe.clone(),
+                        problem: format!(
+                            "reads the mesh attribute `{other}`, which glaze does not have (uv, tangent)"
+                        ),
+                    });
+                }
+            }
+        }
         if bindings.iter().any(|b| b.dynamic) {
             let l = &self.gpu.limits;
             if l.max_storage_buffers_per_shader_stage == 0 {
@@ -296,6 +313,7 @@ impl Materials {
             light_layouts: s.light_layouts,
             bindings,
             shape,
+            textures: s.textures.to_vec(),
             light_sums: s.light_sums,
             compile_time: start.elapsed(),
             hoist,

@@ -27,6 +27,10 @@ pub struct Shape {
     pub object_in_fragment: bool,
     /// The shadow data and the maps' texels at group 0, bindings 14 and 15 (storage).
     pub shadows: bool,
+    /// `(texture, sampler)` bindings at group 1, one per texture parameter read.
+    pub textures: Vec<(u32, u32)>,
+    /// The mesh attributes of vertex buffer slot 2 the vertex stage reads.
+    pub attributes: glaze_graph::SurfaceAttributes,
 }
 
 /// One light kind's group-0 buffer.
@@ -71,6 +75,8 @@ impl Shape {
             pass_group: output.pass_group(),
             object_in_fragment: output.reads_object_seed(),
             shadows,
+            textures: Vec::new(),
+            attributes: Default::default(),
         }
     }
 
@@ -85,7 +91,7 @@ impl Shape {
     }
 
     pub fn has_material_group(&self) -> bool {
-        self.params() || self.hoisted()
+        self.params() || self.hoisted() || !self.textures.is_empty()
     }
 }
 
@@ -97,6 +103,8 @@ pub struct Layouts {
     /// Group 3: a transparency pass's textures or storage.
     pub pass: Option<wgpu::BindGroupLayout>,
     pub pipeline: wgpu::PipelineLayout,
+    /// The mesh attributes its pipelines read from vertex buffer slot 2.
+    pub attributes: glaze_graph::SurfaceAttributes,
 }
 
 /// The group-3 layout of a transparency pass.
@@ -148,6 +156,29 @@ fn entry(binding: u32, ty: wgpu::BufferBindingType, min_size: u64) -> wgpu::Bind
     }
 }
 
+/// A texture parameter's texture (filterable floats: sRGB and unorm
+/// formats) and its filtering sampler.
+fn texture_entries(texture: u32, sampler: u32) -> [wgpu::BindGroupLayoutEntry; 2] {
+    [
+        wgpu::BindGroupLayoutEntry {
+            binding: texture,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2,
+                multisampled: false,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: sampler,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+    ]
+}
+
 const UNIFORM: wgpu::BufferBindingType = wgpu::BufferBindingType::Uniform;
 const STORAGE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read_only: true };
 
@@ -189,6 +220,9 @@ impl LayoutCache {
             if shape.hoisted() {
                 material_entries.push(entry(1, UNIFORM, shape.hoisted_size.into()));
             }
+            for &(texture, sampler) in &shape.textures {
+                material_entries.extend(texture_entries(texture, sampler));
+            }
             let material = shape.has_material_group().then(|| {
                 device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                     label: Some("glaze material"),
@@ -227,6 +261,7 @@ impl LayoutCache {
                     object,
                     pass,
                     pipeline,
+                    attributes: shape.attributes,
                 },
             );
         }

@@ -51,7 +51,7 @@ pub use names::EmbedError;
 pub use pipeline::Entries;
 pub use writers::{
     FRAME_SIZE, FrameUniform, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, LightBlock, OBJECT_SIZE,
-    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE, param_bytes,
+    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE, param_bytes, surface_attributes,
 };
 
 /// How a variant binds one light kind (a manifest's `light_bindings`,
@@ -85,6 +85,8 @@ pub struct GpuVariant {
     pub bindings: Vec<RuntimeBinding>,
     /// What the variant declares: the key of its layouts.
     pub shape: Shape,
+    /// The texture parameters it binds at group 1, by name.
+    pub textures: Vec<glaze_compile::TextureBindingRecord>,
     /// Light sums looping over the lights.
     pub light_sums: u32,
     pub compile_time: Duration,
@@ -133,6 +135,8 @@ pub(crate) struct VariantSource<'a> {
     light_sums: u32,
     output: FragmentOutput,
     shadows: bool,
+    textures: &'a [glaze_compile::TextureBindingRecord],
+    attributes: &'a [String],
 }
 
 /// The variants of one project on one device, and everything made from

@@ -232,6 +232,26 @@ pub(crate) fn create(
             message: "the target takes the colour's f32 bits, and this variant's module has no bit-cast entry point (it does on a device without float render targets, for a variant writing one colour)".into(),
         })?;
     let device = &gpu.device;
+    let surface = super::surface_attributes(layouts.attributes);
+    let mut buffers = vec![
+        Some(wgpu::VertexBufferLayout {
+            array_stride: super::VERTEX_STRIDE,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &super::VERTEX_ATTRIBUTES,
+        }),
+        Some(wgpu::VertexBufferLayout {
+            array_stride: super::INSTANCE_STRIDE,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &super::INSTANCE_ATTRIBUTES,
+        }),
+    ];
+    if !surface.is_empty() {
+        buffers.push(Some(wgpu::VertexBufferLayout {
+            array_stride: glaze_graph::SurfaceAttributes::STRIDE,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &surface,
+        }));
+    }
     let targets: Vec<Option<wgpu::ColorTargetState>> =
         target.colors.iter().cloned().map(Some).collect();
     gpu.scoped(|| {
@@ -242,18 +262,7 @@ pub(crate) fn create(
                 module,
                 entry_point: Some(VERTEX_ENTRY),
                 compilation_options: Default::default(),
-                buffers: &[
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: super::VERTEX_STRIDE,
-                        step_mode: wgpu::VertexStepMode::Vertex,
-                        attributes: &super::VERTEX_ATTRIBUTES,
-                    }),
-                    Some(wgpu::VertexBufferLayout {
-                        array_stride: super::INSTANCE_STRIDE,
-                        step_mode: wgpu::VertexStepMode::Instance,
-                        attributes: &super::INSTANCE_ATTRIBUTES,
-                    }),
-                ],
+                buffers: &buffers,
             },
             primitive: wgpu::PrimitiveState {
                 topology: wgpu::PrimitiveTopology::TriangleList,

@@ -100,6 +100,8 @@ impl Materials {
                 light_sums: v.light_sums,
                 output,
                 shadows: v.shadows,
+                textures: &v.textures,
+                attributes: &v.attributes,
             };
             let variant = self.make_variant(source, start)?;
             self.cache.insert(key, variant);

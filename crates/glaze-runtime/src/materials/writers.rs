@@ -18,6 +18,30 @@ pub const OBJECT_SIZE: usize = 144;
 pub const VERTEX_STRIDE: u64 = 24;
 pub const VERTEX_ATTRIBUTES: [wgpu::VertexAttribute; 2] =
     wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3];
+/// The surface attributes a variant reads (`GpuVariant::shape`), as
+/// vertex buffer slot 2's attributes: `uv` (`Float32x2`, offset 0,
+/// location 10) and `tangent` (`Float32x4`, offset 8, location 11) of a
+/// 24-byte vertex. Empty: the variant binds no slot 2.
+pub fn surface_attributes(a: glaze_graph::SurfaceAttributes) -> Vec<wgpu::VertexAttribute> {
+    use glaze_graph::SurfaceAttributes as S;
+    let mut v = Vec::new();
+    if a.uv {
+        v.push(wgpu::VertexAttribute {
+            format: wgpu::VertexFormat::Float32x2,
+            offset: 0,
+            shader_location: S::UV_LOCATION,
+        });
+    }
+    if a.tangent {
+        v.push(wgpu::VertexAttribute {
+            format: wgpu::VertexFormat::Float32x4,
+            offset: S::TANGENT_OFFSET,
+            shader_location: S::TANGENT_LOCATION,
+        });
+    }
+    v
+}
+
 /// Every variant's instance buffer (vertex buffer slot 1, stepped per
 /// instance): each object's `model` then `normal_matrix`, column major —
 /// `ObjectUniform::instance_bytes`, the first 128 bytes of its `Object`.

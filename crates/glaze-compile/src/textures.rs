@@ -1,0 +1,124 @@
+//! The images texture parameters name: where a path points (relative to
+//! the file that wrote it), read within a size bound and decoded, each
+//! failure a diagnostic naming the file and, where a scene or material
+//! wrote the path, that place.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use glaze_diag::{Diagnostic, FileId, Loc, Sources};
+use glaze_material::{ColorSpace, TextureParam, TextureSource};
+use glaze_scene::ObjectTexture;
+use glaze_texture::Texels;
+
+use crate::manifest::TextureRecord;
+use crate::project::read_bounded;
+
+/// The largest image file read: a 16384² RGBA PNG that does not compress.
+pub const MAX_TEXTURE_BYTES: u64 = 1 << 30;
+
+/// The file `path` names, relative to the directory of `from`.
+pub fn texture_path(sources: &Sources, from: FileId, path: &str) -> PathBuf {
+    Path::new(sources.name(from))
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(path)
+}
+
+/// A texture's manifest record: its default as a colour or a file path
+/// relative to where glaze ran (as the sources are named).
+pub fn texture_record(sources: &Sources, t: &TextureParam) -> TextureRecord {
+    let default = match &t.default {
+        TextureSource::Constant(c) => serde_json::json!(c),
+        TextureSource::File { path, from } => serde_json::json!({
+            "file": texture_path(sources, *from, path).to_string_lossy().replace('\\', "/")
+        }),
+    };
+    TextureRecord {
+        name: t.name.clone(),
+        default,
+        color_space: t.color_space.name().into(),
+        filter: t.sampling.filter.name().into(),
+        anisotropy: t.sampling.anisotropy,
+        address: t.sampling.address.name().into(),
+    }
+}
+
+/// Reads and decodes one image; `at` is where its path was written.
+pub fn read_texture(path: &Path, at: Option<&Loc>) -> Result<Texels, Diagnostic> {
+    let fail = |message: String| {
+        let d = Diagnostic::error().with_message(format!(
+            "cannot read the texture `{}`: {message}",
+            path.display()
+        ));
+        match at {
+            Some(l) => d.with_labels(vec![l.primary("named here")]),
+            None => d,
+        }
+    };
+    let bytes = read_bounded(path, MAX_TEXTURE_BYTES, "images").map_err(fail)?;
+    glaze_texture::decode(&bytes).map_err(|e| fail(e.to_string()))
+}
+
+/// One image of a frame: a file or a constant in a colour space. The
+/// same file in two colour spaces is two textures.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum TextureId {
+    File(PathBuf, ColorSpace),
+    /// The linear colour's codes in the colour space.
+    Constant([u8; 4], ColorSpace),
+}
+
+impl TextureId {
+    pub fn of(sources: &Sources, t: &ObjectTexture) -> Self {
+        match &t.source {
+            TextureSource::File { path, from } => {
+                Self::File(texture_path(sources, *from, path), t.color_space)
+            }
+            TextureSource::Constant(c) => {
+                Self::Constant(Texels::constant(*c, t.color_space).rgba[0], t.color_space)
+            }
+        }
+    }
+
+    pub fn color_space(&self) -> ColorSpace {
+        match self {
+            Self::File(_, c) | Self::Constant(_, c) => *c,
+        }
+    }
+}
+
+/// Every image `textures` name, each read once.
+pub fn read_textures<'a>(
+    sources: &Sources,
+    textures: impl IntoIterator<Item = &'a ObjectTexture>,
+) -> Result<BTreeMap<TextureId, Texels>, Vec<Diagnostic>> {
+    let mut out = BTreeMap::new();
+    let mut errors = Vec::new();
+    for t in textures {
+        let id = TextureId::of(sources, t);
+        if out.contains_key(&id) {
+            continue;
+        }
+        let texels = match &id {
+            TextureId::File(path, _) => match read_texture(path, Some(&t.loc)) {
+                Ok(x) => x,
+                Err(d) => {
+                    errors.push(d);
+                    continue;
+                }
+            },
+            TextureId::Constant(c, _) => Texels {
+                width: 1,
+                height: 1,
+                rgba: vec![*c],
+            },
+        };
+        out.insert(id, texels);
+    }
+    if errors.is_empty() {
+        Ok(out)
+    } else {
+        Err(errors)
+    }
+}

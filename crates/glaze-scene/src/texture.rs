@@ -1,0 +1,191 @@
+//! A texture parameter set by an object: `albedo = "bricks.png"`, a
+//! colour `[r, g, b, a]`, or a table of the parameter's own fields
+//! (`file`, `color`, `color_space`, `filter`, `anisotropy`, `address`),
+//! each unset field the material's. Paths are relative to the scene file.
+
+use glaze_diag::{Loc, suggestion};
+use glaze_material::{
+    Address, ColorSpace, Filter, Sampling, TextureParam, TextureSource, anisotropy,
+};
+use toml::{Spanned, Value};
+
+use crate::SceneError;
+use crate::ctx::Ctx;
+
+/// The texture an object reads for one parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObjectTexture {
+    pub source: TextureSource,
+    pub color_space: ColorSpace,
+    pub sampling: Sampling,
+    /// Where the scene set it, else the material's declaration.
+    pub loc: Loc,
+}
+
+impl ObjectTexture {
+    /// The material's declaration as it is.
+    pub fn default_of(t: &TextureParam) -> Self {
+        Self {
+            source: t.default.clone(),
+            color_space: t.color_space,
+            sampling: t.sampling,
+            loc: t.loc.clone(),
+        }
+    }
+}
+
+const FIELDS: [&str; 6] = [
+    "file",
+    "color",
+    "color_space",
+    "filter",
+    "anisotropy",
+    "address",
+];
+
+pub(crate) fn texture(
+    c: &mut Ctx<'_>,
+    v: &Spanned<Value>,
+    t: &TextureParam,
+) -> Option<ObjectTexture> {
+    let mut out = ObjectTexture {
+        loc: c.loc(v),
+        ..ObjectTexture::default_of(t)
+    };
+    let colour = |c: &mut Ctx<'_>, x: &Value| -> Option<TextureSource> {
+        let s = Spanned::new(v.span(), x.clone());
+        let n = match x {
+            Value::Array(a) if a.len() == 3 => 3,
+            _ => 4,
+        };
+        let vals = c.numbers(&s, n, &format!("texture `{}`'s colour", t.name))?;
+        if let Some(x) = vals.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+            c.invalid(
+                v,
+                format!("texture `{}`'s colour has {x}, outside [0, 1]", t.name),
+                Some("a texture holds 8-bit codes: its values are in [0, 1]"),
+            );
+            return None;
+        }
+        Some(TextureSource::Constant([
+            vals[0],
+            vals[1],
+            vals[2],
+            vals.get(3).copied().unwrap_or(1.0),
+        ]))
+    };
+    match v.get_ref() {
+        Value::String(path) => {
+            out.source = TextureSource::File {
+                path: path.clone(),
+                from: c.file,
+            };
+        }
+        Value::Table(table) => {
+            for (k, x) in table {
+                let word = |names: &[&str]| match x {
+                    Value::String(s) => names.iter().position(|n| n == s).ok_or(s.clone()),
+                    other => Err(other.type_str().to_string()),
+                };
+                let unknown =
+                    |c: &mut Ctx<'_>, what: &'static str, name: String, names: &[&str]| {
+                        let loc = c.loc(v);
+                        c.errors.push(SceneError::Unknown {
+                            what,
+                            help: suggestion(&name, names.iter().copied()),
+                            name,
+                            loc,
+                        });
+                    };
+                match k.as_str() {
+                    "file" => match x {
+                        Value::String(path) => {
+                            out.source = TextureSource::File {
+                                path: path.clone(),
+                                from: c.file,
+                            }
+                        }
+                        other => {
+                            c.invalid(
+                                v,
+                                format!("`file` is a path, not {}", other.type_str()),
+                                None,
+                            );
+                            return None;
+                        }
+                    },
+                    "color" => out.source = colour(c, x)?,
+                    "color_space" => match word(&ColorSpace::NAMES) {
+                        Ok(i) => out.color_space = ColorSpace::parse(ColorSpace::NAMES[i])?,
+                        Err(n) => {
+                            unknown(c, "colour space", n, &ColorSpace::NAMES);
+                            return None;
+                        }
+                    },
+                    "filter" => match word(&Filter::NAMES) {
+                        Ok(i) => out.sampling.filter = Filter::parse(Filter::NAMES[i])?,
+                        Err(n) => {
+                            unknown(c, "texture filter", n, &Filter::NAMES);
+                            return None;
+                        }
+                    },
+                    "address" => match word(&Address::NAMES) {
+                        Ok(i) => out.sampling.address = Address::parse(Address::NAMES[i])?,
+                        Err(n) => {
+                            unknown(c, "address mode", n, &Address::NAMES);
+                            return None;
+                        }
+                    },
+                    "anisotropy" => match x.as_integer().map(anisotropy) {
+                        Some(Ok(a)) => out.sampling.anisotropy = a,
+                        Some(Err(m)) => {
+                            c.invalid(v, m, None);
+                            return None;
+                        }
+                        None => {
+                            c.invalid(
+                                v,
+                                format!("`anisotropy` is an integer 1..=16, not {}", x.type_str()),
+                                None,
+                            );
+                            return None;
+                        }
+                    },
+                    other => {
+                        unknown(c, "texture field", other.to_string(), &FIELDS);
+                        return None;
+                    }
+                }
+            }
+            if table.contains_key("file") && table.contains_key("color") {
+                c.invalid(
+                    v,
+                    format!("texture `{}` has both a `file` and a `color`", t.name),
+                    Some("a texture is one image: keep one"),
+                );
+                return None;
+            }
+            if out.sampling.filter != Filter::Anisotropic {
+                if table.contains_key("anisotropy") && out.sampling.anisotropy > 1 {
+                    c.invalid(v, format!("`anisotropy` = {} with `filter` = \"{}\": only the anisotropic filter takes more than one tap", out.sampling.anisotropy, out.sampling.filter.name()), Some("set `filter = \"anisotropic\"`, or drop `anisotropy`"));
+                    return None;
+                }
+                out.sampling.anisotropy = 1;
+            }
+        }
+        other @ Value::Array(_) => out.source = colour(c, other)?,
+        other => {
+            c.invalid(
+                v,
+                format!(
+                    "texture `{}` is set by a path, a colour or a table, not {}",
+                    t.name,
+                    other.type_str()
+                ),
+                Some("e.g. `albedo = \"textures/bricks.png\"` or `albedo = { file = \"bricks.png\", filter = \"nearest\" }`"),
+            );
+            return None;
+        }
+    }
+    Some(out)
+}
