@@ -29,8 +29,11 @@ pub fn load_scene(project: &mut Project, path: &Path) -> Result<Scene, SceneLoad
         materials: &project.materials,
         library: &project.library,
     };
-    parse_scene(file, project.sources.text(file), &cx)
-        .map_err(|errors| SceneLoadError(errors.iter().map(ToDiagnostic::to_diagnostic).collect()))
+    let mut scene = parse_scene(file, project.sources.text(file), &cx).map_err(|errors| {
+        SceneLoadError(errors.iter().map(ToDiagnostic::to_diagnostic).collect())
+    })?;
+    crate::textures::load_scene_textures(&project.sources, &mut scene).map_err(SceneLoadError)?;
+    Ok(scene)
 }
 
 /// Warnings for a scene's objects that lie entirely outside the camera's

@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use glaze_diag::{Diagnostic, FileId, Loc, Sources};
 use glaze_material::{ColorSpace, TextureParam, TextureSource};
-use glaze_scene::ObjectTexture;
+use std::sync::Arc;
+
+use glaze_scene::{ObjectTexture, Scene};
 use glaze_texture::Texels;
 
 use crate::manifest::TextureRecord;
@@ -88,36 +90,33 @@ impl TextureId {
     }
 }
 
-/// Every image `textures` name, each read once.
-pub fn read_textures<'a>(
-    sources: &Sources,
-    textures: impl IntoIterator<Item = &'a ObjectTexture>,
-) -> Result<BTreeMap<TextureId, Texels>, Vec<Diagnostic>> {
-    let mut out = BTreeMap::new();
+/// Reads every image the scene's objects name (each file once per colour
+/// space) into their `texels`; every failure a diagnostic at the line
+/// that named the file.
+pub fn load_scene_textures(sources: &Sources, scene: &mut Scene) -> Result<(), Vec<Diagnostic>> {
+    let mut read: BTreeMap<PathBuf, Option<Arc<Texels>>> = BTreeMap::new();
     let mut errors = Vec::new();
-    for t in textures {
-        let id = TextureId::of(sources, t);
-        if out.contains_key(&id) {
-            continue;
+    for o in &mut scene.objects {
+        for t in o.textures.values_mut() {
+            let TextureSource::File { path, from } = &t.source else {
+                continue;
+            };
+            let file = texture_path(sources, *from, path);
+            let texels = read
+                .entry(file.clone())
+                .or_insert_with(|| match read_texture(&file, Some(&t.loc)) {
+                    Ok(x) => Some(Arc::new(x)),
+                    Err(d) => {
+                        errors.push(d);
+                        None
+                    }
+                })
+                .clone();
+            t.texels = texels;
         }
-        let texels = match &id {
-            TextureId::File(path, _) => match read_texture(path, Some(&t.loc)) {
-                Ok(x) => x,
-                Err(d) => {
-                    errors.push(d);
-                    continue;
-                }
-            },
-            TextureId::Constant(c, _) => Texels {
-                width: 1,
-                height: 1,
-                rgba: vec![*c],
-            },
-        };
-        out.insert(id, texels);
     }
     if errors.is_empty() {
-        Ok(out)
+        Ok(())
     } else {
         Err(errors)
     }

@@ -6,10 +6,11 @@
 use std::collections::{BTreeMap, HashMap};
 use std::sync::{Arc, Mutex};
 
-use glaze_compile::textures::{TextureId, read_textures};
+use glaze_compile::textures::TextureId;
 use glaze_material::Sampling;
 use glaze_runtime::{GpuTexture, GpuVariant, create_sampler, upload_texture};
 use glaze_scene::Scene;
+use glaze_texture::Texels;
 
 use crate::RenderError;
 
@@ -26,8 +27,9 @@ pub(crate) struct Bound {
 
 #[derive(Default)]
 pub(crate) struct Textures {
-    /// By image and whether it holds its mip chain.
-    uploaded: Mutex<BTreeMap<(TextureId, bool), Arc<GpuTexture>>>,
+    /// By image and whether it holds its mip chain, with the texels it was
+    /// made from: a scene loaded again (its file read again) uploads anew.
+    uploaded: Mutex<BTreeMap<(TextureId, bool), (Arc<Texels>, Arc<GpuTexture>)>>,
     samplers: Mutex<HashMap<Sampling, wgpu::Sampler>>,
 }
 
@@ -58,23 +60,28 @@ impl Textures {
             reads.push(of);
         }
         let mut uploaded = self.uploaded.lock().unwrap_or_else(|e| e.into_inner());
-        let missing: Vec<&glaze_scene::ObjectTexture> = reads
-            .iter()
-            .flatten()
-            .filter(|(_, id, _)| !uploaded.contains_key(&(id.clone(), wanted[id])))
-            .map(|(_, _, t)| t)
-            .collect();
-        if !missing.is_empty() {
-            let texels = read_textures(sources, missing).map_err(RenderError::Texture)?;
-            for (id, t) in texels {
-                let mips = wanted[&id];
-                let label = match &id {
-                    TextureId::File(p, _) => p.display().to_string(),
-                    TextureId::Constant(c, _) => format!("constant {c:?}"),
-                };
-                let gpu_texture = upload_texture(gpu, &t, id.color_space(), mips, &label)?;
-                uploaded.insert((id, mips), Arc::new(gpu_texture));
+        for (_, id, t) in reads.iter().flatten() {
+            let mips = wanted[id];
+            if let (Some((had, _)), Some(now)) = (uploaded.get(&(id.clone(), mips)), &t.texels)
+                && Arc::ptr_eq(had, now)
+            {
+                continue;
             }
+            let label = match id {
+                TextureId::File(p, _) => p.display().to_string(),
+                TextureId::Constant(c, _) => format!("constant {c:?}"),
+            };
+            let Some(texels) = &t.texels else {
+                return Err(RenderError::Texture(vec![
+                    glaze_diag::Diagnostic::error()
+                        .with_message(format!(
+                            "the texture `{label}` was never read: scenes with image files are loaded by glaze_compile::load_scene"
+                        ))
+                        .with_labels(vec![t.loc.primary("named here")]),
+                ]));
+            };
+            let gpu_texture = upload_texture(gpu, texels, id.color_space(), mips, &label)?;
+            uploaded.insert((id.clone(), mips), (texels.clone(), Arc::new(gpu_texture)));
         }
         let mut samplers = self.samplers.lock().unwrap_or_else(|e| e.into_inner());
         Ok(reads
@@ -84,7 +91,7 @@ impl Textures {
                     .map(|(b, id, t)| Bound {
                         texture_binding: b.texture,
                         sampler_binding: b.sampler,
-                        texture: uploaded[&(id.clone(), wanted[&id])].clone(),
+                        texture: uploaded[&(id.clone(), wanted[&id])].1.clone(),
                         sampler: samplers
                             .entry(t.sampling)
                             .or_insert_with(|| create_sampler(gpu, t.sampling))
@@ -99,6 +106,6 @@ impl Textures {
     /// Images on the device and their bytes.
     pub fn memory(&self) -> (usize, u64) {
         let u = self.uploaded.lock().unwrap_or_else(|e| e.into_inner());
-        (u.len(), u.values().map(|t| t.bytes).sum())
+        (u.len(), u.values().map(|(_, t)| t.bytes).sum())
     }
 }

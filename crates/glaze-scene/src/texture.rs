@@ -20,17 +20,33 @@ pub struct ObjectTexture {
     pub sampling: Sampling,
     /// Where the scene set it, else the material's declaration.
     pub loc: Loc,
+    /// Its texels: a constant's from the start, a file's once the scene
+    /// loader (glaze-compile's `load_scene`, which does the I/O) read it.
+    pub texels: Option<std::sync::Arc<glaze_texture::Texels>>,
 }
 
 impl ObjectTexture {
     /// The material's declaration as it is.
     pub fn default_of(t: &TextureParam) -> Self {
-        Self {
+        let mut o = Self {
             source: t.default.clone(),
             color_space: t.color_space,
             sampling: t.sampling,
             loc: t.loc.clone(),
-        }
+            texels: None,
+        };
+        o.fill_constant();
+        o
+    }
+
+    /// A constant's 1×1 texels (a file's come from the loader).
+    fn fill_constant(&mut self) {
+        self.texels = match self.source {
+            TextureSource::Constant(c) => Some(std::sync::Arc::new(
+                glaze_texture::Texels::constant(c, self.color_space),
+            )),
+            TextureSource::File { .. } => None,
+        };
     }
 }
 
@@ -187,5 +203,6 @@ pub(crate) fn texture(
             return None;
         }
     }
+    out.fill_constant();
     Some(out)
 }
