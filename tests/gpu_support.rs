@@ -80,7 +80,11 @@ pub fn project() -> Project {
 pub fn scene(project: &mut Project, name: &str) -> Scene {
     let path = root().join("tests/scenes").join(name);
     let text = std::fs::read_to_string(&path).unwrap();
-    scene_text(project, name, text)
+    let mut s = scene_text(project, &path.to_string_lossy(), text);
+    // Its images, read as `glaze_compile::load_scene` reads them.
+    glaze_compile::textures::load_scene_textures(&project.sources, &mut s)
+        .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
+    s
 }
 
 /// A scene from its text, shown as `name` in diagnostics.

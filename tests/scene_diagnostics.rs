@@ -76,3 +76,66 @@ fn the_documented_scenes_parse() {
         );
     }
 }
+
+/// Images that cannot be read — missing, not an image, truncated, a
+/// decompression bomb — are each an error naming the file, at the scene
+/// line that named it; nothing is decoded past the header of the bomb.
+#[test]
+fn texture_files_that_cannot_be_read_are_located() {
+    let r = root();
+    let dir = std::env::temp_dir().join(format!("glaze-bad-textures-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = std::fs::read(r.join("tests/scenes/textures/checker-8.png")).unwrap();
+    let mut bomb = good.clone();
+    bomb[16..20].copy_from_slice(&100_000u32.to_be_bytes());
+    bomb[20..24].copy_from_slice(&100_000u32.to_be_bytes());
+    let crc = {
+        let mut c = !0u32;
+        for &b in &bomb[12..29] {
+            c ^= u32::from(b);
+            for _ in 0..8 {
+                c = if c & 1 != 0 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+            }
+        }
+        !c
+    };
+    bomb[29..33].copy_from_slice(&crc.to_be_bytes());
+    std::fs::write(dir.join("text.png"), b"not an image at all").unwrap();
+    std::fs::write(dir.join("truncated.png"), &good[..good.len() / 2]).unwrap();
+    std::fs::write(dir.join("bomb.png"), &bomb).unwrap();
+    for (file, says) in [
+        ("missing.png", "No such file"),
+        ("text.png", "not an image glaze reads"),
+        ("truncated.png", "truncated or corrupt"),
+        (
+            "bomb.png",
+            "100000 × 100000 texels, above the limit of 16384 × 16384",
+        ),
+    ] {
+        let scene = format!(
+            "[output]\nwidth = 8\nheight = 8\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n[[object]]\nmesh = \"plane\"\nmaterial = \"unlit-texture\"\n[object.params]\nalbedo = \"{file}\"\n"
+        );
+        let path = dir.join(format!("{file}.toml"));
+        std::fs::write(&path, scene).unwrap();
+        let mut project =
+            Project::load(&LoadOptions::new(r.join("materials"), r.join("templates"))).unwrap();
+        let e = match glaze_compile::load_scene(&mut project, &path) {
+            Ok(_) => panic!("{file}: loaded"),
+            Err(e) => e,
+        };
+        let text = project.sources.render(&e.0);
+        assert!(
+            text.contains(file) && text.contains(says),
+            "{file}:\n{text}"
+        );
+        assert!(
+            text.contains(":12:10"),
+            "{file}: not at the scene's line\n{text}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

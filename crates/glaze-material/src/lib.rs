@@ -39,6 +39,8 @@ mod raw;
 mod resolve;
 pub mod srgb;
 mod texture;
+mod texture_param;
+mod values;
 
 pub use error::MaterialError;
 pub use model::*;

@@ -8,6 +8,7 @@ use toml::{Spanned, Value};
 use crate::MaterialError;
 use crate::model::*;
 use crate::raw::*;
+pub(crate) use crate::values::{loc, numbers};
 
 /// Every material of a project, resolved.
 #[derive(Clone, Debug, Default)]
@@ -68,10 +69,6 @@ const MAX_NAME: usize = 128;
 /// The longest `extends` chain: resolving copies the parent at each level,
 /// so an unbounded chain costs quadratic memory.
 pub const MAX_EXTENDS_DEPTH: usize = 64;
-
-pub(crate) fn loc<T>(file: FileId, s: &Spanned<T>) -> Loc {
-    Loc::new(file, s.span())
-}
 
 fn named(file: FileId, s: &Spanned<String>) -> Named {
     Named {
@@ -297,34 +294,7 @@ fn apply(
             loc: loc(file, w),
         });
     }
-    for (k, p) in &raw.params {
-        let texture = match &p.get_ref().ty {
-            Some(t) => t.get_ref() == crate::TEXTURE2D,
-            None => m.textures.contains_key(k.get_ref()),
-        };
-        if texture && m.params.contains_key(k.get_ref()) {
-            errors.push(MaterialError::Common(Mistake::Invalid {
-                loc: loc(file, k),
-                message: format!(
-                    "`{}` is a value parameter where it was first declared",
-                    k.get_ref()
-                ),
-                help: Some("a parameter keeps its type along `extends`".into()),
-            }));
-        } else if texture {
-            crate::texture::apply_texture(file, k, p, &mut m.textures, errors);
-        } else {
-            if let Some(t) = m.textures.get(k.get_ref()) {
-                errors.push(MaterialError::Common(Mistake::Invalid {
-                    loc: loc(file, k),
-                    message: format!("`{}` is a texture2d where it was first declared", t.name),
-                    help: Some("a parameter keeps its type along `extends`".into()),
-                }));
-                continue;
-            }
-            apply_param(file, k, p, &mut m.params, errors);
-        }
-    }
+    apply_params(file, raw, &mut m, errors);
     for (k, f) in &raw.features {
         apply_feature(file, k, f, &mut m.features, errors);
     }
@@ -381,48 +351,42 @@ fn apply(
     (errors.len() == before).then_some(m)
 }
 
-pub(crate) fn numbers(file: FileId, v: &Spanned<Value>) -> Result<Vec<f64>, MaterialError> {
-    let bad = |found: &str| MaterialError::Type {
-        loc: loc(file, v),
-        expected: "a number or an array of numbers".into(),
-        found: found.into(),
-    };
-    let one = |x: &Value| match x {
-        Value::Integer(i) => Ok(*i as f64),
-        Value::Float(f) => Ok(*f),
-        other => Err(bad(other.type_str())),
-    };
-    let out = match v.get_ref() {
-        // Written in sRGB: decoded exactly, once.
-        x if crate::srgb::srgb_value(x).is_some() => crate::srgb::parse(
-            crate::srgb::srgb_value(x).expect("just matched"),
-        )
-        .map_err(|message| {
-            MaterialError::Common(Mistake::Invalid {
-                loc: loc(file, v),
-                message,
-                help: None,
-            })
-        })?,
-        Value::Array(items) => items.iter().map(one).collect::<Result<Vec<_>, _>>()?,
-        other => vec![one(other)?],
-    };
-    if out.iter().any(|x| !x.is_finite()) {
-        return Err(MaterialError::Common(Mistake::Invalid {
-            loc: loc(file, v),
-            message: "numbers must be finite".into(),
-            help: Some("NaN and infinities have no defined shading".into()),
-        }));
+/// Every `[params.NAME]` of a file: values and textures, each keeping the
+/// type it was first declared with along `extends`.
+fn apply_params(
+    file: FileId,
+    raw: &RawMaterial,
+    m: &mut Material,
+    errors: &mut Vec<MaterialError>,
+) {
+    for (k, p) in &raw.params {
+        let texture = match &p.get_ref().ty {
+            Some(t) => t.get_ref() == crate::TEXTURE2D,
+            None => m.textures.contains_key(k.get_ref()),
+        };
+        if texture && m.params.contains_key(k.get_ref()) {
+            errors.push(MaterialError::Common(Mistake::Invalid {
+                loc: loc(file, k),
+                message: format!(
+                    "`{}` is a value parameter where it was first declared",
+                    k.get_ref()
+                ),
+                help: Some("a parameter keeps its type along `extends`".into()),
+            }));
+        } else if texture {
+            crate::texture_param::apply_texture(file, k, p, &mut m.textures, errors);
+        } else {
+            if let Some(t) = m.textures.get(k.get_ref()) {
+                errors.push(MaterialError::Common(Mistake::Invalid {
+                    loc: loc(file, k),
+                    message: format!("`{}` is a texture2d where it was first declared", t.name),
+                    help: Some("a parameter keeps its type along `extends`".into()),
+                }));
+                continue;
+            }
+            apply_param(file, k, p, &mut m.params, errors);
+        }
     }
-    // The shader holds f32: a number finite in f64 may not be.
-    if let Some(x) = out.iter().find(|x| !(**x as f32).is_finite()) {
-        return Err(MaterialError::Common(Mistake::Invalid {
-            loc: loc(file, v),
-            message: format!("{x:e} is outside f32's range (±{:e})", f32::MAX),
-            help: Some("the shader sees f32 values: this would be an infinity there".into()),
-        }));
-    }
-    Ok(out)
 }
 
 fn apply_param(

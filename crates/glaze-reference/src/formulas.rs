@@ -17,6 +17,9 @@ pub(crate) struct Point<'a> {
     pub p: DVec3,
     pub n: DVec3,
     pub v: DVec3,
+    pub uv: [f64; 2],
+    /// The tangent frame's tangent (orthonormal to n; w the handedness).
+    pub tangent: glam::DVec4,
 }
 
 impl Point<'_> {
@@ -32,6 +35,12 @@ impl Point<'_> {
 
     pub fn scalar(&self, name: &str) -> f64 {
         self.param(name)[0]
+    }
+
+    /// Texture `name`'s RGB at the point's uv.
+    pub fn texture_rgb(&self, name: &str) -> Result<DVec3, ReferenceError> {
+        let c = crate::texture::read(self.object, name, self.uv)?;
+        Ok(DVec3::new(c[0], c[1], c[2]))
     }
 
     /// The value of a feature of the object's material, by name.
@@ -156,12 +165,52 @@ fn standard(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
     ))
 }
 
+/// Unlit: c = albedo(uv).rgb.
+fn unlit_texture(x: &Point<'_>, _: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    x.texture_rgb("albedo")
+}
+
+/// Lambert with f_lit = surface × albedo(uv).
+fn lambert_texture(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    Ok(shading::lambert(
+        x.n,
+        x.vec3("surface") * x.texture_rgb("albedo")?,
+        s,
+    ))
+}
+
+/// lambert-texture with every light term at the normal-mapped normal.
+fn lambert_normal_map(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
+    let texel = x.texture_rgb("normal_map")?;
+    let n = crate::texture::normal_from_map(x.n, x.tangent, texel, x.scalar("normal_strength"));
+    Ok(shading::lambert(
+        n,
+        x.vec3("surface") * x.texture_rgb("albedo")?,
+        s,
+    ))
+}
+
 fn alpha_param(x: &Point<'_>) -> f64 {
     x.scalar("alpha")
 }
 
 /// Every shipped material with a formula.
-pub(crate) const FORMULAS: [Formula; 10] = [
+pub(crate) const FORMULAS: [Formula; 13] = [
+    Formula {
+        material: "unlit-texture",
+        shade: unlit_texture,
+        alpha: None,
+    },
+    Formula {
+        material: "lambert-texture",
+        shade: lambert_texture,
+        alpha: None,
+    },
+    Formula {
+        material: "lambert-normal-map",
+        shade: lambert_normal_map,
+        alpha: None,
+    },
     Formula {
         material: "chroma-key",
         shade: chroma_key,

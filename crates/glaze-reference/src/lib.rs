@@ -15,6 +15,7 @@ pub mod shading;
 pub mod shadow;
 pub mod standard;
 mod surface;
+pub mod texture;
 mod trace;
 pub mod transparency;
 

@@ -8,6 +8,7 @@ use glaze_scene::Scene;
 use crate::area;
 pub use crate::error::ReferenceError;
 use crate::shading::{self, LightSample};
+use crate::texture::Attributes;
 use crate::trace::{Hit, Tracer, unit};
 
 /// The materials the reference has a formula for (`formulas.rs`).
@@ -180,7 +181,15 @@ pub fn shade(
     n: DVec3,
 ) -> Result<DVec3, ReferenceError> {
     let sh = crate::shadow::Shadows::of(scene);
-    shade_in(scene, materials, sh.as_ref(), oi, p, n)
+    shade_in(
+        scene,
+        materials,
+        sh.as_ref(),
+        oi,
+        p,
+        n,
+        &Attributes::default(),
+    )
 }
 
 /// As [`shade`], with the scene's shadows: each shadowed light's colour
@@ -192,6 +201,7 @@ pub(crate) fn shade_in(
     oi: usize,
     p: DVec3,
     n: DVec3,
+    at: &Attributes,
 ) -> Result<DVec3, ReferenceError> {
     let o = &scene.objects[oi];
     let v = (scene.camera.position - p).normalize();
@@ -216,6 +226,8 @@ pub(crate) fn shade_in(
         p,
         n,
         v,
+        uv: at.uv,
+        tangent: crate::texture::tangent_frame(n, at.tangent),
     };
     let model = |samples: &[LightSample]| (f.shade)(&point, samples);
     match scene.output.workflow {
@@ -250,6 +262,8 @@ pub fn alpha(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3) -> f64
             p,
             n: DVec3::ZERO,
             v: DVec3::ZERO,
+            uv: [0.0; 2],
+            tangent: glam::DVec4::ZERO,
         }),
         None => 1.0,
     };
@@ -290,13 +304,14 @@ pub(crate) fn shade_hit(
     let b = hit.bary;
     let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
     let interp = t.n[0] * b.x + t.n[1] * b.y + t.n[2] * b.z;
+    let at = Attributes::interpolate(&t.at, b);
     let (stage, renormalize) = stage_of(scene, materials, t.object);
     match stage {
         // Gouraud: shade the three vertices, interpolate.
         "vertex" => {
             let mut c = DVec3::ZERO;
             for k in 0..3 {
-                c += b[k] * shade_in(scene, materials, sh, t.object, t.p[k], t.n[k])?;
+                c += b[k] * shade_in(scene, materials, sh, t.object, t.p[k], t.n[k], &t.at[k])?;
             }
             Ok(c)
         }
@@ -305,9 +320,9 @@ pub(crate) fn shade_hit(
         "flat" => {
             let f = unit((t.p[1] - t.p[0]).cross(t.p[2] - t.p[0]));
             let f = if f.dot(interp) < 0.0 { -f } else { f };
-            shade_in(scene, materials, sh, t.object, p, f)
+            shade_in(scene, materials, sh, t.object, p, f, &at)
         }
-        _ if !renormalize => shade_in(scene, materials, sh, t.object, p, interp),
-        _ => shade_in(scene, materials, sh, t.object, p, unit(interp)),
+        _ if !renormalize => shade_in(scene, materials, sh, t.object, p, interp, &at),
+        _ => shade_in(scene, materials, sh, t.object, p, unit(interp), &at),
     }
 }

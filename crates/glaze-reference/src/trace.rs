@@ -8,6 +8,8 @@ use glaze_scene::{Mesh, Scene};
 pub(crate) struct Tri {
     pub p: [DVec3; 3],
     pub n: [DVec3; 3],
+    /// uv and the world tangent at each vertex.
+    pub at: [crate::texture::Attributes; 3],
     pub object: usize,
 }
 
@@ -43,7 +45,21 @@ fn world_triangles(scene: &Scene) -> Vec<Tri> {
         for [a, b, c] in mesh.triangles() {
             let p = [a, b, c].map(|i| model.transform_point3(mesh.position(i)));
             let n = [a, b, c].map(|i| unit(normal_m * mesh.normal(i)));
-            tris.push(Tri { p, n, object: oi });
+            // A tangent lies in the surface: it transforms by `model`.
+            let at = [a, b, c].map(|i| {
+                let t = mesh.tangent(i);
+                crate::texture::Attributes {
+                    uv: mesh.uv(i),
+                    tangent: unit(model.transform_vector3(DVec3::new(t[0], t[1], t[2])))
+                        .extend(t[3]),
+                }
+            });
+            tris.push(Tri {
+                p,
+                n,
+                at,
+                object: oi,
+            });
         }
     }
     tris

@@ -25,11 +25,14 @@ pub(crate) struct Bound {
     pub id: (TextureId, Sampling),
 }
 
+/// An upload and the texels it was made from.
+type Uploaded = (Arc<Texels>, Arc<GpuTexture>);
+
 #[derive(Default)]
 pub(crate) struct Textures {
     /// By image and whether it holds its mip chain, with the texels it was
     /// made from: a scene loaded again (its file read again) uploads anew.
-    uploaded: Mutex<BTreeMap<(TextureId, bool), (Arc<Texels>, Arc<GpuTexture>)>>,
+    uploaded: Mutex<BTreeMap<(TextureId, bool), Uploaded>>,
     samplers: Mutex<HashMap<Sampling, wgpu::Sampler>>,
 }
 
