@@ -339,3 +339,35 @@ fn one_texel_non_power_of_two_and_degenerate_maps_are_defined() {
         assert!(c.compared > 15000, "zero map {backend}: {}", c.compared);
     }
 }
+
+/// A glTF file made for the tests (tests/scenes/models/make_quads.py:
+/// TRS, matrix and mirrored nodes; generated and given tangents;
+/// normalized integer uvs; flat generated normals; a sparse accessor),
+/// normal-mapped, matches the reference, which traces the same loaded
+/// triangles, on both backends.
+#[test]
+fn a_gltf_mesh_renders_and_matches_the_reference() {
+    let mut p = project();
+    let s = scene(&mut p, "models/quads.toml");
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let lit = reference.object.iter().filter(|o| o.is_some()).count();
+    assert!(lit > 15000, "{lit} pixels show the mesh");
+    let light: f64 = s
+        .lights
+        .iter()
+        .map(|l| l.values["color"].iter().cloned().fold(0.0, f64::max))
+        .sum();
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let c = compare_with(&p, &s, backend, &|_, _| false, SRGB_DECODE * light);
+        assert!(
+            c.compared > lit * 9 / 10,
+            "{backend}: compared {}",
+            c.compared
+        );
+        eprintln!(
+            "quads.gltf {backend}: {} pixels, worst used {:.0}% of the tolerance",
+            c.compared,
+            c.worst * 100.0
+        );
+    }
+}

@@ -30,6 +30,7 @@ mod inputs;
 mod keys;
 mod manifest;
 mod merge;
+pub mod meshes;
 mod misses;
 mod output;
 pub mod paths;

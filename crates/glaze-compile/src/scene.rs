@@ -32,6 +32,7 @@ pub fn load_scene(project: &mut Project, path: &Path) -> Result<Scene, SceneLoad
     let mut scene = parse_scene(file, project.sources.text(file), &cx).map_err(|errors| {
         SceneLoadError(errors.iter().map(ToDiagnostic::to_diagnostic).collect())
     })?;
+    crate::meshes::load_scene_meshes(&project.sources, &mut scene).map_err(SceneLoadError)?;
     crate::textures::load_scene_textures(&project.sources, &mut scene).map_err(SceneLoadError)?;
     Ok(scene)
 }

@@ -23,7 +23,7 @@ impl Occluders {
             .iter()
             .filter(|o| o.casts_shadows())
             .map(|o| {
-                let mesh = glaze_scene::Mesh::build(o.mesh);
+                let mesh = o.mesh_data();
                 // The GPU's f32 matrix.
                 let model = o.transform.as_mat4().as_dmat4();
                 let tris: Vec<[DVec3; 3]> = mesh

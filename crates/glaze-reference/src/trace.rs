@@ -3,7 +3,7 @@
 //! pixel (the box-filtered truth) stay affordable.
 
 use glam::{DMat3, DMat4, DVec3, DVec4};
-use glaze_scene::{Mesh, Scene};
+use glaze_scene::Scene;
 
 pub(crate) struct Tri {
     pub p: [DVec3; 3],
@@ -36,7 +36,7 @@ pub fn unit(x: DVec3) -> DVec3 {
 fn world_triangles(scene: &Scene) -> Vec<Tri> {
     let mut tris = Vec::new();
     for (oi, o) in scene.objects.iter().enumerate() {
-        let mesh = Mesh::build(o.mesh);
+        let mesh = o.mesh_data();
         // The GPU receives f32 matrices: round them as it does.
         let model = o.transform.as_mat4().as_dmat4();
         let normal_m = DMat3::from_mat4(o.transform.inverse().transpose())

@@ -4,11 +4,11 @@
 
 use glam::{DMat4, DVec3};
 use glaze_compile::{Project, VariantKey};
-use glaze_scene::{MeshKind, Scene};
+use glaze_scene::Scene;
 use wgpu::util::DeviceExt;
 
 use super::frame::LightBuffers;
-use super::meshes::{MeshBuffers, Meshes};
+use super::meshes::{MeshBuffers, MeshKey, Meshes};
 use crate::RenderError;
 use glaze_runtime::{
     FRAME_SIZE, FrameUniform, Materials, OBJECT_SIZE, ObjectUniform, RuntimeError,
@@ -197,7 +197,7 @@ enum Holds {
 #[derive(Clone, Debug, PartialEq)]
 pub(super) struct DrawsShape {
     keys: Vec<VariantKey>,
-    meshes: Vec<MeshKind>,
+    meshes: Vec<MeshKey>,
     hoisted: Vec<Option<wgpu::Buffer>>,
     frames: usize,
     /// Lights per configuration slot (a dynamic variant's storage size).
@@ -247,7 +247,7 @@ impl DrawsShape {
     pub fn of(i: &DrawInputs<'_>) -> Self {
         Self {
             keys: i.keys.to_vec(),
-            meshes: i.scene.objects.iter().map(|o| o.mesh).collect(),
+            meshes: i.scene.objects.iter().map(MeshKey::of).collect(),
             hoisted: i.hoisted.to_vec(),
             frames: i.frames.len(),
             lights: i.scene.light_counts(),
@@ -393,12 +393,13 @@ impl Draws {
                 layout: &layout.object,
                 entries: &object_entries,
             });
-            let mesh = i.meshes.get(device, o.mesh);
+            let mesh_key = MeshKey::of(o);
+            let mesh = i.meshes.get(device, &mesh_key);
             let surface = v
                 .shape
                 .attributes
                 .any()
-                .then(|| i.meshes.surface(device, o.mesh));
+                .then(|| i.meshes.surface(device, &mesh_key));
             // The objects of one variant share its frame groups, and those
             // with equal parameters its material group.
             if let Some(frames) = frames_of.get(key)

@@ -454,7 +454,7 @@ impl ShadowMaps {
             if !o.casts_shadows() {
                 continue;
             }
-            let mesh = meshes.get(device, o.mesh);
+            let mesh = meshes.get(device, &super::meshes::MeshKey::of(o));
             pass.set_bind_group(1, &self.objects[oi].1, &[]);
             pass.set_vertex_buffer(0, mesh.vertices.slice(..));
             pass.set_index_buffer(mesh.indices.slice(..), wgpu::IndexFormat::Uint32);

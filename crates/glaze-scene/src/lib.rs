@@ -32,6 +32,7 @@ pub use error::SceneError;
 pub use glaze_sampling::{Filter, Pattern};
 pub use light::LIGHT_LIMITS;
 pub use mesh::{Mesh, MeshKind};
+pub use object::check_reach;
 pub use parse::{MAX_IMAGE_SIDE, parse_scene};
 pub use shadow::{PERSPECTIVE_MAP_HALF_ANGLE, ShadowView, casters_bounds, cube_axis, cube_face};
 pub use texture::ObjectTexture;
@@ -149,6 +150,8 @@ impl Camera {
 #[derive(Clone, Debug)]
 pub struct Object {
     pub mesh: MeshKind,
+    /// With `MeshKind::File`: the file, and its geometry once loaded.
+    pub file_mesh: Option<FileMesh>,
     pub material: String,
     /// The material's index among the project's concrete materials (its
     /// variant keys' `material`).
@@ -174,7 +177,28 @@ pub struct Object {
     pub loc: Loc,
 }
 
+/// A mesh from a glTF or GLB file.
+#[derive(Clone, Debug)]
+pub struct FileMesh {
+    /// As the scene wrote it, relative to the scene file `from`.
+    pub path: String,
+    pub from: glaze_diag::FileId,
+    pub loc: Loc,
+    /// Filled by the scene loader (glaze-compile's `load_scene`).
+    pub mesh: Option<std::sync::Arc<Mesh>>,
+}
+
 impl Object {
+    /// The object's geometry: a built-in mesh, or its file's once loaded
+    /// (empty before: a scene parsed without the loader draws nothing of
+    /// it).
+    pub fn mesh_data(&self) -> std::sync::Arc<Mesh> {
+        match self.file_mesh.as_ref().and_then(|f| f.mesh.clone()) {
+            Some(m) => m,
+            None => std::sync::Arc::new(Mesh::build(self.mesh)),
+        }
+    }
+
     /// Opaque objects cast shadows; blended ones (a glass, a smoke
     /// layer) do not: a shadow map holds one depth per texel.
     pub fn casts_shadows(&self) -> bool {
@@ -355,7 +379,7 @@ impl Scene {
         let view_proj = self.camera.projection(self.aspect()) * self.camera.view();
         let mut out = Vec::new();
         for (i, o) in self.objects.iter().enumerate() {
-            let mesh = Mesh::build(o.mesh);
+            let mesh = o.mesh_data();
             let (mut lo, mut hi) = (glam::DVec3::splat(f64::MAX), glam::DVec3::splat(f64::MIN));
             for p in &mesh.positions {
                 let p = glam::DVec3::new(p[0] as f64, p[1] as f64, p[2] as f64);

@@ -15,6 +15,9 @@ pub enum MeshKind {
     /// wedges meeting at the origin, each half of its sector, normal +z —
     /// edges at every angle and a centre finer than any pixel.
     Star,
+    /// A glTF or GLB file (`Object::file_mesh` says which, and holds its
+    /// geometry once the scene loader read it).
+    File,
 }
 
 /// Wedges of the star mesh.
@@ -22,6 +25,12 @@ pub const STAR_SPOKES: u32 = 24;
 
 impl MeshKind {
     pub const NAMES: [&'static str; 4] = ["plane", "sphere", "cube", "star"];
+
+    /// Whether a scene's `mesh` names a file rather than a built-in mesh.
+    pub fn is_file(s: &str) -> bool {
+        let l = s.to_ascii_lowercase();
+        l.ends_with(".gltf") || l.ends_with(".glb")
+    }
 
     pub fn parse(s: &str) -> Option<Self> {
         Some(match s {
@@ -55,6 +64,8 @@ impl Mesh {
             MeshKind::Sphere => sphere(32, 16),
             MeshKind::Cube => cube(),
             MeshKind::Star => star(STAR_SPOKES),
+            // A file's geometry is the loader's: `Object::mesh_data`.
+            MeshKind::File => Mesh::default(),
         }
     }
 

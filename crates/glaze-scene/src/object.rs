@@ -37,7 +37,14 @@ pub(crate) fn object(
     cx: &SceneContext<'_>,
 ) -> Option<Object> {
     let r = o.get_ref();
+    let file_mesh = MeshKind::is_file(r.mesh.get_ref()).then(|| crate::FileMesh {
+        path: r.mesh.get_ref().clone(),
+        from: c.file,
+        loc: c.loc(&r.mesh),
+        mesh: None,
+    });
     let mesh = match MeshKind::parse(r.mesh.get_ref()) {
+        _ if file_mesh.is_some() => Some(MeshKind::File),
         Some(m) => Some(m),
         None => {
             let loc = c.loc(&r.mesh);
@@ -45,7 +52,10 @@ pub(crate) fn object(
                 what: "mesh",
                 name: r.mesh.get_ref().clone(),
                 loc,
-                help: suggestion(r.mesh.get_ref(), MeshKind::NAMES),
+                help: format!(
+                    "{} (or a glTF file: a path ending in .gltf or .glb)",
+                    suggestion(r.mesh.get_ref(), MeshKind::NAMES)
+                ),
             });
             None
         }
@@ -84,6 +94,7 @@ pub(crate) fn object(
     let transform = transform(c, o, mesh, translate, rotate, scale)?;
     Some(Object {
         mesh,
+        file_mesh,
         material: material.name.clone(),
         material_index: cx
             .materials
@@ -290,7 +301,26 @@ fn transform(
         * DMat4::from_rotation_y(r.y)
         * DMat4::from_rotation_x(r.x)
         * DMat4::from_scale(scale);
-    let far = crate::Mesh::build(mesh)
+    // A file's geometry is checked once the loader read it.
+    let raw = o.get_ref();
+    let at = raw.scale.as_ref().or(raw.translate.as_ref());
+    let loc = at.map_or(c.loc(o), |a| c.loc(a));
+    if let Err(e) = check_reach(&crate::Mesh::build(mesh), transform, loc) {
+        c.errors.push(e);
+        return None;
+    }
+    Some(transform)
+}
+
+/// An object's geometry must stay where f32 can place it: every vertex
+/// within `MAX_COORDINATE` of the origin after `transform`; else the
+/// error at `loc` (its scale or translate).
+pub fn check_reach(
+    mesh: &crate::Mesh,
+    transform: DMat4,
+    loc: glaze_diag::Loc,
+) -> Result<(), SceneError> {
+    let far = mesh
         .positions
         .iter()
         .map(|p| {
@@ -301,10 +331,7 @@ fn transform(
         })
         .fold(0.0f64, f64::max);
     if far.is_nan() || far > MAX_COORDINATE {
-        let raw = o.get_ref();
-        let at = raw.scale.as_ref().or(raw.translate.as_ref());
-        let loc = at.map_or(c.loc(o), |a| c.loc(a));
-        c.errors.push(SceneError::Invalid {
+        return Err(SceneError::Invalid {
             loc,
             message: format!(
                 "this object reaches {far:e} from the origin, farther than {MAX_COORDINATE:e}"
@@ -313,7 +340,6 @@ fn transform(
                 "f32 cannot place geometry that far out; scale it down or move it closer".into(),
             ),
         });
-        return None;
     }
-    Some(transform)
+    Ok(())
 }

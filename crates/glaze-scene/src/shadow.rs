@@ -9,7 +9,7 @@
 use glam::{DMat4, DVec3};
 use glaze_template::{Axis, Projection};
 
-use crate::{Mesh, Scene};
+use crate::Scene;
 
 /// One shadowed light's map.
 #[derive(Clone, Debug, PartialEq)]
@@ -62,7 +62,7 @@ pub fn cube_axis(f: u32) -> DVec3 {
 pub fn casters_bounds(scene: &Scene) -> (DVec3, f64) {
     let (mut lo, mut hi) = (DVec3::splat(f64::MAX), DVec3::splat(f64::MIN));
     for o in scene.objects.iter().filter(|o| o.casts_shadows()) {
-        let mesh = Mesh::build(o.mesh);
+        let mesh = o.mesh_data();
         for p in &mesh.positions {
             let w = o
                 .transform

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use glaze_runtime::{FrameUniform, Materials};
-use glaze_scene::{Camera, Mesh, Scene};
+use glaze_scene::{Camera, Scene};
 
 use crate::engine::{Device, Frame, Light, Object, Targets};
 
@@ -80,7 +80,7 @@ pub fn objects(
             let v: Vec<f32> = value.iter().map(|x| *x as f32).collect();
             params.set(name, &v)?;
         }
-        let mesh = Mesh::build(o.mesh);
+        let mesh = o.mesh_data();
         objects.push(Object {
             vertices: mesh
                 .positions
@@ -88,7 +88,7 @@ pub fn objects(
                 .zip(&mesh.normals)
                 .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
                 .collect(),
-            indices: mesh.indices,
+            indices: mesh.indices.clone(),
             variant,
             model: cols(o.transform),
             params,
