@@ -693,6 +693,29 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     assert_eq!(of("encoding", "srgb")["max_error"], 1.0);
     assert!(mean("encoding", "linear") > 10.0);
     assert_eq!(of("decoding", "exact")["max_error"], 0.0);
+    // Texture filtering: mips cut the receding plane's aliasing; under
+    // magnification the constant-square truth is nearest's own picture;
+    // a mip chain costs a third more memory; MSAA shades once a pixel (no
+    // change), supersampling shades every sample (less aliasing).
+    let extra = |c: &str, k: &str| of("texture", c)["extra"][k].as_f64().unwrap();
+    assert!(
+        extra("trilinear", "receding checker, minified: mean")
+            < extra("bilinear", "receding checker, minified: mean")
+    );
+    assert!(extra("nearest", "magnified checker: mean") < 1e-6);
+    assert!(extra("bilinear", "magnified checker: mean") > 1e-2);
+    let ratio =
+        extra("trilinear", "texture memory (KiB)") / extra("nearest", "texture memory (KiB)");
+    assert!((ratio - 4.0 / 3.0).abs() < 1e-3, "{ratio}");
+    let (msaa, one) = (
+        mean("texture", "trilinear + msaa 4"),
+        mean("texture", "trilinear"),
+    );
+    assert!((msaa - one).abs() <= 1e-4 * one, "{msaa} {one}");
+    assert!(
+        extra("nearest + ssaa 4", "receding checker, minified: mean")
+            < extra("nearest", "receding checker, minified: mean")
+    );
     // Antialiasing: more samples, less error at edges; MSAA leaves the
     // zone plate as it was, supersampling does not; every frame timed and
     // its targets counted.

@@ -177,6 +177,22 @@ fn the_brdf_tables_are_the_measured_ones() {
     }
 }
 
+/// docs/textures.md shows the table of the run that wrote
+/// docs/accuracy-texture.md.
+#[test]
+fn the_texture_table_is_the_measured_one() {
+    common::at_root();
+    let doc = std::fs::read_to_string("docs/textures.md").unwrap();
+    let acc = std::fs::read_to_string("docs/accuracy-texture.md").unwrap();
+    let shown = table(&doc, "<!-- table: texture -->");
+    let measured = table(&acc, "## `texture`");
+    assert_eq!(shown.lines().count(), 12, "{shown}");
+    assert_eq!(
+        shown, measured,
+        "copy the table from docs/accuracy-texture.md"
+    );
+}
+
 /// The first table after `after` in a Markdown text.
 fn table(text: &str, after: &str) -> String {
     let start = text.find(after).unwrap_or_else(|| panic!("no `{after}`"));

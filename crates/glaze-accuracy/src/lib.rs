@@ -48,6 +48,7 @@ mod brdf;
 mod families;
 mod plot;
 mod shadows;
+mod texture;
 mod transparency;
 mod write;
 
@@ -73,7 +74,7 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 11] = [
+pub const FAMILIES: [&str; 12] = [
     "capsule",
     "area",
     "shadows",
@@ -84,6 +85,7 @@ pub const FAMILIES: [&str; 11] = [
     "encoding",
     "decoding",
     "antialiasing",
+    "texture",
     "transparency",
 ];
 
@@ -326,6 +328,11 @@ pub fn run(
     } else {
         None
     };
+    let texture_scenes = if opts.runs("texture") {
+        Some(texture::TextureScenes::new(&mut project, opts)?)
+    } else {
+        None
+    };
     let tr_scenes = if opts.runs("transparency") {
         Some(transparency::TrScenes::new(&mut project, opts)?)
     } else {
@@ -372,6 +379,11 @@ pub fn run(
         let (e, c) = antialias::antialiasing(&run, &mut aa_scenes, progress)?;
         entries.extend(e);
         crops = c;
+    }
+    if let Some(t) = &texture_scenes {
+        let (e, c) = texture::texture(&run, t, progress)?;
+        entries.extend(e);
+        crops.extend(c);
     }
     if let Some(tr) = &tr_scenes {
         let (e, c) = transparency::transparency(&run, tr, progress)?;

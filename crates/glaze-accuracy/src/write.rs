@@ -69,10 +69,10 @@ pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
             let crops: Vec<_> = r.crops.iter().filter(|c| c.family == family).collect();
             if let Some(c) = crops.first() {
                 let names: Vec<&str> = crops.iter().map(|c| c.choice.as_str()).collect();
-                let what = if family == "antialiasing" {
-                    "The same edge (the 2° scene"
-                } else {
-                    "The same scene (all of it"
+                let what = match family {
+                    "antialiasing" => "The same edge (the 2° scene",
+                    "texture" => "The receding checker by the horizon (a square of it",
+                    _ => "The same scene (all of it",
                 };
                 let _ = writeln!(
                     s,
