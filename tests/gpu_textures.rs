@@ -371,3 +371,68 @@ fn a_gltf_mesh_renders_and_matches_the_reference() {
         );
     }
 }
+
+/// UVs far from the origin: the magnified checker (nearest, repeat) on a
+/// plane whose uvs are offset by a whole number of repeats, read as a
+/// mesh the scene brings. Offsets of 1e3 keep 14 bits below the uv unit:
+/// every pixel matches. At 1e6, f32 holds uv in steps of 2⁻⁴ — half a
+/// texel of the 8-texel checker — so the interpolated uv is off by up to
+/// a quarter texel: some pixels read the neighbouring texel (measured and
+/// printed), none reads anything but a texel of the image, none is NaN.
+#[test]
+fn uvs_far_from_the_origin_lose_precision_as_f32_says() {
+    let mut p = project();
+    let base = scene(&mut p, "gpu/texture-magnified.toml");
+    let reference_of = |offset: f64| {
+        let mut s = base.clone();
+        let mut mesh = glaze_scene::Mesh::build(glaze_scene::MeshKind::Plane);
+        for uv in &mut mesh.uvs {
+            uv[0] = (f64::from(uv[0]) + offset) as f32;
+            uv[1] = (f64::from(uv[1]) + offset) as f32;
+        }
+        let o = &mut s.objects[0];
+        o.mesh = glaze_scene::MeshKind::File;
+        o.file_mesh = Some(glaze_scene::FileMesh {
+            path: format!("plane-uv-{offset}.gltf"),
+            from: o.loc.file,
+            loc: o.loc.clone(),
+            mesh: Some(Arc::new(mesh)),
+        });
+        s
+    };
+    let checker = texels_of(&base, "albedo");
+    let colours: Vec<[f64; 3]> = checker
+        .rgba
+        .iter()
+        .map(|c| std::array::from_fn(|k| glaze_material::srgb::decode(f64::from(c[k]) / 255.0)))
+        .collect();
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let near = reference_of(1000.0);
+        let c = compare_with(&p, &near, backend, &|_, _| false, SRGB_DECODE);
+        assert_eq!(c.compared, 160 * 160, "1e3 {backend}");
+        let far = reference_of(1_000_000.0);
+        let reference = glaze_reference::render(&far, &p.materials).unwrap();
+        let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+        let (img, _) = glaze_render::Renderer::new(gpu, p.clone())
+            .render(&far)
+            .unwrap();
+        let mut wrong = 0;
+        for (i, px) in img.pixels.iter().enumerate() {
+            assert!(px.iter().all(|v| v.is_finite()), "{backend}: pixel {i}");
+            let is = |c: &[f64; 3]| (0..3).all(|k| (f64::from(px[k]) - c[k]).abs() <= SRGB_DECODE);
+            assert!(
+                colours.iter().any(is),
+                "{backend}: pixel {i} = {px:?}, no texel's colour"
+            );
+            if !is(&reference.pixels[i].to_array()) {
+                wrong += 1;
+            }
+        }
+        eprintln!(
+            "uv offset 1e6 {backend}: {wrong} of {} pixels read a neighbouring texel ({:.1}%)",
+            img.pixels.len(),
+            100.0 * wrong as f64 / img.pixels.len() as f64
+        );
+        assert!(wrong < img.pixels.len() / 2, "{backend}: {wrong}");
+    }
+}

@@ -78,10 +78,12 @@ fn the_documented_scenes_parse() {
 }
 
 /// Images that cannot be read — missing, not an image, truncated, a
-/// decompression bomb — are each an error naming the file, at the scene
-/// line that named it; nothing is decoded past the header of the bomb.
+/// decompression bomb — and glTF files that cannot — missing, cut, not
+/// triangles, a buffer outside their directory — are each an error
+/// naming the file, at the scene line that named it; nothing is decoded
+/// past the header of the bomb.
 #[test]
-fn texture_files_that_cannot_be_read_are_located() {
+fn texture_and_mesh_files_that_cannot_be_read_are_located() {
     let r = root();
     let dir = std::env::temp_dir().join(format!("glaze-bad-textures-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

@@ -201,6 +201,20 @@ pub fn template(data: &[u8]) {
     }
 }
 
+/// An image file (PNG or JPEG): decoded, or refused with an error; its
+/// size is checked from the header, so a mutation declaring a huge image
+/// allocates nothing.
+pub fn image(data: &[u8]) {
+    let _ = glaze_texture::decode(data).map_err(|e| e.to_string());
+}
+
+/// A glTF file (JSON or GLB), its external buffers absent: loaded, or an
+/// error — every accessor is checked before it is read.
+pub fn gltf(data: &[u8]) {
+    let mut none = |uri: &str| -> Result<Vec<u8>, String> { Err(format!("no `{uri}`")) };
+    let _ = glaze_gltf::load(data, &mut none).map_err(|e| e.to_string());
+}
+
 /// A fuzz target: any bytes in, a panic only for a glaze bug.
 pub type Target = fn(&[u8]);
 
@@ -215,6 +229,8 @@ pub const TARGETS: &[(&str, Target)] = &[
     ("cache", cache),
     ("depfile", depfile),
     ("antialias", antialias),
+    ("image", image),
+    ("gltf", gltf),
 ];
 
 /// Seed inputs for a target: the shipped files and the diagnostics
@@ -237,10 +253,14 @@ pub fn seeds(target: &str) -> Vec<Vec<u8>> {
         ],
         "library" => vec![r.join("templates"), r.join("tests/diagnostics/library")],
         "template" => vec![r.join("templates"), r.join("tests/diagnostics/templates")],
+        "image" => vec![r.join("tests/scenes/textures")],
+        "gltf" => vec![r.join("tests/scenes/models")],
         _ => Vec::new(),
     };
     let ext = match target {
         "template" => "wgsl",
+        "image" => "png",
+        "gltf" => "gltf",
         _ => "toml",
     };
     let mut out: Vec<Vec<u8>> = Vec::new();

@@ -19,6 +19,9 @@ fn add(a: vec3<f32>, b: vec3<f32>) -> vec3<f32> { return a + b; }
 fn normal_colour(n: vec3<f32>) -> vec3<f32> { return n * 0.5 + 0.5; }
 fn tint(base: vec3<f32>, k: f32) -> vec3<f32> { return base * k; }
 fn two() -> f32 { return 2.0; }
+fn texel(uv: vec2<f32>, tex: texture_2d<f32>, tex_sampler: sampler) -> vec3<f32> {
+    return textureSample(tex, tex_sampler, uv).rgb;
+}
 ";
 
 const MANIFEST: &str = "
@@ -186,4 +189,60 @@ fn = "normal_color"
         }
         e => panic!("{e:?}"),
     }
+}
+
+/// A texture read switched by a feature: the variant with it on binds
+/// the texture (at the material's fixed place for it) and reads `uv`;
+/// with it off, neither — a texture's presence is in the key through the
+/// feature, and a variant binds only what its selected nodes read.
+#[test]
+fn a_feature_switches_a_texture_and_its_bindings_on_and_off() {
+    let f = fixture(&[(
+        "detail",
+        r#"
+output = "c"
+[features.detail]
+default = true
+[params.a_first]
+type = "texture2d"
+default = [1.0, 1.0, 1.0, 1.0]
+[params.grain]
+type = "texture2d"
+default = [0.5, 0.5, 0.5, 1.0]
+color_space = "linear"
+[nodes.g]
+fn = "texel"
+in = { tex = "grain", tex_sampler = "grain" }
+when = "detail"
+[nodes.c]
+fn = "add"
+in = { a = "g", b = [0.1, 0.1, 0.1] }
+"#,
+    )]);
+    let g = graph(&f, "detail").unwrap();
+    assert_eq!(
+        g.rates()["g"],
+        Rate::Pixel,
+        "a texture read is never folded or hoisted"
+    );
+    let on = g.generate(&[1], &[]);
+    assert_eq!(
+        on.interface.textures,
+        [crate::TextureBinding {
+            name: "grain".into(),
+            texture: 4,
+            sampler: 5
+        }],
+        "the second texture of the material, at 2 + 2k"
+    );
+    assert!(on.interface.attributes.uv && !on.interface.attributes.tangent);
+    assert!(
+        on.wgsl
+            .contains("@group(1) @binding(4) var glaze_texture_grain: texture_2d<f32>;")
+    );
+    assert!(on.wgsl.contains("@location(10) uv: vec2<f32>"));
+    let off = g.generate(&[0], &[]);
+    assert!(off.interface.textures.is_empty());
+    assert!(!off.interface.attributes.any());
+    assert!(!off.wgsl.contains("glaze_texture") && !off.wgsl.contains("uv"));
 }
