@@ -160,7 +160,7 @@ fn the_gallery_loads_in_a_real_browser_with_every_image_and_no_errors() {
         .unwrap_or_else(|| panic!("no body in the DOM:\n{dom}\n{log}"));
     assert!(body.contains("data-loaded=\"yes\""), "{body}\n{log}");
     // Every concrete material has a sheet; none failed to load.
-    assert!(body.contains("data-images=\"10\""), "{body}");
+    assert!(body.contains("data-images=\"13\""), "{body}");
     assert!(body.contains("data-broken=\"0\""), "{body}");
     assert!(
         !body.contains("data-errors"),

@@ -35,7 +35,7 @@ fn build_writes_manifest_and_shaders_and_is_reproducible() {
     for d in [&a, &b] {
         let out = glaze(&["build", "--out", d.to_str().unwrap()]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("664 variants of 10 materials"));
+        assert!(text(&out.stdout).contains("695 variants of 13 materials"));
     }
     let ma = std::fs::read(a.join("manifest.json")).unwrap();
     assert_eq!(ma, std::fs::read(b.join("manifest.json")).unwrap());
@@ -639,6 +639,37 @@ fn furnace_returns_what_single_scattering_loses(report: &serde_json::Value) {
     }
 }
 
+/// The quick accuracy run's `texture` family: mips cut the receding
+/// plane's aliasing; under magnification the constant-square truth is
+/// nearest's own picture; a mip chain costs a third more memory; MSAA
+/// shades once a pixel (no change), supersampling shades every sample
+/// (less aliasing).
+fn texture_family_prices_filtering(entries: &[serde_json::Value]) {
+    let of = |choice: &str| {
+        entries
+            .iter()
+            .find(|e| e["family"] == "texture" && e["choice"] == choice)
+            .unwrap_or_else(|| panic!("no texture {choice}"))
+    };
+    let mean = |choice: &str| of(choice)["mean_error"].as_f64().unwrap();
+    let extra = |c: &str, k: &str| of(c)["extra"][k].as_f64().unwrap();
+    assert!(
+        extra("trilinear", "receding checker, minified: mean")
+            < extra("bilinear", "receding checker, minified: mean")
+    );
+    assert!(extra("nearest", "magnified checker: mean") < 1e-6);
+    assert!(extra("bilinear", "magnified checker: mean") > 1e-2);
+    let ratio =
+        extra("trilinear", "texture memory (KiB)") / extra("nearest", "texture memory (KiB)");
+    assert!((ratio - 4.0 / 3.0).abs() < 1e-3, "{ratio}");
+    let (msaa, one) = (mean("trilinear + msaa 4"), mean("trilinear"));
+    assert!((msaa - one).abs() <= 1e-4 * one, "{msaa} {one}");
+    assert!(
+        extra("nearest + ssaa 4", "receding checker, minified: mean")
+            < extra("nearest", "receding checker, minified: mean")
+    );
+}
+
 #[test]
 fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     let d = temp("accuracy");
@@ -693,29 +724,7 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     assert_eq!(of("encoding", "srgb")["max_error"], 1.0);
     assert!(mean("encoding", "linear") > 10.0);
     assert_eq!(of("decoding", "exact")["max_error"], 0.0);
-    // Texture filtering: mips cut the receding plane's aliasing; under
-    // magnification the constant-square truth is nearest's own picture;
-    // a mip chain costs a third more memory; MSAA shades once a pixel (no
-    // change), supersampling shades every sample (less aliasing).
-    let extra = |c: &str, k: &str| of("texture", c)["extra"][k].as_f64().unwrap();
-    assert!(
-        extra("trilinear", "receding checker, minified: mean")
-            < extra("bilinear", "receding checker, minified: mean")
-    );
-    assert!(extra("nearest", "magnified checker: mean") < 1e-6);
-    assert!(extra("bilinear", "magnified checker: mean") > 1e-2);
-    let ratio =
-        extra("trilinear", "texture memory (KiB)") / extra("nearest", "texture memory (KiB)");
-    assert!((ratio - 4.0 / 3.0).abs() < 1e-3, "{ratio}");
-    let (msaa, one) = (
-        mean("texture", "trilinear + msaa 4"),
-        mean("texture", "trilinear"),
-    );
-    assert!((msaa - one).abs() <= 1e-4 * one, "{msaa} {one}");
-    assert!(
-        extra("nearest + ssaa 4", "receding checker, minified: mean")
-            < extra("nearest", "receding checker, minified: mean")
-    );
+    texture_family_prices_filtering(entries);
     // Antialiasing: more samples, less error at edges; MSAA leaves the
     // zone plate as it was, supersampling does not; every frame timed and
     // its targets counted.

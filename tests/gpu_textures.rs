@@ -436,3 +436,99 @@ fn uvs_far_from_the_origin_lose_precision_as_f32_says() {
         assert!(wrong < img.pixels.len() / 2, "{backend}: {wrong}");
     }
 }
+
+/// A degenerate UV triangle: every uv of the plane the same point, its
+/// tangents zero (what a mesh with no uv area gives): the tangent frame
+/// falls back to its defined basis around n, on the GPU as in the
+/// reference, and the normal-mapped shade matches, finite, on both
+/// backends.
+#[test]
+fn a_degenerate_uv_triangle_gets_the_defined_tangent_frame() {
+    let mut p = project();
+    let lit = with_filter(
+        &scene(&mut p, "gpu/texture-lit.toml"),
+        "normal_map",
+        Filter::Nearest,
+    );
+    let mut s = lit.clone();
+    s.objects
+        .retain(|o| o.mesh == glaze_scene::MeshKind::Plane && o.material == "lambert-normal-map");
+    assert_eq!(s.objects.len(), 1);
+    let mut mesh = glaze_scene::Mesh::build(glaze_scene::MeshKind::Plane);
+    for uv in &mut mesh.uvs {
+        *uv = [0.3, 0.3];
+    }
+    for t in &mut mesh.tangents {
+        *t = [0.0; 4];
+    }
+    let o = &mut s.objects[0];
+    o.mesh = glaze_scene::MeshKind::File;
+    o.file_mesh = Some(glaze_scene::FileMesh {
+        path: "degenerate-uvs.gltf".into(),
+        from: o.loc.file,
+        loc: o.loc.clone(),
+        mesh: Some(Arc::new(mesh)),
+    });
+    let light: f64 = s
+        .lights
+        .iter()
+        .map(|l| l.values["color"].iter().cloned().fold(0.0, f64::max))
+        .sum();
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let shown = reference.object.iter().filter(|o| o.is_some()).count();
+    assert!(shown > 3000, "{shown}");
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let c = compare_with(&p, &s, backend, &|_, _| false, SRGB_DECODE * light);
+        assert!(c.compared > shown * 9 / 10, "{backend}: {}", c.compared);
+    }
+}
+
+/// A texture as wide as the device allows samples like any other, and
+/// one texel wider is the device's `Limit` error naming the texture —
+/// refused before anything is allocated.
+#[test]
+fn a_texture_at_the_device_limit_draws_and_one_past_it_is_refused() {
+    let mut p = project();
+    let base = scene(&mut p, "gpu/texture-magnified.toml");
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+        let limit = gpu.limits.max_texture_dimension_2d;
+        drop(gpu);
+        // A gradient row: texel i holds code i mod 256.
+        let wide = |w: u32| Texels {
+            width: w,
+            height: 1,
+            rgba: (0..w).map(|i| [(i % 256) as u8, 128, 64, 255]).collect(),
+        };
+        let at = set(&base, "albedo", |t| t.texels = Some(Arc::new(wide(limit))));
+        // Nearest texel edges fall inside pixels: skip those within 1e-2
+        // texel of one (f32's uv step there is 1e-3 texel).
+        let edge = |x: u32, _: u32| {
+            let t = (f64::from(x) + 0.5) / 160.0 * f64::from(limit);
+            (t - t.round()).abs() < 1e-2
+        };
+        let c = compare_with(&p, &at, backend, &edge, SRGB_DECODE);
+        // At 16384 texels every fifth pixel centre falls on a texel edge.
+        assert!(
+            c.compared >= 160 * 160 * 4 / 5,
+            "{limit} wide on {backend}: {}",
+            c.compared
+        );
+        let past = set(&base, "albedo", |t| {
+            t.texels = Some(Arc::new(wide(limit + 1)))
+        });
+        let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+        let e = glaze_render::Renderer::new(gpu, p.clone())
+            .render(&past)
+            .unwrap_err();
+        let text = e.to_string();
+        assert!(
+            text.contains("max_texture_dimension_2d") && text.contains(&(limit + 1).to_string()),
+            "{backend}: {text}"
+        );
+        eprintln!(
+            "{backend}: {limit} texels wide draws; {} is refused: {text}",
+            limit + 1
+        );
+    }
+}

@@ -72,21 +72,7 @@ pub fn load(
     bytes: &[u8],
     read: &mut dyn FnMut(&str) -> Result<Vec<u8>, String>,
 ) -> Result<Mesh, GltfError> {
-    let gltf = gltf::Gltf::from_slice(bytes).map_err(|e| match e {
-        gltf::Error::Deserialize(j) => GltfError::Json {
-            line: j.line(),
-            column: j.column(),
-            message: j.to_string(),
-        },
-        gltf::Error::Validation(v) => GltfError::Invalid(
-            v.iter()
-                .take(3)
-                .map(|(path, e)| format!("{}: {e}", path.as_str()))
-                .collect::<Vec<_>>()
-                .join("; "),
-        ),
-        other => GltfError::Invalid(other.to_string()),
-    })?;
+    let gltf = parse(bytes)?;
     if let Some(ext) = gltf.extensions_required().next() {
         return Err(GltfError::Extension(ext.to_string()));
     }
@@ -103,6 +89,60 @@ pub fn load(
         return Err(GltfError::Empty);
     }
     Ok(out)
+}
+
+fn json_error(e: gltf::Error) -> GltfError {
+    match e {
+        gltf::Error::Deserialize(j) => GltfError::Json {
+            line: j.line(),
+            column: j.column(),
+            message: j.to_string(),
+        },
+        gltf::Error::Validation(v) => GltfError::Invalid(
+            v.iter()
+                .take(3)
+                .map(|(path, e)| format!("{}: {e}", path.as_str()))
+                .collect::<Vec<_>>()
+                .join("; "),
+        ),
+        other => GltfError::Invalid(other.to_string()),
+    }
+}
+
+/// The file parsed and validated. gltf-json 1.4.1's validator indexes a
+/// primitive's POSITION accessor before checking that it exists (a panic
+/// on a file whose index is past its accessors), so every primitive's
+/// accessor indices are checked here first; and should its validator
+/// panic on another malformed file, that is this file's error, not glaze's
+/// crash.
+fn parse(bytes: &[u8]) -> Result<gltf::Gltf, GltfError> {
+    let raw = gltf::Gltf::from_slice_without_validation(bytes).map_err(json_error)?;
+    let json = raw.document.into_json();
+    let accessors = json.accessors.len();
+    for (mi, m) in json.meshes.iter().enumerate() {
+        for (pi, p) in m.primitives.iter().enumerate() {
+            let bad = p
+                .attributes
+                .values()
+                .chain(p.indices.iter())
+                .map(|i| i.value())
+                .find(|&i| i >= accessors);
+            if let Some(i) = bad {
+                return Err(GltfError::Primitive {
+                    mesh: mi,
+                    primitive: pi,
+                    message: format!("accessor {i} is past the file's {accessors} accessors"),
+                });
+            }
+        }
+    }
+    let validated = std::panic::catch_unwind(move || gltf::Document::from_json(json))
+        .map_err(|_| GltfError::Invalid("the glTF validator failed on this file".into()))?
+        .map_err(json_error)?;
+    Ok(gltf::Gltf {
+        document: validated,
+        blob: raw.blob,
+    })
 }
 
 fn buffers(
@@ -306,6 +346,39 @@ fn primitive(
     let normals: Option<Vec<[f32; 3]>> = reader.read_normals().map(Iterator::collect);
     let uvs: Option<Vec<[f32; 2]>> = reader.read_tex_coords(0).map(|t| t.into_f32().collect());
     let tangents: Option<Vec<[f32; 4]>> = reader.read_tangents().map(Iterator::collect);
+    // Every count as the accessor says, every value finite: a NaN corner
+    // has no defined shading (and MikkTSpace's comparisons misread it).
+    let finite = |v: &[f32]| v.iter().all(|x| x.is_finite());
+    let attrs: [(&str, usize, bool); 4] = [
+        (
+            "POSITION",
+            positions.len(),
+            positions.iter().all(|p| finite(p)),
+        ),
+        (
+            "NORMAL",
+            normals.as_ref().map_or(n, Vec::len),
+            normals.iter().flatten().all(|p| finite(p)),
+        ),
+        (
+            "TEXCOORD_0",
+            uvs.as_ref().map_or(n, Vec::len),
+            uvs.iter().flatten().all(|p| finite(p)),
+        ),
+        (
+            "TANGENT",
+            tangents.as_ref().map_or(n, Vec::len),
+            tangents.iter().flatten().all(|p| finite(p)),
+        ),
+    ];
+    for (what, len, ok) in attrs {
+        if len != n {
+            return Err(fail(format!("{what} has {len} elements, POSITION {n}")));
+        }
+        if !ok {
+            return Err(fail(format!("{what} holds NaN or infinity")));
+        }
+    }
     let part = tangents::complete(tangents::Part {
         positions,
         normals,

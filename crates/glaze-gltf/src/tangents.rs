@@ -104,7 +104,14 @@ pub(crate) fn complete(p: Part) -> Complete {
         }
         out
     });
-    let generate = p.tangents.is_none() && had_uvs;
+    // MikkTSpace drops triangles with two equal corners; given none other
+    // (every triangle degenerate) its C-derived code underflows a count,
+    // so such a primitive keeps zero tangents (the shaders' fallback).
+    let any_whole = p.indices.chunks_exact(3).any(|t| {
+        let [a, b, c] = [t[0], t[1], t[2]].map(|i| p.positions[i as usize]);
+        a != b && b != c && a != c
+    });
+    let generate = p.tangents.is_none() && had_uvs && any_whole;
     let mut c = Complete {
         tangents: p.tangents.unwrap_or_else(|| vec![[0.0; 4]; n]),
         uvs: p.uvs.unwrap_or_else(|| vec![[0.0; 2]; n]),
