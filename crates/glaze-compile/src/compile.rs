@@ -266,7 +266,8 @@ pub fn compile_prepared(
             nodes: code.nodes.clone(),
             per_light: code.per_light.clone(),
             rates: {
-                let all = graph.rates();
+                // At the variant's features: what it folds and hoists by.
+                let all = graph.rates_at(&spec.features);
                 code.nodes
                     .iter()
                     .filter_map(|n| all.get(n).map(|r| (n.clone(), r.name().to_string())))

@@ -50,7 +50,7 @@ impl MaterialGraph<'_> {
     /// The constant-rate nodes of a variant that fold, with their values
     /// as WGSL literals.
     pub(crate) fn fold(&self, sel: &Selection, features: &[usize]) -> BTreeMap<String, String> {
-        let rates = self.rates();
+        let rates = self.rates_at(features);
         let mut values: BTreeMap<String, Value> = BTreeMap::new();
         let mut out = BTreeMap::new();
         for name in &sel.outer {

@@ -47,7 +47,7 @@ impl MaterialGraph<'_> {
         features: &[usize],
         folded: &std::collections::BTreeMap<String, String>,
     ) -> HoistPlan {
-        let rates = self.rates();
+        let rates = self.rates_at(features);
         // Material-rate nodes, and constant-rate ones the evaluator could
         // not fold: both are evaluated once, by the compute shader.
         let hoisted: Vec<String> = sel

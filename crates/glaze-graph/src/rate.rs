@@ -59,9 +59,73 @@ impl std::fmt::Display for Rate {
 }
 
 impl MaterialGraph<'_> {
-    /// The rate of every node (inferred once, when the graph is built).
+    /// The rate of every node over all variants (inferred once, when the
+    /// graph is built): the highest it has in any of them.
     pub fn rates(&self) -> &BTreeMap<String, Rate> {
         &self.rates
+    }
+
+    /// The rate of every node at these feature values: each port read
+    /// through what the variant selects (a switched-off node is its
+    /// `else`), so a node whose pixel-rate input is switched off in a
+    /// variant (a texture read, say) is folded or hoisted there. Never
+    /// above `rates()`.
+    pub fn rates_at(&self, features: &[usize]) -> BTreeMap<String, Rate> {
+        let mut memo = BTreeMap::new();
+        for name in self.nodes.keys() {
+            self.rate_at(name, features, &mut memo);
+        }
+        memo
+    }
+
+    fn rate_at(&self, name: &str, features: &[usize], memo: &mut BTreeMap<String, Rate>) -> Rate {
+        if let Some(r) = memo.get(name) {
+            return *r;
+        }
+        let node = &self.nodes[name];
+        let library = self.library;
+        let rate = match &node.op {
+            Op::SumLights { term } => self.rate_at(term, features, memo).max(Rate::Frame),
+            Op::Call { func }
+                if library
+                    .item(func)
+                    .is_some_and(|i| i.fragment_only.is_some()) =>
+            {
+                Rate::Pixel
+            }
+            Op::Call { func } => {
+                let sig = library.function(func).map(|(_, s)| s);
+                let mut rate = Rate::Constant;
+                for (port, arg) in &node.args {
+                    let used = sig
+                        .and_then(|s| s.params.iter().find(|p| &p.name == port))
+                        .is_none_or(|p| p.used);
+                    if !used {
+                        continue;
+                    }
+                    rate = rate.max(match self.effective(arg, features) {
+                        Arg::Node(n) => self.rate_at(&n, features, memo),
+                        other => rate_of_source(&other),
+                    });
+                }
+                rate
+            }
+        };
+        memo.insert(name.to_string(), rate);
+        rate
+    }
+}
+
+/// The rate of a source that is not a node.
+fn rate_of_source(a: &Arg) -> Rate {
+    match a {
+        Arg::Literal(_) => Rate::Constant,
+        Arg::Param(_) => Rate::Material,
+        // Neither the fold nor the hoist shader binds textures: a node
+        // reading one is evaluated where it is drawn.
+        Arg::Texture(_) | Arg::Sampler(_) => Rate::Pixel,
+        Arg::Builtin(b) => Rate::of_builtin(*b),
+        Arg::Node(_) => unreachable!("nodes are followed"),
     }
 }
 
@@ -110,13 +174,8 @@ fn rate_of(
                     continue;
                 }
                 let r = match arg {
-                    Arg::Literal(_) => Rate::Constant,
-                    Arg::Param(_) => Rate::Material,
-                    // Neither the fold nor the hoist shader binds textures:
-                    // a node reading one is evaluated where it is drawn.
-                    Arg::Texture(_) | Arg::Sampler(_) => Rate::Pixel,
-                    Arg::Builtin(b) => Rate::of_builtin(*b),
                     Arg::Node(n) => rate_of(nodes, library, n, memo),
+                    other => rate_of_source(other),
                 };
                 rate = rate.max(r);
             }
