@@ -35,7 +35,7 @@ fn build_writes_manifest_and_shaders_and_is_reproducible() {
     for d in [&a, &b] {
         let out = glaze(&["build", "--out", d.to_str().unwrap()]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("695 variants of 13 materials"));
+        assert!(text(&out.stdout).contains("2135 variants of 13 materials"));
     }
     let ma = std::fs::read(a.join("manifest.json")).unwrap();
     assert_eq!(ma, std::fs::read(b.join("manifest.json")).unwrap());

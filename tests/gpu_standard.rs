@@ -10,11 +10,17 @@ use glaze_runtime::Backend;
 use glaze_scene::Scene;
 use gpu_support::*;
 
-/// Every feature combination of `standard`, as (axis, value) pairs.
+/// Every combination of `standard`'s BRDF axes, as (axis, value) pairs
+/// (its texture axes have their own test, `textured_standard_matches_its_formula`).
 fn combinations(p: &Project) -> Vec<Vec<(String, String)>> {
     let m = p.materials.get("standard").expect("the shipped material");
     let mut out: Vec<Vec<(String, String)>> = vec![Vec::new()];
-    for f in &m.features {
+    let brdf = ["fresnel", "visibility", "diffuse", "multiscatter"];
+    for f in m
+        .features
+        .iter()
+        .filter(|f| brdf.contains(&f.name.as_str()))
+    {
         out = out
             .into_iter()
             .flat_map(|c| {
@@ -42,7 +48,7 @@ fn with_features(p: &Project, s: &Scene, values: &[(String, String)]) -> Scene {
 }
 
 /// The four spheres (dielectric and metal, rough and glossy) match the
-/// f64 formula in every one of the 32 feature combinations, on both
+/// f64 formula in every one of the 32 combinations of the BRDF axes, on both
 /// backends; the axes change the picture (no axis value is ignored).
 #[test]
 fn standard_matches_its_formula_for_every_feature_combination() {
@@ -222,5 +228,67 @@ fn standard_hoisted_and_per_pixel_render_the_same() {
                 );
             }
         }
+    }
+}
+
+/// `standard` with glTF's textures, each turned on by the scene that sets
+/// it: the checker base colour and emissive (sRGB), the metallic-roughness
+/// map (B, G) and the normal map match the f64 formula, which reads the
+/// same texels, on both backends. The tolerance adds lavapipe's sRGB
+/// decode (1.25e-3 of a unit colour, tests/gpu_textures.rs) scaled by the
+/// brightest reference value; the linear maps decode exactly.
+#[test]
+fn textured_standard_matches_its_formula() {
+    let mut p = project();
+    let s = scene(&mut p, "pbr/textured-spheres.toml");
+    let m = p.materials.get("standard").unwrap();
+    let on = |o: &glaze_scene::Object, axis: &str| {
+        let (i, _) = m.feature(axis).unwrap();
+        o.features[i] == 1
+    };
+    assert!(on(&s.objects[0], "textured") && !on(&s.objects[0], "normal_mapped"));
+    assert!(on(&s.objects[1], "textured"));
+    assert!(on(&s.objects[2], "normal_mapped") && !on(&s.objects[2], "textured"));
+    let reference = glaze_reference::render(&s, &p.materials).unwrap();
+    let lit = reference.object.iter().filter(|o| o.is_some()).count();
+    assert!(lit > 5000, "{lit}");
+    let brightest = reference
+        .pixels
+        .iter()
+        .map(|c| c.max_element())
+        .fold(0.0, f64::max);
+    let abs = ABS + 1.25e-3 * brightest;
+    for backend in [Backend::Vulkan, Backend::Gl] {
+        let c = compare_with(&p, &s, backend, &|_, _| false, abs);
+        assert!(c.compared > lit * 9 / 10, "{backend}: {}", c.compared);
+        eprintln!(
+            "textured standard {backend}: {} pixels, tolerance {abs:.2e}, worst used {:.0}% of it",
+            c.compared,
+            c.worst * 100.0
+        );
+    }
+    // Each texture changes the picture: the untextured spheres differ.
+    let mut plain = s.clone();
+    for o in &mut plain.objects {
+        for axis in ["textured", "normal_mapped"] {
+            let (i, _) = m.feature(axis).unwrap();
+            o.features[i] = 0;
+        }
+    }
+    let untextured = glaze_reference::render(&plain, &p.materials).unwrap();
+    for oi in 0..3 {
+        let differ = (0..reference.pixels.len())
+            .filter(|&i| reference.object[i] == Some(oi))
+            .filter(|&i| {
+                (reference.pixels[i] - untextured.pixels[i])
+                    .abs()
+                    .max_element()
+                    > 1e-2
+            })
+            .count();
+        assert!(
+            differ > 300,
+            "object {oi}: its texture changes {differ} pixels"
+        );
     }
 }

@@ -258,8 +258,8 @@ fn switched_off_feature_leaves_no_code_behind() {
 }
 
 /// Regression: a variant without lights kept every node and function its
-/// light sums read — standard's 32 feature combinations without lights
-/// were 32 shaders, each evaluating the multiscatter table per pixel for
+/// light sums read — standard's 32 (BRDF) feature combinations without
+/// lights were 32 shaders, each evaluating the multiscatter table per pixel for
 /// an empty loop, and gooch's hoisted `warm` for nothing. The sums are
 /// zero there and read nothing: what only they read is pruned.
 #[test]
@@ -288,14 +288,19 @@ fn a_variant_without_lights_prunes_what_only_its_sums_read() {
     let lit = wgsl_of(&out, "gooch", &[("directional", 1)], &[]);
     assert!(lit.contains("gooch_lit"));
     // standard without lights: emissive alone, one shader for every
-    // feature combination.
-    let shaders: std::collections::BTreeSet<&str> = out
-        .manifest
-        .variants
-        .iter()
-        .filter(|v| v.material == "standard" && v.light_configs.is_empty())
-        .map(|v| v.hash.as_str())
-        .collect();
+    // feature combination of the BRDF and the normal map (whose bent
+    // normal only the sums read); `textured` reads the emissive texture.
+    let shaders_of = |textured: bool| -> std::collections::BTreeSet<&str> {
+        out.manifest
+            .variants
+            .iter()
+            .filter(|v| v.material == "standard" && v.light_configs.is_empty())
+            .filter(|v| v.features["textured"] == textured)
+            .map(|v| v.hash.as_str())
+            .collect()
+    };
+    assert_eq!(shaders_of(true).len(), 1, "{:?}", shaders_of(true));
+    let shaders = shaders_of(false);
     assert_eq!(shaders.len(), 1, "{shaders:?}");
     let text = &out.shaders[*shaders.first().unwrap()];
     assert!(

@@ -86,6 +86,7 @@ impl<'a> MaterialGraph<'a> {
     pub fn build(library: &'a Library, material: &'a Material) -> Result<Self, Vec<GraphError>> {
         let mut errors = Vec::new();
         check_names(material, &mut errors);
+        check_texture_features(material, &mut errors);
         check_stage_features(material, &mut errors);
         let light_kinds = light_kinds(material, library, &mut errors);
         check_vertex_stage(material, library, &mut errors);
@@ -373,6 +374,32 @@ fn link(
         nodes.get_mut(name).expect("node exists").per_light = per;
     }
     Ok(())
+}
+
+/// A texture's `feature` is a boolean axis of the material.
+fn check_texture_features(material: &Material, errors: &mut Vec<GraphError>) {
+    for t in material.textures.values() {
+        let Some(f) = &t.feature else { continue };
+        match material.feature(&f.name) {
+            Some((_, axis)) if axis.is_bool => {}
+            Some((_, axis)) => errors.push(GraphError::Invalid {
+                message: format!(
+                    "texture `{}` turns on feature `{}`, which is not a boolean",
+                    t.name, f.name
+                ),
+                loc: f.loc.clone(),
+                label: "named here".into(),
+                help: Some("a texture's presence is on or off: name a boolean feature".into()),
+                related: Some((axis.loc.clone(), "declared here".into())),
+            }),
+            None => errors.push(GraphError::Common(glaze_diag::Mistake::Unknown {
+                what: "feature",
+                name: f.name.clone(),
+                loc: f.loc.clone(),
+                help: suggestion(&f.name, material.features.iter().map(|x| x.name.as_str())),
+            })),
+        }
+    }
 }
 
 fn check_names(material: &Material, errors: &mut Vec<GraphError>) {

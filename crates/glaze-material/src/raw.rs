@@ -49,6 +49,8 @@ pub(crate) struct RawParam {
     pub filter: Option<Spanned<String>>,
     pub anisotropy: Option<Spanned<i64>>,
     pub address: Option<Spanned<String>>,
+    /// A boolean feature a scene turns on by setting this texture.
+    pub feature: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]

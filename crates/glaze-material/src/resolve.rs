@@ -403,6 +403,7 @@ fn apply_param(
         rp.filter.as_ref().map(|v| loc(file, v)),
         rp.anisotropy.as_ref().map(|v| loc(file, v)),
         rp.address.as_ref().map(|v| loc(file, v)),
+        rp.feature.as_ref().map(|v| loc(file, v)),
     ];
     if let Some(at) = texture_only.into_iter().flatten().next() {
         errors.push(MaterialError::Common(Mistake::Invalid {
@@ -411,7 +412,7 @@ fn apply_param(
                 "parameter `{name}` is not a texture: it has no colour space or sampler"
             ),
             help: Some(format!(
-                "`color_space`, `filter`, `anisotropy` and `address` belong to `type = \"{}\"`",
+                "`color_space`, `filter`, `anisotropy`, `address` and `feature` belong to `type = \"{}\"`",
                 crate::TEXTURE2D
             )),
         }));

@@ -137,6 +137,10 @@ pub struct TextureParam {
     pub default: TextureSource,
     pub color_space: ColorSpace,
     pub sampling: Sampling,
+    /// `feature = "NAME"`: the boolean feature whose nodes read this
+    /// texture; a scene that sets the texture turns it on (unless it sets
+    /// the feature itself). Checked to be a boolean axis by glaze-graph.
+    pub feature: Option<crate::Named>,
     pub doc: String,
     pub loc: Loc,
 }

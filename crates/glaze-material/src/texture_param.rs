@@ -99,14 +99,23 @@ pub(crate) fn apply_texture(
     let doc = rp
         .doc
         .clone()
-        .or(inherited.map(|t| t.doc))
+        .or(inherited.as_ref().map(|t| t.doc.clone()))
         .unwrap_or_default();
+    let feature = rp
+        .feature
+        .as_ref()
+        .map(|f| crate::Named {
+            name: f.get_ref().clone(),
+            loc: loc(file, f),
+        })
+        .or_else(|| inherited.as_ref().and_then(|t| t.feature.clone()));
     textures.insert(
         name.clone(),
         TextureParam {
             name,
             default,
             color_space,
+            feature,
             sampling: Sampling {
                 filter,
                 anisotropy,

@@ -150,19 +150,43 @@ fn standard(x: &Point<'_>, s: &[LightSample]) -> Result<DVec3, ReferenceError> {
             "standard with fresnel = {f}, visibility = {v}, diffuse = {d}, multiscatter = {m}"
         ))
     })?;
-    let surface = crate::standard::Surface {
-        base_color: x.vec3("base_color"),
-        metallic: x.scalar("metallic"),
-        roughness: x.scalar("roughness"),
-    };
-    Ok(crate::standard::shade(
-        axes,
-        &surface,
+    // glTF's textures multiply their factors (standard.toml's `textured`),
+    // the normal map bends n (`normal_mapped`).
+    let (mut base_color, mut metallic, mut roughness, mut emissive) = (
+        x.vec3("base_color"),
+        x.scalar("metallic"),
+        x.scalar("roughness"),
         x.vec3("emissive"),
-        x.n,
-        x.v,
-        s,
-    ))
+    );
+    if x.feature_on("textured") {
+        base_color *= x.texture_rgb("base_color_texture")?;
+        let mr = x.texture_rgb("metallic_roughness_texture")?;
+        metallic *= mr.z;
+        roughness *= mr.y;
+        emissive *= x.texture_rgb("emissive_texture")?;
+    }
+    let n = if x.feature_on("normal_mapped") {
+        let texel = x.texture_rgb("normal_texture")?;
+        crate::texture::normal_from_map(x.n, x.tangent, texel, x.scalar("normal_scale"))
+    } else {
+        x.n
+    };
+    let surface = crate::standard::Surface {
+        base_color,
+        metallic,
+        roughness,
+    };
+    Ok(crate::standard::shade(axes, &surface, emissive, n, x.v, s))
+}
+
+/// `standard`'s coverage: alpha, times the base texture's A where textured.
+fn standard_alpha(x: &Point<'_>) -> f64 {
+    let a = x.scalar("alpha");
+    if x.feature_on("textured") {
+        crate::texture::read(x.object, "base_color_texture", x.uv).map_or(a, |c| a * c[3])
+    } else {
+        a
+    }
 }
 
 /// Unlit: c = albedo(uv).rgb.
@@ -254,7 +278,7 @@ pub(crate) const FORMULAS: [Formula; 13] = [
     Formula {
         material: "standard",
         shade: standard,
-        alpha: Some(alpha_param),
+        alpha: Some(standard_alpha),
     },
     Formula {
         material: "zone-plate",

@@ -23,8 +23,8 @@ pub use alpha_mode::{FilteredLayer, filtered_layer};
 pub use antialias::{Truth, render_antialiased, truth};
 pub use render::{ReferenceImage, render, render_frame, render_shadow_truth};
 pub use surface::{
-    CAPSULE_SAMPLES, KNOWN, ReferenceError, TRUTH, TRUTH_GRID, alpha, area_shape, light_sample,
-    light_samples, shade, truth_of,
+    CAPSULE_SAMPLES, KNOWN, ReferenceError, TRUTH, TRUTH_GRID, alpha, alpha_at, area_shape,
+    light_sample, light_samples, shade, truth_of,
 };
 pub use trace::unit;
 pub use transparency::{TransparencyImage, render_transparency};

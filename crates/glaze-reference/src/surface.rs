@@ -254,6 +254,11 @@ pub(crate) fn shade_in(
 /// The alpha of object `oi` at p: its material's `alpha` (1 for a
 /// material without one), clamped to [0, 1] as the generated shader does.
 pub fn alpha(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3) -> f64 {
+    alpha_at(scene, materials, oi, p, [0.0; 2])
+}
+
+/// As [`alpha`], at texture coordinates `uv` (a textured coverage).
+pub fn alpha_at(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3, uv: [f64; 2]) -> f64 {
     let o = &scene.objects[oi];
     let a = match crate::formulas::formula(&o.material).and_then(|f| f.alpha) {
         Some(alpha) => alpha(&crate::formulas::Point {
@@ -262,7 +267,7 @@ pub fn alpha(scene: &Scene, materials: &MaterialSet, oi: usize, p: DVec3) -> f64
             p,
             n: DVec3::ZERO,
             v: DVec3::ZERO,
-            uv: [0.0; 2],
+            uv,
             tangent: glam::DVec4::ZERO,
         }),
         None => 1.0,

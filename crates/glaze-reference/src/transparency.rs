@@ -11,7 +11,7 @@ use glaze_scene::{Blend, Scene, TransparencyMethod, WeightFn};
 use rayon::prelude::*;
 
 use crate::render::{ReferenceImage, Sampler};
-use crate::surface::{ReferenceError, alpha};
+use crate::surface::{ReferenceError, alpha_at};
 
 /// One blended surface in front of the opaque one.
 #[derive(Clone, Copy, Debug)]
@@ -70,7 +70,13 @@ pub(crate) fn column(
             t: h.t,
             z: (p - scene.camera.position).length(),
             color: s.shade(Some(h))?,
-            alpha: alpha(scene, s.materials, t.object, p),
+            alpha: alpha_at(
+                scene,
+                s.materials,
+                t.object,
+                p,
+                crate::texture::Attributes::interpolate(&t.at, b).uv,
+            ),
             additive: scene.objects[t.object].blend == Blend::Additive,
         });
         ids.push(t.object);

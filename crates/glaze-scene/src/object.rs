@@ -85,7 +85,8 @@ pub(crate) fn object(
     }
     let material = material?;
     let (params, textures) = params(c, r, material);
-    let features = features(c, r, material);
+    let mut features = features(c, r, material);
+    textures_turn_on_their_features(r, material, &mut features);
     let blend = choice(c, &r.blend, &Blend::NAMES, "blend operator").map(|i| Blend::ALL[i]);
     let alpha_mode =
         choice(c, &r.alpha_mode, &AlphaMode::NAMES, "alpha mode").map(|i| AlphaMode::ALL[i]);
@@ -201,6 +202,28 @@ fn params(
         }
     }
     (params, textures)
+}
+
+/// A texture the object sets turns on the boolean feature its material
+/// declared for it (`feature = "NAME"`), unless the object sets that
+/// feature itself or the material pins it.
+fn textures_turn_on_their_features(r: &RawObject, material: &Material, features: &mut [usize]) {
+    for k in r.params.keys() {
+        let Some(f) = material
+            .textures
+            .get(k.get_ref())
+            .and_then(|t| t.feature.as_ref())
+        else {
+            continue;
+        };
+        let Some((i, axis)) = material.feature(&f.name) else {
+            continue; // glaze-graph reports it
+        };
+        let set_here = r.features.keys().any(|x| x.get_ref() == &f.name);
+        if axis.is_bool && !set_here && material.axis_values(i).contains(&1) {
+            features[i] = 1;
+        }
+    }
 }
 
 /// A value index per feature of the material: its default or pin, or what
