@@ -725,7 +725,10 @@ fn keys_are_unique_across_a_project_at_the_edges_of_exact_and_dynamic() {
                 &p.library,
                 &spec,
                 glaze_compile::Specialization::up_to(up_to),
-                glaze_compile::DEFAULT_MAX_VARIANTS,
+                // standard's 128 feature combinations × 768 light
+                // combinations pass the default budget: this test is of
+                // keys, not budgets.
+                1 << 20,
             )
             .unwrap();
             assert!(!specs.is_empty());
