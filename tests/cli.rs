@@ -1095,6 +1095,23 @@ fn check_with(tool: &str, file: &std::path::Path) {
     );
 }
 
+/// Runs `tool` over many files at once (glslangValidator takes a list: its
+/// start-up, not the check, was most of this test's time), in batches.
+fn check_all_with(tool: &str, files: &[std::path::PathBuf]) {
+    for chunk in files.chunks(256) {
+        let o = Command::new(tool).args(chunk).output().unwrap_or_else(|e| {
+            panic!("{tool} is needed to check cross-compiled shaders ({e}); install spirv-tools and glslang-tools (.ci/run does)")
+        });
+        assert!(
+            o.status.success(),
+            "{tool} over {} files: {}{}",
+            chunk.len(),
+            text(&o.stdout),
+            text(&o.stderr)
+        );
+    }
+}
+
 #[test]
 fn cross_compiled_targets_validate() {
     let d = temp("targets");
@@ -1109,6 +1126,7 @@ fn cross_compiled_targets_validate() {
     let m: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
     let (mut spv, mut glsl, mut other) = (0, 0, 0);
+    let mut glsl_files = Vec::new();
     let mut seen = std::collections::BTreeSet::new();
     for v in m["variants"].as_array().unwrap() {
         let mut records = vec![v];
@@ -1132,7 +1150,7 @@ fn cross_compiled_targets_validate() {
                         check_with("spirv-val", &path);
                         spv += 1;
                     } else if f.ends_with(".glsl") {
-                        check_with("glslangValidator", &path);
+                        glsl_files.push(path);
                         glsl += 1;
                     } else {
                         assert!(path.metadata().unwrap().len() > 100, "{f}");
@@ -1142,6 +1160,7 @@ fn cross_compiled_targets_validate() {
             }
         }
     }
+    check_all_with("glslangValidator", &glsl_files);
     // Every distinct shader once per target; GLSL once per entry point.
     let shaders = std::fs::read_dir(d.join("shaders"))
         .unwrap()
