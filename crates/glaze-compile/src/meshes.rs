@@ -20,19 +20,26 @@ pub const MAX_MESH_BYTES: u64 = 1 << 30;
 /// `uri` percent-decoded (glTF URIs are RFC 3986), refused if it leaves
 /// the directory of the file that names it.
 fn buffer_path(dir: &Path, uri: &str) -> Result<PathBuf, String> {
+    let hex = |b: u8| (b as char).to_digit(16).map(|d| d as u8);
     let mut bytes = Vec::with_capacity(uri.len());
     let raw = uri.as_bytes();
     let mut i = 0;
     while i < raw.len() {
-        if raw[i] == b'%'
-            && i + 2 < raw.len()
-            && let Ok(b) = u8::from_str_radix(&uri[i + 1..(i + 3).min(uri.len())], 16)
-        {
-            bytes.push(b);
-            i += 3;
-        } else {
-            bytes.push(raw[i]);
-            i += 1;
+        // Bytes, not chars: a `%` before a multi-byte character is kept as
+        // it is, never sliced through.
+        match (
+            raw[i],
+            raw.get(i + 1).and_then(|&b| hex(b)),
+            raw.get(i + 2).and_then(|&b| hex(b)),
+        ) {
+            (b'%', Some(h), Some(l)) => {
+                bytes.push(h * 16 + l);
+                i += 3;
+            }
+            (b, _, _) => {
+                bytes.push(b);
+                i += 1;
+            }
         }
     }
     let decoded = String::from_utf8(bytes).map_err(|_| format!("`{uri}` is not UTF-8"))?;
@@ -100,5 +107,22 @@ pub fn load_scene_meshes(sources: &Sources, scene: &mut Scene) -> Result<(), Vec
         Ok(())
     } else {
         Err(errors)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn buffer_uris_are_percent_decoded_and_kept_inside() {
+        let d = Path::new("models");
+        assert_eq!(buffer_path(d, "a%20b.bin").unwrap(), d.join("a b.bin"));
+        // A `%` before a multi-byte character, or at the end, is literal.
+        assert_eq!(buffer_path(d, "x%é.bin").unwrap(), d.join("x%é.bin"));
+        assert_eq!(buffer_path(d, "x%4").unwrap(), d.join("x%4"));
+        for bad in ["../a.bin", "/etc/passwd", "http://x/y.bin", "a/%2E%2E/b"] {
+            assert!(buffer_path(d, bad).is_err(), "{bad}");
+        }
     }
 }
