@@ -811,3 +811,43 @@ fn an_engine_draws_with_the_fallback_while_the_exact_variant_compiles() {
         .unwrap();
     assert_eq!(how, Served::Compiled);
 }
+
+/// An engine binds a textured variant's textures through the embedding
+/// API: without them `material_bind_group` is the typed `MissingTexture`
+/// error naming the parameter (never a wgpu validation failure); with a
+/// view and sampler made by the runtime's `upload_texture` and
+/// `create_sampler`, the group is made and the pipeline reads slot 2.
+#[test]
+fn an_engine_binds_a_textured_variant_s_textures() {
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let mut m = Materials::new(d.gpu().unwrap(), project());
+    let lt = m.material("lambert-texture").unwrap();
+    let v = m.variant_handle(lt, &[], &[("directional", 1)]).unwrap();
+    let params = m.params(v).unwrap();
+    match m.material_bind_group(v, &params).unwrap_err() {
+        RuntimeError::Embed(EmbedError::MissingTexture { texture, .. }) => {
+            assert_eq!(texture, "albedo")
+        }
+        other => panic!("{other}"),
+    }
+    let texels =
+        glaze_texture::Texels::constant([0.5, 0.25, 1.0, 1.0], glaze_material::ColorSpace::Srgb);
+    let gpu = d.gpu().unwrap();
+    let t = glaze_runtime::upload_texture(
+        &gpu,
+        &texels,
+        glaze_material::ColorSpace::Srgb,
+        false,
+        "albedo",
+    )
+    .unwrap();
+    let sampler = glaze_runtime::create_sampler(&gpu, glaze_material::Sampling::default());
+    let group = m
+        .material_bind_group_textured(v, &params, &[("albedo", &t.view, &sampler)])
+        .unwrap();
+    assert!(group.is_some());
+    let info = m.info(v).unwrap();
+    assert!(info.shape.attributes.uv && !info.shape.attributes.tangent);
+    let target = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
+    assert!(m.pipeline(v, target).is_ok());
+}

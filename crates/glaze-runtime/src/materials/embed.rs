@@ -378,11 +378,25 @@ impl Materials {
 
     /// The material bind group (group 1) for these parameter bytes: the
     /// hoisted values evaluated first if they are new. Make it when the
-    /// parameters change, and keep it.
+    /// parameters change, and keep it. A variant that reads textures needs
+    /// [`Materials::material_bind_group_textured`] (here it is the typed
+    /// `MissingTexture` error, never a wgpu validation failure).
     pub fn material_bind_group(
         &mut self,
         variant: VariantHandle,
         params: &ParamsWriter,
+    ) -> Result<Option<wgpu::BindGroup>, RuntimeError> {
+        self.material_bind_group_textured(variant, params, &[])
+    }
+
+    /// As [`Materials::material_bind_group`], with the view and sampler of
+    /// each texture parameter the variant reads, by parameter name
+    /// (`GpuVariant::textures` lists them; extra ones are ignored).
+    pub fn material_bind_group_textured(
+        &mut self,
+        variant: VariantHandle,
+        params: &ParamsWriter,
+        textures: &[(&str, &wgpu::TextureView, &wgpu::Sampler)],
     ) -> Result<Option<wgpu::BindGroup>, RuntimeError> {
         let key = self.variant_key(variant)?;
         let v = self.info(variant)?;
@@ -424,6 +438,22 @@ impl Materials {
             entries.push(wgpu::BindGroupEntry {
                 binding: 1,
                 resource: h.as_entire_binding(),
+            });
+        }
+        for t in &v.textures {
+            let Some((_, view, sampler)) = textures.iter().find(|(n, _, _)| *n == t.name) else {
+                return Err(RuntimeError::Embed(EmbedError::MissingTexture {
+                    variant: v.description.clone(),
+                    texture: t.name.clone(),
+                }));
+            };
+            entries.push(wgpu::BindGroupEntry {
+                binding: t.texture,
+                resource: wgpu::BindingResource::TextureView(view),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: t.sampler,
+                resource: wgpu::BindingResource::Sampler(sampler),
             });
         }
         Ok(Some(device.create_bind_group(&wgpu::BindGroupDescriptor {

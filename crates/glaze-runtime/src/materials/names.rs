@@ -16,6 +16,11 @@ use crate::RuntimeError;
 /// points at that declaration.
 #[derive(Debug, thiserror::Error)]
 pub enum EmbedError {
+    /// A variant that reads a texture parameter was given no texture for it.
+    #[error(
+        "`{variant}` binds texture `{texture}`: give its view and sampler to `material_bind_group_textured` (glaze_runtime::upload_texture and create_sampler make them)"
+    )]
+    MissingTexture { variant: String, texture: String },
     #[error("the project has no material `{name}`; {help}")]
     UnknownMaterial { name: String, help: String },
     #[error("material `{material}` has no feature `{feature}`; {help}")]
