@@ -292,3 +292,41 @@ fn textured_standard_matches_its_formula() {
         );
     }
 }
+
+/// A normal map bent as far as `normal_scale` allows (16, and −16: the map
+/// read upside down) turns many shading normals away from the eye (n·v ≤
+/// 0) and from the lights: every pixel stays finite on both backends and
+/// in the reference, and the bent normals do change the picture.
+#[test]
+fn a_normal_map_bent_away_from_the_eye_stays_finite() {
+    let mut p = project();
+    let base = scene(&mut p, "pbr/textured-spheres.toml");
+    let reference_of = |s: &Scene| glaze_reference::render(s, &p.materials).unwrap();
+    let plain = reference_of(&base);
+    for scale in [16.0, -16.0] {
+        let mut s = base.clone();
+        s.objects[2]
+            .params
+            .insert("normal_scale".into(), vec![scale]);
+        let r = reference_of(&s);
+        assert!(
+            r.pixels.iter().all(|c| c.is_finite()),
+            "reference at {scale}"
+        );
+        let changed = (0..r.pixels.len())
+            .filter(|&i| r.object[i] == Some(2))
+            .filter(|&i| (r.pixels[i] - plain.pixels[i]).abs().max_element() > 1e-2)
+            .count();
+        assert!(changed > 500, "scale {scale}: {changed} pixels change");
+        for backend in [Backend::Vulkan, Backend::Gl] {
+            let gpu = glaze_runtime::Gpu::new(Some(backend)).unwrap();
+            let (img, _) = glaze_render::Renderer::new(gpu, p.clone())
+                .render(&s)
+                .unwrap_or_else(|e| panic!("{backend}: {e}"));
+            assert!(
+                img.pixels.iter().all(|c| c.iter().all(|x| x.is_finite())),
+                "{backend} at {scale}"
+            );
+        }
+    }
+}
