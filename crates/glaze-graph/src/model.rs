@@ -66,12 +66,6 @@ impl Builtin {
         }
     }
 
-    /// Read from the mesh's surface attributes (vertex buffer slot 2),
-    /// which a variant reading none of these does not bind.
-    pub fn is_surface_attribute(self) -> bool {
-        matches!(self, Self::Uv | Self::Tangent | Self::Bitangent)
-    }
-
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|b| b.name() == s)
     }

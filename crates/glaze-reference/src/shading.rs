@@ -209,23 +209,10 @@ pub fn spot_falloff(name: &str, t: f64) -> Option<f64> {
     })
 }
 
-/// The exact sRGB transfer function (IEC 61966-2-1), linear → encoded.
-pub fn srgb_encode(x: f64) -> f64 {
-    if x <= 0.0031308 {
-        12.92 * x
-    } else {
-        1.055 * x.powf(1.0 / 2.4) - 0.055
-    }
-}
-
-/// Its inverse, encoded → linear.
-pub fn srgb_decode(y: f64) -> f64 {
-    if y <= 0.04045 {
-        y / 12.92
-    } else {
-        ((y + 0.055) / 1.055).powf(2.4)
-    }
-}
+/// The exact sRGB transfer function (IEC 61966-2-1) and its inverse: one
+/// definition, glaze-material's, which decodes the colours materials and
+/// scenes write in sRGB and the texels of sRGB textures.
+pub use glaze_material::srgb::{decode as srgb_decode, encode as srgb_encode};
 
 #[cfg(test)]
 mod tests {

@@ -72,31 +72,6 @@ pub fn bilinear(t: &Texels, uv: [f64; 2], mode: Address, space: ColorSpace) -> [
     out
 }
 
-/// The texture as constant squares, integrated over the axis-aligned box
-/// `[u0, u1] × [v0, v1]` of uv space by `n × n` stratified midpoints:
-/// the truth a filter approximates over a pixel's footprint.
-pub fn box_mean(
-    t: &Texels,
-    u: [f64; 2],
-    v: [f64; 2],
-    n: u32,
-    mode: Address,
-    space: ColorSpace,
-) -> [f64; 4] {
-    let mut out = [0.0; 4];
-    for a in 0..n {
-        for b in 0..n {
-            let s = u[0] + (u[1] - u[0]) * (f64::from(a) + 0.5) / f64::from(n);
-            let r = v[0] + (v[1] - v[0]) * (f64::from(b) + 0.5) / f64::from(n);
-            let c = nearest(t, [s, r], mode, space);
-            for k in 0..4 {
-                out[k] += c[k];
-            }
-        }
-    }
-    out.map(|x| x / f64::from(n * n))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
