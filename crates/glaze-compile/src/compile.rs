@@ -267,7 +267,7 @@ pub fn compile_prepared(
             per_light: code.per_light.clone(),
             rates: {
                 // At the variant's features: what it folds and hoists by.
-                let all = graph.rates_at(&spec.features);
+                let all = prepared.rates();
                 code.nodes
                     .iter()
                     .filter_map(|n| all.get(n).map(|r| (n.clone(), r.name().to_string())))

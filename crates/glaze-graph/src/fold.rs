@@ -47,10 +47,14 @@ fn to_wgsl(v: &Value, ty: &TypeRef) -> Option<String> {
 }
 
 impl MaterialGraph<'_> {
-    /// The constant-rate nodes of a variant that fold, with their values
-    /// as WGSL literals.
-    pub(crate) fn fold(&self, sel: &Selection, features: &[usize]) -> BTreeMap<String, String> {
-        let rates = self.rates_at(features);
+    /// The constant-rate nodes of a variant that fold (`rates`: the
+    /// variant's, `rates_at`), with their values as WGSL literals.
+    pub(crate) fn fold(
+        &self,
+        sel: &Selection,
+        features: &[usize],
+        rates: &BTreeMap<String, Rate>,
+    ) -> BTreeMap<String, String> {
         let mut values: BTreeMap<String, Value> = BTreeMap::new();
         let mut out = BTreeMap::new();
         for name in &sel.outer {

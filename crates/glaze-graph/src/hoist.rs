@@ -46,8 +46,8 @@ impl MaterialGraph<'_> {
         sel: &Selection,
         features: &[usize],
         folded: &std::collections::BTreeMap<String, String>,
+        rates: &std::collections::BTreeMap<String, Rate>,
     ) -> HoistPlan {
-        let rates = self.rates_at(features);
         // Material-rate nodes, and constant-rate ones the evaluator could
         // not fold: both are evaluated once, by the compute shader.
         let hoisted: Vec<String> = sel

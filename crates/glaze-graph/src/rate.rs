@@ -71,48 +71,7 @@ impl MaterialGraph<'_> {
     /// variant (a texture read, say) is folded or hoisted there. Never
     /// above `rates()`.
     pub fn rates_at(&self, features: &[usize]) -> BTreeMap<String, Rate> {
-        let mut memo = BTreeMap::new();
-        for name in self.nodes.keys() {
-            self.rate_at(name, features, &mut memo);
-        }
-        memo
-    }
-
-    fn rate_at(&self, name: &str, features: &[usize], memo: &mut BTreeMap<String, Rate>) -> Rate {
-        if let Some(r) = memo.get(name) {
-            return *r;
-        }
-        let node = &self.nodes[name];
-        let library = self.library;
-        let rate = match &node.op {
-            Op::SumLights { term } => self.rate_at(term, features, memo).max(Rate::Frame),
-            Op::Call { func }
-                if library
-                    .item(func)
-                    .is_some_and(|i| i.fragment_only.is_some()) =>
-            {
-                Rate::Pixel
-            }
-            Op::Call { func } => {
-                let sig = library.function(func).map(|(_, s)| s);
-                let mut rate = Rate::Constant;
-                for (port, arg) in &node.args {
-                    let used = sig
-                        .and_then(|s| s.params.iter().find(|p| &p.name == port))
-                        .is_none_or(|p| p.used);
-                    if !used {
-                        continue;
-                    }
-                    rate = rate.max(match self.effective(arg, features) {
-                        Arg::Node(n) => self.rate_at(&n, features, memo),
-                        other => rate_of_source(&other),
-                    });
-                }
-                rate
-            }
-        };
-        memo.insert(name.to_string(), rate);
-        rate
+        infer_with(&self.nodes, self.library, &|a| self.effective(a, features))
     }
 }
 
@@ -129,15 +88,25 @@ fn rate_of_source(a: &Arg) -> Rate {
     }
 }
 
-/// Infers every node's rate, each from the rates of the ports its
-/// function reads.
+/// Infers every node's rate over all variants, each from the rates of the
+/// ports its function reads.
 pub(crate) fn infer(
     nodes: &BTreeMap<String, GraphNode>,
     library: &Library,
 ) -> BTreeMap<String, Rate> {
+    infer_with(nodes, library, &|a| a.clone())
+}
+
+/// Every node's rate, each port read as `follow` says: as written (over
+/// all variants), or through a variant's selection (`effective`).
+fn infer_with(
+    nodes: &BTreeMap<String, GraphNode>,
+    library: &Library,
+    follow: &dyn Fn(&Arg) -> Arg,
+) -> BTreeMap<String, Rate> {
     let mut memo = BTreeMap::new();
     for name in nodes.keys() {
-        rate_of(nodes, library, name, &mut memo);
+        rate_of(nodes, library, follow, name, &mut memo);
     }
     memo
 }
@@ -145,6 +114,7 @@ pub(crate) fn infer(
 fn rate_of(
     nodes: &BTreeMap<String, GraphNode>,
     library: &Library,
+    follow: &dyn Fn(&Arg) -> Arg,
     name: &str,
     memo: &mut BTreeMap<String, Rate>,
 ) -> Rate {
@@ -153,7 +123,7 @@ fn rate_of(
     }
     let node = &nodes[name];
     let rate = match &node.op {
-        Op::SumLights { term } => rate_of(nodes, library, term, memo).max(Rate::Frame),
+        Op::SumLights { term } => rate_of(nodes, library, follow, term, memo).max(Rate::Frame),
         // Derivatives and `discard` exist only per pixel: such a node is
         // never folded or hoisted, whatever it reads.
         Op::Call { func }
@@ -173,9 +143,9 @@ fn rate_of(
                 if !used {
                     continue;
                 }
-                let r = match arg {
-                    Arg::Node(n) => rate_of(nodes, library, n, memo),
-                    other => rate_of_source(other),
+                let r = match follow(arg) {
+                    Arg::Node(n) => rate_of(nodes, library, follow, &n, memo),
+                    other => rate_of_source(&other),
                 };
                 rate = rate.max(r);
             }

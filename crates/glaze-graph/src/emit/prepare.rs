@@ -23,6 +23,8 @@ pub struct Prepared<'g> {
     pub(super) form: FragmentOutput,
     pub(super) sel: Selection,
     pub(super) folded: std::collections::BTreeMap<String, String>,
+    /// Every node's rate at these features (`MaterialGraph::rates_at`).
+    pub(super) rates: std::collections::BTreeMap<String, crate::Rate>,
     pub(super) plan: HoistPlan,
     /// Folded nodes the render variant itself reads.
     pub(super) render_reads: BTreeSet<String>,
@@ -60,6 +62,11 @@ impl<'g> Prepared<'g> {
         &self.features
     }
 
+    /// Every node's rate at its features: what it folds and hoists by.
+    pub fn rates(&self) -> &std::collections::BTreeMap<String, crate::Rate> {
+        &self.rates
+    }
+
     /// The fragment output form it was prepared for.
     pub fn output(&self) -> FragmentOutput {
         self.form
@@ -88,9 +95,12 @@ impl MaterialGraph<'_> {
         let sel = self.select_lit(features, form.reads_alpha(), lit);
         // Constant folding happens in both modes: it moves no work between
         // stages, it removes it.
-        let folded = self.fold(&sel, features);
+        // The variant's rates, inferred once: folding, hoisting and the
+        // manifest's record read them.
+        let rates = self.rates_at(features);
+        let folded = self.fold(&sel, features, &rates);
         let plan = if hoist {
-            self.hoist_plan(&sel, features, &folded)
+            self.hoist_plan(&sel, features, &folded, &rates)
         } else {
             crate::hoist::HoistPlan::default()
         };
@@ -200,6 +210,7 @@ impl MaterialGraph<'_> {
             form,
             sel,
             folded,
+            rates,
             plan,
             render_reads,
             loop_builtins,
