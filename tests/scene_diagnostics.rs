@@ -141,3 +141,49 @@ fn texture_and_mesh_files_that_cannot_be_read_are_located() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// A scene sets a texture by any field of the parameter's table: its
+/// `default` (a path or a colour, as the material writes it), `file` or
+/// `color`, and the sampling fields; what it leaves is the material's.
+/// Setting one of `standard`'s textures turns on the feature that reads it.
+#[test]
+fn a_scene_sets_a_texture_by_the_parameter_s_own_fields() {
+    let r = root();
+    let mut project = Project::load(&LoadOptions::new(r.join("materials"), r.join("templates")))
+        .unwrap_or_else(|e| panic!("{}", e.render()));
+    let text = "[output]\nwidth = 8\nheight = 8\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n\
+        [[object]]\nmesh = \"plane\"\nmaterial = \"standard\"\n[object.params]\nbase_color_texture = { default = \"bricks.png\", filter = \"nearest\" }\n\
+        [[object]]\nmesh = \"plane\"\nmaterial = \"unlit-texture\"\n[object.params]\nalbedo = { default = [0.5, 0.25, 1.0, 1.0], address = \"mirror\" }\n";
+    let file = project.sources.add("fields.toml", text);
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    let s = parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
+        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+        panic!("{}", project.sources.render(&d))
+    });
+    let t = &s.objects[0].textures["base_color_texture"];
+    assert!(
+        matches!(&t.source, glaze_material::TextureSource::File { path, .. } if path == "bricks.png")
+    );
+    assert_eq!(t.sampling.filter, glaze_material::Filter::Nearest);
+    assert_eq!(
+        t.color_space,
+        glaze_material::ColorSpace::Srgb,
+        "the material's"
+    );
+    let standard = project.materials.get("standard").unwrap();
+    let (i, _) = standard.feature("textured").unwrap();
+    assert_eq!(
+        s.objects[0].features[i], 1,
+        "setting the texture turns `textured` on"
+    );
+    let a = &s.objects[1].textures["albedo"];
+    assert_eq!(
+        a.source,
+        glaze_material::TextureSource::Constant([0.5, 0.25, 1.0, 1.0])
+    );
+    assert_eq!(a.sampling.address, glaze_material::Address::Mirror);
+    assert!(a.texels.is_some(), "a constant's texels are made at once");
+}

@@ -178,28 +178,19 @@ impl Resolver<'_> {
             }
             let arg = match node.inputs.get(&p.name) {
                 Some(input) => self.source(input, &p.ty, &p.name, func, Some(&p.loc), errors),
-                None if p.ty == TypeRef::Sampler => match self.sampler_of(&p.name) {
-                    Some(arg) => Some(arg),
-                    None => {
-                        errors.push(GraphError::Unwired {
-                            port: p.name.clone(),
-                            func: func.into(),
-                            ty: p.ty.to_string(),
-                            loc: node.loc.clone(),
-                            port_loc: p.loc.clone(),
-                            help: format!(
-                                "name it `<texture>_sampler`, or wire it with `in = {{ {} = \"<texture>\" }}`; textures: {}",
-                                p.name,
-                                if self.material.textures.is_empty() {
-                                    "none".to_string()
-                                } else {
-                                    self.material.textures.keys().cloned().collect::<Vec<_>>().join(", ")
-                                }
-                            ),
-                        });
-                        None
+                None if p.ty == TypeRef::Sampler => {
+                    let arg = self.sampler_of(&p.name);
+                    if arg.is_none() {
+                        let textures: Vec<&str> =
+                            self.material.textures.keys().map(String::as_str).collect();
+                        errors.push(unwired(node, func, p, format!(
+                            "name it `<texture>_sampler`, or wire it with `in = {{ {} = \"<texture>\" }}`; textures: {}",
+                            p.name,
+                            list_or_none(&textures)
+                        )));
                     }
-                },
+                    arg
+                }
                 None => match self.type_of(&p.name) {
                     Some((arg, found, _)) if found == p.ty => Some(arg),
                     Some((_, found, desc_)) => {
@@ -222,20 +213,13 @@ impl Resolver<'_> {
                             .filter(|c| *c != node.name)
                             .filter(|c| self.type_of(c).is_some_and(|(_, t, _)| t == p.ty))
                             .collect();
-                        errors.push(GraphError::Unwired {
-                            port: p.name.clone(),
-                            func: func.into(),
-                            ty: p.ty.to_string(),
-                            loc: node.loc.clone(),
-                            port_loc: p.loc.clone(),
-                            help: format!(
-                                "wire it with `in = {{ {} = \"...\" }}`, or declare a parameter or node named `{}`; sources of type {}: {}",
-                                p.name,
-                                p.name,
-                                p.ty,
-                                if fitting.is_empty() { "none".to_string() } else { fitting.join(", ") }
-                            ),
-                        });
+                        errors.push(unwired(node, func, p, format!(
+                            "wire it with `in = {{ {} = \"...\" }}`, or declare a parameter or node named `{}`; sources of type {}: {}",
+                            p.name,
+                            p.name,
+                            p.ty,
+                            list_or_none(&fitting)
+                        )));
                         None
                     }
                 },
@@ -245,6 +229,31 @@ impl Resolver<'_> {
             }
         }
         args
+    }
+}
+
+/// Port `p` of `func` in `node` bound to nothing, with `help`.
+fn unwired(
+    node: &glaze_material::Node,
+    func: &str,
+    p: &glaze_template::Port,
+    help: String,
+) -> GraphError {
+    GraphError::Unwired {
+        port: p.name.clone(),
+        func: func.into(),
+        ty: p.ty.to_string(),
+        loc: node.loc.clone(),
+        port_loc: p.loc.clone(),
+        help,
+    }
+}
+
+fn list_or_none(names: &[&str]) -> String {
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(", ")
     }
 }
 

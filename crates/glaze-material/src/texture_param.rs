@@ -1,9 +1,42 @@
 //! A texture parameter's table checked field by field (`apply_texture`),
 //! each mistake located; the types are `texture.rs`'s.
 
-use glaze_diag::{FileId, Loc};
+use glaze_diag::{FileId, Loc, Mistake, suggestion};
 
+use crate::MaterialError;
 use crate::texture::*;
+use crate::values::loc;
+
+fn invalid(at: Loc, message: String, help: Option<String>) -> MaterialError {
+    MaterialError::Common(Mistake::Invalid {
+        loc: at,
+        message,
+        help,
+    })
+}
+
+/// A field naming one of `names` (`parse` reads them), or an "unknown
+/// `what`" error with the nearest name.
+fn word<T>(
+    file: FileId,
+    v: &Option<toml::Spanned<String>>,
+    what: &'static str,
+    names: &[&'static str],
+    parse: fn(&str) -> Option<T>,
+    errors: &mut Vec<MaterialError>,
+) -> Option<T> {
+    let v = v.as_ref()?;
+    let parsed = parse(v.get_ref());
+    if parsed.is_none() {
+        errors.push(MaterialError::Common(Mistake::Unknown {
+            what,
+            name: v.get_ref().clone(),
+            loc: loc(file, v),
+            help: suggestion(v.get_ref(), names.iter().copied()),
+        }));
+    }
+    parsed
+}
 
 /// A `[params.NAME]` table of `type = "texture2d"` (or one inheriting a
 /// texture): checked field by field, each mistake located.
@@ -12,22 +45,12 @@ pub(crate) fn apply_texture(
     key: &crate::raw::Key,
     p: &toml::Spanned<crate::raw::RawParam>,
     textures: &mut std::collections::BTreeMap<String, TextureParam>,
-    errors: &mut Vec<crate::MaterialError>,
+    errors: &mut Vec<MaterialError>,
 ) {
-    use crate::MaterialError;
-    use crate::values::loc;
-    use glaze_diag::{Mistake, suggestion};
     let rp = p.get_ref();
     let name = key.get_ref().clone();
     let inherited = textures.get(&name).cloned();
     let before = errors.len();
-    let invalid = |at: Loc, message: String, help: Option<String>| {
-        MaterialError::Common(Mistake::Invalid {
-            loc: at,
-            message,
-            help,
-        })
-    };
     for (field, at) in [
         ("min", rp.min.as_ref().map(|v| loc(file, v))),
         ("max", rp.max.as_ref().map(|v| loc(file, v))),
@@ -40,34 +63,35 @@ pub(crate) fn apply_texture(
             ));
         }
     }
-    let word = |v: &Option<toml::Spanned<String>>,
-                what: &'static str,
-                names: &[&'static str],
-                errors: &mut Vec<MaterialError>| {
-        v.as_ref().and_then(|v| {
-            let ok = names.iter().position(|n| *n == v.get_ref());
-            if ok.is_none() {
-                errors.push(MaterialError::Common(Mistake::Unknown {
-                    what,
-                    name: v.get_ref().clone(),
-                    loc: loc(file, v),
-                    help: suggestion(v.get_ref(), names.iter().copied()),
-                }));
-            }
-            ok
-        })
-    };
-    let color_space = word(&rp.color_space, "colour space", &ColorSpace::NAMES, errors)
-        .and_then(|i| ColorSpace::parse(ColorSpace::NAMES[i]))
-        .or(inherited.as_ref().map(|t| t.color_space))
-        .unwrap_or(ColorSpace::Srgb);
+    let color_space = word(
+        file,
+        &rp.color_space,
+        "colour space",
+        &ColorSpace::NAMES,
+        ColorSpace::parse,
+        errors,
+    )
+    .or(inherited.as_ref().map(|t| t.color_space))
+    .unwrap_or(ColorSpace::Srgb);
     let base = inherited.as_ref().map(|t| t.sampling).unwrap_or_default();
-    let filter = word(&rp.filter, "texture filter", &Filter::NAMES, errors)
-        .and_then(|i| Filter::parse(Filter::NAMES[i]))
-        .unwrap_or(base.filter);
-    let address = word(&rp.address, "address mode", &Address::NAMES, errors)
-        .and_then(|i| Address::parse(Address::NAMES[i]))
-        .unwrap_or(base.address);
+    let filter = word(
+        file,
+        &rp.filter,
+        "texture filter",
+        &Filter::NAMES,
+        Filter::parse,
+        errors,
+    )
+    .unwrap_or(base.filter);
+    let address = word(
+        file,
+        &rp.address,
+        "address mode",
+        &Address::NAMES,
+        Address::parse,
+        errors,
+    )
+    .unwrap_or(base.address);
     let anisotropy = match &rp.anisotropy {
         Some(a) => match anisotropy(*a.get_ref()) {
             Ok(x) => x,
@@ -133,20 +157,10 @@ fn texture_default(
     key: &crate::raw::Key,
     p: &toml::Spanned<crate::raw::RawParam>,
     inherited: Option<&TextureParam>,
-    errors: &mut Vec<crate::MaterialError>,
+    errors: &mut Vec<MaterialError>,
 ) -> Option<TextureSource> {
-    use crate::MaterialError;
-    use crate::values::loc;
-    use glaze_diag::Mistake;
     let rp = p.get_ref();
     let name = key.get_ref();
-    let invalid = |at: Loc, message: String, help: Option<String>| {
-        MaterialError::Common(Mistake::Invalid {
-            loc: at,
-            message,
-            help,
-        })
-    };
     let default = match (&rp.default, inherited) {
         (Some(d), _) => match d.get_ref() {
             toml::Value::String(path) => Some(TextureSource::File {

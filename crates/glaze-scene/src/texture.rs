@@ -1,15 +1,15 @@
 //! A texture parameter set by an object: `albedo = "bricks.png"`, a
 //! colour `[r, g, b, a]`, or a table of the parameter's own fields
-//! (`file`, `color`, `color_space`, `filter`, `anisotropy`, `address`),
+//! (`default` — a path or a colour —, or `file`, `color`; `color_space`,
+//! `filter`, `anisotropy`, `address`),
 //! each unset field the material's. Paths are relative to the scene file.
 
-use glaze_diag::{Loc, suggestion};
+use glaze_diag::Loc;
 use glaze_material::{
     Address, ColorSpace, Filter, Sampling, TextureParam, TextureSource, anisotropy,
 };
 use toml::{Spanned, Value};
 
-use crate::SceneError;
 use crate::ctx::Ctx;
 
 /// The texture an object reads for one parameter.
@@ -50,7 +50,11 @@ impl ObjectTexture {
     }
 }
 
-const FIELDS: [&str; 6] = [
+/// The fields of a texture parameter's table that a scene may give:
+/// `default` (a path or a colour, as in the material) or, plainer, `file`
+/// or `color`, and the sampling fields.
+const FIELDS: [&str; 7] = [
+    "default",
     "file",
     "color",
     "color_space",
@@ -99,20 +103,11 @@ pub(crate) fn texture(
         }
         Value::Table(table) => {
             for (k, x) in table {
-                let word = |names: &[&str]| match x {
-                    Value::String(s) => names.iter().position(|n| n == s).ok_or(s.clone()),
-                    other => Err(other.type_str().to_string()),
+                // A name's mistake is located at the table (TOML gives no
+                // spans inside an inline value).
+                let word = |c: &mut Ctx<'_>, what, names: &[&str]| {
+                    c.choice(&Spanned::new(v.span(), x.clone()), what, names, None)
                 };
-                let unknown =
-                    |c: &mut Ctx<'_>, what: &'static str, name: String, names: &[&str]| {
-                        let loc = c.loc(v);
-                        c.errors.push(SceneError::Unknown {
-                            what,
-                            help: suggestion(&name, names.iter().copied()),
-                            name,
-                            loc,
-                        });
-                    };
                 match k.as_str() {
                     "file" => match x {
                         Value::String(path) => {
@@ -131,27 +126,27 @@ pub(crate) fn texture(
                         }
                     },
                     "color" => out.source = colour(c, x)?,
-                    "color_space" => match word(&ColorSpace::NAMES) {
-                        Ok(i) => out.color_space = ColorSpace::parse(ColorSpace::NAMES[i])?,
-                        Err(n) => {
-                            unknown(c, "colour space", n, &ColorSpace::NAMES);
-                            return None;
+                    "default" => match x {
+                        Value::String(path) => {
+                            out.source = TextureSource::File {
+                                path: path.clone(),
+                                from: c.file,
+                            }
                         }
+                        other => out.source = colour(c, other)?,
                     },
-                    "filter" => match word(&Filter::NAMES) {
-                        Ok(i) => out.sampling.filter = Filter::parse(Filter::NAMES[i])?,
-                        Err(n) => {
-                            unknown(c, "texture filter", n, &Filter::NAMES);
-                            return None;
-                        }
-                    },
-                    "address" => match word(&Address::NAMES) {
-                        Ok(i) => out.sampling.address = Address::parse(Address::NAMES[i])?,
-                        Err(n) => {
-                            unknown(c, "address mode", n, &Address::NAMES);
-                            return None;
-                        }
-                    },
+                    "color_space" => {
+                        out.color_space =
+                            ColorSpace::parse(&word(c, "colour space", &ColorSpace::NAMES)?)?
+                    }
+                    "filter" => {
+                        out.sampling.filter =
+                            Filter::parse(&word(c, "texture filter", &Filter::NAMES)?)?
+                    }
+                    "address" => {
+                        out.sampling.address =
+                            Address::parse(&word(c, "address mode", &Address::NAMES)?)?
+                    }
                     "anisotropy" => match x.as_integer().map(anisotropy) {
                         Some(Ok(a)) => out.sampling.anisotropy = a,
                         Some(Err(m)) => {
@@ -168,15 +163,23 @@ pub(crate) fn texture(
                         }
                     },
                     other => {
-                        unknown(c, "texture field", other.to_string(), &FIELDS);
+                        let field = Spanned::new(v.span(), Value::String(other.to_string()));
+                        c.choice(&field, "texture field", &FIELDS, None);
                         return None;
                     }
                 }
             }
-            if table.contains_key("file") && table.contains_key("color") {
+            let sources = ["default", "file", "color"]
+                .iter()
+                .filter(|k| table.contains_key(**k))
+                .count();
+            if sources > 1 {
                 c.invalid(
                     v,
-                    format!("texture `{}` has both a `file` and a `color`", t.name),
+                    format!(
+                        "texture `{}` is given more than one of `default`, `file` and `color`",
+                        t.name
+                    ),
                     Some("a texture is one image: keep one"),
                 );
                 return None;
