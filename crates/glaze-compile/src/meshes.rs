@@ -18,43 +18,37 @@ use crate::textures::texture_path;
 pub const MAX_MESH_BYTES: u64 = 1 << 30;
 
 /// `uri` percent-decoded (glTF URIs are RFC 3986), refused if it leaves
-/// the directory of the file that names it.
+/// the directory of the file that names it: by its components, and — for
+/// a file that exists — through a link (`paths::inside`, the check every
+/// other path glaze reads back goes through). A missing file is the
+/// read's error, which names it.
 fn buffer_path(dir: &Path, uri: &str) -> Result<PathBuf, String> {
-    let hex = |b: u8| (b as char).to_digit(16).map(|d| d as u8);
-    let mut bytes = Vec::with_capacity(uri.len());
-    let raw = uri.as_bytes();
-    let mut i = 0;
-    while i < raw.len() {
-        // Bytes, not chars: a `%` before a multi-byte character is kept as
-        // it is, never sliced through.
-        match (
-            raw[i],
-            raw.get(i + 1).and_then(|&b| hex(b)),
-            raw.get(i + 2).and_then(|&b| hex(b)),
-        ) {
-            (b'%', Some(h), Some(l)) => {
-                bytes.push(h * 16 + l);
-                i += 3;
-            }
-            (b, _, _) => {
-                bytes.push(b);
-                i += 1;
-            }
-        }
-    }
-    let decoded = String::from_utf8(bytes).map_err(|_| format!("`{uri}` is not UTF-8"))?;
-    let rel = Path::new(&decoded);
-    if rel.is_absolute()
-        || decoded.contains("://")
-        || rel
-            .components()
-            .any(|c| matches!(c, std::path::Component::ParentDir))
+    let decoded = percent_encoding::percent_decode_str(uri)
+        .decode_utf8()
+        .map_err(|_| format!("`{uri}` is not UTF-8"))?;
+    let rel = Path::new(decoded.as_ref());
+    let outside =
+        || format!("`{uri}` is not a path inside the file's directory (glaze reads no other)");
+    if decoded.contains("://")
+        || !rel.components().all(|c| {
+            matches!(
+                c,
+                std::path::Component::Normal(_) | std::path::Component::CurDir
+            )
+        })
     {
-        return Err(format!(
-            "`{uri}` is not a path inside the file's directory (glaze reads no other)"
-        ));
+        return Err(outside());
     }
-    Ok(dir.join(rel))
+    let path = dir.join(rel);
+    if path.exists() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        crate::paths::inside(dir, &decoded).map_err(|e| format!("{}: {e}", outside()))?;
+    }
+    Ok(path)
 }
 
 /// Reads and decodes one glTF file.
@@ -124,5 +118,18 @@ mod tests {
         for bad in ["../a.bin", "/etc/passwd", "http://x/y.bin", "a/%2E%2E/b"] {
             assert!(buffer_path(d, bad).is_err(), "{bad}");
         }
+        // A link out of the directory is refused like `..`.
+        let root = std::env::temp_dir().join(format!("glaze-buffer-link-{}", std::process::id()));
+        std::fs::create_dir_all(root.join("model")).unwrap();
+        std::fs::write(root.join("secret.bin"), b"x").unwrap();
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(root.join("secret.bin"), root.join("model/link.bin"))
+                .unwrap();
+            assert!(buffer_path(&root.join("model"), "link.bin").is_err());
+        }
+        std::fs::write(root.join("model/ok.bin"), b"x").unwrap();
+        assert!(buffer_path(&root.join("model"), "ok.bin").is_ok());
+        std::fs::remove_dir_all(&root).ok();
     }
 }
