@@ -11,17 +11,7 @@ use gpu_support::*;
 
 fn within(a: &LinearImage, b: &LinearImage) -> usize {
     assert_eq!((a.width, a.height), (b.width, b.height));
-    for (i, (x, y)) in a.pixels.iter().zip(&b.pixels).enumerate() {
-        for ch in 0..3 {
-            assert!(
-                Tolerance::F32.allows(x[ch] as f64, y[ch] as f64),
-                "pixel {i} channel {ch}: fallback {} vs exact {}",
-                x[ch],
-                y[ch]
-            );
-        }
-    }
-    a.pixels.len()
+    assert_same_pixels(&a.pixels, &b.pixels, "fallback vs exact")
 }
 
 fn renderer(p: &glaze_compile::Project, backend: Backend, fallback: bool) -> Renderer {

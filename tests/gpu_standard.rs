@@ -218,16 +218,11 @@ fn standard_hoisted_and_per_pixel_render_the_same() {
         let (hoisted, per_pixel) = (render(true), render(false));
         let lit = hoisted.iter().filter(|px| px[0] > 0.0).count();
         assert!(lit > 2500, "{backend}: {lit} lit pixels");
-        for (i, (a, b)) in hoisted.iter().zip(&per_pixel).enumerate() {
-            for c in 0..3 {
-                assert!(
-                    Tolerance::F32.allows(a[c] as f64, b[c] as f64),
-                    "{backend}: pixel {i} channel {c}: {} vs {}",
-                    a[c],
-                    b[c]
-                );
-            }
-        }
+        assert_same_pixels(
+            &hoisted,
+            &per_pixel,
+            &format!("{backend}: hoisted vs per pixel"),
+        );
     }
 }
 

@@ -244,3 +244,20 @@ pub fn check_hard_except(name: &str, skip: &dyn Fn(u32, u32) -> bool) {
         );
     }
 }
+
+/// Every channel of two renders of one scene within the f32 tolerance of
+/// each other (`what` names them in a failure); the pixels compared.
+pub fn assert_same_pixels(a: &[[f32; 3]], b: &[[f32; 3]], what: &str) -> usize {
+    assert_eq!(a.len(), b.len(), "{what}: sizes");
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        for ch in 0..3 {
+            assert!(
+                Tolerance::F32.allows(x[ch] as f64, y[ch] as f64),
+                "{what}: pixel {i} channel {ch}: {} vs {}",
+                x[ch],
+                y[ch]
+            );
+        }
+    }
+    a.len()
+}

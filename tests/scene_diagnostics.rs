@@ -91,20 +91,7 @@ fn texture_and_mesh_files_that_cannot_be_read_are_located() {
     let mut bomb = good.clone();
     bomb[16..20].copy_from_slice(&100_000u32.to_be_bytes());
     bomb[20..24].copy_from_slice(&100_000u32.to_be_bytes());
-    let crc = {
-        let mut c = !0u32;
-        for &b in &bomb[12..29] {
-            c ^= u32::from(b);
-            for _ in 0..8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-            }
-        }
-        !c
-    };
+    let crc = crc32fast::hash(&bomb[12..29]);
     bomb[29..33].copy_from_slice(&crc.to_be_bytes());
     std::fs::write(dir.join("text.png"), b"not an image at all").unwrap();
     std::fs::write(dir.join("truncated.png"), &good[..good.len() / 2]).unwrap();

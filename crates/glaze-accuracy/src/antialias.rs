@@ -264,12 +264,7 @@ pub(crate) fn antialiasing(
             .render_display(&with(&scenes.crop, aa))
             .map_err(|e| e.to_string())?;
         let (x0, y0, side) = CROP;
-        let mut codes = Vec::with_capacity((side * side) as usize);
-        for y in y0..y0 + side {
-            for x in x0..x0 + side {
-                codes.push(shown.get(x, y));
-            }
-        }
+        let codes = shown.crop(x0, y0, side, side);
         crops.push(Crop {
             family: "antialiasing".into(),
             choice: choice.clone(),

@@ -320,12 +320,7 @@ pub(crate) fn texture(
         let (shown, _) = r.render_display(crop_scene).map_err(|e| e.to_string())?;
         let side = (shown.height / 3).max(8);
         let (x0, y0) = ((shown.width - side) / 2, shown.height * 2 / 5);
-        let mut codes = Vec::with_capacity((side * side) as usize);
-        for y in y0..y0 + side {
-            for x in x0..x0 + side {
-                codes.push(shown.get(x, y));
-            }
-        }
+        let codes = shown.crop(x0, y0, side, side);
         crops.push(Crop {
             family: "texture".into(),
             choice: (*name).into(),

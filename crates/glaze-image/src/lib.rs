@@ -31,6 +31,13 @@ impl DisplayImage {
         self.codes[(y * self.width + x) as usize]
     }
 
+    /// The codes of the `w` × `h` rectangle at (x0, y0), row by row.
+    pub fn crop(&self, x0: u32, y0: u32, w: u32, h: u32) -> Vec<[u8; 3]> {
+        (y0..y0 + h)
+            .flat_map(|y| (x0..x0 + w).map(move |x| self.get(x, y)))
+            .collect()
+    }
+
     /// An 8-bit RGB PNG of the codes as they are.
     pub fn png(&self) -> Vec<u8> {
         let mut out = Vec::new();

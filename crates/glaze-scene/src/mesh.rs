@@ -25,6 +25,8 @@ pub const STAR_SPOKES: u32 = 24;
 
 impl MeshKind {
     pub const NAMES: [&'static str; 4] = ["plane", "sphere", "cube", "star"];
+    /// The built-in meshes, in `NAMES` order.
+    pub const BUILT_IN: [MeshKind; 4] = [Self::Plane, Self::Sphere, Self::Cube, Self::Star];
 
     /// Whether a scene's `mesh` names a file rather than a built-in mesh.
     pub fn is_file(s: &str) -> bool {
@@ -207,12 +209,7 @@ mod tests {
     /// map's texels mean on every built-in mesh.
     #[test]
     fn tangents_follow_increasing_u_and_bitangents_decreasing_v() {
-        for kind in [
-            MeshKind::Plane,
-            MeshKind::Sphere,
-            MeshKind::Cube,
-            MeshKind::Star,
-        ] {
+        for kind in MeshKind::BUILT_IN {
             let m = Mesh::build(kind);
             assert_eq!(m.uvs.len(), m.positions.len());
             assert_eq!(m.tangents.len(), m.positions.len());
@@ -239,12 +236,7 @@ mod tests {
 
     #[test]
     fn front_faces_wind_counter_clockwise_around_their_normals() {
-        for kind in [
-            MeshKind::Plane,
-            MeshKind::Sphere,
-            MeshKind::Cube,
-            MeshKind::Star,
-        ] {
+        for kind in MeshKind::BUILT_IN {
             let m = Mesh::build(kind);
             for [a, b, c] in m.triangles() {
                 let (pa, pb, pc) = (m.position(a), m.position(b), m.position(c));

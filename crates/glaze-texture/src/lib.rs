@@ -146,21 +146,6 @@ mod tests {
         assert_eq!(t.rgba, vec![[10, 20, 30, 255], [200, 100, 0, 128]]);
     }
 
-    fn crc32(data: &[u8]) -> u32 {
-        let mut c = !0u32;
-        for &b in data {
-            c ^= u32::from(b);
-            for _ in 0..8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-            }
-        }
-        !c
-    }
-
     #[test]
     fn a_decompression_bomb_is_refused_from_its_header() {
         // A valid PNG header declaring 100000 × 100000, and nothing else.
@@ -169,7 +154,7 @@ mod tests {
         // data, bytes 12..29) bytes 29..33: a well-formed header.
         bytes[16..20].copy_from_slice(&100_000u32.to_be_bytes());
         bytes[20..24].copy_from_slice(&100_000u32.to_be_bytes());
-        let crc = crc32(&bytes[12..29]);
+        let crc = crc32fast::hash(&bytes[12..29]);
         bytes[29..33].copy_from_slice(&crc.to_be_bytes());
         let e = decode(&bytes).unwrap_err();
         assert_eq!(
