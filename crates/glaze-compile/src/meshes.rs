@@ -11,8 +11,7 @@ use std::sync::Arc;
 use glaze_diag::{Diagnostic, Sources, ToDiagnostic};
 use glaze_scene::{Mesh, Scene};
 
-use crate::project::read_bounded;
-use crate::textures::texture_path;
+use crate::project::{read_bounded, relative_to};
 
 /// The largest glTF, GLB or buffer file read.
 pub const MAX_MESH_BYTES: u64 = 1 << 30;
@@ -71,7 +70,7 @@ pub fn load_scene_meshes(sources: &Sources, scene: &mut Scene) -> Result<(), Vec
         let Some(f) = o.file_mesh.as_mut() else {
             continue;
         };
-        let file = texture_path(sources, f.from, &f.path);
+        let file = relative_to(sources, f.from, &f.path);
         let loc = f.loc.clone();
         let mesh = read
             .entry(file.clone())

@@ -63,6 +63,15 @@ pub fn read_source(path: &Path) -> Result<String, String> {
     String::from_utf8(bytes).map_err(|e| format!("it is not UTF-8 text ({e})"))
 }
 
+/// The file `path` names, relative to the directory of the file `from`
+/// that wrote it (a scene's texture or mesh, a material's texture).
+pub fn relative_to(sources: &Sources, from: FileId, path: &str) -> PathBuf {
+    Path::new(sources.name(from))
+        .parent()
+        .unwrap_or(Path::new(""))
+        .join(path)
+}
+
 /// Reads a regular file of at most `max` bytes (a link is followed to
 /// what it names, which must be a regular file too): a FIFO, a device, a
 /// directory or a file past `max` is an error, never a read that blocks

@@ -5,27 +5,19 @@
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-use glaze_diag::{Diagnostic, FileId, Loc, Sources};
-use glaze_material::{ColorSpace, TextureParam, TextureSource};
 use std::sync::Arc;
+
+use glaze_diag::{Diagnostic, Loc, Sources};
+use glaze_material::{ColorSpace, TextureParam, TextureSource};
 
 use glaze_scene::{ObjectTexture, Scene};
 use glaze_texture::Texels;
 
 use crate::manifest::TextureRecord;
-use crate::project::read_bounded;
+use crate::project::{read_bounded, relative_to};
 
 /// The largest image file read: a 16384² RGBA PNG that does not compress.
 pub const MAX_TEXTURE_BYTES: u64 = 1 << 30;
-
-/// The file `path` names, relative to the directory of `from`.
-pub fn texture_path(sources: &Sources, from: FileId, path: &str) -> PathBuf {
-    Path::new(sources.name(from))
-        .parent()
-        .unwrap_or(Path::new(""))
-        .join(path)
-}
 
 /// A texture's manifest record: its default as a colour or a file path
 /// relative to where glaze ran (as the sources are named).
@@ -33,7 +25,7 @@ pub fn texture_record(sources: &Sources, t: &TextureParam) -> TextureRecord {
     let default = match &t.default {
         TextureSource::Constant(c) => serde_json::json!(c),
         TextureSource::File { path, from } => serde_json::json!({
-            "file": texture_path(sources, *from, path).to_string_lossy().replace('\\', "/")
+            "file": relative_to(sources, *from, path).to_string_lossy().replace('\\', "/")
         }),
     };
     TextureRecord {
@@ -75,7 +67,7 @@ impl TextureId {
     pub fn of(sources: &Sources, t: &ObjectTexture) -> Self {
         match &t.source {
             TextureSource::File { path, from } => {
-                Self::File(texture_path(sources, *from, path), t.color_space)
+                Self::File(relative_to(sources, *from, path), t.color_space)
             }
             TextureSource::Constant(c) => {
                 Self::Constant(Texels::constant(*c, t.color_space).rgba[0], t.color_space)
@@ -101,7 +93,7 @@ pub fn load_scene_textures(sources: &Sources, scene: &mut Scene) -> Result<(), V
             let TextureSource::File { path, from } = &t.source else {
                 continue;
             };
-            let file = texture_path(sources, *from, path);
+            let file = relative_to(sources, *from, path);
             let texels = read
                 .entry(file.clone())
                 .or_insert_with(|| match read_texture(&file, Some(&t.loc)) {
