@@ -82,7 +82,7 @@ pub fn scene(project: &mut Project, name: &str) -> Scene {
     let text = std::fs::read_to_string(&path).unwrap();
     let mut s = scene_text(project, &path.to_string_lossy(), text);
     // Its meshes and images, read as `glaze_compile::load_scene` reads them.
-    glaze_compile::meshes::load_scene_meshes(&project.sources, &mut s)
+    glaze_compile::meshes::load_scene_meshes(&mut project.sources, &project.materials, &mut s)
         .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));
     glaze_compile::textures::load_scene_textures(&project.sources, &mut s)
         .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)));

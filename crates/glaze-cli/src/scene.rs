@@ -34,7 +34,7 @@ pub fn load(
     }
     scene.output.width = width.unwrap_or(scene.output.width);
     scene.output.height = height.unwrap_or(scene.output.height);
-    let warnings = glaze_compile::out_of_view_warnings(&scene);
+    let warnings = glaze_compile::scene_warnings(&scene);
     if !warnings.is_empty() {
         msg.warnings(&project.sources, &warnings);
     }

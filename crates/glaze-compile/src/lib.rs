@@ -26,6 +26,7 @@ mod check;
 mod compile;
 mod enumerate;
 mod facts;
+mod import;
 mod inputs;
 mod keys;
 mod manifest;
@@ -75,7 +76,7 @@ pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_bounded,
     read_source,
 };
-pub use scene::{SceneLoadError, load_scene, out_of_view_warnings};
+pub use scene::{SceneLoadError, load_scene, scene_warnings};
 pub use shape::Shapes;
 pub use space::{
     DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, Specialization, VariantSpec,

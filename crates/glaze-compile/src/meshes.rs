@@ -1,14 +1,17 @@
 //! The glTF files a scene's objects name: read within a size bound,
 //! their external buffers read relative to the file, decoded by
-//! glaze-gltf into each object's `file_mesh`, then checked to stay where
-//! f32 can place them. Each failure is a diagnostic naming the file, at
-//! the scene line that named it.
+//! glaze-gltf into each object's `file_mesh` (one object per material of
+//! the file where it is shaded by `standard`: `crate::import`), then
+//! checked to stay where f32 can place them. Each failure is a diagnostic
+//! naming the file, at the scene line that named it and, where the file's
+//! JSON says it, there too.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use glaze_diag::{Diagnostic, Sources, ToDiagnostic};
+use glaze_diag::{Diagnostic, FileId, Loc, Sources, ToDiagnostic};
+use glaze_material::MaterialSet;
 use glaze_scene::{Mesh, Scene};
 
 use crate::project::{read_bounded, relative_to};
@@ -16,91 +19,179 @@ use crate::project::{read_bounded, relative_to};
 /// The largest glTF, GLB or buffer file read.
 pub const MAX_MESH_BYTES: u64 = 1 << 30;
 
-/// `uri` percent-decoded (glTF URIs are RFC 3986), refused if it leaves
-/// the directory of the file that names it: by its components, and — for
-/// a file that exists — through a link (`paths::inside`, the check every
-/// other path glaze reads back goes through). A missing file is the
-/// read's error, which names it.
 fn buffer_path(dir: &Path, uri: &str) -> Result<PathBuf, String> {
-    let decoded = percent_encoding::percent_decode_str(uri)
-        .decode_utf8()
-        .map_err(|_| format!("`{uri}` is not UTF-8"))?;
-    let rel = Path::new(decoded.as_ref());
-    let outside =
-        || format!("`{uri}` is not a path inside the file's directory (glaze reads no other)");
-    if decoded.contains("://")
-        || !rel.components().all(|c| {
-            matches!(
-                c,
-                std::path::Component::Normal(_) | std::path::Component::CurDir
-            )
-        })
-    {
-        return Err(outside());
-    }
-    let path = dir.join(rel);
-    if path.exists() {
-        let dir = if dir.as_os_str().is_empty() {
-            Path::new(".")
-        } else {
-            dir
-        };
-        crate::paths::inside(dir, &decoded).map_err(|e| format!("{}: {e}", outside()))?;
-    }
-    Ok(path)
+    crate::paths::model_relative(dir, uri).map(|r| dir.join(r))
 }
 
-/// Reads and decodes one glTF file.
-pub fn read_gltf(path: &Path) -> Result<Mesh, String> {
-    let bytes = read_bounded(path, MAX_MESH_BYTES, "meshes")?;
+/// Why a glTF file cannot be read: the message, and where its JSON says
+/// so (bytes of the JSON text) when that is known.
+pub struct GltfReadError {
+    pub message: String,
+    pub json: Option<String>,
+    pub at: Option<std::ops::Range<usize>>,
+}
+
+/// Reads and decodes one glTF file: the model and its JSON text (which
+/// its warnings' ranges point into).
+pub fn read_gltf(path: &Path) -> Result<(glaze_gltf::Model, String), GltfReadError> {
+    let plain = |message: String| GltfReadError {
+        message,
+        json: None,
+        at: None,
+    };
+    let bytes = read_bounded(path, MAX_MESH_BYTES, "meshes").map_err(plain)?;
+    let json = glaze_gltf::json_text(&bytes).unwrap_or_default();
     let dir = path.parent().unwrap_or(Path::new("")).to_path_buf();
     let mut read = |uri: &str| -> Result<Vec<u8>, String> {
         let p = buffer_path(&dir, uri)?;
         read_bounded(&p, MAX_MESH_BYTES, "buffers").map_err(|e| format!("`{}`: {e}", p.display()))
     };
-    glaze_gltf::load(&bytes, &mut read).map_err(|e| e.to_string())
+    match glaze_gltf::load(&bytes, &mut read) {
+        Ok(m) => Ok((m, json)),
+        Err(e) => {
+            let at = match &e {
+                glaze_gltf::GltfError::Extension { at, .. } => at.clone(),
+                _ => None,
+            };
+            Err(GltfReadError {
+                message: e.to_string(),
+                json: Some(json),
+                at,
+            })
+        }
+    }
+}
+
+/// A model as the scene loader keeps it: read once per file, its JSON
+/// among the sources (so diagnostics quote it), its parts merged for
+/// materials that are not the file's.
+struct Loaded {
+    model: glaze_gltf::Model,
+    json: FileId,
+    merged: Arc<Mesh>,
+    parts: Vec<Arc<Mesh>>,
 }
 
 /// Reads every glTF file the scene's objects name (each once) into their
-/// `file_mesh`, and checks each object's reach with its geometry.
-pub fn load_scene_meshes(sources: &Sources, scene: &mut Scene) -> Result<(), Vec<Diagnostic>> {
-    let mut read: BTreeMap<PathBuf, Option<Arc<Mesh>>> = BTreeMap::new();
+/// `file_mesh`; an object shaded by `standard` (`Object::imports_materials`)
+/// becomes one object per material of its file, that material's values
+/// set where the scene set none (`crate::import`). Each object's reach is
+/// checked with its geometry. Warnings go to `scene.warnings`.
+pub fn load_scene_meshes(
+    sources: &mut Sources,
+    materials: &MaterialSet,
+    scene: &mut Scene,
+) -> Result<(), Vec<Diagnostic>> {
+    let mut read: BTreeMap<PathBuf, Option<Loaded>> = BTreeMap::new();
     let mut errors = Vec::new();
-    for o in &mut scene.objects {
-        let Some(f) = o.file_mesh.as_mut() else {
+    let mut images = crate::import::Images::default();
+    let mut objects = Vec::with_capacity(scene.objects.len());
+    for o in std::mem::take(&mut scene.objects) {
+        let Some(f) = o.file_mesh.as_ref() else {
+            objects.push(o);
             continue;
         };
         let file = relative_to(sources, f.from, &f.path);
         let loc = f.loc.clone();
-        let mesh = read
-            .entry(file.clone())
-            .or_insert_with(|| match read_gltf(&file) {
-                Ok(m) => Some(Arc::new(m)),
-                Err(message) => {
-                    errors.push(
-                        Diagnostic::error()
-                            .with_message(format!(
-                                "cannot read the mesh `{}`: {message}",
-                                file.display()
-                            ))
-                            .with_labels(vec![loc.primary("named here")]),
-                    );
+        let loaded = read.entry(file.clone()).or_insert_with(|| {
+            let name = file.to_string_lossy().replace('\\', "/");
+            match read_gltf(&file) {
+                Ok((model, json)) => {
+                    let json = sources.add(name, json);
+                    for w in &model.warnings {
+                        scene.warnings.push(located(
+                            Diagnostic::warning(),
+                            &file,
+                            &w.message,
+                            w.at.clone().map(|r| Loc::new(json, r)),
+                            &loc,
+                        ));
+                    }
+                    Some(Loaded {
+                        merged: Arc::new(model.mesh()),
+                        parts: model
+                            .parts
+                            .iter()
+                            .map(|p| Arc::new(p.mesh.clone()))
+                            .collect(),
+                        model,
+                        json,
+                    })
+                }
+                Err(e) => {
+                    let at = match (e.json, e.at) {
+                        (Some(text), Some(r)) => Some(Loc::new(sources.add(name, text), r)),
+                        _ => None,
+                    };
+                    errors.push(located(Diagnostic::error(), &file, &e.message, at, &loc));
                     None
                 }
-            })
-            .clone();
-        if let Some(m) = &mesh
-            && let Err(e) = glaze_scene::check_reach(m, o.transform, loc)
-        {
-            errors.push(e.to_diagnostic());
+            }
+        });
+        let Some(loaded) = loaded else {
+            objects.push(o);
+            continue;
+        };
+        let shaded: Vec<glaze_scene::Object> = match materials.get(&o.material) {
+            Some(m) if o.imports_materials() => loaded
+                .model
+                .parts
+                .iter()
+                .zip(&loaded.parts)
+                .map(|(part, mesh)| {
+                    let mut x = o.clone();
+                    x.file_mesh.as_mut().expect("a file mesh").mesh = Some(mesh.clone());
+                    let def = loaded.model.material_of(part);
+                    let cx = crate::import::Import {
+                        model: &loaded.model,
+                        json: loaded.json,
+                        file: &file,
+                        at: &loc,
+                    };
+                    cx.apply(
+                        &def,
+                        m,
+                        &mut x,
+                        &mut images,
+                        &mut errors,
+                        &mut scene.warnings,
+                    );
+                    x
+                })
+                .collect(),
+            _ => {
+                let mut x = o;
+                x.file_mesh.as_mut().expect("a file mesh").mesh = Some(loaded.merged.clone());
+                vec![x]
+            }
+        };
+        for x in shaded {
+            if let Err(e) = glaze_scene::check_reach(&x.mesh_data(), x.transform, loc.clone()) {
+                errors.push(e.to_diagnostic());
+            }
+            objects.push(x);
         }
-        f.mesh = mesh;
     }
+    scene.objects = objects;
     if errors.is_empty() {
         Ok(())
     } else {
         Err(errors)
     }
+}
+
+/// A diagnostic about the model `file`: at its JSON where `at` knows the
+/// place, and at the scene line that named the file.
+fn located(d: Diagnostic, file: &Path, message: &str, at: Option<Loc>, named: &Loc) -> Diagnostic {
+    let mut labels = Vec::new();
+    if let Some(at) = at {
+        labels.push(at.primary("here"));
+        labels.push(named.secondary("the model named here"));
+    } else {
+        labels.push(named.primary("named here"));
+    }
+    d.with_message(format!("the mesh `{}`: {message}", file.display()))
+        .with_labels(labels)
 }
 
 #[cfg(test)]

@@ -4,6 +4,8 @@
 //! reader confines them alike: a shader is named by 32 lowercase hex
 //! digits, a file a manifest names is `shaders/<hash><suffix>` with a
 //! suffix glaze writes, and it lies inside the directory it was read from.
+//! A path a glTF model names (a buffer, an image) is confined alike, to
+//! the model's directory.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -72,6 +74,37 @@ pub fn inside(dir: &Path, relative: &str) -> Result<PathBuf, String> {
 /// hoist's): its `hash` is a shader name, its `wgsl` is
 /// `shaders/<hash>.wgsl`, and each file of `targets` is
 /// `shaders/<hash><suffix>` with a suffix of that target. The error names
+/// `uri` percent-decoded (glTF URIs are RFC 3986), refused if it leaves
+/// the directory of the file that names it: by its components, and — for
+/// a file that exists — through a link (`paths::inside`, the check every
+/// other path glaze reads back goes through). A missing file is the
+/// read's error, which names it. Returns the decoded path relative to
+/// `dir`.
+pub fn model_relative(dir: &Path, uri: &str) -> Result<String, String> {
+    let decoded = percent_encoding::percent_decode_str(uri)
+        .decode_utf8()
+        .map_err(|_| format!("`{uri}` is not UTF-8"))?;
+    let rel = Path::new(decoded.as_ref());
+    let outside =
+        || format!("`{uri}` is not a path inside the file's directory (glaze reads no other)");
+    if decoded.contains("://")
+        || !rel
+            .components()
+            .all(|c| matches!(c, Component::Normal(_) | Component::CurDir))
+    {
+        return Err(outside());
+    }
+    if dir.join(rel).exists() {
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        inside(dir, &decoded).map_err(|e| format!("{}: {e}", outside()))?;
+    }
+    Ok(decoded.into_owned())
+}
+
 /// the field.
 pub fn check_shader_record(
     hash: &str,

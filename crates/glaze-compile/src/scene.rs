@@ -32,24 +32,25 @@ pub fn load_scene(project: &mut Project, path: &Path) -> Result<Scene, SceneLoad
     let mut scene = parse_scene(file, project.sources.text(file), &cx).map_err(|errors| {
         SceneLoadError(errors.iter().map(ToDiagnostic::to_diagnostic).collect())
     })?;
-    crate::meshes::load_scene_meshes(&project.sources, &mut scene).map_err(SceneLoadError)?;
+    crate::meshes::load_scene_meshes(&mut project.sources, &project.materials, &mut scene)
+        .map_err(SceneLoadError)?;
     crate::textures::load_scene_textures(&project.sources, &mut scene).map_err(SceneLoadError)?;
     Ok(scene)
 }
 
-/// Warnings for a scene's objects that lie entirely outside the camera's
-/// view: said, rather than drawn silently away.
-pub fn out_of_view_warnings(scene: &Scene) -> Vec<Diagnostic> {
-    scene
-        .out_of_view()
-        .into_iter()
-        .map(|i| {
-            Diagnostic::warning()
-                .with_message("this object lies entirely outside the camera's view")
-                .with_labels(vec![scene.objects[i].loc.primary("not visible")])
-                .with_notes(vec![
-                    "check its translate and scale against the camera's position, target, near and far".into(),
-                ])
-        })
-        .collect()
+/// What a caller should say about a loaded scene: what its loading found
+/// (`Scene::warnings`: a model's extension glaze does not read, ...) and
+/// each object that lies entirely outside the camera's view, said rather
+/// than drawn silently away.
+pub fn scene_warnings(scene: &Scene) -> Vec<Diagnostic> {
+    let out_of_view = scene.out_of_view().into_iter().map(|i| {
+        Diagnostic::warning()
+            .with_message("this object lies entirely outside the camera's view")
+            .with_labels(vec![scene.objects[i].loc.primary("not visible")])
+            .with_notes(vec![
+                "check its translate and scale against the camera's position, target, near and far"
+                    .into(),
+            ])
+    });
+    scene.warnings.iter().cloned().chain(out_of_view).collect()
 }

@@ -27,6 +27,9 @@ pub fn texture_record(sources: &Sources, t: &TextureParam) -> TextureRecord {
         TextureSource::File { path, from } => serde_json::json!({
             "file": relative_to(sources, *from, path).to_string_lossy().replace('\\', "/")
         }),
+        TextureSource::Embedded { file, image } => serde_json::json!({
+            "file": sources.name(*file), "image": image
+        }),
     };
     TextureRecord {
         name: t.name.clone(),
@@ -59,6 +62,8 @@ pub fn read_texture(path: &Path, at: Option<&Loc>) -> Result<Texels, Diagnostic>
 #[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum TextureId {
     File(PathBuf, ColorSpace),
+    /// Image `usize` of a glTF file (its path as the sources name it).
+    Embedded(PathBuf, usize, ColorSpace),
     /// The linear colour's codes in the colour space.
     Constant([u8; 4], ColorSpace),
 }
@@ -69,6 +74,9 @@ impl TextureId {
             TextureSource::File { path, from } => {
                 Self::File(relative_to(sources, *from, path), t.color_space)
             }
+            TextureSource::Embedded { file, image } => {
+                Self::Embedded(PathBuf::from(sources.name(*file)), *image, t.color_space)
+            }
             TextureSource::Constant(c) => {
                 Self::Constant(Texels::constant(*c, t.color_space).rgba[0], t.color_space)
             }
@@ -77,7 +85,7 @@ impl TextureId {
 
     pub fn color_space(&self) -> ColorSpace {
         match self {
-            Self::File(_, c) | Self::Constant(_, c) => *c,
+            Self::File(_, c) | Self::Embedded(_, _, c) | Self::Constant(_, c) => *c,
         }
     }
 }

@@ -23,7 +23,7 @@ fn json() -> serde_json::Value {
 }
 
 fn load_json(v: &serde_json::Value) -> Result<Mesh, GltfError> {
-    load(&serde_json::to_vec(v).unwrap(), &mut no_files)
+    load(&serde_json::to_vec(v).unwrap(), &mut no_files).map(|m| m.mesh())
 }
 
 /// Every triangle faces +z (the asset's quads all do), winds
@@ -32,7 +32,7 @@ fn load_json(v: &serde_json::Value) -> Result<Mesh, GltfError> {
 /// TRS node, the matrix node and the mirrored one (whose w is −1).
 #[test]
 fn every_node_s_triangles_keep_the_gltf_conventions() {
-    let m = load(&asset(), &mut no_files).unwrap();
+    let m = load(&asset(), &mut no_files).unwrap().mesh();
     assert_eq!(m.indices.len(), 18, "three quads");
     let mut handedness = Vec::new();
     for t in m.indices.chunks_exact(3) {
@@ -67,7 +67,7 @@ fn every_node_s_triangles_keep_the_gltf_conventions() {
 
 #[test]
 fn the_sparse_accessor_moves_its_vertex_and_normalized_uvs_reach_one() {
-    let m = load(&asset(), &mut no_files).unwrap();
+    let m = load(&asset(), &mut no_files).unwrap().mesh();
     // The right quad: mirrored about its parent's x = 2.4, its lowered
     // corner (1, −1.2) at x = 2.4 − 1.
     assert!(

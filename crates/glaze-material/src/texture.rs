@@ -128,6 +128,9 @@ pub enum TextureSource {
     Constant([f64; 4]),
     /// An image file, `path` relative to the file `from` that names it.
     File { path: String, from: FileId },
+    /// Image `image` inside the glTF file `file` (a buffer view or a data
+    /// URI): only a scene's imported glTF material has one.
+    Embedded { file: FileId, image: usize },
 }
 
 /// A `texture2d` parameter.

@@ -78,6 +78,28 @@ impl<'a> Sampler<'a> {
         })
     }
 
+    /// Whether a hit is there: not cut away by its object's alpha test
+    /// (glTF's MASK: absent where alpha < the cutoff, alpha read at the
+    /// hit's uv as the generated shader reads it).
+    pub fn kept(&self, h: &Hit) -> bool {
+        let t = &self.tracer.tris[h.tri];
+        let Some(cutoff) = self.scene.objects[t.object].alpha_cutoff else {
+            return true;
+        };
+        let b = h.bary;
+        let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
+        let uv = crate::texture::Attributes::interpolate(&t.at, b).uv;
+        crate::surface::alpha_at(self.scene, self.materials, t.object, p, uv) >= cutoff
+    }
+
+    /// The nearest hit at (x, y) that its alpha test keeps.
+    pub fn visible(&self, x: f64, y: f64) -> Option<Hit> {
+        if self.scene.objects.iter().all(|o| o.alpha_cutoff.is_none()) {
+            return self.tracer.trace(x, y);
+        }
+        self.tracer.hits(x, y).into_iter().find(|h| self.kept(h))
+    }
+
     pub fn shade(&self, hit: Option<&Hit>) -> Result<DVec3, ReferenceError> {
         match hit {
             Some(h) => shade_hit(self.scene, self.materials, &self.tracer, h),
@@ -93,12 +115,12 @@ impl<'a> Sampler<'a> {
         y: f64,
         check: bool,
     ) -> (Option<Hit>, Option<(usize, usize)>, bool) {
-        let hit = self.tracer.trace(x, y);
+        let hit = self.visible(x, y);
         let id = self.id(hit.as_ref());
         let comparable = !check
             || [(-0.01, 0.0), (0.01, 0.0), (0.0, -0.01), (0.0, 0.01)]
                 .iter()
-                .all(|(dx, dy)| self.id(self.tracer.trace(x + dx, y + dy).as_ref()) == id);
+                .all(|(dx, dy)| self.id(self.visible(x + dx, y + dy).as_ref()) == id);
         (hit, id, comparable)
     }
 

@@ -46,7 +46,10 @@ pub(crate) fn column(
     let hits = s.tracer.hits(x, y);
     let scene = s.scene;
     let blend = |tri: usize| scene.objects[s.tracer.tris[tri].object].blend;
-    let opaque = hits.iter().find(|h| blend(h.tri) == Blend::Opaque).copied();
+    let opaque = hits
+        .iter()
+        .find(|h| blend(h.tri) == Blend::Opaque && s.kept(h))
+        .copied();
     let opaque_t = opaque.map_or(f64::INFINITY, |h| h.t);
     let mut layers: Vec<Layer> = Vec::new();
     let mut ids = Vec::new();

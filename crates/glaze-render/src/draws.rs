@@ -292,7 +292,9 @@ fn frame_bytes(scene: &Scene, f: &FrameParams) -> [u8; FRAME_SIZE] {
 
 /// The object uniform of object `oi`.
 fn object_bytes(o: &glaze_scene::Object, seed: u32, oi: usize) -> [u8; OBJECT_SIZE] {
-    ObjectUniform::from_dmat4(o.transform, seed, draw_index(oi)).bytes()
+    ObjectUniform::from_dmat4(o.transform, seed, draw_index(oi))
+        .with_cutoff(o.alpha_cutoff.unwrap_or(0.0) as f32)
+        .bytes()
 }
 
 /// Object `oi`'s index as the GPU sees it (its instance, its `draw`).

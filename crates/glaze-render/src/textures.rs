@@ -72,6 +72,7 @@ impl Textures {
             }
             let label = match id {
                 TextureId::File(p, _) => p.display().to_string(),
+                TextureId::Embedded(p, i, _) => format!("{} image {i}", p.display()),
                 TextureId::Constant(c, _) => format!("constant {c:?}"),
             };
             let Some(texels) = &t.texels else {

@@ -174,8 +174,19 @@ pub struct Object {
     pub alpha_mode: AlphaMode,
     /// Where the scene wrote `alpha_mode`.
     pub alpha_mode_loc: Option<Loc>,
+    /// An opaque object's alpha test (glTF's MASK): fragments with alpha
+    /// below it are absent.
+    pub alpha_cutoff: Option<f64>,
+    /// The parameters, textures and features the scene itself set: what
+    /// an imported glTF material leaves as they are.
+    pub set_in_scene: std::collections::BTreeSet<String>,
     pub loc: Loc,
 }
+
+/// The material a glTF mesh's own materials are read into (glTF 2.0's
+/// metallic-roughness model), and what a glTF mesh without a `material`
+/// is shaded by.
+pub const GLTF_MATERIAL: &str = "standard";
 
 /// A mesh from a glTF or GLB file.
 #[derive(Clone, Debug)]
@@ -197,6 +208,12 @@ impl Object {
             Some(m) => m,
             None => std::sync::Arc::new(Mesh::build(self.mesh)),
         }
+    }
+
+    /// Whether it imports its glTF file's materials: a file mesh shaded
+    /// by [`GLTF_MATERIAL`].
+    pub fn imports_materials(&self) -> bool {
+        self.file_mesh.is_some() && self.material == GLTF_MATERIAL
     }
 
     /// Opaque objects cast shadows; blended ones (a glass, a smoke
@@ -307,6 +324,11 @@ pub struct Scene {
     pub camera: Camera,
     pub objects: Vec<Object>,
     pub lights: Vec<Light>,
+    /// What the loader found that a caller should say: a model's
+    /// extension glaze does not read, a texture transform it cannot
+    /// honour (glaze-compile's `scene_warnings` adds the objects out of
+    /// view).
+    pub warnings: Vec<glaze_diag::Diagnostic>,
 }
 
 impl Scene {

@@ -18,7 +18,9 @@ use crate::{AlphaMode, Blend, MeshKind, Object, SceneError};
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawObject {
     pub(crate) mesh: Spanned<String>,
-    pub(crate) material: Spanned<String>,
+    /// Optional for a glTF mesh: [`crate::GLTF_MATERIAL`] with the file's
+    /// materials.
+    pub(crate) material: Option<Spanned<String>>,
     pub(crate) translate: Option<Spanned<Value>>,
     pub(crate) rotate_degrees: Option<Spanned<Value>>,
     pub(crate) scale: Option<Spanned<Value>>,
@@ -28,6 +30,7 @@ pub(crate) struct RawObject {
     pub(crate) features: BTreeMap<Spanned<String>, Spanned<Value>>,
     pub(crate) blend: Option<Spanned<String>>,
     pub(crate) alpha_mode: Option<Spanned<String>>,
+    pub(crate) alpha_cutoff: Option<Spanned<Value>>,
 }
 
 /// Parses one `[[object]]` (errors into `c`).
@@ -60,7 +63,7 @@ pub(crate) fn object(
             None
         }
     };
-    let material = material(c, r, cx);
+    let material = material(c, r, cx, file_mesh.is_some());
     let translate = r
         .translate
         .as_ref()
@@ -85,15 +88,21 @@ pub(crate) fn object(
     }
     let material = material?;
     let (params, textures) = params(c, r, material);
-    let mut features = features(c, r, material);
-    textures_turn_on_their_features(r, material, &mut features);
+    let features = features(c, r, material);
     let blend = choice(c, &r.blend, &Blend::NAMES, "blend operator").map(|i| Blend::ALL[i]);
     let alpha_mode =
         choice(c, &r.alpha_mode, &AlphaMode::NAMES, "alpha mode").map(|i| AlphaMode::ALL[i]);
+    let alpha_cutoff = alpha_cutoff(c, r, blend);
     let (mesh, translate, rotate, scale) = (mesh?, translate?, rotate?, scale?);
-    let (blend, alpha_mode) = (blend?, alpha_mode?);
+    let (blend, alpha_mode, alpha_cutoff) = (blend?, alpha_mode?, alpha_cutoff?);
+    let set_in_scene = r
+        .params
+        .keys()
+        .chain(r.features.keys())
+        .map(|k| k.get_ref().clone())
+        .collect();
     let transform = transform(c, o, mesh, translate, rotate, scale)?;
-    Some(Object {
+    let mut object = Object {
         mesh,
         file_mesh,
         material: material.name.clone(),
@@ -102,7 +111,7 @@ pub(crate) fn object(
             .concrete_index(&material.name)
             .and_then(|i| u32::try_from(i).ok())
             .unwrap_or(u32::MAX),
-        material_loc: c.loc(&r.material),
+        material_loc: c.loc(r.material.as_ref().unwrap_or(&r.mesh)),
         transform,
         params,
         textures,
@@ -111,30 +120,88 @@ pub(crate) fn object(
         blend_loc: r.blend.as_ref().map(|b| c.loc(b)),
         alpha_mode,
         alpha_mode_loc: r.alpha_mode.as_ref().map(|b| c.loc(b)),
+        alpha_cutoff,
+        set_in_scene,
         loc: c.loc(o),
-    })
+    };
+    for name in r.params.keys().map(|k| k.get_ref()) {
+        if let Some(t) = object.textures.get(name).cloned() {
+            object.set_texture(material, name, t);
+        }
+    }
+    Some(object)
 }
 
-/// The object's material: a concrete one of the project.
-fn material<'m>(c: &mut Ctx<'_>, r: &RawObject, cx: &SceneContext<'m>) -> Option<&'m Material> {
-    match cx.materials.get(r.material.get_ref()) {
+/// `alpha_cutoff`: in [0, 1], for an opaque object only (glTF's MASK: a
+/// blended object already has its alpha). `Some(None)`: not given.
+fn alpha_cutoff(c: &mut Ctx<'_>, r: &RawObject, blend: Option<Blend>) -> Option<Option<f64>> {
+    let Some(v) = &r.alpha_cutoff else {
+        return Some(None);
+    };
+    let x = c.scalar(v, "alpha_cutoff")?;
+    if !(0.0..=1.0).contains(&x) {
+        c.invalid(v, format!("alpha_cutoff {x} is outside [0, 1]"), None);
+        return None;
+    }
+    if blend.is_some_and(|b| b != Blend::Opaque) {
+        c.invalid(
+            v,
+            "`alpha_cutoff` with a blended object",
+            Some("a cutoff makes an opaque object's low-alpha fragments absent (glTF's MASK); drop `blend` or the cutoff"),
+        );
+        return None;
+    }
+    Some(Some(x))
+}
+
+/// The object's material: a concrete one of the project; a glTF mesh's
+/// is [`crate::GLTF_MATERIAL`] unless the scene names one.
+fn material<'m>(
+    c: &mut Ctx<'_>,
+    r: &RawObject,
+    cx: &SceneContext<'m>,
+    file: bool,
+) -> Option<&'m Material> {
+    let material = match &r.material {
+        Some(m) => m.clone(),
+        None if file => match cx.materials.get(crate::GLTF_MATERIAL) {
+            Some(m) if !m.is_abstract => return Some(m),
+            _ => {
+                c.invalid(
+                    &r.mesh,
+                    format!("this glTF mesh names no `material`, and the project has no `{}` to shade it with its file's materials", crate::GLTF_MATERIAL),
+                    Some("name the object's material"),
+                );
+                return None;
+            }
+        },
+        None => {
+            c.invalid(
+                &r.mesh,
+                "this object names no `material`",
+                Some("add `material = \"NAME\"` (only a glTF mesh may leave it out: it is then shaded by its file's materials)"),
+            );
+            return None;
+        }
+    };
+    match cx.materials.get(material.get_ref()) {
         Some(m) if !m.is_abstract => Some(m),
         Some(_) => {
             c.invalid(
-                &r.material,
-                format!("material `{}` is abstract", r.material.get_ref()),
+                &material,
+                format!("material `{}` is abstract", material.get_ref()),
                 Some("use a material that extends it"),
             );
             None
         }
         None => {
-            let loc = c.loc(&r.material);
+            let loc = c.loc(&material);
             c.errors.push(SceneError::Unknown {
                 what: "material",
-                name: r.material.get_ref().clone(),
+                name: material.get_ref().clone(),
                 loc,
                 help: suggestion(
-                    r.material.get_ref(),
+                    material.get_ref(),
                     cx.materials.concrete().map(|m| m.name.as_str()),
                 ),
             });
@@ -204,24 +271,24 @@ fn params(
     (params, textures)
 }
 
-/// A texture the object sets turns on the boolean feature its material
-/// declared for it (`feature = "NAME"`), unless the object sets that
-/// feature itself or the material pins it.
-fn textures_turn_on_their_features(r: &RawObject, material: &Material, features: &mut [usize]) {
-    for k in r.params.keys() {
-        let Some(f) = material
-            .textures
-            .get(k.get_ref())
-            .and_then(|t| t.feature.as_ref())
-        else {
-            continue;
+impl Object {
+    /// Sets texture `name` of `material` (the object's), turning on the
+    /// boolean feature the material declared for it (`feature = "NAME"`)
+    /// unless the scene set that feature or the material pins it: how a
+    /// scene's texture and an imported glTF texture are set alike.
+    pub fn set_texture(&mut self, material: &Material, name: &str, t: crate::ObjectTexture) {
+        self.textures.insert(name.to_string(), t);
+        let Some(f) = material.textures.get(name).and_then(|t| t.feature.as_ref()) else {
+            return;
         };
         let Some((i, axis)) = material.feature(&f.name) else {
-            continue; // glaze-graph reports it
+            return; // glaze-graph reports it
         };
-        let set_here = r.features.keys().any(|x| x.get_ref() == &f.name);
-        if axis.is_bool && !set_here && material.axis_values(i).contains(&1) {
-            features[i] = 1;
+        if axis.is_bool
+            && !self.set_in_scene.contains(&f.name)
+            && material.axis_values(i).contains(&1)
+        {
+            self.features[i] = 1;
         }
     }
 }

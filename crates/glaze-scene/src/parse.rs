@@ -98,6 +98,7 @@ pub fn parse_scene(
             camera: camera.expect("checked"),
             objects,
             lights,
+            warnings: Vec::new(),
         })
     } else {
         Err(errors)

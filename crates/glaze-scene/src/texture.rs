@@ -45,7 +45,7 @@ impl ObjectTexture {
             TextureSource::Constant(c) => Some(std::sync::Arc::new(
                 glaze_texture::Texels::constant(c, self.color_space),
             )),
-            TextureSource::File { .. } => None,
+            TextureSource::File { .. } | TextureSource::Embedded { .. } => None,
         };
     }
 }

@@ -17,7 +17,10 @@ impl Scene {
     pub fn fragment_output(&self, i: usize) -> FragmentOutput {
         let o = &self.objects[i];
         if o.blend == Blend::Opaque {
-            return FragmentOutput::Opaque;
+            return match o.alpha_cutoff {
+                Some(_) => FragmentOutput::Cutout,
+                None => FragmentOutput::Opaque,
+            };
         }
         match self.output.transparency.method {
             TransparencyMethod::Sorted | TransparencyMethod::Unsorted => match o.alpha_mode {

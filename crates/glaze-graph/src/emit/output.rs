@@ -45,6 +45,10 @@ pub enum FragmentOutput {
     /// Appended to its pixel's fragment list (group 3: counts and
     /// fragments); writes no colour.
     List,
+    /// An opaque object's alpha test (glTF's MASK): kept where α is at
+    /// least the object's cutoff (`object.seed.z`, its f32 bits), else
+    /// discarded; writes (c, 1).
+    Cutout,
 }
 
 /// What a form binds at group 3.
@@ -60,7 +64,9 @@ pub enum PassGroup {
 }
 
 impl FragmentOutput {
-    pub const ALL: [Self; 10] = [
+    /// In key order: a form's index is its place here, so new forms come
+    /// last.
+    pub const ALL: [Self; 11] = [
         Self::Opaque,
         Self::Premultiplied,
         Self::Straight,
@@ -71,6 +77,7 @@ impl FragmentOutput {
         Self::Weighted(Weight::Meshkin),
         Self::Weighted(Weight::Average),
         Self::List,
+        Self::Cutout,
     ];
 
     /// The form's number in a variant key.
@@ -98,6 +105,7 @@ impl FragmentOutput {
             Self::Weighted(Weight::Meshkin) => "weighted:meshkin",
             Self::Weighted(Weight::Average) => "weighted:average",
             Self::List => "list",
+            Self::Cutout => "cutout",
         }
     }
 
@@ -122,9 +130,10 @@ impl FragmentOutput {
         matches!(self, Self::Stochastic | Self::List)
     }
 
-    /// Reads `object.seed` (the object's random seed and draw index).
+    /// Reads `object.seed` (the object's random seed, draw index and
+    /// alpha cutoff).
     pub fn reads_object_seed(self) -> bool {
-        matches!(self, Self::Stochastic | Self::List)
+        matches!(self, Self::Stochastic | Self::List | Self::Cutout)
     }
 
     pub fn pass_group(self) -> Option<PassGroup> {
@@ -162,7 +171,7 @@ impl FragmentOutput {
                 }
             }
             Self::List => s.push_str(LIST),
-            Self::Opaque | Self::Premultiplied | Self::Straight => {}
+            Self::Opaque | Self::Premultiplied | Self::Straight | Self::Cutout => {}
         }
         s
     }
@@ -194,6 +203,10 @@ impl FragmentOutput {
             Self::Stochastic => writeln!(
                 s,
                 "    if ({a} <= glaze_coverage(vec2<u32>(in.clip.xy), frame.pass_params.x, object.seed.x)) {{\n        discard;\n    }}\n    return vec4<f32>({rgb}, 1.0);"
+            ),
+            Self::Cutout => writeln!(
+                s,
+                "    // The alpha test (glTF's MASK): object.seed.z holds the cutoff's f32 bits.\n    if ({a} < bitcast<f32>(object.seed.z)) {{\n        discard;\n    }}\n    return vec4<f32>({rgb}, 1.0);"
             ),
             Self::Peel => writeln!(
                 s,
@@ -280,3 +293,21 @@ fn glaze_append(p: vec2<u32>, color: vec4<f32>, depth: f32) {
     }
 }
 ";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A form's index is in every built key and manifest: the forms that
+    /// existed keep theirs, and every form round-trips its name.
+    #[test]
+    fn form_indices_are_stable_and_names_round_trip() {
+        assert_eq!(FragmentOutput::Opaque.index(), 0);
+        assert_eq!(FragmentOutput::List.index(), 9);
+        assert_eq!(FragmentOutput::Cutout.index(), 10);
+        for f in FragmentOutput::ALL {
+            assert_eq!(FragmentOutput::from_index(f.index()), Some(f));
+            assert_eq!(FragmentOutput::parse(f.name()), Some(f));
+        }
+    }
+}

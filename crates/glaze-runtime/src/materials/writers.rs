@@ -102,6 +102,8 @@ pub struct ObjectUniform {
     pub normal_matrix: [f32; 16],
     pub seed: u32,
     pub draw: u32,
+    /// The alpha test's threshold (the cutout form; 0 keeps everything).
+    pub cutoff: f32,
 }
 
 impl ObjectUniform {
@@ -119,14 +121,25 @@ impl ObjectUniform {
             normal_matrix: m.inverse().transpose().as_mat4().to_cols_array(),
             seed,
             draw,
+            cutoff: 0.0,
         }
+    }
+
+    /// The same with an alpha cutoff (read by the cutout form).
+    pub fn with_cutoff(self, cutoff: f32) -> Self {
+        Self { cutoff, ..self }
     }
 
     pub fn bytes(&self) -> [u8; OBJECT_SIZE] {
         let mut out = [0u8; OBJECT_SIZE];
         put_f32(&mut out, 0, &self.model);
         put_f32(&mut out, 64, &self.normal_matrix);
-        out[128..144].copy_from_slice(bytemuck::cast_slice(&[self.seed, self.draw, 0, 0]));
+        out[128..144].copy_from_slice(bytemuck::cast_slice(&[
+            self.seed,
+            self.draw,
+            self.cutoff.to_bits(),
+            0,
+        ]));
         out
     }
 
