@@ -137,3 +137,140 @@ fn broken_files_are_errors_naming_what_is_wrong() {
         other => panic!("{other:?}"),
     }
 }
+
+fn materials_asset() -> Vec<u8> {
+    std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/scenes/models/materials.gltf"
+    ))
+    .unwrap()
+}
+
+/// materials.gltf (make_materials.py): each material as the file writes
+/// it, one part per material plus the primitive without one, the
+/// extension glaze does not read a warning at its place in the JSON.
+#[test]
+fn materials_are_read_as_the_file_writes_them() {
+    use glaze_gltf::{AlphaMode, ImageData, UvTransform};
+    use glaze_material::{Address, Filter};
+    let bytes = materials_asset();
+    let m = load(&bytes, &mut no_files).unwrap();
+    let parts: Vec<Option<usize>> = m.parts.iter().map(|p| p.material).collect();
+    assert_eq!(parts, [None, Some(0), Some(1), Some(2), Some(3), Some(4)]);
+    let [textured, mask, blend, double, stripes] = [0, 1, 2, 3, 4].map(|i| &m.materials[i]);
+    assert_eq!(textured.name.as_deref(), Some("textured"));
+    let t = textured.base_color_texture.as_ref().unwrap();
+    assert_eq!((t.image, t.tex_coord), (0, 0));
+    assert_eq!(
+        (t.sampling.filter, t.sampling.address),
+        (Filter::Nearest, Address::Repeat)
+    );
+    assert_eq!(
+        t.transform,
+        UvTransform {
+            offset: [0.25, 0.0],
+            rotation: 0.0,
+            scale: [2.0, 2.0]
+        }
+    );
+    assert_eq!(
+        textured.emissive,
+        // emissiveFactor × KHR_materials_emissive_strength 2 (f32 in the file).
+        [0.1f32, 0.05, 0.0].map(|x| f64::from(x) * 2.0)
+    );
+    assert_eq!(
+        mask.alpha_mode,
+        AlphaMode::Mask {
+            cutoff: 0.4f32 as f64
+        }
+    );
+    assert_eq!(
+        mask.base_color_texture.as_ref().unwrap().sampling.address,
+        Address::Clamp
+    );
+    assert_eq!(blend.alpha_mode, AlphaMode::Blend);
+    assert_eq!(blend.base_color[3], 0.5);
+    assert!(double.double_sided && !textured.double_sided);
+    // Two textures of one image; the image beside the file is its URI.
+    assert_eq!(stripes.base_color_texture.as_ref().unwrap().image, 2);
+    assert_eq!(
+        stripes.metallic_roughness_texture.as_ref().unwrap().image,
+        2
+    );
+    assert!(
+        matches!(&m.images[2], Some(ImageData::Uri { uri, at: Some(_) }) if uri == "stripes.png")
+    );
+    assert!(matches!(&m.images[0], Some(ImageData::Bytes(b)) if b.starts_with(b"\x89PNG")));
+    assert!(matches!(&m.images[1], Some(ImageData::Bytes(b)) if b.starts_with(b"\x89PNG")));
+    // The default material: glTF's defaults.
+    let d = m.material_of(&m.parts[0]);
+    assert_eq!(
+        (d.metallic, d.roughness, d.base_color),
+        (1.0, 1.0, [1.0; 4])
+    );
+    // The optional extension: a warning at its name in extensionsUsed.
+    assert_eq!(m.warnings.len(), 1, "{:?}", m.warnings);
+    let w = &m.warnings[0];
+    assert!(w.message.contains("KHR_materials_clearcoat"));
+    let json = glaze_gltf::json_text(&bytes).unwrap();
+    assert_eq!(&json[w.at.clone().unwrap()], "\"KHR_materials_clearcoat\"");
+}
+
+/// KHR_texture_transform's matrix, as its README writes it: translation ·
+/// rotation · scale with rotation [[cos, sin], [−sin, cos]].
+#[test]
+fn the_texture_transform_is_the_extension_s_matrix() {
+    let t = glaze_gltf::UvTransform {
+        offset: [0.5, -0.25],
+        rotation: std::f64::consts::FRAC_PI_2,
+        scale: [2.0, 3.0],
+    };
+    // (1, 0) scaled to (2, 0), rotated to (0, −2), offset to (0.5, −2.25).
+    let [u, v] = t.apply([1.0, 0.0]);
+    assert!((u - 0.5).abs() < 1e-6 && (v + 2.25).abs() < 1e-6, "{u} {v}");
+    // (0, 1) scaled to (0, 3), rotated to (3, 0), offset to (3.5, −0.25).
+    let [u, v] = t.apply([0.0, 1.0]);
+    assert!((u - 3.5).abs() < 1e-6 && (v + 0.25).abs() < 1e-6, "{u} {v}");
+    assert_eq!(
+        glaze_gltf::UvTransform::IDENTITY.apply([0.3, 0.7]),
+        [0.3, 0.7]
+    );
+}
+
+#[test]
+fn broken_materials_are_errors_or_warnings_naming_what_is_wrong() {
+    let base: serde_json::Value = serde_json::from_slice(&materials_asset()).unwrap();
+    let load_v = |v: &serde_json::Value| load(&serde_json::to_vec(v).unwrap(), &mut no_files);
+    let mut v = base.clone();
+    v["images"][1] = serde_json::json!({});
+    let e = load_v(&v).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("image 1 cannot be read: it has neither a uri nor a bufferView"),
+        "{e}"
+    );
+    let mut v = base.clone();
+    let image_view = v["images"][0]["bufferView"].as_u64().unwrap() as usize;
+    v["bufferViews"][image_view]["byteLength"] = 1_000_000.into();
+    let e = load_v(&v).unwrap_err();
+    assert!(
+        e.to_string().contains("past its buffer"),
+        "a view past its buffer: {e}"
+    );
+    // A texture's own transform and a second uv set: warnings.
+    let mut v = base.clone();
+    v["materials"][4]["pbrMetallicRoughness"]["baseColorTexture"]["extensions"] =
+        serde_json::json!({"KHR_texture_transform": {"offset": [0.5, 0.0]}});
+    v["materials"][4]["pbrMetallicRoughness"]["metallicRoughnessTexture"]["texCoord"] = 1.into();
+    let m = load_v(&v).unwrap();
+    let said: Vec<&str> = m.warnings.iter().map(|w| w.message.as_str()).collect();
+    assert!(
+        said.iter().any(|w| w.contains("reads TEXCOORD_1")),
+        "{said:?}"
+    );
+    assert!(
+        said.iter()
+            .any(|w| w.contains("another KHR_texture_transform")),
+        "{said:?}"
+    );
+}
