@@ -9,32 +9,16 @@ use std::collections::HashMap;
 use std::path::Path;
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+mod common;
+use common::{compile_after, config_slot, project};
 use glaze_compile::{
     BuildOptions, CompileContext, Count, LightKey, LightSpec, LoadOptions, Project, Shapes,
-    VariantKey, VariantSpec, build, compile_one, compile_prepared, prepare, validate,
+    VariantKey, VariantSpec, build, compile_prepared, prepare, validate,
 };
 use naga_oil::compose::{
     ComposableModuleDescriptor, Composer, NagaModuleDescriptor, ShaderDefValue, ShaderLanguage,
     ShaderType,
 };
-
-fn project() -> Project {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    Project::load(&LoadOptions::new(
-        root.join("materials"),
-        root.join("templates"),
-    ))
-    .unwrap_or_else(|r| panic!("{}", r.render()))
-}
-
-/// The slot of the light configuration labelled `label`.
-fn config_slot(p: &Project, label: &str) -> usize {
-    p.library
-        .configs
-        .iter()
-        .position(|c| c.label == label)
-        .unwrap()
-}
 
 const LIB: &str = include_str!("naga_oil/lib.wgsl");
 
@@ -220,28 +204,6 @@ fn per_variant_in_a_run(c: &mut Criterion) {
         });
     }
     g.finish();
-}
-
-/// Times compiling `spec` in a fresh build context, after `first` where
-/// given (the setup, not timed).
-fn compile_after(
-    b: &mut criterion::Bencher<'_>,
-    p: &Project,
-    graph: &glaze_graph::MaterialGraph<'_>,
-    first: Option<&VariantSpec>,
-    spec: &VariantSpec,
-) {
-    b.iter_batched(
-        || {
-            let ctx = CompileContext::default();
-            if let Some(f) = first {
-                compile_one(p, graph, f, false, &ctx).unwrap();
-            }
-            ctx
-        },
-        |ctx| compile_one(p, graph, spec, false, &ctx).unwrap(),
-        criterion::BatchSize::LargeInput,
-    )
 }
 
 fn whole_project(c: &mut Criterion) {
