@@ -71,14 +71,12 @@ pub fn validate_shaped(
     validate(code, variant, locate)
 }
 
-/// naga's validator with every flag. Early depth tests: a per-pixel list
-/// appends only what the opaque depth lets through; the runtime offers the
-/// list method only where the device has the feature.
+/// naga's validator with every flag and WebGPU's capabilities only: a
+/// variant is standard WGSL, which browsers' WebGPU compiles too (naga's
+/// `@early_depth_test` was once used by the list form, and Tint refused
+/// it; the gallery's WebGPU check would say so again).
 fn validator() -> Validator {
-    Validator::new(
-        ValidationFlags::all(),
-        Capabilities::default() | Capabilities::EARLY_DEPTH_TEST,
-    )
+    Validator::new(ValidationFlags::all(), Capabilities::default())
 }
 
 /// As `validate`, for any generated source (the hoist compute shader).

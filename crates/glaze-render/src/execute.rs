@@ -346,13 +346,19 @@ impl<'a> Recorder<'a> {
                     entries: &[texture(0, &prev), texture(1, &opaque)],
                 })
             }
-            Group3::Lists { counts, fragments } => {
+            Group3::Lists {
+                counts,
+                fragments,
+                opaque,
+            } => {
+                let opaque = self.view(View::whole(opaque));
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("fragment lists"),
                     layout: &layout,
                     entries: &[
                         entry(0, self.buffer(counts).as_entire_binding()),
                         entry(1, self.buffer(fragments).as_entire_binding()),
+                        texture(2, &opaque),
                     ],
                 })
             }

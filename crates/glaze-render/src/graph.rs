@@ -103,8 +103,17 @@ pub(crate) struct DepthOut {
 /// What a transparency pass's variants bind at group 3.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Group3 {
-    Peel { previous: Res, opaque: Res },
-    Lists { counts: Res, fragments: Res },
+    Peel {
+        previous: Res,
+        opaque: Res,
+    },
+    /// The lists and the opaque depth their fragments test against (the
+    /// pass's depth attachment too, read-only).
+    Lists {
+        counts: Res,
+        fragments: Res,
+        opaque: Res,
+    },
 }
 
 /// Objects of the scene drawn for one sample frame.
@@ -195,7 +204,8 @@ impl Pass {
                     Some(Group3::Peel { previous, opaque }) => r.extend([previous, opaque]),
                     // The counts are zeroed before the pass; the fragments
                     // are written where the counts say.
-                    Some(Group3::Lists { .. }) | None => {}
+                    Some(Group3::Lists { opaque, .. }) => r.push(opaque),
+                    None => {}
                 }
                 r
             }
@@ -228,7 +238,10 @@ impl Pass {
                 if d.depth.store || d.depth.clear.is_some() {
                     w.push(d.depth.res);
                 }
-                if let Some(Group3::Lists { counts, fragments }) = d.group {
+                if let Some(Group3::Lists {
+                    counts, fragments, ..
+                }) = d.group
+                {
                     w.extend([counts, fragments]);
                 }
                 w.extend(&d.clear_buffers);
@@ -486,6 +499,8 @@ struct Scratch {
     accum: Option<Res>,
     second: Option<Res>,
     peel_depth: Option<[Res; 2]>,
+    /// The list pass's own depth attachment.
+    list_depth: Option<Res>,
     lists: Option<[Res; 3]>,
 }
 
@@ -556,8 +571,8 @@ impl Builder<'_> {
     }
 
     fn depth_target(&mut self) -> Res {
-        // Depth peeling reads the opaque depth.
-        let usage = if matches!(self.s.method, Method::Peel { .. }) {
+        // Depth peeling and the lists' fragments read the opaque depth.
+        let usage = if matches!(self.s.method, Method::Peel { .. } | Method::List { .. }) {
             U::RENDER_ATTACHMENT | U::TEXTURE_BINDING
         } else {
             U::RENDER_ATTACHMENT
@@ -1010,6 +1025,14 @@ impl Builder<'_> {
     /// resolve.
     fn lists(&mut self, color: View, depth: Res, frame: usize, capacity: u32) {
         let opaque = self.opaque_into_scratch(depth, frame);
+        let list_depth = match self.scratch.list_depth {
+            Some(d) => d,
+            None => {
+                let d = self.texture("list depth", 1, 1, DEPTH_FORMAT, U::RENDER_ATTACHMENT);
+                self.scratch.list_depth = Some(d);
+                d
+            }
+        };
         let pixels = self.s.width as u64 * self.s.height as u64;
         let [counts, fragments, overflow] = match self.scratch.lists {
             Some(l) => l,
@@ -1050,12 +1073,19 @@ impl Builder<'_> {
                 objects: Objects::Blended,
                 samples: 1,
                 colors: Vec::new(),
+                // Its own depth attachment, which tests nothing: each
+                // fragment tests itself against the opaque depth, bound as
+                // a texture (GL cannot also attach it, even read-only).
                 depth: DepthOut {
-                    res: depth,
-                    clear: None,
+                    res: list_depth,
+                    clear: Some(1.0),
                     store: false,
                 },
-                group: Some(Group3::Lists { counts, fragments }),
+                group: Some(Group3::Lists {
+                    counts,
+                    fragments,
+                    opaque: depth,
+                }),
                 clear_buffers: vec![counts],
             }),
         );

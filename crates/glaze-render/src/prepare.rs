@@ -213,7 +213,7 @@ impl Renderer {
                     return Err(RenderError::Unsupported {
                         loc,
                         message: format!(
-                            "{} ({}) cannot write storage buffers from fragment shaders after an early depth test, which per-pixel lists need",
+                            "{} ({}) cannot write storage buffers from fragment shaders, which per-pixel lists need",
                             self.gpu().adapter.name,
                             self.gpu().backend
                         ),

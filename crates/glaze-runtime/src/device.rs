@@ -93,8 +93,7 @@ pub struct Gpu {
     /// `Rgba32Float` where it blends (`FLOAT32_BLENDABLE`), else
     /// `Rgba16Float` (wgpu's GL).
     pub blend_format: wgpu::TextureFormat,
-    /// Fragment shaders may write storage buffers after an early depth
-    /// test (per-pixel lists).
+    /// Fragment shaders may write storage buffers (per-pixel lists).
     pub fragment_storage: bool,
     /// Float formats of transparency targets that render and blend here.
     renderable: Vec<wgpu::TextureFormat>,
@@ -144,7 +143,6 @@ impl Gpu {
         let wanted = wgpu::Features::TIMESTAMP_QUERY
             | wgpu::Features::TEXTURE_ADAPTER_SPECIFIC_FORMAT_FEATURES
             | wgpu::Features::FLOAT32_BLENDABLE
-            | wgpu::Features::SHADER_EARLY_DEPTH_TEST
             | wgpu::Features::PIPELINE_CACHE;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("glaze"),
@@ -233,8 +231,7 @@ impl Gpu {
         let fragment_storage = adapter
             .get_downlevel_capabilities()
             .flags
-            .contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE)
-            && features.contains(wgpu::Features::SHADER_EARLY_DEPTH_TEST);
+            .contains(wgpu::DownlevelFlags::FRAGMENT_WRITABLE_STORAGE);
         let color = if msaa_hardware_resolve {
             wgpu::TextureFormat::Rgba16Float
         } else if float_target {

@@ -89,6 +89,8 @@ struct GlazeFragment {
 
 @group(3) @binding(0) var<storage, read_write> glaze_counts: array<atomic<u32>>;
 @group(3) @binding(1) var<storage, read_write> glaze_fragments: array<GlazeFragment>;
+// The opaque surfaces' depth, read as floats (the peel form's binding).
+@group(3) @binding(2) var glaze_opaque_depth: texture_2d<f32>;
 
 fn glaze_append(p: vec2<u32>, color: vec4<f32>, depth: f32) {
     let pixel = p.y * frame.pass_params.x + p.x;
@@ -110,7 +112,7 @@ fn vs_main(in: VertexInput, instance: Instance) -> VertexOutput {
     return out;
 }
 
-@fragment @early_depth_test(force)
+@fragment
 fn fs_main(in: VertexOutput) {
     let n = glaze_unit(in.normal);
     let p = in.world_pos;
@@ -123,6 +125,9 @@ fn fs_main(in: VertexOutput) {
         let node_lit = lambert_lit(l, n, v, material.surface);
         let node_term = light_term(l, n, c_light, node_lit);
         node_lights += node_term;
+    }
+    if (in.clip.z >= textureLoad(glaze_opaque_depth, vec2<i32>(in.clip.xy), 0).r) {
+        discard;
     }
     glaze_append(vec2<u32>(in.clip.xy), vec4<f32>(node_lights * clamp(material.alpha, 0.0, 1.0), clamp(material.alpha, 0.0, 1.0)), in.clip.z);
 }

@@ -59,7 +59,8 @@ pub enum PassGroup {
     /// cannot `textureLoad` a depth texture).
     PeelDepth,
     /// `glaze_counts: array<atomic<u32>>` at 0, `glaze_fragments:
-    /// array<GlazeFragment>` at 1 (read-write storage).
+    /// array<GlazeFragment>` at 1 (read-write storage), and the opaque
+    /// depth at 2 (`texture_2d<f32>`, as the peel form's).
     Fragments,
 }
 
@@ -180,10 +181,9 @@ impl FragmentOutput {
     pub(crate) fn signature(self) -> &'static str {
         match self {
             Self::Weighted(_) => "@fragment\nfn fs_main(in: VertexOutput) -> GlazeWeighted {\n",
-            // A fragment hidden by an opaque surface must not append:
-            // with storage writes the depth test would otherwise come
-            // after the shader has run.
-            Self::List => "@fragment @early_depth_test(force)\nfn fs_main(in: VertexOutput) {\n",
+            // No output: the fragment appends (its depth test against the
+            // opaque surfaces is in the epilogue).
+            Self::List => "@fragment\nfn fs_main(in: VertexOutput) {\n",
             _ => super::FRAGMENT_SIGNATURE,
         }
     }
@@ -228,9 +228,14 @@ impl FragmentOutput {
                 t.push_str("    return out;");
                 writeln!(s, "{t}")
             }
+            // A fragment hidden by an opaque surface must not append: with
+            // storage writes the hardware's depth test may come after the
+            // shader has run, so the shader tests first (WGSL has no way
+            // to force the test early; naga's `@early_depth_test` is its
+            // own extension, which Tint refuses).
             Self::List => writeln!(
                 s,
-                "    glaze_append(vec2<u32>(in.clip.xy), vec4<f32>({rgb} * {a}, {a}), in.clip.z);"
+                "    if (in.clip.z >= textureLoad(glaze_opaque_depth, vec2<i32>(in.clip.xy), 0).r) {{\n        discard;\n    }}\n    glaze_append(vec2<u32>(in.clip.xy), vec4<f32>({rgb} * {a}, {a}), in.clip.z);"
             ),
         };
         s.push_str("}\n");
@@ -284,6 +289,8 @@ struct GlazeFragment {
 
 @group(3) @binding(0) var<storage, read_write> glaze_counts: array<atomic<u32>>;
 @group(3) @binding(1) var<storage, read_write> glaze_fragments: array<GlazeFragment>;
+// The opaque surfaces' depth, read as floats (the peel form's binding).
+@group(3) @binding(2) var glaze_opaque_depth: texture_2d<f32>;
 
 fn glaze_append(p: vec2<u32>, color: vec4<f32>, depth: f32) {
     let pixel = p.y * frame.pass_params.x + p.x;

@@ -132,8 +132,8 @@ pub fn pass_layout(device: &wgpu::Device, group: PassGroup) -> wgpu::BindGroupLa
         count: None,
     };
     let entries = match group {
-        PassGroup::PeelDepth => [depth(0), depth(1)],
-        PassGroup::Fragments => [storage(0), storage(1)],
+        PassGroup::PeelDepth => vec![depth(0), depth(1)],
+        PassGroup::Fragments => vec![storage(0), storage(1), depth(2)],
     };
     device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("glaze transparency pass"),
