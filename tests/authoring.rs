@@ -346,3 +346,186 @@ fn watch_renders_on_save_survives_a_mistake_and_recovers() {
     let status = child.wait().unwrap();
     assert!(status.success());
 }
+
+/// A static file server for `dir` on a free local port (the page fetches
+/// its manifest and shaders, which a `file://` page may not): GET only,
+/// paths kept inside `dir`.
+fn serve(dir: PathBuf) -> u16 {
+    use std::io::{Read, Write};
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    std::thread::spawn(move || {
+        for stream in listener.incoming().flatten() {
+            let dir = dir.clone();
+            std::thread::spawn(move || {
+                let mut stream = stream;
+                let mut buf = [0u8; 4096];
+                let n = stream.read(&mut buf).unwrap_or(0);
+                let req = String::from_utf8_lossy(&buf[..n]);
+                let path = req.split_whitespace().nth(1).unwrap_or("/");
+                let path = path
+                    .split('?')
+                    .next()
+                    .unwrap_or("/")
+                    .trim_start_matches('/');
+                let file = dir.join(path);
+                let inside = !path.split('/').any(|c| c == "..");
+                let (status, body) = match std::fs::read(&file) {
+                    Ok(b) if inside => ("200 OK", b),
+                    _ => ("404 Not Found", b"not found".to_vec()),
+                };
+                let kind = match file.extension().and_then(|e| e.to_str()) {
+                    Some("html") => "text/html",
+                    Some("json") => "application/json",
+                    _ => "text/plain",
+                };
+                let head = format!(
+                    "HTTP/1.1 {status}\r\nContent-Type: {kind}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+                    body.len()
+                );
+                let _ = stream.write_all(head.as_bytes());
+                let _ = stream.write_all(&body);
+            });
+        }
+    });
+    port
+}
+
+/// Every variant the gallery writes — the default build — and those of
+/// scenes covering every other fragment output form (each transparency
+/// method, the cutout), textures with slot-2 attributes and shadow
+/// bindings, compiled by Chromium's WebGPU (Dawn and Tint on SwiftShader:
+/// a second implementation beside naga and wgpu): each shader module's
+/// `getCompilationInfo()` without an error, each render and hoist compute
+/// pipeline created, no uncaptured error.
+#[test]
+fn every_variant_compiles_and_makes_its_pipelines_on_chromium_s_webgpu() {
+    let d = temp("webgpu");
+    let o = glaze(&["gallery", "--out", d.to_str().unwrap(), "--size", "16"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(d.join("webgpu.html").is_file() && d.join("variants/manifest.json").is_file());
+    let overlap =
+        std::fs::read_to_string(root().join("tests/scenes/transparency/overlap.toml")).unwrap();
+    let methods = [
+        "method = \"screen_door\"",
+        "method = \"stochastic\"\nsamples = 4",
+        "method = \"depth_peeling\"\nlayers = 2",
+        "method = \"weighted\"",
+        "method = \"weighted\"\nweight = \"meshkin\"",
+        "method = \"weighted\"\nweight = \"average\"",
+        "method = \"per_pixel_list\"",
+        "method = \"sorted\"",
+    ];
+    let mut dirs = vec!["variants".to_string()];
+    let mut build = |scene: &Path, name: &str| {
+        let o = glaze(&[
+            "build",
+            "--scene",
+            scene.to_str().unwrap(),
+            "--out",
+            d.join(name).to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{name}: {}", text(&o.stderr));
+        dirs.push(name.to_string());
+    };
+    for (i, m) in methods.iter().enumerate() {
+        let s = d.join(format!("method-{i}.toml"));
+        std::fs::write(&s, overlap.replace("method = \"sorted\"", m)).unwrap();
+        build(&s, &format!("method-{i}"));
+    }
+    for (i, scene) in [
+        "tests/scenes/models/materials.toml",
+        "tests/scenes/shadows/spot-pcss.toml",
+        "tests/scenes/shadows/point-hard.toml",
+        "tests/scenes/pbr/textured-spheres.toml",
+        "tests/scenes/transparency/straight-fringe.toml",
+    ]
+    .iter()
+    .enumerate()
+    {
+        build(&root().join(scene), &format!("scene-{i}"));
+    }
+    let manifests: Vec<serde_json::Value> = dirs
+        .iter()
+        .map(|m| {
+            serde_json::from_slice(&std::fs::read(d.join(m).join("manifest.json")).unwrap())
+                .unwrap()
+        })
+        .collect();
+    let variants: usize = manifests
+        .iter()
+        .map(|m| m["variants"].as_array().unwrap().len())
+        .sum();
+    let forms: std::collections::BTreeSet<&str> = manifests
+        .iter()
+        .flat_map(|m| m["variants"].as_array().unwrap())
+        .map(|v| v["output"].as_str().unwrap())
+        .collect();
+    assert_eq!(forms.len(), 11, "every fragment output form: {forms:?}");
+    let Some(chrome) = browser() else { return };
+    let port = serve(d.clone());
+    let url = format!("http://127.0.0.1:{port}/webgpu.html?m={}", dirs.join(","));
+    let mut child = Command::new(chrome)
+        .args([
+            "--headless=new",
+            "--no-sandbox",
+            "--enable-unsafe-webgpu",
+            "--use-webgpu-adapter=swiftshader",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--remote-debugging-port=0",
+            &url,
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if let Some(at) = line.find("\"GLAZE ") {
+                let said = line[at + 7..]
+                    .split("\", source")
+                    .next()
+                    .unwrap_or("")
+                    .to_string();
+                if tx.send(said).is_err() {
+                    break;
+                }
+            }
+        }
+    });
+    let mut said = Vec::new();
+    let deadline = std::time::Instant::now() + Duration::from_secs(900);
+    while std::time::Instant::now() < deadline {
+        match rx.recv_timeout(Duration::from_secs(5)) {
+            Ok(l) if l == "done" => break,
+            Ok(l) => said.push(l),
+            Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(_) => break,
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    let summary = said
+        .iter()
+        .find(|l| l.starts_with("variants "))
+        .unwrap_or_else(|| panic!("no result from the page: {said:?}"));
+    eprintln!("webgpu: {summary}");
+    let number = |key: &str| -> usize {
+        let mut w = summary.split_whitespace();
+        w.position(|x| x == key).expect(key);
+        w.next().unwrap().parse().unwrap()
+    };
+    assert_eq!(number("errors"), 0, "{said:#?}");
+    assert_eq!(number("variants"), variants);
+    let hoists: usize = manifests
+        .iter()
+        .flat_map(|m| m["variants"].as_array().unwrap())
+        .filter(|v| !v["hoist"].is_null())
+        .count();
+    assert_eq!(number("pipelines"), variants + hoists, "{summary}");
+    assert!(number("modules") > 1900, "{summary}");
+    std::fs::remove_dir_all(&d).ok();
+}

@@ -67,7 +67,7 @@ pub fn page(project: &Project, entries: &[Entry<'_>]) -> String {
         h,
         "<!doctype html><html lang=\"en\"><head><meta charset=\"utf-8\"><title>glaze gallery</title><style>{STYLE}</style></head><body>\
          <header><strong>glaze gallery</strong><input id=\"q\" type=\"search\" placeholder=\"filter materials, parameters, features\" aria-label=\"filter\">\
-         <span><span id=\"shown\">{}</span> of {} materials</span></header><main>",
+         <span><span id=\"shown\">{}</span> of {} materials</span><a href=\"webgpu.html\">WebGPU check</a></header><main>",
         entries.len(),
         entries.len()
     );

@@ -172,10 +172,33 @@ pub fn run_gallery(
         .collect();
     let html = gallery::page(&project, &entries);
     write(&out.join("index.html"), html.as_bytes())?;
+    // The build the page's WebGPU check (and, later, its live view) reads:
+    // every variant of the default light spec, as `glaze build` writes it.
+    let opts = glaze_compile::BuildOptions::new(
+        glaze_compile::LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &project.library)
+            .map_err(|e| fail(e.to_string()))?,
+    );
+    let built = glaze_compile::build(&project, &opts).map_err(|d| {
+        eprint!("{}", project.sources.render(&d));
+        fail("the project's variants do not build".to_string())
+    })?;
+    built.write(&out.join("variants")).map_err(|e| {
+        fail(format!(
+            "cannot write `{}`: {e}",
+            out.join("variants").display()
+        ))
+    })?;
+    write(
+        &out.join("webgpu.html"),
+        glaze_author::webgpu::CHECK_PAGE.as_bytes(),
+    )?;
     out!(
-        "{} materials in {}",
+        "{} materials in {}; {} variants in {}, checked on a browser's WebGPU by {} (served: `python3 -m http.server` there)",
         entries.len(),
-        out.join("index.html").display()
+        out.join("index.html").display(),
+        built.manifest.variants.len(),
+        out.join("variants").display(),
+        out.join("webgpu.html").display()
     );
     Ok(())
 }
