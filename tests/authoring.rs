@@ -347,6 +347,52 @@ fn watch_renders_on_save_survives_a_mistake_and_recovers() {
     assert!(status.success());
 }
 
+/// A scene's images and models are watched like the scene: saving a
+/// texture the scene reads (in a directory of its own, not under the
+/// scene's) re-renders it, and the picture changes.
+#[test]
+fn watch_re_renders_when_an_image_the_scene_reads_is_saved() {
+    let d = temp("watch-texture");
+    std::fs::create_dir_all(d.join("images")).unwrap();
+    let checker = root().join("tests/scenes/textures/checker-8.png");
+    std::fs::copy(&checker, d.join("images/albedo.png")).unwrap();
+    std::fs::create_dir_all(d.join("scene")).unwrap();
+    let scene = d.join("scene/textured.toml");
+    std::fs::write(
+        &scene,
+        "[output]\nwidth = 32\nheight = 32\n[camera]\nposition = [0.0, 0.0, 3.0]\ntarget = [0.0, 0.0, 0.0]\nfov_y_degrees = 50.0\n[[object]]\nmesh = \"plane\"\nmaterial = \"unlit-texture\"\n[object.params]\nalbedo = { file = \"../images/albedo.png\", filter = \"nearest\" }\n",
+    )
+    .unwrap();
+    let out = d.join("preview.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .current_dir(root())
+        .args(["watch", "--rounds", "2", "--scene"])
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel::<String>();
+    let stdout = child.stdout.take().unwrap();
+    std::thread::spawn(move || {
+        for l in BufReader::new(stdout).lines().map_while(Result::ok) {
+            let _ = tx.send(format!("out: {l}"));
+        }
+    });
+    let mut seen = Vec::new();
+    wait_for(&rx, &mut seen, "round 1: wrote");
+    let first = std::fs::read(&out).unwrap();
+    // Another image under the same name: the bumps.
+    let bumps = std::fs::read(root().join("tests/scenes/textures/bumps-64.png")).unwrap();
+    std::fs::write(d.join("images/albedo.png"), bumps).unwrap();
+    wait_for(&rx, &mut seen, "round 2: wrote");
+    assert_ne!(std::fs::read(&out).unwrap(), first, "the saved image shows");
+    assert!(child.wait().unwrap().success());
+    std::fs::remove_dir_all(&d).ok();
+}
+
 /// A static file server for `dir` on a free local port (the page fetches
 /// its manifest and shaders, which a `file://` page may not): GET only,
 /// paths kept inside `dir`.

@@ -1,5 +1,6 @@
 //! `glaze watch`: on every save under the materials and templates
-//! directories (and of the scene), load the project again, re-render the
+//! directories (and of the scene, and of the models and images it reads),
+//! load the project again, re-render the
 //! preview and say how long it took — or print the located diagnostics
 //! and keep watching. A mistake never stops the loop; the next good save
 //! brings the preview back.
@@ -66,10 +67,22 @@ pub fn round(
     changed: &[PathBuf],
     edited: &mut Option<String>,
 ) -> (Gpu, Round) {
+    let (gpu, round, _) = round_reading(gpu, opts, changed, edited);
+    (gpu, round)
+}
+
+/// As [`round`], with the files the scene read besides itself (its
+/// models and images), which the loop watches too.
+fn round_reading(
+    gpu: Gpu,
+    opts: &WatchOptions,
+    changed: &[PathBuf],
+    edited: &mut Option<String>,
+) -> (Gpu, Round, Vec<PathBuf>) {
     let t0 = Instant::now();
     let mut project = match Project::load(&opts.load) {
         Ok(p) => p,
-        Err(report) => return (gpu, Round::Failed(report.render())),
+        Err(report) => return (gpu, Round::Failed(report.render()), Vec::new()),
     };
     let load_ms = t0.elapsed().as_secs_f64() * 1e3;
     let mut what = String::new();
@@ -106,8 +119,9 @@ pub fn round(
     };
     let scene = match scene {
         Ok(s) => s,
-        Err(d) => return (gpu, Round::Failed(d)),
+        Err(d) => return (gpu, Round::Failed(d), Vec::new()),
     };
+    let inputs = glaze_compile::scene_inputs(&project.sources, &scene);
     let project = std::sync::Arc::new(project);
     let mut renderer = Renderer::new(gpu, std::sync::Arc::clone(&project));
     let result = renderer.render_display(&scene);
@@ -126,7 +140,7 @@ pub fn round(
             None => format!("error: {e}"),
         }),
     };
-    (renderer.into_gpu(), outcome)
+    (renderer.into_gpu(), outcome, inputs)
 }
 
 fn material_preview(
@@ -156,7 +170,7 @@ pub fn watch(
     if let Subject::Scene(s) = &opts.subject {
         watched.push(s.clone());
     }
-    let changes = Changes::new(&watched)?;
+    let mut changes = Changes::new(&watched)?;
     let out = std::fs::canonicalize(opts.out.parent().unwrap_or(Path::new(".")))
         .ok()
         .map(|d| d.join(opts.out.file_name().unwrap_or_default()));
@@ -166,13 +180,18 @@ pub fn watch(
     let mut edited = None;
     loop {
         n += 1;
-        let (g, r) = round(
+        let (g, r, inputs) = round_reading(
             gpu.take().expect("the GPU is back after each round"),
             opts,
             &changed,
             &mut edited,
         );
         gpu = Some(g);
+        // A model or image the scene reads is watched from the round that
+        // first read it (one that is missing is the round's error).
+        for p in inputs.iter().filter(|p| p.exists()) {
+            changes.add(p)?;
+        }
         report(n, &r);
         if opts.rounds.is_some_and(|max| n >= max) {
             return Ok(());

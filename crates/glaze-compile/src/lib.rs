@@ -76,7 +76,7 @@ pub use project::{
     LoadOptions, MAX_SOURCE_BYTES, MAX_WALK_DEPTH, MAX_WALK_ENTRIES, Project, Report, read_bounded,
     read_source,
 };
-pub use scene::{SceneLoadError, load_scene, scene_warnings};
+pub use scene::{SceneLoadError, load_scene, scene_inputs, scene_warnings};
 pub use shape::Shapes;
 pub use space::{
     DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, Specialization, VariantSpec,

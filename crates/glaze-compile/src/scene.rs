@@ -38,6 +38,29 @@ pub fn load_scene(project: &mut Project, path: &Path) -> Result<Scene, SceneLoad
     Ok(scene)
 }
 
+/// The files a loaded scene read besides itself: its objects' glTF files
+/// and image files (each once, in first-use order) — what a watcher of
+/// the scene watches too.
+pub fn scene_inputs(sources: &glaze_diag::Sources, scene: &Scene) -> Vec<std::path::PathBuf> {
+    let mut out: Vec<std::path::PathBuf> = Vec::new();
+    let mut add = |p: std::path::PathBuf| {
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    };
+    for o in &scene.objects {
+        if let Some(f) = &o.file_mesh {
+            add(crate::project::relative_to(sources, f.from, &f.path));
+        }
+        for t in o.textures.values() {
+            if let glaze_material::TextureSource::File { path, from } = &t.source {
+                add(crate::project::relative_to(sources, *from, path));
+            }
+        }
+    }
+    out
+}
+
 /// What a caller should say about a loaded scene: what its loading found
 /// (`Scene::warnings`: a model's extension glaze does not read, ...) and
 /// each object that lies entirely outside the camera's view, said rather

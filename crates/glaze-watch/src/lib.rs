@@ -12,7 +12,11 @@ use notify::{RecursiveMode, Watcher};
 /// `glaze watch` blocks on them, the viewer polls them between frames.
 pub struct Changes {
     rx: mpsc::Receiver<Vec<PathBuf>>,
-    _watcher: notify::RecommendedWatcher,
+    watcher: notify::RecommendedWatcher,
+    /// Watched with everything under them.
+    trees: Vec<PathBuf>,
+    /// Watched for their own entries (`add`).
+    dirs: std::collections::BTreeSet<PathBuf>,
 }
 
 impl Changes {
@@ -33,8 +37,29 @@ impl Changes {
         }
         Ok(Self {
             rx,
-            _watcher: watcher,
+            watcher,
+            trees: paths.to_vec(),
+            dirs: Default::default(),
         })
+    }
+
+    /// Watches the file `path` too (one a scene read: a model, an image),
+    /// through its directory — an editor that saves by renaming a new file
+    /// over the old one replaces what a watch on the file itself would
+    /// follow — so a save of a file beside it is a change too.
+    pub fn add(&mut self, path: &std::path::Path) -> Result<(), String> {
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        if self.dirs.contains(&dir) || self.trees.iter().any(|t| dir.starts_with(t)) {
+            return Ok(());
+        }
+        self.watcher
+            .watch(&dir, RecursiveMode::NonRecursive)
+            .map_err(|e| format!("cannot watch `{}`: {e}", dir.display()))?;
+        self.dirs.insert(dir);
+        Ok(())
     }
 
     /// The paths of the next change, waiting for it.
