@@ -11,12 +11,20 @@
 //! page and, for tests, as console lines starting `GLAZE `; the last is
 //! `GLAZE done`.
 //!
-//! Pipelines use `layout: 'auto'` (the layouts Dawn derives from the
-//! shader) and glaze's fixed vertex interface: slot 0 position and normal
-//! (24 bytes), slot 1 the instance's two matrices (128 bytes), slot 2 uv
-//! and tangent (24 bytes); colour targets per fragment output form
-//! (`rgba16float`; two for the weighted forms that write a second target,
-//! none for lists), `depth32float`.
+//! A render pipeline's layout is the one glaze-runtime makes, built from
+//! the manifest alone (docs/ARCHITECTURE.md, "The generated shader's
+//! interface"): group 0 the frame (112 bytes) and each light binding
+//! (uniform or read-only storage, its least size from the light struct's
+//! stride) and the shadow buffers; group 1 `MaterialParams`, `Hoisted` and
+//! each texture and sampler; group 2 the object (144 bytes); group 3 a
+//! transparency form's. So the check holds glaze's declared interface —
+//! every binding's type, visibility and least size — against what Tint
+//! reads from the shader. Hoist compute pipelines use `layout: 'auto'`,
+//! as the runtime's do. Vertex input is glaze's fixed interface: slot 0
+//! position and normal (24 bytes), slot 1 the instance's two matrices
+//! (128 bytes), slot 2 uv and tangent (24 bytes); colour targets per
+//! fragment output form (`rgba16float`; two for the weighted forms that
+//! write a second target, none for lists), `depth32float`.
 
 /// The page.
 pub const CHECK_PAGE: &str = r#"<!doctype html>
@@ -55,6 +63,43 @@ const done = (text, errors) => {
     if (form.startsWith('weighted:')) return [{format: 'rgba16float'}, {format: 'rgba16float'}];
     return [{format: 'rgba16float'}];
   };
+  // The runtime's layouts (glaze-runtime's layouts.rs), from the manifest.
+  const VF = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
+  const FRAME = 112, OBJECT = 144, SHADOW_ENTRY = 176, SHADOWED = 48;
+  const buffer = (binding, type, min, visibility = VF) => ({binding, visibility, buffer: {type, minBindingSize: min}});
+  const layouts = new Map();
+  const layoutOf = (desc) => {
+    const key = JSON.stringify(desc);
+    if (!layouts.has(key)) layouts.set(key, device.createBindGroupLayout({entries: desc}));
+    return layouts.get(key);
+  };
+  const pipelineLayout = (manifest, v) => {
+    const stride = (kind) => manifest.light_layouts.find((l) => l.kind === kind).stride;
+    const frame = [buffer(0, 'uniform', FRAME)];
+    for (const b of v.light_bindings) {
+      frame.push(b.dynamic
+        ? buffer(b.binding, 'read-only-storage', b.lights_offset + stride(b.kind))
+        : buffer(b.binding, 'uniform', b.len * stride(b.kind)));
+    }
+    if (v.shadows) frame.push(buffer(14, 'read-only-storage', SHADOW_ENTRY * SHADOWED), buffer(15, 'read-only-storage', 4));
+    const material = [];
+    const params = manifest.materials.find((m) => m.name === v.material).params_size;
+    if (params > 0) material.push(buffer(0, 'uniform', params));
+    if (v.hoist) material.push(buffer(1, 'uniform', v.hoist.size));
+    for (const t of (v.textures || [])) {
+      material.push({binding: t.texture, visibility: VF, texture: {sampleType: 'float'}});
+      material.push({binding: t.sampler, visibility: VF, sampler: {type: 'filtering'}});
+    }
+    const pass = {peel: 'peel', list: 'list'}[v.output];
+    const seed = ['stochastic', 'list', 'cutout'].includes(v.output);
+    const object = [buffer(0, 'uniform', OBJECT, pass || seed ? VF : GPUShaderStage.VERTEX)];
+    const groups = [layoutOf(frame), layoutOf(material), layoutOf(object)];
+    const depth = (binding) => ({binding, visibility: GPUShaderStage.FRAGMENT, texture: {sampleType: 'unfilterable-float'}});
+    const storage = (binding) => ({binding, visibility: GPUShaderStage.FRAGMENT, buffer: {type: 'storage'}});
+    if (pass === 'peel') groups.push(layoutOf([depth(0), depth(1)]));
+    if (pass === 'list') groups.push(layoutOf([storage(0), storage(1), depth(2)]));
+    return device.createPipelineLayout({bindGroupLayouts: groups});
+  };
   const modules = new Map();
   const module = async (path) => {
     if (modules.has(path)) return modules.get(path);
@@ -77,7 +122,7 @@ const done = (text, errors) => {
       const m = await module(path);
       pipeline(path, device.createRenderPipelineAsync({
         label: path,
-        layout: 'auto',
+        layout: pipelineLayout(manifest, v),
         vertex: {module: m, entryPoint: v.entry_points.vertex, buffers},
         fragment: {module: m, entryPoint: v.entry_points.fragment, targets: targets(v.output)},
         depthStencil: {format: 'depth32float', depthWriteEnabled: true, depthCompare: 'less'},
@@ -91,7 +136,7 @@ const done = (text, errors) => {
   }
   await Promise.all(jobs);
   const info = adapter.info || {};
-  done('variants ' + variants + ' modules ' + modules.size + ' pipelines ' + pipelines + ' errors ' + errors.length
+  done('variants ' + variants + ' modules ' + modules.size + ' pipelines ' + pipelines + ' layouts ' + layouts.size + ' errors ' + errors.length
     + ' adapter ' + (info.vendor || '?') + '/' + (info.architecture || '?'), errors);
 })().catch((e) => done('failed: ' + e, [String(e)]));
 </script></body></html>
