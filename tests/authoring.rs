@@ -437,6 +437,129 @@ fn serve(dir: PathBuf) -> u16 {
     port
 }
 
+/// What a page served at `url` says on the console (its `GLAZE ` lines,
+/// without the prefix) until it says `done`: headless Chromium with its
+/// software WebGPU (SwiftShader through Vulkan, which also presents to
+/// a WebGPU canvas).
+fn page_says(chrome: &str, url: &str) -> Vec<String> {
+    let mut child = Command::new(chrome)
+        .args([
+            "--headless=new",
+            "--no-sandbox",
+            "--enable-unsafe-webgpu",
+            "--enable-features=Vulkan",
+            "--use-vulkan=swiftshader",
+            "--use-angle=vulkan",
+            "--use-webgpu-adapter=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--enable-logging=stderr",
+            "--v=0",
+            "--remote-debugging-port=0",
+            url,
+        ])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let (tx, rx) = mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if let Some(at) = line.find("\"GLAZE ") {
+                let said = line[at + 7..]
+                    .split("\", source")
+                    .next()
+                    .unwrap_or("")
+                    .to_string();
+                if tx.send(said).is_err() {
+                    break;
+                }
+            }
+        }
+    });
+    let mut said = Vec::new();
+    let deadline = std::time::Instant::now() + Duration::from_secs(900);
+    while std::time::Instant::now() < deadline {
+        match rx.recv_timeout(Duration::from_secs(5)) {
+            Ok(l) if l == "done" => break,
+            Ok(l) => said.push(l),
+            Err(mpsc::RecvTimeoutError::Timeout) => continue,
+            Err(_) => break,
+        }
+    }
+    let _ = child.kill();
+    let _ = child.wait();
+    said
+}
+
+/// The gallery's live view (`live.js`) in headless Chromium: every
+/// material's preview scene drawn with the build's own variants, looked up
+/// by the runtime's key fields, for its default features and lights, one
+/// non-default feature value and one light fewer — each compared with
+/// glaze's render of the same case; then each material's sliders moved
+/// until one changes the picture.
+#[test]
+fn the_live_gallery_draws_each_case_as_glaze_renders_it_and_its_sliders_change_it() {
+    let d = temp("live");
+    let o = glaze(&["gallery", "--out", d.to_str().unwrap(), "--size", "16"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let Some(chrome) = browser() else { return };
+    let port = serve(d.clone());
+    let said = page_says(
+        chrome,
+        &format!("http://127.0.0.1:{port}/index.html?drive=1"),
+    );
+    eprintln!("{}", said.join("\n"));
+    assert!(said.iter().any(|l| l == "errors 0"), "{said:#?}");
+    let cases: Vec<&String> = said.iter().filter(|l| l.starts_with("case ")).collect();
+    let live: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("live/scenes.json")).unwrap()).unwrap();
+    let written: usize = live["materials"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["cases"].as_array().unwrap().len())
+        .sum();
+    assert_eq!(
+        cases.len(),
+        written,
+        "every case the gallery wrote: {said:#?}"
+    );
+    let mut non_default = 0;
+    for c in &cases {
+        let w: Vec<&str> = c.split_whitespace().collect();
+        assert!(!c.contains("skipped"), "{c}");
+        let at = |k: &str| -> usize {
+            w[w.iter().position(|x| *x == k).unwrap() + 1]
+                .parse()
+                .unwrap()
+        };
+        let (pixels, within) = (at("pixels"), at("within2"));
+        assert_eq!(pixels, 128 * 128, "{c}");
+        if w[2] != "default" {
+            non_default += 1;
+        }
+        // The zone plate is the one exception: its rings alias by design,
+        // and f32 sin of a large argument differs between SwiftShader and
+        // lavapipe (measured: 69% of its pixels within 2 codes).
+        if w[1] == "zone-plate" {
+            continue;
+        }
+        assert!(within * 100 >= pixels * 99, "{c}: under 99% within 2 codes");
+    }
+    assert!(non_default >= 14, "non-default cases: {non_default}");
+    let drives: Vec<&String> = said
+        .iter()
+        .filter(|l| l.starts_with("drive ") && !l.ends_with("none changed"))
+        .collect();
+    assert!(drives.len() >= 8, "{drives:#?}");
+    for dr in &drives {
+        let changed: usize = dr.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!(changed > 100, "{dr}");
+    }
+    std::fs::remove_dir_all(&d).ok();
+}
+
 /// Every variant the gallery writes — the default build — and those of
 /// scenes covering every other fragment output form (each transparency
 /// method, the cutout), textures with slot-2 attributes and shadow
@@ -510,50 +633,10 @@ fn every_variant_compiles_and_makes_its_pipelines_on_chromium_s_webgpu() {
     assert_eq!(forms.len(), 11, "every fragment output form: {forms:?}");
     let Some(chrome) = browser() else { return };
     let port = serve(d.clone());
-    let url = format!("http://127.0.0.1:{port}/webgpu.html?m={}", dirs.join(","));
-    let mut child = Command::new(chrome)
-        .args([
-            "--headless=new",
-            "--no-sandbox",
-            "--enable-unsafe-webgpu",
-            "--use-webgpu-adapter=swiftshader",
-            "--enable-logging=stderr",
-            "--v=0",
-            "--remote-debugging-port=0",
-            &url,
-        ])
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let (tx, rx) = mpsc::channel();
-    let stderr = child.stderr.take().unwrap();
-    std::thread::spawn(move || {
-        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
-            if let Some(at) = line.find("\"GLAZE ") {
-                let said = line[at + 7..]
-                    .split("\", source")
-                    .next()
-                    .unwrap_or("")
-                    .to_string();
-                if tx.send(said).is_err() {
-                    break;
-                }
-            }
-        }
-    });
-    let mut said = Vec::new();
-    let deadline = std::time::Instant::now() + Duration::from_secs(900);
-    while std::time::Instant::now() < deadline {
-        match rx.recv_timeout(Duration::from_secs(5)) {
-            Ok(l) if l == "done" => break,
-            Ok(l) => said.push(l),
-            Err(mpsc::RecvTimeoutError::Timeout) => continue,
-            Err(_) => break,
-        }
-    }
-    let _ = child.kill();
-    let _ = child.wait();
+    let said = page_says(
+        chrome,
+        &format!("http://127.0.0.1:{port}/webgpu.html?m={}", dirs.join(",")),
+    );
     let summary = said
         .iter()
         .find(|l| l.starts_with("variants "))

@@ -44,7 +44,8 @@ h2{margin:6px 0}a{color:#8ab4f8}table{border-collapse:collapse;margin:6px 0}\
 td,th{border:1px solid #444;padding:2px 8px;text-align:left;vertical-align:top}\
 .wgsl td{border:none;padding:0 8px;font-family:monospace;white-space:pre;font-size:12px}\
 .wgsl td.o{color:#888}.err{white-space:pre;font-family:monospace;color:#f28b82}\
-details{margin:6px 0}img{max-width:100%;image-rendering:pixelated}.hidden{display:none}";
+details{margin:6px 0}img{max-width:100%;image-rendering:pixelated}.hidden{display:none}\
+.live-panel{margin:6px 0}.live-panel canvas{vertical-align:top;border:1px solid #444}.live-panel label{margin-right:10px;font-size:13px}.live-note{color:#aaa;font-size:13px}";
 
 /// Filters materials by name, description and parameters as one types;
 /// records on `body` once every image has loaded (or failed), for tests.
@@ -75,7 +76,12 @@ pub fn page(project: &Project, entries: &[Entry<'_>]) -> String {
     for e in entries {
         material(&mut h, project, lights.as_ref(), e);
     }
-    let _ = writeln!(h, "</main><script>{SCRIPT}</script></body></html>");
+    // The live view (live.js, over layouts.js) draws on WebGPU where the
+    // page is served and the browser has it; the stills stay either way.
+    let _ = writeln!(
+        h,
+        "</main><script>{SCRIPT}</script><script src=\"layouts.js\"></script><script src=\"live.js\"></script></body></html>"
+    );
     h
 }
 

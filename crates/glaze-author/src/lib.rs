@@ -5,6 +5,7 @@
 //! CLI's `preview`, `gallery` and `watch` commands are thin wrappers.
 
 pub mod gallery;
+pub mod live;
 pub mod preview;
 pub mod watch;
 pub mod webgpu;

@@ -26,12 +26,17 @@
 //! fragment output form (`rgba16float`; two for the weighted forms that
 //! write a second target, none for lists), `depth32float`.
 
+/// The pipeline layouts glaze-runtime makes, in JavaScript, from a
+/// manifest: shared by this page and the live view (`layouts.js`).
+pub const LAYOUTS_SCRIPT: &str = include_str!("layouts.js");
+
 /// The page.
 pub const CHECK_PAGE: &str = r#"<!doctype html>
 <html><head><meta charset="utf-8"><title>glaze: WebGPU check</title>
 <style>body{font-family:sans-serif;background:#1e1f22;color:#ddd;margin:20px}pre{white-space:pre-wrap;color:#f28b82}</style>
 </head><body><h1>glaze: every variant on this browser's WebGPU</h1>
 <p id="status">checking…</p><pre id="errors"></pre>
+<script src="layouts.js"></script>
 <script>
 const say = (s) => { console.log('GLAZE ' + s); };
 const status = document.getElementById('status');
@@ -63,43 +68,7 @@ const done = (text, errors) => {
     if (form.startsWith('weighted:')) return [{format: 'rgba16float'}, {format: 'rgba16float'}];
     return [{format: 'rgba16float'}];
   };
-  // The runtime's layouts (glaze-runtime's layouts.rs), from the manifest.
-  const VF = GPUShaderStage.VERTEX | GPUShaderStage.FRAGMENT;
-  const FRAME = 112, OBJECT = 144, SHADOW_ENTRY = 176, SHADOWED = 48;
-  const buffer = (binding, type, min, visibility = VF) => ({binding, visibility, buffer: {type, minBindingSize: min}});
-  const layouts = new Map();
-  const layoutOf = (desc) => {
-    const key = JSON.stringify(desc);
-    if (!layouts.has(key)) layouts.set(key, device.createBindGroupLayout({entries: desc}));
-    return layouts.get(key);
-  };
-  const pipelineLayout = (manifest, v) => {
-    const stride = (kind) => manifest.light_layouts.find((l) => l.kind === kind).stride;
-    const frame = [buffer(0, 'uniform', FRAME)];
-    for (const b of v.light_bindings) {
-      frame.push(b.dynamic
-        ? buffer(b.binding, 'read-only-storage', b.lights_offset + stride(b.kind))
-        : buffer(b.binding, 'uniform', b.len * stride(b.kind)));
-    }
-    if (v.shadows) frame.push(buffer(14, 'read-only-storage', SHADOW_ENTRY * SHADOWED), buffer(15, 'read-only-storage', 4));
-    const material = [];
-    const params = manifest.materials.find((m) => m.name === v.material).params_size;
-    if (params > 0) material.push(buffer(0, 'uniform', params));
-    if (v.hoist) material.push(buffer(1, 'uniform', v.hoist.size));
-    for (const t of (v.textures || [])) {
-      material.push({binding: t.texture, visibility: VF, texture: {sampleType: 'float'}});
-      material.push({binding: t.sampler, visibility: VF, sampler: {type: 'filtering'}});
-    }
-    const pass = {peel: 'peel', list: 'list'}[v.output];
-    const seed = ['stochastic', 'list', 'cutout'].includes(v.output);
-    const object = [buffer(0, 'uniform', OBJECT, pass || seed ? VF : GPUShaderStage.VERTEX)];
-    const groups = [layoutOf(frame), layoutOf(material), layoutOf(object)];
-    const depth = (binding) => ({binding, visibility: GPUShaderStage.FRAGMENT, texture: {sampleType: 'unfilterable-float'}});
-    const storage = (binding) => ({binding, visibility: GPUShaderStage.FRAGMENT, buffer: {type: 'storage'}});
-    if (pass === 'peel') groups.push(layoutOf([depth(0), depth(1)]));
-    if (pass === 'list') groups.push(layoutOf([storage(0), storage(1), depth(2)]));
-    return device.createPipelineLayout({bindGroupLayouts: groups});
-  };
+  const layouts = glazeLayouts(device);
   const modules = new Map();
   const module = async (path) => {
     if (modules.has(path)) return modules.get(path);
@@ -122,7 +91,7 @@ const done = (text, errors) => {
       const m = await module(path);
       pipeline(path, device.createRenderPipelineAsync({
         label: path,
-        layout: pipelineLayout(manifest, v),
+        layout: layouts.pipelineLayout(manifest, v),
         vertex: {module: m, entryPoint: v.entry_points.vertex, buffers},
         fragment: {module: m, entryPoint: v.entry_points.fragment, targets: targets(v.output)},
         depthStencil: {format: 'depth32float', depthWriteEnabled: true, depthCompare: 'less'},
@@ -136,7 +105,7 @@ const done = (text, errors) => {
   }
   await Promise.all(jobs);
   const info = adapter.info || {};
-  done('variants ' + variants + ' modules ' + modules.size + ' pipelines ' + pipelines + ' layouts ' + layouts.size + ' errors ' + errors.length
+  done('variants ' + variants + ' modules ' + modules.size + ' pipelines ' + pipelines + ' layouts ' + layouts.count() + ' errors ' + errors.length
     + ' adapter ' + (info.vendor || '?') + '/' + (info.architecture || '?'), errors);
 })().catch((e) => done('failed: ' + e, [String(e)]));
 </script></body></html>

@@ -162,6 +162,21 @@ pub fn run_gallery(
             }
         }
     }
+    // The live view's scenes and glaze's renders of them.
+    let (live_files, _g) = glaze_author::live::files(&mut project, g).map_err(fail)?;
+    for (rel, bytes) in &live_files {
+        let path = out.join(rel);
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| fail(format!("cannot create `{}`: {e}", dir.display())))?;
+        }
+        write(&path, bytes)?;
+    }
+    write(&out.join("live.js"), glaze_author::live::SCRIPT.as_bytes())?;
+    write(
+        &out.join("layouts.js"),
+        glaze_author::webgpu::LAYOUTS_SCRIPT.as_bytes(),
+    )?;
     let entries: Vec<gallery::Entry<'_>> = names
         .iter()
         .zip(previews)
