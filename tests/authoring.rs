@@ -557,6 +557,35 @@ fn the_live_gallery_draws_each_case_as_glaze_renders_it_and_its_sliders_change_i
         let changed: usize = dr.rsplit(' ').next().unwrap().parse().unwrap();
         assert!(changed > 100, "{dr}");
     }
+    // The orbit starts at the scene's camera (the page's look-at and
+    // perspective equal glam's to f32) and turning it moves the picture.
+    let cameras: Vec<&String> = said.iter().filter(|l| l.starts_with("camera ")).collect();
+    assert_eq!(
+        cameras.len(),
+        live["materials"].as_array().unwrap().len(),
+        "{said:#?}"
+    );
+    for c in &cameras {
+        let diff: f64 = c.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!(diff < 1e-5, "{c}");
+    }
+    let orbits: Vec<usize> = said
+        .iter()
+        .filter(|l| l.starts_with("orbit "))
+        .map(|l| l.rsplit(' ').next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(orbits.len(), cameras.len());
+    assert!(orbits.iter().all(|&n| n > 1000), "{orbits:?}");
+    // A light count past the build's is said, with what the build has.
+    let beyond: Vec<&String> = said
+        .iter()
+        .filter(|l| l.starts_with("lights ") && l.contains("not-built"))
+        .collect();
+    assert!(beyond.len() >= 2 * 9, "{said:#?}");
+    assert!(
+        beyond.iter().all(|l| l.contains("the build has")),
+        "{beyond:#?}"
+    );
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -108,26 +108,83 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
   };
   // The variant of `m` at these feature values and light counts: the
   // runtime's key fields, in the manifest's spelling.
-  const lookup = (m, features, counts) => manifest.variants.find((v) => v.material === m.name
-    && v.output === 'opaque' && v.workflow === 'linear'
-    && m.features.every((f) => String(v.features[f.name]) === String(features[f.name]))
-    && Object.keys(v.light_configs).length === Object.keys(counts).length
-    && Object.entries(counts).every(([c, n]) => v.light_configs[c] === n));
+  // Exact counts first; else, as the runtime falls back, the variant
+  // with every one of these configurations dynamic.
+  const lookup = (m, features, counts) => {
+    const of = (want) => manifest.variants.find((v) => v.material === m.name
+      && v.output === 'opaque' && v.workflow === 'linear'
+      && m.features.every((f) => String(v.features[f.name]) === String(features[f.name]))
+      && Object.keys(v.light_configs).length === Object.keys(counts).length
+      && Object.keys(counts).every((c) => v.light_configs[c] === want(c)));
+    return of((c) => counts[c]) || of(() => 'dynamic');
+  };
   const record = (name) => manifest.materials.find((r) => r.name === name);
+  // The light counts the build has for `m` at these features, per
+  // configuration ("point 0–4"), for a control set beyond them.
+  const covered = (m, features) => {
+    const range = {};
+    for (const v of manifest.variants) {
+      if (v.material !== m.name || !m.features.every((f) => String(v.features[f.name]) === String(features[f.name]))) continue;
+      for (const c of new Set([...Object.keys(v.light_configs), ...m.pool.map((l) => l.config)])) {
+        const n = v.light_configs[c] || 0;
+        range[c] = range[c] ? [Math.min(range[c][0], n), Math.max(range[c][1], n)] : [n, n];
+      }
+    }
+    const text = Object.entries(range).map(([c, [a, b]]) => c + ' ' + (a === b ? a : a + '–' + b)).join(', ');
+    return text || 'no variant of these features';
+  };
+  // The camera as glam builds it: look_at_rh and perspective_rh (depth in
+  // [0, 1]), in f64, column-major like the frame's view_proj.
+  const sub = (a, b) => a.map((x, i) => x - b[i]);
+  const dot = (a, b) => a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const unit = (a) => { const l = Math.hypot(...a); return a.map((x) => x / l); };
+  const viewProj = (c, eye, aspect) => {
+    const f = unit(sub(c.target, eye)), s = unit(cross(f, c.up)), u = cross(s, f);
+    const view = [s[0], u[0], -f[0], 0, s[1], u[1], -f[1], 0, s[2], u[2], -f[2], 0, -dot(s, eye), -dot(u, eye), dot(f, eye), 1];
+    const half = 0.5 * c.fov_y_degrees * Math.PI / 180;
+    const h = Math.cos(half) / Math.sin(half), w = h / aspect, r = c.far / (c.near - c.far);
+    const proj = [w, 0, 0, 0, 0, h, 0, 0, 0, 0, r, -1, 0, 0, r * c.near, 0];
+    const out = new Array(16).fill(0);
+    for (let col = 0; col < 4; col++) for (let row = 0; row < 4; row++) {
+      for (let k = 0; k < 4; k++) out[4 * col + row] += proj[4 * k + row] * view[4 * col + k];
+    }
+    return out;
+  };
+  // The eye turned about the target: `yaw` about the camera's up, `pitch`
+  // towards it (held short of the pole), both in degrees.
+  const orbit = (m, yaw, pitch) => {
+    const c = m.camera, d = sub(c.position, c.target), r = Math.hypot(...d);
+    const up = unit(c.up), el0 = Math.asin(Math.max(-1, Math.min(1, dot(d, up) / r)));
+    // A frame about `up`: `a` the eye's direction in the horizontal plane.
+    const flat = sub(d, up.map((x) => x * dot(d, up)));
+    const a = Math.hypot(...flat) > 1e-9 * r ? unit(flat) : unit(cross(up, [1, 0, 0]));
+    const b = cross(up, a);
+    const el = Math.max(-89, Math.min(89, el0 * 180 / Math.PI + pitch)) * Math.PI / 180, az = yaw * Math.PI / 180;
+    const dir = [0, 1, 2].map((i) => Math.cos(el) * (Math.cos(az) * a[i] + Math.sin(az) * b[i]) + Math.sin(el) * up[i]);
+    const eye = c.target.map((t, i) => t + r * dir[i]);
+    return {eye, view_proj: viewProj(c, eye, m.width / m.height)};
+  };
+  // The first n lights of each configuration of the pool, in its order.
+  const poolLights = (m, counts) => {
+    const seen = {};
+    return m.pool.filter((l) => (seen[l.config] = (seen[l.config] || 0) + 1) <= (counts[l.config] || 0));
+  };
+  const poolCounts = (lights) => { const n = {}; for (const l of lights) n[l.config] = (n[l.config] || 0) + 1; return n; };
   // Draws `m` with its parameter values `params` (name → numbers), its
   // features and lights; returns the rgba16float frame or why not.
-  const draw = async (m, params, features, lights) => {
+  const draw = async (m, params, features, lights, camera) => {
     // The configurations the material's variants take (a material that
     // takes no lights has variants without any, whatever the scene has).
     const taken = new Set(manifest.variants.filter((v) => v.material === m.name).flatMap((v) => Object.keys(v.light_configs)));
     const counts = {};
     for (const l of lights) if (taken.has(l.config)) counts[l.config] = (counts[l.config] || 0) + 1;
     const v = lookup(m, features, counts);
-    if (!v) return {why: 'not built: ' + JSON.stringify(features) + ' with ' + JSON.stringify(counts)};
+    if (!v) return {why: 'not built: ' + JSON.stringify(features) + ' with ' + JSON.stringify(counts) + ' (the build has ' + covered(m, features) + ')'};
     const rec = record(m.name);
     const frame = new ArrayBuffer(112);
-    new Float32Array(frame, 0, 16).set(m.view_proj);
-    new Float32Array(frame, 64, 3).set(m.eye);
+    new Float32Array(frame, 0, 16).set(camera ? camera.view_proj : m.view_proj);
+    new Float32Array(frame, 64, 3).set(camera ? camera.eye : m.eye);
     const frameBuf = buf(frame, U.UNIFORM);
     const entries0 = [{binding: 0, resource: {buffer: frameBuf}}];
     for (const b of v.light_bindings) {
@@ -261,7 +318,9 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     if (!section) continue;
     // The interactive view: the default case, redrawn on every change.
     const base = m.cases[0];
-    const state = {params: defaults(m), features: {...base.features}};
+    const state = {params: defaults(m), features: {...base.features}, counts: poolCounts(base.lights), yaw: 0, pitch: 0};
+    const lights = () => poolLights(m, state.counts);
+    const camera = () => orbit(m, state.yaw, state.pitch);
     const canvas = document.createElement('canvas');
     canvas.width = m.width; canvas.height = m.height;
     canvas.className = 'live';
@@ -274,7 +333,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     panel.append(canvas, status);
     section.querySelector('h2').after(panel);
     const redraw = async () => {
-      const r = await draw(m, state.params, state.features, base.lights);
+      const r = await draw(m, state.params, state.features, lights(), camera());
       if (r.why) { status.textContent = ' ' + r.why; return null; }
       present(r.color, ctx.getCurrentTexture().createView(), format);
       status.textContent = ' live: ' + r.variant.wgsl;
@@ -318,15 +377,55 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
       label.append(input);
       controls.append(label);
     }
+    // Lights per configuration: 0 up to as many as the pool has; counts
+    // the build lacks say so in the status line.
+    const takes = new Set(manifest.variants.filter((v) => v.material === m.name).flatMap((v) => Object.keys(v.light_configs)));
+    const pooled = poolCounts(m.pool.filter((l) => takes.has(l.config)));
+    for (const [config, most] of Object.entries(pooled)) {
+      const label = document.createElement('label');
+      label.textContent = ' ' + config + ' lights ';
+      const input = document.createElement('select');
+      for (let n = 0; n <= most; n++) input.add(new Option(String(n), String(n), false, n === (state.counts[config] || 0)));
+      input.dataset.lights = config;
+      input.onchange = () => { state.counts[config] = Number(input.value); redraw(); };
+      label.append(input);
+      controls.append(label);
+    }
+    // The orbit: drag on the canvas (yaw about the camera's up, pitch
+    // towards it); double-click returns to the scene's camera.
+    let dragging = null;
+    canvas.onpointerdown = (e) => { dragging = [e.clientX, e.clientY, state.yaw, state.pitch]; canvas.setPointerCapture(e.pointerId); };
+    canvas.onpointermove = (e) => {
+      if (!dragging) return;
+      state.yaw = dragging[2] - (e.clientX - dragging[0]) * 0.5;
+      state.pitch = dragging[3] + (e.clientY - dragging[1]) * 0.5;
+      redraw();
+    };
+    canvas.onpointerup = () => { dragging = null; };
+    canvas.ondblclick = () => { state.yaw = 0; state.pitch = 0; redraw(); };
+    canvas.title = 'drag to orbit; double-click to reset';
     panel.append(controls);
     await redraw();
     // For tests: set each parameter in turn as its control could — a
     // slider to the far end of its range, a colour to its opposite — and
     // count the pixels that change; the first that changes any is said.
     if (drive) {
-      const before = await draw(m, state.params, state.features, base.lights);
+      const before = await draw(m, state.params, state.features, lights(), camera());
       if (before.why) continue;
       const a = await codes(before.color, m.width, m.height);
+      const changes = (b) => { let n = 0; for (let i = 0; i < a.length; i += 4) if (a[i] !== b[i] || a[i + 1] !== b[i + 1] || a[i + 2] !== b[i + 2]) n++; return n; };
+      // The page's camera at rest is the scene's (glam's matrix, to f32).
+      const at = camera().view_proj;
+      say('camera ' + m.name + ' diff ' + Math.max(...at.map((x, i) => Math.abs(x - m.view_proj[i]))).toExponential(2));
+      const turned = await draw(m, state.params, state.features, lights(), orbit(m, 40, 15));
+      say('orbit ' + m.name + ' changed ' + changes(await codes(turned.color, m.width, m.height)));
+      // One more light of each pooled configuration than the build has:
+      // the page says it is not built, never draws something else.
+      for (const [config, most] of Object.entries(pooled)) {
+        const more = {...state.counts, [config]: most};
+        const r = await draw(m, state.params, state.features, poolLights(m, more), camera());
+        say('lights ' + m.name + ' ' + config + '=' + most + ' ' + (r.why ? 'not-built ' + r.why : 'changed ' + changes(await codes(r.color, m.width, m.height))));
+      }
       let said = false;
       for (const p of m.params) {
         const input = controls.querySelector(`input[data-param="${p.name}"]`);
@@ -338,11 +437,9 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
         } else {
           to = p.default.map((x) => (x > 0.5 ? 0 : 1));
         }
-        const after = await draw(m, {...state.params, [p.name]: to}, state.features, base.lights);
+        const after = await draw(m, {...state.params, [p.name]: to}, state.features, lights(), camera());
         if (after.why) continue;
-        const b = await codes(after.color, m.width, m.height);
-        let changed = 0;
-        for (let i = 0; i < a.length; i += 4) if (a[i] !== b[i] || a[i + 1] !== b[i + 1] || a[i + 2] !== b[i + 2]) changed++;
+        const changed = changes(await codes(after.color, m.width, m.height));
         if (changed > 0) { say('drive ' + m.name + ' ' + p.name + ' ' + JSON.stringify(p.default) + '->' + JSON.stringify(to) + ' changed ' + changed); said = true; break; }
       }
       if (!said) say('drive ' + m.name + ' none changed');

@@ -12,7 +12,8 @@
 //! `MaterialParams` by the manifest's offsets) and nothing else.
 
 use glam::DMat4;
-use glaze_compile::Project;
+use glaze_compile::{Manifest, Project};
+use glaze_key::Count;
 use glaze_material::{Material, TextureSource};
 use glaze_scene::{Mesh, MeshKind, Scene};
 use serde_json::{Value, json};
@@ -49,15 +50,27 @@ pub fn meshes_json(scenes: &[&Scene]) -> Value {
     Value::Object(out)
 }
 
-/// Material `m`'s preview scene for the page; `label` its first case.
-pub fn material_json(project: &Project, m: &Material, scene: &Scene, label: &str) -> Value {
-    let library = &project.library;
-    let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-    let lights: Vec<Value> = scene
+fn lights_json(project: &Project, scene: &Scene) -> Vec<Value> {
+    scene
         .lights
         .iter()
-        .map(|l| json!({ "config": library.configs[l.slot].label, "fields": l.values }))
-        .collect();
+        .map(|l| json!({ "config": project.library.configs[l.slot].label, "fields": l.values }))
+        .collect()
+}
+
+/// Material `m`'s preview scene for the page; `label` its first case;
+/// `pool` the lights its light-count menus take the first n of, per
+/// configuration.
+pub fn material_json(
+    project: &Project,
+    m: &Material,
+    scene: &Scene,
+    label: &str,
+    pool: &Scene,
+) -> Value {
+    let library = &project.library;
+    let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
+    let lights = lights_json(project, scene);
     let counts: serde_json::Map<String, Value> = scene
         .light_counts()
         .into_iter()
@@ -133,8 +146,19 @@ pub fn material_json(project: &Project, m: &Material, scene: &Scene, label: &str
         "height": scene.output.height,
         "view_proj": cols(view_proj),
         "eye": scene.camera.position.as_vec3().to_array(),
+        // The orbit rebuilds view_proj from these as glam does
+        // (look_at_rh, perspective_rh with depth in [0, 1]).
+        "camera": {
+            "position": scene.camera.position.to_array(),
+            "target": scene.camera.target.to_array(),
+            "up": scene.camera.up.to_array(),
+            "fov_y_degrees": scene.camera.fov_y_degrees,
+            "near": scene.camera.near,
+            "far": scene.camera.far,
+        },
         "background": scene.output.background.to_array(),
         "lights": lights,
+        "pool": lights_json(project, pool),
         "counts": counts,
         "objects": objects,
         "features": features,
@@ -168,21 +192,56 @@ fn case_json(m: &Material, label: &str, scene: &Scene, expected: &str, project: 
         .zip(&o.features)
         .map(|(f, &v)| (f.name.clone(), json!(f.values[v])))
         .collect();
-    let lights: Vec<Value> = scene
-        .lights
-        .iter()
-        .map(|l| json!({ "config": project.library.configs[l.slot].label, "fields": l.values }))
-        .collect();
+    let lights = lights_json(project, scene);
     json!({ "label": label, "features": features, "lights": lights, "expected": expected })
+}
+
+/// The first `n` lights of each configuration of `pool`, in its order,
+/// with `n` the most of that configuration any of `material`'s built
+/// variants takes (none, for a material that takes no lights).
+fn most_lights(pool: &Scene, project: &Project, manifest: &Manifest, material: &str) -> Scene {
+    let most = |label: &str| {
+        manifest
+            .variants
+            .iter()
+            .filter(|v| v.material == material)
+            .filter_map(|v| match v.light_configs.get(label) {
+                Some(Count::Exact(n)) => Some(*n),
+                // A dynamic variant takes any count; the pool bounds it.
+                Some(Count::Dynamic) => Some(u32::MAX),
+                None => None,
+            })
+            .max()
+            .unwrap_or(0)
+    };
+    let mut s = pool.clone();
+    let mut taken = std::collections::BTreeMap::<usize, u32>::new();
+    s.lights.retain(|l| {
+        let n = taken.entry(l.slot).or_default();
+        *n += 1;
+        *n <= most(&project.library.configs[l.slot].label)
+    });
+    s
+}
+
+/// Whether any of `material`'s built variants takes lights.
+fn takes_lights(manifest: &Manifest, material: &str) -> bool {
+    manifest
+        .variants
+        .iter()
+        .any(|v| v.material == material && !v.light_configs.is_empty())
 }
 
 /// What the live view reads for every concrete material of `project`:
 /// `live/scenes.json` and glaze's render of each case (`live/*.png`) —
 /// the default preview scene, one non-default feature value (the first
-/// axis with another value the material allows), and one light fewer —
-/// as (path under the gallery, bytes), rendered with `gpu`.
+/// axis with another value the material allows), and for a material
+/// that takes lights one light fewer and the most lights of the pool that
+/// the build (`manifest`) covers — as (path under the gallery, bytes),
+/// rendered with `gpu`.
 pub fn files(
     project: &mut std::sync::Arc<Project>,
+    manifest: &Manifest,
     gpu: glaze_runtime::Gpu,
 ) -> Result<(Files, glaze_runtime::Gpu), String> {
     let mut names: Vec<String> = project
@@ -191,7 +250,9 @@ pub fn files(
         .map(|m| m.name.clone())
         .collect();
     names.sort();
-    let mut cases: Vec<(String, Vec<(String, Scene)>)> = Vec::new();
+    // Per material: its cases (label, scene) and its light pool.
+    type Cases = Vec<(String, Scene)>;
+    let mut cases: Vec<(String, Cases, Scene)> = Vec::new();
     {
         let p = std::sync::Arc::make_mut(project);
         for name in &names {
@@ -208,19 +269,26 @@ pub fn files(
                 let s = crate::preview::scene(p, &m, &[(axis.clone(), value.clone())], LIVE_SIZE)?;
                 of.push((format!("{axis}={value}"), s));
             }
-            if base.lights.len() > 1 {
-                let mut s = base.clone();
-                s.lights.truncate(1);
-                of.push(("one light".to_string(), s));
+            let pool = crate::preview::parse(p, &m, crate::preview::pool_text(&m, LIVE_SIZE))?;
+            if takes_lights(manifest, name) {
+                if base.lights.len() > 1 {
+                    let mut s = base.clone();
+                    s.lights.truncate(1);
+                    of.push(("one light".to_string(), s));
+                }
+                let most = most_lights(&pool, p, manifest, name);
+                if most.lights.len() > base.lights.len() {
+                    of.push((format!("{} lights", most.lights.len()), most));
+                }
             }
-            cases.push((name.clone(), of));
+            cases.push((name.clone(), of, pool));
         }
     }
     let mut renderer = glaze_render::Renderer::new(gpu, std::sync::Arc::clone(project));
     let mut files = Vec::new();
     let mut materials = Vec::new();
     let mut all: Vec<&Scene> = Vec::new();
-    for (name, of) in &cases {
+    for (name, of, pool) in &cases {
         let m = project.materials.get(name).expect("listed");
         let mut cj = Vec::new();
         for (k, (label, s)) in of.iter().enumerate() {
@@ -232,7 +300,7 @@ pub fn files(
             cj.push(case_json(m, label, s, &rel, project));
             all.push(s);
         }
-        let mut mj = material_json(project, m, &of[0].1, &of[0].0);
+        let mut mj = material_json(project, m, &of[0].1, &of[0].0, pool);
         mj["cases"] = Value::Array(cj);
         materials.push(mj);
     }

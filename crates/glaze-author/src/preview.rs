@@ -113,6 +113,39 @@ pub fn scene_text(m: &Material, features: &[(String, String)], size: u32) -> Str
     s
 }
 
+/// Lights the live view may add to the preview's two (its light-count
+/// menus), in the order it adds them: three more directional and four
+/// more point lights, spread around the ball so each one shows.
+const MORE_LIGHTS: [&str; 7] = [
+    "type = \"directional\"\ndirection = [0.6, -0.4, -1.0]\ncolor = [0.3, 0.35, 0.5]",
+    "type = \"directional\"\ndirection = [0.0, -1.0, -0.3]\ncolor = [0.35, 0.3, 0.25]",
+    "type = \"directional\"\ndirection = [-0.2, 0.3, -1.0]\ncolor = [0.2, 0.25, 0.2]",
+    "type = \"point\"\nposition = [-1.2, 0.6, 1.0]\ncolor = [0.2, 0.4, 0.5]",
+    "type = \"point\"\nposition = [0.0, 1.4, 0.8]\ncolor = [0.4, 0.3, 0.4]",
+    "type = \"point\"\nposition = [1.0, -0.8, 1.0]\ncolor = [0.3, 0.4, 0.2]",
+    "type = \"point\"\nposition = [-0.9, -0.5, 1.3]\ncolor = [0.4, 0.25, 0.25]",
+];
+
+/// The preview scene with the live view's further lights, as many as the
+/// material takes: the pool its light-count menus draw from (the first n
+/// lights of each configuration, in scene order).
+pub fn pool_text(m: &Material, size: u32) -> String {
+    let mut s = scene_text(m, &[], size);
+    let have = if m.lights.max.is_none_or(|max| max >= 2) {
+        2
+    } else {
+        1
+    };
+    let room = m
+        .lights
+        .max
+        .map_or(MORE_LIGHTS.len(), |max| (max as usize).saturating_sub(have));
+    for l in MORE_LIGHTS.iter().take(room) {
+        s.push_str(&format!("\n[[light]]\n{l}\n"));
+    }
+    s
+}
+
 /// The preview scene parsed against the project (its diagnostics
 /// rendered on failure).
 pub fn scene(
@@ -121,7 +154,11 @@ pub fn scene(
     features: &[(String, String)],
     size: u32,
 ) -> Result<Scene, String> {
-    let text = scene_text(m, features, size);
+    parse(project, m, scene_text(m, features, size))
+}
+
+/// Scene text for `m`'s preview parsed against the project.
+pub fn parse(project: &mut Project, m: &Material, text: String) -> Result<Scene, String> {
     let file = project
         .sources
         .add(format!("<preview of {}>", m.name), text);

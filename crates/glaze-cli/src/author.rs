@@ -162,8 +162,24 @@ pub fn run_gallery(
             }
         }
     }
+    // The build the page's WebGPU check and live view read: every variant
+    // of the default light spec, as `glaze build` writes it.
+    let spec = glaze_compile::LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &project.library)
+        .map_err(|e| fail(e.to_string()))?;
+    let opts = glaze_compile::BuildOptions::new(spec);
+    let built = glaze_compile::build(&project, &opts).map_err(|d| {
+        eprint!("{}", project.sources.render(&d));
+        fail("the project's variants do not build".to_string())
+    })?;
+    built.write(&out.join("variants")).map_err(|e| {
+        fail(format!(
+            "cannot write `{}`: {e}",
+            out.join("variants").display()
+        ))
+    })?;
     // The live view's scenes and glaze's renders of them.
-    let (live_files, _g) = glaze_author::live::files(&mut project, g).map_err(fail)?;
+    let (live_files, _g) =
+        glaze_author::live::files(&mut project, &built.manifest, g).map_err(fail)?;
     for (rel, bytes) in &live_files {
         let path = out.join(rel);
         if let Some(dir) = path.parent() {
@@ -187,22 +203,6 @@ pub fn run_gallery(
         .collect();
     let html = gallery::page(&project, &entries);
     write(&out.join("index.html"), html.as_bytes())?;
-    // The build the page's WebGPU check (and, later, its live view) reads:
-    // every variant of the default light spec, as `glaze build` writes it.
-    let opts = glaze_compile::BuildOptions::new(
-        glaze_compile::LightSpec::parse(glaze_compile::DEFAULT_LIGHTS, &project.library)
-            .map_err(|e| fail(e.to_string()))?,
-    );
-    let built = glaze_compile::build(&project, &opts).map_err(|d| {
-        eprint!("{}", project.sources.render(&d));
-        fail("the project's variants do not build".to_string())
-    })?;
-    built.write(&out.join("variants")).map_err(|e| {
-        fail(format!(
-            "cannot write `{}`: {e}",
-            out.join("variants").display()
-        ))
-    })?;
     write(
         &out.join("webgpu.html"),
         glaze_author::webgpu::CHECK_PAGE.as_bytes(),
