@@ -233,7 +233,8 @@ fn disk_polygon(light: DiskLight, p: vec3<f32>) -> vec3<f32> {
     let axis = select(vec3<f32>(0.0, 0.0, 1.0), nl, dot(nl, nl) > 0.5);
     let t = area_tangent(axis);
     let b = area_bitangent(axis);
-    let rp = light.radius * 1.0130015;
+    // sqrt(2π / (16 sin(2π/16))): the 16-gon of the disk's area.
+    let rp = light.radius * 1.0130015562559769;
     var f = vec3<f32>(0.0);
     if !point {
         var a = rp * t;

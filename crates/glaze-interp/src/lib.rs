@@ -112,6 +112,9 @@ pub struct Interpreter<'m> {
     round: Round,
     globals: Vec<Option<Value>>,
     host: &'m dyn Host,
+    /// The module's WGSL, where known: an f32 literal is read in f64 as
+    /// it is written there.
+    source: Option<&'m str>,
     /// Each active call's local variables, by depth (a pointer argument
     /// names its caller's).
     stack: Vec<Vec<Value>>,
@@ -135,6 +138,7 @@ impl<'m> Interpreter<'m> {
             round: Round(precision == Precision::F32),
             globals: vec![None; module.global_variables.len()],
             host: &NoTextures,
+            source: None,
             stack: Vec::new(),
             first_non_finite: None,
         }
@@ -142,6 +146,14 @@ impl<'m> Interpreter<'m> {
 
     pub fn with_host(mut self, host: &'m dyn Host) -> Self {
         self.host = host;
+        self
+    }
+
+    /// The WGSL `module` was parsed from: in f64 mode each float literal
+    /// is then the number written (`3.14159265358979`, not the f32 nearest
+    /// it).
+    pub fn with_source(mut self, source: &'m str) -> Self {
+        self.source = Some(source);
         self
     }
 
@@ -224,7 +236,8 @@ impl<'m> Interpreter<'m> {
             depth,
         };
         self.stack.truncate(depth as usize);
-        self.stack.push(Vec::with_capacity(function.local_variables.len()));
+        self.stack
+            .push(Vec::with_capacity(function.local_variables.len()));
         for (_, lv) in function.local_variables.iter() {
             let v = match lv.init {
                 Some(init) => self.expr(&mut frame, init, depth)?,
@@ -344,10 +357,10 @@ impl<'m> Interpreter<'m> {
                         flow @ (Flow::Return(_) | Flow::Kill) => break flow,
                         _ => {}
                     }
-                    if let Some(b) = break_if {
-                        if matches!(self.expr(f, *b, depth)?, Value::B(true)) {
-                            break Flow::Next;
-                        }
+                    if let Some(b) = break_if
+                        && matches!(self.expr(f, *b, depth)?, Value::B(true))
+                    {
+                        break Flow::Next;
                     }
                 }
             }
@@ -421,7 +434,12 @@ impl<'m> Interpreter<'m> {
 
     /// The value of `h`: as emitted, or (for what is never emitted:
     /// literals, constants, arguments, variables) computed now.
-    fn expr(&mut self, f: &mut Frame<'m>, h: Handle<Expression>, depth: u32) -> Result<Value, Error> {
+    fn expr(
+        &mut self,
+        f: &mut Frame<'m>,
+        h: Handle<Expression>,
+        depth: u32,
+    ) -> Result<Value, Error> {
         if let Some(v) = &f.values[h.index()] {
             return Ok(v.clone());
         }
@@ -440,16 +458,14 @@ impl<'m> Interpreter<'m> {
     ) -> Result<Value, Error> {
         let span = f.function.expressions.get_span(h);
         let name = f.name;
-        let v = self
-            .compute_inner(f, h, depth)
-            .map_err(|e| match e {
-                Fail::Here(what) => Error {
-                    what,
-                    function: name.into(),
-                    span,
-                },
-                Fail::Inner(e) => e,
-            })?;
+        let v = self.compute_inner(f, h, depth).map_err(|e| match e {
+            Fail::Here(what) => Error {
+                what,
+                function: name.into(),
+                span,
+            },
+            Fail::Inner(e) => e,
+        })?;
         if self.first_non_finite.is_none() && v.any_non_finite() {
             self.first_non_finite = Some(NonFinite {
                 function: name.into(),
@@ -460,6 +476,8 @@ impl<'m> Interpreter<'m> {
         Ok(v)
     }
 
+    // Long: one arm per naga expression kind, in the IR's order, so a
+    // missing kind is easy to spot against naga's `Expression`.
     fn compute_inner(
         &mut self,
         f: &mut Frame<'m>,
@@ -473,7 +491,9 @@ impl<'m> Interpreter<'m> {
             this.expr(f, x, depth).map_err(Fail::Inner)
         };
         Ok(match e {
-            Expression::Literal(l) => literal(*l, r)?,
+            Expression::Literal(l) => {
+                literal(*l, r, self.written(f.function.expressions.get_span(h)))?
+            }
             Expression::Constant(c) => self.constant(module.constants[*c].init)?,
             Expression::ZeroValue(ty) => {
                 zero(module, *ty).ok_or_else(|| Fail::Here("a zero value of this type".into()))?
@@ -493,7 +513,9 @@ impl<'m> Interpreter<'m> {
                 };
                 access(sub(self, f, *base)?, i)?
             }
-            Expression::AccessIndex { base, index } => access(sub(self, f, *base)?, *index as usize)?,
+            Expression::AccessIndex { base, index } => {
+                access(sub(self, f, *base)?, *index as usize)?
+            }
             Expression::Splat { size, value } => {
                 Value::Vector(vec![sub(self, f, *value)?; *size as usize])
             }
@@ -519,13 +541,15 @@ impl<'m> Interpreter<'m> {
                 .get(*i as usize)
                 .cloned()
                 .ok_or_else(|| Fail::Here(format!("argument {i} not given")))?,
-            Expression::GlobalVariable(g) => match module.types[module.global_variables[*g].ty].inner {
-                TypeInner::Image { .. } | TypeInner::Sampler { .. } => Value::Handle(*g),
-                _ => Value::Pointer(Place {
-                    root: Root::Global(*g),
-                    path: Vec::new(),
-                }),
-            },
+            Expression::GlobalVariable(g) => {
+                match module.types[module.global_variables[*g].ty].inner {
+                    TypeInner::Image { .. } | TypeInner::Sampler { .. } => Value::Handle(*g),
+                    _ => Value::Pointer(Place {
+                        root: Root::Global(*g),
+                        path: Vec::new(),
+                    }),
+                }
+            }
             Expression::LocalVariable(l) => Value::Pointer(Place {
                 root: Root::Local(f.depth, *l),
                 path: Vec::new(),
@@ -625,12 +649,20 @@ impl<'m> Interpreter<'m> {
         })
     }
 
+    /// The number a literal's source text spells, where it spells one.
+    fn written(&self, span: Span) -> Option<f64> {
+        let text = self.source?.get(span.to_range()?)?;
+        text.trim_end_matches(['f', 'h']).parse().ok()
+    }
+
     /// A module-scope constant expression.
     fn constant(&mut self, h: Handle<Expression>) -> Result<Value, Fail> {
         let module = self.module;
         let r = self.round;
         Ok(match &module.global_expressions[h] {
-            Expression::Literal(l) => literal(*l, r)?,
+            Expression::Literal(l) => {
+                literal(*l, r, self.written(module.global_expressions.get_span(h)))?
+            }
             Expression::Constant(c) => self.constant(module.constants[*c].init)?,
             Expression::ZeroValue(ty) => {
                 zero(module, *ty).ok_or_else(|| Fail::Here("a zero value of this type".into()))?
@@ -668,9 +700,17 @@ impl From<String> for Fail {
     }
 }
 
-fn literal(l: naga::Literal, r: Round) -> Result<Value, Fail> {
+fn literal(l: naga::Literal, r: Round, written: Option<f64>) -> Result<Value, Fail> {
     use naga::Literal as L;
     Ok(match l {
+        // In f64 the literal the author wrote (from the source where it is
+        // known and rounds to this f32; else the shortest decimal that
+        // does: 0.55, not 0.550000011920929); in f32 the f32.
+        L::F32(x) if !r.0 => Value::F(
+            written
+                .filter(|w| *w as f32 == x)
+                .unwrap_or_else(|| x.to_string().parse().unwrap_or(x as f64)),
+        ),
         L::F32(x) => Value::F(x as f64),
         L::F64(x) | L::AbstractFloat(x) => Value::F(r.f(x)),
         L::I32(x) => Value::I(x),

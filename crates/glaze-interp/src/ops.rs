@@ -33,12 +33,8 @@ fn zip(a: &Value, b: &Value, f: &dyn Fn(&Value, &Value) -> R<Value>) -> R<Value>
         (Some(x), Some(y)) if x.len() == y.len() => Ok(Value::Vector(
             x.iter().zip(y).map(|(p, q)| f(p, q)).collect::<R<_>>()?,
         )),
-        (Some(x), None) => Ok(Value::Vector(
-            x.iter().map(|p| f(p, b)).collect::<R<_>>()?,
-        )),
-        (None, Some(y)) => Ok(Value::Vector(
-            y.iter().map(|q| f(a, q)).collect::<R<_>>()?,
-        )),
+        (Some(x), None) => Ok(Value::Vector(x.iter().map(|p| f(p, b)).collect::<R<_>>()?)),
+        (None, Some(y)) => Ok(Value::Vector(y.iter().map(|q| f(a, q)).collect::<R<_>>()?)),
         (None, None) => f(a, b),
         _ => Err("vectors of different sizes".into()),
     }
@@ -130,7 +126,7 @@ fn scalar_binary(op: Op, a: &Value, b: &Value, r: Round) -> R<Value> {
                 Op::Add => U(x.wrapping_add(y)),
                 Op::Subtract => U(x.wrapping_sub(y)),
                 Op::Multiply => U(x.wrapping_mul(y)),
-                Op::Divide => U(if y == 0 { x } else { x / y }),
+                Op::Divide => U(x.checked_div(y).unwrap_or(x)),
                 Op::Modulo => U(if y == 0 { 0 } else { x % y }),
                 Op::Equal => Value::B(x == y),
                 Op::NotEqual => Value::B(x != y),
@@ -251,6 +247,8 @@ fn floats_of(v: &Value) -> R<Vec<f64>> {
 }
 
 /// A built-in function of `args` (1 to 4 of them).
+// Long: one arm per WGSL built-in, each a line or a few; split, the
+// table would be harder to hold against the WGSL spec.
 pub(crate) fn math(fun: M, args: &[&Value], r: Round) -> R<Value> {
     let a = args[0];
     let arg = |i: usize| -> R<&Value> {
@@ -265,7 +263,9 @@ pub(crate) fn math(fun: M, args: &[&Value], r: Round) -> R<Value> {
         })
     };
     let f2 = |g: fn(f64, f64) -> f64| -> R<Value> {
-        zip(a, arg(1)?, &|p, q| Ok(Value::F(r.f(g(float(p)?, float(q)?)))))
+        zip(a, arg(1)?, &|p, q| {
+            Ok(Value::F(r.f(g(float(p)?, float(q)?))))
+        })
     };
     let f3 = |g: fn(f64, f64, f64) -> f64| -> R<Value> {
         let v = zip3(a, arg(1)?, arg(2)?, &g)?;

@@ -30,7 +30,10 @@ fn f(n: u32) -> f32 {
 }";
     // i = 0, 1 add 1 each; 2 skipped; 3, 4, 6, 7 add themselves; 5 leaves
     // only the switch; 7 > 6 ends the loop.
-    assert_eq!(f64_of(src, vec![Value::U(100)]), 2.0 + 3.0 + 4.0 + 6.0 + 7.0);
+    assert_eq!(
+        f64_of(src, vec![Value::U(100)]),
+        2.0 + 3.0 + 4.0 + 6.0 + 7.0
+    );
 }
 
 #[test]
@@ -85,7 +88,10 @@ fn the_first_non_finite_value_is_located_at_its_expression() {
     let first = it.first_non_finite.expect("inf met");
     assert_eq!(first.value, Value::F(f64::INFINITY));
     let at = first.span.location(src);
-    assert_eq!((at.line_number, &src[first.span.to_range().unwrap()]), (3, "k / d"));
+    assert_eq!(
+        (at.line_number, &src[first.span.to_range().unwrap()]),
+        (3, "k / d")
+    );
 }
 
 #[test]
@@ -100,7 +106,10 @@ fn discard_is_an_outcome_of_a_fragment_entry_point() {
     let src = "@fragment fn f(@location(0) a: f32) -> @location(0) vec4<f32> {\n    if a < 0.5 { discard; }\n    return vec4<f32>(a);\n}";
     let module = naga::front::wgsl::parse_str(src).unwrap();
     let mut it = Interpreter::new(&module, Precision::F64);
-    assert_eq!(it.run("f", vec![Value::F(0.2)]).unwrap(), Outcome::Discarded);
+    assert_eq!(
+        it.run("f", vec![Value::F(0.2)]).unwrap(),
+        Outcome::Discarded
+    );
     assert_eq!(
         it.run("f", vec![Value::F(0.7)]).unwrap(),
         Outcome::Returned(Some(Value::floats(&[0.7; 4])))

@@ -79,7 +79,12 @@ impl Value {
         }
     }
 
-    /// The element `i` of a composite.
+    /// The element `i` of a composite (a vector's component, a matrix's
+    /// column, a struct's member, an array's element).
+    pub fn element_at(&self, i: usize) -> Option<&Value> {
+        self.element(i)
+    }
+
     pub(crate) fn element(&self, i: usize) -> Option<&Value> {
         match self {
             Self::Vector(v) | Self::Matrix(v) | Self::Struct(v) | Self::Array(v) => v.get(i),
@@ -129,7 +134,10 @@ pub fn zero(module: &Module, ty: Handle<naga::Type>) -> Option<Value> {
             rows,
             scalar,
         } => Value::Matrix(vec![
-            Value::Vector(vec![scalar_zero(scalar.kind); *rows as usize]);
+            Value::Vector(vec![
+                scalar_zero(scalar.kind);
+                *rows as usize
+            ]);
             *columns as usize
         ]),
         TypeInner::Struct { members, .. } => Value::Struct(

@@ -10,6 +10,7 @@ pub mod encoding;
 mod error;
 mod formulas;
 pub mod morphological;
+pub mod program;
 mod render;
 pub mod shading;
 pub mod shadow;
@@ -21,7 +22,8 @@ pub mod transparency;
 
 pub use alpha_mode::{FilteredLayer, filtered_layer};
 pub use antialias::{Truth, render_antialiased, truth};
-pub use render::{ReferenceImage, render, render_frame, render_shadow_truth};
+pub use program::{Program, Programs, Which};
+pub use render::{ReferenceImage, render, render_frame, render_shadow_truth, render_with};
 pub use surface::{
     CAPSULE_SAMPLES, KNOWN, ReferenceError, TRUTH, TRUTH_GRID, alpha, alpha_at, area_shape,
     light_sample, light_samples, shade, truth_of,

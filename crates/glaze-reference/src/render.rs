@@ -9,6 +9,7 @@ use glaze_material::MaterialSet;
 use glaze_scene::Scene;
 use rayon::prelude::*;
 
+use crate::program::Programs;
 use crate::surface::{KNOWN, ReferenceError, shade_hit, stage_of};
 use crate::trace::{Hit, Tracer};
 
@@ -48,12 +49,23 @@ pub(crate) struct Sampler<'a> {
     pub scene: &'a Scene,
     pub materials: &'a MaterialSet,
     pub tracer: Tracer,
+    /// Objects shaded by their variant's interpreted code.
+    pub programs: Option<&'a Programs>,
 }
 
 impl<'a> Sampler<'a> {
     pub fn new(scene: &'a Scene, materials: &'a MaterialSet) -> Result<Self, ReferenceError> {
-        for o in &scene.objects {
-            if !KNOWN.contains(&o.material.as_str()) {
+        Self::with_programs(scene, materials, None)
+    }
+
+    pub fn with_programs(
+        scene: &'a Scene,
+        materials: &'a MaterialSet,
+        programs: Option<&'a Programs>,
+    ) -> Result<Self, ReferenceError> {
+        for (i, o) in scene.objects.iter().enumerate() {
+            let interpreted = programs.is_some_and(|p| p.get(i).is_some());
+            if !interpreted && !KNOWN.contains(&o.material.as_str()) {
                 return Err(ReferenceError::NoFormula(o.material.clone()));
             }
         }
@@ -61,6 +73,7 @@ impl<'a> Sampler<'a> {
             scene,
             materials,
             tracer: Tracer::new(scene),
+            programs,
         })
     }
 
@@ -102,7 +115,15 @@ impl<'a> Sampler<'a> {
 
     pub fn shade(&self, hit: Option<&Hit>) -> Result<DVec3, ReferenceError> {
         match hit {
-            Some(h) => shade_hit(self.scene, self.materials, &self.tracer, h),
+            Some(h) => {
+                let t = &self.tracer.tris[h.tri];
+                match self.programs.and_then(|p| Some((p, p.get(t.object)?))) {
+                    Some((all, p)) => p
+                        .shade(all.precision, self.scene, self.materials, t, h.bary)
+                        .map(|s| s.color),
+                    None => shade_hit(self.scene, self.materials, &self.tracer, h),
+                }
+            }
             None => Ok(self.scene.output.background),
         }
     }
@@ -158,6 +179,18 @@ impl<'a> Sampler<'a> {
             object: frame.iter().map(|s| s.id.map(|i| i.0)).collect(),
         }
     }
+}
+
+/// As [`render`], with the objects `programs` holds shaded by their
+/// variant's own code, interpreted (any material, formula or not).
+pub fn render_with(
+    scene: &Scene,
+    materials: &MaterialSet,
+    programs: &Programs,
+) -> Result<ReferenceImage, ReferenceError> {
+    let s = Sampler::with_programs(scene, materials, Some(programs))?;
+    let frame = s.frame((0.5, 0.5))?;
+    Ok(s.image(&frame))
 }
 
 /// Renders `scene` at pixel centres: one sample a pixel, whatever its

@@ -5,7 +5,7 @@
 use glam::{DMat3, DMat4, DVec3, DVec4};
 use glaze_scene::Scene;
 
-pub(crate) struct Tri {
+pub struct Tri {
     pub p: [DVec3; 3],
     pub n: [DVec3; 3],
     /// uv and the world tangent at each vertex.
