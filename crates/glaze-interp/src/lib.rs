@@ -507,7 +507,9 @@ impl<'m> Interpreter<'m> {
             }
             Expression::Access { base, index } => {
                 let i = match sub(self, f, *index)? {
-                    Value::I(i) => i.max(0) as usize,
+                    // A negative index is out of range, as one past the end is.
+                    Value::I(i) => usize::try_from(i)
+                        .map_err(|_| Fail::Here(format!("index {i} out of range")))?,
                     Value::U(i) => i as usize,
                     other => return Err(Fail::Here(format!("an index {other:?}"))),
                 };

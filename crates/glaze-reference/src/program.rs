@@ -38,8 +38,10 @@ pub struct Program {
     /// node, glaze's skeleton).
     pub origins: Vec<(Range<usize>, Origin)>,
     module: Module,
-    lights: Vec<LightBinding>,
-    textures: Vec<TextureBinding>,
+    /// Each bound uniform's value, filled from the scene once.
+    uniforms: Vec<(Handle<naga::GlobalVariable>, Value)>,
+    /// Texture globals → their parameter's name.
+    texture_names: BTreeMap<Handle<naga::GlobalVariable>, String>,
 }
 
 /// Which objects are interpreted.
@@ -58,14 +60,6 @@ pub struct Programs {
 }
 
 impl Programs {
-    /// No object interpreted: the hand formulas alone.
-    pub fn none() -> Self {
-        Self {
-            by_object: Vec::new(),
-            precision: Precision::F64,
-        }
-    }
-
     /// The variants `scene`'s objects draw with, generated from `project`.
     pub fn of(
         project: &Project,
@@ -80,7 +74,7 @@ impl Programs {
             ReferenceError::NoFormula(format!("encoding {}", scene.output.encoding))
         })?;
         let mut by_object = Vec::with_capacity(scene.objects.len());
-        for o in &scene.objects {
+        for (oi, o) in scene.objects.iter().enumerate() {
             let formula = crate::formulas::formula(&o.material).is_some();
             if which == Which::Unformulated && formula {
                 by_object.push(None);
@@ -116,12 +110,21 @@ impl Programs {
             }
             let module = naga::front::wgsl::parse_str(&code.wgsl)
                 .map_err(|e| no(format!("its variant does not parse: {e}")))?;
+            let (uniforms, texture_names) = uniforms(
+                &module,
+                &code.interface.lights,
+                &code.interface.textures,
+                scene,
+                &project.materials,
+                oi,
+            )
+            .map_err(no)?;
             by_object.push(Some(Program {
                 wgsl: code.wgsl,
                 origins: code.origins,
                 module,
-                lights: code.interface.lights,
-                textures: code.interface.textures,
+                uniforms,
+                texture_names,
             }));
         }
         Ok(Self {
@@ -139,7 +142,7 @@ impl Programs {
 struct Textures<'a> {
     object: &'a Object,
     /// Global variable → texture parameter name.
-    names: BTreeMap<Handle<naga::GlobalVariable>, String>,
+    names: &'a BTreeMap<Handle<naga::GlobalVariable>, String>,
 }
 
 impl glaze_interp::Host for Textures<'_> {
@@ -178,96 +181,102 @@ impl Program {
             .find(|(r, _)| r.contains(&at))
             .map(|(r, o)| (o, self.wgsl[r.start..at].matches('\n').count()))
     }
+}
 
-    fn globals(
-        &self,
-        it: &mut Interpreter<'_>,
-        scene: &Scene,
-        materials: &MaterialSet,
-        oi: usize,
-    ) -> Result<BTreeMap<Handle<naga::GlobalVariable>, String>, String> {
-        let module = &self.module;
-        let o = &scene.objects[oi];
-        let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
-        let mut names = BTreeMap::new();
-        for (h, g) in module.global_variables.iter() {
-            let Some(b) = &g.binding else { continue };
-            let value = match (b.group, b.binding) {
-                (glaze_graph::GROUP_FRAME, 0) => {
-                    struct_by_name(module, g.ty, |name, ty| match name {
-                        "view_proj" => from_floats(module, ty, &cols(view_proj)),
-                        "eye" => from_floats(module, ty, &scene.camera.position.to_array()),
-                        _ => None,
-                    })
-                }
-                (glaze_graph::GROUP_FRAME, binding) => {
-                    let Some(lb) = self.lights.iter().find(|l| l.binding == binding) else {
-                        return Err(format!(
-                            "frame binding {binding} (shadow data: the interpreter reads no shadow maps)"
-                        ));
-                    };
-                    if lb.dynamic {
-                        return Err("a dynamic light binding".into());
-                    }
-                    let TypeInner::Array { base, .. } = module.types[g.ty].inner else {
-                        return Err("a light binding that is no array".into());
-                    };
-                    // Each configuration's lights in slot order, each in
-                    // scene order: as the runtime writes them.
-                    let lights: Vec<Value> = lb
-                        .configs
-                        .iter()
-                        .flat_map(|(slot, _)| scene.lights.iter().filter(move |l| l.slot == *slot))
-                        .map(|l| {
-                            struct_by_name(module, base, |name, ty| {
-                                l.values.get(name).and_then(|v| from_floats(module, ty, v))
-                            })
-                        })
-                        .collect::<Option<_>>()
-                        .ok_or("a light struct that is not made of floats")?;
-                    Some(Value::Array(lights))
-                }
-                (glaze_graph::GROUP_MATERIAL, 0) => struct_by_name(module, g.ty, |name, ty| {
-                    from_floats(module, ty, &crate::formulas::param(o, materials, name))
-                }),
-                (glaze_graph::GROUP_MATERIAL, binding) => {
-                    if let Some(t) = self.textures.iter().find(|t| t.texture == binding) {
-                        names.insert(h, t.name.clone());
-                    }
-                    continue;
-                }
-                (glaze_graph::GROUP_OBJECT, 0) => {
-                    struct_by_name(module, g.ty, |name, ty| match name {
-                        "model" => from_floats(module, ty, &cols(o.transform)),
-                        "normal_matrix" => {
-                            from_floats(module, ty, &cols(o.transform.inverse().transpose()))
-                        }
-                        _ => None,
-                    })
-                }
-                (group, binding) => {
+/// The scene's values of a variant's uniforms (by name: the camera, each
+/// light's fields in the runtime's order, the object's parameters and
+/// transform), and its texture globals' parameter names.
+type Uniforms = (
+    Vec<(Handle<naga::GlobalVariable>, Value)>,
+    BTreeMap<Handle<naga::GlobalVariable>, String>,
+);
+
+fn uniforms(
+    module: &Module,
+    light_bindings: &[LightBinding],
+    textures: &[TextureBinding],
+    scene: &Scene,
+    materials: &MaterialSet,
+    oi: usize,
+) -> Result<Uniforms, String> {
+    let o = &scene.objects[oi];
+    let mut out = Vec::new();
+    let view_proj = scene.camera.projection(scene.aspect()) * scene.camera.view();
+    let mut names = BTreeMap::new();
+    for (h, g) in module.global_variables.iter() {
+        let Some(b) = &g.binding else { continue };
+        let value = match (b.group, b.binding) {
+            (glaze_graph::GROUP_FRAME, 0) => struct_by_name(module, g.ty, |name, ty| match name {
+                "view_proj" => from_floats(module, ty, &cols(view_proj)),
+                "eye" => from_floats(module, ty, &scene.camera.position.to_array()),
+                _ => None,
+            }),
+            (glaze_graph::GROUP_FRAME, binding) => {
+                let Some(lb) = light_bindings.iter().find(|l| l.binding == binding) else {
                     return Err(format!(
-                        "group {group} binding {binding} (a transparency form's)"
+                        "frame binding {binding} (shadow data: the interpreter reads no shadow maps)"
                     ));
+                };
+                if lb.dynamic {
+                    return Err("a dynamic light binding".into());
                 }
-            };
-            let value = value.ok_or_else(|| {
-                format!(
-                    "uniform `{}` of a type it cannot fill",
-                    g.name.as_deref().unwrap_or("?")
-                )
-            })?;
-            it.set_global(h, value);
-        }
-        Ok(names)
+                let TypeInner::Array { base, .. } = module.types[g.ty].inner else {
+                    return Err("a light binding that is no array".into());
+                };
+                // Each configuration's lights in slot order, each in
+                // scene order: as the runtime writes them.
+                let lights: Vec<Value> = lb
+                    .configs
+                    .iter()
+                    .flat_map(|(slot, _)| scene.lights.iter().filter(move |l| l.slot == *slot))
+                    .map(|l| {
+                        struct_by_name(module, base, |name, ty| {
+                            l.values.get(name).and_then(|v| from_floats(module, ty, v))
+                        })
+                    })
+                    .collect::<Option<_>>()
+                    .ok_or("a light struct that is not made of floats")?;
+                Some(Value::Array(lights))
+            }
+            (glaze_graph::GROUP_MATERIAL, 0) => struct_by_name(module, g.ty, |name, ty| {
+                from_floats(module, ty, &crate::formulas::param(o, materials, name))
+            }),
+            (glaze_graph::GROUP_MATERIAL, binding) => {
+                if let Some(t) = textures.iter().find(|t| t.texture == binding) {
+                    names.insert(h, t.name.clone());
+                }
+                continue;
+            }
+            (glaze_graph::GROUP_OBJECT, 0) => struct_by_name(module, g.ty, |name, ty| match name {
+                "model" => from_floats(module, ty, &cols(o.transform)),
+                "normal_matrix" => {
+                    from_floats(module, ty, &cols(o.transform.inverse().transpose()))
+                }
+                _ => None,
+            }),
+            (group, binding) => {
+                return Err(format!(
+                    "group {group} binding {binding} (a transparency form's)"
+                ));
+            }
+        };
+        let value = value.ok_or_else(|| {
+            format!(
+                "uniform `{}` of a type it cannot fill",
+                g.name.as_deref().unwrap_or("?")
+            )
+        })?;
+        out.push((h, value));
     }
+    Ok((out, names))
+}
 
+impl Program {
     /// The shade of a point of triangle `t` at barycentrics `b`.
     pub fn shade(
         &self,
         precision: Precision,
         scene: &Scene,
-        materials: &MaterialSet,
         t: &Tri,
         b: DVec3,
     ) -> Result<Shaded, ReferenceError> {
@@ -283,15 +292,17 @@ impl Program {
             };
             fail(format!("the interpreter cannot evaluate {e}{at}"))
         };
-        let mut host = Textures {
+        let host = Textures {
             object: o,
-            names: BTreeMap::new(),
+            names: &self.texture_names,
         };
-        let mut it = Interpreter::new(&self.module, precision).with_source(&self.wgsl);
-        host.names = self
-            .globals(&mut it, scene, materials, t.object)
-            .map_err(fail)?;
-        let it = &mut it.with_host(&host);
+        let mut it = Interpreter::new(&self.module, precision)
+            .with_source(&self.wgsl)
+            .with_host(&host);
+        for (h, v) in &self.uniforms {
+            it.set_global(*h, v.clone());
+        }
+        let it = &mut it;
         let vs = self
             .module
             .entry_points

@@ -119,7 +119,7 @@ impl<'a> Sampler<'a> {
                 let t = &self.tracer.tris[h.tri];
                 match self.programs.and_then(|p| Some((p, p.get(t.object)?))) {
                     Some((all, p)) => p
-                        .shade(all.precision, self.scene, self.materials, t, h.bary)
+                        .shade(all.precision, self.scene, t, h.bary)
                         .map(|s| s.color),
                     None => shade_hit(self.scene, self.materials, &self.tracer, h),
                 }
