@@ -2,6 +2,8 @@
 //! the gallery page loaded in a real browser (headless Chromium), and
 //! `glaze watch` through a broken and a fixed save.
 
+mod fs_support;
+use fs_support::copy_dir;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -290,19 +292,6 @@ fn watch_copy(
         });
     }
     (d, out, child, rx)
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let t = to.join(e.file_name());
-        if e.file_type().unwrap().is_dir() {
-            copy_dir(&e.path(), &t);
-        } else {
-            std::fs::copy(e.path(), &t).unwrap();
-        }
-    }
 }
 
 #[test]

@@ -7,26 +7,14 @@
 
 mod gpu_support;
 
-use std::path::Path;
+mod fs_support;
+use fs_support::copy_dir;
 
 use glaze_compile::{LoadOptions, Project};
 use glaze_interp::Precision;
 use glaze_reference::{Programs, Which, render_with};
 use glaze_runtime::{Backend, Gpu};
 use gpu_support::{Tolerance, compare_images, root, scene_text};
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let e = e.unwrap();
-        let path = e.path();
-        if path.is_dir() {
-            copy_dir(&path, &to.join(e.file_name()));
-        } else {
-            std::fs::copy(&path, to.join(e.file_name())).unwrap();
-        }
-    }
-}
 
 /// The shipped project with `toon` among its materials and the falloff
 /// `inverse_cube_soft` in its library (point lights may take it).

@@ -6,8 +6,11 @@
 //! Messages are snapshotted.
 
 mod common;
+mod fs_support;
 
 use std::path::{Path, PathBuf};
+
+use fs_support::copy_dir;
 
 use glaze_compile::{BuildOptions, BuildOutput, Cache, LightSpec, Project, Shard, Target};
 
@@ -188,19 +191,6 @@ fn parts_of_different_builds_are_refused_naming_what_differs() {
     assert!(e.contains("records no build"), "{e}");
     snapshot("no-build-record", &e.replace('\\', "/"));
     std::fs::remove_dir_all(&d).unwrap();
-}
-
-fn copy_dir(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for e in std::fs::read_dir(from).unwrap() {
-        let p = e.unwrap().path();
-        let t = to.join(p.file_name().unwrap());
-        if p.is_dir() {
-            copy_dir(&p, &t);
-        } else {
-            std::fs::copy(&p, &t).unwrap();
-        }
-    }
 }
 
 fn entries(dir: &Path) -> Vec<PathBuf> {
