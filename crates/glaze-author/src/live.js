@@ -185,7 +185,11 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     const frame = new ArrayBuffer(112);
     new Float32Array(frame, 0, 16).set(camera ? camera.view_proj : m.view_proj);
     new Float32Array(frame, 64, 3).set(camera ? camera.eye : m.eye);
-    const frameBuf = buf(frame, U.UNIFORM);
+    // This draw's buffers and textures, freed once it is submitted (the
+    // frame, `color`, is the caller's).
+    const made = [];
+    const tmp = (r) => { made.push(r); return r; };
+    const frameBuf = tmp(buf(frame, U.UNIFORM));
     const entries0 = [{binding: 0, resource: {buffer: frameBuf}}];
     for (const b of v.light_bindings) {
       const layout = manifest.light_layouts.find((l) => l.kind === b.kind);
@@ -198,11 +202,11 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
           new Float32Array(data, base + i * layout.stride + offset, n).set(l.fields[name] || new Array(n).fill(0));
         }
       });
-      entries0.push({binding: b.binding, resource: {buffer: buf(data, b.dynamic ? U.STORAGE : U.UNIFORM)}});
+      entries0.push({binding: b.binding, resource: {buffer: tmp(buf(data, b.dynamic ? U.STORAGE : U.UNIFORM))}});
     }
     const paramBytes = new ArrayBuffer(Math.max(16, rec.params_size));
     for (const p of rec.params) new Float32Array(paramBytes, p.offset, p.size / 4).set(params[p.name]);
-    const paramBuf = buf(paramBytes, U.UNIFORM);
+    const paramBuf = tmp(buf(paramBytes, U.UNIFORM));
     const pipe = await pipeline(v);
     const entries1 = [];
     if (rec.params_size > 0) entries1.push({binding: 0, resource: {buffer: paramBuf}});
@@ -210,8 +214,8 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     if (v.hoist) {
       const h = await hoist(v);
       const size = Math.max(16, v.hoist.size);
-      const storage = device.createBuffer({size, usage: U.STORAGE | U.COPY_SRC});
-      const uniform = device.createBuffer({size, usage: U.UNIFORM | U.COPY_DST});
+      const storage = tmp(device.createBuffer({size, usage: U.STORAGE | U.COPY_SRC}));
+      const uniform = tmp(device.createBuffer({size, usage: U.UNIFORM | U.COPY_DST}));
       const he = [{binding: 1, resource: {buffer: storage}}];
       if (rec.params_size > 0) he.unshift({binding: 0, resource: {buffer: paramBuf}});
       const pass = enc.beginComputePass();
@@ -224,7 +228,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     }
     for (const t of (v.textures || [])) {
       const d = m.textures[t.name];
-      const tex = device.createTexture({size: [1, 1], format: d.color_space === 'srgb' ? 'rgba8unorm-srgb' : 'rgba8unorm', usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST});
+      const tex = tmp(device.createTexture({size: [1, 1], format: d.color_space === 'srgb' ? 'rgba8unorm-srgb' : 'rgba8unorm', usage: GPUTextureUsage.TEXTURE_BINDING | GPUTextureUsage.COPY_DST}));
       device.queue.writeTexture({texture: tex}, new Uint8Array(d.codes), {bytesPerRow: 4}, [1, 1]);
       const filter = d.filter === 'nearest' ? 'nearest' : 'linear';
       const address = {repeat: 'repeat', clamp: 'clamp-to-edge', mirror: 'mirror-repeat'}[d.address];
@@ -232,7 +236,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
       entries1.push({binding: t.sampler, resource: device.createSampler({magFilter: filter, minFilter: filter, mipmapFilter: filter, addressModeU: address, addressModeV: address})});
     }
     const color = device.createTexture({size: [m.width, m.height], format: 'rgba16float', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.TEXTURE_BINDING});
-    const depth = device.createTexture({size: [m.width, m.height], format: 'depth32float', usage: GPUTextureUsage.RENDER_ATTACHMENT});
+    const depth = tmp(device.createTexture({size: [m.width, m.height], format: 'depth32float', usage: GPUTextureUsage.RENDER_ATTACHMENT}));
     const [r, g, b] = m.background;
     const pass = enc.beginRenderPass({
       colorAttachments: [{view: color.createView(), clearValue: {r, g, b, a: 1}, loadOp: 'clear', storeOp: 'store'}],
@@ -249,16 +253,18 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
       new Float32Array(object, 0, 16).set(o.model);
       new Float32Array(object, 64, 16).set(o.normal);
       new Uint32Array(object, 128, 4).set([0, oi, 0, 0]);
-      group(2, [{binding: 0, resource: {buffer: buf(object, U.UNIFORM)}}]);
+      group(2, [{binding: 0, resource: {buffer: tmp(buf(object, U.UNIFORM))}}]);
       const mesh = meshes[o.mesh];
       pass.setVertexBuffer(0, mesh.s0);
-      pass.setVertexBuffer(1, buf(new Float32Array([...o.model, ...o.normal]), U.VERTEX));
+      pass.setVertexBuffer(1, tmp(buf(new Float32Array([...o.model, ...o.normal]), U.VERTEX)));
       pass.setVertexBuffer(2, mesh.s2);
       pass.setIndexBuffer(mesh.index, 'uint32');
       pass.drawIndexed(mesh.count);
     });
     pass.end();
     device.queue.submit([enc.finish()]);
+    // Destroyed once the submitted work that uses them is done.
+    for (const r of made) r.destroy();
     return {color, variant: v};
   };
   // The encoded frame into `view` (a canvas's or an offscreen texture's).
@@ -272,7 +278,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     pass.end();
     device.queue.submit([enc.finish()]);
   };
-  // The frame's 8-bit codes, read back.
+  // The frame's 8-bit codes, read back; the frame is freed.
   const codes = async (color, w, h) => {
     const t = device.createTexture({size: [w, h], format: 'rgba8unorm', usage: GPUTextureUsage.RENDER_ATTACHMENT | GPUTextureUsage.COPY_SRC});
     present(color, t.createView(), 'rgba8unorm');
@@ -286,6 +292,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
     const px = new Uint8Array(w * h * 4);
     for (let y = 0; y < h; y++) px.set(data.subarray(y * row, y * row + w * 4), y * w * 4);
     out.unmap();
+    out.destroy(); t.destroy(); color.destroy();
     return px;
   };
   const expected = async (path, w, h) => {
@@ -336,6 +343,7 @@ fn encode_srgb(c: vec3<f32>) -> vec3<f32> {
       const r = await draw(m, state.params, state.features, lights(), camera());
       if (r.why) { status.textContent = ' ' + r.why; return null; }
       present(r.color, ctx.getCurrentTexture().createView(), format);
+      r.color.destroy();
       status.textContent = ' live: ' + r.variant.wgsl;
       return r;
     };
