@@ -22,6 +22,7 @@
 //! assert_eq!(v, Some(glaze_interp::Value::F(2.5)));
 //! ```
 
+mod masking;
 mod ops;
 mod value;
 
@@ -75,12 +76,18 @@ pub struct Error {
     pub span: Span,
 }
 
-/// The first expression whose value held a NaN or an infinity.
+/// An expression whose value held a NaN or an infinity.
 #[derive(Clone, Debug, PartialEq)]
 pub struct NonFinite {
     pub function: String,
     pub span: Span,
     pub value: Value,
+    /// Where it was computed: the call depth, the expression, and the
+    /// call statements' results that led there (one per enclosing
+    /// depth), so that a caller that masks the value can retract it.
+    depth: u32,
+    handle: Handle<Expression>,
+    calls: Vec<Option<Handle<Expression>>>,
 }
 
 /// What an entry point or function did.
@@ -118,8 +125,11 @@ pub struct Interpreter<'m> {
     /// Each active call's local variables, by depth (a pointer argument
     /// names its caller's).
     stack: Vec<Vec<Value>>,
-    /// The first non-finite value met, with where.
-    pub first_non_finite: Option<NonFinite>,
+    /// The non-finite values met and not masked since (see
+    /// [`Interpreter::first_non_finite`]), in evaluation order.
+    non_finite: Vec<NonFinite>,
+    /// The result of each active call statement, by depth.
+    calls: Vec<Option<Handle<Expression>>>,
 }
 
 struct Frame<'a> {
@@ -140,7 +150,8 @@ impl<'m> Interpreter<'m> {
             host: &NoTextures,
             source: None,
             stack: Vec::new(),
-            first_non_finite: None,
+            non_finite: Vec::new(),
+            calls: Vec::new(),
         }
     }
 
@@ -155,6 +166,16 @@ impl<'m> Interpreter<'m> {
     pub fn with_source(mut self, source: &'m str) -> Self {
         self.source = Some(source);
         self
+    }
+
+    /// The first NaN or infinity met that reached a result: a value that
+    /// a later operation masked (the branch `select` did not take, the
+    /// infinity `min` clamped, a comparison's operand) is retracted, so
+    /// that `select(0.0, d * inverseSqrt(r2), r2 > 1e-30)` at r2 = 0 is
+    /// not reported. A value masked by control flow (stored, then left
+    /// unused by an `if`) stays recorded.
+    pub fn first_non_finite(&self) -> Option<&NonFinite> {
+        self.non_finite.first()
     }
 
     pub fn module(&self) -> &'m Module {
@@ -397,7 +418,11 @@ impl<'m> Interpreter<'m> {
                     .collect::<Result<Vec<_>, _>>()?;
                 let callee = &self.module.functions[*function];
                 let name = callee.name.as_deref().unwrap_or("<unnamed>");
-                let out = match self.invoke(callee, name, args, depth + 1)? {
+                self.calls.truncate(depth as usize);
+                self.calls.push(*result);
+                let out = self.invoke(callee, name, args, depth + 1);
+                self.calls.truncate(depth as usize);
+                let out = match out? {
                     Outcome::Returned(v) => v,
                     Outcome::Discarded => return Ok(Flow::Kill),
                 };
@@ -466,12 +491,23 @@ impl<'m> Interpreter<'m> {
             },
             Fail::Inner(e) => e,
         })?;
-        if self.first_non_finite.is_none() && v.any_non_finite() {
-            self.first_non_finite = Some(NonFinite {
-                function: name.into(),
-                span,
-                value: v.clone(),
-            });
+        if v.any_non_finite() {
+            if self.non_finite.len() < masking::MAX_RECORDS {
+                self.non_finite.push(NonFinite {
+                    function: name.into(),
+                    span,
+                    value: v.clone(),
+                    depth,
+                    handle: h,
+                    calls: self
+                        .calls
+                        .get(..depth as usize)
+                        .map(<[_]>::to_vec)
+                        .unwrap_or_default(),
+                });
+            }
+        } else if !self.non_finite.is_empty() {
+            masking::retract(&mut self.non_finite, f.function, &f.values, h, depth);
         }
         Ok(v)
     }

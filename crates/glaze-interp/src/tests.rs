@@ -85,7 +85,7 @@ fn the_first_non_finite_value_is_located_at_its_expression() {
     let mut it = Interpreter::new(&module, Precision::F64);
     let v = it.call("f", vec![Value::F(0.0)]).unwrap();
     assert!(matches!(v, Some(Value::F(x)) if x.is_nan()));
-    let first = it.first_non_finite.expect("inf met");
+    let first = it.first_non_finite().expect("inf met").clone();
     assert_eq!(first.value, Value::F(f64::INFINITY));
     let at = first.span.location(src);
     assert_eq!(
@@ -137,4 +137,28 @@ fn f(x: vec3<f32>) -> f32 {
 fn integer_division_by_zero_is_defined_as_wgsl_defines_it() {
     let src = "fn f(a: i32, b: i32) -> f32 { return f32(a / b) + 10.0 * f32(a % b); }";
     assert_eq!(f64_of(src, vec![Value::I(7), Value::I(0)]), 7.0);
+}
+
+#[test]
+fn a_masked_infinity_is_not_reported_but_the_one_that_propagates_is() {
+    // `towards` at r2 = 0: inverseSqrt(0) is inf, d * inf is NaN, and the
+    // select throws both away. The falloff's 1 / r2 reaches the result.
+    let src = "fn towards(d: vec3<f32>) -> vec3<f32> {\n    let r2 = dot(d, d);\n    return select(vec3<f32>(0.0), d * inverseSqrt(r2), r2 > 1e-30);\n}\nfn f(r: f32) -> f32 {\n    let l = towards(vec3<f32>(r, 0.0, 0.0));\n    let clamped = min(1.0 / r, 1e8);\n    let falloff = 1.0 / (r * r);\n    return l.x + clamped + falloff;\n}";
+    let module = naga::front::wgsl::parse_str(src).unwrap();
+    let mut it = Interpreter::new(&module, Precision::F32);
+    let v = it.call("f", vec![Value::F(0.0)]).unwrap();
+    assert_eq!(v, Some(Value::F(f64::INFINITY)));
+    let first = it.first_non_finite().expect("the falloff's inf");
+    assert_eq!(&src[first.span.to_range().unwrap()], "1.0 / (r * r)");
+    assert_eq!(first.function, "f");
+    // Where nothing propagates, nothing is left.
+    let guarded =
+        "fn g(r: f32) -> f32 {\n    return select(0.0, 1.0 / r, r > 0.0) + min(1.0 / r, 1e8);\n}";
+    let module = naga::front::wgsl::parse_str(guarded).unwrap();
+    let mut it = Interpreter::new(&module, Precision::F32);
+    assert_eq!(
+        it.call("g", vec![Value::F(0.0)]).unwrap(),
+        Some(Value::F(1e8))
+    );
+    assert_eq!(it.first_non_finite(), None);
 }
