@@ -46,6 +46,7 @@ mod antialias;
 mod area;
 mod brdf;
 mod families;
+mod material;
 mod plot;
 mod shadows;
 mod texture;
@@ -71,6 +72,10 @@ pub struct Options<'a> {
     pub backend: Option<Backend>,
     /// Only these families (`None`: all of them).
     pub only: Option<&'a [String]>,
+    /// Instead of the suite: this material's own families
+    /// (`<name>-features`, `<name>-lights-<kind>`), priced against its
+    /// interpreted f64 reference.
+    pub material: Option<&'a str>,
 }
 
 /// Every family, in run order.
@@ -310,6 +315,25 @@ pub fn run(
             "no family `{f}`; the families are {}",
             FAMILIES.join(", ")
         ));
+    }
+    if let Some(name) = opts.material {
+        let run = Run {
+            project: std::sync::Arc::new(project.clone()),
+            opts,
+            backend,
+        };
+        let entries = material::material(&run, &mut project, name, progress)?;
+        return Ok(Report {
+            date: date.to_string(),
+            adapter,
+            backend: backend.to_string(),
+            quick: opts.quick,
+            frames: opts.frames(),
+            warmup: opts.warmup(),
+            entries,
+            crops: Vec::new(),
+            curves: Vec::new(),
+        });
     }
     let mut scenes = families::Scenes::new(&mut project, opts)?;
     let mut aa_scenes = antialias::AaScenes::new(&mut project, opts)?;

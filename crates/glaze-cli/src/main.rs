@@ -20,6 +20,7 @@ mod accuracy;
 mod author;
 mod build;
 mod messages;
+mod numerics;
 #[cfg(feature = "render")]
 mod render;
 mod scene;
@@ -156,8 +157,15 @@ enum Command {
         #[arg(long, default_value = DEFAULT_LIGHTS)]
         lights: String,
         /// Files to check (.toml materials, .wgsl templates, library.toml).
-        #[arg(required = true)]
+        #[arg(required_unless_present = "numerics")]
         files: Vec<PathBuf>,
+        /// Instead: run MATERIAL's hard cases (a light on the shaded
+        /// point, grazing and behind, huge and tiny intensities, every
+        /// light field and parameter at its ends, degenerate cones,
+        /// unnormalised normals) in f32 and f64; report each NaN, infinity
+        /// or far value at the template line that produced it.
+        #[arg(long, value_name = "MATERIAL", conflicts_with = "files")]
+        numerics: Option<String>,
         #[command(flatten)]
         budget: Budget,
     },
@@ -185,6 +193,12 @@ enum Command {
         /// antialiasing, transparency).
         #[arg(long, value_delimiter = ',')]
         only: Option<Vec<String>>,
+        /// Instead of the suite: price this material of the project (any,
+        /// the user's own included) against its own f64 reference — each
+        /// feature combination, each evaluation of each area light it
+        /// takes.
+        #[arg(long, value_name = "NAME", conflicts_with = "only")]
+        material: Option<String>,
     },
     /// A contact sheet of a material: one labelled tile per feature
     /// combination on the standard preview scene (a ball before a
@@ -385,19 +399,26 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             quick,
             backend,
             only,
+            material,
         } => accuracy_command(
             &dirs,
             &out,
             markdown.as_deref(),
             quick,
             backend.as_deref(),
-            only,
+            (only, material),
         ),
+        Command::Check {
+            dirs,
+            numerics: Some(material),
+            ..
+        } => numerics::run(&load(&dirs, Vec::new())?, &material),
         Command::Check {
             dirs,
             lights: spec,
             files,
             budget,
+            numerics: None,
         } => {
             let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
             opts.extra_files = files.clone();
@@ -460,7 +481,7 @@ fn accuracy_command(
     markdown: Option<&std::path::Path>,
     quick: bool,
     backend: Option<&str>,
-    only: Option<Vec<String>>,
+    (only, material): (Option<Vec<String>>, Option<String>),
 ) -> Result<(), ExitCode> {
     let project = load(dirs, Vec::new())?;
     let command = std::iter::once("glaze".to_string())
@@ -481,6 +502,7 @@ fn accuracy_command(
                     ExitCode::FAILURE
                 })?,
             only: only.as_deref(),
+            material: material.as_deref(),
         },
         &command,
     )

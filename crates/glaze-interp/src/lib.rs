@@ -26,6 +26,8 @@ mod masking;
 mod ops;
 mod value;
 
+use std::collections::BTreeMap;
+
 use naga::{Expression, Function, Handle, Module, Span, Statement, TypeInner};
 
 use ops::Round;
@@ -87,7 +89,7 @@ pub struct NonFinite {
     /// depth), so that a caller that masks the value can retract it.
     depth: u32,
     handle: Handle<Expression>,
-    calls: Vec<Option<Handle<Expression>>>,
+    calls: Vec<u64>,
 }
 
 /// What an entry point or function did.
@@ -128,8 +130,11 @@ pub struct Interpreter<'m> {
     /// The non-finite values met and not masked since (see
     /// [`Interpreter::first_non_finite`]), in evaluation order.
     non_finite: Vec<NonFinite>,
-    /// The result of each active call statement, by depth.
-    calls: Vec<Option<Handle<Expression>>>,
+    /// Each active call statement's serial number, by depth: a record
+    /// made inside a call names it, so that masking the call's result
+    /// retracts that call's records and no earlier iteration's.
+    calls: Vec<u64>,
+    next_call: u64,
 }
 
 struct Frame<'a> {
@@ -139,6 +144,8 @@ struct Frame<'a> {
     values: Vec<Option<Value>>,
     /// Its index in the interpreter's stack of locals.
     depth: u32,
+    /// Each call result's call, by serial number (see `calls`).
+    call_serials: BTreeMap<Handle<Expression>, u64>,
 }
 
 impl<'m> Interpreter<'m> {
@@ -152,6 +159,7 @@ impl<'m> Interpreter<'m> {
             stack: Vec::new(),
             non_finite: Vec::new(),
             calls: Vec::new(),
+            next_call: 0,
         }
     }
 
@@ -255,6 +263,7 @@ impl<'m> Interpreter<'m> {
             args,
             values: vec![None; function.expressions.len()],
             depth,
+            call_serials: BTreeMap::new(),
         };
         self.stack.truncate(depth as usize);
         self.stack
@@ -418,10 +427,15 @@ impl<'m> Interpreter<'m> {
                     .collect::<Result<Vec<_>, _>>()?;
                 let callee = &self.module.functions[*function];
                 let name = callee.name.as_deref().unwrap_or("<unnamed>");
+                let serial = self.next_call;
+                self.next_call += 1;
                 self.calls.truncate(depth as usize);
-                self.calls.push(*result);
+                self.calls.push(serial);
                 let out = self.invoke(callee, name, args, depth + 1);
                 self.calls.truncate(depth as usize);
+                if let Some(r) = result {
+                    f.call_serials.insert(*r, serial);
+                }
                 let out = match out? {
                     Outcome::Returned(v) => v,
                     Outcome::Discarded => return Ok(Flow::Kill),
@@ -507,7 +521,7 @@ impl<'m> Interpreter<'m> {
                 });
             }
         } else if !self.non_finite.is_empty() {
-            masking::retract(&mut self.non_finite, f.function, &f.values, h, depth);
+            masking::retract(&mut self.non_finite, f, h);
         }
         Ok(v)
     }

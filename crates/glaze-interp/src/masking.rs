@@ -7,10 +7,9 @@
 
 use std::collections::BTreeSet;
 
-use naga::{Expression, Function, Handle};
+use naga::{Expression, Handle};
 
-use crate::NonFinite;
-use crate::value::Value;
+use crate::{Frame, NonFinite};
 
 /// Records kept at most: past it, later non-finite values are not
 /// recorded (the first ones are what a report names).
@@ -49,22 +48,17 @@ fn operands(e: &Expression) -> Vec<Handle<Expression>> {
     }
 }
 
-/// After expression `h` of `function` (at call depth `depth`) came out
-/// finite: retract the records its non-finite operands were built from.
-pub(crate) fn retract(
-    records: &mut Vec<NonFinite>,
-    function: &Function,
-    values: &[Option<Value>],
-    h: Handle<Expression>,
-    depth: u32,
-) {
+/// After expression `h` of frame `f` came out finite: retract the
+/// records its non-finite operands were built from.
+pub(crate) fn retract(records: &mut Vec<NonFinite>, f: &Frame<'_>, h: Handle<Expression>) {
+    let expressions = &f.function.expressions;
     let non_finite = |x: &Handle<Expression>| {
-        values
+        f.values
             .get(x.index())
             .and_then(Option::as_ref)
-            .is_some_and(Value::any_non_finite)
+            .is_some_and(|v| v.any_non_finite())
     };
-    let masked: Vec<Handle<Expression>> = operands(&function.expressions[h])
+    let masked: Vec<Handle<Expression>> = operands(&expressions[h])
         .into_iter()
         .filter(non_finite)
         .collect();
@@ -75,18 +69,17 @@ pub(crate) fn retract(
     let mut todo = masked;
     while let Some(x) = todo.pop() {
         if closure.insert(x) {
-            todo.extend(operands(&function.expressions[x]));
+            todo.extend(operands(&expressions[x]));
         }
     }
-    let d = depth as usize;
+    let calls: BTreeSet<u64> = closure
+        .iter()
+        .filter_map(|x| f.call_serials.get(x).copied())
+        .collect();
+    let (depth, d) = (f.depth, f.depth as usize);
     records.retain(|r| {
         let here = r.depth == depth && closure.contains(&r.handle);
-        let inside = r.depth > depth
-            && r.calls
-                .get(d)
-                .copied()
-                .flatten()
-                .is_some_and(|c| closure.contains(&c));
+        let inside = r.depth > depth && r.calls.get(d).is_some_and(|c| calls.contains(c));
         !(here || inside)
     });
 }

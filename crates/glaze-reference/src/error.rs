@@ -4,4 +4,6 @@
 pub enum ReferenceError {
     #[error("glaze-reference has no formula for material `{0}`")]
     NoFormula(String),
+    #[error("`{0}` is no concrete material of the project")]
+    UnknownMaterial(String),
 }

@@ -10,6 +10,7 @@ pub mod encoding;
 mod error;
 mod formulas;
 pub mod morphological;
+pub mod numerics;
 pub mod program;
 mod render;
 pub mod shading;

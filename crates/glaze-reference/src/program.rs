@@ -42,6 +42,8 @@ pub struct Program {
     uniforms: Vec<(Handle<naga::GlobalVariable>, Value)>,
     /// Texture globals → their parameter's name.
     texture_names: BTreeMap<Handle<naga::GlobalVariable>, String>,
+    light_bindings: Vec<LightBinding>,
+    texture_bindings: Vec<TextureBinding>,
 }
 
 /// Which objects are interpreted.
@@ -69,7 +71,6 @@ impl Programs {
     ) -> Result<Self, ReferenceError> {
         // Every count exact: the reference never needs a dynamic loop.
         let keys = KeySpace::new(project, Specialization::up_to(u32::MAX));
-        let counts = scene.light_counts();
         let workflow = scene.workflow(&project.library).ok_or_else(|| {
             ReferenceError::NoFormula(format!("encoding {}", scene.output.encoding))
         })?;
@@ -80,52 +81,9 @@ impl Programs {
                 by_object.push(None);
                 continue;
             }
-            let no = |what: String| ReferenceError::NoFormula(format!("{}: {what}", o.material));
-            if o.alpha_cutoff.is_some() {
-                return Err(no(
-                    "an alpha cutoff (the interpreter shades opaque objects)".into(),
-                ));
-            }
-            let m = project
-                .materials
-                .get(&o.material)
-                .ok_or_else(|| no("not in the project".into()))?;
-            let index = keys
-                .index(&o.material)
-                .ok_or_else(|| no("not a concrete material".into()))?;
-            let lights = keys
-                .lights(&project.library, index, &counts)
-                .map_err(|e| no(e.to_string()))?;
-            let key = keys.key(index, &o.features, lights);
-            let spec = VariantSpec::new(key, o.features.clone(), FragmentOutput::Opaque)
-                .with_workflow(workflow);
-            let graph = project
-                .graph(m)
-                .map_err(|_| no("its graph does not build".into()))?;
-            let code = glaze_compile::prepare(&graph, &spec, false).generate(&spec.lights);
-            if code.interface.shadows {
-                return Err(no(
-                    "shadowed lights (the interpreter reads no shadow maps)".into()
-                ));
-            }
-            let module = naga::front::wgsl::parse_str(&code.wgsl)
-                .map_err(|e| no(format!("its variant does not parse: {e}")))?;
-            let (uniforms, texture_names) = uniforms(
-                &module,
-                &code.interface.lights,
-                &code.interface.textures,
-                scene,
-                &project.materials,
-                oi,
-            )
-            .map_err(no)?;
-            by_object.push(Some(Program {
-                wgsl: code.wgsl,
-                origins: code.origins,
-                module,
-                uniforms,
-                texture_names,
-            }));
+            by_object.push(Some(Program::generate(
+                project, &keys, scene, oi, workflow,
+            )?));
         }
         Ok(Self {
             by_object,
@@ -135,6 +93,84 @@ impl Programs {
 
     pub fn get(&self, object: usize) -> Option<&Program> {
         self.by_object.get(object).and_then(Option::as_ref)
+    }
+}
+
+impl Program {
+    /// The variant object `oi` of `scene` draws with (every light count
+    /// exact under `keys`), with its uniforms filled from the scene.
+    pub fn generate(
+        project: &Project,
+        keys: &KeySpace,
+        scene: &Scene,
+        oi: usize,
+        workflow: glaze_key::Workflow,
+    ) -> Result<Self, ReferenceError> {
+        let o = &scene.objects[oi];
+        let no = |what: String| ReferenceError::NoFormula(format!("{}: {what}", o.material));
+        if o.alpha_cutoff.is_some() {
+            return Err(no(
+                "an alpha cutoff (the interpreter shades opaque objects)".into(),
+            ));
+        }
+        let m = project
+            .materials
+            .get(&o.material)
+            .ok_or_else(|| no("not in the project".into()))?;
+        let index = keys
+            .index(&o.material)
+            .ok_or_else(|| no("not a concrete material".into()))?;
+        let lights = keys
+            .lights(&project.library, index, &scene.light_counts())
+            .map_err(|e| no(e.to_string()))?;
+        let key = keys.key(index, &o.features, lights);
+        let spec = VariantSpec::new(key, o.features.clone(), FragmentOutput::Opaque)
+            .with_workflow(workflow);
+        let graph = project
+            .graph(m)
+            .map_err(|_| no("its graph does not build".into()))?;
+        let code = glaze_compile::prepare(&graph, &spec, false).generate(&spec.lights);
+        if code.interface.shadows {
+            return Err(no(
+                "shadowed lights (the interpreter reads no shadow maps)".into()
+            ));
+        }
+        let module = naga::front::wgsl::parse_str(&code.wgsl)
+            .map_err(|e| no(format!("its variant does not parse: {e}")))?;
+        let mut p = Program {
+            wgsl: code.wgsl,
+            origins: code.origins,
+            module,
+            uniforms: Vec::new(),
+            texture_names: BTreeMap::new(),
+            light_bindings: code.interface.lights,
+            texture_bindings: code.interface.textures,
+        };
+        p.refill(scene, &project.materials, oi)?;
+        Ok(p)
+    }
+
+    /// Fills the uniforms again from `scene` — another placement of the
+    /// same lights, other parameters —, whose object `oi` draws with this
+    /// variant (same material, features and light counts).
+    pub fn refill(
+        &mut self,
+        scene: &Scene,
+        materials: &MaterialSet,
+        oi: usize,
+    ) -> Result<(), ReferenceError> {
+        let (u, t) = uniforms(
+            &self.module,
+            &self.light_bindings,
+            &self.texture_bindings,
+            scene,
+            materials,
+            oi,
+        )
+        .map_err(|e| ReferenceError::NoFormula(format!("{}: {e}", scene.objects[oi].material)))?;
+        self.uniforms = u;
+        self.texture_names = t;
+        Ok(())
     }
 }
 
@@ -169,17 +205,30 @@ fn cols(m: DMat4) -> Vec<f64> {
 pub struct Shaded {
     pub color: DVec3,
     pub alpha: f64,
+    /// The fragment stage's output as returned (unclamped).
+    pub output: Vec<f64>,
+    /// The first NaN or infinity that reached a result, in either stage.
+    pub non_finite: Option<glaze_interp::NonFinite>,
 }
 
 impl Program {
     /// Where in the user's files `span` of the variant comes from: the
     /// template declaration or node, and the line within it.
     pub fn origin(&self, span: naga::Span) -> Option<(&Origin, usize)> {
+        let (o, offset) = self.origin_offset(span)?;
+        let start = span.to_range()?.start - offset;
+        Some((o, self.wgsl[start..start + offset].matches('\n').count()))
+    }
+
+    /// Like [`Program::origin`], with the byte offset of `span` from the
+    /// start of its declaration or node (a template is copied verbatim: the
+    /// same offset in its file).
+    pub fn origin_offset(&self, span: naga::Span) -> Option<(&Origin, usize)> {
         let at = span.to_range()?.start;
         self.origins
             .iter()
             .find(|(r, _)| r.contains(&at))
-            .map(|(r, o)| (o, self.wgsl[r.start..at].matches('\n').count()))
+            .map(|(r, o)| (o, at - r.start))
     }
 }
 
@@ -362,6 +411,8 @@ impl Program {
         Ok(Shaded {
             color: DVec3::new(color[0], color[1], color[2]),
             alpha: color.get(3).copied().unwrap_or(1.0).clamp(0.0, 1.0),
+            non_finite: it.first_non_finite().cloned(),
+            output: color,
         })
     }
 }

@@ -1,0 +1,613 @@
+//! `glaze check --numerics`: a material's own variant code run over the
+//! hard cases — a light on the shaded point, grazing and behind it,
+//! huge and tiny intensities and distances, every light field at the ends
+//! of its range, degenerate cones and zero-size lights, the eye on the
+//! point, unnormalised and zero normals, every parameter at its declared
+//! min and max — in f32 as the GPU computes it and in f64, for every
+//! feature combination and light configuration the material takes.
+//!
+//! A finding is a NaN or infinity in the f32 result (located at the
+//! expression where the first one that reached the result was born), one
+//! in the f64 result (the formula itself is undefined there), or an f32
+//! result far from the f64 one. The cases are scenes (one object, one
+//! light) read by the scene parser: what no scene can express — a
+//! negative colour, a zero-length direction — is counted as unreachable,
+//! never run.
+
+use std::collections::BTreeMap;
+
+use glam::{DVec3, DVec4};
+use glaze_compile::{KeySpace, Project, Specialization};
+use glaze_diag::Loc;
+use glaze_graph::Origin;
+use glaze_interp::Precision;
+use glaze_scene::{Scene, SceneContext, parse_scene};
+use glaze_template::LightConfig;
+
+use crate::error::ReferenceError;
+use crate::program::Program;
+use crate::texture::Attributes;
+use crate::trace::Tri;
+
+/// An f32 result is far from the f64 one when a channel differs by more
+/// than this fraction of the largest f64 channel (at least `FAR_FLOOR`):
+/// f32's own rounding through a shading chain is ~1e-6, a highlight's
+/// slope of 100 makes it 1e-4.
+pub const FAR: f64 = 1e-3;
+/// Below this, a result counts as black: a far difference under it is
+/// not reported.
+pub const FAR_FLOOR: f64 = 1e-6;
+
+/// What a case showed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Problem {
+    /// The f32 result holds a NaN or an infinity.
+    NonFinite { value: String },
+    /// The f64 result does: the formula is undefined at the case.
+    ReferenceNonFinite { value: String },
+    /// The f32 result is finite but far from the f64 one.
+    Far { f32: Vec<f64>, f64: Vec<f64> },
+}
+
+/// Where a finding's first non-finite value was computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Site {
+    pub origin: Origin,
+    /// The WGSL function it is in.
+    pub function: String,
+    /// In the user's file: the expression in a template, the node's entry
+    /// in a material; `None` for glaze's own skeleton.
+    pub loc: Option<Loc>,
+    /// The expression's text.
+    pub text: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Finding {
+    pub problem: Problem,
+    /// The first case that showed it: `point:inverse_square: light on the
+    /// shaded point (r = 0)`.
+    pub case: String,
+    /// The feature values, `name=value` comma-separated (empty without
+    /// features).
+    pub features: String,
+    pub site: Option<Site>,
+    /// How many cases showed the same kind of problem at the same site.
+    pub count: usize,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct NumericsReport {
+    pub material: String,
+    pub combinations: usize,
+    /// Light configurations run (`none` for a material without lights).
+    pub configurations: Vec<String>,
+    /// Cases evaluated in both precisions.
+    pub cases: usize,
+    /// Case scenes the scene format rejects: no scene reaches them.
+    pub unreachable: usize,
+    /// What could not be interpreted (a derivative, a shadow map), with how
+    /// many variants it stopped.
+    pub not_evaluated: BTreeMap<String, usize>,
+    pub findings: Vec<Finding>,
+    /// The largest f32-against-f64 difference of the cases without a
+    /// finding, relative to their largest channel.
+    pub worst: f64,
+}
+
+/// A case: what it changes from the lit base.
+#[derive(Clone, Debug)]
+struct Case {
+    name: String,
+    /// The light's placement: where a point light is, relative to the
+    /// shaded point at the origin (normal +y).
+    place: DVec3,
+    /// Light keys to set (TOML values), replacing the base's.
+    light: Vec<(String, String)>,
+    eye: DVec3,
+    normal: DVec3,
+    params: Vec<(String, Vec<f64>)>,
+}
+
+const BASE_PLACE: DVec3 = DVec3::new(0.3, 1.0, 0.2);
+const BASE_EYE: DVec3 = DVec3::new(0.5, 2.0, 1.0);
+const UP: DVec3 = DVec3::Y;
+
+fn base() -> Case {
+    Case {
+        name: "lit".into(),
+        place: BASE_PLACE,
+        light: Vec::new(),
+        eye: BASE_EYE,
+        normal: UP,
+        params: Vec::new(),
+    }
+}
+
+fn vec3(v: DVec3) -> String {
+    format!("[{:?}, {:?}, {:?}]", v.x, v.y, v.z)
+}
+
+/// Two unit vectors perpendicular to `d` and to each other.
+fn perpendiculars(d: DVec3) -> (DVec3, DVec3) {
+    let a = if d.x.abs() < 0.9 { DVec3::X } else { DVec3::Z };
+    let u = d.cross(a).normalize_or_zero();
+    (u, d.cross(u).normalize_or_zero())
+}
+
+/// A light's keys for `case` under configuration `c` of `kind`'s struct
+/// `fields`. Geometry by the library's field names: `direction` and
+/// `normal` point from the light at the shaded point, `end` is a 0.5-long
+/// segment from the placement, `half_u`/`half_v` are 0.2 half-edges
+/// across the way to the point, every other vec3 is the placement.
+fn light_keys(
+    c: &LightConfig,
+    kind: &str,
+    fields: &[(String, glaze_template::TypeRef)],
+    options: &[(String, String)],
+    case: &Case,
+) -> Vec<(String, String)> {
+    let mut keys: Vec<(String, String)> = vec![("type".into(), format!("{kind:?}"))];
+    if let Some(f) = &c.falloff {
+        keys.push(("falloff".into(), format!("{f:?}")));
+    }
+    for (o, v) in options {
+        keys.push((o.clone(), format!("{v:?}")));
+    }
+    if let Some(e) = &c.evaluation {
+        keys.push(("evaluation".into(), format!("{e:?}")));
+    }
+    let p = case.place;
+    let towards = if p.length_squared() > 0.0 {
+        -p.normalize()
+    } else {
+        -UP
+    };
+    let (u, w) = perpendiculars(towards);
+    for (name, ty) in fields {
+        let value = match (name.as_str(), ty) {
+            ("color", _) => vec3(DVec3::new(0.9, 0.8, 0.7)),
+            (_, glaze_template::TypeRef::VecF(3)) => match name.as_str() {
+                "direction" | "normal" => vec3(towards),
+                "end" => vec3(p + 0.5 * u),
+                "half_u" => vec3(0.2 * u),
+                "half_v" => vec3(0.2 * w),
+                _ => vec3(p),
+            },
+            ("r0", _) => "1.0".into(),
+            ("epsilon" | "r_min", _) => "0.01".into(),
+            ("r_max", _) => "10.0".into(),
+            ("radius", _) => "0.1".into(),
+            ("cos_umbra", _) => {
+                keys.push(("umbra_degrees".into(), "30.0".into()));
+                continue;
+            }
+            ("cos_penumbra", _) => {
+                keys.push(("penumbra_degrees".into(), "20.0".into()));
+                continue;
+            }
+            (_, glaze_template::TypeRef::F32) => "0.5".into(),
+            _ => continue,
+        };
+        keys.push((name.clone(), value));
+    }
+    for (k, v) in &case.light {
+        match keys.iter_mut().find(|(n, _)| n == k) {
+            Some(slot) => slot.1 = v.clone(),
+            None => keys.push((k.clone(), v.clone())),
+        }
+    }
+    keys
+}
+
+/// The hard cases of a light whose struct has `fields`.
+fn cases(fields: &[(String, glaze_template::TypeRef)], has_light: bool) -> Vec<Case> {
+    let has = |n: &str| fields.iter().any(|(f, _)| f == n);
+    let mut out = vec![base()];
+    let mut with = |name: &str, f: &dyn Fn(&mut Case)| {
+        let mut c = base();
+        c.name = name.into();
+        f(&mut c);
+        out.push(c);
+    };
+    if has_light {
+        with("light on the shaded point (r = 0)", &|c| {
+            c.place = DVec3::ZERO
+        });
+        with("light 1e-6 from the point", &|c| {
+            c.place = 1e-6 * BASE_PLACE.normalize()
+        });
+        with("light 1e6 away", &|c| {
+            c.place = 1e6 * BASE_PLACE.normalize()
+        });
+        with("grazing light (in the tangent plane)", &|c| {
+            c.place = DVec3::X
+        });
+        with("light behind the surface", &|c| {
+            c.place = DVec3::new(0.3, -1.0, 0.2)
+        });
+        for (what, v) in [("huge", 1e16), ("tiny", 1e-30), ("zero", 0.0)] {
+            with(&format!("{what} intensity (color {v:e})"), &|c| {
+                c.light.push(("color".into(), vec3(DVec3::splat(v))))
+            });
+        }
+        with("huge intensity at r = 1e-6", &|c| {
+            c.place = 1e-6 * BASE_PLACE.normalize();
+            c.light.push(("color".into(), vec3(DVec3::splat(1e16))));
+        });
+        for (field, lo, hi) in glaze_scene::LIGHT_LIMITS {
+            if *field == "color" || !has(field) {
+                continue;
+            }
+            for v in [*lo, *hi] {
+                with(&format!("{field} = {v:e}"), &|c| {
+                    c.light.push((field.to_string(), format!("{v:?}")));
+                    // Keep r_min ≤ r_max, which the scene requires.
+                    if *field == "r_min" {
+                        c.light.push(("r_max".into(), format!("{:?}", v.max(10.0))));
+                    }
+                    if *field == "r_max" {
+                        c.light.push(("r_min".into(), format!("{:?}", v.min(0.01))));
+                    }
+                });
+            }
+        }
+        if has("radius") {
+            for v in [0.0, 1e-6, 100.0] {
+                with(&format!("radius = {v:e}"), &|c| {
+                    c.light.push(("radius".into(), format!("{v:?}")))
+                });
+            }
+        }
+        if has("end") {
+            with("zero-length segment (end = start)", &|c| {
+                c.light.push(("end".into(), vec3(c.place)))
+            });
+        }
+        if has("half_u") {
+            with("zero-size rectangle", &|c| {
+                c.light.push(("half_u".into(), vec3(DVec3::ZERO)));
+                c.light.push(("half_v".into(), vec3(DVec3::ZERO)));
+            });
+        }
+        if has("cos_umbra") {
+            for (what, u, p) in [
+                ("degenerate cone (penumbra = umbra)", 30.0, 30.0),
+                ("thin band (penumbra = umbra − 1e-5°)", 30.0, 30.0 - 1e-5),
+                ("tiny cone (umbra 1e-3°)", 1e-3, 1e-3),
+                ("wide cone (umbra 179.9°)", 179.9, 179.9),
+            ] {
+                with(what, &|c| {
+                    c.light.push(("umbra_degrees".into(), format!("{u:?}")));
+                    c.light.push(("penumbra_degrees".into(), format!("{p:?}")));
+                });
+            }
+        }
+    }
+    with("eye on the shaded point", &|c| c.eye = DVec3::ZERO);
+    with("grazing view", &|c| c.eye = DVec3::new(2.0, 0.0, 0.0));
+    with("eye behind the surface", &|c| {
+        c.eye = DVec3::new(0.5, -2.0, 1.0)
+    });
+    for (what, s) in [
+        ("normal of length 1e-3", 1e-3),
+        ("normal of length 1e3", 1e3),
+        ("normal of length 1e-30", 1e-30),
+        ("zero normal", 0.0),
+    ] {
+        with(what, &|c| c.normal = s * UP);
+    }
+    out
+}
+
+/// Each declared bound of each numeric parameter, as a case.
+fn param_cases(m: &glaze_material::Material) -> Vec<Case> {
+    let mut out = Vec::new();
+    for (name, p) in &m.params {
+        for (end, v) in [("min", p.min), ("max", p.max)] {
+            let Some(v) = v else { continue };
+            let mut c = base();
+            c.name = format!("{name} at its {end} ({v})");
+            c.params.push((name.clone(), vec![v; p.default.len()]));
+            out.push(c);
+        }
+    }
+    out
+}
+
+fn scene_text(material: &str, case: &Case, light: Option<&[(String, String)]>) -> String {
+    // The eye looks at the point, or along +x when it is the point.
+    let target = if case.eye == DVec3::ZERO {
+        DVec3::X
+    } else {
+        DVec3::ZERO
+    };
+    let mut t = format!(
+        "[output]\nwidth = 1\nheight = 1\n[camera]\nposition = {}\ntarget = {}\nfov_y_degrees = 40.0\n[[object]]\nmesh = \"plane\"\nmaterial = {material:?}\n",
+        vec3(case.eye),
+        vec3(target)
+    );
+    if !case.params.is_empty() {
+        t.push_str("[object.params]\n");
+        for (n, v) in &case.params {
+            let v: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
+            if v.len() == 1 {
+                t.push_str(&format!("{n} = {}\n", v[0]));
+            } else {
+                t.push_str(&format!("{n} = [{}]\n", v.join(", ")));
+            }
+        }
+    }
+    if let Some(keys) = light {
+        t.push_str("[[light]]\n");
+        for (k, v) in keys {
+            t.push_str(&format!("{k} = {v}\n"));
+        }
+    }
+    t
+}
+
+/// Every feature combination the material's variants take.
+fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new()];
+    for i in 0..m.features.len() {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                m.axis_values(i).into_iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Runs `material`'s hard cases.
+pub fn check(project: &Project, material: &str) -> Result<NumericsReport, ReferenceError> {
+    let m = project
+        .materials
+        .get(material)
+        .filter(|m| !m.is_abstract)
+        .ok_or_else(|| ReferenceError::UnknownMaterial(material.into()))?;
+    let lib = &project.library;
+    let keys = KeySpace::new(project, Specialization::up_to(u32::MAX));
+    let takes = |kind: &str| {
+        m.lights
+            .kinds
+            .as_ref()
+            .is_none_or(|ks| ks.iter().any(|k| k.name == kind))
+    };
+    let mut configs: Vec<Option<&LightConfig>> = lib
+        .configs
+        .iter()
+        .filter(|c| c.shadow.is_none() && takes(&lib.lights[c.kind].name))
+        .map(Some)
+        .collect();
+    if m.lights.max == Some(0) || configs.is_empty() {
+        configs = vec![None];
+    }
+    let mut report = NumericsReport {
+        material: material.into(),
+        configurations: configs
+            .iter()
+            .map(|c| c.map_or("none".into(), |c| c.id.clone()))
+            .collect(),
+        ..NumericsReport::default()
+    };
+    let combos = combinations(m);
+    report.combinations = combos.len();
+    let mut sources = glaze_diag::Sources::default();
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: lib,
+    };
+    // Findings are told once per kind and site (a far value, which has no
+    // site, once per case), with how many cases showed them.
+    let mut seen: BTreeMap<(u8, String, usize), usize> = BTreeMap::new();
+    let mut keys_of = Vec::new();
+    for config in &configs {
+        let (kind, fields, options) = match config {
+            Some(c) => {
+                let k = &lib.lights[c.kind];
+                let fields = lib
+                    .item(&k.struct_name)
+                    .map(|i| i.fields.clone())
+                    .unwrap_or_default();
+                (Some(k.name.as_str()), fields, c.options.clone())
+            }
+            None => (None, Vec::new(), Vec::new()),
+        };
+        let mut all = cases(&fields, config.is_some());
+        all.extend(param_cases(m));
+        let parse = |sources: &mut glaze_diag::Sources, case: &Case| -> Option<Scene> {
+            let light = config
+                .zip(kind)
+                .map(|(c, k)| light_keys(c, k, &fields, &options, case));
+            let text = scene_text(material, case, light.as_deref());
+            let file = sources.add(format!("<numerics: {}>", case.name), text);
+            parse_scene(file, sources.text(file), &cx).ok()
+        };
+        let Some(mut base_scene) = parse(&mut sources, &all[0]) else {
+            report.unreachable += all.len();
+            continue;
+        };
+        if glaze_compile::textures::load_scene_textures(&project.sources, &mut base_scene).is_err()
+        {
+            *report
+                .not_evaluated
+                .entry("its texture files do not load".into())
+                .or_default() += combos.len();
+            continue;
+        }
+        let workflow = base_scene
+            .workflow(lib)
+            .ok_or_else(|| ReferenceError::NoFormula("the scene's encoding".into()))?;
+        let config_name = config.map_or("no light".to_string(), |c| c.id.clone());
+        for combo in &combos {
+            let mut scene = base_scene.clone();
+            scene.objects[0].features = combo.clone();
+            let mut program = match Program::generate(project, &keys, &scene, 0, workflow) {
+                Ok(p) => p,
+                Err(e) => {
+                    *report.not_evaluated.entry(reason(e)).or_default() += 1;
+                    continue;
+                }
+            };
+            let features: Vec<String> = m
+                .features
+                .iter()
+                .zip(combo)
+                .map(|(f, &v)| format!("{}={}", f.name, f.values[v]))
+                .collect();
+            for case in &all {
+                let Some(mut s) = parse(&mut sources, case) else {
+                    report.unreachable += 1;
+                    continue;
+                };
+                s.objects[0].features = combo.clone();
+                s.objects[0].textures = base_scene.objects[0].textures.clone();
+                if program.refill(&s, &project.materials, 0).is_err() {
+                    report.unreachable += 1;
+                    continue;
+                }
+                let tri = Tri {
+                    p: [DVec3::ZERO; 3],
+                    n: [case.normal; 3],
+                    at: [Attributes {
+                        uv: [0.5, 0.5],
+                        tangent: DVec4::new(1.0, 0.0, 0.0, 1.0),
+                    }; 3],
+                    object: 0,
+                };
+                let b = DVec3::new(1.0, 0.0, 0.0);
+                let (gpu, exact) = match (
+                    program.shade(Precision::F32, &s, &tri, b),
+                    program.shade(Precision::F64, &s, &tri, b),
+                ) {
+                    (Ok(a), Ok(e)) => (a, e),
+                    (Err(e), _) | (_, Err(e)) => {
+                        *report.not_evaluated.entry(reason(e)).or_default() += 1;
+                        break;
+                    }
+                };
+                report.cases += 1;
+                let show = |v: &[f64]| {
+                    let v: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+                    format!("({})", v.join(", "))
+                };
+                let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+                let (kind_of, problem, nf) = if !finite(&gpu.output) {
+                    let value = show(&gpu.output);
+                    (0, Problem::NonFinite { value }, gpu.non_finite.as_ref())
+                } else if !finite(&exact.output) {
+                    let value = show(&exact.output);
+                    (
+                        1,
+                        Problem::ReferenceNonFinite { value },
+                        exact.non_finite.as_ref(),
+                    )
+                } else {
+                    let scale = exact
+                        .output
+                        .iter()
+                        .fold(0.0f64, |a, x| a.max(x.abs()))
+                        .max(FAR_FLOOR);
+                    let d = gpu
+                        .output
+                        .iter()
+                        .zip(&exact.output)
+                        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
+                    if d <= FAR * scale {
+                        report.worst = report.worst.max(d / scale);
+                        continue;
+                    }
+                    let problem = Problem::Far {
+                        f32: gpu.output.clone(),
+                        f64: exact.output.clone(),
+                    };
+                    (2, problem, None)
+                };
+                let site = nf.map(|nf| site(project, m, &program, nf));
+                let key = match &site {
+                    Some(s) => (
+                        kind_of,
+                        s.function.clone(),
+                        s.loc.as_ref().map_or(0, |l| l.range.start),
+                    ),
+                    None => (kind_of, case.name.clone(), usize::MAX),
+                };
+                let count = seen.entry(key.clone()).or_default();
+                *count += 1;
+                if *count == 1 {
+                    keys_of.push(key);
+                    report.findings.push(Finding {
+                        problem,
+                        case: format!("{config_name}: {}", case.name),
+                        features: features.join(", "),
+                        site,
+                        count: 0,
+                    });
+                }
+            }
+        }
+    }
+    for (f, key) in report.findings.iter_mut().zip(&keys_of) {
+        f.count = seen[key];
+    }
+    Ok(report)
+}
+
+/// Why a variant was not run, without the "no formula" framing.
+fn reason(e: ReferenceError) -> String {
+    match e {
+        ReferenceError::NoFormula(why) => why,
+        other => other.to_string(),
+    }
+}
+
+/// Where `nf` was computed, in the user's files.
+fn site(
+    project: &Project,
+    m: &glaze_material::Material,
+    program: &Program,
+    nf: &glaze_interp::NonFinite,
+) -> Site {
+    let text = nf
+        .span
+        .to_range()
+        .and_then(|r| program.wgsl.get(r))
+        .unwrap_or("")
+        .to_string();
+    let (origin, loc) = match program.origin_offset(nf.span) {
+        Some((o @ Origin::Template(name), offset)) => {
+            let loc = project.library.item(name).map(|item| {
+                let file = project.sources.text(item.loc.file);
+                // Verbatim copies map offset for offset; else the
+                // declaration as a whole.
+                let verbatim = file.get(item.loc.range.clone()) == Some(item.text.as_str());
+                let start = item.loc.range.start + offset;
+                if verbatim && start + text.len() <= item.loc.range.end {
+                    Loc::new(item.loc.file, start..start + text.len().max(1))
+                } else {
+                    item.loc.clone()
+                }
+            });
+            (o.clone(), loc)
+        }
+        Some((o @ Origin::Node(name), _)) => {
+            let loc = m.nodes.get(name).map(|n| n.loc.clone());
+            (o.clone(), loc)
+        }
+        Some((o, _)) => (o.clone(), None),
+        None => (Origin::Skeleton, None),
+    };
+    Site {
+        origin,
+        function: nf.function.clone(),
+        loc,
+        text,
+    }
+}
