@@ -38,6 +38,9 @@ pub(crate) fn pareto(entries: &[&Entry]) -> Vec<bool> {
         .collect()
 }
 
+/// Said in every report: the suite's materials are not the only ones.
+const MATERIAL_NOTE: &str = "Any material of a project — the user's own, without a formula in glaze — is priced the same way by `glaze accuracy --material NAME`: each feature combination against its own f64 reference (glaze-reference's interpreter of the variant's code) with how far it moves the picture from the default combination, and each evaluation of each area light it takes against the interpreted reference of that light's finest sampled evaluation ([reference.md](reference.md)).";
+
 pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
     let mut s = String::new();
     let _ = writeln!(
@@ -54,6 +57,7 @@ pub(crate) fn markdown(r: &Report, command: &str, plots: &str) -> String {
             ""
         }
     );
+    let _ = writeln!(s, "{MATERIAL_NOTE}\n");
     for family in r.families() {
         let entries: Vec<&Entry> = r.entries.iter().filter(|e| e.family == family).collect();
         let front = pareto(&entries);
