@@ -83,6 +83,24 @@ fn accuracy_of_a_user_material_prices_its_light_evaluations_against_its_own_refe
             "{kind}: the light's extent changed nothing: {family:?}"
         );
     }
+    // Encodings on toon's own pixels: the exact curve's codes are the
+    // exact codes; `linear` (no curve) gets most of them wrong.
+    let encodings = of("toon-encoding");
+    let code = |c: &str| {
+        let e = encodings
+            .iter()
+            .find(|e| e["choice"] == c)
+            .unwrap_or_else(|| panic!("no encoding {c}: {encodings:?}"));
+        (
+            num(e, "max_error"),
+            num(&e["extra"], "wrong_codes"),
+            num(&e["extra"], "channels"),
+        )
+    };
+    let (srgb_max, _, channels) = code("srgb");
+    assert!(srgb_max <= 1.0 && channels > 300.0, "{encodings:?}");
+    let (_, linear_wrong, _) = code("linear");
+    assert!(linear_wrong > 0.5 * channels, "{encodings:?}");
     let md = std::fs::read_to_string(dir.join("out/accuracy.md")).unwrap();
     assert!(md.contains("## `toon-lights-disk`"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -10,7 +10,10 @@
 //!   the picture from the default combination's f64 reference (`extra.
 //!   change_from_default`: a stage or an approximation's error where the
 //!   default is the exact one), and the material pass's time.
-//! - `<name>-lights`: each evaluation of each area light kind it takes
+//! - `<name>-encoding`: each display encoding of the library on the
+//!   material's own pixel values, its 8-bit codes against the exact sRGB
+//!   codes of the f64 reference, and the encode pass's time.
+//! - `<name>-lights-<kind>`: each evaluation of each area light kind it takes
 //!   (representative point, sampled, closed forms) under one such light,
 //!   against the interpreted f64 reference of the kind's finest sampled
 //!   evaluation (the most samples; the densest estimate of the light's
@@ -19,7 +22,7 @@
 //!   time.
 
 use glaze_interp::Precision;
-use glaze_reference::{Programs, ReferenceImage, Which, render_with};
+use glaze_reference::{Programs, ReferenceImage, Which, encoding as enc, render_with};
 use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
@@ -124,6 +127,7 @@ pub(crate) fn material(
     glaze_compile::textures::load_scene_textures(&project.sources, &mut base)
         .map_err(|d| project.sources.render(&d))?;
     let mut entries = features(run, name, &m, &base, progress)?;
+    entries.extend(encoding(run, name, &base, progress)?);
     let takes = |kind: &str| {
         m.lights
             .kinds
@@ -241,6 +245,83 @@ fn features(
             .insert("not_interpreted".into(), not_interpreted.join("; "));
     }
     Ok(entries)
+}
+
+/// Each display encoding of the library on the material's own pixels: the
+/// 8-bit codes the GPU's encoding writes for the f64 reference's values
+/// (rounded to f32, as the linear target holds them) against their exact
+/// sRGB codes, and the encode pass's time on the material's scene.
+fn encoding(
+    run: &Run<'_>,
+    name: &str,
+    base: &Scene,
+    progress: &mut dyn Progress,
+) -> Result<Vec<Entry>, String> {
+    let family = format!("{name}-encoding");
+    let names: Vec<String> = run.project.library.encodings.keys().cloned().collect();
+    let mut order: Vec<String> = names.iter().filter(|n| *n == "srgb").cloned().collect();
+    order.extend(names.iter().filter(|n| *n != "srgb").cloned());
+    progress.start(&family, order.len() + 2);
+    let truth = interpreted(run, base)?;
+    progress.step("the f64 reference");
+    let values: Vec<f64> = truth
+        .pixels
+        .iter()
+        .zip(&truth.object)
+        .filter(|(_, o)| o.is_some())
+        .flat_map(|(p, _)| p.to_array())
+        .collect();
+    let inputs: Vec<f32> = values.iter().map(|v| *v as f32).collect();
+    let exact: Vec<u8> = values.iter().map(|v| enc::srgb_code(*v)).collect();
+    let mut r = run.renderer(MaterialsOptions::default())?;
+    let pixels = f64::from(base.output.width * base.output.height);
+    let mut entries = Vec::new();
+    let with_encoding = |e: &str, params: &[f64]| {
+        let mut s = base.clone();
+        s.output.encoding = e.to_string();
+        s.output.encoding_params = params.to_vec();
+        s
+    };
+    for e_name in &order {
+        let params: Vec<f64> = run.project.library.encodings[e_name]
+            .params
+            .iter()
+            .map(|p| if p == "gamma" { 2.2 } else { 1.0 })
+            .collect();
+        let codes = r
+            .encode_values(e_name, &params, &inputs)
+            .map_err(|e| e.to_string())?;
+        let errs: Vec<u32> = codes
+            .iter()
+            .zip(&exact)
+            .map(|(a, b)| (i32::from(*a) - i32::from(*b)).unsigned_abs())
+            .collect();
+        let mut e = entry(
+            &family,
+            e_name,
+            "8-bit code against the exact sRGB code of the material's f64 reference, per channel of each covered pixel",
+            (
+                errs.iter().map(|e| f64::from(*e)).sum::<f64>() / errs.len().max(1) as f64,
+                f64::from(errs.iter().copied().max().unwrap_or(0)),
+                errs.len(),
+            ),
+        );
+        e.extra.remove("pixels");
+        e.extra.insert("channels".into(), errs.len() as f64);
+        e.extra.insert(
+            "wrong_codes".into(),
+            errs.iter().filter(|e| **e > 0).count() as f64,
+        );
+        let s = with_encoding(e_name, &params);
+        e.time_ms = run.median_ms(&mut r, &s, true)?.map(|t| t * 1e6 / pixels);
+        e.timed = "encode pass, per megapixel".into();
+        entries.push(e);
+        progress.step(e_name);
+    }
+    let s = with_encoding(&order[0], &[]);
+    let repeat = run.median_ms(&mut r, &s, true)?.map(|t| t * 1e6 / pixels);
+    progress.step("baseline again");
+    Ok(finish(entries, repeat))
 }
 
 fn lights_family(
