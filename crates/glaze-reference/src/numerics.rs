@@ -29,13 +29,14 @@ use crate::program::Program;
 use crate::texture::Attributes;
 use crate::trace::Tri;
 
-/// An f32 result is far from the f64 one when a channel differs by more
-/// than this fraction of the largest f64 channel (at least `FAR_FLOOR`):
+/// An f32 result is far from the f64 one when a colour channel differs by
+/// more than this fraction of the largest f64 colour channel (at least
+/// `FAR_FLOOR`), or alpha by more than this:
 /// f32's own rounding through a shading chain is ~1e-6, a highlight's
 /// slope of 100 makes it 1e-4.
 pub const FAR: f64 = 1e-3;
-/// Below this, a result counts as black: a far difference under it is
-/// not reported.
+/// Colour differences below this are never far: a millionth is 300 times
+/// below the smallest linear step that changes an 8-bit sRGB code.
 pub const FAR_FLOOR: f64 = 1e-6;
 
 /// What a case showed.
@@ -510,18 +511,22 @@ pub fn check(project: &Project, material: &str) -> Result<NumericsReport, Refere
                         exact.non_finite.as_ref(),
                     )
                 } else {
-                    let scale = exact
-                        .output
+                    // Colour relative to its largest channel; alpha (a
+                    // fourth channel) on its own, in [0, 1].
+                    let rgb = exact.output.len().min(3);
+                    let scale = exact.output[..rgb]
                         .iter()
                         .fold(0.0f64, |a, x| a.max(x.abs()))
-                        .max(FAR_FLOOR);
-                    let d = gpu
-                        .output
-                        .iter()
-                        .zip(&exact.output)
-                        .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()));
-                    if d <= FAR * scale {
-                        report.worst = report.worst.max(d / scale);
+                        .max(FAR_FLOOR / FAR);
+                    let diff = |r: std::ops::Range<usize>| {
+                        gpu.output[r.clone()]
+                            .iter()
+                            .zip(&exact.output[r])
+                            .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
+                    };
+                    let d = (diff(0..rgb) / scale).max(diff(rgb..exact.output.len()));
+                    if d <= FAR {
+                        report.worst = report.worst.max(d);
                         continue;
                     }
                     let problem = Problem::Far {
