@@ -101,6 +101,18 @@ fn accuracy_of_a_user_material_prices_its_light_evaluations_against_its_own_refe
     assert!(srgb_max <= 1.0 && channels > 300.0, "{encodings:?}");
     let (_, linear_wrong, _) = code("linear");
     assert!(linear_wrong > 0.5 * channels, "{encodings:?}");
+    // Antialiasing against toon's own box-filtered truth: supersampling
+    // takes most of the edge error away.
+    let aa = of("toon-antialiasing");
+    let aa_error = |c: &str| {
+        let e = aa
+            .iter()
+            .find(|e| e["choice"] == c)
+            .unwrap_or_else(|| panic!("no {c}: {aa:?}"));
+        assert!(num(&e["extra"], "pixels") > 50.0, "{e:?}");
+        num(e, "mean_error")
+    };
+    assert!(aa_error("ssaa grid 16") < 0.5 * aa_error("none"), "{aa:?}");
     let md = std::fs::read_to_string(dir.join("out/accuracy.md")).unwrap();
     assert!(md.contains("## `toon-lights-disk`"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);

@@ -88,7 +88,7 @@ pub(crate) struct AaScenes {
     choices: Vec<(String, Option<Antialias>, BTreeMap<String, String>)>,
 }
 
-fn parse_aa(p: &mut Project, fields: &str) -> Result<Option<Antialias>, String> {
+pub(crate) fn parse_aa(p: &mut Project, fields: &str) -> Result<Option<Antialias>, String> {
     if fields.is_empty() {
         return Ok(None);
     }
@@ -105,7 +105,7 @@ fn parse_aa(p: &mut Project, fields: &str) -> Result<Option<Antialias>, String> 
 }
 
 /// `fields` as parameters for the table: pattern, samples, filter.
-fn params(fields: &str) -> BTreeMap<String, String> {
+pub(crate) fn params(fields: &str) -> BTreeMap<String, String> {
     fields
         .lines()
         .filter_map(|l| l.split_once(" = "))
@@ -148,7 +148,11 @@ impl AaScenes {
 }
 
 /// Per-pixel error: the largest channel's absolute error.
-fn pixel_errors(img: &LinearImage, truth: &Truth, pick: &dyn Fn(usize) -> bool) -> Vec<f64> {
+pub(crate) fn pixel_errors(
+    img: &LinearImage,
+    truth: &Truth,
+    pick: &dyn Fn(usize) -> bool,
+) -> Vec<f64> {
     img.pixels
         .iter()
         .zip(&truth.pixels)
@@ -162,7 +166,7 @@ fn pixel_errors(img: &LinearImage, truth: &Truth, pick: &dyn Fn(usize) -> bool) 
         .collect()
 }
 
-fn mean_max(e: &[f64]) -> (f64, f64) {
+pub(crate) fn mean_max(e: &[f64]) -> (f64, f64) {
     (
         e.iter().sum::<f64>() / e.len().max(1) as f64,
         e.iter().copied().fold(0.0, f64::max),
@@ -279,7 +283,7 @@ pub(crate) fn antialiasing(
     Ok((crate::families::finish(entries, repeat), crops))
 }
 
-fn method_name(a: &Antialias) -> &'static str {
+pub(crate) fn method_name(a: &Antialias) -> &'static str {
     match a.method {
         glaze_scene::AaMethod::Ssaa(_) => "ssaa",
         glaze_scene::AaMethod::Accumulation(_) => "accumulation",

@@ -13,6 +13,10 @@
 //! - `<name>-encoding`: each display encoding of the library on the
 //!   material's own pixel values, its 8-bit codes against the exact sRGB
 //!   codes of the f64 reference, and the encode pass's time.
+//! - `<name>-antialiasing`: none, SSAA (RGSS, 16-grid), accumulation,
+//!   MSAA 4 and the morphological pass on the material's scene against
+//!   the box-filtered truth of its interpreted reference, over the edge
+//!   pixels, with the whole frame's time.
 //! - `<name>-lights-<kind>`: each evaluation of each area light kind it takes
 //!   (representative point, sampled, closed forms) under one such light,
 //!   against the interpreted f64 reference of the kind's finest sampled
@@ -128,6 +132,7 @@ pub(crate) fn material(
         .map_err(|d| project.sources.render(&d))?;
     let mut entries = features(run, name, &m, &base, progress)?;
     entries.extend(encoding(run, name, &base, progress)?);
+    entries.extend(antialiasing(run, project, name, &base, progress)?);
     let takes = |kind: &str| {
         m.lights
             .kinds
@@ -245,6 +250,92 @@ fn features(
             .insert("not_interpreted".into(), not_interpreted.join("; "));
     }
     Ok(entries)
+}
+
+/// The antialiasing methods priced per material: the resolve families,
+/// each at its usual setting.
+const AA_CHOICES: &[(&str, &str)] = &[
+    ("none", ""),
+    ("ssaa rgss", "method = \"ssaa\"\npattern = \"rgss\""),
+    (
+        "ssaa grid 16",
+        "method = \"ssaa\"\npattern = \"grid\"\nsamples = 16",
+    ),
+    (
+        "accumulation rgss",
+        "method = \"accumulation\"\npattern = \"rgss\"",
+    ),
+    ("msaa 4", "method = \"msaa\"\nsamples = 4"),
+    ("morphological", "method = \"morphological\""),
+];
+
+/// Each antialiasing method on the material's scene — the sphere's
+/// silhouette against the backdrop and the backdrop's edges, the material
+/// shading every surface — against the box-filtered truth of its own
+/// interpreted f64 reference (n × n stratified samples a pixel), over the
+/// truth's edge pixels (where its samples see more than one surface), the
+/// whole frame's time beside it.
+fn antialiasing(
+    run: &Run<'_>,
+    project: &mut glaze_compile::Project,
+    name: &str,
+    base: &Scene,
+    progress: &mut dyn Progress,
+) -> Result<Vec<Entry>, String> {
+    use crate::antialias::{mean_max, method_name, params, parse_aa, pixel_errors};
+    let family = format!("{name}-antialiasing");
+    // The truth is the interpreter at n² samples a pixel: a smaller frame.
+    let (n, (w, h)) = if run.opts.quick {
+        (6, (48, 32))
+    } else {
+        (16, (96, 64))
+    };
+    progress.start(&family, AA_CHOICES.len() + 2);
+    let mut s = base.clone();
+    s.output.width = w;
+    s.output.height = h;
+    let programs =
+        Programs::of(&run.project, &s, Which::All, Precision::F64).map_err(|e| e.to_string())?;
+    let truth = glaze_reference::truth_with(&s, &run.project.materials, n, Some(&programs))
+        .map_err(|e| e.to_string())?;
+    progress.step(&format!("the truth ({n}x{n} samples a pixel)"));
+    let mut r = run.renderer(MaterialsOptions::default())?;
+    let mut entries = Vec::new();
+    for (choice, fields) in AA_CHOICES {
+        let aa = parse_aa(project, fields)?;
+        if let Some(glaze_scene::AaMethod::Msaa { samples }) = aa.as_ref().map(|a| &a.method)
+            && !r.gpu().msaa_counts.contains(samples)
+        {
+            progress.step(&format!("{choice}: not offered"));
+            continue;
+        }
+        let mut scene = s.clone();
+        scene.output.antialias = aa.clone();
+        let (img, _) = r.render(&scene).map_err(|e| e.to_string())?;
+        let edges = pixel_errors(&img, &truth, &|i| truth.edge[i]);
+        let all = mean_max(&pixel_errors(&img, &truth, &|_| true));
+        let mut e = entry(
+            &family,
+            choice,
+            &format!(
+                "largest channel's absolute error over the edge pixels against the box-filtered truth of the material's f64 reference ({n}x{n} samples a pixel)"
+            ),
+            (mean_max(&edges).0, mean_max(&edges).1, edges.len()),
+        );
+        e.extra.insert("all pixels: mean".into(), all.0);
+        let mut p = params(fields);
+        if let Some(a) = &aa {
+            p.insert("method".into(), method_name(a).into());
+        }
+        e.params = p;
+        e.time_ms = run.median_frame_ms(&mut r, &scene)?;
+        e.timed = format!("the whole frame (every pass), {w}x{h}");
+        entries.push(e);
+        progress.step(choice);
+    }
+    let repeat = run.median_frame_ms(&mut r, &s)?;
+    progress.step("baseline again");
+    Ok(finish(entries, repeat))
 }
 
 /// Each display encoding of the library on the material's own pixels: the

@@ -171,7 +171,18 @@ fn hash01(x: u32, y: u32, k: u32) -> f64 {
 }
 
 pub fn truth(scene: &Scene, materials: &MaterialSet, n: u32) -> Result<Truth, ReferenceError> {
-    let s = Sampler::new(scene, materials)?;
+    truth_with(scene, materials, n, None)
+}
+
+/// As [`truth`], with the objects `programs` holds shaded by their
+/// interpreted variants (any material's box-filtered truth).
+pub fn truth_with(
+    scene: &Scene,
+    materials: &MaterialSet,
+    n: u32,
+    programs: Option<&crate::program::Programs>,
+) -> Result<Truth, ReferenceError> {
+    let s = Sampler::with_programs(scene, materials, programs)?;
     let (w, h) = (scene.output.width, scene.output.height);
     let rows: Result<Vec<Vec<Px>>, ReferenceError> = (0..h)
         .into_par_iter()

@@ -22,7 +22,7 @@ mod trace;
 pub mod transparency;
 
 pub use alpha_mode::{FilteredLayer, filtered_layer};
-pub use antialias::{Truth, render_antialiased, truth};
+pub use antialias::{Truth, render_antialiased, truth, truth_with};
 pub use program::{Program, Programs, Which};
 pub use render::{ReferenceImage, render, render_frame, render_shadow_truth, render_with};
 pub use surface::{
