@@ -117,3 +117,51 @@ fn accuracy_of_a_user_material_prices_its_light_evaluations_against_its_own_refe
     assert!(md.contains("## `toon-lights-disk`"), "{md}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn accuracy_of_a_material_with_alpha_prices_transparency_against_its_interpreted_alpha() {
+    let dir = std::env::temp_dir().join(format!("glaze-material-alpha-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = Command::new(env!("CARGO_BIN_EXE_glaze"))
+        .args([
+            "accuracy",
+            "--material",
+            "lambert-alpha",
+            "--quick",
+            "--out",
+        ])
+        .arg(&dir)
+        .current_dir(root())
+        .output()
+        .expect("glaze runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("accuracy.json")).unwrap()).unwrap();
+    let tr: Vec<&serde_json::Value> = report["entries"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|e| e["family"] == "lambert-alpha-transparency")
+        .collect();
+    let error = |c: &str| {
+        let e = tr
+            .iter()
+            .find(|e| e["choice"] == c)
+            .unwrap_or_else(|| panic!("no {c}: {tr:?}"));
+        assert!(e["extra"]["pixels"].as_f64().unwrap() > 100.0, "{e:?}");
+        e["mean_error"].as_f64().unwrap()
+    };
+    // Depth peeling through all four layers is the exact composite, within
+    // f32; drawing in file order (not back to front) is not.
+    assert!(error("depth peeling 4") < 1e-5, "{tr:?}");
+    assert!(
+        error("unsorted") > 10.0 * error("depth peeling 4"),
+        "{tr:?}"
+    );
+    assert!(tr.len() >= 6, "{tr:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -17,6 +17,9 @@
 //!   MSAA 4 and the morphological pass on the material's scene against
 //!   the box-filtered truth of its interpreted reference, over the edge
 //!   pixels, with the whole frame's time.
+//! - `<name>-transparency`, for a material with an alpha: seven
+//!   transparency methods on four layers of it against the exact composite
+//!   of its interpreted reference (colour and alpha).
 //! - `<name>-lights-<kind>`: each evaluation of each area light kind it takes
 //!   (representative point, sampled, closed forms) under one such light,
 //!   against the interpreted f64 reference of the kind's finest sampled
@@ -133,6 +136,9 @@ pub(crate) fn material(
     let mut entries = features(run, name, &m, &base, progress)?;
     entries.extend(encoding(run, name, &base, progress)?);
     entries.extend(antialiasing(run, project, name, &base, progress)?);
+    if m.alpha.is_some() {
+        entries.extend(transparency(run, project, name, &m, lights, progress)?);
+    }
     let takes = |kind: &str| {
         m.lights
             .kinds
@@ -334,6 +340,115 @@ fn antialiasing(
         progress.step(choice);
     }
     let repeat = run.median_frame_ms(&mut r, &s)?;
+    progress.step("baseline again");
+    Ok(finish(entries, repeat))
+}
+
+/// The transparency methods priced per material with an alpha.
+const TRANSPARENCY_CHOICES: &[(&str, &str)] = &[
+    ("sorted", "method = \"sorted\""),
+    ("unsorted", "method = \"unsorted\""),
+    ("screen door", "method = \"screen_door\""),
+    ("stochastic 8", "method = \"stochastic\"\nsamples = 8"),
+    ("depth peeling 4", "method = \"depth_peeling\"\nlayers = 4"),
+    (
+        "weighted mcguire_bavoil f16",
+        "method = \"weighted\"\nweight = \"mcguire_bavoil\"\nformat = \"rgba16float\"",
+    ),
+    (
+        "per-pixel list 16",
+        "method = \"per_pixel_list\"\nmax_fragments = 16",
+    ),
+];
+
+/// For a material with an alpha: four crossing, tilted layers of it
+/// (`blend = "over"`, its `alpha` parameter at 0.45 where it has one) over
+/// an opaque backdrop of it, by each transparency method, against the
+/// exact composite of its interpreted reference — colour *and* alpha from
+/// its variant — over the pixels behind a layer, with the frame's time.
+fn transparency(
+    run: &Run<'_>,
+    project: &mut glaze_compile::Project,
+    name: &str,
+    m: &glaze_material::Material,
+    lights: &str,
+    progress: &mut dyn Progress,
+) -> Result<Vec<Entry>, String> {
+    let family = format!("{name}-transparency");
+    let (w, h) = run.opts.size();
+    let mut text = header(w, h, 3.0);
+    let alpha_param = if m.params.contains_key("alpha") {
+        "[object.params]\nalpha = 0.45\n"
+    } else {
+        ""
+    };
+    // Not in back-to-front order in the file, so drawing order matters.
+    for (i, z) in [0.45f64, -0.15, 0.15, -0.45].iter().enumerate() {
+        let sign = if i % 2 == 0 { 1.0 } else { -1.0 };
+        text += &format!(
+            "[[object]]\nmesh = \"plane\"\nmaterial = {name:?}\ntranslate = [{:.2}, 0.0, {z:.2}]\nrotate_degrees = [{:.1}, {:.1}, 0.0]\nscale = [0.9, 0.8, 1.0]\nblend = \"over\"\n{alpha_param}\n",
+            0.15 * sign,
+            sign * 8.0,
+            sign * 12.0,
+        );
+    }
+    text += &format!(
+        "[[object]]\nmesh = \"plane\"\nmaterial = {name:?}\ntranslate = [0.0, 0.0, -0.9]\nscale = [1.8, 1.4, 1.0]\n\n{lights}"
+    );
+    progress.start(&family, TRANSPARENCY_CHOICES.len() + 2);
+    let mut scenes = Vec::new();
+    for (choice, fields) in TRANSPARENCY_CHOICES {
+        let t = format!("{text}\n[output.transparency]\n{fields}\n");
+        let mut s = parse(project, &format!("<{name}: transparency {choice}>"), t)?;
+        glaze_compile::textures::load_scene_textures(&project.sources, &mut s)
+            .map_err(|d| project.sources.render(&d))?;
+        scenes.push((choice, fields, s));
+    }
+    let exact = {
+        let s = &scenes[0].2;
+        let programs =
+            Programs::of(&run.project, s, Which::All, Precision::F64).map_err(|e| e.to_string())?;
+        glaze_reference::render_transparency_with(s, &run.project.materials, Some(&programs))
+            .map_err(|e| e.to_string())?
+    };
+    let covered: Vec<usize> = (0..exact.exact.len())
+        .filter(|&i| exact.depth_complexity[i] > 0 && exact.method.comparable[i])
+        .collect();
+    progress.step("the exact composite");
+    let mut r = run.renderer(MaterialsOptions::default())?;
+    let mut entries = Vec::new();
+    for (choice, fields, s) in &scenes {
+        let (img, report) = r.render(s).map_err(|e| e.to_string())?;
+        let errors: Vec<f64> = covered
+            .iter()
+            .map(|&i| {
+                let (g, t) = (img.pixels[i], exact.exact[i]);
+                (0..3)
+                    .map(|k| (f64::from(g[k]) - t[k]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let mean = errors.iter().sum::<f64>() / errors.len().max(1) as f64;
+        let max = errors.iter().copied().fold(0.0, f64::max);
+        let mut e = entry(
+            &family,
+            choice,
+            "largest channel's absolute error over the pixels behind at least one of 4 layers of the material against the exact composite of its f64 reference (colour and alpha from its interpreted variant)",
+            (mean, max, errors.len()),
+        );
+        e.extra
+            .insert("memory (KiB)".into(), report.target_bytes() as f64 / 1024.0);
+        e.params = fields
+            .lines()
+            .filter_map(|l| l.split_once(" = "))
+            .map(|(k, v)| (k.to_string(), v.trim_matches('"').to_string()))
+            .collect();
+        e.time_ms = run.median_frame_ms(&mut r, s)?;
+        e.timed = format!("the whole frame (every pass), {w}x{h}");
+        entries.push(e);
+        progress.step(choice);
+    }
+    let repeat = run.median_frame_ms(&mut r, &scenes[0].2)?;
     progress.step("baseline again");
     Ok(finish(entries, repeat))
 }

@@ -30,4 +30,4 @@ pub use surface::{
     light_sample, light_samples, shade, truth_of,
 };
 pub use trace::unit;
-pub use transparency::{TransparencyImage, render_transparency};
+pub use transparency::{TransparencyImage, render_transparency, render_transparency_with};

@@ -7,8 +7,8 @@
 //! (world-space, so the instance transform is the identity), its outputs
 //! interpolated by the hit's barycentrics, `fs_main` on them. The
 //! variant is generated without hoisting (the hoisted values are the same
-//! nodes, evaluated once) in the scene's workflow, writing the opaque
-//! output; its uniforms are filled by name from the scene (camera, each
+//! nodes, evaluated once) in the scene's workflow, writing the straight
+//! output (colour and alpha); its uniforms are filled by name from the scene (camera, each
 //! light's fields, the object's parameters and transform) and its
 //! texture samples read the object's textures as the hand formulas do.
 //!
@@ -124,7 +124,8 @@ impl Program {
             .lights(&project.library, index, &scene.light_counts())
             .map_err(|e| no(e.to_string()))?;
         let key = keys.key(index, &o.features, lights);
-        let spec = VariantSpec::new(key, o.features.clone(), FragmentOutput::Opaque)
+        // Straight: the colour and the material's alpha, unmultiplied.
+        let spec = VariantSpec::new(key, o.features.clone(), FragmentOutput::Straight)
             .with_workflow(workflow);
         let graph = project
             .graph(m)

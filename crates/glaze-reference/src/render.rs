@@ -113,6 +113,18 @@ impl<'a> Sampler<'a> {
         self.tracer.hits(x, y).into_iter().find(|h| self.kept(h))
     }
 
+    /// An interpreted object's colour and alpha at `hit` (`None`: the
+    /// object has a hand formula).
+    pub fn shade_interpreted(&self, h: &Hit) -> Result<Option<(DVec3, f64)>, ReferenceError> {
+        let t = &self.tracer.tris[h.tri];
+        match self.programs.and_then(|p| Some((p, p.get(t.object)?))) {
+            Some((all, p)) => p
+                .shade(all.precision, self.scene, t, h.bary)
+                .map(|s| Some((s.color, s.alpha))),
+            None => Ok(None),
+        }
+    }
+
     pub fn shade(&self, hit: Option<&Hit>) -> Result<DVec3, ReferenceError> {
         match hit {
             Some(h) => {

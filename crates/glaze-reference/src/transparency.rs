@@ -68,18 +68,26 @@ pub(crate) fn column(
         }
         let b = h.bary;
         let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
+        // An interpreted object's alpha is its variant's own.
+        let (color, alpha) = match s.shade_interpreted(h)? {
+            Some(ca) => ca,
+            None => (
+                s.shade(Some(h))?,
+                alpha_at(
+                    scene,
+                    s.materials,
+                    t.object,
+                    p,
+                    crate::texture::Attributes::interpolate(&t.at, b).uv,
+                ),
+            ),
+        };
         layers.push(Layer {
             object: t.object,
             t: h.t,
             z: (p - scene.camera.position).length(),
-            color: s.shade(Some(h))?,
-            alpha: alpha_at(
-                scene,
-                s.materials,
-                t.object,
-                p,
-                crate::texture::Attributes::interpolate(&t.at, b).uv,
-            ),
+            color,
+            alpha,
             additive: scene.objects[t.object].blend == Blend::Additive,
         });
         ids.push(t.object);
@@ -204,7 +212,17 @@ pub fn render_transparency(
     scene: &Scene,
     materials: &MaterialSet,
 ) -> Result<TransparencyImage, ReferenceError> {
-    let s = Sampler::new(scene, materials)?;
+    render_transparency_with(scene, materials, None)
+}
+
+/// As [`render_transparency`], with the objects `programs` holds shaded —
+/// colour and alpha — by their interpreted variants.
+pub fn render_transparency_with(
+    scene: &Scene,
+    materials: &MaterialSet,
+    programs: Option<&crate::program::Programs>,
+) -> Result<TransparencyImage, ReferenceError> {
+    let s = Sampler::with_programs(scene, materials, programs)?;
     let (w, h) = (scene.output.width, scene.output.height);
     let sorted = scene.blended_back_to_front();
     let file: Vec<usize> = (0..scene.objects.len())
