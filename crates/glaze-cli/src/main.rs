@@ -288,6 +288,30 @@ fn load(dirs: &Dirs, extra: Vec<PathBuf>) -> Result<Project, ExitCode> {
     })
 }
 
+/// `glaze check FILE...`, or `glaze check --numerics MATERIAL`.
+fn check_command(
+    dirs: &Dirs,
+    spec: &str,
+    files: &[PathBuf],
+    budget: Budget,
+    numerics: Option<&str>,
+) -> Result<(), ExitCode> {
+    if let Some(material) = numerics {
+        return numerics::run(&load(dirs, Vec::new())?, material);
+    }
+    let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
+    opts.extra_files = files.to_vec();
+    let variants = glaze_compile::check(&opts, spec, budget.max_variants).map_err(|report| {
+        eprint!("{}", report.render());
+        ExitCode::FAILURE
+    })?;
+    out!(
+        "{} file(s) checked, {variants} variant(s) validated: no errors",
+        files.len()
+    );
+    Ok(())
+}
+
 fn lights(spec: &str, project: &Project) -> Result<LightSpec, ExitCode> {
     LightSpec::parse(spec, &project.library).map_err(|e| {
         eprintln!("error: --lights {e}");
@@ -410,29 +434,11 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
         ),
         Command::Check {
             dirs,
-            numerics: Some(material),
-            ..
-        } => numerics::run(&load(&dirs, Vec::new())?, &material),
-        Command::Check {
-            dirs,
             lights: spec,
             files,
             budget,
-            numerics: None,
-        } => {
-            let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
-            opts.extra_files = files.clone();
-            let variants =
-                glaze_compile::check(&opts, &spec, budget.max_variants).map_err(|report| {
-                    eprint!("{}", report.render());
-                    ExitCode::FAILURE
-                })?;
-            out!(
-                "{} file(s) checked, {variants} variant(s) validated: no errors",
-                files.len()
-            );
-            Ok(())
-        }
+            numerics,
+        } => check_command(&dirs, &spec, &files, budget, numerics.as_deref()),
         Command::Variants {
             dirs,
             lights: spec,

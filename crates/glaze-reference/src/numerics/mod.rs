@@ -1,0 +1,405 @@
+//! `glaze check --numerics`: a material's own variant code run over the
+//! hard cases — a light on the shaded point, grazing and behind it,
+//! huge and tiny intensities and distances, every light field at the ends
+//! of its range, degenerate cones and zero-size lights, the eye on the
+//! point, unnormalised and zero normals, every parameter at its declared
+//! min and max — in f32 as the GPU computes it and in f64, for every
+//! feature combination and light configuration the material takes.
+//!
+//! A finding is a NaN or infinity in the f32 result (located at the
+//! expression where the first one that reached the result was born), one
+//! in the f64 result (the formula itself is undefined there), or an f32
+//! result far from the f64 one. The cases are scenes (one object, one
+//! light) read by the scene parser: what no scene can express — a
+//! negative colour, a zero-length direction — is counted as unreachable,
+//! never run.
+
+use std::collections::BTreeMap;
+
+use glam::{DVec3, DVec4};
+use glaze_compile::{KeySpace, Project, Specialization};
+use glaze_diag::Loc;
+use glaze_graph::Origin;
+use glaze_interp::Precision;
+use glaze_scene::{Scene, SceneContext, parse_scene};
+use glaze_template::LightConfig;
+
+use crate::error::ReferenceError;
+use crate::program::{Program, Shaded};
+use crate::texture::Attributes;
+use crate::trace::Tri;
+
+mod cases;
+
+use cases::{Case, cases, light_keys, param_cases, scene_text};
+
+/// An f32 result is far from the f64 one when a colour channel differs by
+/// more than this fraction of the largest f64 colour channel (at least
+/// `FAR_FLOOR`), or alpha by more than this:
+/// f32's own rounding through a shading chain is ~1e-6, a highlight's
+/// slope of 100 makes it 1e-4.
+pub const FAR: f64 = 1e-3;
+/// Colour differences below this are never far: a millionth is 300 times
+/// below the smallest linear step that changes an 8-bit sRGB code.
+pub const FAR_FLOOR: f64 = 1e-6;
+
+/// What a case showed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Problem {
+    /// The f32 result holds a NaN or an infinity.
+    NonFinite { value: String },
+    /// The f64 result does: the formula is undefined at the case.
+    ReferenceNonFinite { value: String },
+    /// The f32 result is finite but far from the f64 one.
+    Far { f32: Vec<f64>, f64: Vec<f64> },
+}
+
+/// Where a finding's first non-finite value was computed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Site {
+    pub origin: Origin,
+    /// The WGSL function it is in.
+    pub function: String,
+    /// In the user's file: the expression in a template, the node's entry
+    /// in a material; `None` for glaze's own skeleton.
+    pub loc: Option<Loc>,
+    /// The expression's text.
+    pub text: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct Finding {
+    pub problem: Problem,
+    /// The first case that showed it: `point:inverse_square: light on the
+    /// shaded point (r = 0)`.
+    pub case: String,
+    /// The feature values, `name=value` comma-separated (empty without
+    /// features).
+    pub features: String,
+    pub site: Option<Site>,
+    /// How many cases showed the same kind of problem at the same site.
+    pub count: usize,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct NumericsReport {
+    pub material: String,
+    pub combinations: usize,
+    /// Light configurations run (`none` for a material without lights).
+    pub configurations: Vec<String>,
+    /// Cases evaluated in both precisions.
+    pub cases: usize,
+    /// Case scenes the scene format rejects: no scene reaches them.
+    pub unreachable: usize,
+    /// What could not be interpreted (a derivative, a shadow map), with how
+    /// many variants it stopped.
+    pub not_evaluated: BTreeMap<String, usize>,
+    pub findings: Vec<Finding>,
+    /// The largest f32-against-f64 difference of the cases without a
+    /// finding, relative to their largest channel.
+    pub worst: f64,
+}
+
+/// Every feature combination the material's variants take.
+fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
+    let mut out = vec![Vec::new()];
+    for i in 0..m.features.len() {
+        out = out
+            .into_iter()
+            .flat_map(|c| {
+                m.axis_values(i).into_iter().map(move |v| {
+                    let mut c = c.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// The unshadowed light configurations `m` takes (`[None]`: it takes no
+/// light).
+fn light_configs<'a>(
+    lib: &'a glaze_template::Library,
+    m: &glaze_material::Material,
+) -> Vec<Option<&'a LightConfig>> {
+    let takes = |kind: &str| {
+        m.lights
+            .kinds
+            .as_ref()
+            .is_none_or(|ks| ks.iter().any(|k| k.name == kind))
+    };
+    let configs: Vec<Option<&LightConfig>> = lib
+        .configs
+        .iter()
+        .filter(|c| c.shadow.is_none() && takes(&lib.lights[c.kind].name))
+        .map(Some)
+        .collect();
+    if m.lights.max == Some(0) || configs.is_empty() {
+        vec![None]
+    } else {
+        configs
+    }
+}
+
+/// The struct fields and options of configuration `c`'s light kind.
+type KindOf<'a> = (
+    Option<&'a str>,
+    Vec<(String, glaze_template::TypeRef)>,
+    Vec<(String, String)>,
+);
+
+fn kind_of<'a>(lib: &'a glaze_template::Library, c: Option<&LightConfig>) -> KindOf<'a> {
+    match c {
+        Some(c) => {
+            let k = &lib.lights[c.kind];
+            let fields = lib
+                .item(&k.struct_name)
+                .map(|i| i.fields.clone())
+                .unwrap_or_default();
+            (Some(k.name.as_str()), fields, c.options.clone())
+        }
+        None => (None, Vec::new(), Vec::new()),
+    }
+}
+
+/// Runs `material`'s hard cases.
+pub fn check(project: &Project, material: &str) -> Result<NumericsReport, ReferenceError> {
+    let m = project
+        .materials
+        .get(material)
+        .filter(|m| !m.is_abstract)
+        .ok_or_else(|| ReferenceError::UnknownMaterial(material.into()))?;
+    let lib = &project.library;
+    let keys = KeySpace::new(project, Specialization::up_to(u32::MAX));
+    let configs = light_configs(lib, m);
+    let mut report = NumericsReport {
+        material: material.into(),
+        configurations: configs
+            .iter()
+            .map(|c| c.map_or("none".into(), |c| c.id.clone()))
+            .collect(),
+        ..NumericsReport::default()
+    };
+    let combos = combinations(m);
+    report.combinations = combos.len();
+    let mut sources = glaze_diag::Sources::default();
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: lib,
+    };
+    // Findings are told once per kind and site (a far value, which has no
+    // site, once per case), with how many cases showed them.
+    let mut seen: BTreeMap<(u8, String, usize), usize> = BTreeMap::new();
+    let mut keys_of = Vec::new();
+    for config in &configs {
+        let (kind, fields, options) = kind_of(lib, *config);
+        let mut all = cases(&fields, config.is_some());
+        all.extend(param_cases(m));
+        let parse = |sources: &mut glaze_diag::Sources, case: &Case| -> Option<Scene> {
+            let light = config
+                .zip(kind)
+                .map(|(c, k)| light_keys(c, k, &fields, &options, case));
+            let text = scene_text(material, case, light.as_deref());
+            let file = sources.add(format!("<numerics: {}>", case.name), text);
+            parse_scene(file, sources.text(file), &cx).ok()
+        };
+        let Some(mut base_scene) = parse(&mut sources, &all[0]) else {
+            report.unreachable += all.len();
+            continue;
+        };
+        if glaze_compile::textures::load_scene_textures(&project.sources, &mut base_scene).is_err()
+        {
+            *report
+                .not_evaluated
+                .entry("its texture files do not load".into())
+                .or_default() += combos.len();
+            continue;
+        }
+        let workflow = base_scene
+            .workflow(lib)
+            .ok_or_else(|| ReferenceError::NoFormula("the scene's encoding".into()))?;
+        let config_name = config.map_or("no light".to_string(), |c| c.id.clone());
+        for combo in &combos {
+            let mut scene = base_scene.clone();
+            scene.objects[0].features = combo.clone();
+            let mut program = match Program::generate(project, &keys, &scene, 0, workflow) {
+                Ok(p) => p,
+                Err(e) => {
+                    *report.not_evaluated.entry(reason(e)).or_default() += 1;
+                    continue;
+                }
+            };
+            let features: Vec<String> = m
+                .features
+                .iter()
+                .zip(combo)
+                .map(|(f, &v)| format!("{}={}", f.name, f.values[v]))
+                .collect();
+            for case in &all {
+                let Some(mut s) = parse(&mut sources, case) else {
+                    report.unreachable += 1;
+                    continue;
+                };
+                s.objects[0].features = combo.clone();
+                s.objects[0].textures = base_scene.objects[0].textures.clone();
+                if program.refill(&s, &project.materials, 0).is_err() {
+                    report.unreachable += 1;
+                    continue;
+                }
+                let tri = Tri {
+                    p: [DVec3::ZERO; 3],
+                    n: [case.normal; 3],
+                    at: [Attributes {
+                        uv: [0.5, 0.5],
+                        tangent: DVec4::new(1.0, 0.0, 0.0, 1.0),
+                    }; 3],
+                    object: 0,
+                };
+                let b = DVec3::new(1.0, 0.0, 0.0);
+                let (gpu, exact) = match (
+                    program.shade(Precision::F32, &s, &tri, b),
+                    program.shade(Precision::F64, &s, &tri, b),
+                ) {
+                    (Ok(a), Ok(e)) => (a, e),
+                    (Err(e), _) | (_, Err(e)) => {
+                        *report.not_evaluated.entry(reason(e)).or_default() += 1;
+                        break;
+                    }
+                };
+                report.cases += 1;
+                let Some((kind_of, problem, nf)) = judge(&gpu, &exact, &mut report.worst) else {
+                    continue;
+                };
+                let site = nf.map(|nf| site(project, m, &program, nf));
+                let key = match &site {
+                    Some(s) => (
+                        kind_of,
+                        s.function.clone(),
+                        s.loc.as_ref().map_or(0, |l| l.range.start),
+                    ),
+                    None => (kind_of, case.name.clone(), usize::MAX),
+                };
+                let count = seen.entry(key.clone()).or_default();
+                *count += 1;
+                if *count == 1 {
+                    keys_of.push(key);
+                    report.findings.push(Finding {
+                        problem,
+                        case: format!("{config_name}: {}", case.name),
+                        features: features.join(", "),
+                        site,
+                        count: 0,
+                    });
+                }
+            }
+        }
+    }
+    for (f, key) in report.findings.iter_mut().zip(&keys_of) {
+        f.count = seen[key];
+    }
+    Ok(report)
+}
+
+/// What a case's f32 and f64 results show, if anything: the kind (0 f32
+/// non-finite, 1 f64 non-finite, 2 far), the problem and where the
+/// non-finite value was born. A case without a problem raises `worst`.
+fn judge<'a>(
+    gpu: &'a Shaded,
+    exact: &'a Shaded,
+    worst: &mut f64,
+) -> Option<(u8, Problem, Option<&'a glaze_interp::NonFinite>)> {
+    let show = |v: &[f64]| {
+        let v: Vec<String> = v.iter().map(|x| format!("{x:e}")).collect();
+        format!("({})", v.join(", "))
+    };
+    let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+    if !finite(&gpu.output) {
+        let value = show(&gpu.output);
+        return Some((0, Problem::NonFinite { value }, gpu.non_finite.as_ref()));
+    }
+    if !finite(&exact.output) {
+        let value = show(&exact.output);
+        return Some((
+            1,
+            Problem::ReferenceNonFinite { value },
+            exact.non_finite.as_ref(),
+        ));
+    }
+    // Colour relative to its largest channel; alpha (a fourth channel) on
+    // its own, in [0, 1].
+    let rgb = exact.output.len().min(3);
+    let scale = exact.output[..rgb]
+        .iter()
+        .fold(0.0f64, |a, x| a.max(x.abs()))
+        .max(FAR_FLOOR / FAR);
+    let diff = |r: std::ops::Range<usize>| {
+        gpu.output[r.clone()]
+            .iter()
+            .zip(&exact.output[r])
+            .fold(0.0f64, |a, (x, y)| a.max((x - y).abs()))
+    };
+    let d = (diff(0..rgb) / scale).max(diff(rgb..exact.output.len()));
+    if d <= FAR {
+        *worst = worst.max(d);
+        return None;
+    }
+    let problem = Problem::Far {
+        f32: gpu.output.clone(),
+        f64: exact.output.clone(),
+    };
+    Some((2, problem, None))
+}
+
+/// Why a variant was not run, without the "no formula" framing.
+fn reason(e: ReferenceError) -> String {
+    match e {
+        ReferenceError::NoFormula(why) => why,
+        other => other.to_string(),
+    }
+}
+
+/// Where `nf` was computed, in the user's files.
+fn site(
+    project: &Project,
+    m: &glaze_material::Material,
+    program: &Program,
+    nf: &glaze_interp::NonFinite,
+) -> Site {
+    let text = nf
+        .span
+        .to_range()
+        .and_then(|r| program.wgsl.get(r))
+        .unwrap_or("")
+        .to_string();
+    let (origin, loc) = match program.origin_offset(nf.span) {
+        Some((o @ Origin::Template(name), offset)) => {
+            let loc = project.library.item(name).map(|item| {
+                let file = project.sources.text(item.loc.file);
+                // Verbatim copies map offset for offset; else the
+                // declaration as a whole.
+                let verbatim = file.get(item.loc.range.clone()) == Some(item.text.as_str());
+                let start = item.loc.range.start + offset;
+                if verbatim && start + text.len() <= item.loc.range.end {
+                    Loc::new(item.loc.file, start..start + text.len().max(1))
+                } else {
+                    item.loc.clone()
+                }
+            });
+            (o.clone(), loc)
+        }
+        Some((o @ Origin::Node(name), _)) => {
+            let loc = m.nodes.get(name).map(|n| n.loc.clone());
+            (o.clone(), loc)
+        }
+        Some((o, _)) => (o.clone(), None),
+        None => (Origin::Skeleton, None),
+    };
+    Site {
+        origin,
+        function: nf.function.clone(),
+        loc,
+        text,
+    }
+}
