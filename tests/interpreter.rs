@@ -230,3 +230,45 @@ fn the_interpreter_equals_every_shipped_material_s_hand_formula() {
     assert!(compared >= 100, "{compared}");
     assert!(flat > 0, "the flat stage was never met");
 }
+
+#[test]
+fn an_alpha_cutoff_cuts_the_interpreted_object_where_the_hand_formula_does() {
+    // chroma-key's alpha falls to 0 near its key colour: cut at 0.5, part
+    // of the plane is gone, and the interpreter — reading the variant's
+    // own alpha — must cut the same pixels.
+    let mut project = project();
+    let text = HEAD.replace("MATERIAL", "chroma-key")
+        + "alpha_cutoff = 0.5\n"
+        + "[[light]]\ntype = \"directional\"\ndirection = [-0.5, -0.6, -1.0]\n";
+    let file = project.sources.add("<chroma-key cut>", text);
+    let cx = SceneContext {
+        materials: &project.materials,
+        library: &project.library,
+    };
+    let s = parse_scene(file, project.sources.text(file), &cx).unwrap_or_else(|e| {
+        let d: Vec<_> = e.iter().map(ToDiagnostic::to_diagnostic).collect();
+        panic!("{}", project.sources.render(&d))
+    });
+    assert!(
+        s.objects[1].alpha_cutoff.is_some(),
+        "the cutoff is the plane's"
+    );
+    let hand = render(&s, &project.materials).unwrap();
+    let programs = Programs::of(&project, &s, Which::All, Precision::F64).unwrap();
+    let interpreted = render_with(&s, &project.materials, &programs).unwrap();
+    let cut = |img: &glaze_reference::ReferenceImage| {
+        img.object.iter().filter(|o| **o != Some(1)).count()
+    };
+    let kept = hand.object.iter().filter(|o| **o == Some(1)).count();
+    assert!(
+        kept > 0 && cut(&hand) > 0,
+        "the cutoff cuts part of the plane: kept {kept}"
+    );
+    assert_eq!(hand.object, interpreted.object, "the same pixels are cut");
+    for (i, (a, b)) in hand.pixels.iter().zip(&interpreted.pixels).enumerate() {
+        assert!(
+            (*a - *b).abs().max_element() <= 1e-9,
+            "pixel {i}: {a} vs {b}"
+        );
+    }
+}

@@ -108,11 +108,6 @@ impl Program {
     ) -> Result<Self, ReferenceError> {
         let o = &scene.objects[oi];
         let no = |what: String| ReferenceError::NoFormula(format!("{}: {what}", o.material));
-        if o.alpha_cutoff.is_some() {
-            return Err(no(
-                "an alpha cutoff (the interpreter shades opaque objects)".into(),
-            ));
-        }
         let m = project
             .materials
             .get(&o.material)

@@ -99,6 +99,11 @@ impl<'a> Sampler<'a> {
         let Some(cutoff) = self.scene.objects[t.object].alpha_cutoff else {
             return true;
         };
+        // An interpreted object's alpha is its variant's (a shading it
+        // cannot do is said when the hit is shaded).
+        if let Ok(Some((_, alpha))) = self.shade_interpreted(h) {
+            return alpha >= cutoff;
+        }
         let b = h.bary;
         let p = t.p[0] * b.x + t.p[1] * b.y + t.p[2] * b.z;
         let uv = crate::texture::Attributes::interpolate(&t.at, b).uv;
