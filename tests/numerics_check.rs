@@ -111,6 +111,15 @@ fn numerics_of_a_shipped_material_under_the_shipped_library_find_no_error() {
         .and_then(|n| n.parse().ok())
         .unwrap_or_else(|| panic!("no case count: {t}"));
     assert!(cases > 1000, "{t}");
+    // Its warnings (f32 far from f64) say where f32 first strayed.
+    for w in t.split("warning:").skip(1) {
+        let block = w.split("\n\n").next().unwrap_or("");
+        assert!(
+            block.contains("┌─ templates/"),
+            "unlocated warning: {block}"
+        );
+        assert!(block.contains("(relative) from f64"), "{block}");
+    }
 }
 
 #[test]

@@ -33,10 +33,16 @@ fn diagnostic(f: &Finding) -> Diagnostic {
         notes.push(format!("features: {}", f.features));
     }
     if let Some(site) = &f.site {
-        let label = format!(
-            "the first NaN or infinity that reached the result (in `{}`)",
-            site.function
-        );
+        let label = match &f.problem {
+            Problem::Far { .. } => format!(
+                "the first value f32 computes more than {} (relative) from f64",
+                numerics::FAR
+            ),
+            _ => format!(
+                "the first NaN or infinity that reached the result (in `{}`)",
+                site.function
+            ),
+        };
         match &site.loc {
             Some(loc) => {
                 d = d.with_labels(vec![

@@ -135,7 +135,13 @@ pub struct Interpreter<'m> {
     /// retracts that call's records and no earlier iteration's.
     calls: Vec<u64>,
     next_call: u64,
+    /// With [`Interpreter::with_trace`]: every float value computed, with
+    /// where, in evaluation order (at most `MAX_TRACE`).
+    trace: Option<Vec<(Span, Vec<f64>)>>,
 }
+
+/// The most values a trace holds.
+pub const MAX_TRACE: usize = 1 << 20;
 
 struct Frame<'a> {
     function: &'a Function,
@@ -160,6 +166,7 @@ impl<'m> Interpreter<'m> {
             non_finite: Vec::new(),
             calls: Vec::new(),
             next_call: 0,
+            trace: None,
         }
     }
 
@@ -174,6 +181,19 @@ impl<'m> Interpreter<'m> {
     pub fn with_source(mut self, source: &'m str) -> Self {
         self.source = Some(source);
         self
+    }
+
+    /// Records every float value computed, with its span: two runs in
+    /// different precisions can then be compared expression by
+    /// expression.
+    pub fn with_trace(mut self) -> Self {
+        self.trace = Some(Vec::new());
+        self
+    }
+
+    /// The recorded values (empty without [`Interpreter::with_trace`]).
+    pub fn take_trace(&mut self) -> Vec<(Span, Vec<f64>)> {
+        self.trace.take().unwrap_or_default()
     }
 
     /// The first NaN or infinity met that reached a result: a value that
@@ -505,6 +525,12 @@ impl<'m> Interpreter<'m> {
             },
             Fail::Inner(e) => e,
         })?;
+        if let Some(t) = &mut self.trace
+            && t.len() < MAX_TRACE
+            && let Some(floats) = v.as_floats()
+        {
+            t.push((span, floats));
+        }
         if v.any_non_finite() {
             if self.non_finite.len() < masking::MAX_RECORDS {
                 self.non_finite.push(NonFinite {

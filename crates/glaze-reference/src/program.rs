@@ -196,6 +196,9 @@ fn cols(m: DMat4) -> Vec<f64> {
     m.to_cols_array().to_vec()
 }
 
+/// Every float value a run computed, with where, in evaluation order.
+pub type Trace = Vec<(naga::Span, Vec<f64>)>;
+
 /// What a point of a triangle shows: colour and alpha (the fragment
 /// stage's, clamped as the output does).
 pub struct Shaded {
@@ -325,6 +328,30 @@ impl Program {
         t: &Tri,
         b: DVec3,
     ) -> Result<Shaded, ReferenceError> {
+        self.shade_inner(precision, scene, t, b, false)
+            .map(|(s, _)| s)
+    }
+
+    /// As [`Program::shade`], with every float value the stages computed
+    /// and where (glaze-interp's trace).
+    pub fn shade_traced(
+        &self,
+        precision: Precision,
+        scene: &Scene,
+        t: &Tri,
+        b: DVec3,
+    ) -> Result<(Shaded, Trace), ReferenceError> {
+        self.shade_inner(precision, scene, t, b, true)
+    }
+
+    fn shade_inner(
+        &self,
+        precision: Precision,
+        scene: &Scene,
+        t: &Tri,
+        b: DVec3,
+        trace: bool,
+    ) -> Result<(Shaded, Trace), ReferenceError> {
         let o = &scene.objects[t.object];
         let fail = |e: String| ReferenceError::NoFormula(format!("{}: {e}", o.material));
         let located = |e: glaze_interp::Error| {
@@ -344,6 +371,9 @@ impl Program {
         let mut it = Interpreter::new(&self.module, precision)
             .with_source(&self.wgsl)
             .with_host(&host);
+        if trace {
+            it = it.with_trace();
+        }
         for (h, v) in &self.uniforms {
             it.set_global(*h, v.clone());
         }
@@ -404,12 +434,15 @@ impl Program {
             }
             Outcome::Discarded => return Err(fail("the fragment stage discarded".into())),
         };
-        Ok(Shaded {
-            color: DVec3::new(color[0], color[1], color[2]),
-            alpha: color.get(3).copied().unwrap_or(1.0).clamp(0.0, 1.0),
-            non_finite: it.first_non_finite().cloned(),
-            output: color,
-        })
+        Ok((
+            Shaded {
+                color: DVec3::new(color[0], color[1], color[2]),
+                alpha: color.get(3).copied().unwrap_or(1.0).clamp(0.0, 1.0),
+                non_finite: it.first_non_finite().cloned(),
+                output: color,
+            },
+            it.take_trace(),
+        ))
     }
 }
 

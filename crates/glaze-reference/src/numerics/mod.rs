@@ -272,7 +272,12 @@ pub fn check(project: &Project, material: &str) -> Result<NumericsReport, Refere
                 let Some((kind_of, problem, nf)) = judge(&gpu, &exact, &mut report.worst) else {
                     continue;
                 };
-                let site = nf.map(|nf| site(project, m, &program, nf));
+                let site = match nf {
+                    Some(nf) => Some(site(project, m, &program, &nf.function, nf.span)),
+                    // A far value: where f32 first strays from f64.
+                    None => first_stray(&program, &s, &tri, b)
+                        .map(|span| site(project, m, &program, "", span)),
+                };
                 let key = match &site {
                     Some(s) => (
                         kind_of,
@@ -352,6 +357,23 @@ fn judge<'a>(
     Some((2, problem, None))
 }
 
+/// The first expression whose f32 value is more than [`FAR`] (relative)
+/// from its f64 value, running both precisions with a trace; `None` where
+/// the two runs part ways (a branch taken differently) before any does.
+fn first_stray(program: &Program, s: &Scene, tri: &Tri, b: DVec3) -> Option<naga::Span> {
+    let (_, a) = program.shade_traced(Precision::F32, s, tri, b).ok()?;
+    let (_, e) = program.shade_traced(Precision::F64, s, tri, b).ok()?;
+    a.iter()
+        .zip(&e)
+        .take_while(|((sa, _), (se, _))| sa == se)
+        .find(|((_, x), (_, y))| {
+            x.iter()
+                .zip(y)
+                .any(|(x, y)| (x - y).abs() > FAR * y.abs().max(1e-30))
+        })
+        .map(|((span, _), _)| *span)
+}
+
 /// Why a variant was not run, without the "no formula" framing.
 fn reason(e: ReferenceError) -> String {
     match e {
@@ -365,15 +387,15 @@ fn site(
     project: &Project,
     m: &glaze_material::Material,
     program: &Program,
-    nf: &glaze_interp::NonFinite,
+    function: &str,
+    span: naga::Span,
 ) -> Site {
-    let text = nf
-        .span
+    let text = span
         .to_range()
         .and_then(|r| program.wgsl.get(r))
         .unwrap_or("")
         .to_string();
-    let (origin, loc) = match program.origin_offset(nf.span) {
+    let (origin, loc) = match program.origin_offset(span) {
         Some((o @ Origin::Template(name), offset)) => {
             let loc = project.library.item(name).map(|item| {
                 let file = project.sources.text(item.loc.file);
@@ -398,7 +420,7 @@ fn site(
     };
     Site {
         origin,
-        function: nf.function.clone(),
+        function: function.to_string(),
         loc,
         text,
     }
