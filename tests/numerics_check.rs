@@ -132,3 +132,39 @@ fn numerics_of_an_unknown_material_is_an_error_naming_it() {
         "{t}"
     );
 }
+
+#[test]
+fn numerics_can_hold_features_and_names_what_exists_when_one_is_wrong() {
+    let out = glaze(
+        &root(),
+        &[
+            "check",
+            "--numerics",
+            "gooch-rim",
+            "--features",
+            "rim=false",
+        ],
+    );
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(
+        t.contains("numerics of `gooch-rim`: 1 feature combination(s)"),
+        "{t}"
+    );
+    let out = glaze(
+        &root(),
+        &[
+            "check",
+            "--numerics",
+            "gooch-rim",
+            "--features",
+            "glow=true",
+        ],
+    );
+    let t = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{t}");
+    assert!(
+        t.contains("has no feature `glow` (its features: rim)"),
+        "{t}"
+    );
+}

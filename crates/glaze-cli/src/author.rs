@@ -23,18 +23,7 @@ fn gpu(backend: Option<&str>) -> Result<Gpu, ExitCode> {
     Gpu::new(backend).map_err(fail)
 }
 
-/// `a=true,mode=x` as (name, value) pairs.
-pub fn parse_features(s: &str) -> Result<Vec<(String, String)>, ExitCode> {
-    s.split(',')
-        .filter(|p| !p.trim().is_empty())
-        .map(|p| match p.split_once('=') {
-            Some((n, v)) => Ok((n.trim().to_string(), v.trim().to_string())),
-            None => Err(fail(format!(
-                "--features `{p}`: write NAME=VALUE (e.g. rim=true)"
-            ))),
-        })
-        .collect()
-}
+pub use crate::flags::parse_features;
 
 /// The contact sheet of one material: one tile per combination. The
 /// project gains the tiles' scene sources; it is shared with the renderer

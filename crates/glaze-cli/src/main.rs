@@ -19,6 +19,7 @@ mod accuracy;
 #[cfg(feature = "render")]
 mod author;
 mod build;
+mod flags;
 mod messages;
 mod numerics;
 #[cfg(feature = "render")]
@@ -166,6 +167,11 @@ enum Command {
         /// or far value at the template line that produced it.
         #[arg(long, value_name = "MATERIAL", conflicts_with = "files")]
         numerics: Option<String>,
+        /// With --numerics: hold these features (NAME=VALUE,...); the
+        /// others take every value (a material with many axes, such as
+        /// `standard`, checks faster one slice at a time).
+        #[arg(long, value_name = "NAME=VALUE,...", requires = "numerics")]
+        features: Option<String>,
         #[command(flatten)]
         budget: Budget,
     },
@@ -288,17 +294,13 @@ fn load(dirs: &Dirs, extra: Vec<PathBuf>) -> Result<Project, ExitCode> {
     })
 }
 
-/// `glaze check FILE...`, or `glaze check --numerics MATERIAL`.
+/// `glaze check FILE...`.
 fn check_command(
     dirs: &Dirs,
     spec: &str,
     files: &[PathBuf],
     budget: Budget,
-    numerics: Option<&str>,
 ) -> Result<(), ExitCode> {
-    if let Some(material) = numerics {
-        return numerics::run(&load(dirs, Vec::new())?, material);
-    }
     let mut opts = LoadOptions::new(&dirs.materials, &dirs.templates);
     opts.extra_files = files.to_vec();
     let variants = glaze_compile::check(&opts, spec, budget.max_variants).map_err(|report| {
@@ -438,7 +440,14 @@ fn run(cli: Cli) -> Result<(), ExitCode> {
             files,
             budget,
             numerics,
-        } => check_command(&dirs, &spec, &files, budget, numerics.as_deref()),
+            features,
+        } => match numerics {
+            Some(material) => {
+                let hold = flags::parse_features(features.as_deref().unwrap_or(""))?;
+                numerics::run(&load(&dirs, Vec::new())?, &material, &hold)
+            }
+            None => check_command(&dirs, &spec, &files, budget),
+        },
         Command::Variants {
             dirs,
             lights: spec,

@@ -64,8 +64,8 @@ fn diagnostic(f: &Finding) -> Diagnostic {
     d.with_notes(notes)
 }
 
-pub fn run(project: &Project, material: &str) -> Result<(), ExitCode> {
-    let report = numerics::check(project, material).map_err(|e| {
+pub fn run(project: &Project, material: &str, hold: &[(String, String)]) -> Result<(), ExitCode> {
+    let report = numerics::check(project, material, hold).map_err(|e| {
         eprintln!("error: {e}");
         ExitCode::FAILURE
     })?;

@@ -6,4 +6,7 @@ pub enum ReferenceError {
     NoFormula(String),
     #[error("`{0}` is no concrete material of the project")]
     UnknownMaterial(String),
+    /// A held feature the material lacks, or a value its axis lacks.
+    #[error("{0}")]
+    UnknownFeature(String),
 }

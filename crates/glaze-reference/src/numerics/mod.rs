@@ -100,6 +100,42 @@ pub struct NumericsReport {
     pub worst: f64,
 }
 
+/// The combinations whose axes in `hold` have the held value; an unknown
+/// axis or value is an error naming what exists.
+fn held(
+    m: &glaze_material::Material,
+    combos: Vec<Vec<usize>>,
+    hold: &[(String, String)],
+) -> Result<Vec<Vec<usize>>, ReferenceError> {
+    let mut fixed = Vec::new();
+    for (name, value) in hold {
+        let Some((axis, f)) = m.feature(name) else {
+            let axes: Vec<&str> = m.features.iter().map(|f| f.name.as_str()).collect();
+            return Err(ReferenceError::UnknownFeature(format!(
+                "material `{}` has no feature `{name}` (its features: {})",
+                m.name,
+                if axes.is_empty() {
+                    "none".into()
+                } else {
+                    axes.join(", ")
+                }
+            )));
+        };
+        let Some(v) = f.values.iter().position(|x| x == value) else {
+            return Err(ReferenceError::UnknownFeature(format!(
+                "feature `{name}` of `{}` has no value `{value}` (its values: {})",
+                m.name,
+                f.values.join(", ")
+            )));
+        };
+        fixed.push((axis, v));
+    }
+    Ok(combos
+        .into_iter()
+        .filter(|c| fixed.iter().all(|&(a, v)| c[a] == v))
+        .collect())
+}
+
 /// Every feature combination the material's variants take.
 fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
     let mut out = vec![Vec::new()];
@@ -164,8 +200,13 @@ fn kind_of<'a>(lib: &'a glaze_template::Library, c: Option<&LightConfig>) -> Kin
     }
 }
 
-/// Runs `material`'s hard cases.
-pub fn check(project: &Project, material: &str) -> Result<NumericsReport, ReferenceError> {
+/// Runs `material`'s hard cases, for every feature combination with the
+/// axes in `hold` held to their given value.
+pub fn check(
+    project: &Project,
+    material: &str,
+    hold: &[(String, String)],
+) -> Result<NumericsReport, ReferenceError> {
     let m = project
         .materials
         .get(material)
@@ -182,7 +223,7 @@ pub fn check(project: &Project, material: &str) -> Result<NumericsReport, Refere
             .collect(),
         ..NumericsReport::default()
     };
-    let combos = combinations(m);
+    let combos = held(m, combinations(m), hold)?;
     report.combinations = combos.len();
     let mut sources = glaze_diag::Sources::default();
     let cx = SceneContext {
