@@ -404,13 +404,25 @@ fn judge<'a>(
 fn first_stray(program: &Program, s: &Scene, tri: &Tri, b: DVec3) -> Option<naga::Span> {
     let (_, a) = program.shade_traced(Precision::F32, s, tri, b).ok()?;
     let (_, e) = program.shade_traced(Precision::F64, s, tri, b).ok()?;
+    // A value a millionth of the largest its declaration has computed so
+    // far is a rounding-level zero (cos(π/2) is 6e-17 in f64, -4e-8 in
+    // f32): its relative error says nothing.
+    let mut largest: BTreeMap<usize, f64> = BTreeMap::new();
     a.iter()
         .zip(&e)
         .take_while(|((sa, _), (se, _))| sa == se)
-        .find(|((_, x), (_, y))| {
-            x.iter()
-                .zip(y)
-                .any(|(x, y)| (x - y).abs() > FAR * y.abs().max(1e-30))
+        .find(|((span, x), (_, y))| {
+            let decl = span
+                .to_range()
+                .zip(program.origin_offset(*span))
+                .map_or(0, |(r, (_, off))| r.start - off);
+            let l = largest.entry(decl).or_default();
+            let strays = x
+                .iter()
+                .zip(y.iter())
+                .any(|(x, y)| y.abs() > 1e-6 * *l && (x - y).abs() > FAR * y.abs().max(1e-30));
+            *l = y.iter().fold(*l, |m, v| m.max(v.abs()));
+            strays
         })
         .map(|((span, _), _)| *span)
 }
