@@ -168,3 +168,24 @@ fn numerics_can_hold_features_and_names_what_exists_when_one_is_wrong() {
         "{t}"
     );
 }
+
+/// Regression: `standard`'s GGX distribution divided by |n × h|² + (n·h α)²,
+/// which is 0 for a zero normal (a degenerate mesh's): ∞ · (n·l)⁺ = NaN.
+/// glTF's χ⁺(n·h) now defines it as 0.
+#[test]
+fn standard_s_ggx_distribution_is_defined_for_a_zero_normal() {
+    let out = glaze(
+        &root(),
+        &[
+            "check",
+            "--numerics",
+            "standard",
+            "--features",
+            "textured=false,normal_mapped=false,fresnel=schlick,multiscatter=false,diffuse=lambert,visibility=smith_height_correlated",
+        ],
+    );
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(!t.contains("error:"), "{t}");
+    assert!(t.contains("1 feature combination(s)"), "{t}");
+}

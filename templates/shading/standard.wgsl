@@ -38,14 +38,17 @@ fn standard_nv(n: vec3<f32>, v: vec3<f32>) -> f32 {
     return max(dot(n, v), STANDARD_MIN_NV);
 }
 
-// Trowbridge-Reitz/GGX, D(h) = α² / (π ((n·h)² (α² − 1) + 1)²) (Walter et
-// al. 2007), written as Filament does so that 1 − (n·h)² does not cancel:
-// |n × h|² + (n·h α)² is the same denominator.
+// Trowbridge-Reitz/GGX, D(h) = α² χ⁺(n·h) / (π ((n·h)² (α² − 1) + 1)²)
+// (Walter et al. 2007; glTF's χ⁺: no microfacet faces away), written as
+// Filament does so that 1 − (n·h)² does not cancel: |n × h|² + (n·h α)² is
+// the same denominator. χ⁺ also defines the zero normal (a degenerate
+// mesh's), whose denominator is 0: D = 0 there, not ∞ · 0 = NaN
+// (`glaze check --numerics standard` found it).
 fn ggx_d(n: vec3<f32>, h: vec3<f32>, a: f32) -> f32 {
-    let nh = max(dot(n, h), 0.0);
+    let nh = dot(n, h);
     let c = cross(n, h);
     let k = a / (dot(c, c) + nh * nh * a * a);
-    return k * k / STANDARD_PI;
+    return select(0.0, k * k / STANDARD_PI, nh > 0.0);
 }
 
 // Height-correlated Smith visibility V = G2 / (4 (n·l)(n·v)) (Heitz 2014;
