@@ -23,6 +23,7 @@ use glaze_graph::Origin;
 use glaze_interp::Precision;
 use glaze_scene::{Scene, SceneContext, parse_scene};
 use glaze_template::LightConfig;
+use rayon::prelude::*;
 
 use crate::error::ReferenceError;
 use crate::program::{Program, Shaded};
@@ -200,6 +201,150 @@ fn kind_of<'a>(lib: &'a glaze_template::Library, c: Option<&LightConfig>) -> Kin
     }
 }
 
+/// A finding's identity: its kind, and its site (function and offset) or,
+/// for a far value without one, its case.
+type Key = (u8, String, usize);
+
+/// One light configuration's cases, ready to run.
+struct Prepared<'a> {
+    config: Option<&'a LightConfig>,
+    kind: Option<&'a str>,
+    fields: Vec<(String, glaze_template::TypeRef)>,
+    options: Vec<(String, String)>,
+    all: Vec<Case>,
+    /// The lit base case's scene, textures loaded.
+    base: Option<Scene>,
+}
+
+impl Prepared<'_> {
+    /// Case `i` as a scene, if the scene format can express it.
+    fn parse(
+        &self,
+        sources: &mut glaze_diag::Sources,
+        cx: &SceneContext<'_>,
+        material: &str,
+        i: usize,
+    ) -> Option<Scene> {
+        let case = &self.all[i];
+        let light = self
+            .config
+            .zip(self.kind)
+            .map(|(c, k)| light_keys(c, k, &self.fields, &self.options, case));
+        let text = scene_text(material, case, light.as_deref());
+        let file = sources.add(format!("<numerics: {}>", case.name), text);
+        parse_scene(file, sources.text(file), cx).ok()
+    }
+}
+
+/// What one (configuration, combination) showed.
+#[derive(Default)]
+struct JobOut {
+    cases: usize,
+    unreachable: usize,
+    worst: f64,
+    /// Why the variant could not be run (at most one).
+    not_evaluated: Vec<String>,
+    /// Every finding, in case order.
+    findings: Vec<(Key, Finding)>,
+}
+
+/// What every job shares.
+struct Ctx<'a> {
+    project: &'a Project,
+    m: &'a glaze_material::Material,
+    keys: &'a KeySpace,
+    cx: &'a SceneContext<'a>,
+    material: &'a str,
+    workflow: glaze_key::Workflow,
+}
+
+impl Ctx<'_> {
+    /// The cases of configuration `p` under feature combination `combo`.
+    fn run(&self, p: &Prepared<'_>, combo: &[usize]) -> JobOut {
+        let mut out = JobOut::default();
+        let Some(base) = &p.base else { return out };
+        let (project, m) = (self.project, self.m);
+        let mut scene = base.clone();
+        scene.objects[0].features = combo.to_vec();
+        let mut program = match Program::generate(project, self.keys, &scene, 0, self.workflow) {
+            Ok(p) => p,
+            Err(e) => {
+                out.not_evaluated.push(reason(e));
+                return out;
+            }
+        };
+        let features: Vec<String> = m
+            .features
+            .iter()
+            .zip(combo)
+            .map(|(f, &v)| format!("{}={}", f.name, f.values[v]))
+            .collect();
+        let config_name = p.config.map_or("no light".to_string(), |c| c.id.clone());
+        let mut sources = glaze_diag::Sources::default();
+        for (i, case) in p.all.iter().enumerate() {
+            let Some(mut s) = p.parse(&mut sources, self.cx, self.material, i) else {
+                out.unreachable += 1;
+                continue;
+            };
+            s.objects[0].features = combo.to_vec();
+            s.objects[0].textures = base.objects[0].textures.clone();
+            if program.refill(&s, &project.materials, 0).is_err() {
+                out.unreachable += 1;
+                continue;
+            }
+            let tri = Tri {
+                p: [DVec3::ZERO; 3],
+                n: [case.normal; 3],
+                at: [Attributes {
+                    uv: [0.5, 0.5],
+                    tangent: DVec4::new(1.0, 0.0, 0.0, 1.0),
+                }; 3],
+                object: 0,
+            };
+            let b = DVec3::new(1.0, 0.0, 0.0);
+            let (gpu, exact) = match (
+                program.shade(Precision::F32, &s, &tri, b),
+                program.shade(Precision::F64, &s, &tri, b),
+            ) {
+                (Ok(a), Ok(e)) => (a, e),
+                (Err(e), _) | (_, Err(e)) => {
+                    out.not_evaluated.push(reason(e));
+                    return out;
+                }
+            };
+            out.cases += 1;
+            let Some((kind_of, problem, nf)) = judge(&gpu, &exact, &mut out.worst) else {
+                continue;
+            };
+            let site = match nf {
+                Some(nf) => Some(site(project, m, &program, &nf.function, nf.span)),
+                // A far value: where f32 first strays from f64.
+                None => first_stray(&program, &s, &tri, b)
+                    .map(|span| site(project, m, &program, "", span)),
+            };
+            let key = match &site {
+                Some(s) => (
+                    kind_of,
+                    s.function.clone(),
+                    s.loc.as_ref().map_or(0, |l| l.range.start),
+                ),
+                None => (kind_of, case.name.clone(), usize::MAX),
+            };
+            out.findings.push((
+                key,
+                Finding {
+                    problem,
+                    case: format!("{config_name}: {}", case.name),
+                    features: features.join(", "),
+                    site,
+                    count: 0,
+                },
+            ));
+        }
+        out
+    }
+}
+
 /// Runs `material`'s hard cases, for every feature combination with the
 /// axes in `hold` held to their given value.
 pub fn check(
@@ -225,120 +370,80 @@ pub fn check(
     };
     let combos = held(m, combinations(m), hold)?;
     report.combinations = combos.len();
-    let mut sources = glaze_diag::Sources::default();
     let cx = SceneContext {
         materials: &project.materials,
         library: lib,
     };
-    // Findings are told once per kind and site (a far value, which has no
-    // site, once per case), with how many cases showed them.
-    let mut seen: BTreeMap<(u8, String, usize), usize> = BTreeMap::new();
-    let mut keys_of = Vec::new();
+    // Each configuration's cases and lit base scene, once.
+    let mut sources = glaze_diag::Sources::default();
+    let mut prepared = Vec::new();
     for config in &configs {
         let (kind, fields, options) = kind_of(lib, *config);
         let mut all = cases(&fields, config.is_some());
         all.extend(param_cases(m));
-        let parse = |sources: &mut glaze_diag::Sources, case: &Case| -> Option<Scene> {
-            let light = config
-                .zip(kind)
-                .map(|(c, k)| light_keys(c, k, &fields, &options, case));
-            let text = scene_text(material, case, light.as_deref());
-            let file = sources.add(format!("<numerics: {}>", case.name), text);
-            parse_scene(file, sources.text(file), &cx).ok()
+        let mut prep = Prepared {
+            config: *config,
+            kind,
+            fields,
+            options,
+            all,
+            base: None,
         };
-        let Some(mut base_scene) = parse(&mut sources, &all[0]) else {
-            report.unreachable += all.len();
+        let Some(mut base) = prep.parse(&mut sources, &cx, material, 0) else {
+            report.unreachable += prep.all.len();
             continue;
         };
-        if glaze_compile::textures::load_scene_textures(&project.sources, &mut base_scene).is_err()
-        {
+        if glaze_compile::textures::load_scene_textures(&project.sources, &mut base).is_err() {
             *report
                 .not_evaluated
                 .entry("its texture files do not load".into())
                 .or_default() += combos.len();
             continue;
         }
-        let workflow = base_scene
-            .workflow(lib)
-            .ok_or_else(|| ReferenceError::NoFormula("the scene's encoding".into()))?;
-        let config_name = config.map_or("no light".to_string(), |c| c.id.clone());
-        for combo in &combos {
-            let mut scene = base_scene.clone();
-            scene.objects[0].features = combo.clone();
-            let mut program = match Program::generate(project, &keys, &scene, 0, workflow) {
-                Ok(p) => p,
-                Err(e) => {
-                    *report.not_evaluated.entry(reason(e)).or_default() += 1;
-                    continue;
-                }
-            };
-            let features: Vec<String> = m
-                .features
-                .iter()
-                .zip(combo)
-                .map(|(f, &v)| format!("{}={}", f.name, f.values[v]))
-                .collect();
-            for case in &all {
-                let Some(mut s) = parse(&mut sources, case) else {
-                    report.unreachable += 1;
-                    continue;
-                };
-                s.objects[0].features = combo.clone();
-                s.objects[0].textures = base_scene.objects[0].textures.clone();
-                if program.refill(&s, &project.materials, 0).is_err() {
-                    report.unreachable += 1;
-                    continue;
-                }
-                let tri = Tri {
-                    p: [DVec3::ZERO; 3],
-                    n: [case.normal; 3],
-                    at: [Attributes {
-                        uv: [0.5, 0.5],
-                        tangent: DVec4::new(1.0, 0.0, 0.0, 1.0),
-                    }; 3],
-                    object: 0,
-                };
-                let b = DVec3::new(1.0, 0.0, 0.0);
-                let (gpu, exact) = match (
-                    program.shade(Precision::F32, &s, &tri, b),
-                    program.shade(Precision::F64, &s, &tri, b),
-                ) {
-                    (Ok(a), Ok(e)) => (a, e),
-                    (Err(e), _) | (_, Err(e)) => {
-                        *report.not_evaluated.entry(reason(e)).or_default() += 1;
-                        break;
-                    }
-                };
-                report.cases += 1;
-                let Some((kind_of, problem, nf)) = judge(&gpu, &exact, &mut report.worst) else {
-                    continue;
-                };
-                let site = match nf {
-                    Some(nf) => Some(site(project, m, &program, &nf.function, nf.span)),
-                    // A far value: where f32 first strays from f64.
-                    None => first_stray(&program, &s, &tri, b)
-                        .map(|span| site(project, m, &program, "", span)),
-                };
-                let key = match &site {
-                    Some(s) => (
-                        kind_of,
-                        s.function.clone(),
-                        s.loc.as_ref().map_or(0, |l| l.range.start),
-                    ),
-                    None => (kind_of, case.name.clone(), usize::MAX),
-                };
-                let count = seen.entry(key.clone()).or_default();
-                *count += 1;
-                if *count == 1 {
-                    keys_of.push(key);
-                    report.findings.push(Finding {
-                        problem,
-                        case: format!("{config_name}: {}", case.name),
-                        features: features.join(", "),
-                        site,
-                        count: 0,
-                    });
-                }
+        prep.base = Some(base);
+        prepared.push(prep);
+    }
+    let Some(workflow) = prepared
+        .first()
+        .and_then(|p| p.base.as_ref())
+        .map(|b| b.workflow(lib))
+    else {
+        return Ok(report);
+    };
+    let workflow =
+        workflow.ok_or_else(|| ReferenceError::NoFormula("the scene's encoding".into()))?;
+    // Every (configuration, combination) on its own, in parallel; merged
+    // in that order, so the report is the same on any number of threads.
+    let jobs: Vec<(&Prepared, &Vec<usize>)> = prepared
+        .iter()
+        .flat_map(|p| combos.iter().map(move |c| (p, c)))
+        .collect();
+    let ctx = Ctx {
+        project,
+        m,
+        keys: &keys,
+        cx: &cx,
+        material,
+        workflow,
+    };
+    let outs: Vec<JobOut> = jobs.par_iter().map(|(p, c)| ctx.run(p, c)).collect();
+    // Findings are told once per kind and site (a far value, which has no
+    // site, once per case), with how many cases showed them.
+    let mut seen: BTreeMap<Key, usize> = BTreeMap::new();
+    let mut keys_of = Vec::new();
+    for out in outs {
+        report.cases += out.cases;
+        report.unreachable += out.unreachable;
+        report.worst = report.worst.max(out.worst);
+        for why in out.not_evaluated {
+            *report.not_evaluated.entry(why).or_default() += 1;
+        }
+        for (key, finding) in out.findings {
+            let count = seen.entry(key.clone()).or_default();
+            *count += 1;
+            if *count == 1 {
+                keys_of.push(key);
+                report.findings.push(finding);
             }
         }
     }
