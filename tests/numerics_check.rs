@@ -189,3 +189,19 @@ fn standard_s_ggx_distribution_is_defined_for_a_zero_normal() {
     assert!(!t.contains("error:"), "{t}");
     assert!(t.contains("1 feature combination(s)"), "{t}");
 }
+
+#[test]
+fn numerics_reports_the_same_on_one_thread_and_on_several() {
+    let run = |threads: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_glaze"))
+            .args(["check", "--numerics", "gooch"])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(root())
+            .output()
+            .expect("glaze runs");
+        text(&out)
+    };
+    let (one, four) = (run("1"), run("4"));
+    assert!(one.contains("numerics of `gooch`"), "{one}");
+    assert_eq!(one, four);
+}
