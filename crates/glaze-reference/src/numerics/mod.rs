@@ -532,6 +532,31 @@ fn first_stray(program: &Program, s: &Scene, tri: &Tri, b: DVec3) -> Option<naga
         .map(|((span, _), _)| *span)
 }
 
+/// naga spans a built-in call (`dot(a, b)`) by its name alone: the range
+/// grown to the call's closing parenthesis, so a message shows the call.
+fn call_extent(src: &str, r: std::ops::Range<usize>) -> std::ops::Range<usize> {
+    let name = src.get(r.clone()).unwrap_or("");
+    let ident = !name.is_empty() && name.chars().all(|c| c.is_alphanumeric() || c == '_');
+    if !ident || src.as_bytes().get(r.end) != Some(&b'(') {
+        return r;
+    }
+    let mut depth = 0usize;
+    for (i, c) in src[r.end..].char_indices() {
+        match c {
+            '(' => depth += 1,
+            ')' => {
+                depth -= 1;
+                if depth == 0 {
+                    return r.start..r.end + i + 1;
+                }
+            }
+            ';' | '{' | '}' => break,
+            _ => {}
+        }
+    }
+    r
+}
+
 /// Why a variant was not run, without the "no formula" framing.
 fn reason(e: ReferenceError) -> String {
     match e {
@@ -550,6 +575,7 @@ fn site(
 ) -> Site {
     let text = span
         .to_range()
+        .map(|r| call_extent(&program.wgsl, r))
         .and_then(|r| program.wgsl.get(r))
         .unwrap_or("")
         .to_string();
