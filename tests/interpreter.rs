@@ -148,23 +148,6 @@ fn scene(project: &mut Project, material: &str, lights: &str) -> Option<Scene> {
     Some(s)
 }
 
-fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
-    let mut out = vec![Vec::new()];
-    for i in 0..m.features.len() {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                m.axis_values(i).into_iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push(v);
-                    c
-                })
-            })
-            .collect();
-    }
-    out
-}
-
 #[test]
 fn the_interpreter_equals_every_shipped_material_s_hand_formula() {
     let mut project = project();
@@ -182,7 +165,7 @@ fn the_interpreter_equals_every_shipped_material_s_hand_formula() {
             let Some(base) = scene(&mut project, name, lights) else {
                 continue;
             };
-            for combo in combinations(&m) {
+            for combo in m.combinations() {
                 let mut s = base.clone();
                 for o in &mut s.objects {
                     o.features = combo.clone();

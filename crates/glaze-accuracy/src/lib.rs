@@ -230,9 +230,27 @@ pub(crate) struct Run<'p> {
     pub project: std::sync::Arc<Project>,
     pub opts: Options<'p>,
     pub backend: Backend,
+    /// The interpreted reference's key space, built on first use (it
+    /// walks every material's graph).
+    keys: std::sync::OnceLock<glaze_compile::KeySpace>,
 }
 
 impl Run<'_> {
+    /// The variants `s`'s objects draw with, for the interpreter (f64).
+    pub fn programs(&self, s: &Scene) -> Result<glaze_reference::Programs, String> {
+        let keys = self
+            .keys
+            .get_or_init(|| glaze_reference::Programs::keys(&self.project));
+        glaze_reference::Programs::with_keys(
+            &self.project,
+            keys,
+            s,
+            glaze_reference::Which::All,
+            glaze_interp::Precision::F64,
+        )
+        .map_err(|e| e.to_string())
+    }
+
     pub fn renderer(&self, options: MaterialsOptions) -> Result<Renderer, String> {
         let gpu = Gpu::new(Some(self.backend)).map_err(|e| e.to_string())?;
         Ok(Renderer::with_options(gpu, self.project.clone(), options))
@@ -316,25 +334,42 @@ pub fn run(
             FAMILIES.join(", ")
         ));
     }
-    if let Some(name) = opts.material {
-        let run = Run {
-            project: std::sync::Arc::new(project.clone()),
-            opts,
-            backend,
-        };
-        let entries = material::material(&run, &mut project, name, progress)?;
-        return Ok(Report {
-            date: date.to_string(),
-            adapter,
-            backend: backend.to_string(),
-            quick: opts.quick,
-            frames: opts.frames(),
-            warmup: opts.warmup(),
-            entries,
-            crops: Vec::new(),
-            curves: Vec::new(),
-        });
-    }
+    let (entries, crops, curves) = match opts.material {
+        Some(name) => {
+            let run = Run {
+                project: std::sync::Arc::new(project.clone()),
+                opts,
+                backend,
+                keys: Default::default(),
+            };
+            let entries = material::material(&run, &mut project, name, progress)?;
+            (entries, Vec::new(), Vec::new())
+        }
+        None => suite(project, opts, backend, progress)?,
+    };
+    Ok(Report {
+        date: date.to_string(),
+        adapter,
+        backend: backend.to_string(),
+        quick: opts.quick,
+        frames: opts.frames(),
+        warmup: opts.warmup(),
+        entries,
+        crops,
+        curves,
+    })
+}
+
+/// A run's entries, crops and curves.
+type Measured = (Vec<Entry>, Vec<Crop>, Vec<Curve>);
+
+/// The suite's families (or `opts.only`), in run order.
+fn suite(
+    mut project: Project,
+    opts: Options<'_>,
+    backend: Backend,
+    progress: &mut dyn Progress,
+) -> Result<Measured, String> {
     let mut scenes = families::Scenes::new(&mut project, opts)?;
     let mut aa_scenes = antialias::AaScenes::new(&mut project, opts)?;
     let area_scenes = if opts.runs("area") {
@@ -366,6 +401,7 @@ pub fn run(
         project: project.into(),
         opts,
         backend,
+        keys: Default::default(),
     };
     let mut entries = Vec::new();
     let mut crops = Vec::new();
@@ -414,15 +450,5 @@ pub fn run(
         entries.extend(e);
         crops.extend(c);
     }
-    Ok(Report {
-        date: date.to_string(),
-        adapter,
-        backend: backend.to_string(),
-        quick: opts.quick,
-        frames: opts.frames(),
-        warmup: opts.warmup(),
-        entries,
-        crops,
-        curves,
-    })
+    Ok((entries, crops, curves))
 }

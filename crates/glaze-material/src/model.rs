@@ -218,4 +218,23 @@ impl Material {
             None => (0..f.values.len()).collect(),
         }
     }
+
+    /// Every combination of feature values its variants take (one index
+    /// per axis), the first axis slowest: the product of `axis_values`.
+    pub fn combinations(&self) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new()];
+        for i in 0..self.features.len() {
+            out = out
+                .into_iter()
+                .flat_map(|c| {
+                    self.axis_values(i).into_iter().map(move |v| {
+                        let mut c = c.clone();
+                        c.push(v);
+                        c
+                    })
+                })
+                .collect();
+        }
+        out
+    }
 }

@@ -69,8 +69,24 @@ impl Programs {
         which: Which,
         precision: Precision,
     ) -> Result<Self, ReferenceError> {
-        // Every count exact: the reference never needs a dynamic loop.
-        let keys = KeySpace::new(project, Specialization::up_to(u32::MAX));
+        Self::with_keys(project, &Self::keys(project), scene, which, precision)
+    }
+
+    /// The key space the reference generates variants in: every light
+    /// count exact (it never needs a dynamic loop). Building it walks every
+    /// material's graph: a caller interpreting many scenes builds it once.
+    pub fn keys(project: &Project) -> KeySpace {
+        KeySpace::new(project, Specialization::up_to(u32::MAX))
+    }
+
+    /// As [`Programs::of`], in `keys` (from [`Programs::keys`]).
+    pub fn with_keys(
+        project: &Project,
+        keys: &KeySpace,
+        scene: &Scene,
+        which: Which,
+        precision: Precision,
+    ) -> Result<Self, ReferenceError> {
         let workflow = scene.workflow(&project.library).ok_or_else(|| {
             ReferenceError::NoFormula(format!("encoding {}", scene.output.encoding))
         })?;
@@ -81,9 +97,7 @@ impl Programs {
                 by_object.push(None);
                 continue;
             }
-            by_object.push(Some(Program::generate(
-                project, &keys, scene, oi, workflow,
-            )?));
+            by_object.push(Some(Program::generate(project, keys, scene, oi, workflow)?));
         }
         Ok(Self {
             by_object,

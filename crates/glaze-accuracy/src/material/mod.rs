@@ -28,8 +28,7 @@
 //!   itself), with the GPU's own rounding in `extra.gpu_rounding` and the
 //!   time.
 
-use glaze_interp::Precision;
-use glaze_reference::{Programs, ReferenceImage, Which, render_with};
+use glaze_reference::{ReferenceImage, render_with};
 use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
@@ -77,26 +76,8 @@ const KEY_AND_FILL: &str = "[[light]]\ntype = \"directional\"\ndirection = [-0.5
 
 /// The material's own f64 reference of `s`.
 fn interpreted(run: &Run<'_>, s: &Scene) -> Result<ReferenceImage, String> {
-    let programs =
-        Programs::of(&run.project, s, Which::All, Precision::F64).map_err(|e| e.to_string())?;
+    let programs = run.programs(s)?;
     render_with(s, &run.project.materials, &programs).map_err(|e| e.to_string())
-}
-
-fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
-    let mut out = vec![Vec::new()];
-    for i in 0..m.features.len() {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                m.axis_values(i).into_iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push(v);
-                    c
-                })
-            })
-            .collect();
-    }
-    out
 }
 
 fn with_features(s: &Scene, combo: &[usize]) -> Scene {
@@ -198,7 +179,7 @@ fn features(
     progress: &mut dyn Progress,
 ) -> Result<Vec<Entry>, String> {
     let family = format!("{name}-features");
-    let all = combinations(m);
+    let all = m.combinations();
     let default = base.objects[0].features.clone();
     // The default first: it is the family's baseline.
     let mut combos: Vec<Vec<usize>> = std::iter::once(default.clone())

@@ -3,8 +3,7 @@
 //! an alpha) and the display encodings, each against the material's
 //! interpreted f64 reference.
 
-use glaze_interp::Precision;
-use glaze_reference::{Programs, Which, encoding as enc};
+use glaze_reference::encoding as enc;
 use glaze_runtime::MaterialsOptions;
 use glaze_scene::Scene;
 
@@ -54,8 +53,7 @@ pub(super) fn antialiasing(
     let mut s = base.clone();
     s.output.width = w;
     s.output.height = h;
-    let programs =
-        Programs::of(&run.project, &s, Which::All, Precision::F64).map_err(|e| e.to_string())?;
+    let programs = run.programs(&s)?;
     let truth = glaze_reference::truth_with(&s, &run.project.materials, n, Some(&programs))
         .map_err(|e| e.to_string())?;
     progress.step(&format!("the truth ({n}x{n} samples a pixel)"));
@@ -160,8 +158,7 @@ pub(super) fn transparency(
     }
     let exact = {
         let s = &scenes[0].2;
-        let programs =
-            Programs::of(&run.project, s, Which::All, Precision::F64).map_err(|e| e.to_string())?;
+        let programs = run.programs(s)?;
         glaze_reference::render_transparency_with(s, &run.project.materials, Some(&programs))
             .map_err(|e| e.to_string())?
     };

@@ -17,7 +17,7 @@
 use std::collections::BTreeMap;
 
 use glam::{DVec3, DVec4};
-use glaze_compile::{KeySpace, Project, Specialization};
+use glaze_compile::{KeySpace, Project};
 use glaze_diag::Loc;
 use glaze_graph::Origin;
 use glaze_interp::Precision;
@@ -135,24 +135,6 @@ fn held(
         .into_iter()
         .filter(|c| fixed.iter().all(|&(a, v)| c[a] == v))
         .collect())
-}
-
-/// Every feature combination the material's variants take.
-fn combinations(m: &glaze_material::Material) -> Vec<Vec<usize>> {
-    let mut out = vec![Vec::new()];
-    for i in 0..m.features.len() {
-        out = out
-            .into_iter()
-            .flat_map(|c| {
-                m.axis_values(i).into_iter().map(move |v| {
-                    let mut c = c.clone();
-                    c.push(v);
-                    c
-                })
-            })
-            .collect();
-    }
-    out
 }
 
 /// The unshadowed light configurations `m` takes (`[None]`: it takes no
@@ -358,7 +340,7 @@ pub fn check(
         .filter(|m| !m.is_abstract)
         .ok_or_else(|| ReferenceError::UnknownMaterial(material.into()))?;
     let lib = &project.library;
-    let keys = KeySpace::new(project, Specialization::up_to(u32::MAX));
+    let keys = crate::program::Programs::keys(project);
     let configs = light_configs(lib, m);
     let mut report = NumericsReport {
         material: material.into(),
@@ -368,7 +350,7 @@ pub fn check(
             .collect(),
         ..NumericsReport::default()
     };
-    let combos = held(m, combinations(m), hold)?;
+    let combos = held(m, m.combinations(), hold)?;
     report.combinations = combos.len();
     let cx = SceneContext {
         materials: &project.materials,
