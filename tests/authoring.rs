@@ -570,7 +570,16 @@ fn the_live_gallery_draws_each_case_as_glaze_renders_it_and_its_sliders_change_i
         .iter()
         .filter(|l| l.starts_with("lights ") && l.contains("not-built"))
         .collect();
-    assert!(beyond.len() >= 2 * 9, "{said:#?}");
+    // The materials with dynamic feature axes (gooch-rim, gooch-stages,
+    // standard) have ubershaders, which the page does not draw; every other
+    // lit material's ubershader is its dynamic-lights variant, which draws
+    // any count of the build's configurations.
+    assert!(beyond.len() >= 2 * 3, "{said:#?}");
+    assert!(
+        said.iter()
+            .any(|l| l.starts_with("lights gooch point=") && l.contains(" changed ")),
+        "{said:#?}"
+    );
     assert!(
         beyond.iter().all(|l| l.contains("the build has")),
         "{beyond:#?}"

@@ -35,7 +35,16 @@ fn build_writes_manifest_and_shaders_and_is_reproducible() {
     for d in [&a, &b] {
         let out = glaze(&["build", "--out", d.to_str().unwrap()]);
         assert!(out.status.success(), "{}", text(&out.stderr));
-        assert!(text(&out.stdout).contains("2135 variants of 13 materials"));
+        // 2135 exact variants and 15 ubershaders: one per material and
+        // combination of static axes (standard's four textured ×
+        // normal-mapped, gooch-stages' three stages), the dynamic-lights
+        // variant for a material without a dynamic axis, and none beyond
+        // their one variant for the three without lights.
+        assert!(
+            text(&out.stdout).contains("2150 variants of 13 materials"),
+            "{}",
+            text(&out.stdout)
+        );
     }
     let ma = std::fs::read(a.join("manifest.json")).unwrap();
     assert_eq!(ma, std::fs::read(b.join("manifest.json")).unwrap());
@@ -67,13 +76,21 @@ fn build_with_light_spec_and_material_filter() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     let manifest: serde_json::Value =
         serde_json::from_slice(&std::fs::read(d.join("manifest.json")).unwrap()).unwrap();
-    let counts: Vec<u64> = manifest["variants"]
+    let counts: Vec<serde_json::Value> = manifest["variants"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|v| v["lights"]["point"].as_u64().unwrap())
+        .map(|v| v["lights"]["point"].clone())
         .collect();
-    assert_eq!(counts, [1, 2]);
+    // Lambert has no dynamic axis: its ubershader is its dynamic variant.
+    assert_eq!(
+        counts,
+        [
+            serde_json::json!(1),
+            serde_json::json!(2),
+            serde_json::json!("dynamic")
+        ]
+    );
     std::fs::remove_dir_all(d).unwrap();
 }
 
@@ -725,6 +742,18 @@ fn accuracy_quick_prices_every_family_and_writes_json_markdown_and_plots() {
     assert!(mean("encoding", "linear") > 10.0);
     assert_eq!(of("decoding", "exact")["max_error"], 0.0);
     texture_family_prices_filtering(entries);
+    // The fallback: each ubershader draws its exact variant's image (f32
+    // tolerance of it) and is timed beside it.
+    for m in ["gooch-rim", "gooch-stages", "standard"] {
+        let u = of("fallback", &format!("{m} ubershader"));
+        assert!(u["max_error"].as_f64().unwrap() < 1e-4, "{m}: {u}");
+        assert!(u["time_ms"].as_f64().is_some(), "{m}");
+        assert!(
+            of("fallback", &format!("{m} exact"))["time_ms"]
+                .as_f64()
+                .is_some()
+        );
+    }
     // Antialiasing: more samples, less error at edges; MSAA leaves the
     // zone plate as it was, supersampling does not; every frame timed and
     // its targets counted.
@@ -1309,12 +1338,13 @@ fn json_messages_and_a_depfile_for_build_systems() {
     assert!(o.status.success(), "{}", text(&o.stderr));
     let msgs = lines(&o);
     let of = |r: &str| msgs.iter().filter(|m| m["reason"] == r).count();
-    // 120 variants, 103 distinct shaders: the variants without lights of
-    // each material are one shader whatever their features (nothing but
-    // the sums reads them), and gooch-stages' flat ones equal others
-    // (threads racing on one shader may both validate it).
-    assert_eq!(of("compiled") + of("reused"), 120);
-    assert!((103..120).contains(&of("compiled")), "{}", of("compiled"));
+    // 120 exact variants and 4 ubershaders (gooch-rim's, and one per
+    // stage of gooch-stages'), 107 distinct shaders: the variants without
+    // lights of each material are one shader whatever their features
+    // (nothing but the sums reads them), and gooch-stages' flat ones
+    // equal others (threads racing on one shader may both validate it).
+    assert_eq!(of("compiled") + of("reused"), 124);
+    assert!((107..124).contains(&of("compiled")), "{}", of("compiled"));
     let end = msgs.last().unwrap();
     assert_eq!(end["reason"], "build-finished");
     assert_eq!(end["success"], true);

@@ -25,7 +25,24 @@ pub fn shipped() -> Project {
     project_with("materials")
 }
 
+/// The exact variant space of a build (no ubershaders: the tests of
+/// the space count its variants; `build_with_ubershaders` has them).
 pub fn build_with(project: &Project, lights: &str, only: Option<&[&str]>) -> BuildOutput {
+    let opts = BuildOptions {
+        only: only.map(|o| o.iter().map(|s| s.to_string()).collect()),
+        ubershader: false,
+        ..BuildOptions::new(LightSpec::parse(lights, &project.library).expect("light spec"))
+    };
+    glaze_compile::build(project, &opts)
+        .unwrap_or_else(|d| panic!("{}", project.sources.render(&d)))
+}
+
+/// A build as `glaze build` makes it: the exact space and the ubershaders.
+pub fn build_with_ubershaders(
+    project: &Project,
+    lights: &str,
+    only: Option<&[&str]>,
+) -> BuildOutput {
     let opts = BuildOptions {
         only: only.map(|o| o.iter().map(|s| s.to_string()).collect()),
         ..BuildOptions::new(LightSpec::parse(lights, &project.library).expect("light spec"))

@@ -55,6 +55,8 @@ fn docs_examples_build() {
         &BuildOptions {
             only: Some(names.iter().map(|s| s.to_string()).collect()),
             hoist: true,
+            // The docs count the exact variants.
+            ubershader: false,
             ..BuildOptions::new(LightSpec::parse(DEFAULT_LIGHTS, &project.library).unwrap())
         },
     )

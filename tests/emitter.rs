@@ -116,6 +116,11 @@ fn takes_its_path(name: &str, wgsl: &str, hoist: Option<&str>) -> bool {
         "area-sampled" => wgsl.contains("glaze_towards"),
         "area-polygon" => wgsl.contains("rect_polygon"),
         "capsule-integrated" => wgsl.contains("capsule"),
+        "ubershader" => {
+            wgsl.contains("glaze_features: array<vec4<u32>, 2>")
+                && wgsl.contains("if (material.glaze_features[1].y == 2u)")
+                && wgsl.contains("var<storage, read> lights_point")
+        }
         _ => false,
     }
 }

@@ -271,7 +271,10 @@ fn prewarm_and_miss_log_work_through_handles() {
     let d = Device::open(wgpu::Backends::VULKAN).unwrap();
     let mut m = Materials::new(d.gpu().unwrap(), p.clone());
     let loaded = m.prewarm(&dir).unwrap();
-    assert_eq!(loaded, 6, "2 feature values x 3 point counts");
+    assert_eq!(
+        loaded, 7,
+        "2 feature values x 3 point counts, and the ubershader (rim read at run time)"
+    );
     let rim = m.material("gooch-rim").unwrap();
     let t = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
     for on in ["true", "false"] {

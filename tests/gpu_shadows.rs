@@ -175,6 +175,8 @@ fn only_shadowed_lights_get_maps_passes_and_code() {
         &p,
         &glaze_compile::BuildOptions {
             only: Some(vec!["lambert".into()]),
+            // The exact variants: the ubershader (dynamic spots) has both.
+            ubershader: false,
             ..glaze_compile::BuildOptions::new(
                 glaze_compile::LightSpec::parse("spot=1,spot:hard=0..1", &p.library).unwrap(),
             )

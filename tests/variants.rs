@@ -1145,3 +1145,61 @@ fn a_failing_variant_is_located_at_its_node_through_the_shape_path() {
     let e = glaze_compile::validate_shaped(&shapes, &code, "broken", |_| None).unwrap_err();
     assert_eq!(e.origin, origin, "{}", e.report);
 }
+
+#[test]
+fn a_build_makes_one_ubershader_per_combination_of_static_axes() {
+    let p = shipped();
+    let only = ["standard", "gooch-rim", "lambert"];
+    let out = build_with_ubershaders(&p, glaze_compile::DEFAULT_LIGHTS, Some(&only));
+    let exact = build_with(&p, glaze_compile::DEFAULT_LIGHTS, Some(&only));
+    let uber = |m: &str| -> Vec<&glaze_compile::VariantRecord> {
+        out.manifest
+            .variants
+            .iter()
+            .filter(|v| v.material == m && v.key.output & VariantKey::ANY_FEATURES != 0)
+            .collect()
+    };
+    // standard's textures decide its bindings: textured × normal_mapped
+    // stay static; its four BRDF axes are read at run time.
+    let standard = uber("standard");
+    assert_eq!(standard.len(), 4);
+    for v in &standard {
+        for axis in ["fresnel", "visibility", "diffuse", "multiscatter"] {
+            assert_eq!(v.features[axis], json!("any"), "{:?}", v.features);
+        }
+        assert!(v.features["textured"].is_boolean() && v.features["normal_mapped"].is_boolean());
+        assert_eq!(
+            v.light_configs,
+            [
+                ("directional".to_string(), Count::Dynamic),
+                ("point".to_string(), Count::Dynamic)
+            ]
+            .into()
+        );
+        let (size, at) = (v.params_size.unwrap(), v.features_offset.unwrap());
+        assert_eq!(size - at, 32, "six axes: two vec4<u32>");
+        assert!(out.shaders[&v.hash].contains("glaze_features: array<vec4<u32>, 2>"));
+    }
+    assert_eq!(uber("gooch-rim").len(), 1);
+    assert_eq!(uber("gooch-rim")[0].features["rim"], json!("any"));
+    // Without a dynamic axis the dynamic-lights variant is the ubershader.
+    assert!(uber("lambert").is_empty());
+    assert!(out.manifest.variants.iter().any(|v| v.material == "lambert"
+        && v.light_configs.values().all(|c| *c == Count::Dynamic)
+        && v.light_configs.len() == 2));
+    // The exact variants are the same with or without ubershaders.
+    assert_eq!(
+        out.manifest.variants.len(),
+        exact.manifest.variants.len() + 4 + 1 + 1
+    );
+    // No two share a key.
+    let mut keys: Vec<String> = out
+        .manifest
+        .variants
+        .iter()
+        .map(|v| format!("{:?}", v.key))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    assert_eq!(keys.len(), out.manifest.variants.len());
+}

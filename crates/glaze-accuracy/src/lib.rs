@@ -45,6 +45,7 @@
 mod antialias;
 mod area;
 mod brdf;
+mod fallback;
 mod families;
 mod material;
 mod plot;
@@ -79,7 +80,7 @@ pub struct Options<'a> {
 }
 
 /// Every family, in run order.
-pub const FAMILIES: [&str; 12] = [
+pub const FAMILIES: [&str; 13] = [
     "capsule",
     "area",
     "shadows",
@@ -92,6 +93,7 @@ pub const FAMILIES: [&str; 12] = [
     "antialiasing",
     "texture",
     "transparency",
+    "fallback",
 ];
 
 impl Options<'_> {
@@ -397,6 +399,13 @@ fn suite(
     } else {
         None
     };
+    // The fallback family's scenes join the project before it is shared.
+    let fallback_scenes = if opts.runs("fallback") {
+        let names = fallback::materials(&project, opts.quick);
+        Some(fallback::scenes(opts.size().1, &mut project, &names)?)
+    } else {
+        None
+    };
     let run = Run {
         project: project.into(),
         opts,
@@ -449,6 +458,9 @@ fn suite(
         let (e, c) = transparency::transparency(&run, tr, progress)?;
         entries.extend(e);
         crops.extend(c);
+    }
+    if let Some(s) = &fallback_scenes {
+        entries.extend(fallback::fallback(&run, s, progress)?);
     }
     Ok((entries, crops, curves))
 }

@@ -27,7 +27,8 @@ function glazeLayouts(device) {
     }
     if (v.shadows) frame.push(buffer(14, 'read-only-storage', SHADOW_ENTRY * SHADOWED), buffer(15, 'read-only-storage', 4));
     const material = [];
-    const params = manifest.materials.find((m) => m.name === v.material).params_size;
+    // An ubershader's parameters end in its feature values: its own size.
+    const params = v.params_size ?? manifest.materials.find((m) => m.name === v.material).params_size;
     if (params > 0) material.push(buffer(0, 'uniform', params));
     if (v.hoist) material.push(buffer(1, 'uniform', v.hoist.size));
     for (const t of (v.textures || [])) {

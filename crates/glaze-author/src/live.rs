@@ -13,7 +13,7 @@
 
 use glam::DMat4;
 use glaze_compile::{Manifest, Project};
-use glaze_key::Count;
+use glaze_key::{Count, VariantKey};
 use glaze_material::{Material, TextureSource};
 use glaze_scene::{Mesh, MeshKind, Scene};
 use serde_json::{Value, json};
@@ -204,7 +204,8 @@ fn most_lights(pool: &Scene, project: &Project, manifest: &Manifest, material: &
         manifest
             .variants
             .iter()
-            .filter(|v| v.material == material)
+            // The page draws exact and dynamic variants, not ubershaders.
+            .filter(|v| v.material == material && v.key.output & VariantKey::ANY_FEATURES == 0)
             .filter_map(|v| match v.light_configs.get(label) {
                 Some(Count::Exact(n)) => Some(*n),
                 // A dynamic variant takes any count; the pool bounds it.

@@ -41,6 +41,11 @@ pub struct BuildArgs {
     /// comparison).
     #[arg(long)]
     no_hoist: bool,
+    /// Build no ubershaders (by default each material gets one per
+    /// combination of its static axes, drawn while an exact variant
+    /// compiles; a material opts out with `ubershader = false`).
+    #[arg(long)]
+    no_ubershader: bool,
     #[command(flatten)]
     specialize: Specialize,
     #[command(flatten)]
@@ -114,6 +119,7 @@ pub fn run(a: BuildArgs) -> Result<(), ExitCode> {
             cache,
             targets,
             shard: a.shard,
+            ubershader: !a.no_ubershader,
             ..BuildOptions::new(
                 LightSpec::parse(&a.lights, &project.library)
                     .map_err(|e| msg.error(format_args!("--lights {e}")))?,

@@ -120,8 +120,15 @@ pub fn render(project: Project, scene: &Scene, args: RenderArgs<'_>) -> Result<(
             eprintln!("variant: {v} ({how})");
         }
         for v in &report.fallbacks {
-            eprintln!("fallback: {v} (drawn by its dynamic variant while it compiles)");
+            eprintln!(
+                "fallback: {v} (drawn by its dynamic variant or ubershader while it compiles)"
+            );
         }
+        let d = report.drawn;
+        eprintln!(
+            "drawn with: {} exact, {} dynamic-lights, {} ubershader",
+            d.exact, d.dynamic, d.ubershader
+        );
         for p in &report.passes {
             eprintln!("pass: {p}");
         }

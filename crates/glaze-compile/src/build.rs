@@ -41,6 +41,9 @@ pub struct BuildOptions {
     /// Build only the `index`-th (from 0) of `count` contiguous parts of
     /// the variant list (`--shard K/N`); `merge` joins the parts.
     pub shard: Option<Shard>,
+    /// Build each material's ubershaders (`enumerate::ubershaders`);
+    /// `false` is `glaze build --no-ubershader`.
+    pub ubershader: bool,
     /// Told of each variant done (a progress bar); changes no output.
     pub progress: Option<Progress>,
 }
@@ -69,6 +72,7 @@ impl BuildOptions {
             cache: None,
             targets: Vec::new(),
             shard: None,
+            ubershader: true,
             progress: None,
         }
     }
@@ -146,7 +150,24 @@ pub fn plan<'p>(
             opts.specialize,
             opts.max_variants,
         ) {
-            Ok(specs) => out.push((g, specs)),
+            Ok(mut specs) => {
+                if opts.ubershader && g.material.ubershader {
+                    match crate::enumerate::ubershaders(
+                        index,
+                        g.material,
+                        &g,
+                        &project.library,
+                        &opts.lights,
+                    ) {
+                        Ok(u) => specs.extend(u),
+                        Err(e) => diags.push(space_diagnostic(&e)),
+                    }
+                    specs.sort_by_key(|s| s.key);
+                    // A dynamic-lights variant the space had already.
+                    specs.dedup_by_key(|s| s.key);
+                }
+                out.push((g, specs))
+            }
             Err(e) => diags.push(space_diagnostic(&e)),
         }
     }
@@ -250,14 +271,15 @@ pub fn fingerprint(project: &Project, opts: &BuildOptions) -> String {
     h.update(crate::cache::CACHE_VERSION.as_bytes());
     // Every option that changes the output (the cache does not).
     let options = format!(
-        "{:?}|{:?}|{}|{:?}|{}|{:?}|{:?}",
+        "{:?}|{:?}|{}|{:?}|{}|{:?}|{:?}|{}",
         opts.lights,
         opts.only,
         opts.hoist,
         opts.specialize,
         opts.max_variants,
         opts.targets,
-        opts.shard
+        opts.shard,
+        opts.ubershader
     );
     h.update(options.as_bytes());
     for f in 0..project.sources.len() {
@@ -303,6 +325,7 @@ pub fn build_record(project: &Project, opts: &BuildOptions) -> crate::BuildRecor
         specialize_up_to: opts.specialize.override_up_to,
         max_variants: opts.max_variants,
         targets: opts.targets.iter().map(|t| t.name().to_string()).collect(),
+        ubershader: opts.ubershader,
     }
 }
 
@@ -502,9 +525,12 @@ fn assemble_with(
     let mut materials = Vec::new();
     for m in planned {
         let m = *m;
+        // An ubershader's parameters end in its feature values: the
+        // material's are an exact variant's.
         let layout = compiled
             .iter()
-            .find(|c| c.record.material == m.name)
+            .filter(|c| c.record.material == m.name)
+            .min_by_key(|c| c.key.any_features())
             .and_then(|c| c.facts.params.clone());
         let (offsets, params_size) = layout.unwrap_or_default();
         let params = m

@@ -35,7 +35,9 @@ fn feature_json(m: &Material, values: &[usize]) -> BTreeMap<String, Value> {
         .iter()
         .zip(values)
         .map(|(f, v)| {
-            let value = if f.is_bool {
+            let value = if *v == glaze_key::ANY_VALUE {
+                Value::String(crate::space::ANY.into())
+            } else if f.is_bool {
                 Value::Bool(*v == 1)
             } else {
                 Value::String(f.values[*v].clone())
@@ -257,6 +259,21 @@ pub fn compile_prepared(
                     .map(|(_, n)| n.to_string())
                     .collect()
             },
+            params_size: prepared
+                .is_ubershader()
+                .then(|| facts.params.as_ref().map(|(_, size)| *size))
+                .flatten(),
+            features_offset: prepared
+                .is_ubershader()
+                .then(|| {
+                    facts.params.as_ref().and_then(|(members, _)| {
+                        members
+                            .iter()
+                            .find(|(n, ..)| n == glaze_graph::FEATURES_MEMBER)
+                            .map(|(_, offset, _)| *offset)
+                    })
+                })
+                .flatten(),
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {
@@ -624,7 +641,7 @@ pub(crate) fn compile_spec(
             .features
             .iter()
             .zip(&m.features)
-            .any(|(v, f)| *v >= f.values.len())
+            .any(|(v, f)| *v >= f.values.len() && *v != glaze_key::ANY_VALUE)
     {
         return Err(error(format!(
             "material `{name}` has {} feature axes; the feature values given do not fit them",
@@ -634,7 +651,8 @@ pub(crate) fn compile_spec(
     let lights: Vec<(usize, Count)> = spec.key.lights.iter().collect();
     if m.pack_features(&spec.features) != spec.key.features
         || lights != spec.lights
-        || spec.output.index() != spec.key.output
+        || spec.output.index() != spec.key.form()
+        || spec.features.contains(&glaze_key::ANY_VALUE) != spec.key.any_features()
     {
         return Err(error(format!(
             "a request for material `{name}` whose features, lights or output differ from its key"
@@ -655,5 +673,17 @@ pub(crate) fn compile_spec(
             .map(ToDiagnostic::to_diagnostic)
             .collect::<Vec<_>>()
     })?;
+    if let Some((axis, _)) = graph
+        .dynamic_axes()
+        .iter()
+        .zip(&spec.features)
+        .enumerate()
+        .find(|(_, (d, v))| !**d && **v == glaze_key::ANY_VALUE)
+    {
+        return Err(error(format!(
+            "feature `{}` of material `{name}` changes bindings or outputs, so an ubershader cannot read it at run time",
+            m.features[axis].name
+        )));
+    }
     compile_one(project, &graph, spec, hoist, ctx).map_err(|d| vec![d])
 }

@@ -362,6 +362,64 @@ pub fn enumerate(
     Ok(out)
 }
 
+/// A material's ubershaders within `spec` (`glaze build` makes them unless
+/// `--no-ubershader` or the material's `ubershader = false`): one per
+/// combination of its static axes, every dynamic axis read at run time
+/// (`glaze_key::ANY_VALUE`), and every configuration `spec` gives lights
+/// — of a kind it takes — dynamic, so one serves any light counts of
+/// them (a configuration absent from a frame loops zero times). A
+/// material without dynamic axes gets its dynamic-lights variants.
+pub fn ubershaders(
+    material_index: u32,
+    material: &Material,
+    graph: &MaterialGraph<'_>,
+    library: &Library,
+    spec: &LightSpec,
+) -> Result<Vec<VariantSpec>, SpaceError> {
+    let dynamic = graph.dynamic_axes();
+    let axes: Vec<Vec<usize>> = (0..material.features.len())
+        .map(|a| {
+            if dynamic[a] {
+                vec![glaze_key::ANY_VALUE]
+            } else {
+                material.axis_values(a)
+            }
+        })
+        .collect();
+    let entries: Vec<(usize, Count)> = if graph.uses_lights() {
+        library
+            .configs
+            .iter()
+            .enumerate()
+            .filter(|(slot, c)| {
+                graph.light_kinds.contains(&c.kind)
+                    && spec.ranges.get(*slot).is_some_and(|(_, hi)| *hi > 0)
+            })
+            .map(|(slot, _)| (slot, Count::Dynamic))
+            .collect()
+    } else {
+        Vec::new()
+    };
+    let lights = LightKey::new(entries).map_err(|error| SpaceError::Key {
+        material: material.name.clone(),
+        error,
+    })?;
+    Ok(product(&axes)
+        .into_iter()
+        .map(|f| {
+            let key = VariantKey::new(material_index, material.pack_features(&f), lights);
+            // Without a dynamic axis the dynamic-lights variant is the
+            // ubershader: an ordinary key.
+            let key = if f.contains(&glaze_key::ANY_VALUE) {
+                key.with_any_features()
+            } else {
+                key
+            };
+            VariantSpec::new(key, f, glaze_graph::FragmentOutput::Opaque)
+        })
+        .collect())
+}
+
 fn product(axes: &[Vec<usize>]) -> Vec<Vec<usize>> {
     let mut out = vec![Vec::new()];
     for axis in axes {

@@ -21,6 +21,8 @@ struct MaterialKeys {
     min: u32,
     max: Option<u32>,
     radices: FeatureRadices,
+    /// Per axis, whether its ubershaders read it at run time.
+    dynamic: Vec<bool>,
 }
 
 /// The keys of a project's variants.
@@ -56,11 +58,13 @@ impl KeySpace {
             .materials
             .concrete()
             .map(|m| {
-                let (uses_lights, kinds) = match project.graph(m) {
-                    Ok(g) => (g.uses_lights(), g.light_kinds.clone()),
-                    Err(_) => (false, Vec::new()),
+                let (uses_lights, kinds, dynamic) = match project.graph(m) {
+                    Ok(g) => (g.uses_lights(), g.light_kinds.clone(), g.dynamic_axes()),
+                    Err(_) => (false, Vec::new(), vec![false; m.features.len()]),
                 };
-                Self::material_keys(m, uses_lights, kinds, policy)
+                let mut k = Self::material_keys(m, uses_lights, kinds, policy);
+                k.dynamic = dynamic;
+                k
             })
             .collect();
         Self { materials, policy }
@@ -80,6 +84,7 @@ impl KeySpace {
             min: m.lights.min,
             max: m.lights.max,
             radices: m.radices.clone(),
+            dynamic: vec![false; m.features.len()],
         }
     }
 
@@ -140,15 +145,45 @@ impl KeySpace {
         })
     }
 
+    /// The ubershader family serving a material's feature values: the
+    /// key of its ubershaders with no lights (each has the configurations
+    /// a build gave it, all dynamic). For a material without dynamic axes
+    /// the family is its dynamic-lights variants': an ordinary key.
+    #[inline]
+    pub fn ubershader_family(&self, material: u32, features: &[usize]) -> Option<VariantKey> {
+        let m = self.materials.get(material as usize)?;
+        let packed = m.radices.pack_static(features, &m.dynamic);
+        let key = VariantKey::new(material, packed, LightKey::NONE);
+        Some(if m.dynamic.contains(&true) {
+            key.with_any_features()
+        } else {
+            key
+        })
+    }
+
+    /// Per axis of a material, whether its ubershaders read it at run time.
+    pub fn dynamic_axes(&self, material: u32) -> &[bool] {
+        self.materials
+            .get(material as usize)
+            .map_or(&[], |m| m.dynamic.as_slice())
+    }
+
     /// The key of a material's variant: feature value indices (one per
     /// axis, as the scene resolved them) and the lights part. No
     /// allocation: this is the per-object path.
+    /// A value of [`glaze_key::ANY_VALUE`] (an axis read at run time)
+    /// makes it an ubershader's key.
     #[inline]
     pub fn key(&self, material: u32, features: &[usize], lights: LightKey) -> VariantKey {
         let packed = self
             .materials
             .get(material as usize)
             .map_or(0, |m| m.radices.pack(features));
-        VariantKey::new(material, packed, lights)
+        let key = VariantKey::new(material, packed, lights);
+        if features.contains(&glaze_key::ANY_VALUE) {
+            key.with_any_features()
+        } else {
+            key
+        }
     }
 }

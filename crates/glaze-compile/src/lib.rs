@@ -56,11 +56,12 @@ pub use compile::{
 };
 pub use enumerate::{
     DEFAULT_MAX_VARIANTS, MAX_HELD_VARIANTS, SpaceCount, SpaceError, count, enumerate, thousands,
+    ubershaders,
 };
 pub use glaze_graph::{FragmentOutput, Weight};
 pub use glaze_key::{
-    Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS, MAX_SPECIALIZE_UP_TO,
-    VariantKey, Workflow,
+    ANY_VALUE, Count, DEFAULT_SPECIALIZE_UP_TO, KeyError, LightKey, MAX_LIGHT_CONFIGS,
+    MAX_SPECIALIZE_UP_TO, VariantKey, Workflow,
 };
 pub use inputs::{DepfileError, depfile, inputs, rerun_if_changed};
 pub use keys::{KeyLightsError, KeySpace};
@@ -79,8 +80,8 @@ pub use project::{
 pub use scene::{SceneLoadError, load_scene, scene_inputs, scene_warnings};
 pub use shape::Shapes;
 pub use space::{
-    DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, Specialization, VariantSpec,
-    specialize,
+    ANY, DEFAULT_LIGHTS, Describe, LightSpec, LightSpecError, LightsError, Specialization,
+    VariantSpec, specialize,
 };
 pub use targets::{Target, TargetFiles, translate};
 pub use validate::{ValidationError, validate, validate_shaped, validate_source};

@@ -81,6 +81,14 @@ pub struct VariantRecord {
     /// 10, `tangent` at 11; 24 bytes a vertex), absent when none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub attributes: Vec<String>,
+    /// An ubershader's own `MaterialParams` size: its material's
+    /// parameters (at the offsets the material lists) and then, at
+    /// `features_offset`, `glaze_features` — one `u32` value index per
+    /// feature axis, four to a `vec4<u32>`. Absent for every other variant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub params_size: Option<u32>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub features_offset: Option<u32>,
     /// xxh3-128 of the WGSL, 32 hex digits.
     pub hash: String,
     /// Path of the WGSL file, relative to the output directory.
@@ -280,16 +288,32 @@ pub struct BuildRecord {
     pub max_variants: u64,
     /// `--target`, besides WGSL.
     pub targets: Vec<String>,
+    /// `false` for `--no-ubershader`.
+    #[serde(default = "yes")]
+    pub ubershader: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn hoisting(on: bool) -> String {
     if on { "on" } else { "off (--no-hoist)" }.into()
 }
 
+fn ubershaders(on: bool) -> String {
+    if on {
+        "built"
+    } else {
+        "not built (--no-ubershader)"
+    }
+    .into()
+}
+
 impl BuildRecord {
     /// The first field in which two records differ, with both values.
     pub fn difference(&self, other: &Self) -> Option<(&'static str, String, String)> {
-        let fields: [(&'static str, String, String); 7] = [
+        let fields: [(&'static str, String, String); 8] = [
             (
                 "the hash of its sources",
                 self.sources.clone(),
@@ -313,6 +337,11 @@ impl BuildRecord {
                 other.max_variants.to_string(),
             ),
             ("--target", self.targets.join(","), other.targets.join(",")),
+            (
+                "ubershaders",
+                ubershaders(self.ubershader),
+                ubershaders(other.ubershader),
+            ),
         ];
         fields.into_iter().find(|(_, a, b)| a != b)
     }

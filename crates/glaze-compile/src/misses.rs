@@ -118,6 +118,11 @@ impl MissRecord {
             let value = match self.features.get(&f.name) {
                 None => Some(f.default),
                 Some(serde_json::Value::Bool(b)) if f.is_bool => Some(*b as usize),
+                // An ubershader's axis read at run time (checked to be a
+                // dynamic one when it is compiled).
+                Some(serde_json::Value::String(s)) if s == crate::space::ANY => {
+                    Some(glaze_key::ANY_VALUE)
+                }
                 Some(serde_json::Value::String(s)) => f.values.iter().position(|x| x == s),
                 Some(_) => None,
             };
@@ -163,6 +168,11 @@ impl MissRecord {
             LightKey::new(lights)?,
         )
         .with_workflow(workflow);
+        let key = if features.contains(&glaze_key::ANY_VALUE) {
+            key.with_any_features()
+        } else {
+            key
+        };
         Ok(VariantSpec::new(key, features, output))
     }
 }

@@ -220,6 +220,10 @@ impl VariantSpec {
     }
 }
 
+/// How the manifest and descriptions spell a feature value read at run
+/// time (an ubershader's dynamic axis).
+pub const ANY: &str = "any";
+
 /// `gooch-rim {rim=true} [directional=1 point=2]`, for messages.
 pub struct Describe<'a> {
     pub material: &'a Material,
@@ -250,7 +254,10 @@ impl fmt::Display for Describe<'_> {
             .features
             .iter()
             .zip(self.features)
-            .map(|(a, v)| format!("{}={}", a.name, a.values[*v]))
+            .map(|(a, v)| match a.values.get(*v) {
+                Some(value) => format!("{}={value}", a.name),
+                None => format!("{}={ANY}", a.name),
+            })
             .collect();
         if !feats.is_empty() {
             write!(f, " {{{}}}", feats.join(" "))?;

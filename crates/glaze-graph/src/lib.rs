@@ -31,6 +31,7 @@ mod rate;
 mod select;
 #[cfg(test)]
 mod tests;
+mod uber;
 
 pub use emit::{
     CountConstant, DYNAMIC_UNROLL, FRAGMENT_ENTRY, FRAGMENT_SIGNATURE, FragmentOutput, GROUP_FRAME,
@@ -45,3 +46,4 @@ pub use hoist::{HOIST_ENTRY, HoistCode, HoistPlan};
 pub use model::{Arg, Builtin, GraphNode, MaterialGraph, Op, Vertex, literal_wgsl};
 pub use rate::Rate;
 pub use select::Selection;
+pub use uber::{FEATURES_MEMBER, features_bytes, features_len};

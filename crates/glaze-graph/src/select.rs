@@ -33,12 +33,14 @@ impl MaterialGraph<'_> {
     }
 
     /// What an argument stands for in this variant: a node that is
-    /// switched off is replaced by its `else`, or by zero.
+    /// switched off is replaced by its `else`, or by zero. A node switched
+    /// by an axis read at run time (an ubershader's) stands for itself:
+    /// its variable holds whichever value the branch chose.
     pub fn effective(&self, arg: &Arg, features: &[usize]) -> Arg {
         let mut arg = arg.clone();
         while let Arg::Node(name) = &arg {
             let node = &self.nodes[name];
-            if self.active(node, features) {
+            if self.active(node, features) || self.switched_at_run_time(node, features) {
                 break;
             }
             arg = node
@@ -49,11 +51,17 @@ impl MaterialGraph<'_> {
         arg
     }
 
-    /// The nodes an active node reads, after switching.
+    /// The nodes an active node reads, after switching (a node switched
+    /// at run time reads its `else` too).
     fn deps(&self, node: &GraphNode, features: &[usize]) -> Vec<String> {
         let mut args: Vec<Arg> = node.args.iter().map(|(_, a)| a.clone()).collect();
         if let Op::SumLights { term } = &node.op {
             args.push(Arg::Node(term.clone()));
+        }
+        if self.switched_at_run_time(node, features)
+            && let Some(o) = &node.otherwise
+        {
+            args.push(o.clone());
         }
         args.iter()
             .filter_map(|a| match self.effective(a, features) {
@@ -191,7 +199,12 @@ impl MaterialGraph<'_> {
     pub(crate) fn builtins_of(&self, names: &[String], features: &[usize]) -> BTreeSet<Builtin> {
         let mut out = BTreeSet::new();
         for n in names {
-            for (_, a) in &self.nodes[n].args {
+            let node = &self.nodes[n];
+            let otherwise = node
+                .otherwise
+                .iter()
+                .filter(|_| self.switched_at_run_time(node, features));
+            for a in node.args.iter().map(|(_, a)| a).chain(otherwise) {
                 if let Arg::Builtin(b) = self.effective(a, features) {
                     out.insert(b);
                 }

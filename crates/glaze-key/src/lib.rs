@@ -259,6 +259,16 @@ impl fmt::Debug for LightKey {
     }
 }
 
+/// A feature value index that stands for every value of its axis: the
+/// axis is read at run time (an ubershader's dynamic axis). It packs as
+/// digit 0, and a key holding one has [`VariantKey::ANY_FEATURES`] set, so
+/// it never equals a key of fixed values.
+pub const ANY_VALUE: usize = usize::MAX;
+
+/// The most fragment output forms a key can name: `output`'s low 15 bits
+/// (its top bit is [`VariantKey::ANY_FEATURES`]).
+pub const MAX_OUTPUT_FORMS: u16 = VariantKey::ANY_FEATURES;
+
 /// Identifies a variant. See the crate docs for each field's capacity.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 #[repr(C)]
@@ -270,7 +280,8 @@ pub struct VariantKey {
     /// `[encodings]` in name order), which changes the code.
     pub workflow: u16,
     /// What the fragment stage writes (`glaze_graph::FragmentOutput`'s
-    /// index): 0 is opaque, the colour with alpha 1.
+    /// index, below [`MAX_OUTPUT_FORMS`]): 0 is opaque, the colour with
+    /// alpha 1; the top bit marks an ubershader ([`Self::ANY_FEATURES`]).
     pub output: u16,
     pub lights: LightKey,
 }
@@ -354,9 +365,37 @@ impl VariantKey {
         Workflow::from_index(self.workflow)
     }
 
-    /// The same variant writing another fragment output (see `output`).
+    /// `output`'s bit for a variant whose dynamic feature axes are read
+    /// at run time (their digits in `features` are 0).
+    pub const ANY_FEATURES: u16 = 0x8000;
+
+    /// The same variant writing another fragment output form (an index
+    /// below [`MAX_OUTPUT_FORMS`]; whether features are any is kept).
     pub fn with_output(self, output: u16) -> Self {
-        Self { output, ..self }
+        debug_assert!(output < MAX_OUTPUT_FORMS, "form index {output}");
+        Self {
+            output: (self.output & Self::ANY_FEATURES) | (output & !Self::ANY_FEATURES),
+            ..self
+        }
+    }
+
+    /// The fragment output form's index (`output` without its top bit).
+    pub fn form(&self) -> u16 {
+        self.output & !Self::ANY_FEATURES
+    }
+
+    /// Whether this is an ubershader's key: some feature axes are read at
+    /// run time.
+    pub fn any_features(&self) -> bool {
+        self.output & Self::ANY_FEATURES != 0
+    }
+
+    /// The same key marked as an ubershader's.
+    pub fn with_any_features(self) -> Self {
+        Self {
+            output: self.output | Self::ANY_FEATURES,
+            ..self
+        }
     }
 
     /// A material index as a key field, checked.
@@ -468,14 +507,28 @@ impl FeatureRadices {
         self.radices.is_empty()
     }
 
-    /// Value indices (one per axis, each below its radix) → the number.
+    /// Value indices (one per axis, each below its radix, or
+    /// [`ANY_VALUE`], packed as 0) → the number.
     #[inline]
     pub fn pack(&self, values: &[usize]) -> u64 {
+        debug_assert_eq!(values.len(), self.radices.len());
+        self.radices.iter().zip(values).fold(0u64, |acc, (r, v)| {
+            acc * r + if *v == ANY_VALUE { 0 } else { *v as u64 }
+        })
+    }
+
+    /// As [`pack`](Self::pack), each axis where `dynamic` is true taken
+    /// as [`ANY_VALUE`]: the features of the ubershader serving `values`.
+    #[inline]
+    pub fn pack_static(&self, values: &[usize], dynamic: &[bool]) -> u64 {
         debug_assert_eq!(values.len(), self.radices.len());
         self.radices
             .iter()
             .zip(values)
-            .fold(0u64, |acc, (r, v)| acc * r + *v as u64)
+            .zip(dynamic)
+            .fold(0u64, |acc, ((r, v), d)| {
+                acc * r + if *d || *v == ANY_VALUE { 0 } else { *v as u64 }
+            })
     }
 
     /// The inverse of [`pack`](Self::pack).
@@ -533,6 +586,22 @@ mod tests {
             VariantKey::new(0, 0, LightKey::NONE),
             VariantKey::new(0, 0, LightKey::NONE).with_workflow(Workflow::Encoded(0))
         );
+    }
+
+    #[test]
+    fn an_ubershader_key_never_equals_a_key_of_fixed_values() {
+        let r = FeatureRadices::new([2, 4]).unwrap();
+        let fixed = VariantKey::new(0, r.pack(&[1, 0]), LightKey::NONE).with_output(3);
+        let any = VariantKey::new(0, r.pack(&[1, ANY_VALUE]), LightKey::NONE)
+            .with_output(3)
+            .with_any_features();
+        assert_eq!(fixed.features, any.features);
+        assert_ne!(fixed, any);
+        assert!(any.any_features() && !fixed.any_features());
+        assert_eq!((any.form(), fixed.form()), (3, 3));
+        // Another form keeps the mark.
+        assert!(any.with_output(1).any_features());
+        assert_eq!(any.with_output(1).form(), 1);
     }
 
     #[test]

@@ -181,6 +181,9 @@ pub struct Material {
     /// `max_variants`: the most variants this material may span (its own
     /// budget, inherited along `extends`); `None`: the project's.
     pub max_variants: Option<(u64, Loc)>,
+    /// Whether `glaze build` makes its ubershaders (`ubershader = false`
+    /// opts out; inherited through `extends`).
+    pub ubershader: bool,
     pub params: BTreeMap<String, Param>,
     /// `texture2d` parameters: bound as a texture and a sampler, never in
     /// `MaterialParams`. One namespace with `params`.

@@ -22,6 +22,8 @@ pub(crate) struct RawMaterial {
     pub alpha: Option<Spanned<String>>,
     /// The most variants this material may span (its budget).
     pub max_variants: Option<Spanned<i64>>,
+    /// `false`: `glaze build` makes no ubershader of this material.
+    pub ubershader: Option<Spanned<bool>>,
     #[serde(default)]
     pub params: BTreeMap<Key, Spanned<RawParam>>,
     #[serde(default)]

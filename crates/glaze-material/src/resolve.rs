@@ -243,6 +243,7 @@ fn apply(
         },
         alpha: None,
         max_variants: None,
+        ubershader: true,
         params: BTreeMap::new(),
         textures: BTreeMap::new(),
         features: Vec::new(),
@@ -286,6 +287,9 @@ fn apply(
                 help: Some("the most variants this material may span, at least 1".into()),
             })),
         }
+    }
+    if let Some(u) = &raw.ubershader {
+        m.ubershader = *u.get_ref();
     }
     for w in &raw.wgsl {
         m.wgsl.push(WgslRef {

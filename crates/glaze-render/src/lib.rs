@@ -53,7 +53,7 @@ use fullscreen::{FullScreen, FullScreenKey};
 use pipeline::{BITS_FORMAT, FLOAT_FORMAT, PipelineState};
 use readback::Readback;
 use report::DrawCounts;
-pub use report::{FrameReport, Resources};
+pub use report::{DrawnWith, FrameReport, Resources};
 pub use targets::TargetRecord;
 
 /// Draws scenes of one project. It has a [`Materials`] — the embedding

@@ -13,7 +13,7 @@ use super::transparency::{Compositing, Method};
 use super::{FrameReport, Renderer};
 use crate::RenderError;
 use glaze_runtime::GpuVariant;
-use glaze_runtime::{Served, param_bytes};
+use glaze_runtime::{Served, param_bytes, put_features};
 
 /// The variants of a scene's objects and their material values.
 pub(super) struct Prepared {
@@ -68,10 +68,23 @@ impl Renderer {
                 comp.form(scene, i),
             )?;
             let compiled = served == Served::Compiled;
-            if let Served::Fallback { exact } = served
-                && !report.fallbacks.contains(&exact)
-            {
-                report.fallbacks.push(exact);
+            match served {
+                Served::Cached | Served::Compiled if key.any_features() => {
+                    report.drawn.ubershader += 1
+                }
+                Served::Cached | Served::Compiled => report.drawn.exact += 1,
+                Served::Fallback { exact } => {
+                    report.drawn.dynamic += 1;
+                    if !report.fallbacks.contains(&exact) {
+                        report.fallbacks.push(exact);
+                    }
+                }
+                Served::Ubershader { exact } => {
+                    report.drawn.ubershader += 1;
+                    if !report.fallbacks.contains(&exact) {
+                        report.fallbacks.push(exact);
+                    }
+                }
             }
             let desc = self
                 .materials
@@ -114,7 +127,8 @@ impl Renderer {
             let m = self.project().materials.get(&o.material).expect("known");
             // The object's values (checked when the scene was), else the
             // material's defaults.
-            let bytes = param_bytes(v, m, |name| o.params.get(name).map(Vec::as_slice));
+            let mut bytes = param_bytes(v, m, |name| o.params.get(name).map(Vec::as_slice));
+            put_features(v, &mut bytes, &o.features);
             hoisted.push(self.materials.hoisted_buffer(*key, &bytes)?);
             material_bytes.push(bytes);
         }

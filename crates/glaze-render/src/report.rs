@@ -19,6 +19,8 @@ pub struct FrameReport {
     /// Exact variants the worker finished before this frame: from now on
     /// drawn in place of their fallbacks.
     pub swapped: Vec<String>,
+    /// How many objects this frame drew with each kind of variant.
+    pub drawn: DrawnWith,
     pub passes: Vec<String>,
     /// GPU time of the render pass from timestamp queries, in
     /// nanoseconds, where the device offers them (lavapipe: CPU time of
@@ -72,6 +74,16 @@ impl FrameReport {
     pub fn target_bytes(&self) -> u64 {
         self.targets.iter().map(|t| t.bytes).sum()
     }
+}
+
+/// Objects of a frame by the kind of variant that drew them: the exact
+/// one (cached or compiled now), the dynamic-lights fallback, or the
+/// material's ubershader.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DrawnWith {
+    pub exact: usize,
+    pub dynamic: usize,
+    pub ubershader: usize,
 }
 
 /// What a renderer has made beyond its variants' one-sample pipelines.

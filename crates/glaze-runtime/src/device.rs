@@ -72,7 +72,9 @@ impl fmt::Display for Backend {
     }
 }
 
-/// A device and its queue, with no window.
+/// A device and its queue, with no window. A clone shares the device (the
+/// fallback workers make variants on it).
+#[derive(Clone)]
 pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,

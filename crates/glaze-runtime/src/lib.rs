@@ -30,7 +30,7 @@ pub use materials::{
     GpuVariant, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, Layouts, LightBlock, LightSlot,
     MaterialHandle, Materials, MaterialsOptions, OBJECT_SIZE, ObjectUniform, ParamsWriter,
     RuntimeBinding, Served, Shape, TargetDesc, TargetHandle, VERTEX_ATTRIBUTES, VERTEX_STRIDE,
-    VariantHandle, param_bytes, surface_attributes,
+    VariantHandle, Work, default_workers, param_bytes, put_features, surface_attributes,
 };
 pub use pipeline_cache::MAX_PIPELINE_CACHE_BYTES;
 pub use textures::{GpuTexture, create_sampler, texture_format, upload_texture};

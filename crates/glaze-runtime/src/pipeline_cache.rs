@@ -60,6 +60,7 @@ fn unwrap<'a>(key: &str, bytes: &'a [u8]) -> Result<&'a [u8], &'static str> {
 pub const MAX_PIPELINE_CACHE_BYTES: u64 = 256 << 20;
 
 /// A pipeline cache in use, and the file it is saved to.
+#[derive(Clone)]
 pub(crate) struct DiskCache {
     pub cache: wgpu::PipelineCache,
     key: String,

@@ -178,6 +178,9 @@ impl MaterialGraph<'_> {
 
     pub(crate) fn node_line(&self, name: &str, features: &[usize], indent: &str) -> String {
         let node = &self.nodes[name];
+        if self.switched_at_run_time(node, features) {
+            return self.branch_line(name, features, indent);
+        }
         match &node.op {
             Op::Call { func } => {
                 let args: Vec<String> = node
@@ -307,7 +310,7 @@ impl Prepared<'_> {
             lights: used,
             interface: Interface {
                 lights: bindings,
-                params: !g.material.params.is_empty(),
+                params: !self.params_struct.is_empty(),
                 hoisted: !self.plan.passed.is_empty(),
                 light_sums,
                 output: self.form,
@@ -431,7 +434,7 @@ impl Prepared<'_> {
         for binding in bindings {
             b.push_str(&binding.declaration(lib));
         }
-        if !self.graph.material.params.is_empty() {
+        if !self.params_struct.is_empty() {
             b.push_str(&format!(
                 "@group(1) @binding(0) var<uniform> material: {PARAMS_STRUCT};\n"
             ));
@@ -489,13 +492,18 @@ impl Prepared<'_> {
         };
         let builtins = &self.all_builtins;
         if builtins.contains(&Builtin::N) {
+            use crate::uber::Renormalize;
             match (self.stage, self.renormalize) {
                 (Stage::Flat, _) => {
                     f.push_str("    let n = glaze_face_normal(in.world_pos, in.normal);\n")
                 }
                 // Interpolation shortens unit vectors: normalise again per pixel.
-                (_, true) => f.push_str("    let n = glaze_unit(in.normal);\n"),
-                (_, false) => f.push_str("    let n = in.normal;\n"),
+                (_, Renormalize::Fixed(true)) => f.push_str("    let n = glaze_unit(in.normal);\n"),
+                (_, Renormalize::Fixed(false)) => f.push_str("    let n = in.normal;\n"),
+                (_, Renormalize::AtRunTime { axis, yes }) => f.push_str(&format!(
+                    "    let n = select(in.normal, glaze_unit(in.normal), {} == {yes}u);\n",
+                    crate::uber::axis_value(axis)
+                )),
             }
         }
         if builtins.contains(&Builtin::P) || builtins.contains(&Builtin::V) || !bindings.is_empty()

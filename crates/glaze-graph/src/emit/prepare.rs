@@ -36,7 +36,9 @@ pub struct Prepared<'g> {
     /// The template functions the nodes call (and the encoding's).
     pub(super) node_roots: BTreeSet<String>,
     pub(super) stage: Stage,
-    pub(super) renormalize: bool,
+    pub(super) renormalize: crate::uber::Renormalize,
+    /// An ubershader: some axes are read at run time (`glaze_features`).
+    pub(super) any: bool,
     pub(super) params_struct: String,
     pub(super) hoisted_struct: String,
     /// Material nodes in evaluation order.
@@ -67,6 +69,11 @@ impl<'g> Prepared<'g> {
         &self.rates
     }
 
+    /// Whether some axes are read at run time (an ubershader).
+    pub fn is_ubershader(&self) -> bool {
+        self.any
+    }
+
     /// The fragment output form it was prepared for.
     pub fn output(&self) -> FragmentOutput {
         self.form
@@ -87,7 +94,10 @@ impl MaterialGraph<'_> {
         options: &GenerateOptions,
         lit: bool,
     ) -> Prepared<'_> {
-        let hoist = options.hoist;
+        // An ubershader folds and hoists nothing: a node's value may depend
+        // on a branch taken at run time.
+        let any = features.contains(&glaze_key::ANY_VALUE);
+        let hoist = options.hoist && !any;
         // The encoded workflow: each light term encoded before it is
         // summed, the encoding's parameters from `frame.encode`.
         let encoded = self.library.workflow_encoding(options.workflow);
@@ -98,7 +108,11 @@ impl MaterialGraph<'_> {
         // The variant's rates, inferred once: folding, hoisting and the
         // manifest's record read them.
         let rates = self.rates_at(features);
-        let folded = self.fold(&sel, features, &rates);
+        let folded = if any {
+            Default::default()
+        } else {
+            self.fold(&sel, features, &rates)
+        };
         let plan = if hoist {
             self.hoist_plan(&sel, features, &folded, &rates)
         } else {
@@ -160,24 +174,16 @@ impl MaterialGraph<'_> {
         }
         // Stage features: `stage` (pixel | vertex | flat) and `renormalize`
         // (normalise the interpolated normal again per pixel).
-        let value_of = |name: &str| {
-            self.material
-                .feature(name)
-                .map(|(i, f)| f.values[features.get(i).copied().unwrap_or(f.default)].as_str())
-        };
-        let stage = value_of("stage")
-            .and_then(Stage::parse)
+        let stage = self
+            .material
+            .feature("stage")
+            .and_then(|(i, f)| {
+                let v = features.get(i).copied().unwrap_or(f.default);
+                f.values.get(v).and_then(|s| Stage::parse(s))
+            })
             .unwrap_or(Stage::Pixel);
-        let renormalize = value_of("renormalize") != Some("false");
-        let params = &self.material.params;
-        let mut params_struct = String::new();
-        if !params.is_empty() {
-            let _ = writeln!(params_struct, "\nstruct {PARAMS_STRUCT} {{");
-            for p in params.values() {
-                let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
-            }
-            params_struct.push_str("}\n");
-        }
+        let renormalize = crate::uber::Renormalize::of(self, features, stage == Stage::Flat);
+        let params_struct = self.params_struct(features, any);
         let mut hoisted_struct = String::new();
         if !plan.passed.is_empty() {
             let _ = writeln!(
@@ -220,6 +226,7 @@ impl MaterialGraph<'_> {
             node_roots,
             stage,
             renormalize,
+            any,
             params_struct,
             hoisted_struct,
             nodes,
@@ -228,6 +235,34 @@ impl MaterialGraph<'_> {
             lit,
             unlit: std::sync::OnceLock::new(),
         }
+    }
+}
+
+impl MaterialGraph<'_> {
+    /// The WGSL of `MaterialParams`: every parameter by name, and in an
+    /// ubershader (`any`) its feature values last, so every parameter
+    /// keeps the offset it has in the exact variants. Empty without either.
+    fn params_struct(&self, features: &[usize], any: bool) -> String {
+        let params = &self.material.params;
+        let mut params_struct = String::new();
+        if !params.is_empty() || any {
+            let _ = writeln!(params_struct, "\nstruct {PARAMS_STRUCT} {{");
+            for p in params.values() {
+                let _ = writeln!(params_struct, "    {}: {},", p.name, p.ty.wgsl());
+            }
+            // Last, so every parameter keeps the offset it has in the
+            // exact variants.
+            if any {
+                let _ = writeln!(
+                    params_struct,
+                    "    {}: array<vec4<u32>, {}>,",
+                    crate::uber::FEATURES_MEMBER,
+                    crate::uber::features_len(features.len())
+                );
+            }
+            params_struct.push_str("}\n");
+        }
+        params_struct
     }
 }
 

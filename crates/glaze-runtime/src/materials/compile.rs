@@ -7,8 +7,7 @@ use std::time::Instant;
 use glaze_compile::{LightKey, VariantKey, VariantSpec, Workflow};
 use glaze_graph::FragmentOutput;
 
-use super::layouts::{LightSlot, Shape};
-use super::{GpuVariant, Made, Materials, RuntimeBinding, VariantSource, pipeline, worker};
+use super::{GpuVariant, Made, Materials, VariantSource, worker};
 use crate::{MissRecord, RuntimeError};
 
 /// One variant asked for: a material (by index), a value index per
@@ -82,6 +81,7 @@ impl Materials {
     ) -> Result<(), RuntimeError> {
         let job = self.job(key, r)?;
         let start = Instant::now();
+        self.work.count_validation();
         let compiled = glaze_compile::compile_variant(&self.project, &job.spec, self.options.hoist)
             .map_err(|d| RuntimeError::Compile {
                 material: job.material.clone(),
@@ -153,42 +153,22 @@ impl Materials {
     ) -> Result<(), RuntimeError> {
         // The IR moves to wgpu: never cloned.
         let ir = compiled.module.take();
-        let Made {
-            key,
-            name,
-            describe,
-            output,
-            log,
-        } = made;
-        let name = name.as_str();
-        let (params, params_size) = compiled.param_layout();
-        let source = VariantSource {
-            material: name,
-            describe,
-            wgsl: &compiled.wgsl,
-            ir,
-            hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
-                (Some(w), Some(r)) => Some((w.as_str(), r.size)),
-                _ => None,
-            },
-            params: params.to_vec(),
-            params_size,
-            light_layouts: compiled.light_layouts().to_vec(),
-            bindings: &compiled.record.light_bindings,
-            light_sums: compiled.record.light_sums,
-            output,
-            shadows: compiled.record.shadows,
-            textures: &compiled.record.textures,
-            attributes: &compiled.record.attributes,
-        };
+        let source = source_of(&compiled, ir, &made.name, made.describe, made.output);
         let variant = self.make_variant(source, start)?;
-        let miss = MissRecord {
-            material: name.to_string(),
-            workflow: compiled.record.workflow.clone(),
-            output: compiled.record.output.clone(),
-            features: compiled.record.features.clone(),
-            lights: compiled.record.light_configs.clone(),
-        };
+        let miss = miss_record(&compiled, &made.name);
+        self.insert_made(made.key, variant, miss, made.log);
+        Ok(())
+    }
+
+    /// A variant made (here or on a worker) cached, its miss logged now
+    /// (`log`) or once a frame draws it.
+    pub(super) fn insert_made(
+        &mut self,
+        key: VariantKey,
+        variant: GpuVariant,
+        miss: MissRecord,
+        log: bool,
+    ) {
         if log {
             self.cache.record_miss(miss);
         } else {
@@ -197,126 +177,48 @@ impl Materials {
         let stats = self.cache.stats_mut();
         stats.compiled += 1;
         stats.compile_time += variant.compile_time;
-        self.cache.insert(key, variant);
-        Ok(())
+        self.cache_insert(key, variant);
     }
+}
 
-    /// Pipelines for a variant's WGSL (compiled now or loaded).
-    pub(crate) fn make_variant(
-        &mut self,
-        s: VariantSource<'_>,
-        start: Instant,
-    ) -> Result<GpuVariant, RuntimeError> {
-        let lib = &self.project.library;
-        let mut bindings = Vec::with_capacity(s.bindings.len());
-        for b in s.bindings {
-            let kind = lib.light(&b.kind).map(|(k, _)| k);
-            let slots: Option<Vec<usize>> = b
-                .configs
-                .iter()
-                .map(|c| lib.config(c).map(|(s, _)| s))
-                .collect();
-            let (Some(kind), Some(slots)) = (kind, slots) else {
-                return Err(RuntimeError::ForeignVariant {
-                    variant: s.describe.clone(),
-                    problem: format!(
-                        "binds light kind `{}` with configurations {:?} that this project's library.toml does not have",
-                        b.kind, b.configs
-                    ),
-                });
-            };
-            bindings.push(RuntimeBinding {
-                kind,
-                binding: b.binding,
-                dynamic: b.dynamic,
-                slots,
-                lights_offset: b.lights_offset,
-            });
-        }
-        let mut slots = Vec::with_capacity(s.bindings.len());
-        for b in s.bindings {
-            let Some(layout) = s.light_layouts.iter().find(|l| l.kind == b.kind) else {
-                return Err(RuntimeError::ForeignVariant {
-                    variant: s.describe.clone(),
-                    problem: format!("binds light kind `{}` without its struct layout", b.kind),
-                });
-            };
-            slots.push(LightSlot::new(b, layout.stride));
-        }
-        let mut shape = Shape::new(
-            slots,
-            s.params_size,
-            s.hoist.map(|(_, size)| size),
-            s.output,
-            s.shadows,
-        );
-        shape.textures = s.textures.iter().map(|t| (t.texture, t.sampler)).collect();
-        for a in s.attributes {
-            match a.as_str() {
-                "uv" => shape.attributes.uv = true,
-                "tangent" => shape.attributes.tangent = true,
-                other => {
-                    return Err(RuntimeError::ForeignVariant {
-                        variant: s.describe.clone(),
-                        problem: format!(
-                            "reads the mesh attribute `{other}`, which glaze does not have (uv, tangent)"
-                        ),
-                    });
-                }
-            }
-        }
-        if bindings.iter().any(|b| b.dynamic) {
-            let l = &self.gpu.limits;
-            if l.max_storage_buffers_per_shader_stage == 0 {
-                return Err(RuntimeError::Limit(crate::Limit {
-                    what: format!(
-                        "`{}` reads its lights from a storage buffer, and this device has none in the vertex and fragment stages",
-                        s.describe
-                    ),
-                    needed: 1,
-                    name: "max_storage_buffers_per_shader_stage",
-                    limit: 0,
-                }));
-            }
-        }
-        let layouts = self.layouts.get(&self.gpu.device, &shape);
-        let (module, entries) = pipeline::module(&self.gpu, s.material, s.wgsl, s.ir, &s.describe)?;
-        // The one pipeline every opaque variant needs is made now (a
-        // prewarm compiles it); the rest as frames ask for them.
-        let pipeline = match (&self.eager_target, s.output) {
-            (Some(target), FragmentOutput::Opaque) => Some(pipeline::create(
-                &self.gpu,
-                layouts,
-                &module,
-                entries,
-                target,
-                s.material,
-                &s.describe,
-            )?),
+/// What a compiled variant brings to be made: its WGSL (and the IR naga
+/// validated, `ir`), layouts and bindings.
+pub(super) fn source_of<'a>(
+    compiled: &'a glaze_compile::CompiledVariant,
+    ir: Option<std::sync::Arc<naga::Module>>,
+    material: &'a str,
+    describe: String,
+    output: FragmentOutput,
+) -> VariantSource<'a> {
+    let (params, params_size) = compiled.param_layout();
+    VariantSource {
+        material,
+        describe,
+        wgsl: &compiled.wgsl,
+        ir,
+        hoist: match (&compiled.hoist_wgsl, &compiled.record.hoist) {
+            (Some(w), Some(r)) => Some((w.as_str(), r.size)),
             _ => None,
-        };
-        let hoist = match s.hoist {
-            Some((w, size)) => Some((
-                self.create_hoist_pipeline(s.material, w, &s.describe)?,
-                size,
-            )),
-            None => None,
-        };
-        Ok(GpuVariant {
-            material: s.material.to_string(),
-            description: s.describe,
-            pipeline,
-            module,
-            entries,
-            params: s.params,
-            params_size: s.params_size,
-            light_layouts: s.light_layouts,
-            bindings,
-            shape,
-            textures: s.textures.to_vec(),
-            light_sums: s.light_sums,
-            compile_time: start.elapsed(),
-            hoist,
-        })
+        },
+        params: params.to_vec(),
+        params_size,
+        light_layouts: compiled.light_layouts().to_vec(),
+        bindings: &compiled.record.light_bindings,
+        light_sums: compiled.record.light_sums,
+        output,
+        shadows: compiled.record.shadows,
+        textures: &compiled.record.textures,
+        attributes: &compiled.record.attributes,
+    }
+}
+
+/// The miss log's record of a compiled variant.
+pub(super) fn miss_record(compiled: &glaze_compile::CompiledVariant, material: &str) -> MissRecord {
+    MissRecord {
+        material: material.to_string(),
+        workflow: compiled.record.workflow.clone(),
+        output: compiled.record.output.clone(),
+        features: compiled.record.features.clone(),
+        lights: compiled.record.light_configs.clone(),
     }
 }

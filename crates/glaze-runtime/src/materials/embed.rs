@@ -225,6 +225,13 @@ impl Materials {
             .targets
             .get(target.index as usize)
             .ok_or_else(foreign)?;
+        // The eager target's pipeline was made with the variant (on a
+        // worker, for one the fallback made): no second one here.
+        if self.eager_target.as_ref() == Some(desc)
+            && let Some(p) = self.cache.peek(&key).and_then(|v| v.pipeline.clone())
+        {
+            return Ok(p);
+        }
         self.create_pipeline(&key, desc)
     }
 
@@ -241,10 +248,10 @@ impl Materials {
             .cache
             .peek(key)
             .ok_or(RuntimeError::Embed(EmbedError::ForeignHandle))?;
-        let layouts = self.layouts.peek(&v.shape).expect("made with the variant");
+        self.work.count_pipeline();
         pipeline::create(
             &self.gpu,
-            layouts,
+            &v.layouts,
             &v.module,
             v.entries,
             target,
@@ -269,10 +276,7 @@ impl Materials {
         variant: VariantHandle,
     ) -> Result<BindGroupLayouts<'_>, EmbedError> {
         let v = self.info(variant)?;
-        let l = self
-            .layouts
-            .peek(&v.shape)
-            .ok_or(EmbedError::ForeignHandle)?;
+        let l = &v.layouts;
         Ok(BindGroupLayouts {
             frame: &l.frame,
             material: l.material.as_ref(),
@@ -411,11 +415,7 @@ impl Materials {
             .cache
             .peek(&key)
             .ok_or(RuntimeError::Embed(EmbedError::ForeignHandle))?;
-        let Some(layout) = self
-            .layouts
-            .peek(&v.shape)
-            .and_then(|l| l.material.as_ref())
-        else {
+        let Some(layout) = v.layouts.material.as_ref() else {
             return Ok(None);
         };
         use wgpu::util::DeviceExt;

@@ -1,27 +1,28 @@
-//! The dynamic fallback (`MaterialsOptions::fallback`): a missing exact
-//! variant's objects drawn by the cached dynamic variant while the worker
-//! compiles the exact one; polling and waiting for what it finished.
+//! The fallback (`MaterialsOptions::fallback`): a missing variant's
+//! objects drawn by the cached dynamic variant or the ubershader while the
+//! worker compiles the exact one; polling and waiting for what it finished.
 
 use std::sync::Arc;
-use std::time::Instant;
 
 use glaze_compile::{Count, LightKey, VariantKey, Workflow};
 use glaze_graph::FragmentOutput;
 
 use super::compile::Request;
 use super::worker::{self, Worker};
-use super::{Made, Materials, Served};
+use super::{Materials, Served};
 use crate::RuntimeError;
 
 impl Materials {
-    /// As `variant_for`; with `MaterialsOptions::fallback`, a miss of a
-    /// variant with exact light counts is served at once by the dynamic
-    /// variant of the same material, features and configurations when
-    /// that is cached, while the exact one compiles on the worker (a later
-    /// call after `poll_compiled` finds it). When the dynamic variant is
-    /// missing too, the exact one is compiled now — compiling the dynamic
-    /// one instead would cost as much, and measured more — and the dynamic
-    /// one is compiled on the worker, ready for the next light count.
+    /// As `variant_for`; with `MaterialsOptions::fallback`, a miss is
+    /// drawn at once with the best cached variant while the exact one
+    /// compiles on the worker (a later call after `poll_compiled` finds
+    /// it): the dynamic variant of the same material, features and
+    /// configurations (`Served::Fallback`), else the material's
+    /// ubershader for its static axes with every configuration of the
+    /// request dynamic (`Served::Ubershader`). Only with neither cached is
+    /// the exact variant compiled now — compiling a fallback instead would
+    /// cost as much, and measured more — and the dynamic one is compiled on
+    /// the worker, ready for the next light count.
     pub fn variant_served(
         &mut self,
         material: u32,
@@ -41,45 +42,74 @@ impl Materials {
         if hit {
             return Ok((key, Served::Cached));
         }
+        if !self.options.fallback || self.worker_failed.contains(&key) {
+            self.compile_now(key, r)?;
+            return Ok((key, Served::Compiled));
+        }
         let exact = lights.iter().any(|(_, c)| c != Count::Dynamic);
-        if self.options.fallback && exact && !self.worker_failed.contains(&key) {
-            let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
-                .expect("the same slots as a valid key");
-            let dynamic = Request {
-                lights: dynamic,
-                ..r
-            };
-            let fallback = self.full_key(dynamic)?;
-            // Peeked first: a missing fallback is no miss of the frame's.
-            if self.cache.peek(&fallback).is_some() {
-                self.cache.lookup(&fallback);
-                let job = self.job(key, r)?;
-                let exact = job.describe.clone();
-                self.submit(job);
-                if let Some(miss) = self.unlogged.remove(&fallback) {
-                    self.cache.record_miss(miss);
-                }
-                return Ok((fallback, Served::Fallback { exact }));
-            }
-            // A dynamic variant the worker could not make (a device without
-            // storage buffers in the fragment stage) is not tried again.
-            if !self.worker_failed.contains(&fallback) {
-                let job = self.job(fallback, dynamic)?;
-                self.submit(worker::Job {
-                    speculative: true,
-                    ..job
-                });
-            }
+        let dynamic = LightKey::new(lights.iter().map(|(s, _)| (s, Count::Dynamic)))
+            .expect("the same slots as a valid key");
+        let dynamic = Request {
+            lights: dynamic,
+            ..r
+        };
+        let dynamic_key = self.full_key(dynamic)?;
+        // Peeked first: a missing fallback is no miss of the frame's.
+        if exact && self.cache.peek(&dynamic_key).is_some() {
+            let described = self.serve_instead(key, r, dynamic_key)?;
+            return Ok((dynamic_key, Served::Fallback { exact: described }));
+        }
+        if let Some(uber) = self.ubershader_for(material, features, lights, workflow, output)
+            && uber != key
+        {
+            let described = self.serve_instead(key, r, uber)?;
+            return Ok((uber, Served::Ubershader { exact: described }));
+        }
+        // A dynamic variant the worker could not make (a device without
+        // storage buffers in the fragment stage) is not tried again.
+        if exact && !self.worker_failed.contains(&dynamic_key) {
+            let job = self.job(dynamic_key, dynamic)?;
+            self.submit(worker::Job {
+                speculative: true,
+                ..job
+            });
         }
         self.compile_now(key, r)?;
         Ok((key, Served::Compiled))
     }
 
+    /// Serves the cached `instead` for `key`, whose compile goes to the
+    /// worker; returns `key`'s description.
+    fn serve_instead(
+        &mut self,
+        key: VariantKey,
+        r: Request<'_>,
+        instead: VariantKey,
+    ) -> Result<String, RuntimeError> {
+        self.cache.lookup(&instead);
+        let job = self.job(key, r)?;
+        let described = job.describe.clone();
+        if self.options.make_missing {
+            self.submit(job);
+        }
+        if let Some(miss) = self.unlogged.remove(&instead) {
+            self.cache.record_miss(miss);
+        }
+        Ok(described)
+    }
+
     fn submit(&mut self, job: worker::Job) {
-        let (project, hoist) = (Arc::clone(&self.project), self.options.hoist);
-        self.worker
-            .get_or_insert_with(|| Worker::start(project, hoist))
-            .submit(job);
+        if self.worker.is_none() {
+            let shared = worker::Shared {
+                project: Arc::clone(&self.project),
+                gpu: self.gpu.clone(),
+                layouts: Arc::clone(&self.layouts),
+                eager_target: self.eager_target.clone(),
+                hoist: self.options.hoist,
+            };
+            self.worker = Some(Worker::start(shared, self.options.workers));
+        }
+        self.worker.as_mut().expect("started above").submit(job);
     }
 
     /// Exact variants the worker finished, made and cached: the next
@@ -111,24 +141,18 @@ impl Materials {
     }
 
     fn take_done(&mut self, d: worker::Done) -> Option<String> {
-        let key = d.key;
-        let describe = d.describe.clone();
-        let start = Instant::now() - d.time;
-        let made = d.result.ok().and_then(|compiled| {
-            // A dynamic variant compiled ahead of need is logged as a
-            // miss only once a frame draws with it.
-            let made = Made {
-                key,
-                name: d.material,
-                describe: d.describe,
-                output: d.output,
-                log: !d.speculative,
-            };
-            self.insert_compiled(made, compiled, start).ok()
-        });
-        if made.is_none() {
-            self.worker_failed.insert(key);
+        match d.result {
+            Ok((variant, miss)) => {
+                let describe = variant.description.clone();
+                // A dynamic variant made ahead of need is logged as a miss
+                // only once a frame draws with it.
+                self.insert_made(d.key, variant, miss, !d.speculative);
+                Some(describe)
+            }
+            Err(_) => {
+                self.worker_failed.insert(d.key);
+                None
+            }
         }
-        made.map(|()| describe)
     }
 }

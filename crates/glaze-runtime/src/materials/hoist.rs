@@ -7,36 +7,6 @@ use super::Materials;
 use crate::{RuntimeError, VariantKey};
 
 impl Materials {
-    pub(super) fn create_hoist_pipeline(
-        &self,
-        material: &str,
-        wgsl: &str,
-        describe: &str,
-    ) -> Result<wgpu::ComputePipeline, RuntimeError> {
-        let device = &self.gpu.device;
-        self.gpu
-            .scoped(|| {
-                let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some(describe),
-                    source: wgpu::ShaderSource::Wgsl(wgsl.into()),
-                });
-                device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                    label: Some(describe),
-                    layout: None,
-                    module: &module,
-                    entry_point: Some(glaze_graph::HOIST_ENTRY),
-                    compilation_options: Default::default(),
-                    cache: self.gpu.pipeline_cache(),
-                })
-            })
-            .map_err(|message| RuntimeError::Wgpu {
-                during: "creating the hoist pipeline",
-                material: material.into(),
-                variant: describe.into(),
-                message: message.to_string(),
-            })
-    }
-
     /// The hoisted values of a variant for these parameter bytes: a
     /// uniform buffer, evaluated by the variant's compute shader on first
     /// use and reused until the parameters change.

@@ -185,11 +185,11 @@ const STORAGE: wgpu::BufferBindingType = wgpu::BufferBindingType::Storage { read
 /// Layouts by shape, made on first use.
 #[derive(Default)]
 pub struct LayoutCache {
-    by_shape: HashMap<Shape, Layouts>,
+    by_shape: HashMap<Shape, std::sync::Arc<Layouts>>,
 }
 
 impl LayoutCache {
-    pub fn get(&mut self, device: &wgpu::Device, shape: &Shape) -> &Layouts {
+    pub fn get(&mut self, device: &wgpu::Device, shape: &Shape) -> std::sync::Arc<Layouts> {
         if !self.by_shape.contains_key(shape) {
             let mut frame_entries = vec![entry(0, UNIFORM, FRAME_SIZE as u64)];
             frame_entries.extend(shape.lights.iter().map(|l| {
@@ -255,20 +255,16 @@ impl LayoutCache {
             });
             self.by_shape.insert(
                 shape.clone(),
-                Layouts {
+                std::sync::Arc::new(Layouts {
                     frame,
                     material,
                     object,
                     pass,
                     pipeline,
                     attributes: shape.attributes,
-                },
+                }),
             );
         }
-        &self.by_shape[shape]
-    }
-
-    pub fn peek(&self, shape: &Shape) -> Option<&Layouts> {
-        self.by_shape.get(shape)
+        self.by_shape[shape].clone()
     }
 }

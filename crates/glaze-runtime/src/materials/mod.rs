@@ -21,7 +21,7 @@ use std::time::Duration;
 
 use glaze_compile::{
     Count, Describe, KeySpace, LightBindingRecord, LightKey, LightLayout, Project, Specialization,
-    VariantKey,
+    VariantKey, Workflow,
 };
 use glaze_graph::FragmentOutput;
 
@@ -33,6 +33,7 @@ mod fallback;
 mod hoist;
 pub(crate) mod hoisted;
 mod layouts;
+mod make;
 mod names;
 mod pipeline;
 mod prewarm;
@@ -47,11 +48,13 @@ pub use embed::{
 };
 use layouts::LayoutCache;
 pub use layouts::{Layouts, LightSlot, Shape};
+pub(crate) use make::Make;
 pub use names::EmbedError;
 pub use pipeline::Entries;
 pub use writers::{
     FRAME_SIZE, FrameUniform, INSTANCE_ATTRIBUTES, INSTANCE_STRIDE, LightBlock, OBJECT_SIZE,
-    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE, param_bytes, surface_attributes,
+    ObjectUniform, ParamsWriter, VERTEX_ATTRIBUTES, VERTEX_STRIDE, param_bytes, put_features,
+    surface_attributes,
 };
 
 /// How a variant binds one light kind (a manifest's `light_bindings`,
@@ -85,6 +88,8 @@ pub struct GpuVariant {
     pub bindings: Vec<RuntimeBinding>,
     /// What the variant declares: the key of its layouts.
     pub shape: Shape,
+    /// The layouts of its shape (every variant of one shape shares them).
+    pub layouts: Arc<Layouts>,
     /// The texture parameters it binds at group 1, by name.
     pub textures: Vec<glaze_compile::TextureBindingRecord>,
     /// Light sums looping over the lights.
@@ -104,9 +109,16 @@ pub struct MaterialsOptions {
     pub specialize: Specialization,
     /// Hoisted value sets kept (least recently used out past it).
     pub hoisted_capacity: usize,
-    /// Serve a missing exact variant by its dynamic one while the exact
-    /// one compiles on a worker thread (`variant_served`).
+    /// Serve a missing variant by its dynamic one or its ubershader while
+    /// the exact one is made on a worker thread (`variant_served`).
     pub fallback: bool,
+    /// Threads that make variants for the fallback (at least one).
+    pub workers: usize,
+    /// With the fallback, make the missing variant on the workers (it
+    /// replaces its fallback when ready). `false` keeps drawing the
+    /// fallback: for pricing the fallback itself (`glaze accuracy`'s
+    /// `fallback` family).
+    pub make_missing: bool,
 }
 
 impl Default for MaterialsOptions {
@@ -116,8 +128,16 @@ impl Default for MaterialsOptions {
             specialize: Specialization::default(),
             hoisted_capacity: hoisted::HOISTED_CAPACITY,
             fallback: false,
+            workers: default_workers(),
+            make_missing: true,
         }
     }
+}
+
+/// One fewer than the machine's cores (the render thread keeps one), at
+/// least one.
+pub fn default_workers() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get().saturating_sub(1).max(1))
 }
 
 /// What a compiled or loaded variant brings, before it has a pipeline.
@@ -148,7 +168,11 @@ pub struct Materials {
     pub(crate) project: Arc<Project>,
     pub(crate) keys: KeySpace,
     pub(crate) cache: VariantCache<GpuVariant>,
-    pub(crate) layouts: LayoutCache,
+    /// Shared with the fallback workers: one shape, one set of layouts.
+    pub(crate) layouts: Arc<std::sync::Mutex<LayoutCache>>,
+    /// What the render thread (every call on `Materials`) has validated
+    /// and made, apart from the workers' share.
+    pub(crate) work: ThreadWork,
     pub(crate) options: MaterialsOptions,
     /// Hoisted values by variant and parameter bytes: evaluated when the
     /// parameters change, reused on every other frame.
@@ -175,6 +199,9 @@ pub struct Materials {
     /// The miss records of dynamic variants compiled ahead of need, kept
     /// until a frame draws with one (then it is a miss the run had).
     unlogged: HashMap<VariantKey, MissRecord, rustc_hash::FxBuildHasher>,
+    /// Cached ubershaders by family (`KeySpace::ubershader_family` with
+    /// the workflow and output form): the fallback of last resort.
+    families: HashMap<VariantKey, Vec<VariantKey>, rustc_hash::FxBuildHasher>,
 }
 
 /// A compiled variant's identity, for `insert_compiled`; `log`: record
@@ -198,6 +225,60 @@ pub enum Served {
     Fallback {
         exact: String,
     },
+    /// The material's ubershader (its feature values read at run time:
+    /// write them with `put_features`), while the exact variant
+    /// (described) compiles on the worker.
+    Ubershader {
+        exact: String,
+    },
+}
+
+/// Shader work done on one thread: naga validations (a variant compiled
+/// from its graph), shader modules and render pipelines made.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Work {
+    pub validations: u64,
+    pub modules: u64,
+    pub pipelines: u64,
+}
+
+/// `Work` counted through `&self` (pipelines are made by `&self` calls).
+#[derive(Debug, Default)]
+pub(crate) struct ThreadWork {
+    validations: std::sync::atomic::AtomicU64,
+    modules: std::sync::atomic::AtomicU64,
+    pipelines: std::sync::atomic::AtomicU64,
+}
+
+impl ThreadWork {
+    fn bump(c: &std::sync::atomic::AtomicU64) {
+        c.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub(crate) fn count_validation(&self) {
+        Self::bump(&self.validations);
+    }
+
+    /// A module, and its eager pipeline where it gets one.
+    pub(crate) fn count_module(&self, with_pipeline: bool) {
+        Self::bump(&self.modules);
+        if with_pipeline {
+            Self::bump(&self.pipelines);
+        }
+    }
+
+    pub(crate) fn count_pipeline(&self) {
+        Self::bump(&self.pipelines);
+    }
+
+    fn get(&self) -> Work {
+        let r = |c: &std::sync::atomic::AtomicU64| c.load(std::sync::atomic::Ordering::Relaxed);
+        Work {
+            validations: r(&self.validations),
+            modules: r(&self.modules),
+            pipelines: r(&self.pipelines),
+        }
+    }
 }
 
 /// Numbers for `Materials::id`.
@@ -222,7 +303,8 @@ impl Materials {
             keys: KeySpace::new(&project, options.specialize),
             project,
             cache: VariantCache::default(),
-            layouts: LayoutCache::default(),
+            layouts: Default::default(),
+            work: ThreadWork::default(),
             options,
             hoisted: hoisted::HoistedValues::new(options.hoisted_capacity),
             eager_target: None,
@@ -234,7 +316,49 @@ impl Materials {
             worker: None,
             worker_failed: Default::default(),
             unlogged: HashMap::default(),
+            families: HashMap::default(),
         }
+    }
+
+    /// Caches a variant made, indexing it among the ubershaders when it
+    /// is one: every light dynamic, and its dynamic axes read at run time.
+    pub(crate) fn cache_insert(&mut self, key: VariantKey, variant: GpuVariant) {
+        let all_dynamic = key.lights.iter().all(|(_, c)| c == Count::Dynamic);
+        let axes = self.keys.dynamic_axes(key.material);
+        if all_dynamic && (key.any_features() || !axes.contains(&true)) {
+            let family = VariantKey {
+                lights: LightKey::NONE,
+                ..key
+            };
+            let members = self.families.entry(family).or_default();
+            if !members.contains(&key) {
+                members.push(key);
+            }
+        }
+        self.cache.insert(key, variant);
+    }
+
+    /// A cached ubershader that serves `features` with lights in every
+    /// configuration of `lights` (its own may be more: those loop zero
+    /// times), in `workflow` and `output` form.
+    pub(crate) fn ubershader_for(
+        &self,
+        material: u32,
+        features: &[usize],
+        lights: LightKey,
+        workflow: Workflow,
+        output: FragmentOutput,
+    ) -> Option<VariantKey> {
+        let family = self
+            .keys
+            .ubershader_family(material, features)?
+            .with_workflow(workflow)
+            .with_output(output.index());
+        self.families.get(&family)?.iter().copied().find(|k| {
+            lights
+                .iter()
+                .all(|(slot, _)| k.lights.get(slot) == Count::Dynamic)
+        })
     }
 
     /// Each opaque variant gets its pipeline for `target` as soon as it
@@ -253,7 +377,31 @@ impl Materials {
 
     /// The layouts a cached variant was made with.
     pub fn layouts_of(&self, key: &VariantKey) -> Option<&Layouts> {
-        self.layouts.peek(&self.cache.peek(key)?.shape)
+        Some(&self.cache.peek(key)?.layouts)
+    }
+
+    /// What the calls on this `Materials` — the render thread's — have
+    /// validated with naga and made on the device since it was created;
+    /// the fallback workers' share is not in it.
+    pub fn thread_work(&self) -> Work {
+        self.work.get()
+    }
+
+    /// Makes a variant on this thread (counted in `thread_work`).
+    pub(crate) fn make_variant(
+        &mut self,
+        s: VariantSource<'_>,
+        start: std::time::Instant,
+    ) -> Result<GpuVariant, RuntimeError> {
+        self.work
+            .count_module(self.eager_target.is_some() && s.output == FragmentOutput::Opaque);
+        make::Make {
+            gpu: &self.gpu,
+            library: &self.project.library,
+            layouts: &self.layouts,
+            eager_target: self.eager_target.as_ref(),
+        }
+        .make(s, start)
     }
 
     /// Sets of hoisted values kept (one per variant and distinct

@@ -7,7 +7,7 @@ use glaze_diag::{Diagnostic, Label, Loc, ToDiagnostic, suggestion};
 use glaze_graph::FragmentOutput;
 
 use super::embed::{MaterialHandle, VariantHandle};
-use super::{Materials, Served};
+use super::{Materials, ParamsWriter, Served};
 use crate::RuntimeError;
 
 /// A mistake in what an engine asked for: a name the project does not
@@ -256,6 +256,82 @@ impl Materials {
         features: &[(&str, &str)],
         lights: &[(&str, u32)],
     ) -> Result<(Vec<usize>, LightKey), EmbedError> {
+        let values = self.resolve_features(material, features)?;
+        let (name, m) = self.material_of(material)?;
+        let lib = &self.project.library;
+        let mut counts = Vec::with_capacity(lights.len());
+        let mut named: Vec<(usize, &str)> = Vec::with_capacity(lights.len());
+        for &(config, n) in lights {
+            let Some((slot, _)) = lib.config(config) else {
+                return Err(EmbedError::UnknownLight {
+                    name: config.to_string(),
+                    help: suggestion(
+                        config,
+                        lib.configs
+                            .iter()
+                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
+                    ),
+                });
+            };
+            if let Some(&(_, first)) = named.iter().find(|(s, _)| *s == slot) {
+                return Err(EmbedError::RepeatedLight {
+                    config: lib.configs[slot].label.clone(),
+                    first: first.to_string(),
+                    again: config.to_string(),
+                });
+            }
+            named.push((slot, config));
+            counts.push((slot, n));
+        }
+        let key = self
+            .keys
+            .lights(lib, material.index, &counts)
+            .map_err(|e| EmbedError::Lights {
+                message: e.to_string(),
+                loc: m.lights.loc.clone().unwrap_or(m.loc.clone()),
+            })?;
+        let shadowed: Vec<&str> = key
+            .iter()
+            .filter(|(slot, c)| *c != Count::Exact(0) && lib.configs[*slot].shadow.is_some())
+            .map(|(slot, _)| lib.configs[slot].label.as_str())
+            .collect();
+        if !shadowed.is_empty() {
+            return Err(EmbedError::Shadowed {
+                material: name.to_string(),
+                lights: shadowed.join(", "),
+                loc: m.loc.clone(),
+            });
+        }
+        Ok((values, key))
+    }
+
+    /// A material's handle checked: its name and material.
+    fn material_of(
+        &self,
+        material: MaterialHandle,
+    ) -> Result<(&str, &glaze_material::Material), EmbedError> {
+        if material.owner != self.id {
+            return Err(EmbedError::ForeignHandle);
+        }
+        let name = self
+            .keys
+            .name(material.index)
+            .ok_or(EmbedError::ForeignHandle)?;
+        let m = self
+            .project
+            .materials
+            .get(name)
+            .ok_or(EmbedError::ForeignHandle)?;
+        Ok((name, m))
+    }
+
+    /// Feature value indices for `(axis, value)` names, checked; the
+    /// default where an axis is not named.
+    fn resolve_features(
+        &self,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+    ) -> Result<Vec<usize>, EmbedError> {
         if material.owner != self.id {
             return Err(EmbedError::ForeignHandle);
         }
@@ -302,55 +378,26 @@ impl Materials {
             };
             values[i] = Some(v);
         }
-        let values: Vec<usize> = values
+        Ok(values
             .iter()
             .zip(&m.features)
             .map(|(v, f)| v.unwrap_or(f.default))
-            .collect();
-        let lib = &self.project.library;
-        let mut counts = Vec::with_capacity(lights.len());
-        let mut named: Vec<(usize, &str)> = Vec::with_capacity(lights.len());
-        for &(config, n) in lights {
-            let Some((slot, _)) = lib.config(config) else {
-                return Err(EmbedError::UnknownLight {
-                    name: config.to_string(),
-                    help: suggestion(
-                        config,
-                        lib.configs
-                            .iter()
-                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
-                    ),
-                });
-            };
-            if let Some(&(_, first)) = named.iter().find(|(s, _)| *s == slot) {
-                return Err(EmbedError::RepeatedLight {
-                    config: lib.configs[slot].label.clone(),
-                    first: first.to_string(),
-                    again: config.to_string(),
-                });
-            }
-            named.push((slot, config));
-            counts.push((slot, n));
-        }
-        let key = self
-            .keys
-            .lights(lib, material.index, &counts)
-            .map_err(|e| EmbedError::Lights {
-                message: e.to_string(),
-                loc: m.lights.loc.clone().unwrap_or(m.loc.clone()),
-            })?;
-        let shadowed: Vec<&str> = key
-            .iter()
-            .filter(|(slot, c)| *c != Count::Exact(0) && lib.configs[*slot].shadow.is_some())
-            .map(|(slot, _)| lib.configs[slot].label.as_str())
-            .collect();
-        if !shadowed.is_empty() {
-            return Err(EmbedError::Shadowed {
-                material: name.to_string(),
-                lights: shadowed.join(", "),
-                loc: m.loc.clone(),
-            });
-        }
-        Ok((values, key))
+            .collect())
+    }
+
+    /// The parameter bytes to draw `variant` with for an object of these
+    /// feature values: its `params`, and where it is an ubershader (what
+    /// `variant_handle_served` hands out as `Served::Ubershader`) the
+    /// values its dynamic axes read.
+    pub fn params_served(
+        &self,
+        variant: VariantHandle,
+        material: MaterialHandle,
+        features: &[(&str, &str)],
+    ) -> Result<ParamsWriter, EmbedError> {
+        let values = self.resolve_features(material, features)?;
+        let mut w = self.params(variant)?;
+        w.put_features(self.info(variant)?, &values);
+        Ok(w)
     }
 }

@@ -56,7 +56,7 @@ impl Materials {
                 .keys
                 .key(index, &features, light_key)
                 .with_workflow(glaze_compile::Workflow::from_index(v.key.workflow))
-                .with_output(v.key.output);
+                .with_output(v.key.output & !glaze_compile::VariantKey::ANY_FEATURES);
             if self.cache.peek(&key).is_some() {
                 continue;
             }
@@ -71,7 +71,7 @@ impl Materials {
                 None => None,
             };
             let m = manifest.materials.iter().find(|x| x.name == v.material);
-            let params: Vec<(String, u32, u32)> = m
+            let mut params: Vec<(String, u32, u32)> = m
                 .map(|m| {
                     m.params
                         .iter()
@@ -79,6 +79,22 @@ impl Materials {
                         .collect()
                 })
                 .unwrap_or_default();
+            let mut params_size = m.map_or(0, |m| m.params_size);
+            // An ubershader's parameters end in its feature values.
+            if key.any_features() {
+                let (Some(size), Some(offset)) = (v.params_size, v.features_offset) else {
+                    return Err(bad(format!(
+                        "manifest.json: the ubershader of `{}` does not say where its feature values are",
+                        v.material
+                    )));
+                };
+                params.push((
+                    glaze_graph::FEATURES_MEMBER.to_string(),
+                    offset,
+                    size.saturating_sub(offset),
+                ));
+                params_size = size;
+            }
             let used: Vec<_> = manifest
                 .light_layouts
                 .iter()
@@ -94,7 +110,7 @@ impl Materials {
                 ir: None,
                 hoist: hoist_wgsl.as_ref().map(|(w, s)| (w.as_str(), *s)),
                 params,
-                params_size: m.map_or(0, |m| m.params_size),
+                params_size,
                 light_layouts: used,
                 bindings: &v.light_bindings,
                 light_sums: v.light_sums,
@@ -104,7 +120,7 @@ impl Materials {
                 attributes: &v.attributes,
             };
             let variant = self.make_variant(source, start)?;
-            self.cache.insert(key, variant);
+            self.cache_insert(key, variant);
             self.cache.stats_mut().prewarmed += 1;
             loaded += 1;
         }
@@ -120,6 +136,9 @@ impl Materials {
             .iter()
             .map(|f| match v.features.get(&f.name)? {
                 serde_json::Value::Bool(b) if f.is_bool => Some(*b as usize),
+                serde_json::Value::String(s) if s == glaze_compile::ANY => {
+                    Some(glaze_compile::ANY_VALUE)
+                }
                 serde_json::Value::String(s) => f.values.iter().position(|x| x == s),
                 _ => None,
             })

@@ -1,21 +1,28 @@
-//! Compiling exact variants off the render thread while a frame draws
-//! the dynamic variant of the same material and features in their place
-//! (`MaterialsOptions::fallback`). The worker shares the project (an
-//! `Arc`, cloned when the first fallback is served); it generates and validates WGSL — naga, the slow part —
-//! and hands the result back; the render thread makes the module and
-//! pipeline when it next polls (`Materials::poll_compiled`).
+//! Making variants off the render thread while frames draw a fallback in
+//! their place (`MaterialsOptions::fallback`). A pool of workers shares
+//! the project and the device (both `Arc`s inside, cloned when the first
+//! fallback is served) and the layouts by shape; each generates and
+//! validates a variant's WGSL — naga, the slow part — then makes its
+//! shader module, its eager pipeline and its hoist pipeline, and hands the
+//! variant back ready to draw: the render thread only caches it when it
+//! next polls (`Materials::poll_compiled`).
 
-use std::sync::Arc;
 use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
-use glaze_compile::{CompiledVariant, Project, VariantKey, VariantSpec};
+use glaze_compile::{MissRecord, Project, VariantKey, VariantSpec};
 use rustc_hash::FxHashSet;
 
-/// One variant to compile.
+use super::compile::{miss_record, source_of};
+use super::layouts::LayoutCache;
+use super::{GpuVariant, Make, TargetDesc};
+use crate::Gpu;
+
+/// One variant to make.
 pub(crate) struct Job {
-    /// A dynamic variant compiled ahead of need (for the next light
-    /// count), not one a frame asked for.
+    /// A dynamic variant made ahead of need (for the next light count),
+    /// not one a frame asked for.
     pub speculative: bool,
     pub material: String,
     pub describe: String,
@@ -23,15 +30,46 @@ pub(crate) struct Job {
     pub spec: VariantSpec,
 }
 
-/// A compiled job, or its rendered diagnostics.
+/// A made job, or its rendered diagnostics.
 pub(crate) struct Done {
     pub key: VariantKey,
-    pub material: String,
-    pub describe: String,
-    pub output: glaze_graph::FragmentOutput,
     pub speculative: bool,
-    pub result: Result<CompiledVariant, String>,
-    pub time: Duration,
+    pub result: Result<(GpuVariant, MissRecord), String>,
+}
+
+/// What every worker shares.
+pub(crate) struct Shared {
+    pub project: Arc<Project>,
+    pub gpu: Gpu,
+    pub layouts: Arc<Mutex<LayoutCache>>,
+    pub eager_target: Option<TargetDesc>,
+    pub hoist: bool,
+}
+
+impl Shared {
+    fn run(&self, job: Job) -> Done {
+        let start = Instant::now();
+        let result = glaze_compile::compile_variant(&self.project, &job.spec, self.hoist)
+            .map_err(|d| self.project.sources.render(&d))
+            .and_then(|mut compiled| {
+                let ir = compiled.module.take();
+                let source = source_of(&compiled, ir, &job.material, job.describe, job.spec.output);
+                let made = Make {
+                    gpu: &self.gpu,
+                    library: &self.project.library,
+                    layouts: &self.layouts,
+                    eager_target: self.eager_target.as_ref(),
+                }
+                .make(source, start)
+                .map_err(|e| e.to_string())?;
+                Ok((made, miss_record(&compiled, &job.material)))
+            });
+        Done {
+            key: job.spec.key,
+            speculative: job.speculative,
+            result,
+        }
+    }
 }
 
 pub(crate) struct Worker {
@@ -42,34 +80,30 @@ pub(crate) struct Worker {
 }
 
 impl Worker {
-    /// A worker thread sharing `project`, hoisting material-rate nodes or
-    /// not.
-    pub fn start(project: Arc<Project>, hoist: bool) -> Self {
+    /// `threads` workers (at least one) sharing `shared`.
+    pub fn start(shared: Shared, threads: usize) -> Self {
         let (jobs, rx) = mpsc::channel::<Job>();
         let (tx, done) = mpsc::channel();
-        std::thread::Builder::new()
-            .name("glaze variant compiler".into())
-            .spawn(move || {
-                // Ends when the renderer (and its sender) is dropped.
-                for job in rx {
-                    let start = Instant::now();
-                    let result = glaze_compile::compile_variant(&project, &job.spec, hoist)
-                        .map_err(|d| project.sources.render(&d));
-                    let out = Done {
-                        key: job.spec.key,
-                        material: job.material,
-                        describe: job.describe,
-                        output: job.spec.output,
-                        speculative: job.speculative,
-                        result,
-                        time: start.elapsed(),
-                    };
-                    if tx.send(out).is_err() {
-                        return;
+        let rx = Arc::new(Mutex::new(rx));
+        let shared = Arc::new(shared);
+        for i in 0..threads.max(1) {
+            let (rx, tx, shared) = (Arc::clone(&rx), tx.clone(), Arc::clone(&shared));
+            std::thread::Builder::new()
+                .name(format!("glaze variant maker {i}"))
+                .spawn(move || {
+                    // Ends when the renderer (and its sender) is dropped.
+                    loop {
+                        let job = match rx.lock().map(|r| r.recv()) {
+                            Ok(Ok(job)) => job,
+                            _ => return,
+                        };
+                        if tx.send(shared.run(job)).is_err() {
+                            return;
+                        }
                     }
-                }
-            })
-            .expect("a thread can be spawned");
+                })
+                .expect("a thread can be spawned");
+        }
         Self {
             jobs,
             done,
@@ -83,7 +117,7 @@ impl Worker {
 
     pub fn submit(&mut self, job: Job) {
         if self.pending.insert(job.spec.key) {
-            // The thread lives as long as the receiver: a send cannot fail
+            // The threads live as long as the receiver: a send cannot fail
             // while `self` does.
             let _ = self.jobs.send(job);
         }

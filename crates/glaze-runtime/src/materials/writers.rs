@@ -184,7 +184,30 @@ pub fn param_bytes<'a>(
     bytes
 }
 
+/// An ubershader's feature values (one value index per axis) into its
+/// `MaterialParams` bytes, where its dynamic axes read them; nothing for
+/// another variant.
+pub fn put_features(v: &GpuVariant, bytes: &mut [u8], features: &[usize]) {
+    let Some((_, offset, size)) = v
+        .params
+        .iter()
+        .find(|(n, ..)| n == glaze_graph::FEATURES_MEMBER)
+    else {
+        return;
+    };
+    let values = glaze_graph::features_bytes(features);
+    let (at, n) = (*offset as usize, (*size as usize).min(values.len()));
+    if let Some(dst) = bytes.get_mut(at..at + n) {
+        dst.copy_from_slice(&values[..n]);
+    }
+}
+
 impl ParamsWriter {
+    /// An ubershader's feature values into the bytes (`put_features`).
+    pub(crate) fn put_features(&mut self, v: &GpuVariant, features: &[usize]) {
+        put_features(v, &mut self.bytes, features);
+    }
+
     pub(crate) fn new(v: &GpuVariant, m: &Material) -> Self {
         Self {
             material: m.name.clone(),
