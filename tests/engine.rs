@@ -854,3 +854,94 @@ fn an_engine_binds_a_textured_variant_s_textures() {
     let target = m.target(target(wgpu::TextureFormat::Bgra8UnormSrgb));
     assert!(m.pipeline(v, target).is_ok());
 }
+
+/// A feature combination with no variant yet: the engine is handed the
+/// material's ubershader at once (`Served::Ubershader`), its parameter
+/// bytes carry the object's feature values (`params_served`), its
+/// pipeline for the eager target is the one made with it, and the exact
+/// variant arrives from the workers.
+#[test]
+fn an_engine_draws_a_new_feature_combination_with_the_ubershader() {
+    use glaze_runtime::{MaterialsOptions, Served};
+    let p = project();
+    let dir = std::env::temp_dir().join(format!("glaze-engine-uber-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let lights = glaze_compile::LightSpec::parse("point=0..4", &p.library).unwrap();
+    let rim_material = p.materials.get("gooch-rim").unwrap();
+    let index = p
+        .materials
+        .concrete()
+        .position(|m| m.name == "gooch-rim")
+        .unwrap() as u32;
+    let graph = p.graph(rim_material).unwrap();
+    let specs =
+        glaze_compile::ubershaders(index, rim_material, &graph, &p.library, &lights).unwrap();
+    assert_eq!(specs.len(), 1);
+    glaze_compile::build_variants(&p, &specs, true, Default::default(), &[], None)
+        .unwrap()
+        .write(&dir)
+        .unwrap();
+    let d = Device::open(wgpu::Backends::VULKAN).unwrap();
+    let desc = target(wgpu::TextureFormat::Bgra8UnormSrgb);
+    let options = MaterialsOptions {
+        fallback: true,
+        ..Default::default()
+    };
+    let mut m = Materials::with_options(d.gpu().unwrap(), p.clone(), options)
+        .with_eager_target(desc.clone());
+    assert_eq!(m.prewarm(&dir).unwrap(), 1);
+    let rim = m.material("gooch-rim").unwrap();
+    let t = m.target(desc);
+    let warm = m.thread_work();
+    for (value, index) in [("false", 0u32), ("true", 1)] {
+        let features = [("rim", value)];
+        let (handle, how) = m
+            .variant_handle_served(rim, &features, &[("point", 2)])
+            .unwrap();
+        let Served::Ubershader { exact } = how else {
+            panic!("not the ubershader: {how:?}");
+        };
+        assert!(exact.contains(&format!("rim={value}")), "{exact}");
+        let params = m.params_served(handle, rim, &features).unwrap();
+        let at = m
+            .info(handle)
+            .unwrap()
+            .params
+            .iter()
+            .find(|(n, ..)| n == "glaze_features")
+            .unwrap()
+            .1;
+        let bytes = &params.bytes()[at as usize..at as usize + 4];
+        assert_eq!(u32::from_le_bytes(bytes.try_into().unwrap()), index);
+        assert!(m.pipeline(handle, t).is_ok());
+        assert_eq!(m.lights_for(handle, &[("point", 2)]).unwrap()[0].len(), 2);
+    }
+    assert_eq!(
+        m.thread_work(),
+        warm,
+        "nothing validated or made on this thread"
+    );
+    m.wait_compiled().unwrap();
+    let (_, how) = m
+        .variant_handle_served(rim, &[("rim", "true")], &[("point", 2)])
+        .unwrap();
+    assert_eq!(how, Served::Cached);
+    // Without a build: the ubershaders made at load.
+    let mut fresh = Materials::with_options(d.gpu().unwrap(), p.clone(), options);
+    let rim = fresh.material("gooch-rim").unwrap();
+    assert_eq!(fresh.prewarm_ubershaders(rim, &["point"]).unwrap(), 1);
+    assert_eq!(
+        fresh.prewarm_ubershaders(rim, &["point"]).unwrap(),
+        0,
+        "cached"
+    );
+    let (_, how) = fresh
+        .variant_handle_served(rim, &[("rim", "false")], &[("point", 3)])
+        .unwrap();
+    assert!(matches!(how, Served::Ubershader { .. }), "{how:?}");
+    assert!(matches!(
+        fresh.prewarm_ubershaders(rim, &["piont"]),
+        Err(RuntimeError::Embed(EmbedError::UnknownLight { .. }))
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -196,7 +196,7 @@ enum Command {
         backend: Option<String>,
         /// Only these families (comma-separated: capsule, area, shadows,
         /// brdf, stage, hoisting, light_count, encoding, decoding,
-        /// antialiasing, transparency).
+        /// antialiasing, texture, transparency, fallback).
         #[arg(long, value_delimiter = ',')]
         only: Option<Vec<String>>,
         /// Instead of the suite: price this material of the project (any,

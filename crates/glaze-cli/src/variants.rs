@@ -71,6 +71,39 @@ pub fn print(project: &Project, opts: &BuildOptions, verbose: bool) -> Result<()
             count.features,
             count.lights
         );
+        if opts.ubershader && m.ubershader {
+            let dynamic = g.dynamic_axes();
+            let (read, fixed): (Vec<_>, Vec<_>) =
+                m.features.iter().zip(&dynamic).partition(|(_, d)| **d);
+            let names = |v: &[(&glaze_material::Feature, &bool)]| {
+                v.iter()
+                    .map(|(f, _)| f.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            let combos: usize = fixed
+                .iter()
+                .map(|(f, _)| {
+                    m.axis_values(m.feature(&f.name).map_or(0, |(i, _)| i))
+                        .len()
+                })
+                .product();
+            if read.is_empty() {
+                out!(
+                    "  ubershaders: none (no axis is read at run time; its dynamic-lights variants serve any count)"
+                );
+            } else {
+                out!(
+                    "  ubershaders: {combos} (features = any: {} read at run time{})",
+                    names(&read),
+                    if fixed.is_empty() {
+                        String::new()
+                    } else {
+                        format!("; one per combination of {}", names(&fixed))
+                    }
+                );
+            }
+        }
         if let Some((_, specs)) = listed.get(i) {
             let rates = g.rates();
             out!("  nodes (rate):");
@@ -85,7 +118,12 @@ pub fn print(project: &Project, opts: &BuildOptions, verbose: bool) -> Result<()
             out!("  variants:");
             for s in specs {
                 let d = glaze_compile::Describe::spec(m, &project.library, s);
-                out!("    {d}");
+                let uber = if s.key.any_features() {
+                    " (ubershader)"
+                } else {
+                    ""
+                };
+                out!("    {d}{uber}");
             }
         }
     }

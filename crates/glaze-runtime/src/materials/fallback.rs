@@ -9,7 +9,7 @@ use glaze_graph::FragmentOutput;
 
 use super::compile::Request;
 use super::worker::{self, Worker};
-use super::{Materials, Served};
+use super::{EmbedError, MaterialHandle, Materials, Served};
 use crate::RuntimeError;
 
 impl Materials {
@@ -154,5 +154,78 @@ impl Materials {
                 None
             }
         }
+    }
+}
+
+impl Materials {
+    /// Makes a material's ubershaders now, at load — one per combination
+    /// of its static axes, with lights of `configs` (labels such as
+    /// `point`, or kinds) all dynamic — so that the fallback draws any of
+    /// its feature values at once from the first frame. A build's
+    /// ubershaders come in with `prewarm` instead. Returns how many were
+    /// made (one already cached is not made again); a material without
+    /// dynamic axes gets its dynamic-lights variants.
+    pub fn prewarm_ubershaders(
+        &mut self,
+        material: MaterialHandle,
+        configs: &[&str],
+    ) -> Result<usize, RuntimeError> {
+        let (name, m) = self.material_of(material)?;
+        let (name, m) = (name.to_string(), m.clone());
+        let lib = &self.project.library;
+        let mut ranges = vec![(0u32, 0u32); lib.configs.len()];
+        for c in configs {
+            let Some((slot, _)) = lib.config(c) else {
+                return Err(EmbedError::UnknownLight {
+                    name: c.to_string(),
+                    help: glaze_diag::suggestion(
+                        c,
+                        lib.configs
+                            .iter()
+                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
+                    ),
+                }
+                .into());
+            };
+            ranges[slot] = (0, 1);
+        }
+        let failed = |message: String| RuntimeError::Compile {
+            material: name.clone(),
+            variant: "its ubershaders".into(),
+            message,
+        };
+        let graph = self.project.graph(&m).map_err(|e| {
+            failed(
+                e.iter()
+                    .map(ToString::to_string)
+                    .collect::<Vec<_>>()
+                    .join("\n"),
+            )
+        })?;
+        let specs = glaze_compile::ubershaders(
+            material.index,
+            &m,
+            &graph,
+            lib,
+            &glaze_compile::LightSpec { ranges },
+        )
+        .map_err(|e| failed(e.to_string()))?;
+        drop(graph);
+        let mut made = 0;
+        for s in specs {
+            let r = Request {
+                material: material.index,
+                features: &s.features,
+                lights: s.key.lights,
+                workflow: Workflow::Linear,
+                output: s.output,
+            };
+            let (key, hit) = self.look_up(r)?;
+            if !hit {
+                self.compile_now(key, r)?;
+                made += 1;
+            }
+        }
+        Ok(made)
     }
 }

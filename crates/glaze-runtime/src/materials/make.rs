@@ -153,10 +153,18 @@ impl Make<'_> {
             )?),
             _ => None,
         };
+        // Where the driver compiles at the first draw, that draw happens
+        // here: on the worker, or in the warm-up.
+        if let (Some(p), Some(target)) = (&pipeline, self.eager_target) {
+            super::prime::prime(self.gpu, &layouts, &shape, p, target);
+        }
         let hoist = match s.hoist {
             Some((w, size)) => Some((hoist_pipeline(self.gpu, s.material, w, &s.describe)?, size)),
             None => None,
         };
+        if let Some((p, size)) = &hoist {
+            super::prime::prime_hoist(self.gpu, p, shape.params_size, *size);
+        }
         Ok(GpuVariant {
             material: s.material.to_string(),
             description: s.describe,

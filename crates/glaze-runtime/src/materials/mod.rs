@@ -37,6 +37,7 @@ mod make;
 mod names;
 mod pipeline;
 mod prewarm;
+mod prime;
 mod worker;
 mod writers;
 

@@ -306,7 +306,7 @@ impl Materials {
     }
 
     /// A material's handle checked: its name and material.
-    fn material_of(
+    pub(super) fn material_of(
         &self,
         material: MaterialHandle,
     ) -> Result<(&str, &glaze_material::Material), EmbedError> {
