@@ -12,7 +12,7 @@ use glaze_runtime::{Backend, Gpu, MaterialsOptions};
 use gpu_support::*;
 
 /// Pixels per object in the grids below.
-const CELL: usize = 20;
+const CELL: usize = 16;
 
 /// A grid of spheres of `m`, one per combination in `combos`, under a
 /// directional and a point light.
@@ -79,11 +79,20 @@ fn groups(p: &Project, m: &Material) -> Vec<(Vec<usize>, Vec<Vec<usize>>)> {
 }
 
 fn renderer(p: &Project, backend: Backend) -> Renderer {
+    renderer_with(p, backend, true)
+}
+
+/// `hoist: false` for the comparison over every combination: its exact
+/// variants then evaluate every node per pixel, as the ubershader does,
+/// and each costs the software driver one pipeline compile, not two (the
+/// hoist shader's); hoisting's own exactness is the `hoisting` family's.
+fn renderer_with(p: &Project, backend: Backend, hoist: bool) -> Renderer {
     Renderer::with_options(
         Gpu::new(Some(backend)).unwrap(),
         p.clone(),
         MaterialsOptions {
             fallback: true,
+            hoist,
             ..Default::default()
         },
     )
@@ -114,7 +123,7 @@ type Case = (String, Vec<usize>, glaze_scene::Scene, usize);
 
 fn each_case(p: &Project, backend: Backend, cases: &[Case], materials: usize) {
     {
-        let mut r = renderer(p, backend);
+        let mut r = renderer_with(p, backend, false);
         let (mut pixels, mut combinations) = (0, 0);
         for (name, any, scene, objects) in cases {
             let index = r.materials().keys().index(name).unwrap();
