@@ -46,24 +46,8 @@ impl Materials {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let mut entries = vec![wgpu::BindGroupEntry {
-                binding: 1,
-                resource: storage.as_entire_binding(),
-            }];
-            if has_params {
-                entries.insert(
-                    0,
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: params_buf.as_entire_binding(),
-                    },
-                );
-            }
-            let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("hoist"),
-                layout: &pipeline.get_bind_group_layout(0),
-                entries: &entries,
-            });
+            let params = has_params.then_some(&params_buf);
+            let bg = super::prime::hoist_group(device, pipeline, params, &storage);
             let mut encoder = device.create_command_encoder(&Default::default());
             {
                 let mut pass = encoder.begin_compute_pass(&Default::default());

@@ -332,18 +332,7 @@ impl Materials {
         material: MaterialHandle,
         features: &[(&str, &str)],
     ) -> Result<Vec<usize>, EmbedError> {
-        if material.owner != self.id {
-            return Err(EmbedError::ForeignHandle);
-        }
-        let name = self
-            .keys
-            .name(material.index)
-            .ok_or(EmbedError::ForeignHandle)?;
-        let m = self
-            .project
-            .materials
-            .get(name)
-            .ok_or(EmbedError::ForeignHandle)?;
+        let (name, m) = self.material_of(material)?;
         let mut values: Vec<Option<usize>> = vec![None; m.features.len()];
         for &(feature, value) in features {
             let Some(i) = m.features.iter().position(|f| f.name == feature) else {

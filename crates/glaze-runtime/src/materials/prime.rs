@@ -217,24 +217,7 @@ pub(crate) fn prime_hoist(
     let _ = gpu.scoped(|| {
         let params = zeroed(device, u64::from(params_size), wgpu::BufferUsages::UNIFORM);
         let out = zeroed(device, u64::from(size), wgpu::BufferUsages::STORAGE);
-        let mut entries = vec![wgpu::BindGroupEntry {
-            binding: 1,
-            resource: out.as_entire_binding(),
-        }];
-        if params_size > 0 {
-            entries.insert(
-                0,
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: params.as_entire_binding(),
-                },
-            );
-        }
-        let bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("glaze prime"),
-            layout: &pipeline.get_bind_group_layout(0),
-            entries: &entries,
-        });
+        let bg = hoist_group(device, pipeline, (params_size > 0).then_some(&params), &out);
         let mut encoder = device.create_command_encoder(&Default::default());
         {
             let mut pass = encoder.begin_compute_pass(&Default::default());
@@ -244,4 +227,32 @@ pub(crate) fn prime_hoist(
         }
         gpu.queue.submit([encoder.finish()]);
     });
+}
+
+/// The bind group of a hoist dispatch: its parameters at binding 0 (none
+/// for a material without any) and the `Hoisted` it writes at 1.
+pub(crate) fn hoist_group(
+    device: &wgpu::Device,
+    pipeline: &wgpu::ComputePipeline,
+    params: Option<&wgpu::Buffer>,
+    out: &wgpu::Buffer,
+) -> wgpu::BindGroup {
+    let mut entries = vec![wgpu::BindGroupEntry {
+        binding: 1,
+        resource: out.as_entire_binding(),
+    }];
+    if let Some(p) = params {
+        entries.insert(
+            0,
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: p.as_entire_binding(),
+            },
+        );
+    }
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("hoist"),
+        layout: &pipeline.get_bind_group_layout(0),
+        entries: &entries,
+    })
 }
