@@ -213,6 +213,9 @@ pub fn compile_prepared(
     check_uniform_lights(project, m, &code, &facts, &described)?;
     let lib = &project.library;
     let (lights, light_configs) = light_totals(lib, &spec.lights);
+    // An ubershader records its own parameter layout (it ends in its
+    // feature values).
+    let uber_params = facts.params.as_ref().filter(|_| prepared.is_ubershader());
     Ok(CompiledVariant {
         key: spec.key,
         record: VariantRecord {
@@ -259,21 +262,13 @@ pub fn compile_prepared(
                     .map(|(_, n)| n.to_string())
                     .collect()
             },
-            params_size: prepared
-                .is_ubershader()
-                .then(|| facts.params.as_ref().map(|(_, size)| *size))
-                .flatten(),
-            features_offset: prepared
-                .is_ubershader()
-                .then(|| {
-                    facts.params.as_ref().and_then(|(members, _)| {
-                        members
-                            .iter()
-                            .find(|(n, ..)| n == glaze_graph::FEATURES_MEMBER)
-                            .map(|(_, offset, _)| *offset)
-                    })
-                })
-                .flatten(),
+            params_size: uber_params.map(|(_, size)| *size),
+            features_offset: uber_params.and_then(|(members, _)| {
+                members
+                    .iter()
+                    .find(|(n, ..)| n == glaze_graph::FEATURES_MEMBER)
+                    .map(|(_, offset, _)| *offset)
+            }),
             wgsl: format!("shaders/{hash}.wgsl"),
             hash,
             entry_points: EntryPoints {

@@ -62,9 +62,7 @@ impl KeySpace {
                     Ok(g) => (g.uses_lights(), g.light_kinds.clone(), g.dynamic_axes()),
                     Err(_) => (false, Vec::new(), vec![false; m.features.len()]),
                 };
-                let mut k = Self::material_keys(m, uses_lights, kinds, policy);
-                k.dynamic = dynamic;
-                k
+                Self::material_keys(m, uses_lights, kinds, dynamic, policy)
             })
             .collect();
         Self { materials, policy }
@@ -74,6 +72,7 @@ impl KeySpace {
         m: &Material,
         uses_lights: bool,
         kinds: Vec<usize>,
+        dynamic: Vec<bool>,
         policy: Specialization,
     ) -> MaterialKeys {
         MaterialKeys {
@@ -84,7 +83,7 @@ impl KeySpace {
             min: m.lights.min,
             max: m.lights.max,
             radices: m.radices.clone(),
-            dynamic: vec![false; m.features.len()],
+            dynamic,
         }
     }
 

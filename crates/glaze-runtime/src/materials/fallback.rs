@@ -9,7 +9,7 @@ use glaze_graph::FragmentOutput;
 
 use super::compile::Request;
 use super::worker::{self, Worker};
-use super::{EmbedError, MaterialHandle, Materials, Served};
+use super::{MaterialHandle, Materials, Served};
 use crate::RuntimeError;
 
 impl Materials {
@@ -87,11 +87,19 @@ impl Materials {
         instead: VariantKey,
     ) -> Result<String, RuntimeError> {
         self.cache.lookup(&instead);
-        let job = self.job(key, r)?;
-        let described = job.describe.clone();
-        if self.options.make_missing {
-            self.submit(job);
-        }
+        // Frames ask again while the worker has it: no new job each time.
+        let pending = self.worker.as_ref().and_then(|w| w.described(&key));
+        let described = match pending {
+            Some(d) => d.to_string(),
+            None => {
+                let job = self.job(key, r)?;
+                let described = job.describe.clone();
+                if self.options.make_missing {
+                    self.submit(job);
+                }
+                described
+            }
+        };
         if let Some(miss) = self.unlogged.remove(&instead) {
             self.cache.record_miss(miss);
         }
@@ -170,31 +178,22 @@ impl Materials {
         material: MaterialHandle,
         configs: &[&str],
     ) -> Result<usize, RuntimeError> {
-        let (name, m) = self.material_of(material)?;
-        let (name, m) = (name.to_string(), m.clone());
-        let lib = &self.project.library;
+        // The project outlives the borrows of `self` below.
+        let project = Arc::clone(&self.project);
+        let (name, _) = self.material_of(material)?;
+        let name = name.to_string();
+        let m = project.materials.get(&name).expect("material_of found it");
+        let lib = &project.library;
         let mut ranges = vec![(0u32, 0u32); lib.configs.len()];
         for c in configs {
-            let Some((slot, _)) = lib.config(c) else {
-                return Err(EmbedError::UnknownLight {
-                    name: c.to_string(),
-                    help: glaze_diag::suggestion(
-                        c,
-                        lib.configs
-                            .iter()
-                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
-                    ),
-                }
-                .into());
-            };
-            ranges[slot] = (0, 1);
+            ranges[self.config_slot(c)?] = (0, 1);
         }
         let failed = |message: String| RuntimeError::Compile {
             material: name.clone(),
             variant: "its ubershaders".into(),
             message,
         };
-        let graph = self.project.graph(&m).map_err(|e| {
+        let graph = project.graph(m).map_err(|e| {
             failed(
                 e.iter()
                     .map(ToString::to_string)
@@ -204,7 +203,7 @@ impl Materials {
         })?;
         let specs = glaze_compile::ubershaders(
             material.index,
-            &m,
+            m,
             &graph,
             lib,
             &glaze_compile::LightSpec { ranges },

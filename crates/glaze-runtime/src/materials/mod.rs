@@ -394,15 +394,15 @@ impl Materials {
         s: VariantSource<'_>,
         start: std::time::Instant,
     ) -> Result<GpuVariant, RuntimeError> {
-        self.work
-            .count_module(self.eager_target.is_some() && s.output == FragmentOutput::Opaque);
-        make::Make {
+        let made = make::Make {
             gpu: &self.gpu,
             library: &self.project.library,
             layouts: &self.layouts,
             eager_target: self.eager_target.as_ref(),
         }
-        .make(s, start)
+        .make(s, start)?;
+        self.work.count_module(made.pipeline.is_some());
+        Ok(made)
     }
 
     /// Sets of hoisted values kept (one per variant and distinct

@@ -262,17 +262,7 @@ impl Materials {
         let mut counts = Vec::with_capacity(lights.len());
         let mut named: Vec<(usize, &str)> = Vec::with_capacity(lights.len());
         for &(config, n) in lights {
-            let Some((slot, _)) = lib.config(config) else {
-                return Err(EmbedError::UnknownLight {
-                    name: config.to_string(),
-                    help: suggestion(
-                        config,
-                        lib.configs
-                            .iter()
-                            .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
-                    ),
-                });
-            };
+            let slot = self.config_slot(config)?;
             if let Some(&(_, first)) = named.iter().find(|(s, _)| *s == slot) {
                 return Err(EmbedError::RepeatedLight {
                     config: lib.configs[slot].label.clone(),
@@ -303,6 +293,22 @@ impl Materials {
             });
         }
         Ok((values, key))
+    }
+
+    /// The slot of a light configuration named by its label or id.
+    pub(super) fn config_slot(&self, config: &str) -> Result<usize, EmbedError> {
+        let lib = &self.project.library;
+        lib.config(config)
+            .map(|(slot, _)| slot)
+            .ok_or_else(|| EmbedError::UnknownLight {
+                name: config.to_string(),
+                help: suggestion(
+                    config,
+                    lib.configs
+                        .iter()
+                        .flat_map(|c| [c.label.as_str(), c.id.as_str()]),
+                ),
+            })
     }
 
     /// A material's handle checked: its name and material.

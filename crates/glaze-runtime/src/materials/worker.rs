@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glaze_compile::{MissRecord, Project, VariantKey, VariantSpec};
-use rustc_hash::FxHashSet;
+use rustc_hash::FxHashMap;
 
 use super::compile::{miss_record, source_of};
 use super::layouts::LayoutCache;
@@ -75,8 +75,8 @@ impl Shared {
 pub(crate) struct Worker {
     jobs: mpsc::Sender<Job>,
     done: mpsc::Receiver<Done>,
-    /// Keys submitted and not yet polled back.
-    pending: FxHashSet<VariantKey>,
+    /// Keys submitted and not yet polled back, with their descriptions.
+    pending: FxHashMap<VariantKey, String>,
 }
 
 impl Worker {
@@ -107,7 +107,7 @@ impl Worker {
         Self {
             jobs,
             done,
-            pending: FxHashSet::default(),
+            pending: FxHashMap::default(),
         }
     }
 
@@ -115,8 +115,17 @@ impl Worker {
         self.pending.len()
     }
 
+    /// The description of a variant submitted and not yet back.
+    pub fn described(&self, key: &VariantKey) -> Option<&str> {
+        self.pending.get(key).map(String::as_str)
+    }
+
     pub fn submit(&mut self, job: Job) {
-        if self.pending.insert(job.spec.key) {
+        if self
+            .pending
+            .insert(job.spec.key, job.describe.clone())
+            .is_none()
+        {
             // The threads live as long as the receiver: a send cannot fail
             // while `self` does.
             let _ = self.jobs.send(job);
